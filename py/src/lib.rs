@@ -2,9 +2,11 @@
 use pyo3::prelude::*;
 
 mod hqp;
+mod rbd;
 
 #[pymodule]
 fn _osid(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    rbd::register(m)?;
     hqp::register(m)?;
     Ok(())
 }

@@ -1,3 +1,38 @@
-"""osid: whole-body motion generation by hierarchical operational-space inverse dynamics."""
-from . import _osid  # noqa: F401
+"""osid: whole-body motion generation by hierarchical operational-space inverse dynamics.
+
+Rigid-body dynamics (Pinocchio's conventions: q = [p, quat(x,y,z,w), joints], v = [v, ω] in the
+base frame, spatial vectors linear first) and the hierarchical QP solver (`osid.hqp`).
+"""
+from ._osid import (  # noqa: F401
+    Data,
+    Model,
+    OsidError,
+    aba,
+    apply_b,
+    center_of_mass,
+    center_of_mass_drift,
+    centroidal_map,
+    centroidal_momentum,
+    compute_joint_jacobians,
+    crba,
+    difference,
+    forward_kinematics,
+    frame_classical_acceleration,
+    frame_drift,
+    frame_jacobian,
+    frame_placement,
+    frame_velocity,
+    gravity,
+    integrate,
+    jacobian_center_of_mass,
+    kinetic_energy,
+    mass_matrix_factor,
+    neutral,
+    nonlinear_effects,
+    potential_energy,
+    random_configuration,
+    rnea,
+)
 from . import hqp  # noqa: F401
+
+__all__ = [n for n in dir() if not n.startswith("_")]

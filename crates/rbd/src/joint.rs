@@ -1,0 +1,115 @@
+//! Joint models (Pinocchio's `JointModel*`): configuration size `nq`, velocity size `nv`, the joint
+//! transform `X_J(q)` and the motion subspace `S` expressed in the joint's child frame.
+//!
+//! | kind | nq | nv | q | S (local, linear first) |
+//! |---|---|---|---|---|
+//! | free-flyer | 7 | 6 | `[p; quat(x,y,z,w)]` | `I₆` (twist in the child/base frame) |
+//! | revolute | 1 | 1 | `θ` | `[0; a]` |
+//! | revolute unbounded (URDF `continuous`) | 2 | 1 | `[cos θ, sin θ]` | `[0; a]` |
+//! | prismatic | 1 | 1 | `d` | `[a; 0]` |
+//!
+//! All have a zero bias acceleration `c_J = Ṡ q̇ = 0` in their own frame.
+use crate::spatial::{Mat3, Motion, SE3, Vec3, quat_to_matrix, skew};
+
+/// The kind of a joint and its axis (unit vector in the joint frame).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum JointKind {
+    FreeFlyer,
+    Revolute { axis: Vec3 },
+    RevoluteUnbounded { axis: Vec3 },
+    Prismatic { axis: Vec3 },
+}
+
+impl JointKind {
+    pub fn nq(&self) -> usize {
+        match self {
+            JointKind::FreeFlyer => 7,
+            JointKind::RevoluteUnbounded { .. } => 2,
+            _ => 1,
+        }
+    }
+    pub fn nv(&self) -> usize {
+        match self {
+            JointKind::FreeFlyer => 6,
+            _ => 1,
+        }
+    }
+    /// Short name in Pinocchio's style, e.g. `JointModelFreeFlyer`.
+    pub fn short_name(&self) -> &'static str {
+        match self {
+            JointKind::FreeFlyer => "JointModelFreeFlyer",
+            JointKind::Revolute { .. } => "JointModelRevolute",
+            JointKind::RevoluteUnbounded { .. } => "JointModelRevoluteUnbounded",
+            JointKind::Prismatic { .. } => "JointModelPrismatic",
+        }
+    }
+
+    /// Joint transform `X_J(q)`: placement of the child frame in the joint's input frame.
+    #[inline]
+    pub fn transform(&self, q: &[f64]) -> SE3 {
+        match self {
+            JointKind::FreeFlyer => SE3 {
+                rotation: quat_to_matrix(q[3], q[4], q[5], q[6]),
+                translation: Vec3::new(q[0], q[1], q[2]),
+            },
+            JointKind::Revolute { axis } => {
+                let (s, c) = q[0].sin_cos();
+                SE3 { rotation: axis_rotation(axis, c, s), translation: Vec3::zeros() }
+            }
+            JointKind::RevoluteUnbounded { axis } => {
+                let n = (q[0] * q[0] + q[1] * q[1]).sqrt();
+                SE3 { rotation: axis_rotation(axis, q[0] / n, q[1] / n), translation: Vec3::zeros() }
+            }
+            JointKind::Prismatic { axis } => SE3 { rotation: Mat3::identity(), translation: axis * q[0] },
+        }
+    }
+
+    /// Joint velocity `v_J = S q̇` for a one-DoF joint (for the free-flyer, `q̇` is the twist).
+    #[inline]
+    pub fn motion(&self, qd: &[f64]) -> Motion {
+        match self {
+            JointKind::FreeFlyer => Motion::from_slice(qd),
+            JointKind::Revolute { axis } | JointKind::RevoluteUnbounded { axis } => {
+                Motion { linear: Vec3::zeros(), angular: axis * qd[0] }
+            }
+            JointKind::Prismatic { axis } => Motion { linear: axis * qd[0], angular: Vec3::zeros() },
+        }
+    }
+
+    /// Column `k` of the motion subspace `S` in the child frame.
+    #[inline]
+    pub fn subspace_col(&self, k: usize) -> Motion {
+        match self {
+            JointKind::FreeFlyer => {
+                let mut m = Motion::zero();
+                if k < 3 {
+                    m.linear[k] = 1.0;
+                } else {
+                    m.angular[k - 3] = 1.0;
+                }
+                m
+            }
+            JointKind::Revolute { axis } | JointKind::RevoluteUnbounded { axis } => {
+                Motion { linear: Vec3::zeros(), angular: *axis }
+            }
+            JointKind::Prismatic { axis } => Motion { linear: *axis, angular: Vec3::zeros() },
+        }
+    }
+
+    /// The axis of a one-DoF joint (None for the free-flyer).
+    pub fn axis(&self) -> Option<Vec3> {
+        match self {
+            JointKind::FreeFlyer => None,
+            JointKind::Revolute { axis } | JointKind::RevoluteUnbounded { axis } | JointKind::Prismatic { axis } => {
+                Some(*axis)
+            }
+        }
+    }
+}
+
+/// Rotation about the unit `axis` with `cos θ = c`, `sin θ = s` (Rodrigues).
+#[inline]
+fn axis_rotation(axis: &Vec3, c: f64, s: f64) -> Mat3 {
+    let k = skew(axis);
+    Mat3::identity() + k * s + k * k * (1.0 - c)
+}

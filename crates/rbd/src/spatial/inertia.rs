@@ -1,0 +1,69 @@
+use super::{Force, Mat3, Mat6, Motion, Vec3, skew};
+use std::ops::Add;
+
+/// Spatial inertia of a rigid body (Pinocchio's `Inertia`): mass `m`, centre of mass `c` (the
+/// "lever", in the frame's coordinates) and rotational inertia `I_c` about the centre of mass.
+///
+/// As a 6×6 matrix acting on `(v, ω)` (digest §D2.3, `N_i`, here linear first and about the frame
+/// origin): `Y = [m I, −m[c]×; m[c]×, I_c − m[c]×[c]×]`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Inertia {
+    pub mass: f64,
+    pub lever: Vec3,
+    pub rotational: Mat3,
+}
+
+impl Default for Inertia {
+    fn default() -> Self {
+        Self::zero()
+    }
+}
+
+impl Inertia {
+    pub fn zero() -> Self {
+        Self { mass: 0.0, lever: Vec3::zeros(), rotational: Mat3::zeros() }
+    }
+    pub fn new(mass: f64, lever: Vec3, rotational: Mat3) -> Self {
+        Self { mass, lever, rotational }
+    }
+    /// Momentum `Y v`: `f = m (v − c × ω)`, `n = I_c ω + c × f`.
+    #[inline]
+    pub fn mul_motion(&self, m: &Motion) -> Force {
+        let f = (m.linear - self.lever.cross(&m.angular)) * self.mass;
+        Force { linear: f, angular: self.rotational * m.angular + self.lever.cross(&f) }
+    }
+    /// Kinetic energy-like quadratic form `vᵀ Y v`.
+    #[inline]
+    pub fn quad(&self, m: &Motion) -> f64 {
+        m.dot(&self.mul_motion(m))
+    }
+    /// The 6×6 matrix form.
+    pub fn matrix(&self) -> Mat6 {
+        let mut y = Mat6::zeros();
+        let cx = skew(&self.lever);
+        let mcx = cx * self.mass;
+        y.fixed_view_mut::<3, 3>(0, 0).copy_from(&(Mat3::identity() * self.mass));
+        y.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-mcx));
+        y.fixed_view_mut::<3, 3>(3, 0).copy_from(&mcx);
+        y.fixed_view_mut::<3, 3>(3, 3).copy_from(&(self.rotational - mcx * cx));
+        y
+    }
+}
+
+impl Add for Inertia {
+    type Output = Inertia;
+    /// Sum of two inertias expressed in the same frame (parallel-axis theorem).
+    fn add(self, o: Inertia) -> Inertia {
+        let m = self.mass + o.mass;
+        if m <= 0.0 {
+            return Inertia { mass: m, lever: Vec3::zeros(), rotational: self.rotational + o.rotational };
+        }
+        let c = (self.lever * self.mass + o.lever * o.mass) / m;
+        let d1 = self.lever - c;
+        let d2 = o.lever - c;
+        let s1 = skew(&d1);
+        let s2 = skew(&d2);
+        let rot = self.rotational - s1 * s1 * self.mass + o.rotational - s2 * s2 * o.mass;
+        Inertia { mass: m, lever: c, rotational: rot }
+    }
+}
