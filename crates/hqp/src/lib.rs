@@ -1,1 +1,26 @@
-//! placeholder
+#![doc = include_str!("../README.md")]
+#![warn(missing_docs)]
+
+pub mod active_set;
+pub mod cascade;
+pub mod compare;
+pub mod error;
+mod hcod;
+pub mod hierarchy;
+pub mod random;
+
+pub use active_set::{ActiveRow, ActiveSet, ActiveSetSolver, BoundSide, Options, Solution, Status};
+pub use cascade::CascadeOptions;
+pub use compare::{lexicographic_compare, slacks, LexOrdering};
+pub use error::HqpError;
+pub use hierarchy::{Hierarchy, Level, LevelMut, Regularization};
+
+/// Re-export of the linear-algebra crate used in the API (so dependents need not pin it).
+pub use faer;
+
+/// Solves `h` once with a fresh [`ActiveSetSolver`] (allocates; for repeated solves keep
+/// a solver).
+pub fn solve(h: &Hierarchy) -> Result<Solution, HqpError> {
+    let mut s = ActiveSetSolver::new(h, Options::default());
+    s.solve(h).cloned()
+}

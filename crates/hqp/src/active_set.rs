@@ -1,0 +1,941 @@
+//! Dedicated solver: lexicographic primal active set over one shared, updated
+//! orthogonal decomposition ([`crate::hcod`]).
+//!
+//! Level `k` (digest eq. 3.35, order 3.36) is solved as the convex problem
+//! `min Σ_{i∈k} dist(a_i x, [lo_i, hi_i])²` (= `min ‖w_k‖²`) with every higher level
+//! held at its optimal slack: rows of higher levels with nonzero slack and equality
+//! rows are *frozen* equalities (`a_i x = a_i x*`, i.e. `lo ≤ a_i x + w_i* ≤ hi` with the
+//! relaxed bound attained), rows with zero slack stay hard inequalities. The level's
+//! working set `W_k` (rows with a side) enters the least-squares objective; inactive
+//! rows are kept inside their bounds by the ratio test. Steps are taken in
+//! `Z = null(C)`; a blocking row of a higher level is added to `C` (Householder update),
+//! a wrong-sign multiplier removes it (Givens downdate), a working row on the wrong
+//! side at the sub-problem optimum is switched/dropped (this strictly decreases the
+//! level objective). After the last level, the remaining freedom is resolved by
+//! `min ‖x − x_ref‖²_W` subject to the same hard constraints.
+use crate::compare::{dot, norm, row_slack};
+use crate::error::HqpError;
+use crate::hcod::{cholesky_solve, ConstraintQr, LevelCod};
+use crate::hierarchy::Hierarchy;
+use faer::{Accum, MatMut, MatRef, Par};
+
+/// Which bound of a row is active.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum BoundSide {
+    /// `a x = lo` (or `a x + w = lo` with `w > 0`).
+    Lower,
+    /// `a x = hi` (or violated above).
+    Upper,
+    /// Equality row (`lo = hi`), or a row frozen at a relaxed bound.
+    Equal,
+}
+
+/// One active row of a level (or of the hard bounds).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ActiveRow {
+    /// Row index within its level (variable index for bounds).
+    pub row: usize,
+    /// Which bound.
+    pub bound: BoundSide,
+}
+
+/// Per-level active rows, usable as a warm start.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ActiveSet {
+    /// Active rows of each level.
+    pub levels: Vec<Vec<ActiveRow>>,
+    /// Active hard bounds.
+    pub bounds: Vec<ActiveRow>,
+}
+
+/// Termination status.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Status {
+    /// Every level (and the regularization) reached its optimum.
+    Optimal,
+    /// The iteration cap was hit; `x` is feasible for the hard bounds and the levels
+    /// solved so far, the remaining ones are approximate.
+    IterationLimit,
+    /// (Cascade only) Clarabel reported reduced accuracy at some stage.
+    Inaccurate,
+}
+
+/// Result of a solve. Allocated once per shape and overwritten in place.
+#[derive(Debug, Clone, Default)]
+pub struct Solution {
+    /// Primal solution.
+    pub x: Vec<f64>,
+    /// Slack of each level implied by `x`: `w_k = clip(A_k x, lo_k, hi_k) − A_k x`.
+    pub slacks: Vec<Vec<f64>>,
+    /// `‖w_k‖₂`.
+    pub slack_norms: Vec<f64>,
+    /// Active rows per level at the solution.
+    pub active: Vec<Vec<ActiveRow>>,
+    /// Active hard bounds at the solution.
+    pub active_bounds: Vec<ActiveRow>,
+    /// Lagrange multipliers of the hard constraints at the final (regularization)
+    /// stage, per level row (0 for rows that are not in the working set): the KKT
+    /// condition `∇½‖x − x_ref‖²_W = Σ μ_i a_i` holds. Each level's own multipliers for
+    /// its least-squares problem are its slacks (`λ_k = w_k`).
+    pub multipliers: Vec<Vec<f64>>,
+    /// Multipliers of the hard bounds at the final stage.
+    pub bound_multipliers: Vec<f64>,
+    /// Total active-set iterations (one factorization + step each).
+    pub iterations: usize,
+    /// Iterations per stage (levels, then the regularization).
+    pub level_iterations: Vec<usize>,
+    /// Termination status.
+    pub status: Status,
+}
+
+impl Default for Status {
+    fn default() -> Self {
+        Status::Optimal
+    }
+}
+
+impl Solution {
+    /// Levels whose slack norm exceeds `tol` (infeasible levels, met in least squares).
+    pub fn infeasible_levels(&self, tol: f64) -> Vec<usize> {
+        self.slack_norms.iter().enumerate().filter(|(_, n)| **n > tol).map(|(k, _)| k).collect()
+    }
+    /// The active set (for warm starting another solver).
+    pub fn active_set(&self) -> ActiveSet {
+        ActiveSet { levels: self.active.clone(), bounds: self.active_bounds.clone() }
+    }
+    pub(crate) fn shaped(h: &Hierarchy) -> Self {
+        let p = h.levels.len();
+        Solution {
+            x: vec![0.0; h.n],
+            slacks: h.levels.iter().map(|l| vec![0.0; l.m]).collect(),
+            slack_norms: vec![0.0; p],
+            active: h.levels.iter().map(|l| Vec::with_capacity(l.m)).collect(),
+            active_bounds: Vec::with_capacity(if h.bounds.is_some() { h.n } else { 0 }),
+            multipliers: h.levels.iter().map(|l| vec![0.0; l.m]).collect(),
+            bound_multipliers: vec![0.0; if h.bounds.is_some() { h.n } else { 0 }],
+            iterations: 0,
+            level_iterations: vec![0; p + 1],
+            status: Status::Optimal,
+        }
+    }
+}
+
+/// Solver options (all tolerances relative; see the README).
+#[derive(Debug, Clone, Copy)]
+pub struct Options {
+    /// Rank tolerance: a row is linearly dependent on the current constraints / pivots
+    /// when its remaining component is `≤ tol_rank · ‖a_i‖`. Also the minimum relative
+    /// rate `|a_i·Δx| / (‖a_i‖‖Δx‖)` for a row to block a step. Default `1e-9`.
+    pub tol_rank: f64,
+    /// Feasibility tolerance: a row is violated / on the wrong side when off by more than
+    /// `tol_feas · (|b_i| + ‖a_i‖‖x‖)`. Default `1e-10`.
+    pub tol_feas: f64,
+    /// Multiplier tolerance: a hard constraint is released when its (row-normalized)
+    /// multiplier has the wrong sign by more than `tol_mult · (gradient scale)`.
+    /// Default `1e-9`.
+    pub tol_mult: f64,
+    /// Iteration cap; 0 = automatic `10·(n + rows) + 100`.
+    pub max_iterations: usize,
+    /// Use the previous solve's active set and `x` as the starting guess. Default true.
+    pub warm_start: bool,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options { tol_rank: 1e-9, tol_feas: 1e-10, tol_mult: 1e-9, max_iterations: 0, warm_start: true }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum St {
+    /// Row of a level not reached yet.
+    Pending,
+    /// `-inf ≤ a x ≤ inf`.
+    Free,
+    /// Hard inequality (or current-level row) not in any working set.
+    Inactive,
+    /// In the current level's least-squares working set.
+    Ls(BoundSide),
+    /// Hard inequality active in `C`.
+    Hard(BoundSide),
+    /// Frozen equality in `C`.
+    FrozenC,
+    /// Frozen equality linearly dependent on `C` (kept by the ratio test).
+    FrozenDep,
+}
+
+const NO_SIDE: u8 = 0;
+
+fn side_code(s: BoundSide) -> u8 {
+    match s {
+        BoundSide::Lower => 1,
+        BoundSide::Upper => 2,
+        BoundSide::Equal => 3,
+    }
+}
+fn code_side(c: u8) -> Option<BoundSide> {
+    match c {
+        1 => Some(BoundSide::Lower),
+        2 => Some(BoundSide::Upper),
+        3 => Some(BoundSide::Equal),
+        _ => None,
+    }
+}
+
+/// The dedicated HQP solver with its preallocated workspace and warm-start memory.
+#[derive(Debug, Clone)]
+pub struct ActiveSetSolver {
+    opts: Options,
+    n: usize,
+    rows_per_level: Vec<usize>,
+    has_bounds: bool,
+    /// offsets into global rows: bounds rows `[0, nb)`, level k rows `[off[k], off[k+1])`
+    nb: usize,
+    off: Vec<usize>,
+    nrows: usize,
+    st: Vec<St>,
+    side_frozen: Vec<u8>,
+    ax: Vec<f64>,
+    rate: Vec<f64>,
+    anorm: Vec<f64>,
+    target: Vec<f64>,
+    prev_side: Vec<u8>,
+    prev_x: Vec<f64>,
+    has_prev: bool,
+    cqr: ConstraintQr,
+    cod: LevelCod,
+    wlist: Vec<usize>,
+    resid: Vec<f64>,
+    gbuf: Vec<f64>,
+    y: Vec<f64>,
+    u: Vec<f64>,
+    e: Vec<f64>,
+    dx: Vec<f64>,
+    g: Vec<f64>,
+    mu: Vec<f64>,
+    x0: Vec<f64>,
+    unit: Vec<f64>,
+    hbuf: Vec<f64>,
+    sol: Solution,
+}
+
+impl ActiveSetSolver {
+    /// Allocates the workspace for the shape of `h` (n, rows per level, bounds).
+    pub fn new(h: &Hierarchy, opts: Options) -> Self {
+        let mut s = ActiveSetSolver {
+            opts,
+            n: 0,
+            rows_per_level: Vec::new(),
+            has_bounds: false,
+            nb: 0,
+            off: Vec::new(),
+            nrows: 0,
+            st: Vec::new(),
+            side_frozen: Vec::new(),
+            ax: Vec::new(),
+            rate: Vec::new(),
+            anorm: Vec::new(),
+            target: Vec::new(),
+            prev_side: Vec::new(),
+            prev_x: Vec::new(),
+            has_prev: false,
+            cqr: ConstraintQr::new(0),
+            cod: LevelCod::new(0, 0),
+            wlist: Vec::new(),
+            resid: Vec::new(),
+            gbuf: Vec::new(),
+            y: Vec::new(),
+            u: Vec::new(),
+            e: Vec::new(),
+            dx: Vec::new(),
+            g: Vec::new(),
+            mu: Vec::new(),
+            x0: Vec::new(),
+            unit: Vec::new(),
+            hbuf: Vec::new(),
+            sol: Solution::default(),
+        };
+        s.reshape(h);
+        s
+    }
+
+    /// The options.
+    pub fn options(&self) -> &Options {
+        &self.opts
+    }
+    /// Changes the options (keeps the workspace).
+    pub fn set_options(&mut self, opts: Options) {
+        self.opts = opts;
+    }
+
+    fn reshape(&mut self, h: &Hierarchy) {
+        let n = h.n;
+        self.n = n;
+        self.rows_per_level = h.levels.iter().map(|l| l.m).collect();
+        self.has_bounds = h.bounds.is_some();
+        self.nb = if self.has_bounds { n } else { 0 };
+        self.off.clear();
+        let mut o = self.nb;
+        for l in &h.levels {
+            self.off.push(o);
+            o += l.m;
+        }
+        self.off.push(o);
+        self.nrows = o;
+        let nr = o;
+        self.st = vec![St::Pending; nr];
+        self.side_frozen = vec![NO_SIDE; nr];
+        self.ax = vec![0.0; nr];
+        self.rate = vec![0.0; nr];
+        self.anorm = vec![0.0; nr];
+        self.target = vec![0.0; nr];
+        self.prev_side = vec![NO_SIDE; nr];
+        self.prev_x = vec![0.0; n];
+        self.has_prev = false;
+        let mmax = h.levels.iter().map(|l| l.m).max().unwrap_or(0);
+        self.cqr = ConstraintQr::new(n);
+        self.cod = LevelCod::new(n, mmax);
+        self.wlist = Vec::with_capacity(mmax);
+        self.resid = vec![0.0; mmax.max(1)];
+        self.gbuf = vec![0.0; n * mmax.max(1)];
+        self.y = vec![0.0; n.max(1)];
+        self.u = vec![0.0; n.max(1)];
+        self.e = vec![0.0; n.max(1)];
+        self.dx = vec![0.0; n];
+        self.g = vec![0.0; n];
+        self.mu = vec![0.0; n.max(1)];
+        self.x0 = vec![0.0; n];
+        self.unit = vec![0.0; n];
+        self.hbuf = if h.reg.weights.is_some() { vec![0.0; n * n] } else { Vec::new() };
+        self.sol = Solution::shaped(h);
+    }
+
+    /// Forgets the previous active set and `x` (next solve is a cold start).
+    pub fn reset_warm_start(&mut self) {
+        self.has_prev = false;
+        self.prev_side.iter_mut().for_each(|v| *v = NO_SIDE);
+    }
+
+    /// Sets the warm-start guess explicitly (e.g. from another solver's solution).
+    /// Rows out of range are ignored.
+    pub fn set_warm_start(&mut self, active: &ActiveSet, x: Option<&[f64]>) {
+        self.prev_side.iter_mut().for_each(|v| *v = NO_SIDE);
+        for (k, rows) in active.levels.iter().enumerate() {
+            if k >= self.rows_per_level.len() {
+                break;
+            }
+            for r in rows {
+                if r.row < self.rows_per_level[k] {
+                    self.prev_side[self.off[k] + r.row] = side_code(r.bound);
+                }
+            }
+        }
+        if self.has_bounds {
+            for r in &active.bounds {
+                if r.row < self.n {
+                    self.prev_side[r.row] = side_code(r.bound);
+                }
+            }
+        }
+        match x {
+            Some(x) if x.len() == self.n && x.iter().all(|v| v.is_finite()) => self.prev_x.copy_from_slice(x),
+            _ => {
+                let xs = self.sol.x.clone();
+                if xs.len() == self.n {
+                    self.prev_x.copy_from_slice(&xs);
+                }
+            }
+        }
+        self.has_prev = true;
+    }
+
+    /// The last solution (also returned by [`solve`](Self::solve)).
+    pub fn solution(&self) -> &Solution {
+        &self.sol
+    }
+
+    #[inline]
+    fn level_of(&self, gr: usize) -> Option<usize> {
+        if gr < self.nb {
+            return None;
+        }
+        // levels are few: linear scan
+        let mut k = 0;
+        while self.off[k + 1] <= gr {
+            k += 1;
+        }
+        Some(k)
+    }
+
+    #[inline]
+    fn row_bounds<'h>(&self, h: &'h Hierarchy, gr: usize) -> (f64, f64) {
+        if gr < self.nb {
+            let (lo, hi) = h.bounds.as_ref().unwrap();
+            (lo[gr], hi[gr])
+        } else {
+            let k = self.level_of(gr).unwrap();
+            let i = gr - self.off[k];
+            (h.levels[k].lo[i], h.levels[k].hi[i])
+        }
+    }
+
+    fn row_vec<'a>(unit: &'a mut [f64], h: &'a Hierarchy, nb: usize, off: &[usize], gr: usize) -> &'a [f64] {
+        if gr < nb {
+            unit.iter_mut().for_each(|v| *v = 0.0);
+            unit[gr] = 1.0;
+            unit
+        } else {
+            let mut k = 0;
+            while off[k + 1] <= gr {
+                k += 1;
+            }
+            h.levels[k].row(gr - off[k])
+        }
+    }
+
+    fn add_to_c(&mut self, h: &Hierarchy, gr: usize) -> bool {
+        let tol = 0.5 * self.opts.tol_rank;
+        let an = self.anorm[gr];
+        let nb = self.nb;
+        let a = Self::row_vec(&mut self.unit, h, nb, &self.off, gr);
+        self.cqr.try_add(a, an, tol, gr)
+    }
+
+    /// Solves the hierarchy. Reallocates only if the shape (n, rows per level, bounds,
+    /// presence of weights) differs from the previous call (then the warm start is lost).
+    pub fn solve(&mut self, h: &Hierarchy) -> Result<&Solution, HqpError> {
+        h.validate()?;
+        if !h.same_shape(self.n, &self.rows_per_level, self.has_bounds) || (h.reg.weights.is_some() && self.hbuf.len() != h.n * h.n) {
+            self.reshape(h);
+        }
+        self.run(h);
+        Ok(&self.sol)
+    }
+
+    fn run(&mut self, h: &Hierarchy) {
+        let n = self.n;
+        let p = h.levels.len();
+        let nb = self.nb;
+        let warm = self.opts.warm_start && self.has_prev;
+        let max_iter = if self.opts.max_iterations > 0 { self.opts.max_iterations } else { 10 * (n + self.nrows) + 100 };
+        let tol_feas = self.opts.tol_feas;
+        // row norms
+        for i in 0..nb {
+            self.anorm[i] = 1.0;
+        }
+        for k in 0..p {
+            let l = &h.levels[k];
+            for i in 0..l.m {
+                self.anorm[self.off[k] + i] = norm(l.row(i));
+            }
+        }
+        // starting point
+        let mut x = std::mem::take(&mut self.sol.x);
+        if warm {
+            x.copy_from_slice(&self.prev_x);
+        } else if let Some(r) = &h.reg.x_ref {
+            x.copy_from_slice(r);
+        } else {
+            x.iter_mut().for_each(|v| *v = 0.0);
+        }
+        self.cqr.reset();
+        for s in self.st.iter_mut() {
+            *s = St::Pending;
+        }
+        if let Some((lo, hi)) = &h.bounds {
+            for i in 0..n {
+                let mut add = None;
+                if x[i] <= lo[i] {
+                    x[i] = lo[i];
+                    add = Some(BoundSide::Lower);
+                } else if x[i] >= hi[i] {
+                    x[i] = hi[i];
+                    add = Some(BoundSide::Upper);
+                }
+                if warm && add.is_none() {
+                    match code_side(self.prev_side[i]) {
+                        Some(BoundSide::Lower) if lo[i].is_finite() => {
+                            x[i] = lo[i];
+                            add = Some(BoundSide::Lower)
+                        }
+                        Some(BoundSide::Upper) if hi[i].is_finite() => {
+                            x[i] = hi[i];
+                            add = Some(BoundSide::Upper)
+                        }
+                        _ => {}
+                    }
+                }
+                if lo[i] == f64::NEG_INFINITY && hi[i] == f64::INFINITY {
+                    self.st[i] = St::Free;
+                    continue;
+                }
+                if lo[i] == hi[i] {
+                    add = Some(BoundSide::Equal);
+                }
+                self.st[i] = St::Inactive;
+                if let Some(sd) = add {
+                    if self.add_to_c(h, i) {
+                        self.st[i] = if sd == BoundSide::Equal { St::FrozenC } else { St::Hard(sd) };
+                    } else if sd == BoundSide::Equal {
+                        self.target[i] = lo[i];
+                        self.st[i] = St::FrozenDep;
+                    }
+                }
+                self.ax[i] = x[i];
+                if sd_is_eq(lo[i], hi[i]) {
+                    self.target[i] = lo[i];
+                }
+            }
+        }
+        self.sol.x = x;
+        let mut iters = 0usize;
+        let mut status = Status::Optimal;
+        for li in self.sol.level_iterations.iter_mut() {
+            *li = 0;
+        }
+        let mut degenerate = 0usize;
+        'stages: for stage in 0..=p {
+            let is_reg = stage == p;
+            // refresh a·x of hard rows (drift control) and initialize the level's rows
+            let hi_row = if is_reg { self.nrows } else { self.off[stage + 1] };
+            for gr in nb..hi_row {
+                let k = self.level_of(gr).unwrap();
+                let i = gr - self.off[k];
+                self.ax[gr] = dot(h.levels[k].row(i), &self.sol.x);
+            }
+            for gr in 0..nb {
+                self.ax[gr] = self.sol.x[gr];
+            }
+            if !is_reg {
+                let l = &h.levels[stage];
+                for i in 0..l.m {
+                    let gr = self.off[stage] + i;
+                    let (lo, hi) = (l.lo[i], l.hi[i]);
+                    let v = self.ax[gr];
+                    let tol = tol_feas * (finite_abs(lo).max(finite_abs(hi)) + self.anorm[gr] * norm(&self.sol.x));
+                    self.st[gr] = if lo == f64::NEG_INFINITY && hi == f64::INFINITY {
+                        St::Free
+                    } else if lo == hi {
+                        St::Ls(BoundSide::Equal)
+                    } else if v < lo - tol {
+                        St::Ls(BoundSide::Lower)
+                    } else if v > hi + tol {
+                        St::Ls(BoundSide::Upper)
+                    } else if warm {
+                        match code_side(self.prev_side[gr]) {
+                            Some(BoundSide::Lower) if lo.is_finite() => St::Ls(BoundSide::Lower),
+                            Some(BoundSide::Upper) if hi.is_finite() => St::Ls(BoundSide::Upper),
+                            _ => St::Inactive,
+                        }
+                    } else {
+                        St::Inactive
+                    };
+                }
+            }
+            self.x0.copy_from_slice(&self.sol.x);
+            let damping = if is_reg { 0.0 } else { h.levels[stage].damping };
+            loop {
+                if iters >= max_iter {
+                    status = Status::IterationLimit;
+                    break 'stages;
+                }
+                iters += 1;
+                self.sol.level_iterations[stage] += 1;
+                // ---- step
+                if is_reg {
+                    self.reg_step(h);
+                } else {
+                    self.level_step(h, stage, damping);
+                }
+                let dxn = norm(&self.dx);
+                // ---- rates and ratio test
+                let mut alpha = 1.0f64;
+                let mut block: Option<(usize, BoundSide)> = None;
+                let bland = degenerate > 2 * n + 10;
+                let tdir = self.opts.tol_rank;
+                if dxn > 0.0 {
+                    for gr in 0..hi_row {
+                        let st = self.st[gr];
+                        let rt = if gr < nb { self.dx[gr] } else {
+                            let k = self.level_of(gr).unwrap();
+                            dot(h.levels[k].row(gr - self.off[k]), &self.dx)
+                        };
+                        self.rate[gr] = rt;
+                        let thr = tdir * self.anorm[gr] * dxn;
+                        let cand: Option<(f64, BoundSide)> = match st {
+                            St::FrozenDep => {
+                                if rt.abs() > thr { Some((0.0, BoundSide::Equal)) } else { None }
+                            }
+                            St::Inactive => {
+                                let (lo, hi) = self.row_bounds(h, gr);
+                                let v = self.ax[gr];
+                                if rt < -thr && lo.is_finite() {
+                                    Some(((v - lo).max(0.0) / (-rt), BoundSide::Lower))
+                                } else if rt > thr && hi.is_finite() {
+                                    Some(((hi - v).max(0.0) / rt, BoundSide::Upper))
+                                } else {
+                                    None
+                                }
+                            }
+                            _ => None,
+                        };
+                        if let Some((a, sd)) = cand {
+                            // strict `<` in increasing row order: ties go to the smallest index
+                            if a < alpha {
+                                alpha = a;
+                                block = Some((gr, sd));
+                            }
+                        }
+                    }
+                    for gr in 0..hi_row {
+                        self.ax[gr] += alpha * self.rate[gr];
+                    }
+                    for j in 0..n {
+                        self.sol.x[j] += alpha * self.dx[j];
+                    }
+                }
+                if !self.sol.x.iter().all(|v| v.is_finite()) {
+                    // numerical breakdown (cannot happen with validated finite data unless
+                    // overflow); stop cleanly.
+                    status = Status::IterationLimit;
+                    break 'stages;
+                }
+                if let Some((gr, sd)) = block {
+                    if alpha == 0.0 {
+                        degenerate += 1;
+                    } else {
+                        degenerate = 0;
+                    }
+                    let own = !is_reg && gr >= self.off[stage] && gr < self.off[stage + 1];
+                    if own {
+                        self.st[gr] = St::Ls(sd);
+                    } else if self.add_to_c(h, gr) {
+                        self.st[gr] = if self.st[gr] == St::FrozenDep { St::FrozenC } else { St::Hard(sd) };
+                    }
+                    continue;
+                }
+                // ---- full step: side check of the working rows
+                let mut changed = false;
+                if !is_reg {
+                    let l = &h.levels[stage];
+                    let xn = norm(&self.sol.x);
+                    for i in 0..l.m {
+                        let gr = self.off[stage] + i;
+                        if let St::Ls(sd) = self.st[gr] {
+                            let (lo, hi) = (l.lo[i], l.hi[i]);
+                            let v = self.ax[gr];
+                            let t = tol_feas * (finite_abs(lo).max(finite_abs(hi)) + self.anorm[gr] * xn);
+                            match sd {
+                                BoundSide::Lower if v > lo + t => {
+                                    self.st[gr] = if v > hi + t { St::Ls(BoundSide::Upper) } else { St::Inactive };
+                                    changed = true;
+                                }
+                                BoundSide::Upper if v < hi - t => {
+                                    self.st[gr] = if v < lo - t { St::Ls(BoundSide::Lower) } else { St::Inactive };
+                                    changed = true;
+                                }
+                                _ => {}
+                            }
+                        }
+                    }
+                }
+                if changed {
+                    degenerate = 0;
+                    continue;
+                }
+                // ---- multipliers of the hard inequalities
+                if self.cqr.rows.iter().any(|&gr| matches!(self.st[gr], St::Hard(_))) {
+                    let gscale = self.gradient(h, stage, damping);
+                    self.cqr.multipliers(&self.g, &mut self.mu);
+                    let thr = self.opts.tol_mult * gscale;
+                    let mut worst: Option<usize> = None;
+                    let mut worst_v = -thr;
+                    for pos in 0..self.cqr.rc {
+                        let gr = self.cqr.rows[pos];
+                        let sgn = match self.st[gr] {
+                            St::Hard(BoundSide::Lower) => 1.0,
+                            St::Hard(BoundSide::Upper) => -1.0,
+                            _ => continue,
+                        };
+                        let v = sgn * self.mu[pos] * self.anorm[gr];
+                        if bland {
+                            if v < -thr {
+                                worst = Some(pos);
+                                break;
+                            }
+                        } else if v < worst_v {
+                            worst_v = v;
+                            worst = Some(pos);
+                        }
+                    }
+                    if let Some(pos) = worst {
+                        let gr = self.cqr.rows[pos];
+                        self.cqr.remove(pos);
+                        self.st[gr] = St::Inactive;
+                        continue;
+                    }
+                }
+                break;
+            }
+            if !is_reg {
+                self.freeze(h, stage);
+            }
+        }
+        // final multipliers (regularization stage gradient)
+        self.finish(h, iters, status);
+    }
+
+    /// Gradient of the stage objective at x into `self.g`; returns its scale.
+    fn gradient(&mut self, h: &Hierarchy, stage: usize, damping: f64) -> f64 {
+        let n = self.n;
+        let p = h.levels.len();
+        self.g.iter_mut().for_each(|v| *v = 0.0);
+        let mut scale = 0.0;
+        if stage == p {
+            let xn = norm(&self.sol.x);
+            let rn = h.reg.x_ref.as_ref().map(|r| norm(r)).unwrap_or(0.0);
+            let mut wmax: f64 = 1.0;
+            for j in 0..n {
+                let w = h.reg.weights.as_ref().map(|w| w[j]).unwrap_or(1.0);
+                wmax = wmax.max(w);
+                let r = h.reg.x_ref.as_ref().map(|r| r[j]).unwrap_or(0.0);
+                self.g[j] = w * (self.sol.x[j] - r);
+            }
+            scale = wmax * (xn + rn);
+        } else {
+            let l = &h.levels[stage];
+            let xn = norm(&self.sol.x);
+            for i in 0..l.m {
+                let gr = self.off[stage] + i;
+                if let St::Ls(sd) = self.st[gr] {
+                    let b = match sd {
+                        BoundSide::Upper => l.hi[i],
+                        _ => l.lo[i],
+                    };
+                    let r = self.ax[gr] - b;
+                    let row = l.row(i);
+                    for j in 0..n {
+                        self.g[j] += r * row[j];
+                    }
+                    scale += self.anorm[gr] * (b.abs() + self.anorm[gr] * xn);
+                }
+            }
+            if damping > 0.0 {
+                let d2 = damping * damping;
+                for j in 0..n {
+                    self.g[j] += d2 * (self.sol.x[j] - self.x0[j]);
+                }
+                scale += d2 * (xn + norm(&self.x0));
+            }
+        }
+        scale
+    }
+
+    /// Step of a level stage into `self.dx`.
+    fn level_step(&mut self, h: &Hierarchy, stage: usize, damping: f64) {
+        let n = self.n;
+        let nz = self.cqr.nz();
+        let l = &h.levels[stage];
+        self.wlist.clear();
+        for i in 0..l.m {
+            if let St::Ls(_) = self.st[self.off[stage] + i] {
+                self.wlist.push(i);
+            }
+        }
+        let m = self.wlist.len();
+        self.dx.iter_mut().for_each(|v| *v = 0.0);
+        if nz == 0 || (m == 0 && damping == 0.0) {
+            return;
+        }
+        // gather working rows (n × m, column-major) and residuals
+        for (c, &i) in self.wlist.iter().enumerate() {
+            let gr = self.off[stage] + i;
+            self.gbuf[c * n..(c + 1) * n].copy_from_slice(l.row(i));
+            let b = match self.st[gr] {
+                St::Ls(BoundSide::Upper) => l.hi[i],
+                _ => l.lo[i],
+            };
+            self.resid[c] = b - self.ax[gr];
+            self.cod.rnorm[c] = self.anorm[gr];
+        }
+        // Mᵀ = Zᵀ A_Wᵀ  (nz × m)  — faer matmul, sequential
+        if m > 0 {
+            let z = MatRef::from_column_major_slice(self.cqr.z(), n, nz);
+            let g = MatRef::from_column_major_slice(&self.gbuf[..n * m], n, m);
+            let dst = MatMut::from_column_major_slice_mut(&mut self.cod.mt[..nz * m], nz, m);
+            faer::linalg::matmul::matmul(dst, Accum::Replace, z.transpose(), g, 1.0, Par::Seq);
+            self.cod.factor(nz, m, self.opts.tol_rank);
+        } else {
+            self.cod.factor(nz, 0, self.opts.tol_rank);
+        }
+        let r = self.cod.rank;
+        // damping target e = Vᵀ Zᵀ (x0 − x)
+        if damping > 0.0 {
+            for j in 0..nz {
+                let zc = self.cqr.qcol(self.cqr.rc + j);
+                let mut s = 0.0;
+                for i in 0..n {
+                    s += zc[i] * (self.x0[i] - self.sol.x[i]);
+                }
+                self.e[j] = s;
+            }
+            self.cod.apply_vt(&mut self.e[..nz]);
+        }
+        self.cod.solve_y(&self.resid[..m], damping, &self.e[..r], &mut self.y[..r]);
+        self.u[..r].copy_from_slice(&self.y[..r]);
+        for j in r..nz {
+            self.u[j] = if damping > 0.0 { self.e[j] } else { 0.0 };
+        }
+        self.cod.apply_v(&mut self.u[..nz]);
+        self.z_times_u(nz);
+    }
+
+    fn z_times_u(&mut self, nz: usize) {
+        let n = self.n;
+        let z = MatRef::from_column_major_slice(self.cqr.z(), n, nz);
+        let u = MatRef::from_column_major_slice(&self.u[..nz], nz, 1);
+        let dst = MatMut::from_column_major_slice_mut(&mut self.dx[..n], n, 1);
+        faer::linalg::matmul::matmul(dst, Accum::Replace, z, u, 1.0, Par::Seq);
+    }
+
+    /// Step of the regularization stage: `min ‖S(x + Z z − x_ref)‖²`.
+    fn reg_step(&mut self, h: &Hierarchy) {
+        let n = self.n;
+        let nz = self.cqr.nz();
+        self.dx.iter_mut().for_each(|v| *v = 0.0);
+        if nz == 0 {
+            return;
+        }
+        // e = x_ref − x (weighted)
+        for j in 0..n {
+            let r = h.reg.x_ref.as_ref().map(|r| r[j]).unwrap_or(0.0);
+            let w = h.reg.weights.as_ref().map(|w| w[j]).unwrap_or(1.0);
+            self.g[j] = w * (r - self.sol.x[j]);
+        }
+        for c in 0..nz {
+            self.u[c] = dot(self.cqr.qcol(self.cqr.rc + c), &self.g);
+        }
+        if let Some(w) = &h.reg.weights {
+            // H = Zᵀ W Z
+            let hb = &mut self.hbuf[..nz * nz];
+            for a in 0..nz {
+                let za = self.cqr.qcol(self.cqr.rc + a);
+                for b in a..nz {
+                    let zb = self.cqr.qcol(self.cqr.rc + b);
+                    let mut s = 0.0;
+                    for i in 0..n {
+                        s += za[i] * w[i] * zb[i];
+                    }
+                    hb[a * nz + b] = s;
+                    hb[b * nz + a] = s;
+                }
+            }
+            if !cholesky_solve(hb, nz, &mut self.u[..nz]) {
+                self.u[..nz].iter_mut().for_each(|v| *v = 0.0);
+            }
+        }
+        self.z_times_u(nz);
+    }
+
+    /// Freezes level `stage` at its optimum (slacks become fixed).
+    fn freeze(&mut self, h: &Hierarchy, stage: usize) {
+        let l = &h.levels[stage];
+        let tol_feas = self.opts.tol_feas;
+        let xn = norm(&self.sol.x);
+        // frozen equalities first, then active inequalities
+        for pass in 0..2 {
+            for i in 0..l.m {
+                let gr = self.off[stage] + i;
+                let sd = match self.st[gr] {
+                    St::Ls(sd) => sd,
+                    _ => continue,
+                };
+                let (lo, hi) = (l.lo[i], l.hi[i]);
+                let v = self.ax[gr];
+                let w = row_slack(v, lo, hi);
+                let t = tol_feas * (finite_abs(lo).max(finite_abs(hi)) + self.anorm[gr] * xn);
+                let frozen = sd == BoundSide::Equal || w.abs() > t;
+                if pass == 0 && frozen {
+                    self.side_frozen[gr] = side_code(sd);
+                    self.target[gr] = v;
+                    self.st[gr] = if self.add_to_c(h, gr) { St::FrozenC } else { St::FrozenDep };
+                } else if pass == 1 && !frozen {
+                    self.side_frozen[gr] = side_code(sd);
+                    self.st[gr] = if self.add_to_c(h, gr) { St::Hard(sd) } else { St::Inactive };
+                }
+            }
+        }
+    }
+
+    fn finish(&mut self, h: &Hierarchy, iters: usize, status: Status) {
+        let p = h.levels.len();
+        let nb = self.nb;
+        // multipliers of the final stage
+        self.gradient(h, p, 0.0);
+        self.cqr.multipliers(&self.g, &mut self.mu);
+        for mk in self.sol.multipliers.iter_mut() {
+            mk.iter_mut().for_each(|v| *v = 0.0);
+        }
+        self.sol.bound_multipliers.iter_mut().for_each(|v| *v = 0.0);
+        for pos in 0..self.cqr.rc {
+            let gr = self.cqr.rows[pos];
+            if gr < nb {
+                self.sol.bound_multipliers[gr] = self.mu[pos];
+            } else {
+                let k = self.level_of(gr).unwrap();
+                self.sol.multipliers[k][gr - self.off[k]] = self.mu[pos];
+            }
+        }
+        // slacks, active sets, warm-start memory
+        let x = &self.sol.x;
+        for k in 0..p {
+            let l = &h.levels[k];
+            let mut s2 = 0.0;
+            self.sol.active[k].clear();
+            for i in 0..l.m {
+                let gr = self.off[k] + i;
+                let v = dot(l.row(i), x);
+                let w = row_slack(v, l.lo[i], l.hi[i]);
+                self.sol.slacks[k][i] = w;
+                s2 += w * w;
+                let side = match self.st[gr] {
+                    St::FrozenC | St::FrozenDep => code_side(self.side_frozen[gr]),
+                    St::Hard(sd) | St::Ls(sd) => Some(sd),
+                    _ => None,
+                };
+                self.prev_side[gr] = side.map(side_code).unwrap_or(NO_SIDE);
+                if let Some(sd) = side {
+                    let sd = if l.lo[i] == l.hi[i] { BoundSide::Equal } else { sd };
+                    self.sol.active[k].push(ActiveRow { row: i, bound: sd });
+                }
+            }
+            self.sol.slack_norms[k] = s2.sqrt();
+        }
+        self.sol.active_bounds.clear();
+        for i in 0..nb {
+            let side = match self.st[i] {
+                St::Hard(sd) => Some(sd),
+                St::FrozenC | St::FrozenDep => Some(BoundSide::Equal),
+                _ => None,
+            };
+            self.prev_side[i] = side.map(side_code).unwrap_or(NO_SIDE);
+            if let Some(sd) = side {
+                self.sol.active_bounds.push(ActiveRow { row: i, bound: sd });
+            }
+        }
+        self.prev_x.copy_from_slice(&self.sol.x);
+        self.has_prev = true;
+        self.sol.iterations = iters;
+        self.sol.status = status;
+    }
+}
+
+#[inline]
+fn finite_abs(v: f64) -> f64 {
+    if v.is_finite() { v.abs() } else { 0.0 }
+}
+
+#[inline]
+fn sd_is_eq(lo: f64, hi: f64) -> bool {
+    lo == hi
+}

@@ -1,0 +1,437 @@
+//! The shared orthogonal decomposition used by the active-set solver.
+//!
+//! * [`ConstraintQr`]: `Q` (`n × n`, orthogonal) and `R` (upper triangular) with
+//!   `Cᵀ = Q[:, :r] R`, where `C` stacks every row that is currently a *hard*
+//!   constraint: active bounds, frozen rows of already-solved levels (equalities and
+//!   violated rows at their optimal slack) and their active inequalities. The trailing
+//!   columns `Z = Q[:, r:]` are an orthonormal basis of the free directions left to the
+//!   level being solved. One decomposition is shared by all levels: a row **entering**
+//!   is appended by one Householder reflection of `Z` (O(n·nz)), a row **leaving** is
+//!   removed by a sequence of Givens rotations (O(n·r)). It is never recomputed from
+//!   scratch within a solve.
+//! * [`LevelCod`]: the complete orthogonal decomposition of the current level's
+//!   working rows projected on `Z`, `Π ᵀ (A_W Z) V = [L 0; 0 0]`-style
+//!   (column-pivoted Householder QR of `(A_W Z)ᵀ` with a relative rank threshold,
+//!   then a QR of the trapezoid for rank-deficient / damped levels). It is
+//!   **recomputed** at every active-set iteration of the level (it is small: `m_W × nz`).
+use crate::compare::{dot, norm};
+
+/// `Cᵀ = Q[:, :rc] R`, `Z = Q[:, rc:]`.
+#[derive(Debug, Clone)]
+pub(crate) struct ConstraintQr {
+    pub n: usize,
+    /// `n × n` column-major.
+    pub q: Vec<f64>,
+    /// `n × n` column-major, upper triangular in the leading `rc × rc` block.
+    pub r: Vec<f64>,
+    pub rc: usize,
+    /// Global row id of each column of `Cᵀ`.
+    pub rows: Vec<usize>,
+    work: Vec<f64>,
+    work2: Vec<f64>,
+    work3: Vec<f64>,
+}
+
+impl ConstraintQr {
+    pub fn new(n: usize) -> Self {
+        let mut s = Self { n, q: vec![0.0; n * n], r: vec![0.0; n * n], rc: 0, rows: Vec::with_capacity(n), work: vec![0.0; n], work2: vec![0.0; n], work3: vec![0.0; n] };
+        s.reset();
+        s
+    }
+
+    pub fn reset(&mut self) {
+        let n = self.n;
+        self.q.iter_mut().for_each(|v| *v = 0.0);
+        for i in 0..n {
+            self.q[i * n + i] = 1.0;
+        }
+        self.rc = 0;
+        self.rows.clear();
+    }
+
+    #[inline]
+    pub fn nz(&self) -> usize {
+        self.n - self.rc
+    }
+
+    /// `Z` as a column-major slice (`n × nz`).
+    #[inline]
+    pub fn z(&self) -> &[f64] {
+        &self.q[self.rc * self.n..]
+    }
+
+    #[inline]
+    pub fn qcol(&self, j: usize) -> &[f64] {
+        &self.q[j * self.n..(j + 1) * self.n]
+    }
+
+    /// Appends constraint row `a` (norm `anorm`) if its component in `Z` exceeds
+    /// `tol · anorm`; returns whether it was added (otherwise it is linearly dependent
+    /// on the current hard constraints within the rank tolerance).
+    pub fn try_add(&mut self, a: &[f64], anorm: f64, tol: f64, id: usize) -> bool {
+        let n = self.n;
+        let rc = self.rc;
+        if rc >= n {
+            return false;
+        }
+        for j in 0..n {
+            self.work[j] = dot(&self.q[j * n..(j + 1) * n], a);
+        }
+        let tn = norm(&self.work[rc..n]);
+        if !(tn > tol * anorm) || !tn.is_finite() {
+            return false;
+        }
+        let nz = n - rc;
+        let x0 = self.work[rc];
+        let diag;
+        if nz > 1 {
+            // H = I − τ v vᵀ, v = [1; x[1:]/(x0 − β)], τ = (β − x0)/β  (H x = β e1)
+            let beta = if x0 >= 0.0 { -tn } else { tn };
+            let tau = (beta - x0) / beta;
+            let inv = 1.0 / (x0 - beta);
+            let v = &mut self.work2[..nz];
+            v[0] = 1.0;
+            for l in 1..nz {
+                v[l] = self.work[rc + l] * inv;
+            }
+            // Z ← Z H :  w = Z v ; Z −= τ w vᵀ
+            let w = &mut self.work3[..n];
+            w.iter_mut().for_each(|t| *t = 0.0);
+            let qtail = &mut self.q[rc * n..];
+            for l in 0..nz {
+                let vl = v[l];
+                if vl != 0.0 {
+                    let col = &qtail[l * n..(l + 1) * n];
+                    for i in 0..n {
+                        w[i] += vl * col[i];
+                    }
+                }
+            }
+            for l in 0..nz {
+                let f = tau * v[l];
+                if f != 0.0 {
+                    let col = &mut qtail[l * n..(l + 1) * n];
+                    for i in 0..n {
+                        col[i] -= f * w[i];
+                    }
+                }
+            }
+            diag = beta;
+        } else {
+            diag = x0;
+        }
+        let rcol = &mut self.r[rc * n..(rc + 1) * n];
+        rcol[..rc].copy_from_slice(&self.work[..rc]);
+        rcol[rc] = diag;
+        for t in rcol[rc + 1..].iter_mut() {
+            *t = 0.0;
+        }
+        self.rows.push(id);
+        self.rc += 1;
+        true
+    }
+
+    /// Removes the constraint in column `pos` (Givens re-triangularization).
+    pub fn remove(&mut self, pos: usize) {
+        let n = self.n;
+        let rc = self.rc;
+        debug_assert!(pos < rc);
+        for j in pos..rc - 1 {
+            let (dst, src) = self.r.split_at_mut((j + 1) * n);
+            dst[j * n..j * n + j + 2].copy_from_slice(&src[..j + 2]);
+        }
+        for j in pos..rc - 1 {
+            let a = self.r[j * n + j];
+            let b = self.r[j * n + j + 1];
+            let h = a.hypot(b);
+            if h == 0.0 {
+                continue;
+            }
+            let (c, s) = (a / h, b / h);
+            for col in j..rc - 1 {
+                let rj = self.r[col * n + j];
+                let rj1 = self.r[col * n + j + 1];
+                self.r[col * n + j] = c * rj + s * rj1;
+                self.r[col * n + j + 1] = -s * rj + c * rj1;
+            }
+            self.r[j * n + j + 1] = 0.0;
+            let (qa, qb) = self.q.split_at_mut((j + 1) * n);
+            let qj = &mut qa[j * n..];
+            let qj1 = &mut qb[..n];
+            for i in 0..n {
+                let (u, v) = (qj[i], qj1[i]);
+                qj[i] = c * u + s * v;
+                qj1[i] = -s * u + c * v;
+            }
+        }
+        self.rows.remove(pos);
+        self.rc -= 1;
+    }
+
+    /// Solves `Cᵀ μ = g` in the least-squares sense (`μ = R⁻¹ Q₁ᵀ g`).
+    pub fn multipliers(&self, g: &[f64], mu: &mut [f64]) {
+        let n = self.n;
+        let rc = self.rc;
+        for j in 0..rc {
+            mu[j] = dot(&self.q[j * n..(j + 1) * n], g);
+        }
+        for j in (0..rc).rev() {
+            let mut s = mu[j];
+            for l in j + 1..rc {
+                s -= self.r[l * n + j] * mu[l];
+            }
+            let d = self.r[j * n + j];
+            mu[j] = if d != 0.0 { s / d } else { 0.0 };
+        }
+    }
+}
+
+/// Column-pivoted Householder QR of `Mᵀ = (A_W Z)ᵀ` (`nz × m`, column-major with
+/// leading dimension `nz`) and the least-squares / damped solve built on it.
+#[derive(Debug, Clone)]
+pub(crate) struct LevelCod {
+    /// `nz × m`, factored in place (R on and above the diagonal, reflectors below).
+    pub mt: Vec<f64>,
+    pub tau: Vec<f64>,
+    pub perm: Vec<usize>,
+    /// Row norms `‖a_i‖` of the working rows (permuted along with the columns).
+    pub rnorm: Vec<f64>,
+    cn: Vec<f64>,
+    pub rank: usize,
+    nz: usize,
+    m: usize,
+    /// trapezoid buffer ((m + nz) × nz)
+    t: Vec<f64>,
+    trhs: Vec<f64>,
+}
+
+impl LevelCod {
+    pub fn new(n: usize, mmax: usize) -> Self {
+        Self {
+            mt: vec![0.0; n * mmax.max(1)],
+            tau: vec![0.0; n.min(mmax).max(1)],
+            perm: vec![0; mmax.max(1)],
+            rnorm: vec![0.0; mmax.max(1)],
+            cn: vec![0.0; mmax.max(1)],
+            rank: 0,
+            nz: 0,
+            m: 0,
+            t: vec![0.0; (mmax + n).max(1) * n.max(1)],
+            trhs: vec![0.0; (mmax + n).max(1)],
+        }
+    }
+
+    /// Factors the `nz × m` matrix stored in `mt`; rank decided by the relative
+    /// threshold `remaining column norm ≤ tol · ‖a_i‖`.
+    pub fn factor(&mut self, nz: usize, m: usize, tol: f64) {
+        self.nz = nz;
+        self.m = m;
+        for j in 0..m {
+            self.perm[j] = j;
+            self.cn[j] = norm(&self.mt[j * nz..j * nz + nz]);
+        }
+        let kmax = nz.min(m);
+        let mut rank = 0;
+        for j in 0..kmax {
+            // relative pivoting
+            let mut best = j;
+            let mut bestv = -1.0;
+            for l in j..m {
+                let rn = self.rnorm[l];
+                let v = if rn > 0.0 { self.cn[l] / rn } else { 0.0 };
+                if v > bestv {
+                    bestv = v;
+                    best = l;
+                }
+            }
+            if !(bestv > tol) {
+                break;
+            }
+            if best != j {
+                for i in 0..nz {
+                    self.mt.swap(j * nz + i, best * nz + i);
+                }
+                self.perm.swap(j, best);
+                self.rnorm.swap(j, best);
+                self.cn.swap(j, best);
+            }
+            let col = &mut self.mt[j * nz..j * nz + nz];
+            let xn = norm(&col[j..]);
+            if xn == 0.0 {
+                break;
+            }
+            let x0 = col[j];
+            let beta = if x0 >= 0.0 { -xn } else { xn };
+            let tau = (beta - x0) / beta;
+            let inv = 1.0 / (x0 - beta);
+            for v in col[j + 1..].iter_mut() {
+                *v *= inv;
+            }
+            col[j] = beta;
+            self.tau[j] = tau;
+            let (head, tail) = self.mt.split_at_mut((j + 1) * nz);
+            let vcol = &head[j * nz..];
+            for l in 0..(m - j - 1) {
+                let c = &mut tail[l * nz..(l + 1) * nz];
+                let mut s = c[j];
+                for i in j + 1..nz {
+                    s += vcol[i] * c[i];
+                }
+                s *= tau;
+                c[j] -= s;
+                for i in j + 1..nz {
+                    c[i] -= s * vcol[i];
+                }
+                self.cn[j + 1 + l] = norm(&c[j + 1..nz]);
+            }
+            rank += 1;
+        }
+        self.rank = rank;
+    }
+
+    /// `u ← V u` (`V = H_0 ⋯ H_{r−1}`), `u` of length `nz`.
+    pub fn apply_v(&self, u: &mut [f64]) {
+        let nz = self.nz;
+        for j in (0..self.rank).rev() {
+            self.apply_h(j, u, nz);
+        }
+    }
+    /// `u ← Vᵀ u`.
+    pub fn apply_vt(&self, u: &mut [f64]) {
+        let nz = self.nz;
+        for j in 0..self.rank {
+            self.apply_h(j, u, nz);
+        }
+    }
+    #[inline]
+    fn apply_h(&self, j: usize, u: &mut [f64], nz: usize) {
+        let v = &self.mt[j * nz..(j + 1) * nz];
+        let mut s = u[j];
+        for i in j + 1..nz {
+            s += v[i] * u[i];
+        }
+        s *= self.tau[j];
+        u[j] -= s;
+        for i in j + 1..nz {
+            u[i] -= s * v[i];
+        }
+    }
+
+    /// Solves `min ‖Tᵀ... ‖`: given the residual `s` of the working rows (original
+    /// order, length m) and optionally the damping pair `(d, e1)` (`e1 = (Vᵀe)[:r]`),
+    /// writes `y` (length `rank`) into `y`.
+    pub fn solve_y(&mut self, s: &[f64], damping: f64, e1: &[f64], y: &mut [f64]) {
+        let (nz, m, r) = (self.nz, self.m, self.rank);
+        if r == 0 {
+            return;
+        }
+        // T[i, j] = R[j, i] = mt[i*nz + j]  (j <= min(i, r-1)), rows in pivoted order.
+        if r == m && damping == 0.0 {
+            for i in 0..r {
+                let mut acc = s[self.perm[i]];
+                let ci = &self.mt[i * nz..];
+                for j in 0..i {
+                    acc -= ci[j] * y[j];
+                }
+                y[i] = acc / ci[i];
+            }
+            return;
+        }
+        let mm = if damping > 0.0 { m + r } else { m };
+        let t = &mut self.t[..mm * r];
+        for j in 0..r {
+            let tc = &mut t[j * mm..(j + 1) * mm];
+            for i in 0..m {
+                tc[i] = if j <= i { self.mt[i * nz + j] } else { 0.0 };
+            }
+            for i in m..mm {
+                tc[i] = if i - m == j { damping } else { 0.0 };
+            }
+        }
+        let rhs = &mut self.trhs[..mm];
+        for i in 0..m {
+            rhs[i] = s[self.perm[i]];
+        }
+        for i in m..mm {
+            rhs[i] = damping * e1[i - m];
+        }
+        // Householder QR of t (mm × r), applied to rhs
+        for j in 0..r {
+            let (head, tail) = t.split_at_mut((j + 1) * mm);
+            let col = &mut head[j * mm..];
+            let xn = norm(&col[j..mm]);
+            if xn == 0.0 {
+                continue;
+            }
+            let x0 = col[j];
+            let beta = if x0 >= 0.0 { -xn } else { xn };
+            let tau = (beta - x0) / beta;
+            let inv = 1.0 / (x0 - beta);
+            for v in col[j + 1..mm].iter_mut() {
+                *v *= inv;
+            }
+            col[j] = beta;
+            let apply = |c: &mut [f64]| {
+                let mut sacc = c[j];
+                for i in j + 1..mm {
+                    sacc += col[i] * c[i];
+                }
+                sacc *= tau;
+                c[j] -= sacc;
+                for i in j + 1..mm {
+                    c[i] -= sacc * col[i];
+                }
+            };
+            for l in 0..(r - j - 1) {
+                apply(&mut tail[l * mm..(l + 1) * mm]);
+            }
+            apply(rhs);
+        }
+        for j in (0..r).rev() {
+            let mut acc = rhs[j];
+            for l in j + 1..r {
+                acc -= t[l * mm + j] * y[l];
+            }
+            let d = t[j * mm + j];
+            y[j] = if d != 0.0 { acc / d } else { 0.0 };
+        }
+    }
+}
+
+/// In-place Cholesky (`a` = `k × k` column-major SPD, lower factor) and solve; returns
+/// false if not positive definite.
+pub(crate) fn cholesky_solve(a: &mut [f64], k: usize, b: &mut [f64]) -> bool {
+    for j in 0..k {
+        let mut d = a[j * k + j];
+        for l in 0..j {
+            d -= a[l * k + j] * a[l * k + j];
+        }
+        if !(d > 0.0) {
+            return false;
+        }
+        let d = d.sqrt();
+        a[j * k + j] = d;
+        for i in j + 1..k {
+            let mut s = a[j * k + i];
+            for l in 0..j {
+                s -= a[l * k + i] * a[l * k + j];
+            }
+            a[j * k + i] = s / d;
+        }
+    }
+    for i in 0..k {
+        let mut s = b[i];
+        for l in 0..i {
+            s -= a[l * k + i] * b[l];
+        }
+        b[i] = s / a[i * k + i];
+    }
+    for i in (0..k).rev() {
+        let mut s = b[i];
+        for l in i + 1..k {
+            s -= a[i * k + l] * b[l];
+        }
+        b[i] = s / a[i * k + i];
+    }
+    true
+}

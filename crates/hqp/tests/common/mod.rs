@@ -1,0 +1,109 @@
+//! Shared helpers of the integration tests.
+#![allow(dead_code)]
+use osid_hqp::cascade::{self, CascadeOptions};
+use osid_hqp::compare::level_scale;
+use osid_hqp::random::{random_hierarchy, RandomSpec};
+use osid_hqp::*;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+/// Tolerance of the lexicographic check (relative to each level's data scale).
+pub const LEX_TOL: f64 = 1e-6;
+/// Tolerance below which the cascade counts as *not* worse at a level: its one-sided
+/// band (`1e-8` relative) only ever worsens held levels; `1e-9` separates that from
+/// Clarabel's noise (`1e-10`).
+pub const LEX_TOL_CASCADE_WORSE: f64 = 1e-10;
+/// Slack-vector agreement tolerance (relative to each level's data scale, ∞-norm).
+pub const SLACK_TOL: f64 = 1e-6;
+/// x agreement tolerance (relative to 1 + ‖x‖) where x is unique.
+pub const X_TOL: f64 = 1e-5;
+
+pub fn rng(seed: u64) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(seed)
+}
+
+pub fn norm(v: &[f64]) -> f64 {
+    v.iter().map(|t| t * t).sum::<f64>().sqrt()
+}
+
+#[derive(Default, Debug)]
+pub struct Stats {
+    pub problems: usize,
+    pub cascade_inexact: usize,
+    pub cascade_failed: usize,
+    pub slack_checked: usize,
+    pub x_checked: usize,
+    pub x_not_unique: usize,
+    pub as_better: usize,
+    pub max_iters: usize,
+}
+
+/// Compares the active-set solver with the cascade on one hierarchy; panics with a
+/// description on failure.
+pub fn check_against_cascade(h: &Hierarchy, label: &str, st: &mut Stats) {
+    let mut solver = ActiveSetSolver::new(h, Options::default());
+    let a = solver.solve(h).unwrap().clone();
+    st.problems += 1;
+    st.max_iters = st.max_iters.max(a.iterations);
+    assert_eq!(a.status, Status::Optimal, "{label}: status {:?} after {} iterations", a.status, a.iterations);
+    let c = match cascade::solve(h, &CascadeOptions::default()) {
+        Ok(c) => c,
+        Err(e) => {
+            st.cascade_failed += 1;
+            eprintln!("{label}: cascade failed ({e}); only self-consistency checked");
+            return;
+        }
+    };
+    if c.status != Status::Optimal {
+        // the cascade needed a wider band: it is no longer a valid lexicographic oracle
+        // below the first relaxed level; only record it
+        st.cascade_inexact += 1;
+        return;
+    }
+    let ord = osid_hqp::compare::lexicographic_compare_asym(h, &a.x, &c.x, LEX_TOL, LEX_TOL_CASCADE_WORSE);
+    assert!(ord.a_not_worse(), "{label}: cascade lexicographically better: {ord:?}\nAS norms {:?}\ncascade norms {:?}", a.slack_norms, c.slack_norms);
+    if matches!(ord, LexOrdering::ABetter { .. }) {
+        st.as_better += 1;
+    }
+    if c.status != Status::Optimal {
+        st.cascade_inexact += 1;
+        return;
+    }
+    // slack vectors agree (when the cascade is `Solved`)
+    // the cascade "reaches the precision" when it is lexicographically equivalent to the
+    // active-set solution at the symmetric tolerance LEX_TOL
+    if matches!(lexicographic_compare(h, &a.x, &c.x, LEX_TOL), LexOrdering::Equivalent) {
+        st.slack_checked += 1;
+        let xn = norm(&a.x).max(norm(&c.x));
+        // data norm of the whole hierarchy (max level scale)
+        let s = (0..h.num_levels()).map(|k| level_scale(h, k, xn)).fold(0.0, f64::max);
+        for k in 0..h.num_levels() {
+            for i in 0..h.level(k).rows() {
+                let d = (a.slacks[k][i] - c.slacks[k][i]).abs();
+                assert!(d <= SLACK_TOL * s, "{label}: level {k} row {i} slack {} vs cascade {} (scale {s})", a.slacks[k][i], c.slacks[k][i]);
+            }
+        }
+        let d = norm(&a.x.iter().zip(&c.x).map(|(p, q)| p - q).collect::<Vec<_>>());
+        if d > X_TOL * (1.0 + xn) {
+            // x counts as unique only if the cascade's x does not move when its band is
+            // widened tenfold (otherwise the solution set is numerically flat and the
+            // band selects the point).
+            let o = CascadeOptions { band_rel: 10.0 * CascadeOptions::default().band_rel, retries: 0, ..Default::default() };
+            if let Ok(c2) = cascade::solve(h, &o) {
+                let d2 = norm(&c2.x.iter().zip(&c.x).map(|(p, q)| p - q).collect::<Vec<_>>());
+                if d2 > 0.05 * d {
+                    st.x_not_unique += 1;
+                    return;
+                }
+            }
+            panic!("{label}: x differs by {d} (‖x‖ = {xn})");
+        }
+        st.x_checked += 1;
+    }
+}
+
+pub fn random_case(seed: u64, n: (usize, usize), p: (usize, usize)) -> Hierarchy {
+    let mut r = rng(seed);
+    let spec = RandomSpec::random(&mut r, n, p);
+    random_hierarchy(&mut r, &spec)
+}

@@ -1,0 +1,64 @@
+//! Warm start: after a small perturbation the warm solve equals a cold solve (x and
+//! slack norms to 1e-8 relative) and takes fewer iterations: strictly fewer in ≥ 90 %
+//! of the solves, more in ≤ 1 %, and at most half the iterations in total.
+mod common;
+use common::*;
+use osid_hqp::random::{controller_like, perturb};
+use osid_hqp::*;
+
+#[test]
+fn warm_equals_cold_in_fewer_iterations() {
+    let (mut warm_total, mut cold_total, mut fewer, mut more, mut cases) = (0usize, 0usize, 0usize, 0usize, 0usize);
+    for seed in 0..300u64 {
+        let mut r = rng(seed);
+        let mut h = controller_like(&mut r, seed % 3 != 0);
+        let mut warm = ActiveSetSolver::new(&h, Options::default());
+        warm.solve(&h).unwrap();
+        for _tick in 0..3 {
+            perturb(&mut h, &mut r, 1e-4);
+            let w = warm.solve(&h).unwrap().clone();
+            let mut cold = ActiveSetSolver::new(&h, Options { warm_start: false, ..Default::default() });
+            let c = cold.solve(&h).unwrap().clone();
+            assert_eq!(w.status, Status::Optimal);
+            assert_eq!(c.status, Status::Optimal);
+            // same answer (1e-8 relative on x and on every slack)
+            let xn = 1.0 + norm(&c.x);
+            let dx = norm(&w.x.iter().zip(&c.x).map(|(a, b)| a - b).collect::<Vec<_>>());
+            assert!(dx <= 1e-8 * xn, "seed {seed}: warm x differs by {dx}");
+            for k in 0..h.num_levels() {
+                assert!((w.slack_norms[k] - c.slack_norms[k]).abs() <= 1e-8 * (1.0 + c.slack_norms[k]), "seed {seed} level {k}");
+            }
+            warm_total += w.iterations;
+            cold_total += c.iterations;
+            if w.iterations < c.iterations {
+                fewer += 1;
+            }
+            if w.iterations > c.iterations {
+                more += 1;
+            }
+            cases += 1;
+        }
+    }
+    eprintln!("warm {warm_total} cold {cold_total} iterations over {cases} solves; warm fewer in {fewer}, more in {more}");
+    assert!(2 * warm_total < cold_total, "warm start should at least halve the iterations: {warm_total} vs {cold_total}");
+    assert!(fewer * 10 >= cases * 9, "warm start fewer iterations in only {fewer}/{cases}");
+    assert!(more * 100 <= cases, "warm start needed more iterations in {more}/{cases}");
+}
+
+#[test]
+fn unchanged_problem_needs_one_iteration_per_stage() {
+    let mut r = rng(7);
+    let h = controller_like(&mut r, true);
+    let mut s = ActiveSetSolver::new(&h, Options::default());
+    let c = s.solve(&h).unwrap().clone();
+    let w = s.solve(&h).unwrap().clone();
+    assert!(2 * w.iterations < c.iterations, "warm {} cold {}", w.iterations, c.iterations);
+    s.reset_warm_start();
+    let c2 = s.solve(&h).unwrap().clone();
+    assert_eq!(c2.iterations, c.iterations);
+    // explicit warm start from an active set
+    let mut s2 = ActiveSetSolver::new(&h, Options::default());
+    s2.set_warm_start(&c.active_set(), Some(&c.x));
+    let w2 = s2.solve(&h).unwrap();
+    assert!(w2.iterations < c.iterations);
+}
