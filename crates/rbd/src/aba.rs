@@ -71,11 +71,7 @@ pub fn aba<'d>(model: &Model, data: &'d mut Data, q: &[f64], v: &[f64], tau: &[f
     data.check(model)?;
     check_vector("v", v, model.nv)?;
     check_vector("tau", tau, model.nv)?;
-    if let Some(fe) = f_ext {
-        if fe.len() != model.njoints {
-            return Err(RbdError::WrongLength { what: "f_ext", expected: model.njoints, got: fe.len() });
-        }
-    }
+    crate::rnea::check_fext(model, f_ext)?;
     aba_unchecked(model, data, q, v, tau, f_ext)?;
     Ok(data.ddq.as_slice())
 }

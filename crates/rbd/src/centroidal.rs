@@ -25,7 +25,10 @@ pub fn centroidal_map<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Resul
 
 /// `A_g` from the current placements.
 pub fn centroidal_map_from_placements(model: &Model, data: &mut Data) {
-    for i in 0..model.njoints {
+    // The universe's (fixed) inertia is left out, as in Pinocchio's ccrba (`oYcrb[0] = 0`) and
+    // as in the CoM functions and `Model::total_mass`.
+    data.oYcrb[0] = crate::spatial::Inertia::zero();
+    for i in 1..model.njoints {
         data.oYcrb[i] = data.oMi[i].act_inertia(&model.inertias[i]);
     }
     for i in (1..model.njoints).rev() {

@@ -16,7 +16,11 @@ use crate::spatial::Vec3;
 
 /// Subtree masses and CoMs (world) from the current placements: `data.mass`, `data.com`.
 pub(crate) fn subtree_coms(model: &Model, data: &mut Data) {
-    for i in 0..model.njoints {
+    // The universe's inertia (a fixed base's root link and what is welded to it) does not move
+    // and is left out, as in Pinocchio (`data.mass[0] = 0`) and as in `Model::total_mass`.
+    data.mass[0] = 0.0;
+    data.com[0] = Vec3::zeros();
+    for i in 1..model.njoints {
         let y = &model.inertias[i];
         data.mass[i] = y.mass;
         data.com[i] = data.oMi[i].act_point(&y.lever) * y.mass;

@@ -21,8 +21,9 @@
 //! let mut data = model.create_data();
 //! let q = [0.3];
 //! let tau = rnea(&model, &mut data, &q, &[0.0], &[0.0], None).unwrap()[0];
-//! // Gravity torque of a 1 kg point 0.25 m from a horizontal axis, tilted by 0.3 rad.
-//! assert!((tau - 9.81 * 0.25 * 0.3f64.sin()).abs() < 1e-12);
+//! // Holding torque of a 1 kg point 0.25 m above a horizontal axis, tilted by 0.3 rad about +y:
+//! // gravity's moment about +y is +m g l sin q (it topples the link further), so τ = −m g l sin q.
+//! assert!((tau + 9.81 * 0.25 * 0.3f64.sin()).abs() < 1e-12);
 //! ```
 pub mod aba;
 pub mod centroidal;

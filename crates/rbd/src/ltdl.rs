@@ -19,6 +19,7 @@ const NONE: usize = usize::MAX;
 
 /// Factorizes `data.M` (computed by [`crate::crba`]) in place of a private copy.
 pub fn ltdl_factorize(model: &Model, data: &mut Data) -> Result<()> {
+    data.check(model)?;
     let nv = model.nv;
     let lam = &model.dof_parent;
     let h = &mut data.ltdl;
@@ -65,6 +66,7 @@ pub fn crba_ltdl(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
 }
 
 fn check(model: &Model, data: &Data, n: usize) -> Result<()> {
+    data.check(model)?;
     if !data.ltdl_valid {
         return Err(RbdError::InvalidArgument("mass-matrix factorization not computed (call ltdl_factorize)".into()));
     }

@@ -34,7 +34,7 @@ pub(crate) fn project_force(kind: &JointKind, f: &Force, out: &mut [f64]) {
     }
 }
 
-fn check_fext(model: &Model, f_ext: Option<&[Force]>) -> Result<()> {
+pub(crate) fn check_fext(model: &Model, f_ext: Option<&[Force]>) -> Result<()> {
     if let Some(fe) = f_ext {
         if fe.len() != model.njoints {
             return Err(RbdError::WrongLength { what: "f_ext", expected: model.njoints, got: fe.len() });

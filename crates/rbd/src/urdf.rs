@@ -61,6 +61,11 @@ fn finite3(x: &[f64; 3]) -> bool {
 
 fn parse_robot(text: &str) -> Result<urdf_rs::Robot> {
     // urdf-rs is not documented as panic-free on arbitrary input; never let a panic escape.
+    // The panic hook is process-global: serialise the take/set/restore so that concurrent loads
+    // cannot leave the silent hook installed for good (thread A takes the real hook, B takes A's
+    // silent one, A restores the real one, B then "restores" the silent one).
+    static HOOK_LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    let _guard = HOOK_LOCK.lock().unwrap_or_else(|e| e.into_inner());
     let t = text.to_string();
     let hook = std::panic::take_hook();
     std::panic::set_hook(Box::new(|_| {}));
@@ -360,28 +365,39 @@ fn build(text: &str, urdf_dir: Option<&Path>, opts: &UrdfOptions) -> Result<Mode
     }
     let roots: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).filter(|n| !parent_of.contains_key(n)).collect();
     if roots.is_empty() {
-        return Err(RbdError::NotATree("no root link (the joints form a cycle)".into()));
+        let mut names: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
+        names.sort_unstable();
+        names.truncate(8);
+        return Err(RbdError::NotATree(format!("no root link: the joints form a cycle through links {names:?}")));
     }
     if roots.len() > 1 {
         return Err(RbdError::NotATree(format!("several root links: {roots:?}")));
     }
     // Every link must be reachable from the root (otherwise a cycle hides somewhere).
     {
-        let mut seen = 1usize;
+        let mut reached: std::collections::HashSet<&str> = std::collections::HashSet::new();
+        reached.insert(roots[0]);
         let mut stack = vec![roots[0]];
         while let Some(l) = stack.pop() {
             if let Some(js) = by_parent.get(l) {
                 for &ji in js {
-                    seen += 1;
-                    stack.push(robot.joints[ji].child.link.as_str());
+                    let c = robot.joints[ji].child.link.as_str();
+                    // Links have at most one parent (checked above): no link is reached twice.
+                    if reached.insert(c) {
+                        stack.push(c);
+                    }
                 }
             }
-            if seen > robot.links.len() {
-                break;
-            }
         }
-        if seen != robot.links.len() {
-            return Err(RbdError::NotATree("some links are not connected to the root (cycle)".into()));
+        if reached.len() != robot.links.len() {
+            let mut lost: Vec<&str> =
+                robot.links.iter().map(|l| l.name.as_str()).filter(|n| !reached.contains(n)).collect();
+            lost.sort_unstable();
+            lost.truncate(8);
+            return Err(RbdError::NotATree(format!(
+                "links {lost:?} are not connected to the root link '{}' (their joints form a cycle)",
+                roots[0]
+            )));
         }
     }
     let mut children: HashMap<&str, Vec<usize>> = HashMap::new();

@@ -1,0 +1,1 @@
+<robot name="arm"><link name="base"/><link name="l1"><inertial><mass value="1"/><origin xyz="0 0 0.25"/><inertia ixx="0.01" iyy="0.01" izz="0.001" ixy="0" ixz="0" iyz="0"/></inertial></link><joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="10" velocity="3"/></joint></robot>
