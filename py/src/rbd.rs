@@ -23,11 +23,9 @@ pub(crate) fn vec1<'a>(a: &'a PyReadonlyArray1<'_, f64>) -> std::borrow::Cow<'a,
 
 pub(crate) fn mat_to_py<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArray2<f64>> {
     let out = PyArray2::<f64>::zeros(py, [m.nrows(), m.ncols()], true);
-    {
-        let mut w = out.readwrite();
-        let s = w.as_slice_mut().expect("fresh Fortran array is contiguous");
-        s.copy_from_slice(m.as_slice());
-    }
+    // SAFETY: `out` was just created here (Fortran order, contiguous) and no other reference to
+    // it exists yet, so writing through a raw slice cannot alias.
+    unsafe { out.as_slice_mut() }.expect("fresh Fortran array is contiguous").copy_from_slice(m.as_slice());
     out
 }
 
@@ -311,9 +309,7 @@ fn forward_kinematics(model: &PyModel, data: &mut PyData, q: PyReadonlyArray1<'_
         (Some(v), Some(a)) => rbd::forward_kinematics_va(m, d, &q, &vec1(&v), &vec1(&a)),
         (None, Some(_)) => return Err(err("forward_kinematics: a given without v")),
     }
-    .map_err(err)?;
-    rbd::update_frame_placements(m, d);
-    Ok(())
+    .map_err(err)
 }
 
 /// World placement (4×4) of a frame, after `forward_kinematics`.

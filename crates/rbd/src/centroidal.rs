@@ -12,7 +12,7 @@ use crate::data::Data;
 use crate::error::Result;
 use crate::kinematics::{fk_accelerations, fk_placements, fk_velocities};
 use crate::model::{Model, check_vector};
-use crate::spatial::Force;
+use crate::spatial::{Force, OriginInertia};
 
 /// Centroidal momentum matrix into `data.Ag` (6 × nv); also sets `data.com[0]`.
 pub fn centroidal_map<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d nalgebra::DMatrix<f64>> {
@@ -27,15 +27,17 @@ pub fn centroidal_map<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Resul
 pub fn centroidal_map_from_placements(model: &Model, data: &mut Data) {
     // The universe's (fixed) inertia is left out, as in Pinocchio's ccrba (`oYcrb[0] = 0`) and
     // as in the CoM functions and `Model::total_mass`.
-    data.oYcrb[0] = crate::spatial::Inertia::zero();
+    data.oYcrb[0] = OriginInertia::zero();
     for i in 1..model.njoints {
-        data.oYcrb[i] = data.oMi[i].act_inertia(&model.inertias[i]);
+        let x = &data.oMi[i];
+        data.oYcrb[i] = OriginInertia::from_inertia(&model.inertias[i]).transformed(&x.rotation, &x.translation);
     }
     for i in (1..model.njoints).rev() {
         let p = model.parents[i];
-        data.oYcrb[p] = data.oYcrb[p] + data.oYcrb[i];
+        let yi = data.oYcrb[i];
+        data.oYcrb[p].add_assign(&yi);
     }
-    let c = data.oYcrb[0].lever;
+    let c = data.oYcrb[0].h / data.oYcrb[0].mass;
     data.com[0] = c;
     data.mass[0] = data.oYcrb[0].mass;
     for j in 1..model.njoints {

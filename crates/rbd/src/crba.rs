@@ -23,7 +23,7 @@ pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d nalg
 pub(crate) fn crba_unchecked(model: &Model, data: &mut Data, q: &[f64]) {
     fk_placements(model, data, q);
     for i in 0..model.njoints {
-        data.Ycrb[i] = model.inertias[i];
+        data.Ycrb[i] = crate::spatial::OriginInertia::from_inertia(&model.inertias[i]);
     }
     let mut col = [0.0f64; 6];
     for i in (1..model.njoints).rev() {
@@ -51,8 +51,9 @@ pub(crate) fn crba_unchecked(model: &Model, data: &mut Data, q: &[f64]) {
         }
         let p = model.parents[i];
         if p > 0 {
-            let yc = data.liMi[i].act_inertia(&data.Ycrb[i]);
-            data.Ycrb[p] = data.Ycrb[p] + yc;
+            let x = &data.liMi[i];
+            let yc = data.Ycrb[i].transformed(&x.rotation, &x.translation);
+            data.Ycrb[p].add_assign(&yc);
         }
     }
     // Entries between joints on different branches are structurally zero: they are zero from

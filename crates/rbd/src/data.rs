@@ -1,7 +1,7 @@
 //! [`Data`]: the preallocated workspace of every algorithm. Built once from a [`Model`]; no
 //! algorithm allocates afterwards.
 use crate::model::Model;
-use crate::spatial::{Force, Inertia, Mat6, Motion, SE3, Vec3};
+use crate::spatial::{Force, Mat6, Motion, OriginInertia, SE3, Vec3};
 use nalgebra::{DMatrix, DVector};
 
 /// Workspace and results. Field names follow Pinocchio's `Data` (`oMi`, `liMi`, `v`, `a`, `f`, `M`,
@@ -34,10 +34,10 @@ pub struct Data {
     pub M: DMatrix<f64>,
     /// Forward-dynamics acceleration (after [`crate::aba`]).
     pub ddq: DVector<f64>,
-    /// Composite rigid-body inertias (CRBA), in the joint frames.
-    pub Ycrb: Vec<Inertia>,
-    /// Composite inertias in the world frame (centroidal algorithms).
-    pub oYcrb: Vec<Inertia>,
+    /// Composite rigid-body inertias (CRBA), in the joint frames, about the joint origins.
+    pub Ycrb: Vec<OriginInertia>,
+    /// Composite inertias in the world frame, about the world origin (centroidal algorithms).
+    pub oYcrb: Vec<OriginInertia>,
     /// Joint Jacobians in the world frame, columns `oMi · S_i` (6 × nv).
     pub J: DMatrix<f64>,
     /// Centre of mass of each subtree, world frame (`com[0]` is the whole robot's).
@@ -88,8 +88,8 @@ impl Data {
             g: DVector::zeros(nv),
             M: DMatrix::zeros(nv, nv),
             ddq: DVector::zeros(nv),
-            Ycrb: vec![Inertia::zero(); n],
-            oYcrb: vec![Inertia::zero(); n],
+            Ycrb: vec![OriginInertia::zero(); n],
+            oYcrb: vec![OriginInertia::zero(); n],
             J: DMatrix::zeros(6, nv),
             com: vec![Vec3::zeros(); n],
             mass: vec![0.0; n],

@@ -64,6 +64,28 @@ impl JointKind {
         }
     }
 
+    /// `placement · X_J(q)` without forming `X_J` when the joint allows it: rotations about a
+    /// unit x, y or z axis combine two columns of `placement` (Pinocchio's `JointModelRX/RY/RZ`);
+    /// prismatic joints only shift the translation.
+    #[inline]
+    pub fn placement_times_transform(&self, placement: &SE3, q: &[f64]) -> SE3 {
+        match self {
+            JointKind::Revolute { axis } => {
+                let (s, c) = q[0].sin_cos();
+                rotate_about(placement, axis, c, s)
+            }
+            JointKind::RevoluteUnbounded { axis } => {
+                let n = (q[0] * q[0] + q[1] * q[1]).sqrt();
+                rotate_about(placement, axis, q[0] / n, q[1] / n)
+            }
+            JointKind::Prismatic { axis } => SE3 {
+                rotation: placement.rotation,
+                translation: placement.translation + placement.rotation * (axis * q[0]),
+            },
+            JointKind::FreeFlyer => *placement * self.transform(q),
+        }
+    }
+
     /// Joint velocity `v_J = S q̇` for a one-DoF joint (for the free-flyer, `q̇` is the twist).
     #[inline]
     pub fn motion(&self, qd: &[f64]) -> Motion {
@@ -105,6 +127,28 @@ impl JointKind {
             }
         }
     }
+}
+
+/// `P · Rot(axis, θ)` with `cos θ = c`, `sin θ = s`; a column combination for unit x/y/z axes.
+#[inline]
+fn rotate_about(p: &SE3, axis: &Vec3, c: f64, s: f64) -> SE3 {
+    let r = &p.rotation;
+    let (i, j) = if axis.x == 1.0 && axis.y == 0.0 && axis.z == 0.0 {
+        (1, 2)
+    } else if axis.y == 1.0 && axis.x == 0.0 && axis.z == 0.0 {
+        (2, 0)
+    } else if axis.z == 1.0 && axis.x == 0.0 && axis.y == 0.0 {
+        (0, 1)
+    } else {
+        return SE3 { rotation: r * axis_rotation(axis, c, s), translation: p.translation };
+    };
+    // Rot about the k-th unit axis maps e_i → c e_i + s e_j and e_j → −s e_i + c e_j.
+    let ci = r.column(i).into_owned();
+    let cj = r.column(j).into_owned();
+    let mut out = *r;
+    out.set_column(i, &(ci * c + cj * s));
+    out.set_column(j, &(cj * c - ci * s));
+    SE3 { rotation: out, translation: p.translation }
 }
 
 /// Rotation about the unit `axis` with `cos θ = c`, `sin θ = s` (Rodrigues).

@@ -59,8 +59,7 @@ pub(crate) fn fk_placements(model: &Model, data: &mut Data, q: &[f64]) {
     data.oMi[0] = SE3::identity();
     for i in 1..model.njoints {
         let iq = model.idx_q[i];
-        let xj = model.joints[i].transform(&q[iq..iq + model.nqs[i]]);
-        let li = model.joint_placements[i] * xj;
+        let li = model.joints[i].placement_times_transform(&model.joint_placements[i], &q[iq..iq + model.nqs[i]]);
         data.liMi[i] = li;
         let p = model.parents[i];
         data.oMi[i] = data.oMi[p] * li;

@@ -67,3 +67,67 @@ impl Add for Inertia {
         Inertia { mass: m, lever: c, rotational: rot }
     }
 }
+
+/// Spatial inertia about the frame origin, `(m, h = m c, I_o)` with `I_o = I_c − m [c]×²` — the
+/// form in which composite inertias add by plain sums (CRBA, centroidal map).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OriginInertia {
+    pub mass: f64,
+    pub h: Vec3,
+    pub io: Mat3,
+}
+
+impl OriginInertia {
+    pub fn zero() -> Self {
+        Self { mass: 0.0, h: Vec3::zeros(), io: Mat3::zeros() }
+    }
+    #[inline]
+    pub fn from_inertia(y: &Inertia) -> Self {
+        // I_o = I_c − m [c]×² = I_c + m (|c|² I − c cᵀ)
+        let c = &y.lever;
+        let mut io = y.rotational - (c * c.transpose()) * y.mass;
+        let d = y.mass * c.norm_squared();
+        io[(0, 0)] += d;
+        io[(1, 1)] += d;
+        io[(2, 2)] += d;
+        Self { mass: y.mass, h: c * y.mass, io }
+    }
+    /// Back to `(m, c, I_c)` (zero lever for a massless body).
+    pub fn to_inertia(&self) -> Inertia {
+        if self.mass <= 0.0 {
+            return Inertia { mass: self.mass, lever: Vec3::zeros(), rotational: self.io };
+        }
+        let c = self.h / self.mass;
+        let cx = skew(&c);
+        Inertia { mass: self.mass, lever: c, rotational: self.io + cx * cx * self.mass }
+    }
+    /// Momentum at the origin: `f = m v − h × ω`, `n = I_o ω + h × v`.
+    #[inline]
+    pub fn mul_motion(&self, m: &Motion) -> Force {
+        Force {
+            linear: m.linear * self.mass - self.h.cross(&m.angular),
+            angular: self.io * m.angular + self.h.cross(&m.linear),
+        }
+    }
+    /// Expressed in the parent frame through `X = (R, t)` (child → parent):
+    /// `h' = R h + m t`, `I_o' = R I_o Rᵀ + 2 (t·Rh) I − Rh tᵀ − t (Rh)ᵀ + m (|t|² I − t tᵀ)`.
+    #[inline]
+    pub fn transformed(&self, r: &Mat3, t: &Vec3) -> OriginInertia {
+        let hr = r * self.h;
+        let rio = r * self.io * r.transpose();
+        let th = t.dot(&hr);
+        let tt = t.norm_squared();
+        let mut io = rio - hr * t.transpose() - t * hr.transpose() - (t * t.transpose()) * self.mass;
+        let d = 2.0 * th + self.mass * tt;
+        io[(0, 0)] += d;
+        io[(1, 1)] += d;
+        io[(2, 2)] += d;
+        OriginInertia { mass: self.mass, h: hr + t * self.mass, io }
+    }
+    #[inline]
+    pub fn add_assign(&mut self, o: &OriginInertia) {
+        self.mass += o.mass;
+        self.h += o.h;
+        self.io += o.io;
+    }
+}

@@ -15,7 +15,7 @@ mod se3;
 mod so3;
 
 pub use force::Force;
-pub use inertia::Inertia;
+pub use inertia::{Inertia, OriginInertia};
 pub use motion::Motion;
 pub use se3::SE3;
 pub use so3::{exp3, exp6, log3, log6, skew, quat_exp, quat_to_matrix, rpy_to_matrix};
