@@ -68,3 +68,7 @@ pub use model::{Frame, FrameKind, Geometry, GeometryRole, Model, Shape};
 pub use rnea::{generalized_gravity, nonlinear_effects, rnea};
 pub use spatial::{Force, Inertia, Motion, SE3};
 pub use urdf::UrdfOptions;
+
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;
