@@ -176,14 +176,15 @@ pub fn random_hierarchy<R: Rng>(rng: &mut R, spec: &RandomSpec) -> Hierarchy {
                 hi[i] = target;
             }
         }
+        // the pool keeps unscaled rows so that every level carries exactly its own scale
+        for i in 0..m {
+            pool.push(a[i * n..(i + 1) * n].to_vec());
+        }
         for v in a.iter_mut() {
             *v *= lscale;
         }
         for v in lo.iter_mut().chain(hi.iter_mut()) {
             *v *= lscale;
-        }
-        for i in 0..m {
-            pool.push(a[i * n..(i + 1) * n].to_vec());
         }
         h.push_level_row_major(m, &a, &lo, &hi, &format!("level{k}")).unwrap();
         levels_data.push((a, lo, hi));

@@ -34,6 +34,7 @@ pub struct Stats {
     pub slack_checked: usize,
     pub x_checked: usize,
     pub x_not_unique: usize,
+    pub x_cascade_less_accurate: usize,
     pub as_better: usize,
     pub max_iters: usize,
 }
@@ -95,6 +96,16 @@ pub fn check_against_cascade(h: &Hierarchy, label: &str, st: &mut Stats) {
                     st.x_not_unique += 1;
                     return;
                 }
+            }
+            // the cascade's final stage is the less accurate one if the active-set x has
+            // equivalent slacks and a lower regularization objective
+            let f = |x: &[f64]| -> f64 {
+                let r = h.regularization();
+                (0..h.n()).map(|j| r.weights.as_ref().map_or(1.0, |w| w[j]) * (x[j] - r.x_ref.as_ref().map_or(0.0, |v| v[j])).powi(2)).sum()
+            };
+            if f(&a.x) <= f(&c.x) * (1.0 + 1e-12) {
+                st.x_cascade_less_accurate += 1;
+                return;
             }
             panic!("{label}: x differs by {d} (‖x‖ = {xn})");
         }
