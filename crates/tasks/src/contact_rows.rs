@@ -1,0 +1,157 @@
+//! Per-tick contact quantities: motion-constraint rows `C q̈ = −d` (3.3), the force Jacobian
+//! `J_f` (point Jacobians, 3 rows per point) and the force-constraint rows on the contact's own
+//! forces: unilaterality (3.4) with the ramp cap, friction facets or the sliding equalities.
+use crate::contact::{Contact, ContactGeometry, Friction};
+use crate::task::ContactSlot;
+use nalgebra::{DMatrix, Vector3};
+use osid_rbd::{Data, Model, ReferenceFrame};
+
+/// Margin added to the lower bound of every normal force (N).
+pub const NORMAL_MARGIN: f64 = 1e-7;
+
+/// Tangent basis `(t₁, t₂)` completing the unit normal `n`.
+pub fn tangents(n: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+    let a = if n.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+    let t1 = n.cross(&a).normalize();
+    let t2 = n.cross(&t1);
+    (t1, t2)
+}
+
+/// One contact's rows for the current state.
+#[derive(Clone, Debug, Default)]
+pub struct ContactRows {
+    /// `C` (mc × nv) and `d` (mc): `C q̈ + d = 0`.
+    pub c: DMatrix<f64>,
+    pub d: Vec<f64>,
+    /// `J_f` (3 np × nv): forces enter the dynamics as `J_fᵀ f`.
+    pub jf: DMatrix<f64>,
+    /// Force rows `lo ≤ A f ≤ hi` over this contact's forces (nrows × 3 np).
+    pub af: DMatrix<f64>,
+    pub lo: Vec<f64>,
+    pub hi: Vec<f64>,
+    pub slot: ContactSlot,
+    j6: DMatrix<f64>,
+}
+
+impl ContactRows {
+    /// Fills the rows of `contact` (frame `frame_id`), with the normal-force cap `cap`.
+    /// Needs placements, velocities and bias accelerations in `data`.
+    pub fn update(&mut self, model: &Model, data: &Data, contact: &Contact, frame_id: usize, cap: Option<f64>, offset: usize) {
+        let nv = model.nv;
+        let omf = osid_rbd::frame_placement(model, data, frame_id);
+        let r = omf.rotation;
+        let n = (r * contact.normal).normalize();
+        let (t1, t2) = tangents(&n);
+        let pts_local = contact.points();
+        let np = pts_local.len();
+        let offs: Vec<Vector3<f64>> = pts_local.iter().map(|p| r * p).collect();
+        if self.j6.nrows() != 6 || self.j6.ncols() != nv {
+            self.j6 = DMatrix::zeros(6, nv);
+        }
+        osid_rbd::frame_jacobian_into(model, data, frame_id, ReferenceFrame::LocalWorldAligned, self.j6.as_view_mut());
+        let vel = osid_rbd::frame_velocity(model, data, frame_id, ReferenceFrame::LocalWorldAligned);
+        let acc = osid_rbd::frame_classical_acceleration(model, data, frame_id, ReferenceFrame::LocalWorldAligned);
+        // Point Jacobians J_k = J_v − [p_k]× J_ω (LWA).
+        resize(&mut self.jf, 3 * np, nv);
+        for (k, p) in offs.iter().enumerate() {
+            for col in 0..nv {
+                let w = Vector3::new(self.j6[(3, col)], self.j6[(4, col)], self.j6[(5, col)]);
+                let lin = Vector3::new(self.j6[(0, col)], self.j6[(1, col)], self.j6[(2, col)]) + w.cross(p);
+                for a in 0..3 {
+                    self.jf[(3 * k + a, col)] = lin[a];
+                }
+            }
+        }
+        // Exact classical acceleration of a body point at q̈ = 0: a_o + α × p + ω × (ω × p).
+        let point_drift = |p: &Vector3<f64>| acc.linear + acc.angular.cross(p) + vel.angular.cross(&vel.angular.cross(p));
+        let mc = contact.motion_rows();
+        resize(&mut self.c, mc, nv);
+        self.d.resize(mc, 0.0);
+        if contact.sliding {
+            for col in 0..nv {
+                let jv = Vector3::new(self.j6[(0, col)], self.j6[(1, col)], self.j6[(2, col)]);
+                let jw = Vector3::new(self.j6[(3, col)], self.j6[(4, col)], self.j6[(5, col)]);
+                self.c[(0, col)] = n.dot(&jv);
+                self.c[(1, col)] = t1.dot(&jw);
+                self.c[(2, col)] = t2.dot(&jw);
+            }
+            self.d[0] = n.dot(&acc.linear);
+            self.d[1] = t1.dot(&acc.angular);
+            self.d[2] = t2.dot(&acc.angular);
+        } else if mc == 6 && matches!(contact.geometry, ContactGeometry::Planar { .. }) {
+            self.c.copy_from(&self.j6);
+            for a in 0..3 {
+                self.d[a] = acc.linear[a];
+                self.d[3 + a] = acc.angular[a];
+            }
+        } else {
+            self.c.copy_from(&self.jf);
+            for (k, p) in offs.iter().enumerate() {
+                let dd = point_drift(p);
+                for a in 0..3 {
+                    self.d[3 * k + a] = dd[a];
+                }
+            }
+        }
+        // Force rows.
+        let per = contact.force_rows() / np;
+        resize(&mut self.af, per * np, 3 * np);
+        self.lo.resize(per * np, 0.0);
+        self.hi.resize(per * np, 0.0);
+        let maxn = match cap {
+            Some(c) => c.min(contact.max_normal),
+            None => contact.max_normal,
+        };
+        // A margin of 1e-7 N on the unilateral bound keeps every normal force ≥ 0 although the
+        // solver accepts inactive rows within its relative feasibility tolerance.
+        let minn = contact.min_normal.max(NORMAL_MARGIN.min(0.5 * maxn)).min(maxn);
+        for k in 0..np {
+            let row0 = per * k;
+            for a in 0..3 {
+                self.af[(row0, 3 * k + a)] = n[a];
+            }
+            self.lo[row0] = minn;
+            self.hi[row0] = maxn;
+            if contact.sliding {
+                for a in 0..3 {
+                    self.af[(row0 + 1, 3 * k + a)] = t1[a];
+                    self.af[(row0 + 2, 3 * k + a)] = t2[a];
+                }
+                for j in 1..3 {
+                    self.lo[row0 + j] = 0.0;
+                    self.hi[row0 + j] = 0.0;
+                }
+            } else if let Friction::Pyramid { mu, generators: g } = contact.friction {
+                let generator = |j: usize| {
+                    let th = std::f64::consts::TAU * (j as f64) / (g as f64);
+                    (t1 * th.cos() + t2 * th.sin()) * mu + n
+                };
+                for j in 0..g {
+                    let facet = generator(j).cross(&generator(j + 1)).normalize();
+                    for a in 0..3 {
+                        self.af[(row0 + 1 + j, 3 * k + a)] = facet[a];
+                    }
+                    self.lo[row0 + 1 + j] = 0.0;
+                    self.hi[row0 + 1 + j] = f64::INFINITY;
+                }
+            }
+        }
+        self.slot = ContactSlot {
+            name: contact.name.clone(),
+            offset,
+            num_points: np,
+            points: offs.iter().map(|p| omf.translation + p).collect(),
+            normal: n,
+            t1,
+            t2,
+        };
+    }
+}
+
+fn resize(m: &mut DMatrix<f64>, r: usize, c: usize) {
+    if m.nrows() != r || m.ncols() != c {
+        *m = DMatrix::zeros(r, c);
+    } else {
+        m.fill(0.0);
+    }
+}

@@ -1,0 +1,32 @@
+//! # osid-tasks — the inverse-dynamics stack of tasks
+//!
+//! Each tick the [`Controller`] takes the state `(q, v)`, the contact set and a stack of
+//! prioritized tasks, and returns `q̈`, `τ` and the contact forces that satisfy the dynamics and
+//! the contact conditions exactly and the tasks lexicographically (digest §D2.7–§D2.12).
+//!
+//! * [`contact`]: point, planar and sliding contacts, friction pyramids, force-continuous ramps.
+//! * [`formulation`]: the full `(q̈, τ, f)`, the reduced `(u, ψ)` and the explicit-force `(u, f)`
+//!   formulations (Mansard 2012), all from the same task rows.
+//! * [`tasks`]: SE(3) with selection, CoM, posture, gaze, joint position/velocity limits, torque
+//!   limits and regularization, interpolation, capture point, contact-force tasks.
+//! * Tasks yield rows over their natural quantities ([`task::Space`]) and never see the decision
+//!   vector; the formulation maps them.
+//!
+//! Sign convention: `f` is the environment's reaction on the robot,
+//! `M q̈ + b = Sᵀτ + Σ J_kᵀ f_k`, normal components `≥ 0`.
+pub mod contact;
+pub mod contact_rows;
+pub mod controller;
+pub mod error;
+pub mod formulation;
+pub mod qr;
+pub mod reference;
+pub mod task;
+pub mod tasks;
+
+pub use contact::{Contact, ContactGeometry, Friction, Ramp};
+pub use controller::{ContactForce, ControlOutput, Controller, ControllerOptions, SolveStatus, TaskReport, Timings};
+pub use error::TaskError;
+pub use formulation::Formulation;
+pub use reference::{Gains, Reference, Sample, Se3Sample};
+pub use task::{ContactLayout, Space, Task, TaskContext, TaskRows};

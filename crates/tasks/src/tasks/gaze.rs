@@ -1,0 +1,109 @@
+//! Gaze / visual task (3.55): bring a static 3-D point `P` (world) to the normalized image
+//! position `s* = (x*, y*)` of a pinhole camera frame (z optical axis, x right, y down).
+//!
+//! With `P_c = R_cᵀ (P − p_c) = (X, Y, Z)`, `s = (X/Z, Y/Z)` and the camera's LOCAL twist
+//! `v_c = J_c q̇` (linear first), `ṡ = L v_c` with the point-feature interaction matrix
+//! `L = [−1/Z, 0, x/Z, xy, −(1+x²), y; 0, −1/Z, y/Z, 1+y², −xy, −x]`. At acceleration level
+//! `s̈ = L J_c q̈ + L a_c + L̇ v_c`, with `a_c` the camera's LOCAL spatial acceleration at `q̈ = 0`
+//! (`d/dt(J_local q̇)`) and `L̇` from `ẋ, ẏ` (the rows of `ṡ`) and `Ż = −v_z − Z(ω_x y − ω_y x)`.
+//! Rows: `L J_c q̈ = s̈* − L a_c − L̇ v_c`, `s̈* = −k_p e − k_v ṡ`.
+use crate::error::TaskError;
+use crate::reference::Gains;
+use crate::task::{Space, Task, TaskContext, TaskRows};
+use crate::tasks::resolve_frame;
+use nalgebra::{DMatrix, Matrix2x6, Vector2, Vector3, Vector6};
+use osid_rbd::{Model, ReferenceFrame};
+
+pub struct Gaze {
+    name: String,
+    frame: String,
+    frame_id: usize,
+    pub target_point: Vector3<f64>,
+    pub image_target: Vector2<f64>,
+    pub gains: Gains,
+    err: Vec<f64>,
+    j: DMatrix<f64>,
+}
+
+impl Gaze {
+    pub fn new(name: &str, camera_frame: &str, target_point: Vector3<f64>, gains: Gains) -> Gaze {
+        Gaze {
+            name: name.into(),
+            frame: camera_frame.into(),
+            frame_id: usize::MAX,
+            target_point,
+            image_target: Vector2::zeros(),
+            gains,
+            err: vec![0.0; 2],
+            j: DMatrix::zeros(0, 0),
+        }
+    }
+    pub fn set_target_point(&mut self, p: Vector3<f64>) {
+        self.target_point = p;
+    }
+}
+
+/// Interaction matrix of a point feature.
+pub(crate) fn interaction(x: f64, y: f64, z: f64) -> Matrix2x6<f64> {
+    Matrix2x6::new(-1.0 / z, 0.0, x / z, x * y, -(1.0 + x * x), y, 0.0, -1.0 / z, y / z, 1.0 + y * y, -x * y, -x)
+}
+
+impl Task for Gaze {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn space(&self) -> Space {
+        Space::Motion
+    }
+    fn check(&mut self, model: &Model) -> Result<(), TaskError> {
+        self.frame_id = resolve_frame(model, &self.frame)?;
+        Ok(())
+    }
+    fn compute(&mut self, ctx: &TaskContext<'_>, rows: &mut TaskRows) -> Result<(), TaskError> {
+        let f = self.frame_id;
+        let omc = osid_rbd::frame_placement(ctx.model, ctx.data, f);
+        let pc = omc.act_inv_point(&self.target_point);
+        let z = pc.z;
+        if !(z > 1e-3) {
+            return Err(TaskError::InvalidTask { task: self.name.clone(), reason: format!("target point is behind the camera (depth {z:.3} m)") });
+        }
+        let (x, y) = (pc.x / z, pc.y / z);
+        let l = interaction(x, y, z);
+        let vl = osid_rbd::frame_velocity(ctx.model, ctx.data, f, ReferenceFrame::Local);
+        let fr = &ctx.model.frames[f];
+        let al = fr.placement.act_inv_motion(&ctx.data.a[fr.parent_joint]);
+        let vc = Vector6::new(vl.linear.x, vl.linear.y, vl.linear.z, vl.angular.x, vl.angular.y, vl.angular.z);
+        let ac = Vector6::new(al.linear.x, al.linear.y, al.linear.z, al.angular.x, al.angular.y, al.angular.z);
+        let sd = l * vc;
+        let zd = -vl.linear.z - z * (vl.angular.x * y - vl.angular.y * x);
+        let (xd, yd) = (sd[0], sd[1]);
+        let dz = Matrix2x6::new(1.0 / (z * z), 0.0, -x / (z * z), 0.0, 0.0, 0.0, 0.0, 1.0 / (z * z), -y / (z * z), 0.0, 0.0, 0.0);
+        let dx = Matrix2x6::new(0.0, 0.0, 1.0 / z, y, -2.0 * x, 0.0, 0.0, 0.0, 0.0, 0.0, -y, -1.0);
+        let dy = Matrix2x6::new(0.0, 0.0, 0.0, x, 0.0, 1.0, 0.0, 0.0, 1.0 / z, 2.0 * y, -x, 0.0);
+        let ldot = dz * zd + dx * xd + dy * yd;
+        let drift = l * ac + ldot * vc;
+        let e = Vector2::new(x, y) - self.image_target;
+        let (kp, kv) = self.gains.at(e.norm());
+        if self.j.nrows() != 6 || self.j.ncols() != ctx.model.nv {
+            self.j = DMatrix::zeros(6, ctx.model.nv);
+        }
+        osid_rbd::frame_jacobian_into(ctx.model, ctx.data, f, ReferenceFrame::Local, self.j.as_view_mut());
+        rows.reset(2, ctx.model.nv);
+        for r in 0..2 {
+            for c in 0..ctx.model.nv {
+                let mut s = 0.0;
+                for k in 0..6 {
+                    s += l[(r, k)] * self.j[(k, c)];
+                }
+                rows.a[(r, c)] = s;
+            }
+            rows.set_eq(r, -kp * e[r] - kv * sd[r] - drift[r]);
+        }
+        self.err[0] = e[0];
+        self.err[1] = e[1];
+        Ok(())
+    }
+    fn error(&self) -> &[f64] {
+        &self.err
+    }
+}

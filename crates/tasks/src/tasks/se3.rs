@@ -1,0 +1,140 @@
+//! SE(3) placement task (3.51) with a 6-axis selection mask (4.3).
+//!
+//! Error in world axes, `e = [p − p*; log(R R*ᵀ)∨]` (the sign the digest resolves for
+//! `e = s − s*`), `ė = [ṗ − ṗ*; ω − ω*]`, reference `ë* = ë_ref − k_p e − k_v ė`, and rows
+//! `J_LWA q̈ = ë* − J̇ q̇`. With [`Se3Frame::Local`] all six rows (and the mask) are expressed in the
+//! frame's own axes (premultiplied by `diag(Rᵀ, Rᵀ)`), e.g. "waist height and pitch only".
+use crate::error::TaskError;
+use crate::reference::{Gains, Reference, Se3Sample};
+use crate::task::{Space, Task, TaskContext, TaskRows};
+use crate::tasks::{lwa_jacobian, resolve_frame};
+use nalgebra::{DMatrix, Matrix3, Vector3};
+use osid_rbd::spatial::log3;
+use osid_rbd::{Model, ReferenceFrame, SE3};
+
+/// Axes in which the mask and the rows are expressed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Se3Frame {
+    World,
+    Local,
+}
+
+pub struct Se3 {
+    name: String,
+    frame: String,
+    frame_id: usize,
+    pub reference: Reference<Se3Sample>,
+    pub gains: Gains,
+    /// Selected axes `[x, y, z, rx, ry, rz]`.
+    pub mask: [bool; 6],
+    pub axes: Se3Frame,
+    err: Vec<f64>,
+    j: DMatrix<f64>,
+}
+
+impl Se3 {
+    pub fn new(name: &str, frame: &str, target: SE3, gains: Gains) -> Se3 {
+        Se3 {
+            name: name.into(),
+            frame: frame.into(),
+            frame_id: usize::MAX,
+            reference: Reference::Constant(Se3Sample::constant(target)),
+            gains,
+            mask: [true; 6],
+            axes: Se3Frame::World,
+            err: vec![0.0; 6],
+            j: DMatrix::zeros(0, 0),
+        }
+    }
+    pub fn with_mask(mut self, mask: [bool; 6]) -> Self {
+        self.mask = mask;
+        self
+    }
+    pub fn with_axes(mut self, axes: Se3Frame) -> Self {
+        self.axes = axes;
+        self
+    }
+    pub fn with_reference(mut self, r: Reference<Se3Sample>) -> Self {
+        self.reference = r;
+        self
+    }
+    pub fn set_target(&mut self, target: SE3) {
+        self.reference = Reference::Constant(Se3Sample::constant(target));
+    }
+    pub fn frame(&self) -> &str {
+        &self.frame
+    }
+    fn dim(&self) -> usize {
+        self.mask.iter().filter(|m| **m).count()
+    }
+}
+
+impl Task for Se3 {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn space(&self) -> Space {
+        Space::Motion
+    }
+    fn check(&mut self, model: &Model) -> Result<(), TaskError> {
+        self.frame_id = resolve_frame(model, &self.frame)?;
+        if !self.gains.is_valid() {
+            return Err(TaskError::InvalidTask { task: self.name.clone(), reason: "invalid gains".into() });
+        }
+        if self.dim() == 0 {
+            return Err(TaskError::InvalidTask { task: self.name.clone(), reason: "empty mask".into() });
+        }
+        Ok(())
+    }
+    fn compute(&mut self, ctx: &TaskContext<'_>, rows: &mut TaskRows) -> Result<(), TaskError> {
+        let f = self.frame_id;
+        let omf = osid_rbd::frame_placement(ctx.model, ctx.data, f);
+        let r = self.reference.sample(ctx.t);
+        if !r.pos.is_finite() {
+            return Err(TaskError::NonFinite("SE3 task reference"));
+        }
+        let vel = osid_rbd::frame_velocity(ctx.model, ctx.data, f, ReferenceFrame::LocalWorldAligned);
+        let drift = osid_rbd::frame_classical_acceleration(ctx.model, ctx.data, f, ReferenceFrame::LocalWorldAligned);
+        let ep = omf.translation - r.pos.translation;
+        let eo = log3(&(omf.rotation * r.pos.rotation.transpose()));
+        let dep = vel.linear - r.vel.linear;
+        let deo = vel.angular - r.vel.angular;
+        let en = (ep.norm_squared() + eo.norm_squared()).sqrt();
+        let (kp, kv) = self.gains.at(en);
+        let acc_lin = r.acc.linear - ep * kp - dep * kv - drift.linear;
+        let acc_ang = r.acc.angular - eo * kp - deo * kv - drift.angular;
+        lwa_jacobian(ctx, f, &mut self.j);
+        let rot = match self.axes {
+            Se3Frame::World => Matrix3::identity(),
+            Se3Frame::Local => omf.rotation.transpose(),
+        };
+        let e6 = [rot * ep, rot * eo];
+        let b6 = [rot * acc_lin, rot * acc_ang];
+        rows.reset(self.dim(), ctx.model.nv);
+        let mut i = 0;
+        for k in 0..6 {
+            if !self.mask[k] {
+                continue;
+            }
+            let (blk, ax) = (k / 3, k % 3);
+            // Row = (rot row ax) · J_block.
+            for c in 0..ctx.model.nv {
+                let mut s = 0.0;
+                for l in 0..3 {
+                    s += rot[(ax, l)] * self.j[(3 * blk + l, c)];
+                }
+                rows.a[(i, c)] = s;
+            }
+            rows.set_eq(i, b6[blk][ax]);
+            i += 1;
+        }
+        for k in 0..6 {
+            self.err[k] = e6[k / 3][k % 3];
+        }
+        let _ = Vector3::<f64>::zeros();
+        Ok(())
+    }
+    fn error(&self) -> &[f64] {
+        &self.err
+    }
+}
