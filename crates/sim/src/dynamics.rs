@@ -1,0 +1,112 @@
+//! Reduced-coordinate dynamics pieces of the time stepper.
+//!
+//! Equations of motion with contact impulses `λ` over a step `h` (semi-implicit Euler):
+//! ```text
+//! M(q) (v⁺ − v) = h (τ − b(q, v)) + Jᵀ(q) λ,        q⁺ = q ⊕ h v⁺
+//! ```
+//! `M` comes from CRBA and is factorized `M = Lᵀ D L` (osid-rbd's LTDL), so
+//! `M⁻¹ = B Bᵀ`, `B = L⁻¹ D^{-½}`: the free velocity is `v_free = v + h B Bᵀ (τ − b)` and the
+//! contact response `Δv = B (Bᵀ Jᵀ) λ`.
+//!
+//! * [`contact_jacobian_t`]: columns of `Jᵀ` for a point contact with frame `(n, t₁, t₂)`:
+//!   row `d` of `J` is `dᵀ (J_lin,j + J_ang,j × p)` summed over the joints `j` supporting the
+//!   body, with `(J_lin,j, J_ang,j) = ⁰X_j S_j` (world-frame motion subspace).
+//! * [`rkmk4_step`]: a 4th-order Runge–Kutta–Munthe-Kaas step of the smooth dynamics
+//!   `q̇ = v`, `v̇ = ABA(q, v, τ)` for contact-free steps, with the free-flyer handled on SE(3):
+//!   the stage increments `u` live in the Lie algebra and `u̇ = dexp⁻¹_{−u}(v) ≈ v + ½[u, v] +
+//!   1/12 [u, [u, v]]` (left-trivialised body twist, Pinocchio's `q ⊕ u = q · exp(u)`).
+use crate::collision::Vec3;
+use crate::error::Result;
+use nalgebra::DMatrix;
+use osid_rbd::{Data, JointKind, Model, Motion};
+
+/// An orthonormal tangent basis `(t₁, t₂)` with `t₁ × t₂ = n`.
+pub fn tangent_basis(n: &Vec3) -> (Vec3, Vec3) {
+    let a = if n.x.abs() < 0.6 { Vec3::x() } else if n.y.abs() < 0.6 { Vec3::y() } else { Vec3::z() };
+    let t1 = (a - n * n.dot(&a)).normalize();
+    let t2 = n.cross(&t1);
+    (t1, t2)
+}
+
+/// Writes columns `col0..col0+3` of `Jᵀ` (nv × 3m) for a point `p` (world) on `joint`, with
+/// contact frame `dirs = [n, t₁, t₂]`. Needs `data.oMi`. Columns of dofs not supporting the joint
+/// are set to zero.
+pub fn contact_jacobian_t(model: &Model, data: &Data, joint: usize, p: &Vec3, dirs: &[Vec3; 3], jt: &mut DMatrix<f64>, col0: usize) {
+    for d in 0..3 {
+        jt.column_mut(col0 + d).fill(0.0);
+    }
+    for &j in &model.supports[joint] {
+        let iv = model.idx_v[j];
+        for k in 0..model.nvs[j] {
+            let w = data.oMi[j].act_motion(&model.joints[j].subspace_col(k));
+            let lin = w.linear + w.angular.cross(p);
+            for d in 0..3 {
+                jt[(iv + k, col0 + d)] = dirs[d].dot(&lin);
+            }
+        }
+    }
+}
+
+/// Scratch space of [`rkmk4_step`].
+#[derive(Clone, Debug, Default)]
+pub struct Rk4Work {
+    qs: Vec<f64>,
+    u: Vec<f64>,
+    vs: Vec<f64>,
+    ksum: Vec<f64>,
+    lsum: Vec<f64>,
+    k: Vec<f64>,
+}
+
+fn dexpinv_into(model: &Model, u: &[f64], vel: &[f64], out: &mut [f64]) {
+    out.copy_from_slice(vel);
+    for j in 1..model.njoints {
+        if let JointKind::FreeFlyer = model.joints[j] {
+            let iv = model.idx_v[j];
+            let um = Motion::from_slice(&u[iv..iv + 6]);
+            let vm = Motion::from_slice(&vel[iv..iv + 6]);
+            let a1 = um.cross(&vm);
+            let a2 = um.cross(&a1);
+            let r = vm + a1 * 0.5 + a2 * (1.0 / 12.0);
+            out[iv..iv + 6].copy_from_slice(r.to_vec6().as_slice());
+        }
+    }
+}
+
+/// One RKMK4 step of the contact-free dynamics with constant generalized force `tau` (length nv).
+pub fn rkmk4_step(model: &Model, data: &mut Data, q: &mut [f64], v: &mut [f64], tau: &[f64], h: f64, w: &mut Rk4Work) -> Result<()> {
+    let nv = model.nv;
+    w.qs.resize(model.nq, 0.0);
+    for b in [&mut w.u, &mut w.vs, &mut w.ksum, &mut w.lsum, &mut w.k] {
+        b.resize(nv, 0.0);
+    }
+    w.ksum.fill(0.0);
+    w.lsum.fill(0.0);
+    w.u.fill(0.0);
+    w.vs.copy_from_slice(v);
+    let coef = [0.5, 0.5, 1.0];
+    let weights = [1.0 / 6.0, 2.0 / 6.0, 2.0 / 6.0, 1.0 / 6.0];
+    for s in 0..4 {
+        // Stage s at q_s = q ⊕ u_s, V_s.
+        osid_rbd::integrate(model, q, &w.u, &mut w.qs)?;
+        let a = osid_rbd::aba(model, data, &w.qs, &w.vs, tau, None)?;
+        // K = h dexp⁻¹(u, V), L = h a.
+        dexpinv_into(model, &w.u, &w.vs, &mut w.k);
+        for i in 0..nv {
+            let kk = h * w.k[i];
+            let ll = h * a[i];
+            w.ksum[i] += weights[s] * kk;
+            w.lsum[i] += weights[s] * ll;
+            if s < 3 {
+                w.u[i] = coef[s] * kk;
+                w.vs[i] = v[i] + coef[s] * ll;
+            }
+        }
+    }
+    osid_rbd::integrate(model, q, &w.ksum, &mut w.qs)?;
+    q.copy_from_slice(&w.qs);
+    for i in 0..nv {
+        v[i] += w.lsum[i];
+    }
+    Ok(())
+}
