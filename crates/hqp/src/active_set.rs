@@ -16,6 +16,7 @@
 use crate::compare::{dot, norm, row_slack};
 use crate::error::HqpError;
 use crate::hcod::{cholesky_solve, ConstraintQr, LevelCod};
+use crate::kernels;
 use crate::hierarchy::Hierarchy;
 use faer::{Accum, MatMut, MatRef, Par};
 
@@ -207,6 +208,12 @@ pub struct ActiveSetSolver {
     wlist: Vec<usize>,
     resid: Vec<f64>,
     gbuf: Vec<f64>,
+    /// `Q₁ᵀ A_Wᵀ` at freeze (`n × mmax`).
+    q1a: Vec<f64>,
+    /// global row ids of the working rows (wlist order).
+    wids: Vec<usize>,
+    /// `(stage, rc, m)` of the last level COD, if it is valid for the current C / W.
+    cod_state: Option<(usize, usize, usize)>,
     y: Vec<f64>,
     u: Vec<f64>,
     e: Vec<f64>,
@@ -244,6 +251,9 @@ impl ActiveSetSolver {
             wlist: Vec::new(),
             resid: Vec::new(),
             gbuf: Vec::new(),
+            q1a: Vec::new(),
+            wids: Vec::new(),
+            cod_state: None,
             y: Vec::new(),
             u: Vec::new(),
             e: Vec::new(),
@@ -298,6 +308,8 @@ impl ActiveSetSolver {
         self.wlist = Vec::with_capacity(mmax);
         self.resid = vec![0.0; mmax.max(1)];
         self.gbuf = vec![0.0; n * mmax.max(1)];
+        self.q1a = vec![0.0; n * mmax.max(1)];
+        self.wids = vec![0; mmax.max(1)];
         self.y = vec![0.0; n.max(1)];
         self.u = vec![0.0; n.max(1)];
         self.e = vec![0.0; n.max(1)];
@@ -365,18 +377,6 @@ impl ActiveSetSolver {
             k += 1;
         }
         Some(k)
-    }
-
-    #[inline]
-    fn row_bounds<'h>(&self, h: &'h Hierarchy, gr: usize) -> (f64, f64) {
-        if gr < self.nb {
-            let (lo, hi) = h.bounds.as_ref().unwrap();
-            (lo[gr], hi[gr])
-        } else {
-            let k = self.level_of(gr).unwrap();
-            let i = gr - self.off[k];
-            (h.levels[k].lo[i], h.levels[k].hi[i])
-        }
     }
 
     fn row_vec<'a>(unit: &'a mut [f64], h: &'a Hierarchy, nb: usize, off: &[usize], gr: usize) -> &'a [f64] {
@@ -498,21 +498,27 @@ impl ActiveSetSolver {
             let is_reg = stage == p;
             // refresh a·x of hard rows (drift control) and initialize the level's rows
             let hi_row = if is_reg { self.nrows } else { self.off[stage + 1] };
-            for gr in nb..hi_row {
-                let k = self.level_of(gr).unwrap();
-                let i = gr - self.off[k];
-                self.ax[gr] = dot(h.levels[k].row(i), &self.sol.x);
+            {
+                let kend = if is_reg { p } else { stage + 1 };
+                for k in 0..kend {
+                    let l = &h.levels[k];
+                    let o = self.off[k];
+                    for i in 0..l.m {
+                        self.ax[o + i] = kernels::dot(l.row(i), &self.sol.x);
+                    }
+                }
             }
             for gr in 0..nb {
                 self.ax[gr] = self.sol.x[gr];
             }
             if !is_reg {
                 let l = &h.levels[stage];
+                let xn = norm(&self.sol.x);
                 for i in 0..l.m {
                     let gr = self.off[stage] + i;
                     let (lo, hi) = (l.lo[i], l.hi[i]);
                     let v = self.ax[gr];
-                    let tol = tol_feas * (finite_abs(lo).max(finite_abs(hi)) + self.anorm[gr] * norm(&self.sol.x));
+                    let tol = tol_feas * (finite_abs(lo).max(finite_abs(hi)) + self.anorm[gr] * xn);
                     self.st[gr] = if lo == f64::NEG_INFINITY && hi == f64::INFINITY {
                         St::Free
                     } else if lo == hi {
@@ -554,20 +560,35 @@ impl ActiveSetSolver {
                 let bland = degenerate > 2 * n + 10;
                 let tdir = self.opts.tol_rank;
                 if dxn > 0.0 {
+                    self.rate[..nb].copy_from_slice(&self.dx[..nb]);
+                    let kend = if is_reg { p } else { stage + 1 };
+                    for k in 0..kend {
+                        let l = &h.levels[k];
+                        let o = self.off[k];
+                        for i in 0..l.m {
+                            self.rate[o + i] = kernels::dot(l.row(i), &self.dx);
+                        }
+                    }
+                    let mut kcur = 0usize;
                     for gr in 0..hi_row {
                         let st = self.st[gr];
-                        let rt = if gr < nb { self.dx[gr] } else {
-                            let k = self.level_of(gr).unwrap();
-                            dot(h.levels[k].row(gr - self.off[k]), &self.dx)
-                        };
-                        self.rate[gr] = rt;
+                        let rt = self.rate[gr];
                         let thr = tdir * self.anorm[gr] * dxn;
                         let cand: Option<(f64, BoundSide)> = match st {
                             St::FrozenDep => {
                                 if rt.abs() > thr { Some((0.0, BoundSide::Equal)) } else { None }
                             }
                             St::Inactive => {
-                                let (lo, hi) = self.row_bounds(h, gr);
+                                let (lo, hi) = if gr < nb {
+                                    let (lo, hi) = h.bounds.as_ref().unwrap();
+                                    (lo[gr], hi[gr])
+                                } else {
+                                    while self.off[kcur + 1] <= gr {
+                                        kcur += 1;
+                                    }
+                                    let i = gr - self.off[kcur];
+                                    (h.levels[kcur].lo[i], h.levels[kcur].hi[i])
+                                };
                                 let v = self.ax[gr];
                                 if rt < -thr && lo.is_finite() {
                                     Some(((v - lo).max(0.0) / (-rt), BoundSide::Lower))
@@ -587,12 +608,8 @@ impl ActiveSetSolver {
                             }
                         }
                     }
-                    for gr in 0..hi_row {
-                        self.ax[gr] += alpha * self.rate[gr];
-                    }
-                    for j in 0..n {
-                        self.sol.x[j] += alpha * self.dx[j];
-                    }
+                    kernels::axpy(alpha, &self.rate[..hi_row], &mut self.ax[..hi_row]);
+                    kernels::axpy(alpha, &self.dx, &mut self.sol.x);
                 }
                 if !self.sol.x.iter().all(|v| v.is_finite()) {
                     // numerical breakdown (cannot happen with validated finite data unless
@@ -713,10 +730,7 @@ impl ActiveSetSolver {
                         _ => l.lo[i],
                     };
                     let r = self.ax[gr] - b;
-                    let row = l.row(i);
-                    for j in 0..n {
-                        self.g[j] += r * row[j];
-                    }
+                    kernels::axpy(r, l.row(i), &mut self.g);
                     scale += self.anorm[gr] * (b.abs() + self.anorm[gr] * xn);
                 }
             }
@@ -743,6 +757,7 @@ impl ActiveSetSolver {
             }
         }
         let m = self.wlist.len();
+        self.cod_state = None;
         self.dx.iter_mut().for_each(|v| *v = 0.0);
         if nz == 0 || (m == 0 && damping == 0.0) {
             return;
@@ -757,6 +772,7 @@ impl ActiveSetSolver {
             };
             self.resid[c] = b - self.ax[gr];
             self.cod.rnorm[c] = self.anorm[gr];
+            self.wids[c] = gr;
         }
         // Mᵀ = Zᵀ A_Wᵀ  (nz × m)  — faer matmul, sequential
         if m > 0 {
@@ -765,6 +781,7 @@ impl ActiveSetSolver {
             let dst = MatMut::from_column_major_slice_mut(&mut self.cod.mt[..nz * m], nz, m);
             faer::linalg::matmul::matmul(dst, Accum::Replace, z.transpose(), g, 1.0, Par::Seq);
             self.cod.factor(nz, m, self.opts.tol_rank);
+            self.cod_state = Some((stage, self.cqr.rc, m));
         } else {
             self.cod.factor(nz, 0, self.opts.tol_rank);
         }
@@ -812,9 +829,7 @@ impl ActiveSetSolver {
             let w = h.reg.weights.as_ref().map(|w| w[j]).unwrap_or(1.0);
             self.g[j] = w * (r - self.sol.x[j]);
         }
-        for c in 0..nz {
-            self.u[c] = dot(self.cqr.qcol(self.cqr.rc + c), &self.g);
-        }
+        kernels::gemv_t(self.cqr.z(), n, nz, &self.g, &mut self.u[..nz]);
         if let Some(w) = &h.reg.weights {
             // H = Zᵀ W Z
             let hb = &mut self.hbuf[..nz * nz];
@@ -842,6 +857,44 @@ impl ActiveSetSolver {
         let l = &h.levels[stage];
         let tol_feas = self.opts.tol_feas;
         let xn = norm(&self.sol.x);
+        // Fast path: the last level COD (of `Zᵀ A_Wᵀ`, current Z and W) has full rank:
+        // append all working rows at once with its reflectors (no `Qᵀ a` per row).
+        let nls = (0..l.m).filter(|&i| matches!(self.st[self.off[stage] + i], St::Ls(_))).count();
+        if let Some((s_cod, rc_cod, m_cod)) = self.cod_state {
+            if s_cod == stage && rc_cod == self.cqr.rc && m_cod == nls && self.cod.rank == m_cod && m_cod > 0 {
+                let (n, rc, m) = (self.n, self.cqr.rc, m_cod);
+                if rc > 0 {
+                    let q1 = MatRef::from_column_major_slice(&self.cqr.q[..n * rc], n, rc);
+                    let g = MatRef::from_column_major_slice(&self.gbuf[..n * m], n, m);
+                    let dst = MatMut::from_column_major_slice_mut(&mut self.q1a[..rc * m], rc, m);
+                    faer::linalg::matmul::matmul(dst, Accum::Replace, q1.transpose(), g, 1.0, Par::Seq);
+                }
+                self.cqr.add_block(&self.cod, &self.q1a[..rc * m], &self.wids[..m]);
+                self.cod_state = None;
+                for c in 0..m {
+                    let gr = self.wids[c];
+                    let i = gr - self.off[stage];
+                    let sd = match self.st[gr] {
+                        St::Ls(sd) => sd,
+                        _ => unreachable!(),
+                    };
+                    let (lo, hi) = (l.lo[i], l.hi[i]);
+                    let v = self.ax[gr];
+                    let w = row_slack(v, lo, hi);
+                    let t = tol_feas * (finite_abs(lo).max(finite_abs(hi)) + self.anorm[gr] * xn);
+                    let frozen = sd == BoundSide::Equal || w.abs() > t;
+                    self.side_frozen[gr] = side_code(sd);
+                    if frozen {
+                        self.target[gr] = v;
+                        self.st[gr] = St::FrozenC;
+                    } else {
+                        self.st[gr] = St::Hard(sd);
+                    }
+                }
+                return;
+            }
+        }
+        self.cod_state = None;
         // frozen equalities first, then active inequalities
         for pass in 0..2 {
             for i in 0..l.m {

@@ -14,7 +14,8 @@
 //!   (column-pivoted Householder QR of `(A_W Z)ᵀ` with a relative rank threshold,
 //!   then a QR of the trapezoid for rank-deficient / damped levels). It is
 //!   **recomputed** at every active-set iteration of the level (it is small: `m_W × nz`).
-use crate::compare::{dot, norm};
+use crate::compare::norm;
+use crate::kernels;
 
 /// `Cᵀ = Q[:, :rc] R`, `Z = Q[:, rc:]`.
 #[derive(Debug, Clone)]
@@ -74,9 +75,7 @@ impl ConstraintQr {
         if rc >= n {
             return false;
         }
-        for j in 0..n {
-            self.work[j] = dot(&self.q[j * n..(j + 1) * n], a);
-        }
+        kernels::gemv_t(&self.q, n, n, a, &mut self.work);
         let tn = norm(&self.work[rc..n]);
         if !(tn > tol * anorm) || !tn.is_finite() {
             return false;
@@ -95,27 +94,12 @@ impl ConstraintQr {
                 v[l] = self.work[rc + l] * inv;
             }
             // Z ← Z H :  w = Z v ; Z −= τ w vᵀ
-            let w = &mut self.work3[..n];
-            w.iter_mut().for_each(|t| *t = 0.0);
             let qtail = &mut self.q[rc * n..];
-            for l in 0..nz {
-                let vl = v[l];
-                if vl != 0.0 {
-                    let col = &qtail[l * n..(l + 1) * n];
-                    for i in 0..n {
-                        w[i] += vl * col[i];
-                    }
-                }
+            kernels::gemv_n(qtail, n, v, &mut self.work3[..n]);
+            for t in v.iter_mut() {
+                *t *= tau;
             }
-            for l in 0..nz {
-                let f = tau * v[l];
-                if f != 0.0 {
-                    let col = &mut qtail[l * n..(l + 1) * n];
-                    for i in 0..n {
-                        col[i] -= f * w[i];
-                    }
-                }
-            }
+            kernels::rank1(qtail, n, v, &self.work3[..n]);
             diag = beta;
         } else {
             diag = x0;
@@ -129,6 +113,44 @@ impl ConstraintQr {
         self.rows.push(id);
         self.rc += 1;
         true
+    }
+
+    /// Appends all `m = cod.m` rows factored in `cod` at once, when `cod` is the
+    /// column-pivoted QR of `Zᵀ A_Wᵀ` for the current `Z` and has full column rank:
+    /// `Z ← Z H₀⋯H_{m−1}` (the COD's reflectors) and the new columns of `R` are
+    /// `[Q₁ᵀ a; R_cod[:, j]]` in pivot order. `q1a` holds `Q₁ᵀ A_Wᵀ` (`rc × m`,
+    /// column-major, ld `rc`, unpivoted order); `ids[c]` is the row id of column `c`.
+    pub fn add_block(&mut self, cod: &LevelCod, q1a: &[f64], ids: &[usize]) {
+        let n = self.n;
+        let rc = self.rc;
+        let nz = n - rc;
+        let m = cod.m;
+        debug_assert!(cod.rank == m && cod.nz == nz && m <= nz);
+        for j in 0..m {
+            // reflector j acts on Z columns j..nz
+            let len = nz - j;
+            {
+                let tau = cod.tau[j];
+                let v = &mut self.work2[..len];
+                v[0] = 1.0;
+                v[1..].copy_from_slice(&cod.mt[j * nz + j + 1..(j + 1) * nz]);
+                let zt = &mut self.q[(rc + j) * n..];
+                kernels::gemv_n(zt, n, v, &mut self.work3[..n]);
+                for t in v.iter_mut() {
+                    *t *= tau;
+                }
+                kernels::rank1(zt, n, v, &self.work3[..n]);
+            }
+            let c = cod.perm[j];
+            let rcol = &mut self.r[(rc + j) * n..(rc + j + 1) * n];
+            rcol[..rc].copy_from_slice(&q1a[c * rc..(c + 1) * rc]);
+            rcol[rc..rc + j + 1].copy_from_slice(&cod.mt[j * nz..j * nz + j + 1]);
+            for t in rcol[rc + j + 1..].iter_mut() {
+                *t = 0.0;
+            }
+            self.rows.push(ids[c]);
+        }
+        self.rc += m;
     }
 
     /// Removes the constraint in column `pos` (Givens re-triangularization).
@@ -172,9 +194,7 @@ impl ConstraintQr {
     pub fn multipliers(&self, g: &[f64], mu: &mut [f64]) {
         let n = self.n;
         let rc = self.rc;
-        for j in 0..rc {
-            mu[j] = dot(&self.q[j * n..(j + 1) * n], g);
-        }
+        kernels::gemv_t(&self.q, n, rc, g, mu);
         for j in (0..rc).rev() {
             let mut s = mu[j];
             for l in j + 1..rc {
@@ -198,8 +218,8 @@ pub(crate) struct LevelCod {
     pub rnorm: Vec<f64>,
     cn: Vec<f64>,
     pub rank: usize,
-    nz: usize,
-    m: usize,
+    pub nz: usize,
+    pub m: usize,
     /// trapezoid buffer ((m + nz) × nz)
     t: Vec<f64>,
     trhs: Vec<f64>,
@@ -273,15 +293,9 @@ impl LevelCod {
             let vcol = &head[j * nz..];
             for l in 0..(m - j - 1) {
                 let c = &mut tail[l * nz..(l + 1) * nz];
-                let mut s = c[j];
-                for i in j + 1..nz {
-                    s += vcol[i] * c[i];
-                }
-                s *= tau;
+                let s = tau * (c[j] + kernels::dot(&vcol[j + 1..nz], &c[j + 1..nz]));
                 c[j] -= s;
-                for i in j + 1..nz {
-                    c[i] -= s * vcol[i];
-                }
+                kernels::axpy(-s, &vcol[j + 1..nz], &mut c[j + 1..nz]);
                 self.cn[j + 1 + l] = norm(&c[j + 1..nz]);
             }
             rank += 1;
@@ -306,15 +320,9 @@ impl LevelCod {
     #[inline]
     fn apply_h(&self, j: usize, u: &mut [f64], nz: usize) {
         let v = &self.mt[j * nz..(j + 1) * nz];
-        let mut s = u[j];
-        for i in j + 1..nz {
-            s += v[i] * u[i];
-        }
-        s *= self.tau[j];
+        let s = self.tau[j] * (u[j] + kernels::dot(&v[j + 1..nz], &u[j + 1..nz]));
         u[j] -= s;
-        for i in j + 1..nz {
-            u[i] -= s * v[i];
-        }
+        kernels::axpy(-s, &v[j + 1..nz], &mut u[j + 1..nz]);
     }
 
     /// Solves `min ‖Tᵀ... ‖`: given the residual `s` of the working rows (original

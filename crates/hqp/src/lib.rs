@@ -6,6 +6,7 @@ pub mod cascade;
 pub mod compare;
 pub mod error;
 mod hcod;
+mod kernels;
 pub mod hierarchy;
 pub mod random;
 
