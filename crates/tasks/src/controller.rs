@@ -196,7 +196,9 @@ impl Controller {
             return Err(TaskError::DuplicateContact(contact.name.clone()));
         }
         let frame_id = self.model.frame_id(&contact.frame).map_err(|_| TaskError::UnknownFrame(contact.frame.clone()))?;
-        let peak = 2.0 * self.model.total_mass() * 9.81;
+        // Each point's normal-force cap grows from 0 to m·g / N_points over the ramp (so the
+        // contact's total capacity reaches the robot's weight), then the cap is released.
+        let peak = self.model.total_mass() * 9.81 / contact.num_points() as f64;
         let ramp = if ramp > 0.0 { Ramp::Up { t0: t, duration: ramp, peak } } else { Ramp::None };
         self.contacts.push(ContactEntry { contact, frame_id, ramp, rows: ContactRows::default() });
         Ok(())

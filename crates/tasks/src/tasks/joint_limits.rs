@@ -2,7 +2,9 @@
 //! the actuated accelerations `q̈_a` (rows `[0₆ I]`).
 //!
 //! Position: `(2/Δt²)(q_min − q − q̇Δt) ≤ q̈ ≤ (2/Δt²)(q_max − q − q̇Δt)`, with the preview
-//! `Δt = T_s/λ_s` (here `preview`, default `10 T_s`); velocity: `(q̇_min − q̇)/Δt ≤ q̈ ≤ (q̇_max − q̇)/Δt`.
+//! `Δt = T_s/λ_s` (here `preview`, default `10 T_s`), intersected with the exact one-period bound
+//! `q + q̇ T_s + q̈ T_s² ∈ [q_min, q_max]` of semi-implicit Euler (so a limit is never crossed at
+//! the next sample); velocity: `(q̇_min − q̇)/Δt ≤ q̈ ≤ (q̇_max − q̇)/Δt` (default `Δt = 5 T_s`).
 //! Joints with infinite limits get no row.
 use crate::error::TaskError;
 use crate::task::{Space, Task, TaskContext, TaskRows};
@@ -72,11 +74,24 @@ impl Task for JointPositionLimits {
         let dt = self.preview.unwrap_or(10.0 * ctx.dt);
         let k = 2.0 / (dt * dt);
         rows.reset(self.rows.len(), ctx.model.nv);
+        let ts = ctx.dt;
+        let ks = 1.0 / (ts * ts);
         for (i, &(iq, iv, lo, hi)) in self.rows.iter().enumerate() {
             let (q, v) = (ctx.q[iq], ctx.v[iv]);
             rows.a[(i, iv)] = 1.0;
-            rows.lo[i] = if lo.is_finite() { k * (lo + self.margin - q - v * dt) } else { f64::NEG_INFINITY };
-            rows.hi[i] = if hi.is_finite() { k * (hi - self.margin - q - v * dt) } else { f64::INFINITY };
+            // (3.58) with the preview Δt, intersected with the exact one-period bound of the
+            // semi-implicit Euler integrator, q + q̇ T_s + q̈ T_s² ∈ [q_min, q_max], so that the next
+            // sample never crosses a limit (the preview alone only shapes the braking).
+            rows.lo[i] = if lo.is_finite() {
+                (k * (lo + self.margin - q - v * dt)).max(ks * (lo + self.margin - q - v * ts))
+            } else {
+                f64::NEG_INFINITY
+            };
+            rows.hi[i] = if hi.is_finite() {
+                (k * (hi - self.margin - q - v * dt)).min(ks * (hi - self.margin - q - v * ts))
+            } else {
+                f64::INFINITY
+            };
             if rows.lo[i] > rows.hi[i] {
                 // Limits closer than the margin: aim at the middle.
                 let mid = 0.5 * (rows.lo[i] + rows.hi[i]);
