@@ -5,27 +5,33 @@ use osid_hqp::{ActiveSetSolver, Options};
 use rand::SeedableRng;
 use std::time::Instant;
 
-fn median(v: &mut [f64]) -> f64 {
+/// "median (10th percentile)" — the low percentile is robust to other jobs.
+fn median(v: &mut [f64]) -> String {
     v.sort_by(|a, b| a.partial_cmp(b).unwrap());
-    v[v.len() / 2]
+    format!("{:.1} (p10 {:.1})", v[v.len() / 2], v[v.len() / 10])
 }
 
 fn main() {
     let reps: usize = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(2000);
+    let only = std::env::args().nth(2).unwrap_or_default();
     for (label, reduced) in [("reduced", true), ("full", false)] {
+        if !only.is_empty() && only != label {
+            continue;
+        }
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(42);
         let h = controller_like(&mut rng, reduced);
         let mut s = ActiveSetSolver::new(&h, Options { warm_start: false, ..Default::default() });
         let sol = s.solve(&h).unwrap().clone();
         let sizes: Vec<usize> = (0..h.num_levels()).map(|k| h.level(k).rows()).collect();
         println!("{label}: n = {}, rows {:?}, cold iterations {} per stage {:?}", h.n(), sizes, sol.iterations, sol.level_iterations);
+        let warm_only = std::env::args().nth(3).as_deref() == Some("warm");
         let mut t = Vec::with_capacity(reps);
-        for _ in 0..reps {
+        for _ in 0..if warm_only { 1 } else { reps } {
             let t0 = Instant::now();
             std::hint::black_box(s.solve(&h).unwrap().iterations);
             t.push(t0.elapsed().as_secs_f64() * 1e6);
         }
-        println!("  cold median {:.1} us", median(&mut t));
+        println!("  cold median {} us", median(&mut t));
         let mut hp = h.clone();
         let mut s = ActiveSetSolver::new(&hp, Options::default());
         s.solve(&hp).unwrap();
@@ -47,7 +53,7 @@ fn main() {
             }
         }
         println!(
-            "  warm median {:.1} us, mean iterations {:.2}, per stage {:?}",
+            "  warm median {} us, mean iterations {:.2}, per stage {:?}",
             median(&mut t),
             its as f64 / reps as f64,
             per.iter().map(|v| format!("{:.2}", *v as f64 / reps as f64)).collect::<Vec<_>>()

@@ -13,7 +13,8 @@
 //! side at the sub-problem optimum is switched/dropped (this strictly decreases the
 //! level objective). After the last level, the remaining freedom is resolved by
 //! `min ‖x − x_ref‖²_W` subject to the same hard constraints.
-use crate::compare::{dot, norm, row_slack};
+use crate::compare::{dot, row_slack};
+use crate::kernels::norm;
 use crate::error::HqpError;
 use crate::hcod::{cholesky_solve, ConstraintQr, LevelCod};
 use crate::kernels;
@@ -246,7 +247,7 @@ impl ActiveSetSolver {
             prev_side: Vec::new(),
             prev_x: Vec::new(),
             has_prev: false,
-            cqr: ConstraintQr::new(0),
+            cqr: ConstraintQr::new(0, 0),
             cod: LevelCod::new(0, 0),
             wlist: Vec::new(),
             resid: Vec::new(),
@@ -303,7 +304,7 @@ impl ActiveSetSolver {
         self.prev_x = vec![0.0; n];
         self.has_prev = false;
         let mmax = h.levels.iter().map(|l| l.m).max().unwrap_or(0);
-        self.cqr = ConstraintQr::new(n);
+        self.cqr = ConstraintQr::new(n, mmax);
         self.cod = LevelCod::new(n, mmax);
         self.wlist = Vec::with_capacity(mmax);
         self.resid = vec![0.0; mmax.max(1)];
@@ -499,8 +500,11 @@ impl ActiveSetSolver {
             // refresh a·x of hard rows (drift control) and initialize the level's rows
             let hi_row = if is_reg { self.nrows } else { self.off[stage + 1] };
             {
+                // rows of higher levels are kept up to date by `ax += α·rate`; all rows
+                // are recomputed once more before the regularization stage
+                let kbeg = if is_reg { 0 } else { stage };
                 let kend = if is_reg { p } else { stage + 1 };
-                for k in 0..kend {
+                for k in kbeg..kend {
                     let l = &h.levels[k];
                     let o = self.off[k];
                     for i in 0..l.m {
@@ -746,6 +750,7 @@ impl ActiveSetSolver {
     }
 
     /// Step of a level stage into `self.dx`.
+    #[inline(never)]
     fn level_step(&mut self, h: &Hierarchy, stage: usize, damping: f64) {
         let n = self.n;
         let nz = self.cqr.nz();
@@ -816,6 +821,7 @@ impl ActiveSetSolver {
     }
 
     /// Step of the regularization stage: `min ‖S(x + Z z − x_ref)‖²`.
+    #[inline(never)]
     fn reg_step(&mut self, h: &Hierarchy) {
         let n = self.n;
         let nz = self.cqr.nz();
@@ -853,6 +859,7 @@ impl ActiveSetSolver {
     }
 
     /// Freezes level `stage` at its optimum (slacks become fixed).
+    #[inline(never)]
     fn freeze(&mut self, h: &Hierarchy, stage: usize) {
         let l = &h.levels[stage];
         let tol_feas = self.opts.tol_feas;
@@ -920,6 +927,7 @@ impl ActiveSetSolver {
         }
     }
 
+    #[inline(never)]
     fn finish(&mut self, h: &Hierarchy, iters: usize, status: Status) {
         let p = h.levels.len();
         let nb = self.nb;

@@ -14,8 +14,10 @@
 //!   (column-pivoted Householder QR of `(A_W Z)ᵀ` with a relative rank threshold,
 //!   then a QR of the trapezoid for rank-deficient / damped levels). It is
 //!   **recomputed** at every active-set iteration of the level (it is small: `m_W × nz`).
-use crate::compare::norm;
+use crate::kernels::norm;
 use crate::kernels;
+use faer::linalg::matmul::matmul;
+use faer::{Accum, MatMut, MatRef, Par};
 
 /// `Cᵀ = Q[:, :rc] R`, `Z = Q[:, rc:]`.
 #[derive(Debug, Clone)]
@@ -31,11 +33,30 @@ pub(crate) struct ConstraintQr {
     work: Vec<f64>,
     work2: Vec<f64>,
     work3: Vec<f64>,
+    /// block update buffers: `Y` (`n × mmax`), `T` (`mmax × mmax`), `W` (`n × mmax`)
+    ybuf: Vec<f64>,
+    tbuf: Vec<f64>,
+    wbuf: Vec<f64>,
+    wbuf2: Vec<f64>,
 }
 
 impl ConstraintQr {
-    pub fn new(n: usize) -> Self {
-        let mut s = Self { n, q: vec![0.0; n * n], r: vec![0.0; n * n], rc: 0, rows: Vec::with_capacity(n), work: vec![0.0; n], work2: vec![0.0; n], work3: vec![0.0; n] };
+    pub fn new(n: usize, mmax: usize) -> Self {
+        let mb = mmax.min(n).max(1);
+        let mut s = Self {
+            n,
+            q: vec![0.0; n * n],
+            r: vec![0.0; n * n],
+            rc: 0,
+            rows: Vec::with_capacity(n),
+            work: vec![0.0; n],
+            work2: vec![0.0; n],
+            work3: vec![0.0; n],
+            ybuf: vec![0.0; n * mb],
+            tbuf: vec![0.0; mb * mb],
+            wbuf: vec![0.0; n * mb],
+            wbuf2: vec![0.0; n * mb],
+        };
         s.reset();
         s
     }
@@ -126,10 +147,46 @@ impl ConstraintQr {
         let nz = n - rc;
         let m = cod.m;
         debug_assert!(cod.rank == m && cod.nz == nz && m <= nz);
-        for j in 0..m {
-            // reflector j acts on Z columns j..nz
-            let len = nz - j;
-            {
+        if m >= 3 && n >= 16 {
+            // compact WY: H₀⋯H_{m−1} = I − Y T Yᵀ;  Z ← Z − (Z Y) T Yᵀ  (faer matmuls)
+            let y = &mut self.ybuf[..nz * m];
+            for j in 0..m {
+                let col = &mut y[j * nz..(j + 1) * nz];
+                col[..j].iter_mut().for_each(|t| *t = 0.0);
+                col[j] = 1.0;
+                col[j + 1..].copy_from_slice(&cod.mt[j * nz + j + 1..(j + 1) * nz]);
+            }
+            let t = &mut self.tbuf[..m * m];
+            t.iter_mut().for_each(|v| *v = 0.0);
+            for j in 0..m {
+                let tau = cod.tau[j];
+                // w = Y[:, :j]ᵀ y_j  (y_j is zero above j)
+                for i in 0..j {
+                    self.work[i] = kernels::dot(&y[i * nz + j..(i + 1) * nz], &y[j * nz + j..(j + 1) * nz]);
+                }
+                // T[:j, j] = −τ T[:j, :j] w
+                for i in 0..j {
+                    let mut acc = 0.0;
+                    for l in i..j {
+                        acc += t[l * m + i] * self.work[l];
+                    }
+                    t[j * m + i] = -tau * acc;
+                }
+                t[j * m + j] = tau;
+            }
+            let z = MatRef::from_column_major_slice(&self.q[rc * n..], n, nz);
+            let ym = MatRef::from_column_major_slice(&self.ybuf[..nz * m], nz, m);
+            let w = MatMut::from_column_major_slice_mut(&mut self.wbuf[..n * m], n, m);
+            matmul(w, Accum::Replace, z, ym, 1.0, Par::Seq);
+            let w2 = MatMut::from_column_major_slice_mut(&mut self.wbuf2[..n * m], n, m);
+            let tm = MatRef::from_column_major_slice(&self.tbuf[..m * m], m, m);
+            matmul(w2, Accum::Replace, MatRef::from_column_major_slice(&self.wbuf[..n * m], n, m), tm, 1.0, Par::Seq);
+            let z = MatMut::from_column_major_slice_mut(&mut self.q[rc * n..], n, nz);
+            matmul(z, Accum::Add, MatRef::from_column_major_slice(&self.wbuf2[..n * m], n, m), ym.transpose(), -1.0, Par::Seq);
+        } else {
+            for j in 0..m {
+                // reflector j acts on Z columns j..nz
+                let len = nz - j;
                 let tau = cod.tau[j];
                 let v = &mut self.work2[..len];
                 v[0] = 1.0;
@@ -141,6 +198,8 @@ impl ConstraintQr {
                 }
                 kernels::rank1(zt, n, v, &self.work3[..n]);
             }
+        }
+        for j in 0..m {
             let c = cod.perm[j];
             let rcol = &mut self.r[(rc + j) * n..(rc + j + 1) * n];
             rcol[..rc].copy_from_slice(&q1a[c * rc..(c + 1) * rc]);
@@ -180,11 +239,7 @@ impl ConstraintQr {
             let (qa, qb) = self.q.split_at_mut((j + 1) * n);
             let qj = &mut qa[j * n..];
             let qj1 = &mut qb[..n];
-            for i in 0..n {
-                let (u, v) = (qj[i], qj1[i]);
-                qj[i] = c * u + s * v;
-                qj1[i] = -s * u + c * v;
-            }
+            kernels::rot(c, s, &mut qj[..n], qj1);
         }
         self.rows.remove(pos);
         self.rc -= 1;
@@ -217,6 +272,8 @@ pub(crate) struct LevelCod {
     /// Row norms `‖a_i‖` of the working rows (permuted along with the columns).
     pub rnorm: Vec<f64>,
     cn: Vec<f64>,
+    /// column norms at their last explicit computation (for the downdate test)
+    cn0: Vec<f64>,
     pub rank: usize,
     pub nz: usize,
     pub m: usize,
@@ -233,6 +290,7 @@ impl LevelCod {
             perm: vec![0; mmax.max(1)],
             rnorm: vec![0.0; mmax.max(1)],
             cn: vec![0.0; mmax.max(1)],
+            cn0: vec![0.0; mmax.max(1)],
             rank: 0,
             nz: 0,
             m: 0,
@@ -243,12 +301,14 @@ impl LevelCod {
 
     /// Factors the `nz × m` matrix stored in `mt`; rank decided by the relative
     /// threshold `remaining column norm ≤ tol · ‖a_i‖`.
+    #[inline(never)]
     pub fn factor(&mut self, nz: usize, m: usize, tol: f64) {
         self.nz = nz;
         self.m = m;
         for j in 0..m {
             self.perm[j] = j;
             self.cn[j] = norm(&self.mt[j * nz..j * nz + nz]);
+            self.cn0[j] = self.cn[j];
         }
         let kmax = nz.min(m);
         let mut rank = 0;
@@ -274,6 +334,7 @@ impl LevelCod {
                 self.perm.swap(j, best);
                 self.rnorm.swap(j, best);
                 self.cn.swap(j, best);
+                self.cn0.swap(j, best);
             }
             let col = &mut self.mt[j * nz..j * nz + nz];
             let xn = norm(&col[j..]);
@@ -296,7 +357,19 @@ impl LevelCod {
                 let s = tau * (c[j] + kernels::dot(&vcol[j + 1..nz], &c[j + 1..nz]));
                 c[j] -= s;
                 kernels::axpy(-s, &vcol[j + 1..nz], &mut c[j + 1..nz]);
-                self.cn[j + 1 + l] = norm(&c[j + 1..nz]);
+                // downdate the remaining column norm (LAPACK xLAQP2 style), recompute
+                // when cancellation makes the downdate inaccurate
+                let old = self.cn[j + 1 + l];
+                let t = if old > 0.0 { c[j].abs() / old } else { 0.0 };
+                let f = (1.0 - t * t).max(0.0);
+                let o0 = self.cn0[j + 1 + l];
+                if old == 0.0 || f * (old / o0) * (old / o0) <= 1e-4 {
+                    let v = norm(&c[j + 1..nz]);
+                    self.cn[j + 1 + l] = v;
+                    self.cn0[j + 1 + l] = v;
+                } else {
+                    self.cn[j + 1 + l] = old * f.sqrt();
+                }
             }
             rank += 1;
         }
@@ -328,6 +401,7 @@ impl LevelCod {
     /// Solves `min ‖Tᵀ... ‖`: given the residual `s` of the working rows (original
     /// order, length m) and optionally the damping pair `(d, e1)` (`e1 = (Vᵀe)[:r]`),
     /// writes `y` (length `rank`) into `y`.
+    #[inline(never)]
     pub fn solve_y(&mut self, s: &[f64], damping: f64, e1: &[f64], y: &mut [f64]) {
         let (nz, m, r) = (self.nz, self.m, self.rank);
         if r == 0 {

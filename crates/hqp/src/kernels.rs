@@ -104,6 +104,30 @@ mod avx {
         }
     }
 
+    #[target_feature(enable = "avx2,fma")]
+    pub unsafe fn rot(c: f64, s: f64, x: &mut [f64], y: &mut [f64]) {
+        let n = x.len().min(y.len());
+        let (px, py) = (x.as_mut_ptr(), y.as_mut_ptr());
+        let vc = _mm256_set1_pd(c);
+        let vs = _mm256_set1_pd(s);
+        let mut i = 0;
+        unsafe {
+            while i + 4 <= n {
+                let a = _mm256_loadu_pd(px.add(i));
+                let b = _mm256_loadu_pd(py.add(i));
+                _mm256_storeu_pd(px.add(i), _mm256_fmadd_pd(vc, a, _mm256_mul_pd(vs, b)));
+                _mm256_storeu_pd(py.add(i), _mm256_fmsub_pd(vc, b, _mm256_mul_pd(vs, a)));
+                i += 4;
+            }
+            while i < n {
+                let (a, b) = (*px.add(i), *py.add(i));
+                *px.add(i) = c * a + s * b;
+                *py.add(i) = -s * a + c * b;
+                i += 1;
+            }
+        }
+    }
+
     /// `out[j] = dot(cols[j], v)` for the `k` columns (leading dimension `ld`).
     #[target_feature(enable = "avx2,fma")]
     pub unsafe fn gemv_t(cols: &[f64], ld: usize, k: usize, v: &[f64], out: &mut [f64]) {
@@ -131,6 +155,20 @@ mod avx {
                 unsafe { axpy(-fl, w, &mut cols[l * ld..(l + 1) * ld]) };
             }
         }
+    }
+}
+
+/// Plane rotation `(x, y) ← (c x + s y, −s x + c y)`.
+#[inline]
+pub(crate) fn rot(c: f64, s: f64, x: &mut [f64], y: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if has_fma() {
+        return unsafe { avx::rot(c, s, x, y) };
+    }
+    for (u, v) in x.iter_mut().zip(y.iter_mut()) {
+        let (a, b) = (*u, *v);
+        *u = c * a + s * b;
+        *v = -s * a + c * b;
     }
 }
 
@@ -210,5 +248,19 @@ mod tests {
                 assert!((y[i] - (b[i] + 0.3 * a[i])).abs() < 1e-14);
             }
         }
+    }
+}
+
+/// Euclidean norm: `sqrt(a·a)` with the fast kernel, falling back to the scaled
+/// two-pass norm when the sum of squares could have over- or underflowed.
+#[inline]
+pub(crate) fn norm(a: &[f64]) -> f64 {
+    let s = dot(a, a);
+    if s.is_finite() && s > 1e-280 {
+        s.sqrt()
+    } else if s == 0.0 && a.iter().all(|v| *v == 0.0) {
+        0.0
+    } else {
+        crate::compare::norm(a)
     }
 }
