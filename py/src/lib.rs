@@ -3,10 +3,12 @@ use pyo3::prelude::*;
 
 mod hqp;
 mod rbd;
+mod tasks;
 
 #[pymodule]
 fn _osid(m: &Bound<'_, PyModule>) -> PyResult<()> {
     rbd::register(m)?;
     hqp::register(m)?;
+    tasks::register(m)?;
     Ok(())
 }

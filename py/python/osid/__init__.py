@@ -1,12 +1,18 @@
 """osid: whole-body motion generation by hierarchical operational-space inverse dynamics.
 
 Rigid-body dynamics (Pinocchio's conventions: q = [p, quat(x,y,z,w), joints], v = [v, ω] in the
-base frame, spatial vectors linear first) and the hierarchical QP solver (`osid.hqp`).
+base frame, spatial vectors linear first), the hierarchical QP solver (`osid.hqp`) and the
+inverse-dynamics controller (`Controller`, `PlanarContact`, `PointContact`; tasks in `osid.tasks`).
 """
 from ._osid import (  # noqa: F401
+    Contact,
+    ControlResult,
+    Controller,
     Data,
     Model,
     OsidError,
+    PlanarContact,
+    PointContact,
     aba,
     apply_b,
     center_of_mass,
@@ -34,5 +40,6 @@ from ._osid import (  # noqa: F401
     rnea,
 )
 from . import hqp  # noqa: F401
+from . import tasks  # noqa: F401
 
 __all__ = [n for n in dir() if not n.startswith("_")]

@@ -1,0 +1,410 @@
+"""Tests of the osid controller binding (osid.Controller, contacts, osid.tasks).
+
+Every solve is checked with osid's own rigid-body functions: the dynamics residual
+M q̈ + b − Sᵀτ − Σ J_kᵀ f_k, the normal forces, and the vertical force balance m (g + c̈_z).
+"""
+import os
+
+import numpy as np
+import pytest
+
+import osid
+from osid import tasks
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+URDF = os.path.join(ROOT, "robots", "hrp2c", "hrp2c.urdf")
+LX, LY = 0.24, 0.136
+CORNERS = np.array([[LX / 2, LY / 2, 0.0], [-LX / 2, LY / 2, 0.0], [-LX / 2, -LY / 2, 0.0], [LX / 2, -LY / 2, 0.0]])
+FORMULATIONS = ["full", "reduced", "reduced_explicit"]
+G = 9.81
+
+
+@pytest.fixture(scope="module")
+def model():
+    return osid.Model.from_urdf(URDF, package_dirs=[os.path.join(ROOT, "robots")])
+
+
+def standing(model):
+    q = osid.neutral(model)
+    for side in "RL":
+        for j, val in (("JOINT2", -0.3), ("JOINT3", 0.6), ("JOINT4", -0.3)):
+            q[model.idx_q[model.joint_id(f"{side}LEG_{j}")]] = val
+    data = model.create_data()
+    osid.forward_kinematics(model, data, q)
+    q[2] -= osid.frame_placement(model, data, "r_sole")[2, 3]
+    return q
+
+
+def placement(model, q, frame):
+    data = model.create_data()
+    osid.forward_kinematics(model, data, q)
+    return osid.frame_placement(model, data, frame)
+
+
+def com_of(model, q):
+    return osid.center_of_mass(model, model.create_data(), q)
+
+
+def make_controller(model, q, formulation, hand_kp=30.0, friction=None):
+    ctrl = osid.Controller(model, formulation=formulation, dt=1e-3)
+    ctrl.add_contact(osid.PlanarContact("right_foot", "r_sole", CORNERS, mu=friction))
+    ctrl.add_contact(osid.PlanarContact("left_foot", "l_sole", CORNERS, mu=friction))
+    ctrl.push(tasks.Com("com", com_of(model, q) + [0.01, 0.0, -0.01], kp=50.0), level=1)
+    target = placement(model, q, "r_wrist").copy()
+    target[0, 3] += 0.05
+    ctrl.push(tasks.SE3("hand", "r_wrist", target, kp=hand_kp), level=2)
+    ctrl.push(tasks.Posture("posture", target=q[7:], kp=10.0), level=3)
+    ctrl.push(tasks.ForceRegularization("forces"), level=4)
+    return ctrl
+
+
+def point_jacobians(model, q, contact_frames):
+    """World-axes Jacobians (3×nv) of every contact point, in force-stacking order."""
+    data = model.create_data()
+    osid.forward_kinematics(model, data, q)
+    out = []
+    for _, frame, corners in contact_frames:
+        oMf = osid.frame_placement(model, data, frame)
+        J = osid.frame_jacobian(model, data, frame, "local_world_aligned")
+        for c in corners:
+            p = oMf[:3, :3] @ c  # offset of the point from the frame origin, world axes
+            px = np.array([[0.0, -p[2], p[1]], [p[2], 0.0, -p[0]], [-p[1], p[0], 0.0]])
+            out.append(J[:3] - px @ J[3:])
+    return out
+
+
+def check_solution(model, q, v, res, contact_frames):
+    nv = model.nv
+    data = model.create_data()
+    M = osid.crba(model, data, q)
+    b = osid.nonlinear_effects(model, data, q, v)
+    tau_full = np.concatenate([np.zeros(6), res.tau])
+    jacs = point_jacobians(model, q, contact_frames)
+    f = res.f.reshape(-1, 3)
+    assert f.shape[0] == len(jacs)
+    jtf = sum(J.T @ fk for J, fk in zip(jacs, f))
+    mq = M @ res.qdd
+    r = mq + b - tau_full - jtf
+    scale = max(np.abs(mq).max(), np.abs(b).max(), np.abs(tau_full).max(), np.abs(jtf).max())
+    assert np.abs(r).max() <= 1e-8 * (1.0 + scale), f"dynamics residual {np.abs(r).max():.3e} (scale {scale:.1f})"
+    # Contact points do not accelerate (planar, non-sliding contacts): J a + J̇ v = 0 is checked via
+    # the classical acceleration of the sole frames.
+    for _, frame, _ in contact_frames:
+        osid.forward_kinematics(model, data, q, v, res.qdd)
+        acc = osid.frame_classical_acceleration(model, data, frame, "local_world_aligned")
+        assert np.abs(acc).max() <= 1e-7, f"{frame} accelerates: {acc}"
+    # Forces: normal components ≥ 0, the dicts agree with the stacked vector.
+    for name, fn in res.normal_forces.items():
+        assert fn.shape == (4,) and res.forces[name].shape == (4, 3)
+        assert fn.min() >= -1e-9, f"{name}: normal force {fn.min():.3e}"
+    assert list(res.forces) == [n for n, _, _ in contact_frames]
+    stacked = np.concatenate([res.forces[n] for n, _, _ in contact_frames])
+    np.testing.assert_allclose(stacked, f, rtol=0, atol=1e-12)
+    # Vertical balance: Σ f_z = m (g + c̈_z).
+    osid.center_of_mass(model, data, q, v, res.qdd)
+    mass = model.mass
+    expected = mass * (G + data.acom[2])
+    assert abs(f[:, 2].sum() - expected) <= 1e-6 * expected, f"Σf_z = {f[:, 2].sum():.9f}, m(g + c̈_z) = {expected:.9f}"
+    assert res.qdd.shape == (nv,) and res.tau.shape == (nv - 6,)
+    assert res.qdd.dtype == np.float64 and res.f.dtype == np.float64
+
+
+SOLES = [("right_foot", "r_sole", CORNERS), ("left_foot", "l_sole", CORNERS)]
+
+
+@pytest.mark.parametrize("formulation", FORMULATIONS)
+def test_solve_is_exact_for_every_formulation(model, formulation):
+    q = standing(model)
+    rng = np.random.default_rng(3)
+    for k, v in enumerate([np.zeros(model.nv), 0.3 * rng.uniform(-1, 1, model.nv)]):
+        ctrl = make_controller(model, q, formulation)
+        assert ctrl.formulation == formulation
+        res = ctrl.solve(q, v, 0.0)
+        assert res.status in ("optimal", "infeasible")
+        assert res.status == "optimal" or all(lvl is not None and lvl >= 2 for lvl, _, _ in res.infeasible), res.infeasible
+        check_solution(model, q, v, res, SOLES)
+        # Results by name.
+        assert set(res.forces) == {"right_foot", "left_foot"}
+        assert set(res.normal_forces) == {"right_foot", "left_foot"}
+        for d in (res.slacks, res.slack_norms, res.errors, res.levels):
+            assert set(d) == {"com", "hand", "posture", "forces"}
+        assert res.levels == {"com": 1, "hand": 2, "posture": 3, "forces": 4}
+        assert res.errors["hand"].shape == (6,) and res.errors["com"].shape == (3,)
+        assert res.errors["posture"].shape == (model.nv - 6,)
+        assert res.slacks["hand"].shape == (6,)
+        np.testing.assert_allclose(res.errors["hand"][:3], [-0.05, 0.0, 0.0], atol=1e-12)
+        np.testing.assert_allclose(res.errors["com"], [-0.01, 0.0, 0.01], atol=1e-12)
+        assert res.slack_norms["com"] <= 1e-8
+        assert res.iterations >= 0 and res.n_variables > 0
+        assert set(res.timings) == {"rbd_us", "formulation_us", "solve_us", "total_us"}
+        assert res.timings["total_us"] > 0
+
+
+def test_formulations_agree(model):
+    q = standing(model)
+    v = 0.2 * np.random.default_rng(5).uniform(-1, 1, model.nv)
+    res = {f: make_controller(model, q, f).solve(q, v, 0.0) for f in FORMULATIONS}
+    full = res["full"]
+    for f in ("reduced", "reduced_explicit"):
+        np.testing.assert_allclose(res[f].qdd, full.qdd, atol=1e-6)
+        np.testing.assert_allclose(res[f].tau, full.tau, atol=1e-6 * (1 + np.abs(full.tau).max()))
+        np.testing.assert_allclose(res[f].f, full.f, atol=1e-6 * (1 + np.abs(full.f).max()))
+    assert res["full"].n_variables > res["reduced_explicit"].n_variables > res["reduced"].n_variables
+
+
+@pytest.mark.parametrize("formulation", FORMULATIONS)
+def test_closed_loop_hand_error_decreases(model, formulation):
+    q = standing(model)
+    v = np.zeros(model.nv)
+    dt = 1e-3
+    ctrl = make_controller(model, q, formulation, hand_kp=100.0, friction=0.8)
+    norms = []
+    for k in range(300):
+        res = ctrl.solve(q, v, k * dt)
+        if k % 50 == 0:
+            check_solution(model, q, v, res, SOLES)
+        norms.append(np.linalg.norm(res.errors["hand"]))
+        v = v + res.qdd * dt
+        q = osid.integrate(model, q, v * dt)
+    assert norms[0] == pytest.approx(0.05, abs=1e-9)
+    assert norms[-1] < 0.3 * norms[0], norms[::50]
+    assert all(b < a for a, b in zip(norms[::50], norms[50::50])), norms[::50]
+    # The feet stayed put.
+    for frame in ("r_sole", "l_sole"):
+        assert abs(placement(model, q, frame)[2, 3]) < 1e-5
+
+
+def test_set_target_set_level_remove(model):
+    q = standing(model)
+    ctrl = make_controller(model, q, "reduced")
+    oMh = placement(model, q, "r_wrist")
+    ctrl.set_target("hand", oMh)  # the current placement: zero error
+    res = ctrl.solve(q, np.zeros(model.nv))
+    np.testing.assert_allclose(res.errors["hand"], 0.0, atol=1e-12)
+    assert ctrl.level("hand") == 2 and res.levels["hand"] == 2
+    c = com_of(model, q)
+    ctrl.set_target("com", c + [0.0, 0.02, 0.0])
+    np.testing.assert_allclose(ctrl.solve(q, np.zeros(model.nv)).errors["com"], [0.0, -0.02, 0.0], atol=1e-12)
+    target = q[7:].copy()
+    target[0] += 0.1
+    ctrl.set_target("posture", target)
+    assert ctrl.solve(q, np.zeros(model.nv)).errors["posture"][0] == pytest.approx(-0.1)
+    # A bad target keeps the old task.
+    with pytest.raises(osid.OsidError, match="length"):
+        ctrl.set_target("posture", target[:-1])
+    with pytest.raises(osid.OsidError, match="4x4"):
+        ctrl.set_target("hand", np.eye(3))
+    with pytest.raises(osid.OsidError, match="no target"):
+        ctrl.set_target("forces", 1.0)
+    with pytest.raises(osid.OsidError, match="unknown task"):
+        ctrl.set_target("nope", c)
+    assert ctrl.has_task("posture") and ctrl.level("posture") == 3
+    ctrl.set_level("hand", 5)
+    assert dict(ctrl.tasks)["hand"] == 5
+    assert ctrl.solve(q, np.zeros(model.nv)).levels["hand"] == 5
+    ctrl.remove("hand")
+    assert not ctrl.has_task("hand")
+    assert "hand" not in ctrl.solve(q, np.zeros(model.nv)).errors
+    with pytest.raises(osid.OsidError, match="unknown task"):
+        ctrl.remove("hand")
+    with pytest.raises(osid.OsidError, match="unknown task"):
+        ctrl.set_level("hand", 1)
+    # The name is free again.
+    ctrl.push(tasks.SE3("hand", "r_wrist", oMh, kp=10.0, mask=[True] * 3 + [False] * 3), level=2)
+    assert ctrl.solve(q, np.zeros(model.nv)).slacks["hand"].shape == (3,)
+
+
+def test_gaze_set_target(model):
+    q = standing(model)
+    ctrl = make_controller(model, q, "reduced")
+    cam = placement(model, q, "head_camera")
+    point = cam[:3, :3] @ [0.0, 0.0, 2.0] + cam[:3, 3]  # on the optical axis, 2 m ahead
+    ctrl.push(tasks.Gaze("gaze", "head_camera", point, kp=20.0), level=2)
+    np.testing.assert_allclose(ctrl.solve(q, np.zeros(model.nv)).errors["gaze"], 0.0, atol=1e-12)
+    ctrl.set_target("gaze", cam[:3, :3] @ [0.2, 0.0, 2.0] + cam[:3, 3])
+    np.testing.assert_allclose(ctrl.solve(q, np.zeros(model.nv)).errors["gaze"], [0.1, 0.0], atol=1e-12)
+
+
+@pytest.mark.parametrize("formulation", FORMULATIONS)
+def test_every_task_kind(model, formulation):
+    q = standing(model)
+    v = np.zeros(model.nv)
+    ctrl = osid.Controller(model, formulation=formulation)
+    ctrl.add_contact(osid.PlanarContact("right_foot", "r_sole", CORNERS, mu=0.7, generators=6))
+    ctrl.add_contact(osid.PlanarContact.rectangle("left_foot", "l_sole", LX, LY, mu=0.7))
+    rf, lf = placement(model, q, "r_sole"), placement(model, q, "l_sole")
+    mid = 0.5 * (rf[:3, 3] + lf[:3, 3])
+    c = com_of(model, q)
+    wrist = placement(model, q, "l_wrist")
+    for task, level in [
+        (tasks.JointPositionLimits("qlim", preview=0.02), 0),
+        (tasks.JointVelocityLimits("vlim"), 0),
+        (tasks.TorqueLimits("tlim"), 0),
+        (tasks.CapturePoint("cp", mid[:2] - [0.1, 0.2], mid[:2] + [0.1, 0.2]), 0),
+        (tasks.Com("com", c, kp=30.0, mask=[True, True, False]), 1),
+        (tasks.Interpolation("reach", "l_wrist", wrist[:3, 3] + [0.05, 0.0, 0.02], t_final=0.5), 2),
+        (tasks.SE3("waist", "root_joint", placement(model, q, "root_joint"), kp=10.0,
+                   mask=[False, False, True, True, True, False], local=True), 2),
+        (tasks.Posture("arm", joints=["RARM_JOINT0", "RARM_JOINT1"], target=[0.1, -0.1], kp=[5.0, 6.0], kv=1.0), 3),
+        (tasks.Cop("cop", "right_foot", rf[:3, 3]), 4),
+        (tasks.NormalForce("share", "left_foot", 0.5 * model.mass * G), 4),
+        (tasks.ForceRegularization("forces", contacts=["right_foot"]), 5),
+        (tasks.TorqueRegularization("treg"), 6),
+        (tasks.Posture("posture", None, q[7:], 1.0), 7),
+    ]:
+        assert isinstance(task, tasks.Task) and not task.pushed
+        ctrl.push(task, level=level)
+        assert task.pushed
+    res = ctrl.solve(q, v, 0.0)
+    # Only the least-squares tasks (force and torque regularization, postures) may be infeasible.
+    assert res.status in ("optimal", "infeasible")
+    assert all(lvl is not None and lvl >= 3 for lvl, _, _ in res.infeasible), res.infeasible
+    check_solution(model, q, v, res, SOLES)
+    assert set(res.errors) == {n for n, _ in ctrl.tasks}
+    assert res.errors["qlim"].shape == (0,)
+    assert res.errors["cp"].shape == (2,) and res.errors["arm"].shape == (2,)
+    np.testing.assert_allclose(res.normal_forces["left_foot"].sum(), 0.5 * model.mass * G, rtol=1e-8)
+    # CoP of the right foot at its centre.
+    fr = res.forces["right_foot"]
+    cop = (res.points["right_foot"] * fr[:, 2:3]).sum(0) / fr[:, 2].sum()
+    np.testing.assert_allclose(cop[:2], rf[:2, 3], atol=1e-8)
+    w = res.wrenches["right_foot"]
+    np.testing.assert_allclose(w[:3], fr.sum(0), atol=1e-9)
+    # Polygon capture point on the support hull (counter-clockwise).
+    hull = np.array([[mid[0] + 0.1, mid[1] - 0.2], [mid[0] + 0.1, mid[1] + 0.2], [mid[0] - 0.1, mid[1] + 0.2], [mid[0] - 0.1, mid[1] - 0.2]])
+    ctrl.push(tasks.CapturePoint.polygon("cp2", hull), level=0)
+    res = ctrl.solve(q, v, 0.0)
+    assert all(lvl >= 3 for lvl, _, _ in res.infeasible), res.infeasible
+    assert res.slack_norms["cp2"] == 0.0
+    with pytest.raises(osid.OsidError, match="counter-clockwise"):
+        tasks.CapturePoint.polygon("cw", hull[::-1])
+    # Gain / mask / shape validation at construction.
+    with pytest.raises(osid.OsidError):
+        tasks.Com("c", [0, 0], kp=1.0)
+    with pytest.raises(osid.OsidError):
+        tasks.SE3("s", "r_wrist", np.eye(4), kp=-1.0)
+    with pytest.raises(osid.OsidError, match="mask"):
+        tasks.SE3("s", "r_wrist", np.eye(4), kp=1.0, mask=[True] * 5)
+    with pytest.raises(osid.OsidError, match="mask"):
+        tasks.Com("c", [0, 0, 0], kp=1.0, mask=[False] * 3)
+
+
+def test_contact_ramps(model):
+    q = standing(model)
+    v = np.zeros(model.nv)
+    ctrl = make_controller(model, q, "full")
+    before = ctrl.solve(q, v, 0.0)
+    ctrl.remove_contact("left_foot", ramp=0.1, t=0.0)
+    res = ctrl.solve(q, v, 0.05)
+    assert res.caps["right_foot"] is None
+    cap = res.caps["left_foot"]
+    assert cap == pytest.approx(0.5 * before.normal_forces["left_foot"].max()) and res.normal_forces["left_foot"].max() <= cap + 1e-9
+    check_solution(model, q, v, res, SOLES)
+    res = ctrl.solve(q, v, 0.1)  # the removal ramp is over: the contact is gone
+    assert set(res.forces) == {"right_foot"} and ctrl.contact_names == ["right_foot"]
+    check_solution(model, q, v, res, SOLES[:1])
+    ctrl.add_contact(osid.PlanarContact("left_foot", "l_sole", CORNERS), ramp=0.2, t=0.1)
+    caps = []
+    for t in (0.1, 0.15, 0.2):
+        res = ctrl.solve(q, v, t)
+        caps.append(res.caps["left_foot"])
+        assert res.normal_forces["left_foot"].max() <= caps[-1] + 1e-9
+        check_solution(model, q, v, res, SOLES[:1] + SOLES[1:])
+    # The cap grows linearly from 0 (its peak is the crate's choice) and is released at the end.
+    assert caps[0] == 0.0 and caps[1] > 0.0 and caps[2] == pytest.approx(2.0 * caps[1])
+    assert ctrl.solve(q, v, 0.3 + 1e-9).caps["left_foot"] is None
+    assert ctrl.has_contact("left_foot")
+    # A point contact on the hand (explicit-force formulation tolerates any contact set).
+    ctrl2 = osid.Controller(model, formulation="reduced_explicit")
+    ctrl2.add_contact(osid.PointContact("rf", "r_sole", mu=1.0, generators=8))
+    ctrl2.push(tasks.Posture("posture", target=q[7:], kp=10.0), level=1)
+    res = ctrl2.solve(q, v)
+    assert res.forces["rf"].shape == (1, 3) and res.normal_forces["rf"][0] >= -1e-9
+    check_solution_point = point_jacobians(model, q, [("rf", "r_sole", np.zeros((1, 3)))])
+    data = model.create_data()
+    r = osid.crba(model, data, q) @ res.qdd + osid.nonlinear_effects(model, data, q, v) \
+        - np.concatenate([np.zeros(6), res.tau]) - check_solution_point[0].T @ res.f
+    assert np.abs(r).max() <= 1e-8 * (1 + model.mass * G)
+
+
+def test_bad_input_raises_osid_error(model):
+    q = standing(model)
+    v = np.zeros(model.nv)
+    ctrl = make_controller(model, q, "reduced")
+    # Unknown frame in an SE3 task: raised at push, the handle stays unpushed.
+    bad = tasks.SE3("bad", "no_such_frame", np.eye(4), kp=1.0)
+    with pytest.raises(osid.OsidError, match="unknown frame 'no_such_frame'"):
+        ctrl.push(bad, level=2)
+    assert not bad.pushed and not ctrl.has_task("bad")
+    # NaN in the state.
+    qn = q.copy()
+    qn[10] = np.nan
+    with pytest.raises(osid.OsidError, match="q"):
+        ctrl.solve(qn, v, 0.0)
+    with pytest.raises(osid.OsidError):
+        ctrl.solve(q, np.full(model.nv, np.nan), 0.0)
+    with pytest.raises(osid.OsidError):
+        ctrl.solve(q[:-1], v, 0.0)
+    with pytest.raises(osid.OsidError):
+        ctrl.solve(q, v, np.inf)
+    # Wrong posture target length (all actuated joints).
+    with pytest.raises(osid.OsidError, match="target has length 29, expected 30"):
+        ctrl.push(tasks.Posture("p2", target=q[8:], kp=1.0), level=3)
+    with pytest.raises(osid.OsidError, match="kp has length 2, expected 30"):
+        ctrl.push(tasks.Posture("p3", target=q[7:], kp=[1.0, 2.0]), level=3)
+    with pytest.raises(osid.OsidError, match="unknown joint"):
+        ctrl.push(tasks.Posture("p4", joints=["NOPE"], target=[0.0], kp=1.0), level=3)
+    with pytest.raises(osid.OsidError, match="length"):
+        tasks.Posture("p5", joints=["RARM_JOINT0"], target=[0.0, 1.0], kp=1.0)
+    # Unknown contact name.
+    with pytest.raises(osid.OsidError, match="unknown contact 'nope'"):
+        ctrl.remove_contact("nope")
+    with pytest.raises(osid.OsidError, match="already exists"):
+        ctrl.add_contact(osid.PlanarContact("right_foot", "r_sole", CORNERS))
+    with pytest.raises(osid.OsidError, match="unknown frame"):
+        ctrl.add_contact(osid.PointContact("x", "no_such_frame"))
+    # Unknown formulation.
+    with pytest.raises(osid.OsidError, match="unknown formulation 'fancy'"):
+        osid.Controller(model, formulation="fancy")
+    with pytest.raises(osid.OsidError):
+        osid.Controller(model, dt=0.0)
+    # Pushing a handle twice, duplicate task names.
+    t = tasks.TorqueRegularization("treg")
+    ctrl.push(t, level=6)
+    with pytest.raises(osid.OsidError, match="already pushed"):
+        ctrl.push(t, level=6)
+    with pytest.raises(osid.OsidError, match="already exists"):
+        ctrl.push(tasks.TorqueRegularization("treg"), level=6)
+    with pytest.raises(TypeError):
+        ctrl.push("not a task", level=1)
+    # Bad contact descriptions.
+    with pytest.raises(osid.OsidError, match="shape"):
+        osid.PlanarContact("c", "r_sole", np.zeros((4, 2)))
+    with pytest.raises(osid.OsidError, match="generators"):
+        osid.PlanarContact("c", "r_sole", CORNERS, mu=0.5, generators=2)
+    with pytest.raises(osid.OsidError, match="normal"):
+        osid.PointContact("c", "r_sole", normal=(0, 0, 0))
+    with pytest.raises(osid.OsidError, match="ramp"):
+        ctrl.remove_contact("right_foot", ramp=-1.0)
+    # A force task on an absent contact fails at solve; the reduced formulation needs 3 points.
+    ctrl.push(tasks.NormalForce("nf", "absent", 10.0), level=5)
+    with pytest.raises(osid.OsidError, match="unknown contact 'absent'"):
+        ctrl.solve(q, v, 0.0)
+    one = osid.Controller(model, formulation="reduced")
+    one.add_contact(osid.PointContact("rf", "r_sole"))
+    with pytest.raises(osid.OsidError, match="rank"):
+        one.solve(q, v)
+    # The controller is still usable after errors.
+    ctrl.remove("nf")
+    res = ctrl.solve(q, v, 0.0)
+    assert res.status in ("optimal", "infeasible") and all(lvl >= 2 for lvl, _, _ in res.infeasible)
+    assert issubclass(osid.OsidError, ValueError)
+
+
+def test_exports():
+    for name in ("Controller", "PlanarContact", "PointContact", "ControlResult", "Contact"):
+        assert name in osid.__all__ and getattr(osid, name).__doc__
+    for name in tasks.__all__:
+        cls = getattr(tasks, name)
+        assert cls.__module__ == "osid.tasks" and cls.__doc__, name
+    assert osid.tasks is tasks
