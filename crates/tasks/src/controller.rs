@@ -448,22 +448,36 @@ impl Controller {
                     Space::Torque => (&maps.t, &maps.t0),
                     Space::Force => (&maps.f, &maps.f0),
                 };
-                let ax = &te.rows.a * map; // rows × n
-                let shift = &te.rows.a * map0;
                 members.push((ti, lo.len(), te.rows.rows()));
                 let map_scale = map.amax().max(1e-300);
+                let ra = &te.rows.a;
                 for i in 0..te.rows.rows() {
+                    // Row i of A·map, skipping A's zeros (joint-space rows have a single one).
+                    let start = a.len();
+                    a.resize(start + n, 0.0);
+                    let mut shift = 0.0;
+                    let mut rn2 = 0.0;
+                    for c in 0..ra.ncols() {
+                        let w = ra[(i, c)];
+                        if w == 0.0 {
+                            continue;
+                        }
+                        rn2 += w * w;
+                        shift += w * map0[c];
+                        let dst = &mut a[start..start + n];
+                        for (j, x) in dst.iter_mut().enumerate() {
+                            *x += w * map[(c, j)];
+                        }
+                    }
                     // A row that the map sends to (numerically) zero — e.g. a task direction fixed
                     // by a contact, which the reduced variables cannot move — is exactly zero:
                     // rounding noise must not become a constraint direction when frozen.
-                    let rn = te.rows.a.row(i).norm() * map_scale;
-                    let xn = ax.row(i).norm();
-                    let zero = xn <= 1e-10 * rn;
-                    for j in 0..n {
-                        a.push(if zero { 0.0 } else { ax[(i, j)] });
+                    let xn = a[start..].iter().map(|x| x * x).sum::<f64>().sqrt();
+                    if xn <= 1e-10 * rn2.sqrt() * map_scale {
+                        a[start..].fill(0.0);
                     }
-                    lo.push(te.rows.lo[i] - shift[i]);
-                    hi.push(te.rows.hi[i] - shift[i]);
+                    lo.push(te.rows.lo[i] - shift);
+                    hi.push(te.rows.hi[i] - shift);
                 }
             }
             let name = format!("priority {p}");
