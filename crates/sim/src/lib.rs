@@ -43,6 +43,8 @@ pub mod simulator;
 pub use collision::{CollisionWorld, ContactPoint, RobotShape};
 pub use contact_solver::{PgsOptions, PgsResult, solve_pgs};
 pub use error::{Result, SimError};
+#[cfg(feature = "rapier")]
+pub use rapier_backend::{RapierContact, RapierOptions, RapierSim};
 pub use scene::{EnvObject, EnvShape, Scene};
 pub use sensors::Contact;
 pub use simulator::{ContactOptions, ControlMode, Integrator, SimOptions, Simulator, StepInfo};

@@ -1,0 +1,75 @@
+//! Native simulator against the rapier backend: same URDF, same open-loop torques.
+mod common;
+use common::*;
+use osid_rbd::{Model, UrdfOptions};
+use osid_sim::*;
+
+fn arm() -> Model {
+    Model::from_urdf_file(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/arm3.urdf"), &UrdfOptions::default()).unwrap()
+}
+
+fn torque(t: f64, i: usize) -> f64 {
+    let amp = [0.5, 0.5, 0.3, 0.02];
+    amp[i] * (2.0 * std::f64::consts::PI * (0.7 + 0.4 * i as f64) * t + i as f64).sin()
+}
+
+#[test]
+fn rapier_state_roundtrip() {
+    let model = hrp2c(true);
+    let mut r = RapierSim::new(model.clone(), &Scene::empty(), RapierOptions::default()).unwrap();
+    let mut q = hrp2c_standing_q(&model);
+    let qu = quat([0.0, 0.6, 0.8], 0.4);
+    q[3..7].copy_from_slice(&qu);
+    for i in 7..model.nq {
+        q[i] = 0.1 * ((i * 7) % 5) as f64 - 0.2;
+    }
+    let v: Vec<f64> = (0..model.nv).map(|i| 0.05 * ((i * 3) % 7) as f64 - 0.15).collect();
+    r.set_state(&q, &v).unwrap();
+    let eq = q.iter().zip(r.q()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    let ev = v.iter().zip(r.v()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    println!("rapier set/get round trip: |Δq|∞ = {eq:.2e}, |Δv|∞ = {ev:.2e}");
+    assert!(eq < 1e-9 && ev < 1e-9);
+}
+
+/// Runs native (with `substeps`) and rapier (with `iters` internal substeps) side by side for
+/// 1 s of open-loop torques; returns the max state error.
+fn arm_error(substeps: usize, rapier_substeps: usize, iters: usize) -> (f64, Vec<f64>, Vec<f64>) {
+    let model = arm();
+    let dt = 1e-3;
+    let mut nat = Simulator::new(model.clone(), &Scene::empty(), SimOptions { dt, substeps, gravity: Some([0.0; 3]), ..Default::default() }).unwrap();
+    let mut rap = RapierSim::new(model.clone(), &Scene::empty(), RapierOptions { dt, substeps: rapier_substeps, solver_iterations: iters, gravity: Some([0.0; 3]) }).unwrap();
+    let q0 = [0.3, -0.5, 0.8, 0.2];
+    let v0 = [0.2, -0.1, 0.1, 0.1];
+    nat.set_state(&q0, &v0).unwrap();
+    rap.set_state(&q0, &v0).unwrap();
+    let mut max_err: f64 = 0.0;
+    let mut tau = [0.0; 4];
+    for k in 0..1000 {
+        let t = k as f64 * dt;
+        for i in 0..4 {
+            tau[i] = torque(t, i);
+        }
+        nat.step(&tau).unwrap();
+        rap.step(&tau).unwrap();
+        let e = nat.q().iter().chain(nat.v()).zip(rap.q().iter().chain(rap.v())).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        max_err = max_err.max(e);
+    }
+    let fin = nat.q().iter().chain(nat.v()).copied().collect();
+    let fin_r = rap.q().iter().chain(rap.v()).copied().collect();
+    (max_err, fin, fin_r)
+}
+
+#[test]
+fn fixed_base_arm_open_loop_torques_match_rapier() {
+    // Gravity off: a torque-driven motion (the hanging triple pendulum is chaotic under gravity
+    // and amplifies any difference). Both are first-order integrators that differ at O(h) (rapier's multibody solver treats the
+    // velocity-dependent terms differently): at h = 1 ms the trajectories drift apart by ~1e-1
+    // over 1 s of this motion, which shrinks 10x per 10x smaller h. Compare at h = 0.01 ms
+    // (control period 1 ms, 100 substeps in both), rapier with one internal PGS substep.
+    let (e1, a, b) = arm_error(1, 1, 1);
+    println!("arm, 1 s, h = 1 ms: max |native − rapier|∞ over (q, v) = {e1:.3e}");
+    let (e20, _, _) = arm_error(100, 100, 1);
+    println!("arm, 1 s, h = 0.01 ms: max |native − rapier|∞ over (q, v) = {e20:.3e}");
+    println!("  final native (h = 1 ms) {a:.5?}\n  final rapier (h = 1 ms) {b:.5?}");
+    assert!(e20 <= 1e-3, "{e20}");
+}
