@@ -168,6 +168,10 @@ enum St {
 
 const NO_SIDE: u8 = 0;
 
+/// From this many variables on, the level products `Zᵀ A_Wᵀ`, `Q₁ᵀ A_Wᵀ` use faer's
+/// matmul (below it its fixed cost per call exceeds the hand-written AVX2 loops).
+const FAER_MIN_N: usize = 48;
+
 fn side_code(s: BoundSide) -> u8 {
     match s {
         BoundSide::Lower => 1,
@@ -213,6 +217,8 @@ pub struct ActiveSetSolver {
     q1a: Vec<f64>,
     /// global row ids of the working rows (wlist order).
     wids: Vec<usize>,
+    /// freeze classification of the working rows (wlist order).
+    wfrozen: Vec<bool>,
     /// `(stage, rc, m)` of the last level COD, if it is valid for the current C / W.
     cod_state: Option<(usize, usize, usize)>,
     y: Vec<f64>,
@@ -254,6 +260,7 @@ impl ActiveSetSolver {
             gbuf: Vec::new(),
             q1a: Vec::new(),
             wids: Vec::new(),
+            wfrozen: Vec::new(),
             cod_state: None,
             y: Vec::new(),
             u: Vec::new(),
@@ -311,6 +318,7 @@ impl ActiveSetSolver {
         self.gbuf = vec![0.0; n * mmax.max(1)];
         self.q1a = vec![0.0; n * mmax.max(1)];
         self.wids = vec![0; mmax.max(1)];
+        self.wfrozen = vec![false; mmax.max(1)];
         self.y = vec![0.0; n.max(1)];
         self.u = vec![0.0; n.max(1)];
         self.e = vec![0.0; n.max(1)];
@@ -570,7 +578,15 @@ impl ActiveSetSolver {
                         let l = &h.levels[k];
                         let o = self.off[k];
                         for i in 0..l.m {
-                            self.rate[o + i] = kernels::dot(l.row(i), &self.dx);
+                            // free rows are never tested (their `ax` is refreshed
+                            // before the regularization stage). Rows in C have zero
+                            // rate in exact arithmetic, but skipping them changes the
+                            // rounding of `ax` enough to make one medium hierarchy
+                            // (seed 100055) cycle: they are kept.
+                            self.rate[o + i] = match self.st[o + i] {
+                                St::Free | St::Pending => 0.0,
+                                _ => kernels::dot(l.row(i), &self.dx),
+                            };
                         }
                     }
                     let mut kcur = 0usize;
@@ -781,10 +797,18 @@ impl ActiveSetSolver {
         }
         // Mᵀ = Zᵀ A_Wᵀ  (nz × m)  — faer matmul, sequential
         if m > 0 {
-            let z = MatRef::from_column_major_slice(self.cqr.z(), n, nz);
-            let g = MatRef::from_column_major_slice(&self.gbuf[..n * m], n, m);
-            let dst = MatMut::from_column_major_slice_mut(&mut self.cod.mt[..nz * m], nz, m);
-            faer::linalg::matmul::matmul(dst, Accum::Replace, z.transpose(), g, 1.0, Par::Seq);
+            if n >= FAER_MIN_N {
+                let z = MatRef::from_column_major_slice(self.cqr.z(), n, nz);
+                let g = MatRef::from_column_major_slice(&self.gbuf[..n * m], n, m);
+                let dst = MatMut::from_column_major_slice_mut(&mut self.cod.mt[..nz * m], nz, m);
+                faer::linalg::matmul::matmul(dst, Accum::Replace, z.transpose(), g, 1.0, Par::Seq);
+            } else {
+                // hand-written (AVX2) products: faer's fixed cost per call dominates here
+                let z = self.cqr.z();
+                for c in 0..m {
+                    kernels::gemv_t(z, n, nz, &self.gbuf[c * n..(c + 1) * n], &mut self.cod.mt[c * nz..(c + 1) * nz]);
+                }
+            }
             self.cod.factor(nz, m, self.opts.tol_rank);
             self.cod_state = Some((stage, self.cqr.rc, m));
         } else {
@@ -814,10 +838,7 @@ impl ActiveSetSolver {
 
     fn z_times_u(&mut self, nz: usize) {
         let n = self.n;
-        let z = MatRef::from_column_major_slice(self.cqr.z(), n, nz);
-        let u = MatRef::from_column_major_slice(&self.u[..nz], nz, 1);
-        let dst = MatMut::from_column_major_slice_mut(&mut self.dx[..n], n, 1);
-        faer::linalg::matmul::matmul(dst, Accum::Replace, z, u, 1.0, Par::Seq);
+        kernels::gemv_n(self.cqr.z(), n, &self.u[..nz], &mut self.dx[..n]);
     }
 
     /// Step of the regularization stage: `min ‖S(x + Z z − x_ref)‖²`.
@@ -866,19 +887,12 @@ impl ActiveSetSolver {
         let xn = norm(&self.sol.x);
         // Fast path: the last level COD (of `Zᵀ A_Wᵀ`, current Z and W) has full rank:
         // append all working rows at once with its reflectors (no `Qᵀ a` per row).
+        // With dependent rows (rank < m) rows are added one by one, frozen ones first.
         let nls = (0..l.m).filter(|&i| matches!(self.st[self.off[stage] + i], St::Ls(_))).count();
         if let Some((s_cod, rc_cod, m_cod)) = self.cod_state {
-            if s_cod == stage && rc_cod == self.cqr.rc && m_cod == nls && self.cod.rank == m_cod && m_cod > 0 {
-                let (n, rc, m) = (self.n, self.cqr.rc, m_cod);
-                if rc > 0 {
-                    let q1 = MatRef::from_column_major_slice(&self.cqr.q[..n * rc], n, rc);
-                    let g = MatRef::from_column_major_slice(&self.gbuf[..n * m], n, m);
-                    let dst = MatMut::from_column_major_slice_mut(&mut self.q1a[..rc * m], rc, m);
-                    faer::linalg::matmul::matmul(dst, Accum::Replace, q1.transpose(), g, 1.0, Par::Seq);
-                }
-                self.cqr.add_block(&self.cod, &self.q1a[..rc * m], &self.wids[..m]);
-                self.cod_state = None;
-                for c in 0..m {
+            let mut usable = s_cod == stage && rc_cod == self.cqr.rc && m_cod == nls && m_cod > 0;
+            if usable {
+                for c in 0..m_cod {
                     let gr = self.wids[c];
                     let i = gr - self.off[stage];
                     let sd = match self.st[gr] {
@@ -886,16 +900,48 @@ impl ActiveSetSolver {
                         _ => unreachable!(),
                     };
                     let (lo, hi) = (l.lo[i], l.hi[i]);
-                    let v = self.ax[gr];
-                    let w = row_slack(v, lo, hi);
+                    let w = row_slack(self.ax[gr], lo, hi);
                     let t = tol_feas * (finite_abs(lo).max(finite_abs(hi)) + self.anorm[gr] * xn);
-                    let frozen = sd == BoundSide::Equal || w.abs() > t;
+                    self.wfrozen[c] = sd == BoundSide::Equal || w.abs() > t;
+                }
+                // (allowing rank < m when all rows are frozen equalities is valid, but the
+                // norm-pivoted choice of the dependent rows costs extra iterations in the
+                // regularization stage, 5.0 → 8.2 on the reduced bench: not done)
+                usable = self.cod.rank == m_cod;
+            }
+            if usable {
+                let (n, rc, m) = (self.n, self.cqr.rc, m_cod);
+                if n >= FAER_MIN_N && rc > 0 {
+                    let q1 = MatRef::from_column_major_slice(&self.cqr.q[..n * rc], n, rc);
+                    let g = MatRef::from_column_major_slice(&self.gbuf[..n * m], n, m);
+                    let dst = MatMut::from_column_major_slice_mut(&mut self.q1a[..rc * m], rc, m);
+                    faer::linalg::matmul::matmul(dst, Accum::Replace, q1.transpose(), g, 1.0, Par::Seq);
+                } else {
+                    for c in 0..m {
+                        kernels::gemv_t(&self.cqr.q, n, rc, &self.gbuf[c * n..(c + 1) * n], &mut self.q1a[c * rc..(c + 1) * rc]);
+                    }
+                }
+                self.cqr.add_block(&self.cod, &self.q1a[..rc * m], &self.wids[..m]);
+                self.cod_state = None;
+                for c in 0..m {
+                    let gr = self.wids[c];
+                    let sd = match self.st[gr] {
+                        St::Ls(sd) => sd,
+                        _ => unreachable!(),
+                    };
                     self.side_frozen[gr] = side_code(sd);
-                    if frozen {
-                        self.target[gr] = v;
-                        self.st[gr] = St::FrozenC;
+                    if self.wfrozen[c] {
+                        self.target[gr] = self.ax[gr];
+                        self.st[gr] = St::FrozenDep;
                     } else {
                         self.st[gr] = St::Hard(sd);
+                    }
+                }
+                // pivots (the first `rank`) are in C
+                for j in 0..self.cod.rank {
+                    let gr = self.wids[self.cod.perm[j]];
+                    if self.st[gr] == St::FrozenDep {
+                        self.st[gr] = St::FrozenC;
                     }
                 }
                 return;

@@ -17,6 +17,10 @@
 use crate::kernels::norm;
 use crate::kernels;
 use faer::linalg::matmul::matmul;
+
+/// Smallest `n` for which a block freeze uses compact WY with faer matmuls (below it,
+/// one reflector at a time with the AVX kernels is faster).
+const WY_MIN_N: usize = 48;
 use faer::{Accum, MatMut, MatRef, Par};
 
 /// `Cᵀ = Q[:, :rc] R`, `Z = Q[:, rc:]`.
@@ -136,8 +140,8 @@ impl ConstraintQr {
         true
     }
 
-    /// Appends all `m = cod.m` rows factored in `cod` at once, when `cod` is the
-    /// column-pivoted QR of `Zᵀ A_Wᵀ` for the current `Z` and has full column rank:
+    /// Appends the `cod.rank` pivot rows factored in `cod` at once, when `cod` is the
+    /// column-pivoted QR of `Zᵀ A_Wᵀ` for the current `Z`:
     /// `Z ← Z H₀⋯H_{m−1}` (the COD's reflectors) and the new columns of `R` are
     /// `[Q₁ᵀ a; R_cod[:, j]]` in pivot order. `q1a` holds `Q₁ᵀ A_Wᵀ` (`rc × m`,
     /// column-major, ld `rc`, unpivoted order); `ids[c]` is the row id of column `c`.
@@ -145,9 +149,10 @@ impl ConstraintQr {
         let n = self.n;
         let rc = self.rc;
         let nz = n - rc;
-        let m = cod.m;
-        debug_assert!(cod.rank == m && cod.nz == nz && m <= nz);
-        if m >= 3 && n >= 16 {
+        // the first `rank` pivots enter C; the remaining (dependent) rows do not
+        let m = cod.rank;
+        debug_assert!(cod.nz == nz && m <= nz);
+        if m >= 3 && n >= WY_MIN_N {
             // compact WY: H₀⋯H_{m−1} = I − Y T Yᵀ;  Z ← Z − (Z Y) T Yᵀ  (faer matmuls)
             let y = &mut self.ybuf[..nz * m];
             for j in 0..m {

@@ -270,7 +270,13 @@ impl Hierarchy {
         if level.a.len() != level.m * n || level.lo.len() != level.m || level.hi.len() != level.m {
             return Err(HqpError::DimensionMismatch { what: "level storage", expected: level.m * n, got: level.a.len() });
         }
+        // fast path: every entry finite (branch-free over chunks), errors located below
+        let all_finite = level.a.chunks(16).all(|c| c.iter().fold(true, |ok, v| ok & v.is_finite()));
         for i in 0..level.m {
+            if all_finite {
+                check_interval(Some(k), i, level.lo[i], level.hi[i])?;
+                continue;
+            }
             for j in 0..n {
                 let v = level.a[i * n + j];
                 if !v.is_finite() {

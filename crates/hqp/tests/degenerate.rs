@@ -23,8 +23,13 @@ fn run(label: &str, max_failed: usize, f: impl Fn(&mut RandomSpec)) {
     assert!(st.cascade_failed <= max_failed, "{label}: {st:?}");
 }
 
+// Seed 41 used to fail here: x differed from the cascade's by 3.4e-4 with equal slacks
+// and a larger ‖x‖. Diagnosis: level 2 holds two nearly parallel equality rows
+// (multipliers ±2e3); Clarabel holds them only to ~1.5e-7 instead of its 1e-9 band, and
+// that violation buys exactly the ‖x‖² difference (Σ μ·w ≈ 6.5e-4). The active-set x
+// satisfies the final-stage KKT conditions to 2.6e-14 with correct signs; it is now
+// accepted through `final_stage_certificate` (tests/common/mod.rs).
 #[test]
-#[ignore = "KNOWN FAILURE: seed 41, x differs from the cascade by 3.4e-4 (AS has the larger regularization objective, slacks equivalent); not yet diagnosed"]
 fn duplicated_rows() {
     run("dup", 24, |s| s.p_duplicate = 0.4);
 }

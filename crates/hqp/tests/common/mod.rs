@@ -107,6 +107,17 @@ pub fn check_against_cascade(h: &Hierarchy, label: &str, st: &mut Stats) {
                 st.x_cascade_less_accurate += 1;
                 return;
             }
+            // The cascade can also reach a lower objective by violating rows it holds
+            // (Clarabel's accuracy on ill-conditioned held levels: e.g. nearly parallel
+            // equality rows with multipliers ~1e3 held to ~1e-7 instead of the band).
+            // The active-set x is then accepted if it carries an exact optimality
+            // certificate for the final stage: KKT residual of the reported multipliers
+            // at rounding level and correct signs on the active inequalities (the slacks
+            // were already checked equal above).
+            if final_stage_certificate(h, &a) {
+                st.x_cascade_less_accurate += 1;
+                return;
+            }
             panic!("{label}: x differs by {d} (‖x‖ = {xn})");
         }
         st.x_checked += 1;
@@ -117,4 +128,53 @@ pub fn random_case(seed: u64, n: (usize, usize), p: (usize, usize)) -> Hierarchy
     let mut r = rng(seed);
     let spec = RandomSpec::random(&mut r, n, p);
     random_hierarchy(&mut r, &spec)
+}
+
+/// Checks the final-stage KKT conditions of an active-set solution from its reported
+/// multipliers: `W(x − x_ref) = Σ μ_i a_i + μ_b` to 1e-9 relative, every row with a
+/// nonzero multiplier at a bound (or frozen at a nonzero slack), inequality multipliers
+/// with the sign of their active side.
+pub fn final_stage_certificate(h: &Hierarchy, a: &Solution) -> bool {
+    let n = h.n();
+    let r = h.regularization();
+    let mut res: Vec<f64> = (0..n).map(|j| r.weights.as_ref().map_or(1.0, |w| w[j]) * (a.x[j] - r.x_ref.as_ref().map_or(0.0, |v| v[j]))).collect();
+    let mut scale = norm(&res);
+    let xn = norm(&a.x);
+    let side_ok = |mu: f64, v: f64, lo: f64, hi: f64, an: f64, mscale: f64| -> bool {
+        let tmu = 1e-9 * mscale;
+        if mu.abs() <= tmu || lo == hi {
+            return true;
+        }
+        let t = 1e-9 * (lo.abs().max(hi.abs()).min(1e300) + an * xn);
+        let at_lo = lo.is_finite() && (v - lo).abs() <= t;
+        let at_hi = hi.is_finite() && (v - hi).abs() <= t;
+        let outside = (lo.is_finite() && v < lo - t) || (hi.is_finite() && v > hi + t);
+        // frozen at a nonzero slack: any sign on the violated side
+        outside || (at_lo && mu > -tmu) || (at_hi && mu < tmu)
+    };
+    let mut signs = true;
+    let mscale = scale.max(1e-300);
+    for k in 0..h.num_levels() {
+        let l = h.level(k);
+        for i in 0..l.rows() {
+            let row: Vec<f64> = (0..n).map(|j| l.a(n)[(i, j)]).collect();
+            let mu = a.multipliers[k][i];
+            let an = norm(&row);
+            scale += mu.abs() * an;
+            for j in 0..n {
+                res[j] -= mu * row[j];
+            }
+            let v: f64 = row.iter().zip(&a.x).map(|(p, q)| p * q).sum();
+            signs &= side_ok(mu, v, l.lo()[i], l.hi()[i], an, mscale);
+        }
+    }
+    if let Some((lo, hi)) = h.bounds() {
+        for j in 0..n {
+            let mu = a.bound_multipliers[j];
+            scale += mu.abs();
+            res[j] -= mu;
+            signs &= side_ok(mu, a.x[j], lo[j], hi[j], 1.0, mscale);
+        }
+    }
+    signs && norm(&res) <= 1e-9 * (1.0 + scale)
 }
