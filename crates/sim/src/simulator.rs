@@ -366,7 +366,18 @@ impl Simulator {
         }
         let h = self.options.dt / self.options.substeps as f64;
         for _ in 0..self.options.substeps {
-            self.substep(u, h)?;
+            if let Err(e) = self.substep(u, h) {
+                // A non-finite state caught by an rbd input check is a divergence of this step.
+                return Err(match e {
+                    SimError::Rbd(osid_rbd::RbdError::NonFiniteInput { what, .. }) => {
+                        SimError::Diverged { step: self.steps + 1, time: self.time, what }
+                    }
+                    SimError::Rbd(osid_rbd::RbdError::NotPositiveDefinite { .. } | osid_rbd::RbdError::BadQuaternion { .. }) => {
+                        SimError::Diverged { step: self.steps + 1, time: self.time, what: "q (mass matrix / quaternion)" }
+                    }
+                    other => other,
+                });
+            }
             self.time += h;
             if let Some(i) = self.q.iter().chain(self.v.iter()).position(|x| !x.is_finite()) {
                 return Err(SimError::Diverged {

@@ -73,3 +73,47 @@ fn fixed_base_arm_open_loop_torques_match_rapier() {
     println!("  final native (h = 1 ms) {a:.5?}\n  final rapier (h = 1 ms) {b:.5?}");
     assert!(e20 <= 1e-3, "{e20}");
 }
+
+/// hrp2c dropped 5 cm onto the floor, lying on its back, posture held by a joint PD (gains
+/// scaled by M_ii, stable in flight) plus gravity compensation: after 2 s, the set of bodies that carry a contact force is the same in both.
+#[test]
+fn humanoid_drop_gives_the_same_resting_contact_set() {
+    let model = hrp2c(true);
+    let mut q0 = hrp2c_standing_q(&model);
+    // Lying on its back: rotate by −90° about y (front up, head towards −x).
+    q0[3..7].copy_from_slice(&quat([0.0, 1.0, 0.0], -std::f64::consts::FRAC_PI_2));
+    // Lowest point of the robot at this orientation (native collision check), then 5 cm above.
+    q0[2] = 0.0;
+    let mut data = model.create_data();
+    osid_rbd::forward_kinematics(&model, &mut data, &q0).unwrap();
+    let cw = CollisionWorld::new(&model, &Scene::empty(), 0.0).unwrap();
+    let mut zmin = f64::INFINITY;
+    for (s, rs) in cw.robot.iter().enumerate() {
+        let m = cw.shape_placement(&data, s);
+        let a = rs.shape.compute_aabb(&osid_sim::collision::se3_to_pose(&m));
+        zmin = zmin.min(a.mins.z);
+    }
+    q0[2] = -zmin + 0.05;
+    let v0 = vec![0.0; model.nv];
+    let mut nat = Simulator::new(model.clone(), &Scene::flat(0.8), SimOptions::default()).unwrap();
+    let mut rap = RapierSim::new(model.clone(), &Scene::flat(0.8), RapierOptions::default()).unwrap();
+    nat.set_state(&q0, &v0).unwrap();
+    rap.set_state(&q0, &v0).unwrap();
+    let mut pd_n = Pd::soft(&model, &q0, 20.0);
+    let mut pd_r = Pd::soft(&model, &q0, 20.0);
+    let mut tau = vec![0.0; nat.n_actuated()];
+    for _ in 0..2000 {
+        pd_n.torque(&nat.q().to_vec(), &nat.v().to_vec(), &mut tau);
+        nat.step(&tau).unwrap();
+        pd_r.torque(&rap.q().to_vec(), &rap.v().to_vec(), &mut tau);
+        rap.step(&tau).unwrap();
+    }
+    let set_n: std::collections::BTreeSet<String> =
+        nat.contacts().iter().filter(|c| c.normal_force() > 1.0).map(|c| model.names[c.joint].clone()).collect();
+    let set_r: std::collections::BTreeSet<String> =
+        rap.contacts().iter().filter(|c| c.force.norm() > 1.0).map(|c| model.names[c.joint].clone()).collect();
+    println!("resting contact set after the drop: native {set_n:?}\n                                   rapier {set_r:?}");
+    println!("base z native {:.4}, rapier {:.4}", nat.q()[2], rap.q()[2]);
+    assert!(!set_n.is_empty());
+    assert_eq!(set_n, set_r);
+}

@@ -1,0 +1,123 @@
+#!/usr/bin/env python3
+"""Times MuJoCo (mujoco==4.0.0, `pip install mujoco==4.0.0` into .venv) and osid-sim on the same task:
+hrp2c standing on flat ground on two feet (8 contact points), dt = 1 ms, joint PD + gravity
+compensation around q = 0. Runs `cargo bench -p osid-benches --bench sim` (criterion) in the same
+run and prints the time per step, steps/s, real-time factor and the ratio osid/MuJoCo.
+
+MuJoCo model: hrp2c.urdf loaded through MjSpec, a free joint added to the root body, a floor plane,
+timestep 1e-3, robot geoms collide with the floor only (as in osid-sim), default solver
+(Newton, pyramidal cone, soft constraints). The MuJoCo number is a loop of bare mj_step with the
+control held (no Python work inside the timed loop); the controller is run in Python between
+timed batches of 10 steps to keep the robot standing.
+
+Usage: .venv/bin/python benches/compare_mujoco.py [--skip-cargo] [--steps N]
+"""
+import argparse
+import json
+import os
+import subprocess
+import time
+
+import numpy as np
+import mujoco
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+URDF = os.path.join(ROOT, "robots", "hrp2c", "hrp2c.urdf")
+
+
+def cargo_bench():
+    env = dict(os.environ, CARGO_TARGET_DIR=os.path.join(ROOT, "target", "bench"))
+    print("running: cargo bench -p osid-benches --bench sim  (a few minutes)", flush=True)
+    subprocess.run(["cargo", "bench", "-p", "osid-benches", "--bench", "sim"], cwd=ROOT, env=env, check=True,
+                   stdout=subprocess.DEVNULL)
+
+
+def criterion_ns(name):
+    p = os.path.join(ROOT, "target", "bench", "criterion", "sim_step", name, "new", "estimates.json")
+    with open(p) as f:
+        return json.load(f)["median"]["point_estimate"]
+
+
+def build_mujoco():
+    spec = mujoco.MjSpec.from_file(URDF)
+    spec.option.timestep = 1e-3
+    root = spec.worldbody.first_body()
+    root.add_freejoint()
+    for g in spec.geoms:
+        g.contype = 1
+        g.conaffinity = 0
+    floor = spec.worldbody.add_geom()
+    floor.type = mujoco.mjtGeom.mjGEOM_PLANE
+    floor.size = [5.0, 5.0, 0.1]
+    floor.contype = 0
+    floor.conaffinity = 1
+    floor.friction = [0.8, 0.005, 0.0001]
+    model = spec.compile()
+    return model
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--skip-cargo", action="store_true", help="reuse the last criterion results")
+    ap.add_argument("--steps", type=int, default=5000)
+    args = ap.parse_args()
+    if not args.skip_cargo:
+        cargo_bench()
+
+    m = build_mujoco()
+    d = mujoco.MjData(m)
+    d.qpos[:] = 0.0
+    d.qpos[2] = 0.705
+    d.qpos[3] = 1.0  # quaternion w, x, y, z
+    q0 = d.qpos.copy()
+    mujoco.mj_forward(m, d)
+    # Joint PD gains as in the osid bench: legs/chest 3000/30, others M_ii * (400, 40).
+    M = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, M)
+    kp = np.zeros(m.nv - 6)
+    kd = np.zeros(m.nv - 6)
+    for j in range(1, m.njnt):
+        name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j)
+        i = m.jnt_dofadr[j] - 6
+        if "LEG" in name or "CHEST" in name:
+            kp[i], kd[i] = 3000.0, 30.0
+        else:
+            kp[i], kd[i] = 400.0 * M[i + 6, i + 6], 40.0 * M[i + 6, i + 6]
+
+    def control():
+        # gravity compensation: qfrc_bias at zero velocity would need a second call; use the
+        # current bias (gravity + Coriolis, tiny when standing).
+        tau = d.qfrc_bias[6:] + kp * (q0[7:] - d.qpos[7:]) - kd * d.qvel[6:]
+        d.qfrc_applied[6:] = tau
+
+    for _ in range(500):
+        control()
+        mujoco.mj_step(m, d)
+    ncon = d.ncon
+    t_total = 0.0
+    n = 0
+    while n < args.steps:
+        control()
+        t0 = time.perf_counter_ns()
+        for _ in range(10):
+            mujoco.mj_step(m, d)
+        t_total += time.perf_counter_ns() - t0
+        n += 10
+    mj_ns = t_total / n
+    fz = sum(d.efc_force[d.contact[i].efc_address] for i in range(d.ncon)) if d.ncon else 0.0
+    print(f"MuJoCo {mujoco.__version__}: {ncon} contacts, base z {d.qpos[2]:.4f} after {0.5 + n * 1e-3:.1f} s")
+    osid_ns = criterion_ns("native")
+    try:
+        rapier_ns = criterion_ns("rapier")
+    except FileNotFoundError:
+        rapier_ns = float("nan")
+    print(f"{'engine':<16}{'us/step':>10}{'steps/s':>12}{'x real time':>13}")
+    for name, ns in [("osid native", osid_ns), ("osid rapier", rapier_ns), ("MuJoCo mj_step", mj_ns)]:
+        print(f"{name:<16}{ns / 1000:>10.2f}{1e9 / ns:>12.0f}{1e6 / ns:>13.1f}")
+    print(f"ratio osid native / MuJoCo (time per step): {osid_ns / mj_ns:.2f}  (< 1: osid faster)")
+    print(f"ratio osid rapier / MuJoCo (time per step): {rapier_ns / mj_ns:.2f}")
+    _ = fz
+
+
+if __name__ == "__main__":
+    main()
