@@ -578,13 +578,13 @@ impl ActiveSetSolver {
                         let l = &h.levels[k];
                         let o = self.off[k];
                         for i in 0..l.m {
-                            // free rows are never tested (their `ax` is refreshed
-                            // before the regularization stage). Rows in C have zero
-                            // rate in exact arithmetic, but skipping them changes the
-                            // rounding of `ax` enough to make one medium hierarchy
-                            // (seed 100055) cycle: they are kept.
+                            // rows in C have zero rate (Δx ∈ null(C)) and free rows
+                            // are never tested: both are skipped. Their `ax` goes
+                            // stale by rounding only; it is recomputed when a row
+                            // leaves C and for all rows before the regularization
+                            // stage.
                             self.rate[o + i] = match self.st[o + i] {
-                                St::Free | St::Pending => 0.0,
+                                St::Free | St::Pending | St::FrozenC | St::Hard(_) => 0.0,
                                 _ => kernels::dot(l.row(i), &self.dx),
                             };
                         }
@@ -709,6 +709,10 @@ impl ActiveSetSolver {
                         let gr = self.cqr.rows[pos];
                         self.cqr.remove(pos);
                         self.st[gr] = St::Inactive;
+                        if gr >= nb {
+                            let k = self.level_of(gr).unwrap();
+                            self.ax[gr] = kernels::dot(h.levels[k].row(gr - self.off[k]), &self.sol.x);
+                        }
                         continue;
                     }
                 }
