@@ -24,13 +24,21 @@ fn bench(c: &mut Criterion) {
             let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(7);
             let base = h.clone();
             let mut k = 0usize;
-            b.iter(|| {
-                k += 1;
-                if k % 64 == 0 {
-                    hp = base.clone();
+            // only the solve is timed (perturbing ~n·rows entries with Gaussian noise
+            // costs as much as a warm solve itself)
+            b.iter_custom(|iters| {
+                let mut total = std::time::Duration::ZERO;
+                for _ in 0..iters {
+                    k += 1;
+                    if k % 64 == 0 {
+                        hp.clone_from(&base);
+                    }
+                    perturb(&mut hp, &mut r, 1e-5);
+                    let t0 = std::time::Instant::now();
+                    black_box(s.solve(black_box(&hp)).unwrap().iterations);
+                    total += t0.elapsed();
                 }
-                perturb(&mut hp, &mut r, 1e-5);
-                black_box(s.solve(black_box(&hp)).unwrap().iterations)
+                total
             })
         });
         g.bench_function(BenchmarkId::new("clarabel", "cascade"), |b| {
