@@ -99,6 +99,11 @@ pub enum SolveStatus {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Timings {
     pub rbd_us: f64,
+    /// Parts of `formulation_us`: contact rows, the x → (q̈, τ, f) maps, task rows, assembly.
+    pub contacts_us: f64,
+    pub maps_us: f64,
+    pub tasks_us: f64,
+    pub assembly_us: f64,
     pub formulation_us: f64,
     pub solve_us: f64,
     pub total_us: f64,
@@ -321,6 +326,7 @@ impl Controller {
             rf += r.jf.nrows();
             self.layout.slots.push(r.slot.clone());
         }
+        let t_contacts = t_start.elapsed();
         // --- maps x → (q̈, τ, f)
         match self.options.formulation {
             Formulation::Full => self.maps.build_full(nv, na, nf),
@@ -330,6 +336,7 @@ impl Controller {
             }
         }
         let n = self.maps.n;
+        let t_maps = t_start.elapsed();
         // --- task rows
         {
             let ctx = TaskContext { model: m, data: &self.data, q, v, t, dt: self.options.dt, contacts: &self.layout };
@@ -348,10 +355,13 @@ impl Controller {
                 }
             }
         }
+        let t_tasks = t_start.elapsed();
         // --- hierarchy
         self.hier = Hierarchy::new(n);
         // Level 0: dynamics and contacts.
         let maps = &self.maps;
+        // Row-major copies of the maps (rows of Q, T, F as contiguous slices) for the assembly.
+        let (qt, tt, ft) = (maps.q.transpose(), maps.t.transpose(), maps.f.transpose());
         {
             let (a, lo, hi) = (&mut self.buf_a, &mut self.buf_lo, &mut self.buf_hi);
             a.clear();
@@ -411,8 +421,9 @@ impl Controller {
                         if w == 0.0 {
                             continue;
                         }
-                        for j in 0..n {
-                            row[j] += w * maps.f[(off + c, j)];
+                        let src = &ft.as_slice()[(off + c) * n..(off + c + 1) * n];
+                        for (x, y) in row.iter_mut().zip(src) {
+                            *x += w * y;
                         }
                         shift += w * maps.f0[off + c];
                     }
@@ -444,9 +455,9 @@ impl Controller {
                     continue;
                 }
                 let (map, map0) = match te.task.space() {
-                    Space::Motion => (&maps.q, &maps.q0),
-                    Space::Torque => (&maps.t, &maps.t0),
-                    Space::Force => (&maps.f, &maps.f0),
+                    Space::Motion => (&qt, &maps.q0),
+                    Space::Torque => (&tt, &maps.t0),
+                    Space::Force => (&ft, &maps.f0),
                 };
                 members.push((ti, lo.len(), te.rows.rows()));
                 let map_scale = map.amax().max(1e-300);
@@ -464,9 +475,9 @@ impl Controller {
                         }
                         rn2 += w * w;
                         shift += w * map0[c];
-                        let dst = &mut a[start..start + n];
-                        for (j, x) in dst.iter_mut().enumerate() {
-                            *x += w * map[(c, j)];
+                        let src = &map.as_slice()[c * n..(c + 1) * n];
+                        for (x, y) in a[start..start + n].iter_mut().zip(src) {
+                            *x += w * y;
                         }
                     }
                     // A row that the map sends to (numerically) zero — e.g. a task direction fixed
@@ -557,6 +568,10 @@ impl Controller {
         let total = t_start.elapsed();
         out.timings = Timings {
             rbd_us: t_rbd.as_secs_f64() * 1e6,
+            contacts_us: (t_contacts - t_rbd).as_secs_f64() * 1e6,
+            maps_us: (t_maps - t_contacts).as_secs_f64() * 1e6,
+            tasks_us: (t_tasks - t_maps).as_secs_f64() * 1e6,
+            assembly_us: (t_form - t_tasks).as_secs_f64() * 1e6,
             formulation_us: (t_form - t_rbd).as_secs_f64() * 1e6,
             solve_us: (t_solve - t_form).as_secs_f64() * 1e6,
             total_us: total.as_secs_f64() * 1e6,

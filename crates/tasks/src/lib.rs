@@ -30,3 +30,7 @@ pub use error::TaskError;
 pub use formulation::Formulation;
 pub use reference::{Gains, Reference, Sample, Se3Sample};
 pub use task::{ContactLayout, Space, Task, TaskContext, TaskRows};
+
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;
