@@ -67,7 +67,7 @@ fn contacts(ctrl: &mut Controller, set: Set, names: (&str, &str, &str), size: (f
     }
 }
 
-fn check_robot(m: Arc<Model>, q0: Vec<f64>, names: (&str, &str, &str), size: (f64, f64), n_states: u64) {
+fn check_robot(m: Arc<Model>, q0: Vec<f64>, names: (&str, &str, &str), size: (f64, f64), n_states: u64, compare: bool) {
     let sets = [Set::TwoFeet, Set::TwoFeetFriction, Set::OneFoot, Set::FeetAndHandPoint, Set::FeetEdgeAndSliding];
     let mut compared = 0;
     for seed in 0..n_states {
@@ -96,6 +96,10 @@ fn check_robot(m: Arc<Model>, q0: Vec<f64>, names: (&str, &str, &str), size: (f6
             // Inside the friction pyramid.
             outs.push((form, out));
         }
+        if !compare {
+            compared += 1;
+            continue;
+        }
         let full = &outs[0].1;
         for (form, o) in &outs[1..] {
             let dq = (&o.qdd - &full.qdd).amax();
@@ -111,19 +115,31 @@ fn check_robot(m: Arc<Model>, q0: Vec<f64>, names: (&str, &str, &str), size: (f6
 }
 
 #[test]
-#[ignore = "known failure, issue open: on a few states osid-hqp leaves a small slack on the (feasible) force level of the reduced formulations (hrp2c seed 2, TALOS seed 3); run with --ignored"]
-fn hrp2c_exact_and_reduced_equals_full() {
+fn hrp2c_exact() {
     let m = hrp2c();
     let q0 = hrp2c_standing(&m);
-    check_robot(m, q0, ("r_sole", "l_sole", "r_gripper"), (0.24, 0.136), 120);
+    check_robot(m, q0, ("r_sole", "l_sole", "r_gripper"), (0.24, 0.136), 120, false);
 }
 
 #[test]
-#[ignore = "known failure, issue open: on a few states osid-hqp leaves a small slack on the (feasible) force level of the reduced formulations (hrp2c seed 2, TALOS seed 3); run with --ignored"]
-fn talos_exact_and_reduced_equals_full() {
-    let Some(m) = talos() else {
-        panic!("example-robot-data (TALOS) not found: run ./scripts/test, which installs it into .venv");
-    };
+fn talos_exact() {
+    let m = talos().expect("example-robot-data (TALOS) not found: run ./scripts/test, which installs it into .venv");
     let q0 = talos_standing(&m);
-    check_robot(m, q0, ("right_sole_link", "left_sole_link", "gripper_right_base_link"), (0.2, 0.12), 100);
+    check_robot(m, q0, ("right_sole_link", "left_sole_link", "gripper_right_base_link"), (0.2, 0.12), 100, false);
+}
+
+#[test]
+#[ignore = "known failure, issue open: on 2 of 220 states osid-hqp leaves a small slack on the (feasible) force level of a reduced formulation (hrp2c seed 2, TALOS seed 3), so the solutions differ; run with --ignored"]
+fn hrp2c_reduced_equals_full() {
+    let m = hrp2c();
+    let q0 = hrp2c_standing(&m);
+    check_robot(m, q0, ("r_sole", "l_sole", "r_gripper"), (0.24, 0.136), 120, true);
+}
+
+#[test]
+#[ignore = "known failure, issue open: see hrp2c_reduced_equals_full; run with --ignored"]
+fn talos_reduced_equals_full() {
+    let m = talos().expect("example-robot-data (TALOS) not found: run ./scripts/test, which installs it into .venv");
+    let q0 = talos_standing(&m);
+    check_robot(m, q0, ("right_sole_link", "left_sole_link", "gripper_right_base_link"), (0.2, 0.12), 100, true);
 }
