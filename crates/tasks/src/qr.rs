@@ -119,10 +119,11 @@ impl KernelQr {
         self.rank
     }
 
-    /// `x ← Q x` (x of length n).
-    fn apply_q(&self, x: &mut [f64]) {
+    /// `x ← Q x` (`transpose = false`) or `x ← Qᵀ x`: the reflectors applied in reverse or forward order.
+    fn apply_reflectors(&self, x: &mut [f64], transpose: bool) {
         let n = self.qr.nrows();
-        for k in (0..self.rank).rev() {
+        for step in 0..self.rank {
+            let k = if transpose { step } else { self.rank - 1 - step };
             let t = self.tau[k];
             if t == 0.0 {
                 continue;
@@ -139,24 +140,8 @@ impl KernelQr {
         }
     }
 
-    /// `x ← Qᵀ x`.
-    fn apply_qt(&self, x: &mut [f64]) {
-        let n = self.qr.nrows();
-        for k in 0..self.rank {
-            let t = self.tau[k];
-            if t == 0.0 {
-                continue;
-            }
-            let mut s = x[k];
-            for i in k + 1..n {
-                s += self.qr[(i, k)] * x[i];
-            }
-            s *= t;
-            x[k] -= s;
-            for i in k + 1..n {
-                x[i] -= s * self.qr[(i, k)];
-            }
-        }
+    fn apply_q(&self, x: &mut [f64]) {
+        self.apply_reflectors(x, false)
     }
 
     /// Orthonormal basis of `ker A` (n × (n − rank)) into `out` (resized if needed).
@@ -194,9 +179,9 @@ impl KernelQr {
         self.apply_q(x);
     }
 
-    /// `x ← Qᵀ`-coordinates helper, exposed for tests.
+    /// `x ← Qᵀ x`.
     pub fn qt_mul(&self, x: &mut [f64]) {
-        self.apply_qt(x)
+        self.apply_reflectors(x, true)
     }
 }
 
@@ -223,5 +208,11 @@ mod tests {
         assert!((&a * &xv - DVector::from_column_slice(&b)).norm() < 1e-12);
         // Minimum norm: x ⟂ ker A.
         assert!((k.transpose() * &xv).norm() < 1e-12);
+        // Qᵀ Q = I.
+        let mut y = [0.3, -1.0, 2.0, 0.5, 1.5];
+        let y0 = y;
+        qr.apply_q(&mut y);
+        qr.qt_mul(&mut y);
+        assert!(y.iter().zip(y0).all(|(a, b)| (a - b).abs() < 1e-12));
     }
 }
