@@ -168,6 +168,13 @@ enum St {
 
 const NO_SIDE: u8 = 0;
 
+/// Tightened side check (see the full-step side check in `run`): a working row on the
+/// feasible side is dropped when it exceeds `TIGHT_FRAC` times the largest working
+/// residual, but never below `max(TIGHT_FLOOR_REL · t, TIGHT_FLOOR_EPS · ε · scale)`.
+const TIGHT_FRAC: f64 = 1e-2;
+const TIGHT_FLOOR_REL: f64 = 1e-3;
+const TIGHT_FLOOR_EPS: f64 = 1e3;
+
 /// From this many variables on, the level products `Zᵀ A_Wᵀ`, `Q₁ᵀ A_Wᵀ` use faer's
 /// matmul (below it its fixed cost per call exceeds the hand-written AVX2 loops).
 const FAER_MIN_N: usize = 48;
@@ -552,6 +559,8 @@ impl ActiveSetSolver {
             }
             self.x0.copy_from_slice(&self.sol.x);
             let damping = if is_reg { 0.0 } else { h.levels[stage].damping };
+            let mut tight_drops = 0usize;
+            let tight_cap = if is_reg { 0 } else { h.levels[stage].m + 4 };
             loop {
                 if iters >= max_iter {
                     status = Status::IterationLimit;
@@ -566,6 +575,13 @@ impl ActiveSetSolver {
                     self.level_step(h, stage, damping);
                 }
                 let dxn = norm(&self.dx);
+                if !dxn.is_finite() {
+                    // numerical breakdown of the step (e.g. a near-singular factor): stop
+                    // before `x` is touched, so the returned `x` stays finite (it is the
+                    // last iterate, feasible for the levels solved so far).
+                    status = Status::IterationLimit;
+                    break 'stages;
+                }
                 // ---- rates and ratio test
                 let mut alpha = 1.0f64;
                 let mut block: Option<(usize, BoundSide)> = None;
@@ -656,24 +672,59 @@ impl ActiveSetSolver {
                 if !is_reg {
                     let l = &h.levels[stage];
                     let xn = norm(&self.sol.x);
+                    // Largest working residual |a x − b|. A working row on the feasible side
+                    // by r > 0 pulls x back by r·a: dropping it strictly decreases the level
+                    // objective. The side tolerance `t` (relative `tol_feas`) guards against
+                    // round-off; but when the whole residual of the level is itself of the
+                    // order of `t` (a feasible level whose dependent working rows are
+                    // slightly inconsistent), a wrong-side row within `t` is not round-off:
+                    // keeping it leaves a spurious slack that the freeze then makes permanent.
+                    // So the side tolerance is also capped by a fraction of the largest
+                    // residual (floored far above round-off), a bounded number of times
+                    // per level.
+                    let mut rmax = 0.0f64;
+                    if tight_drops < tight_cap {
+                        for i in 0..l.m {
+                            let gr = self.off[stage] + i;
+                            if let St::Ls(sd) = self.st[gr] {
+                                let b = if sd == BoundSide::Upper { l.hi[i] } else { l.lo[i] };
+                                rmax = rmax.max((self.ax[gr] - b).abs());
+                            }
+                        }
+                    }
+                    let mut tight_used = false;
                     for i in 0..l.m {
                         let gr = self.off[stage] + i;
                         if let St::Ls(sd) = self.st[gr] {
                             let (lo, hi) = (l.lo[i], l.hi[i]);
                             let v = self.ax[gr];
-                            let t = tol_feas * (finite_abs(lo).max(finite_abs(hi)) + self.anorm[gr] * xn);
+                            let t0 = tol_feas * (finite_abs(lo).max(finite_abs(hi)) + self.anorm[gr] * xn);
+                            let t = if tight_drops < tight_cap {
+                                let floor = (TIGHT_FLOOR_REL * t0).max(TIGHT_FLOOR_EPS * f64::EPSILON * (finite_abs(lo).max(finite_abs(hi)) + self.anorm[gr] * xn));
+                                t0.min(floor.max(TIGHT_FRAC * rmax))
+                            } else {
+                                t0
+                            };
+                            let drop_lo = sd == BoundSide::Lower && v > lo + t;
+                            let drop_hi = sd == BoundSide::Upper && v < hi - t;
+                            if (drop_lo && v <= lo + t0) || (drop_hi && v >= hi - t0) {
+                                tight_used = true;
+                            }
                             match sd {
                                 BoundSide::Lower if v > lo + t => {
-                                    self.st[gr] = if v > hi + t { St::Ls(BoundSide::Upper) } else { St::Inactive };
+                                    self.st[gr] = if v > hi + t0 { St::Ls(BoundSide::Upper) } else { St::Inactive };
                                     changed = true;
                                 }
                                 BoundSide::Upper if v < hi - t => {
-                                    self.st[gr] = if v < lo - t { St::Ls(BoundSide::Lower) } else { St::Inactive };
+                                    self.st[gr] = if v < lo - t0 { St::Ls(BoundSide::Lower) } else { St::Inactive };
                                     changed = true;
                                 }
                                 _ => {}
                             }
                         }
+                    }
+                    if tight_used {
+                        tight_drops += 1;
                     }
                 }
                 if changed {
