@@ -130,7 +130,7 @@ fn talos_exact() {
 }
 
 #[test]
-#[ignore = "known failure, issue open: on 2 of 220 states osid-hqp leaves a small slack on the (feasible) force level of a reduced formulation (hrp2c seed 2, TALOS seed 3), so the solutions differ; run with --ignored"]
+#[ignore = "known failure, issue open: after the hqp fix 9f8f68e, hrp2c seed 91 (TwoFeetFriction, explicit-force vs full) still differs; run with --ignored"]
 fn hrp2c_reduced_equals_full() {
     let m = hrp2c();
     let q0 = hrp2c_standing(&m);
@@ -138,7 +138,7 @@ fn hrp2c_reduced_equals_full() {
 }
 
 #[test]
-#[ignore = "known failure, issue open: see hrp2c_reduced_equals_full; run with --ignored"]
+#[ignore = "known failure, issue open: reduced and full differ on ~14 of 100 TALOS states (mostly the hand-point-contact set, ill-conditioned, up to |Δq̈| 1e5); run with --ignored"]
 fn talos_reduced_equals_full() {
     let m = talos().expect("example-robot-data (TALOS) not found: run ./scripts/test, which installs it into .venv");
     let q0 = talos_standing(&m);
