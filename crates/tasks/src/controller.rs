@@ -301,13 +301,11 @@ impl Controller {
         // --- contacts
         let mut mc = 0;
         let mut nf = 0;
-        let mut nfr = 0;
         for ce in self.contacts.iter_mut() {
             let cap = ce.ramp.cap(t);
             ce.rows.update(m, &self.data, &ce.contact, ce.frame_id, cap, nf);
             mc += ce.rows.c.nrows();
             nf += ce.rows.jf.nrows();
-            nfr += ce.rows.af.nrows();
         }
         self.c = DMatrix::zeros(mc, nv);
         self.d = DVector::zeros(mc);
@@ -436,7 +434,6 @@ impl Controller {
                 off += k3;
             }
             let m0 = lo.len();
-            let _ = nfr;
             self.hier.push_level_row_major(m0, a, lo, hi, "contacts")?;
         }
         // Task levels.

@@ -163,7 +163,6 @@ impl KernelQr {
     /// Minimum-norm `x` with `A x = b` in the least-squares sense (rows of `A` beyond the rank
     /// are treated as consistent). `x` has length n, `b` length m.
     pub fn min_norm_solve(&mut self, b: &[f64], x: &mut [f64]) {
-        let n = self.qr.nrows();
         let r = self.rank;
         // A = Π Rᵀ Qᵀ ⇒ (Πᵀ b)[..r] = R11ᵀ y1, x = Q [y1; 0].
         for k in 0..r {
@@ -175,7 +174,6 @@ impl KernelQr {
         }
         x.fill(0.0);
         x[..r].copy_from_slice(&self.work.as_slice()[..r]);
-        let _ = n;
         self.apply_q(x);
     }
 

@@ -8,7 +8,7 @@ use crate::error::TaskError;
 use crate::reference::{Gains, Reference, Se3Sample};
 use crate::task::{Space, Task, TaskContext, TaskRows};
 use crate::tasks::{lwa_jacobian, resolve_frame};
-use nalgebra::{DMatrix, Matrix3, Vector3};
+use nalgebra::{DMatrix, Matrix3};
 use osid_rbd::spatial::log3;
 use osid_rbd::{Model, ReferenceFrame, SE3};
 
@@ -131,7 +131,6 @@ impl Task for Se3 {
         for k in 0..6 {
             self.err[k] = e6[k / 3][k % 3];
         }
-        let _ = Vector3::<f64>::zeros();
         Ok(())
     }
     fn error(&self) -> &[f64] {
