@@ -29,8 +29,7 @@ pub fn centroidal_map_from_placements(model: &Model, data: &mut Data) {
     // as in the CoM functions and `Model::total_mass`.
     data.oYcrb[0] = OriginInertia::zero();
     for i in 1..model.njoints {
-        let x = &data.oMi[i];
-        data.oYcrb[i] = OriginInertia::from_inertia(&model.inertias[i]).transformed(&x.rotation, &x.translation);
+        data.oYcrb[i] = world_origin_inertia(&data.oMi[i], &model.inertias[i]);
     }
     for i in (1..model.njoints).rev() {
         let p = model.parents[i];
@@ -46,13 +45,10 @@ pub fn centroidal_map_from_placements(model: &Model, data: &mut Data) {
             let w = data.oMi[j].act_motion(&model.joints[j].subspace_col(k));
             let h = data.oYcrb[j].mul_motion(&w);
             let ang = h.angular - c.cross(&h.linear);
-            let col = iv + k;
-            data.Ag[(0, col)] = h.linear.x;
-            data.Ag[(1, col)] = h.linear.y;
-            data.Ag[(2, col)] = h.linear.z;
-            data.Ag[(3, col)] = ang.x;
-            data.Ag[(4, col)] = ang.y;
-            data.Ag[(5, col)] = ang.z;
+            let col = data.Ag.column_mut(iv + k);
+            let dst = col.data.into_slice_mut();
+            dst[..3].copy_from_slice(h.linear.as_slice());
+            dst[3..6].copy_from_slice(ang.as_slice());
         }
     }
 }
@@ -80,4 +76,26 @@ pub fn centroidal_momentum_drift(model: &Model, data: &mut Data, q: &[f64], v: &
     data.hg = Force { linear: h.linear, angular: h.angular - c.cross(&h.linear) };
     data.dhg = Force { linear: dh.linear, angular: dh.angular - c.cross(&dh.linear) };
     Ok((data.hg, data.dhg))
+}
+
+/// A body's inertia about the world origin in world axes, `(m, m p, R I_c Rᵀ − m [p]×²)` with
+/// `p = oMi · c` its world CoM (the symmetric product computed once per entry).
+#[inline]
+fn world_origin_inertia(x: &crate::spatial::SE3, y: &crate::spatial::Inertia) -> OriginInertia {
+    let r = &x.rotation;
+    let p = x.act_point(&y.lever);
+    let t = r * y.rotational;
+    let mut io = crate::spatial::Mat3::zeros();
+    for a in 0..3 {
+        for b in a..3 {
+            let v = t[(a, 0)] * r[(b, 0)] + t[(a, 1)] * r[(b, 1)] + t[(a, 2)] * r[(b, 2)] - y.mass * p[a] * p[b];
+            io[(a, b)] = v;
+            io[(b, a)] = v;
+        }
+    }
+    let d = y.mass * p.norm_squared();
+    io[(0, 0)] += d;
+    io[(1, 1)] += d;
+    io[(2, 2)] += d;
+    OriginInertia { mass: y.mass, h: p * y.mass, io }
 }
