@@ -8,7 +8,7 @@
 use crate::error::{RbdError, Result};
 use crate::joint::JointKind;
 use crate::model::{Model, check_vector};
-use crate::spatial::{Motion, SE3, Vec3, exp6, log6, quat_exp, quat_to_matrix};
+use crate::spatial::{Motion, exp6, log6, quat_exp};
 use rand::Rng;
 
 fn quat_mul(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
@@ -49,10 +49,7 @@ pub fn integrate(model: &Model, q: &[f64], v: &[f64], out: &mut [f64]) -> Result
         let iv = model.idx_v[j];
         match model.joints[j] {
             JointKind::FreeFlyer => {
-                let m0 = SE3 {
-                    rotation: quat_to_matrix(q[iq + 3], q[iq + 4], q[iq + 5], q[iq + 6]),
-                    translation: Vec3::new(q[iq], q[iq + 1], q[iq + 2]),
-                };
+                let m0 = JointKind::FreeFlyer.transform(&q[iq..iq + 7]);
                 let tw = Motion::from_slice(&v[iv..iv + 6]);
                 let m1 = m0 * exp6(&tw);
                 let nq0 = (q[iq + 3].powi(2) + q[iq + 4].powi(2) + q[iq + 5].powi(2) + q[iq + 6].powi(2)).sqrt();
@@ -91,14 +88,8 @@ pub fn difference(model: &Model, q0: &[f64], q1: &[f64], out: &mut [f64]) -> Res
         let iv = model.idx_v[j];
         match model.joints[j] {
             JointKind::FreeFlyer => {
-                let m0 = SE3 {
-                    rotation: quat_to_matrix(q0[iq + 3], q0[iq + 4], q0[iq + 5], q0[iq + 6]),
-                    translation: Vec3::new(q0[iq], q0[iq + 1], q0[iq + 2]),
-                };
-                let m1 = SE3 {
-                    rotation: quat_to_matrix(q1[iq + 3], q1[iq + 4], q1[iq + 5], q1[iq + 6]),
-                    translation: Vec3::new(q1[iq], q1[iq + 1], q1[iq + 2]),
-                };
+                let m0 = JointKind::FreeFlyer.transform(&q0[iq..iq + 7]);
+                let m1 = JointKind::FreeFlyer.transform(&q1[iq..iq + 7]);
                 let tw = log6(&m0.inv_mul(&m1));
                 out[iv..iv + 3].copy_from_slice(tw.linear.as_slice());
                 out[iv + 3..iv + 6].copy_from_slice(tw.angular.as_slice());
