@@ -28,7 +28,7 @@ pub use contact::{Contact, ContactGeometry, Friction, Ramp};
 pub use controller::{ContactForce, ControlOutput, Controller, ControllerOptions, SolveStatus, TaskReport, Timings};
 pub use error::TaskError;
 pub use formulation::Formulation;
-pub use reference::{Gains, Reference, Sample, Se3Sample};
+pub use reference::{Gains, Reference, Sample, Se3Sample, min_jerk};
 pub use task::{ContactLayout, Space, Task, TaskContext, TaskRows};
 
 #[cfg(doctest)]

@@ -68,6 +68,40 @@ impl Se3Sample {
     }
 }
 
+/// Minimum-jerk profile `s(τ) = 10τ³ − 15τ⁴ + 6τ⁵`, `τ = (t − t0)/T` clamped to [0, 1]:
+/// returns `(s, ṡ, s̈)`. Position, velocity and acceleration are continuous at both ends, so a
+/// task that starts on it asks for no acceleration step.
+pub fn min_jerk(t: f64, t0: f64, duration: f64) -> (f64, f64, f64) {
+    if !(duration > 0.0) || t >= t0 + duration {
+        return (1.0, 0.0, 0.0);
+    }
+    if t <= t0 {
+        return (0.0, 0.0, 0.0);
+    }
+    let x = (t - t0) / duration;
+    let (x2, x3) = (x * x, x * x * x);
+    let s = 10.0 * x3 - 15.0 * x3 * x + 6.0 * x3 * x2;
+    let ds = (30.0 * x2 - 60.0 * x3 + 30.0 * x2 * x2) / duration;
+    let dds = (60.0 * x - 180.0 * x2 + 120.0 * x3) / (duration * duration);
+    (s, ds, dds)
+}
+
+impl Reference<Se3Sample> {
+    /// A straight-line minimum-jerk motion of the position from `from` to `to.translation`
+    /// over `[t0, t0 + duration]`, orientation `to.rotation` throughout.
+    pub fn min_jerk_line(from: nalgebra::Vector3<f64>, to: SE3, t0: f64, duration: f64) -> Reference<Se3Sample> {
+        Reference::Function(Arc::new(move |t| {
+            let (s, ds, dds) = min_jerk(t, t0, duration);
+            let d = to.translation - from;
+            Se3Sample {
+                pos: SE3::new(to.rotation, from + d * s),
+                vel: Motion::new(d * ds, nalgebra::Vector3::zeros()),
+                acc: Motion::new(d * dds, nalgebra::Vector3::zeros()),
+            }
+        }))
+    }
+}
+
 /// A reference: constant, a sample set by the user each tick, or a function of time.
 #[derive(Clone)]
 pub enum Reference<S: Clone> {

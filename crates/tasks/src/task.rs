@@ -106,4 +106,9 @@ pub trait Task: Send {
     fn check(&mut self, _model: &Model) -> Result<(), TaskError> {
         Ok(())
     }
+    /// Downcasting hook, so a pushed task's parameters can be changed between ticks:
+    /// `ctrl.task_mut("hand")?.as_any_mut().and_then(|a| a.downcast_mut::<Se3>())`.
+    fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
+        None
+    }
 }

@@ -45,6 +45,9 @@ impl Task for CapturePoint {
     fn name(&self) -> &str {
         &self.name
     }
+    fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
+        Some(self)
+    }
     fn space(&self) -> Space {
         Space::Motion
     }

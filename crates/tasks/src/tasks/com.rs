@@ -20,7 +20,7 @@ impl Com {
             reference: Reference::Constant(Sample::constant(DVector::from_column_slice(target.as_slice()))),
             gains,
             mask: [true; 3],
-            err: vec![0.0; 3],
+            err: Vec::with_capacity(3),
         }
     }
     pub fn with_mask(mut self, mask: [bool; 3]) -> Self {
@@ -35,6 +35,9 @@ impl Com {
 impl Task for Com {
     fn name(&self) -> &str {
         &self.name
+    }
+    fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
+        Some(self)
     }
     fn space(&self) -> Space {
         Space::Motion
@@ -53,12 +56,18 @@ impl Task for Com {
         let d = ctx.data;
         let e = d.com[0] - Vector3::new(r.pos[0], r.pos[1], r.pos[2]);
         let de = d.vcom - Vector3::new(r.vel[0], r.vel[1], r.vel[2]);
-        let (kp, kv) = self.gains.at(e.norm());
-        let m = self.mask.iter().filter(|x| **x).count();
+        // The error (and the adaptive gain's argument) covers the selected axes only.
+        self.err.clear();
+        for k in 0..3 {
+            if self.mask[k] {
+                self.err.push(e[k]);
+            }
+        }
+        let (kp, kv) = self.gains.at(self.err.iter().map(|x| x * x).sum::<f64>().sqrt());
+        let m = self.err.len();
         rows.reset(m, ctx.model.nv);
         let mut i = 0;
         for k in 0..3 {
-            self.err[k] = e[k];
             if !self.mask[k] {
                 continue;
             }

@@ -23,6 +23,9 @@ impl Task for ForceRegularization {
     fn name(&self) -> &str {
         &self.name
     }
+    fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
+        Some(self)
+    }
     fn space(&self) -> Space {
         Space::Force
     }
@@ -60,6 +63,9 @@ impl Task for CopTask {
     fn name(&self) -> &str {
         &self.name
     }
+    fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
+        Some(self)
+    }
     fn space(&self) -> Space {
         Space::Force
     }
@@ -94,6 +100,9 @@ impl NormalForceShare {
 impl Task for NormalForceShare {
     fn name(&self) -> &str {
         &self.name
+    }
+    fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
+        Some(self)
     }
     fn space(&self) -> Space {
         Space::Force

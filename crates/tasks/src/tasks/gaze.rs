@@ -21,6 +21,9 @@ pub struct Gaze {
     pub target_point: Vector3<f64>,
     pub image_target: Vector2<f64>,
     pub gains: Gains,
+    /// When set, the target point is this frame's current world position (read each tick; its
+    /// motion is not fed forward, so a moving frame is followed with a lag set by the gains).
+    follow: Option<(String, usize)>,
     err: Vec<f64>,
     j: DMatrix<f64>,
 }
@@ -34,12 +37,23 @@ impl Gaze {
             target_point,
             image_target: Vector2::zeros(),
             gains,
+            follow: None,
             err: vec![0.0; 2],
             j: DMatrix::zeros(0, 0),
         }
     }
+    /// A gaze that keeps `followed_frame` (e.g. a gripper) at the image centre.
+    pub fn following(name: &str, camera_frame: &str, followed_frame: &str, gains: Gains) -> Gaze {
+        let mut g = Gaze::new(name, camera_frame, Vector3::zeros(), gains);
+        g.follow = Some((followed_frame.into(), usize::MAX));
+        g
+    }
+    pub fn camera_frame(&self) -> &str {
+        &self.frame
+    }
     pub fn set_target_point(&mut self, p: Vector3<f64>) {
         self.target_point = p;
+        self.follow = None;
     }
 }
 
@@ -57,11 +71,17 @@ impl Task for Gaze {
     }
     fn check(&mut self, model: &Model) -> Result<(), TaskError> {
         self.frame_id = resolve_frame(model, &self.frame)?;
+        if let Some((name, id)) = &mut self.follow {
+            *id = resolve_frame(model, name)?;
+        }
         Ok(())
     }
     fn compute(&mut self, ctx: &TaskContext<'_>, rows: &mut TaskRows) -> Result<(), TaskError> {
         let f = self.frame_id;
         let omc = osid_rbd::frame_placement(ctx.model, ctx.data, f);
+        if let Some((_, id)) = self.follow {
+            self.target_point = osid_rbd::frame_placement(ctx.model, ctx.data, id).translation;
+        }
         let pc = omc.act_inv_point(&self.target_point);
         let z = pc.z;
         if !(z > 1e-3) {
@@ -105,5 +125,8 @@ impl Task for Gaze {
     }
     fn error(&self) -> &[f64] {
         &self.err
+    }
+    fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
+        Some(self)
     }
 }

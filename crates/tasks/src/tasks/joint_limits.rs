@@ -58,6 +58,9 @@ impl Task for JointPositionLimits {
     fn name(&self) -> &str {
         &self.name
     }
+    fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
+        Some(self)
+    }
     fn space(&self) -> Space {
         Space::Motion
     }
@@ -121,6 +124,9 @@ impl JointVelocityLimits {
 impl Task for JointVelocityLimits {
     fn name(&self) -> &str {
         &self.name
+    }
+    fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
+        Some(self)
     }
     fn space(&self) -> Space {
         Space::Motion

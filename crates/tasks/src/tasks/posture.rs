@@ -34,6 +34,9 @@ impl Task for Posture {
     fn name(&self) -> &str {
         &self.name
     }
+    fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
+        Some(self)
+    }
     fn space(&self) -> Space {
         Space::Motion
     }

@@ -28,6 +28,8 @@ pub struct Se3 {
     /// Selected axes `[x, y, z, rx, ry, rz]`.
     pub mask: [bool; 6],
     pub axes: Se3Frame,
+    /// The final target (the constant reference, or the end of a min-jerk line).
+    goal: SE3,
     err: Vec<f64>,
     j: DMatrix<f64>,
 }
@@ -42,7 +44,8 @@ impl Se3 {
             gains,
             mask: [true; 6],
             axes: Se3Frame::World,
-            err: vec![0.0; 6],
+            goal: target,
+            err: Vec::with_capacity(6),
             j: DMatrix::zeros(0, 0),
         }
     }
@@ -59,10 +62,21 @@ impl Se3 {
         self
     }
     pub fn set_target(&mut self, target: SE3) {
+        self.goal = target;
         self.reference = Reference::Constant(Se3Sample::constant(target));
     }
     pub fn frame(&self) -> &str {
         &self.frame
+    }
+    /// The current reference pose (sampled at t = 0 for a time-varying reference).
+    pub fn target(&self) -> SE3 {
+        self.goal
+    }
+    /// Moves to `target` along a straight minimum-jerk line from the position `from`, over
+    /// `[t0, t0 + duration]` ([`Reference::min_jerk_line`]).
+    pub fn with_min_jerk(mut self, from: nalgebra::Vector3<f64>, t0: f64, duration: f64) -> Self {
+        self.reference = Reference::min_jerk_line(from, self.goal, t0, duration);
+        self
     }
     fn dim(&self) -> usize {
         self.mask.iter().filter(|m| **m).count()
@@ -72,6 +86,9 @@ impl Se3 {
 impl Task for Se3 {
     fn name(&self) -> &str {
         &self.name
+    }
+    fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
+        Some(self)
     }
     fn space(&self) -> Space {
         Space::Motion
@@ -99,16 +116,23 @@ impl Task for Se3 {
         let eo = log3(&(omf.rotation * r.pos.rotation.transpose()));
         let dep = vel.linear - r.vel.linear;
         let deo = vel.angular - r.vel.angular;
-        let en = (ep.norm_squared() + eo.norm_squared()).sqrt();
-        let (kp, kv) = self.gains.at(en);
-        let acc_lin = r.acc.linear - ep * kp - dep * kv - drift.linear;
-        let acc_ang = r.acc.angular - eo * kp - deo * kv - drift.angular;
-        lwa_jacobian(ctx, f, &mut self.j);
         let rot = match self.axes {
             Se3Frame::World => Matrix3::identity(),
             Se3Frame::Local => omf.rotation.transpose(),
         };
         let e6 = [rot * ep, rot * eo];
+        // The error (and the adaptive gain's argument) covers the selected components only.
+        self.err.clear();
+        for k in 0..6 {
+            if self.mask[k] {
+                self.err.push(e6[k / 3][k % 3]);
+            }
+        }
+        let en = self.err.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let (kp, kv) = self.gains.at(en);
+        let acc_lin = r.acc.linear - ep * kp - dep * kv - drift.linear;
+        let acc_ang = r.acc.angular - eo * kp - deo * kv - drift.angular;
+        lwa_jacobian(ctx, f, &mut self.j);
         let b6 = [rot * acc_lin, rot * acc_ang];
         rows.reset(self.dim(), ctx.model.nv);
         let mut i = 0;
@@ -127,9 +151,6 @@ impl Task for Se3 {
             }
             rows.set_eq(i, b6[blk][ax]);
             i += 1;
-        }
-        for k in 0..6 {
-            self.err[k] = e6[k / 3][k % 3];
         }
         Ok(())
     }

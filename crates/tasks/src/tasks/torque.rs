@@ -20,6 +20,9 @@ impl Task for TorqueLimits {
     fn name(&self) -> &str {
         &self.name
     }
+    fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
+        Some(self)
+    }
     fn space(&self) -> Space {
         Space::Torque
     }
@@ -56,6 +59,9 @@ impl TorqueRegularization {
 impl Task for TorqueRegularization {
     fn name(&self) -> &str {
         &self.name
+    }
+    fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
+        Some(self)
     }
     fn space(&self) -> Space {
         Space::Torque
