@@ -1,0 +1,669 @@
+//! Encoding of a run (layout, ticks, events) into the topics of `LOG_FORMAT.md`.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::Path;
+
+use foxglove::messages as fx;
+use serde::Serialize;
+use serde::ser::{SerializeMap, SerializeSeq, Serializer};
+
+use crate::error::{CaptureError, Result};
+use crate::log_writer::{ChannelId, LogOptions, LogWriter, time_ns};
+use crate::scene;
+use crate::schemas;
+use crate::types::{
+    ContactRecord, Event, EventKind, JointLimits, LevelRecord, RecorderOptions, RunLayout,
+    SimContactRecord, TaskRecord, TickFrame, Timings,
+};
+
+/// Topic names.
+pub mod topics {
+    /// Static description of the run (JSON `osid.Model`), once.
+    pub const MODEL: &str = "/model";
+    /// Actuated joints (JSON `osid.JointState`), every tick.
+    pub const JOINT_STATES: &str = "/joint_states";
+    /// Floating-base state, CoM, CP, ZMP (JSON `osid.State`), every tick.
+    pub const STATE: &str = "/state";
+    /// Link poses (`foxglove.FrameTransforms`), every tick.
+    pub const TF: &str = "/tf";
+    /// Robot geometry (`foxglove.SceneUpdate`), first tick and every scene interval.
+    pub const SCENE_ROBOT: &str = "/scene/robot";
+    /// Scene objects (`foxglove.SceneUpdate`), first tick and every scene interval.
+    pub const SCENE_ENVIRONMENT: &str = "/scene/environment";
+    /// Contacts, forces, CoM/CP/ZMP, support polygon (`foxglove.SceneUpdate`), every tick.
+    pub const SCENE_MARKERS: &str = "/scene/markers";
+    /// Solver and hierarchy (JSON `osid.Controller`), every tick.
+    pub const CONTROLLER: &str = "/controller";
+    /// Contact forces (JSON `osid.Contacts`), every tick.
+    pub const CONTACTS: &str = "/contacts";
+    /// Events (JSON `osid.Event`).
+    pub const EVENTS: &str = "/events";
+    /// Events for Foxglove's Log panel (`foxglove.Log`).
+    pub const LOG: &str = "/log";
+    /// The topics written at every tick.
+    pub const EVERY_TICK: [&str; 6] =
+        [JOINT_STATES, STATE, TF, SCENE_MARKERS, CONTROLLER, CONTACTS];
+}
+
+/// What a finished run log holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct RecordStats {
+    /// Ticks written.
+    pub ticks: u64,
+    /// Ticks dropped because the queue was full (non-blocking mode).
+    pub dropped: u64,
+    /// MCAP messages written (all topics).
+    pub messages: u64,
+    /// Bytes written (the file size).
+    pub bytes: u64,
+}
+
+struct Channels {
+    model: ChannelId,
+    joint_states: ChannelId,
+    state: ChannelId,
+    tf: ChannelId,
+    robot: ChannelId,
+    environment: ChannelId,
+    markers: ChannelId,
+    controller: ChannelId,
+    contacts: ChannelId,
+    events: ChannelId,
+    log: ChannelId,
+}
+
+// Marker colours (RGBA).
+const CONTACT_COLOR: [f32; 4] = [1.0, 0.55, 0.0, 1.0];
+const SIM_CONTACT_COLOR: [f32; 4] = [0.85, 0.2, 0.85, 0.8];
+const COM_COLOR: [f32; 4] = [0.0, 0.8, 0.0, 1.0];
+const CP_COLOR: [f32; 4] = [0.9, 0.0, 0.0, 1.0];
+const ZMP_COLOR: [f32; 4] = [0.0, 0.3, 1.0, 1.0];
+const POLYGON_COLOR: [f32; 4] = [0.0, 0.75, 0.85, 1.0];
+
+/// The synchronous encoder of a run: what the [`Recorder`](crate::Recorder)'s writer thread
+/// runs, usable directly by offline tools that do not want a thread.
+///
+/// `/model` is written with the first tick or event (at its time; at t = 0 by
+/// [`RunWriter::finish`] if there was none), `/scene/robot` and `/scene/environment` at the first
+/// tick and then every `scene_interval`.
+pub struct RunWriter<W: Write = BufWriter<File>> {
+    log: LogWriter<W>,
+    layout: RunLayout,
+    ch: Channels,
+    tf_msg: fx::FrameTransforms,
+    markers: fx::SceneUpdate,
+    spare_line: fx::LinePrimitive,
+    robot_scene: fx::SceneUpdate,
+    environment_scene: fx::SceneUpdate,
+    log_msg: fx::Log,
+    scene_interval_ns: u64,
+    next_scene_ns: Option<u64>,
+    model_written: bool,
+    ticks: u64,
+}
+
+impl RunWriter<BufWriter<File>> {
+    /// Creates the log file (see [`RecorderOptions::overwrite`]).
+    pub fn create(
+        path: impl AsRef<Path>,
+        layout: RunLayout,
+        options: &RecorderOptions,
+    ) -> Result<Self> {
+        validate(options)?;
+        let log = LogWriter::create(path, &log_options(options))?;
+        Self::new(log, layout, options)
+    }
+}
+
+pub(crate) fn log_options(o: &RecorderOptions) -> LogOptions {
+    LogOptions {
+        overwrite: o.overwrite,
+        compression: o.compression,
+        flush_interval: o.flush_interval,
+        ..LogOptions::default()
+    }
+}
+
+pub(crate) fn validate(o: &RecorderOptions) -> Result<()> {
+    if !(o.flush_interval > 0.0 && o.flush_interval <= 1.0) {
+        return Err(CaptureError::InvalidOptions(format!(
+            "flush_interval must be in (0, 1] s, got {}",
+            o.flush_interval
+        )));
+    }
+    if !(o.scene_interval > 0.0 && o.scene_interval.is_finite()) {
+        return Err(CaptureError::InvalidOptions(format!(
+            "scene_interval must be finite and > 0, got {}",
+            o.scene_interval
+        )));
+    }
+    if o.queue_capacity == 0 {
+        return Err(CaptureError::InvalidOptions(
+            "queue_capacity must be ≥ 1".into(),
+        ));
+    }
+    Ok(())
+}
+
+impl<W: Write> RunWriter<W> {
+    /// Writes the run log to any byte stream (see [`LogWriter::from_writer`]).
+    pub fn from_writer(writer: W, layout: RunLayout, options: &RecorderOptions) -> Result<Self> {
+        validate(options)?;
+        let log = LogWriter::from_writer(writer, &log_options(options))?;
+        Self::new(log, layout, options)
+    }
+
+    fn new(mut log: LogWriter<W>, layout: RunLayout, options: &RecorderOptions) -> Result<Self> {
+        let ch = Channels {
+            model: log.add_json_channel(topics::MODEL, "osid.Model", schemas::MODEL)?,
+            joint_states: log.add_json_channel(
+                topics::JOINT_STATES,
+                "osid.JointState",
+                schemas::JOINT_STATE,
+            )?,
+            state: log.add_json_channel(topics::STATE, "osid.State", schemas::STATE)?,
+            tf: log.add_encoded_channel::<fx::FrameTransforms>(topics::TF)?,
+            robot: log.add_encoded_channel::<fx::SceneUpdate>(topics::SCENE_ROBOT)?,
+            environment: log.add_encoded_channel::<fx::SceneUpdate>(topics::SCENE_ENVIRONMENT)?,
+            markers: log.add_encoded_channel::<fx::SceneUpdate>(topics::SCENE_MARKERS)?,
+            controller: log.add_json_channel(
+                topics::CONTROLLER,
+                "osid.Controller",
+                schemas::CONTROLLER,
+            )?,
+            contacts: log.add_json_channel(topics::CONTACTS, "osid.Contacts", schemas::CONTACTS)?,
+            events: log.add_json_channel(topics::EVENTS, "osid.Event", schemas::EVENT)?,
+            log: log.add_encoded_channel::<fx::Log>(topics::LOG)?,
+        };
+        let tf_msg = fx::FrameTransforms {
+            transforms: layout.links.iter().map(|l| transform_for(l)).collect(),
+        };
+        let markers = fx::SceneUpdate {
+            deletions: Vec::new(),
+            entities: vec![fx::SceneEntity {
+                frame_id: "world".into(),
+                id: "markers".into(),
+                ..Default::default()
+            }],
+        };
+        let spare_line = fx::LinePrimitive {
+            r#type: fx::line_primitive::Type::LineLoop as i32,
+            pose: Some(scene::pose(&crate::Pose::IDENTITY)),
+            thickness: 0.005,
+            scale_invariant: false,
+            color: Some(scene::color(POLYGON_COLOR)),
+            ..Default::default()
+        };
+        Ok(RunWriter {
+            robot_scene: scene::robot_scene(&layout.robot_geometry),
+            environment_scene: scene::environment_scene(&layout.environment),
+            log,
+            layout,
+            ch,
+            tf_msg,
+            markers,
+            spare_line,
+            log_msg: fx::Log {
+                name: "osid".into(),
+                ..Default::default()
+            },
+            scene_interval_ns: ((options.scene_interval * 1e9).round() as u64).max(1),
+            next_scene_ns: None,
+            model_written: false,
+            ticks: 0,
+        })
+    }
+
+    /// The run layout.
+    pub fn layout(&self) -> &RunLayout {
+        &self.layout
+    }
+
+    /// The MCAP layer (e.g. to add channels of your own before the first tick).
+    pub fn log_writer(&mut self) -> &mut LogWriter<W> {
+        &mut self.log
+    }
+
+    /// Ticks written.
+    pub fn ticks(&self) -> u64 {
+        self.ticks
+    }
+
+    /// See [`LogWriter::flushed_until`].
+    pub fn flushed_until(&self) -> Option<f64> {
+        self.log.flushed_until()
+    }
+
+    /// See [`LogWriter::written_until`].
+    pub fn written_until(&self) -> Option<f64> {
+        self.log.written_until()
+    }
+
+    fn model_json(&self) -> serde_json::Value {
+        let l = &self.layout;
+        let mut m = serde_json::json!({
+            "robot": l.robot,
+            "scene": l.scene,
+            "nq": l.nq,
+            "nv": l.nv,
+            "mass": l.mass,
+            "dt": l.dt,
+            "force_scale": l.force_scale,
+            "joints": l.joints,
+            "links": l.links,
+            "contact_frames": l.contact_frames,
+        });
+        if let Some(obj) = m.as_object_mut() {
+            match &l.extra {
+                serde_json::Value::Null => {}
+                serde_json::Value::Object(extra) => {
+                    for (k, v) in extra {
+                        obj.entry(k.clone()).or_insert_with(|| v.clone());
+                    }
+                }
+                other => {
+                    obj.entry("extra").or_insert_with(|| other.clone());
+                }
+            }
+        }
+        m
+    }
+
+    fn ensure_model(&mut self, t: f64) -> Result<()> {
+        if !self.model_written {
+            let m = self.model_json();
+            self.log.write_json(self.ch.model, t, &m)?;
+            self.model_written = true;
+        }
+        Ok(())
+    }
+
+    /// Encodes and writes one tick on every every-tick topic (and the scenes when due).
+    pub fn write_tick(&mut self, f: &TickFrame) -> Result<()> {
+        let ns = time_ns(f.t)?;
+        let t = f.t;
+        self.ensure_model(t)?;
+        let stamp = scene::timestamp(ns);
+
+        let scene_due = self.next_scene_ns.is_none_or(|next| ns >= next);
+        if scene_due {
+            for e in self
+                .robot_scene
+                .entities
+                .iter_mut()
+                .chain(self.environment_scene.entities.iter_mut())
+            {
+                e.timestamp = Some(stamp);
+            }
+            self.log
+                .write_encoded(self.ch.robot, t, &self.robot_scene)?;
+            self.log
+                .write_encoded(self.ch.environment, t, &self.environment_scene)?;
+            self.next_scene_ns = Some(ns.saturating_add(self.scene_interval_ns));
+        }
+
+        // /joint_states
+        let js = JointStateMsg {
+            timestamp: Stamp {
+                sec: stamp.sec(),
+                nsec: stamp.nsec(),
+            },
+            name: Names(&self.layout.joints),
+            position: &f.joint_position,
+            velocity: &f.joint_velocity,
+            effort: &f.joint_effort,
+        };
+        self.log.write_json(self.ch.joint_states, t, &js)?;
+
+        // /state
+        let st = StateMsg {
+            t,
+            q: &f.q,
+            v: &f.v,
+            base_height: f.base_height,
+            com: f.com,
+            com_vel: f.com_vel,
+            cp: f.cp,
+            zmp: f.zmp,
+            support_polygon: &f.support_polygon,
+        };
+        self.log.write_json(self.ch.state, t, &st)?;
+
+        // /tf
+        self.fill_tf(f, stamp);
+        self.log.write_encoded(self.ch.tf, t, &self.tf_msg)?;
+
+        // /scene/markers
+        self.fill_markers(f, stamp);
+        self.log.write_encoded(self.ch.markers, t, &self.markers)?;
+
+        // /controller
+        let c = ControllerMsg {
+            t,
+            status: &f.status,
+            iterations: f.iterations,
+            n_variables: f.n_variables,
+            timings: &f.timings,
+            tasks: TaskMap(&f.tasks),
+            levels: &f.levels,
+            active_inequalities: f.active_inequalities,
+            contact_slack: f.contact_slack,
+        };
+        self.log.write_json(self.ch.controller, t, &c)?;
+
+        // /contacts
+        let c = ContactsMsg {
+            t,
+            controller: ContactMap(&f.contacts),
+            sim: SimMap(&f.sim_contacts),
+        };
+        self.log.write_json(self.ch.contacts, t, &c)?;
+
+        self.ticks += 1;
+        Ok(())
+    }
+
+    fn fill_tf(&mut self, f: &TickFrame, stamp: fx::Timestamp) {
+        let n = self.layout.links.len().min(f.link_poses.len());
+        let tfs = &mut self.tf_msg.transforms;
+        if tfs.len() > n {
+            tfs.truncate(n);
+        }
+        while tfs.len() < n {
+            tfs.push(transform_for(&self.layout.links[tfs.len()]));
+        }
+        for (tr, p) in tfs.iter_mut().zip(&f.link_poses) {
+            tr.timestamp = Some(stamp);
+            tr.translation = Some(scene::vec3(p.translation));
+            tr.rotation = Some(scene::quat(p.rotation));
+        }
+    }
+
+    fn fill_markers(&mut self, f: &TickFrame, stamp: fx::Timestamp) {
+        let scale = self.layout.force_scale;
+        let Some(e) = self.markers.entities.first_mut() else {
+            return;
+        };
+        e.timestamp = Some(stamp);
+        e.spheres.clear();
+        e.arrows.clear();
+        for c in &f.contacts {
+            for &p in &c.points {
+                e.spheres.push(scene::sphere(p, 0.03, CONTACT_COLOR));
+            }
+            if !c.forces.is_empty() && c.forces.len() == c.points.len() {
+                for (&p, &fp) in c.points.iter().zip(&c.forces) {
+                    e.arrows.extend(scene::arrow(p, fp, scale, CONTACT_COLOR));
+                }
+            } else if !c.points.is_empty() {
+                let k = c.points.len() as f64;
+                let mut m = [0.0; 3];
+                for p in &c.points {
+                    for i in 0..3 {
+                        m[i] += p[i] / k;
+                    }
+                }
+                e.arrows
+                    .extend(scene::arrow(m, c.force, scale, CONTACT_COLOR));
+            }
+        }
+        for s in &f.sim_contacts {
+            e.spheres
+                .push(scene::sphere(s.point, 0.02, SIM_CONTACT_COLOR));
+            e.arrows
+                .extend(scene::arrow(s.point, s.force, scale, SIM_CONTACT_COLOR));
+        }
+        e.spheres.push(scene::sphere(f.com, 0.05, COM_COLOR));
+        e.spheres.push(scene::sphere(f.cp, 0.04, CP_COLOR));
+        if let Some(z) = f.zmp {
+            e.spheres.push(scene::sphere(z, 0.04, ZMP_COLOR));
+        }
+        if f.support_polygon.len() >= 2 {
+            if e.lines.is_empty() {
+                e.lines.push(std::mem::take(&mut self.spare_line));
+            }
+            if let Some(line) = e.lines.first_mut() {
+                line.points.clear();
+                line.points
+                    .extend(f.support_polygon.iter().map(|&p| scene::point3(p)));
+            }
+        } else if let Some(line) = e.lines.pop() {
+            self.spare_line = line;
+        }
+    }
+
+    /// Writes an event on `/events` (JSON) and `/log` (`foxglove.Log`).
+    pub fn write_event(&mut self, ev: &Event) -> Result<()> {
+        let ns = time_ns(ev.t)?;
+        self.ensure_model(ev.t)?;
+        self.log.write_json(self.ch.events, ev.t, ev)?;
+        let m = &mut self.log_msg;
+        m.timestamp = Some(scene::timestamp(ns));
+        m.level = match ev.kind {
+            EventKind::Warning | EventKind::Limit => fx::log::Level::Warning,
+            EventKind::Error => fx::log::Level::Error,
+            _ => fx::log::Level::Info,
+        } as i32;
+        m.message.clear();
+        m.message.push_str(ev.kind.as_str());
+        if !ev.name.is_empty() {
+            m.message.push(' ');
+            m.message.push_str(&ev.name);
+        }
+        if !ev.detail.is_empty() {
+            m.message.push_str(": ");
+            m.message.push_str(&ev.detail);
+        }
+        self.log.write_encoded(self.ch.log, ev.t, &self.log_msg)
+    }
+
+    /// Writes `/model` if nothing was written yet, closes the log (summary, footer) and flushes.
+    pub fn finish(self) -> Result<RecordStats> {
+        self.finish_into_inner().map(|(s, _)| s)
+    }
+
+    /// Like [`RunWriter::finish`], and returns the byte stream.
+    pub fn finish_into_inner(mut self) -> Result<(RecordStats, W)> {
+        self.ensure_model(0.0)?;
+        let ticks = self.ticks;
+        let (s, w) = self.log.finish_into_inner()?;
+        Ok((
+            RecordStats {
+                ticks,
+                dropped: 0,
+                messages: s.messages,
+                bytes: s.bytes,
+            },
+            w,
+        ))
+    }
+}
+
+fn transform_for(link: &str) -> fx::FrameTransform {
+    fx::FrameTransform {
+        timestamp: None,
+        parent_frame_id: "world".into(),
+        child_frame_id: link.into(),
+        translation: Some(scene::vec3([0.0; 3])),
+        rotation: Some(scene::quat([0.0, 0.0, 0.0, 1.0])),
+    }
+}
+
+// ----------------------------------------------------------------------------- JSON messages
+
+#[derive(Serialize)]
+struct Stamp {
+    sec: u32,
+    nsec: u32,
+}
+
+struct Names<'a>(&'a [JointLimits]);
+
+impl Serialize for Names<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        let mut seq = s.serialize_seq(Some(self.0.len()))?;
+        for j in self.0 {
+            seq.serialize_element(&j.name)?;
+        }
+        seq.end()
+    }
+}
+
+#[derive(Serialize)]
+struct JointStateMsg<'a> {
+    timestamp: Stamp,
+    name: Names<'a>,
+    position: &'a [f64],
+    velocity: &'a [f64],
+    effort: &'a [f64],
+}
+
+#[derive(Serialize)]
+struct StateMsg<'a> {
+    t: f64,
+    q: &'a [f64],
+    v: &'a [f64],
+    base_height: f64,
+    com: [f64; 3],
+    com_vel: [f64; 3],
+    cp: [f64; 3],
+    zmp: Option<[f64; 3]>,
+    support_polygon: &'a [[f64; 3]],
+}
+
+#[derive(Serialize)]
+struct ControllerMsg<'a> {
+    t: f64,
+    status: &'a str,
+    iterations: usize,
+    n_variables: usize,
+    timings: &'a Timings,
+    tasks: TaskMap<'a>,
+    levels: &'a [LevelRecord],
+    active_inequalities: usize,
+    contact_slack: f64,
+}
+
+struct TaskMap<'a>(&'a [TaskRecord]);
+
+#[derive(Serialize)]
+struct TaskEntry<'a> {
+    priority: i32,
+    error: &'a [f64],
+    error_norm: f64,
+    slack_norm: f64,
+    active_rows: usize,
+}
+
+impl Serialize for TaskMap<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        let mut m = s.serialize_map(Some(self.0.len()))?;
+        for task in self.0 {
+            let entry = TaskEntry {
+                priority: task.priority,
+                error: &task.error,
+                error_norm: task.error.iter().map(|e| e * e).sum::<f64>().sqrt(),
+                slack_norm: task.slack_norm,
+                active_rows: task.active_rows,
+            };
+            m.serialize_entry(&task.name, &entry)?;
+        }
+        m.end()
+    }
+}
+
+#[derive(Serialize)]
+struct ContactsMsg<'a> {
+    t: f64,
+    controller: ContactMap<'a>,
+    sim: SimMap<'a>,
+}
+
+struct ContactMap<'a>(&'a [ContactRecord]);
+
+#[derive(Serialize)]
+struct ContactEntry<'a> {
+    force: [f64; 3],
+    moment: [f64; 3],
+    normal_forces: &'a [f64],
+    fz: f64,
+    cap: Option<f64>,
+    points: &'a [[f64; 3]],
+    forces: &'a [[f64; 3]],
+}
+
+impl Serialize for ContactMap<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        let mut m = s.serialize_map(Some(self.0.len()))?;
+        for c in self.0 {
+            let entry = ContactEntry {
+                force: c.force,
+                moment: c.moment,
+                normal_forces: &c.normal_forces,
+                fz: c.force[2],
+                cap: c.cap,
+                points: &c.points,
+                forces: &c.forces,
+            };
+            m.serialize_entry(&c.name, &entry)?;
+        }
+        m.end()
+    }
+}
+
+/// Simulator contacts aggregated by body, bodies in order of first appearance.
+struct SimMap<'a>(&'a [SimContactRecord]);
+
+struct BodyPoints<'a> {
+    all: &'a [SimContactRecord],
+    body: &'a str,
+}
+
+impl Serialize for BodyPoints<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        let mut seq = s.serialize_seq(None)?;
+        for c in self.all.iter().filter(|c| c.body == self.body) {
+            seq.serialize_element(&c.point)?;
+        }
+        seq.end()
+    }
+}
+
+#[derive(Serialize)]
+struct BodyEntry<'a> {
+    fz: f64,
+    force: [f64; 3],
+    n_points: usize,
+    points: BodyPoints<'a>,
+}
+
+impl Serialize for SimMap<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        let mut m = s.serialize_map(None)?;
+        for (i, c) in self.0.iter().enumerate() {
+            if self.0[..i].iter().any(|p| p.body == c.body) {
+                continue; // body already written
+            }
+            let mut force = [0.0; 3];
+            let mut n = 0;
+            for p in self.0[i..].iter().filter(|p| p.body == c.body) {
+                for (acc, x) in force.iter_mut().zip(p.force) {
+                    *acc += x;
+                }
+                n += 1;
+            }
+            let entry = BodyEntry {
+                fz: force[2],
+                force,
+                n_points: n,
+                points: BodyPoints {
+                    all: &self.0[i..],
+                    body: &c.body,
+                },
+            };
+            m.serialize_entry(&c.body, &entry)?;
+        }
+        m.end()
+    }
+}
