@@ -20,7 +20,14 @@ const NJ: usize = 35;
 const NL: usize = 40;
 const DT: f64 = 1e-3;
 const TASKS: [&str; 8] = [
-    "com", "base_orientation", "l_hand", "r_hand", "gaze", "posture", "joint_limits", "torque",
+    "com",
+    "base_orientation",
+    "l_hand",
+    "r_hand",
+    "gaze",
+    "posture",
+    "joint_limits",
+    "torque",
 ];
 const CONTACTS: [&str; 4] = ["l_sole", "r_sole", "l_hand", "r_hand"];
 
@@ -122,7 +129,11 @@ fn fill(f: &mut TickFrame, k: usize) {
         f.push_task(name, (i / 2) as i32, &e, 1e-6, 6);
     }
     for level in 0..4 {
-        f.push_level(level, 1e-6, &TASKS[2 * level as usize..2 * level as usize + 2]);
+        f.push_level(
+            level,
+            1e-6,
+            &TASKS[2 * level as usize..2 * level as usize + 2],
+        );
     }
     f.set_status("optimal");
     f.iterations = 12;

@@ -130,7 +130,13 @@ fn control_path_does_not_allocate_dropping() {
     // back through the pool), others dropped (their frames are reused at once).
     let pace = std::time::Duration::from_micros(10);
     let (n, accepted, dropped) = steady_state(options, 3000, 3000, pace);
-    assert!(accepted > 0, "some ticks must be queued while measuring ({dropped} dropped)");
-    assert_eq!(n, 0, "allocations on the submitting thread in steady state (non-blocking)");
+    assert!(
+        accepted > 0,
+        "some ticks must be queued while measuring ({dropped} dropped)"
+    );
+    assert_eq!(
+        n, 0,
+        "allocations on the submitting thread in steady state (non-blocking)"
+    );
     eprintln!("non-blocking: {accepted} queued, {dropped} dropped, no allocation");
 }

@@ -315,6 +315,23 @@ fn run_writer_roundtrip_all_compressions() {
 }
 
 #[test]
+fn drop_without_finish_finishes_the_file() {
+    let path = temp_path("dropped");
+    {
+        let mut rec = Recorder::create(&path, layout(), RecorderOptions::default()).unwrap();
+        for k in 0..1500 {
+            let mut f = rec.frame();
+            fill(&mut f, k, DT);
+            rec.submit(f).unwrap();
+        }
+    } // dropped: writes the queue, the summary and the footer
+    let r = LogReader::open(&path).unwrap();
+    assert!(!r.truncated(), "{:?}", r.stop_reason());
+    assert_eq!(r.messages(topics::TF).count(), 1500);
+    std::fs::remove_file(&path).unwrap();
+}
+
+#[test]
 fn empty_run_has_model() {
     let path = temp_path("empty");
     let rec = Recorder::create(&path, layout(), RecorderOptions::default()).unwrap();
