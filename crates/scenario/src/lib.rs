@@ -1,1 +1,10 @@
-//! placeholder
+#![doc = include_str!("../README.md")]
+pub mod build;
+pub mod error;
+pub mod metrics;
+pub mod session;
+pub mod spec;
+
+pub use error::ScenarioError;
+pub use session::{CheckResult, History, Plant, Progress, RunSummary, Session, SessionOptions};
+pub use spec::{Scenario, ScenarioSpec, TASK_TYPES};

@@ -1,0 +1,110 @@
+//! Balance quantities logged each tick: capture point (3.66), ZMP of the measured contact forces,
+//! support polygon (convex hull of the contact points on the ground plane), and triangle meshes
+//! of environment shapes for display.
+use nalgebra::Vector3;
+use osid_capture as cap;
+
+/// Instantaneous capture point ξ = c + ċ/ω, ω = √(g / c_z) (3.66), on the ground (z = 0).
+pub fn capture_point(com: &Vector3<f64>, vcom: &Vector3<f64>, g: f64) -> [f64; 3] {
+    let w = (g / com.z.max(1e-3)).sqrt();
+    [com.x + vcom.x / w, com.y + vcom.y / w, 0.0]
+}
+
+/// ZMP (centre of pressure) of point forces on a horizontal ground: Σ p f_z / Σ f_z, among the
+/// points whose normal is vertical (|n_z| > 0.9). `None` below 1 N of vertical load.
+pub fn zmp(contacts: &[cap::SimContactRecord]) -> Option<[f64; 3]> {
+    let (mut sx, mut sy, mut sz, mut w) = (0.0, 0.0, 0.0, 0.0);
+    for c in contacts.iter().filter(|c| c.normal[2].abs() > 0.9) {
+        let fz = c.force[2];
+        sx += c.point[0] * fz;
+        sy += c.point[1] * fz;
+        sz += c.point[2] * fz;
+        w += fz;
+    }
+    (w > 1.0).then(|| [sx / w, sy / w, sz / w])
+}
+
+/// The same from the controller's planned point forces (kinematic runs have no simulator).
+pub fn zmp_from_controller(contacts: &[osid_tasks::ContactForce]) -> Option<[f64; 3]> {
+    let (mut sx, mut sy, mut sz, mut w) = (0.0, 0.0, 0.0, 0.0);
+    for c in contacts {
+        for (p, f) in c.points.iter().zip(c.forces.iter()) {
+            sx += p.x * f.z;
+            sy += p.y * f.z;
+            sz += p.z * f.z;
+            w += f.z;
+        }
+    }
+    (w > 1.0).then(|| [sx / w, sy / w, sz / w])
+}
+
+/// Convex hull (counter-clockwise, Andrew's monotone chain) of the points projected on z = 0.
+pub fn support_polygon(points: &[Vector3<f64>]) -> Vec<[f64; 3]> {
+    let mut p: Vec<(f64, f64)> = points.iter().map(|v| (v.x, v.y)).collect();
+    p.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    p.dedup_by(|a, b| (a.0 - b.0).abs() < 1e-9 && (a.1 - b.1).abs() < 1e-9);
+    if p.len() < 3 {
+        return p.iter().map(|&(x, y)| [x, y, 0.0]).collect();
+    }
+    let cross = |o: (f64, f64), a: (f64, f64), b: (f64, f64)| (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0);
+    let mut h: Vec<(f64, f64)> = Vec::with_capacity(2 * p.len());
+    for &pt in p.iter() {
+        while h.len() >= 2 && cross(h[h.len() - 2], h[h.len() - 1], pt) <= 0.0 {
+            h.pop();
+        }
+        h.push(pt);
+    }
+    let lower = h.len() + 1;
+    for &pt in p.iter().rev().skip(1) {
+        while h.len() >= lower && cross(h[h.len() - 2], h[h.len() - 1], pt) <= 0.0 {
+            h.pop();
+        }
+        h.push(pt);
+    }
+    h.pop();
+    h.iter().map(|&(x, y)| [x, y, 0.0]).collect()
+}
+
+/// Whether `p` (x, y) lies inside the convex polygon `poly` (counter-clockwise), with margin.
+pub fn inside(poly: &[[f64; 3]], p: [f64; 2], margin: f64) -> bool {
+    if poly.len() < 3 {
+        return false;
+    }
+    (0..poly.len()).all(|i| {
+        let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);
+        let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
+        let l = (ex * ex + ey * ey).sqrt().max(1e-12);
+        (ex * (p[1] - a[1]) - ey * (p[0] - a[0])) / l >= margin
+    })
+}
+
+pub fn heightfield_triangles(heights: &[Vec<f64>], size: (f64, f64)) -> cap::Shape {
+    let ny = heights.len();
+    let nx = heights.first().map(|r| r.len()).unwrap_or(0);
+    let mut vertices = vec![];
+    let mut triangles = vec![];
+    if nx >= 2 && ny >= 2 {
+        for (iy, row) in heights.iter().enumerate() {
+            for (ix, h) in row.iter().enumerate() {
+                let x = -0.5 * size.0 + size.0 * ix as f64 / (nx - 1) as f64;
+                let y = -0.5 * size.1 + size.1 * iy as f64 / (ny - 1) as f64;
+                vertices.push([x, y, *h]);
+            }
+        }
+        for iy in 0..ny - 1 {
+            for ix in 0..nx - 1 {
+                let a = (iy * nx + ix) as u32;
+                let (b, c, d) = (a + 1, a + nx as u32, a + nx as u32 + 1);
+                triangles.push([a, b, d]);
+                triangles.push([a, d, c]);
+            }
+        }
+    }
+    cap::Shape::Triangles { vertices, triangles }
+}
+
+pub fn convex_triangles(points: &[Vector3<f64>]) -> cap::Shape {
+    let pts: Vec<parry3d_f64::math::Vector> = points.iter().map(|p| parry3d_f64::math::Vector::new(p.x, p.y, p.z)).collect();
+    let (v, t) = parry3d_f64::transformation::convex_hull(&pts);
+    cap::Shape::Triangles { vertices: v.iter().map(|p| [p.x, p.y, p.z]).collect(), triangles: t }
+}

@@ -1,0 +1,1016 @@
+//! The closed loop: each tick reads the state from the plant (the native simulator, rapier, or
+//! the kinematic double integrator), advances the timeline, solves the controller, applies the
+//! torques (or integrates q̈), and hands a frame to the MCAP recorder (writer thread).
+use crate::build;
+use crate::error::ScenarioError;
+use crate::metrics;
+use crate::spec::{Scenario, StepSpec, TaskSpec};
+use nalgebra::Vector3;
+use osid_capture as cap;
+use osid_rbd::{FrameKind, Model, Shape};
+use osid_sim::{EnvShape, RapierOptions, RapierSim, Scene, SimOptions, Simulator};
+use osid_tasks::{Controller, ControllerOptions, Formulation, SolveStatus, Task};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// How the controller's output drives the robot.
+pub enum Plant {
+    /// Torques through the native simulator.
+    Native(Box<Simulator>),
+    /// Torques through the rapier backend (the independent engine).
+    Rapier(Box<RapierSim>),
+    /// Double integration of the controller's q̈ (no physics; contacts hold by construction).
+    Kinematic { q: Vec<f64>, v: Vec<f64> },
+}
+
+/// Options of a run that are not part of the scenario file.
+#[derive(Clone, Debug, Default)]
+pub struct SessionOptions {
+    /// MCAP output; `None` = no log.
+    pub out: Option<PathBuf>,
+    /// Overwrite an existing output file.
+    pub force: bool,
+    /// Override the scenario's backend (`native`, `rapier`) or mode (`torque`, `kinematic`).
+    pub backend: Option<String>,
+    pub mode: Option<String>,
+    /// Override the duration (s), e.g. for CI-sized runs.
+    pub duration: Option<f64>,
+    /// Override the formulation.
+    pub formulation: Option<String>,
+    /// Keep per-tick arrays in memory ([`Session::history`]).
+    pub keep_history: bool,
+}
+
+/// Per-tick arrays kept when [`SessionOptions::keep_history`] is set.
+#[derive(Clone, Debug, Default)]
+pub struct History {
+    pub t: Vec<f64>,
+    pub q: Vec<Vec<f64>>,
+    pub v: Vec<Vec<f64>>,
+    pub tau: Vec<Vec<f64>>,
+    pub com: Vec<[f64; 3]>,
+    pub base_height: Vec<f64>,
+    pub total_us: Vec<f64>,
+    /// Error norm per task name (NaN while the task is absent).
+    pub task_error: BTreeMap<String, Vec<f64>>,
+    /// Controller vertical force per contact name (NaN while absent).
+    pub contact_fz: BTreeMap<String, Vec<f64>>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct CheckResult {
+    pub name: String,
+    pub passed: bool,
+    pub detail: String,
+}
+
+/// What a run achieved.
+#[derive(Clone, Debug, Default)]
+pub struct RunSummary {
+    pub scenario: String,
+    pub ticks: usize,
+    pub t_end: f64,
+    pub steps_fired: usize,
+    pub steps_total: usize,
+    /// Why the run ended early (fall, timeout with the infeasible task, solver error).
+    pub failure: Option<String>,
+    /// Task still infeasible when a timed-out step gave up: (task, level, slack norm).
+    pub infeasible: Vec<(String, i32, f64)>,
+    pub checks: Vec<CheckResult>,
+    pub median_us: f64,
+    pub p99_us: f64,
+    pub max_us: f64,
+    pub final_task_error: BTreeMap<String, f64>,
+    pub min_base_height: f64,
+    /// Horizontal displacement of the slip frames from their initial position, max over the run.
+    pub max_slip: BTreeMap<String, f64>,
+    /// Smallest controller normal force over the run (N).
+    pub min_normal_force: f64,
+    /// Largest tick-to-tick change of a contact's vertical force (N).
+    pub max_force_jump: f64,
+    /// Largest joint-limit violation (rad, 0 = none).
+    pub max_limit_violation: f64,
+    /// Simulator contacts by frame on the last tick (vertical force, N).
+    pub final_contact_fz: BTreeMap<String, f64>,
+    pub log: Option<cap::RecordStats>,
+    pub dropped_frames: u64,
+}
+
+impl RunSummary {
+    pub fn passed(&self) -> bool {
+        self.failure.is_none() && self.checks.iter().all(|c| c.passed)
+    }
+
+    /// A human-readable report.
+    pub fn report(&self) -> String {
+        let mut s = format!(
+            "{}: {} ticks, t = {:.3} s, timeline {}/{} steps, tick median {:.0} µs, p99 {:.0} µs, max {:.0} µs\n",
+            self.scenario, self.ticks, self.t_end, self.steps_fired, self.steps_total, self.median_us, self.p99_us, self.max_us
+        );
+        s += &format!(
+            "  min base height {:.4} m, min normal force {:.3} N, max force jump {:.2} N/tick, max limit violation {:.2e} rad\n",
+            self.min_base_height, self.min_normal_force, self.max_force_jump, self.max_limit_violation
+        );
+        for (k, v) in &self.final_task_error {
+            s += &format!("  task {k}: final error {v:.3e}\n");
+        }
+        for (k, v) in &self.max_slip {
+            s += &format!("  slip {k}: {:.2} mm\n", v * 1e3);
+        }
+        if !self.final_contact_fz.is_empty() {
+            let parts: Vec<_> = self.final_contact_fz.iter().map(|(k, v)| format!("{k} {v:.1} N")).collect();
+            s += &format!("  final contact forces (simulator): {}\n", parts.join(", "));
+        }
+        for c in &self.checks {
+            s += &format!("  check {:<28} {}  {}\n", c.name, if c.passed { "ok  " } else { "FAIL" }, c.detail);
+        }
+        if let Some(l) = &self.log {
+            s += &format!("  log: {} ticks, {} messages, {} bytes, {} dropped\n", l.ticks, l.messages, l.bytes, l.dropped);
+        }
+        if let Some(f) = &self.failure {
+            s += &format!("  FAILED: {f}\n");
+        }
+        s
+    }
+}
+
+/// Progress of a run, handed to the progress callback about 100 times per run.
+#[derive(Clone, Copy, Debug)]
+pub struct Progress {
+    pub tick: usize,
+    pub ticks: usize,
+    pub t: f64,
+}
+
+/// A closed-loop run.
+pub struct Session {
+    pub scenario: Scenario,
+    model: Arc<Model>,
+    ctrl: Controller,
+    plant: Plant,
+    recorder: Option<cap::Recorder>,
+    data: osid_rbd::Data,
+    dt: f64,
+    duration: f64,
+    tick: usize,
+    t: f64,
+    step_idx: usize,
+    step_armed_at: f64,
+    last_fired_at: f64,
+    q: Vec<f64>,
+    v: Vec<f64>,
+    tau: Vec<f64>,
+    body_frames: Vec<usize>,
+    actuated: Vec<(usize, usize, bool)>, // (idx_q, idx_v, continuous)
+    mass: f64,
+    summary: RunSummary,
+    timings: Vec<f64>,
+    slip_frames: Vec<(String, usize, Vector3<f64>)>,
+    contact_frames: Vec<(String, usize)>,
+    always_frames: Vec<(String, usize)>,
+    in_contact_everywhere: BTreeMap<String, usize>,
+    last_fz: BTreeMap<String, f64>,
+    history: Option<History>,
+    ended: bool,
+    base_height0: f64,
+    /// For `when = { contact = ... }`: frames currently touching (simulator).
+    touching: Vec<(usize, f64)>, // (joint, fz)
+}
+
+impl Session {
+    pub fn new(scenario: Scenario, options: SessionOptions) -> Result<Session, ScenarioError> {
+        let sc = scenario;
+        let model = build::load_model(&sc)?;
+        let scene = build::load_scene(&sc)?;
+        let q0 = build::initial_q(&sc, &model)?;
+        let dt = *sc.spec.dt.get_ref();
+        let duration = options.duration.unwrap_or(*sc.spec.duration.get_ref());
+        let formulation = options.formulation.clone().unwrap_or_else(|| sc.spec.controller.formulation.get_ref().clone());
+        let formulation = match formulation.as_str() {
+            "full" => Formulation::Full,
+            "reduced_explicit_force" => Formulation::ReducedExplicitForce,
+            "reduced" => Formulation::Reduced,
+            f => return Err(ScenarioError::Other(format!("unknown formulation `{f}`"))),
+        };
+        let amodel = Arc::new(model.clone());
+        let mut ctrl = Controller::new(amodel.clone(), ControllerOptions { formulation, dt, ..Default::default() });
+        let mut data = model.create_data();
+        for c in sc.spec.contacts.iter().filter(|c| c.active) {
+            ctrl.add_contact(build::contact(&sc, &model, c)?, 0.0, 0.0)?;
+        }
+        for t in &sc.spec.tasks {
+            push(&sc, &model, &mut data, &mut ctrl, &q0, t, 0.0)?;
+        }
+        // Check the frames named by later steps now, so a typo fails before the run starts.
+        for st in &sc.spec.timeline {
+            for t in &st.add_task {
+                build::task(&sc, &model, &mut data, &q0, t, 0.0)?;
+            }
+            for tg in &st.set_target {
+                if let Some(f) = &tg.follow {
+                    build::frame_id(&sc, &model, f)?;
+                }
+            }
+            if let Some(w) = &st.when
+                && let Some(f) = &w.get_ref().contact
+            {
+                build::frame_id(&sc, &model, f)?;
+            }
+        }
+        let backend = options.backend.clone().unwrap_or_else(|| sc.spec.sim.backend.get_ref().clone());
+        let mode = options.mode.clone().unwrap_or_else(|| sc.spec.sim.mode.get_ref().clone());
+        let v0 = vec![0.0; model.nv];
+        let plant = match (mode.as_str(), backend.as_str()) {
+            ("kinematic", _) => Plant::Kinematic { q: q0.clone(), v: v0.clone() },
+            ("torque", "native") => {
+                let mut sim = Simulator::new(model.clone(), &scene, SimOptions { dt, substeps: sc.spec.sim.substeps.max(1), ..Default::default() })?;
+                sim.set_state(&q0, &v0)?;
+                Plant::Native(Box::new(sim))
+            }
+            ("torque", "rapier") => {
+                let mut sim = RapierSim::new(model.clone(), &scene, RapierOptions { dt, ..Default::default() })?;
+                sim.set_state(&q0, &v0)?;
+                Plant::Rapier(Box::new(sim))
+            }
+            (m, b) => return Err(ScenarioError::Other(format!("unsupported plant: mode `{m}`, backend `{b}`"))),
+        };
+        let body_frames: Vec<usize> =
+            model.frames.iter().enumerate().filter(|(_, f)| f.kind == FrameKind::Body).map(|(k, _)| k).collect();
+        let mut actuated = vec![];
+        for j in 1..model.njoints {
+            if model.has_free_flyer && j == 1 {
+                continue;
+            }
+            if model.nvs[j] == 1 {
+                actuated.push((model.idx_q[j], model.idx_v[j], model.nqs[j] == 2));
+            }
+        }
+        let frame_pos = |data: &mut osid_rbd::Data, f: usize| -> Vector3<f64> {
+            osid_rbd::forward_kinematics(&model, data, &q0).ok();
+            osid_rbd::frame_placement(&model, data, f).translation
+        };
+        let checks = &sc.spec.checks;
+        let mut slip_frames = vec![];
+        for n in &checks.slip_frames {
+            let f = model.frame_id(n).map_err(|_| ScenarioError::Other(format!("[checks] slip_frames: unknown frame `{n}`")))?;
+            slip_frames.push((n.clone(), f, frame_pos(&mut data, f)));
+        }
+        let mut always_frames = vec![];
+        for n in &checks.always_in_contact {
+            let f = model.frame_id(n).map_err(|_| ScenarioError::Other(format!("[checks] always_in_contact: unknown frame `{n}`")))?;
+            always_frames.push((n.clone(), f));
+        }
+        let contact_frames: Vec<(String, usize)> =
+            sc.spec.contacts.iter().map(|c| (c.frame.get_ref().clone(), model.frame_id(c.frame.get_ref()).unwrap_or(0))).collect();
+        let recorder = match &options.out {
+            Some(path) => {
+                let layout = layout(&sc, &model, &scene, &body_frames, dt);
+                let opts = cap::RecorderOptions { overwrite: options.force, ..Default::default() };
+                Some(cap::Recorder::create(path, layout, opts)?)
+            }
+            None => None,
+        };
+        let na = model.n_actuated();
+        let mass = model.total_mass();
+        let base_height0 = if model.has_free_flyer { q0[2] } else { 0.0 };
+        let steps_total = sc.spec.timeline.len();
+        let name = sc.name();
+        let mut s = Session {
+            scenario: sc,
+            model: amodel,
+            ctrl,
+            plant,
+            recorder,
+            data,
+            dt,
+            duration,
+            tick: 0,
+            t: 0.0,
+            step_idx: 0,
+            step_armed_at: 0.0,
+            last_fired_at: 0.0,
+            q: q0,
+            v: v0,
+            tau: vec![0.0; na],
+            body_frames,
+            actuated,
+            mass,
+            summary: RunSummary {
+                scenario: name,
+                steps_total,
+                min_base_height: f64::INFINITY,
+                min_normal_force: f64::INFINITY,
+                ..Default::default()
+            },
+            timings: Vec::with_capacity((duration / dt) as usize + 2),
+            slip_frames,
+            contact_frames,
+            always_frames,
+            in_contact_everywhere: BTreeMap::new(),
+            last_fz: BTreeMap::new(),
+            history: if options.keep_history { Some(History::default()) } else { None },
+            ended: false,
+            base_height0,
+            touching: vec![],
+        };
+        for (n, _) in s.always_frames.clone() {
+            s.in_contact_everywhere.insert(n, 0);
+        }
+        s.event(cap::EventKind::Phase, "start", &format!("scenario {}", s.summary.scenario))?;
+        Ok(s)
+    }
+
+    pub fn model(&self) -> &Arc<Model> {
+        &self.model
+    }
+    pub fn controller(&self) -> &Controller {
+        &self.ctrl
+    }
+    pub fn controller_mut(&mut self) -> &mut Controller {
+        &mut self.ctrl
+    }
+    pub fn plant(&self) -> &Plant {
+        &self.plant
+    }
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+    pub fn q(&self) -> &[f64] {
+        &self.q
+    }
+    pub fn v(&self) -> &[f64] {
+        &self.v
+    }
+    pub fn history(&self) -> Option<&History> {
+        self.history.as_ref()
+    }
+    pub fn ticks(&self) -> usize {
+        ((self.duration / self.dt) + 1e-9).floor() as usize
+    }
+    pub fn ended(&self) -> bool {
+        self.ended
+    }
+
+    fn event(&mut self, kind: cap::EventKind, name: &str, detail: &str) -> Result<(), ScenarioError> {
+        if let Some(r) = &mut self.recorder {
+            r.event(cap::Event { t: self.t, kind, name: name.into(), detail: detail.into() })?;
+        }
+        Ok(())
+    }
+
+    /// Runs to the end (duration, a `stop` step, a failure). `progress` is called about 100 times.
+    pub fn run(mut self, mut progress: impl FnMut(Progress)) -> Result<RunSummary, ScenarioError> {
+        let n = self.ticks();
+        let every = (n / 100).max(1);
+        while !self.ended && self.tick < n {
+            self.step()?;
+            if self.tick % every == 0 || self.ended {
+                progress(Progress { tick: self.tick, ticks: n, t: self.t });
+            }
+        }
+        self.finish()
+    }
+
+    /// One control tick. Returns `Ok(false)` once the run has ended.
+    pub fn step(&mut self) -> Result<bool, ScenarioError> {
+        if self.ended {
+            return Ok(false);
+        }
+        self.read_state();
+        self.timeline()?;
+        if self.ended {
+            return Ok(false);
+        }
+        let t = self.t;
+        let out = match self.ctrl.solve(&self.q, &self.v, t) {
+            Ok(o) => o,
+            Err(e) => {
+                let msg = format!("controller failed at t = {t:.3} s (tick {}): {e}", self.tick);
+                self.fail(msg.clone())?;
+                return Err(ScenarioError::Other(msg));
+            }
+        };
+        self.tau.copy_from_slice(out.tau.as_slice());
+        let total_us = out.timings.total_us;
+        self.timings.push(total_us);
+        // Apply.
+        let res = match &mut self.plant {
+            Plant::Native(sim) => sim.step(&self.tau).map(|_| ()),
+            Plant::Rapier(sim) => sim.step(&self.tau),
+            Plant::Kinematic { q, v } => {
+                // Semi-implicit: v⁺ = v + h q̈, q⁺ = q ⊕ h v⁺.
+                for (vi, a) in v.iter_mut().zip(out.qdd.iter()) {
+                    *vi += self.dt * a;
+                }
+                let hv: Vec<f64> = v.iter().map(|x| x * self.dt).collect();
+                let q0 = q.clone();
+                osid_rbd::integrate(&self.model, &q0, &hv, q).map_err(osid_sim::SimError::from)
+            }
+        };
+        if let Err(e) = res {
+            let msg = format!("simulation failed at t = {t:.3} s (tick {}): {e}", self.tick);
+            self.fail(msg.clone())?;
+            return Err(ScenarioError::Other(msg));
+        }
+        self.observe()?;
+        self.tick += 1;
+        self.t = self.tick as f64 * self.dt;
+        Ok(!self.ended)
+    }
+
+    fn read_state(&mut self) {
+        match &self.plant {
+            Plant::Native(sim) => {
+                self.q.copy_from_slice(sim.q());
+                self.v.copy_from_slice(sim.v());
+            }
+            Plant::Rapier(sim) => {
+                self.q.copy_from_slice(sim.q());
+                self.v.copy_from_slice(sim.v());
+            }
+            Plant::Kinematic { q, v } => {
+                self.q.copy_from_slice(q);
+                self.v.copy_from_slice(v);
+            }
+        }
+        self.refresh_touching();
+    }
+
+    /// Contacts by robot joint: the simulator's, or in kinematic mode the controller's own
+    /// (which hold exactly by construction).
+    fn refresh_touching(&mut self) {
+        self.touching.clear();
+        match &self.plant {
+            Plant::Native(sim) => {
+                for c in sim.contacts() {
+                    self.touching.push((c.joint, c.force.z));
+                }
+            }
+            Plant::Rapier(sim) => {
+                for c in sim.contacts() {
+                    self.touching.push((c.joint, c.force.z));
+                }
+            }
+            Plant::Kinematic { .. } => {
+                for c in &self.ctrl.output().contacts {
+                    if let Some(spec) = self.scenario.spec.contacts.iter().find(|s| s.name.get_ref() == &c.name)
+                        && let Ok(f) = self.model.frame_id(spec.frame.get_ref())
+                    {
+                        self.touching.push((self.model.frames[f].parent_joint, c.force.z));
+                    }
+                }
+            }
+        }
+    }
+
+    fn frame_fz(&self, frame: usize) -> f64 {
+        let j = self.model.frames[frame].parent_joint;
+        self.touching.iter().filter(|(jj, _)| *jj == j).map(|(_, f)| f).sum()
+    }
+
+    fn timeline(&mut self) -> Result<(), ScenarioError> {
+        let steps = self.scenario.spec.timeline.clone();
+        while self.step_idx < steps.len() {
+            let st = &steps[self.step_idx];
+            let fire = if let Some(at) = &st.at {
+                self.t + 1e-12 >= *at.get_ref()
+            } else if let Some(a) = &st.after {
+                self.t + 1e-12 >= self.last_fired_at + *a.get_ref()
+            } else if let Some(w) = &st.when {
+                let c = w.get_ref();
+                if let (Some(task), Some(eps)) = (&c.task, c.error_below) {
+                    let e = self.ctrl.output().tasks.iter().find(|r| &r.name == task.get_ref()).map(|r| norm(&r.error));
+                    self.tick > 0 && e.is_some_and(|e| e < eps)
+                } else if let Some(f) = &c.contact {
+                    let fid = self.model.frame_id(f.get_ref()).unwrap_or(0);
+                    self.frame_fz(fid) >= c.min_force.unwrap_or(1.0)
+                } else {
+                    false
+                }
+            } else {
+                true
+            };
+            if !fire {
+                if let (Some(_), Some(to)) = (&st.when, st.timeout)
+                    && self.t > self.step_armed_at + to
+                {
+                    self.timeout(st, to)?;
+                }
+                return Ok(());
+            }
+            self.fire(st)?;
+            self.step_idx += 1;
+            self.summary.steps_fired = self.step_idx;
+            self.last_fired_at = self.t;
+            self.step_armed_at = self.t;
+            if self.ended {
+                return Ok(());
+            }
+        }
+        Ok(())
+    }
+
+    fn timeout(&mut self, st: &StepSpec, to: f64) -> Result<(), ScenarioError> {
+        let out = self.ctrl.output();
+        let mut worst: Vec<(String, i32, f64)> = vec![];
+        if let Some(SolveStatus::Infeasible(levels)) = &out.status {
+            for (p, names, slack) in levels {
+                for n in names {
+                    worst.push((n.clone(), *p, *slack));
+                }
+            }
+        }
+        let what = st.when.as_ref().map(|w| {
+            let c = w.get_ref();
+            match (&c.task, &c.contact) {
+                (Some(t), _) => format!("task `{}` error below {}", t.get_ref(), c.error_below.unwrap_or(0.0)),
+                (_, Some(f)) => format!("contact at `{}`", f.get_ref()),
+                _ => String::new(),
+            }
+        });
+        let line = st.when.as_ref().map(|w| self.scenario.source.line_col(w.span().start).0).unwrap_or(0);
+        let cond_task = st.when.as_ref().and_then(|w| w.get_ref().task.as_ref().map(|t| t.get_ref().clone()));
+        // The task the condition waits for, if infeasible, else the highest infeasible task that
+        // is not the lowest (posture-like) level.
+        let min_prio = worst.iter().map(|w| w.1).max();
+        let blame = cond_task
+            .as_ref()
+            .and_then(|ct| worst.iter().find(|w| &w.0 == ct).cloned())
+            .or_else(|| worst.iter().find(|w| Some(w.1) != min_prio || worst.len() == 1).cloned());
+        let detail = match &blame {
+            Some((n, p, s)) => format!("task `{n}` (level {p}) stayed infeasible, slack norm {s:.4}"),
+            None => "no task reported infeasible".into(),
+        };
+        let msg = format!(
+            "{}:{line}: timeline step {} timed out after {to} s waiting for {}: {detail}",
+            self.scenario.source.path.display(),
+            self.step_idx + 1,
+            what.unwrap_or_default()
+        );
+        self.summary.infeasible = worst;
+        self.fail(msg)
+    }
+
+    fn fail(&mut self, msg: String) -> Result<(), ScenarioError> {
+        self.summary.failure = Some(msg.clone());
+        self.ended = true;
+        self.event(cap::EventKind::Error, "failure", &msg)
+    }
+
+    fn fire(&mut self, st: &StepSpec) -> Result<(), ScenarioError> {
+        if let Some(p) = &st.phase {
+            self.event(cap::EventKind::Phase, p, "")?;
+        }
+        let sc = self.scenario.clone();
+        for r in &st.remove_task {
+            self.ctrl.remove_task(r.get_ref())?;
+            self.event(cap::EventKind::TaskRemoved, r.get_ref(), "")?;
+        }
+        for t in &st.add_task {
+            push(&sc, &self.model.clone(), &mut self.data, &mut self.ctrl, &self.q.clone(), t, self.t)?;
+            self.event(cap::EventKind::TaskAdded, t.name.get_ref(), t.kind.get_ref())?;
+        }
+        for tg in &st.set_target {
+            self.set_target(&sc, tg)?;
+        }
+        for c in &st.remove_contact {
+            let spec = sc.spec.contacts.iter().find(|x| x.name.get_ref() == c.get_ref()).cloned();
+            let ramp = spec.map(|s| s.ramp).unwrap_or(0.1);
+            self.ctrl.remove_contact(c.get_ref(), ramp, self.t)?;
+            self.event(cap::EventKind::ContactRemoved, c.get_ref(), &format!("ramp {ramp} s"))?;
+        }
+        for c in &st.add_contact {
+            let spec = sc.spec.contacts.iter().find(|x| x.name.get_ref() == c.get_ref()).cloned();
+            if let Some(spec) = spec {
+                let ct = build::contact(&sc, &self.model, &spec)?;
+                self.ctrl.add_contact(ct, spec.ramp, self.t)?;
+                self.event(cap::EventKind::ContactAdded, c.get_ref(), &format!("ramp {} s", spec.ramp))?;
+            }
+        }
+        if st.stop {
+            self.ended = true;
+            self.event(cap::EventKind::End, "stop", "timeline stop")?;
+        }
+        Ok(())
+    }
+
+    fn set_target(&mut self, sc: &Scenario, tg: &crate::spec::TargetSpec) -> Result<(), ScenarioError> {
+        let name = tg.task.get_ref().clone();
+        let model = self.model.clone();
+        osid_rbd::forward_kinematics(&model, &mut self.data, &self.q)?;
+        let task = self.ctrl.task_mut(&name)?;
+        let any = task.as_any_mut().ok_or_else(|| sc.err_at(&tg.task, format!("task `{name}` has no settable target")))?;
+        use osid_tasks::tasks::*;
+        if let Some(se3) = any.downcast_mut::<Se3>() {
+            let f = model.frame_id(se3.frame())?;
+            let omf = osid_rbd::frame_placement(&model, &self.data, f);
+            let cur = se3.target();
+            let pos = match (tg.position, tg.offset) {
+                (Some(p), _) => Vector3::from(p),
+                (None, Some(o)) => omf.translation + Vector3::from(o),
+                _ => cur.translation,
+            };
+            let rot = tg.rpy.map(build::rpy_matrix).unwrap_or(cur.rotation);
+            se3.set_target(osid_rbd::SE3::new(rot, pos));
+        } else if let Some(g) = any.downcast_mut::<Gaze>() {
+            if let Some(p) = tg.point {
+                g.set_target_point(Vector3::from(p));
+            } else if let Some(f) = &tg.follow {
+                let gains = g.gains;
+                let cam = g.camera_frame().to_string();
+                *g = Gaze::following(&name, &cam, f.get_ref(), gains);
+                g.check(&model)?;
+            }
+        } else if let Some(c) = any.downcast_mut::<Com>() {
+            let c0 = osid_rbd::center_of_mass(&model, &mut self.data, &self.q, None, None)?;
+            let p = match (tg.position, tg.offset) {
+                (Some(p), _) => Vector3::from(p),
+                (None, Some(o)) => c0 + Vector3::from(o),
+                _ => c0,
+            };
+            c.set_target(p);
+        } else {
+            return Err(sc.err_at(&tg.task, format!("task `{name}` has no settable target")));
+        }
+        self.event(cap::EventKind::Phase, &format!("target {name}"), "")
+    }
+
+    /// After the plant stepped: metrics, summary accumulators, log frame.
+    fn observe(&mut self) -> Result<(), ScenarioError> {
+        self.refresh_touching();
+        let model = self.model.clone();
+        let out = self.ctrl.output();
+        // The state the controller saw this tick (its data holds FK at that state).
+        let cdata = self.ctrl.data();
+        let base_h = if model.has_free_flyer { self.q[2] } else { 0.0 };
+        let s = &mut self.summary;
+        s.ticks = self.tick + 1;
+        s.t_end = self.t + self.dt;
+        s.min_base_height = s.min_base_height.min(base_h);
+        for c in &out.contacts {
+            for &fnrm in &c.normal_forces {
+                s.min_normal_force = s.min_normal_force.min(fnrm);
+            }
+            let fz = c.force.z;
+            if let Some(prev) = self.last_fz.get(&c.name) {
+                s.max_force_jump = s.max_force_jump.max((fz - prev).abs());
+            }
+            self.last_fz.insert(c.name.clone(), fz);
+        }
+        self.last_fz.retain(|k, _| out.contacts.iter().any(|c| &c.name == k));
+        for &(iq, _, cont) in &self.actuated {
+            if cont {
+                continue;
+            }
+            let (lo, hi) = (model.lower_position_limit[iq], model.upper_position_limit[iq]);
+            let x = self.q[iq];
+            s.max_limit_violation = s.max_limit_violation.max(lo - x).max(x - hi);
+        }
+        for (n, f, p0) in &self.slip_frames {
+            let p = osid_rbd::frame_placement(&model, cdata, *f).translation;
+            let d = ((p.x - p0.x).powi(2) + (p.y - p0.y).powi(2)).sqrt();
+            let e = s.max_slip.entry(n.clone()).or_insert(0.0);
+            *e = e.max(d);
+        }
+        for (n, f) in self.always_frames.clone() {
+            if self.frame_fz(f) < 1.0 {
+                *self.in_contact_everywhere.entry(n).or_insert(0) += 1;
+            }
+        }
+        // Fall: base below half its initial height.
+        let fell = model.has_free_flyer && base_h < 0.5 * self.base_height0 && !self.ended;
+        let com = cdata.com[0];
+        if let Some(h) = &mut self.history {
+            let k = h.t.len();
+            h.t.push(self.t);
+            h.q.push(self.q.clone());
+            h.v.push(self.v.clone());
+            h.tau.push(self.tau.clone());
+            h.com.push([com.x, com.y, com.z]);
+            h.base_height.push(base_h);
+            h.total_us.push(out.timings.total_us);
+            for r in &out.tasks {
+                h.task_error.entry(r.name.clone()).or_insert_with(|| vec![f64::NAN; k]).push(norm(&r.error));
+            }
+            for c in &out.contacts {
+                h.contact_fz.entry(c.name.clone()).or_insert_with(|| vec![f64::NAN; k]).push(c.force.z);
+            }
+            for v in h.task_error.values_mut().chain(h.contact_fz.values_mut()) {
+                if v.len() < k + 1 {
+                    v.push(f64::NAN);
+                }
+            }
+        }
+        if let Some(rec) = &mut self.recorder {
+            let mut fr = rec.frame();
+            fill_frame(&mut fr, &model, cdata, out, &self.q, &self.v, &self.tau, &self.actuated, &self.body_frames, self.t, self.mass);
+            // Simulator contacts.
+            match &self.plant {
+                Plant::Native(sim) => {
+                    for c in sim.contacts() {
+                        fr.sim_contacts.push(cap::SimContactRecord {
+                            body: model.names[c.joint].clone(),
+                            point: c.point.into(),
+                            normal: c.normal.into(),
+                            force: c.force.into(),
+                        });
+                    }
+                }
+                Plant::Rapier(sim) => {
+                    for c in sim.contacts() {
+                        fr.sim_contacts.push(cap::SimContactRecord {
+                            body: model.names[c.joint].clone(),
+                            point: c.point.into(),
+                            normal: c.normal.into(),
+                            force: c.force.into(),
+                        });
+                    }
+                }
+                Plant::Kinematic { .. } => {}
+            }
+            fr.zmp = metrics::zmp(&fr.sim_contacts).or_else(|| metrics::zmp_from_controller(&out.contacts));
+            if !rec.submit(fr)? {
+                self.summary.dropped_frames += 1;
+            }
+        }
+        if fell {
+            let msg = format!("the robot fell: base height {base_h:.3} m at t = {:.3} s", self.t);
+            self.fail(msg)?;
+        }
+        Ok(())
+    }
+
+    /// Ends the run: final checks, closes the log.
+    pub fn finish(mut self) -> Result<RunSummary, ScenarioError> {
+        let out = self.ctrl.output().clone();
+        for r in &out.tasks {
+            if !r.error.is_empty() {
+                self.summary.final_task_error.insert(r.name.clone(), norm(&r.error));
+            }
+        }
+        for (n, f) in self.contact_frames.clone() {
+            let fz = self.frame_fz(f);
+            if fz.abs() > 1e-9 {
+                self.summary.final_contact_fz.insert(n, fz);
+            }
+        }
+        let mut tt = self.timings.clone();
+        tt.sort_by(|a, b| a.total_cmp(b));
+        if !tt.is_empty() {
+            self.summary.median_us = tt[tt.len() / 2];
+            self.summary.p99_us = tt[(tt.len() * 99 / 100).min(tt.len() - 1)];
+            self.summary.max_us = tt[tt.len() - 1];
+        }
+        if !self.summary.min_normal_force.is_finite() {
+            self.summary.min_normal_force = 0.0;
+        }
+        self.checks();
+        let detail = if self.summary.passed() { "passed".to_string() } else { "failed".to_string() };
+        self.event(cap::EventKind::End, "end", &detail)?;
+        if let Some(rec) = self.recorder.take() {
+            self.summary.log = Some(rec.finish()?);
+        }
+        Ok(self.summary)
+    }
+
+    fn checks(&mut self) {
+        let c = self.scenario.spec.checks.clone();
+        let s = &mut self.summary;
+        for (task, eps) in &c.final_task_error {
+            let e = s.final_task_error.get(task).copied();
+            s.checks.push(CheckResult {
+                name: format!("final error of {task}"),
+                passed: e.is_some_and(|e| e <= *eps),
+                detail: match e {
+                    Some(e) => format!("{e:.3e} (≤ {eps})"),
+                    None => "task absent at the end".into(),
+                },
+            });
+        }
+        if let Some(h) = c.min_base_height {
+            s.checks.push(CheckResult {
+                name: "did not fall".into(),
+                passed: s.min_base_height >= h,
+                detail: format!("min base height {:.4} m (≥ {h})", s.min_base_height),
+            });
+        }
+        for (n, missed) in &self.in_contact_everywhere {
+            s.checks.push(CheckResult {
+                name: format!("{n} always in contact"),
+                passed: *missed == 0,
+                detail: format!("{missed} ticks without contact"),
+            });
+        }
+        if let Some(m) = c.max_slip {
+            for (n, d) in &s.max_slip {
+                s.checks.push(CheckResult { name: format!("slip of {n}"), passed: *d <= m, detail: format!("{:.2} mm (≤ {} mm)", d * 1e3, m * 1e3) });
+            }
+        }
+        if c.timeline_completed {
+            s.checks.push(CheckResult {
+                name: "timeline completed".into(),
+                passed: s.steps_fired == s.steps_total,
+                detail: format!("{}/{} steps", s.steps_fired, s.steps_total),
+            });
+        }
+        if c.joint_limits {
+            s.checks.push(CheckResult {
+                name: "joint limits respected".into(),
+                passed: s.max_limit_violation <= 1e-6,
+                detail: format!("max violation {:.2e} rad", s.max_limit_violation.max(0.0)),
+            });
+        }
+        s.checks.push(CheckResult {
+            name: "normal forces ≥ 0".into(),
+            passed: s.min_normal_force >= -1e-9,
+            detail: format!("min {:.3e} N", s.min_normal_force),
+        });
+    }
+}
+
+fn norm(x: &[f64]) -> f64 {
+    x.iter().map(|a| a * a).sum::<f64>().sqrt()
+}
+
+fn push(sc: &Scenario, model: &Model, data: &mut osid_rbd::Data, ctrl: &mut Controller, q: &[f64], t: &TaskSpec, now: f64) -> Result<(), ScenarioError> {
+    let task = build::task(sc, model, data, q, t, now)?;
+    ctrl.push_task(task, t.level).map_err(|e| sc.err_at(&t.name, format!("{e}")))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn fill_frame(
+    fr: &mut cap::TickFrame,
+    model: &Model,
+    data: &osid_rbd::Data,
+    out: &osid_tasks::ControlOutput,
+    q: &[f64],
+    v: &[f64],
+    tau: &[f64],
+    actuated: &[(usize, usize, bool)],
+    body_frames: &[usize],
+    t: f64,
+    mass: f64,
+) {
+    let _ = mass;
+    fr.t = t;
+    fr.q.extend_from_slice(q);
+    fr.v.extend_from_slice(v);
+    for (k, &(iq, iv, cont)) in actuated.iter().enumerate() {
+        fr.joint_position.push(if cont { q[iq + 1].atan2(q[iq]) } else { q[iq] });
+        fr.joint_velocity.push(v[iv]);
+        fr.joint_effort.push(tau.get(k).copied().unwrap_or(0.0));
+    }
+    for &f in body_frames {
+        let m = osid_rbd::frame_placement(model, data, f);
+        fr.link_poses.push(pose(&m));
+    }
+    fr.base_height = if model.has_free_flyer { q[2] } else { 0.0 };
+    let com = data.com[0];
+    fr.com = com.into();
+    fr.com_vel = data.vcom.into();
+    fr.cp = metrics::capture_point(&com, &data.vcom, model.gravity.linear.z.abs());
+    let mut pts = vec![];
+    for c in &out.contacts {
+        fr.contacts.push(cap::ContactRecord {
+            name: c.name.clone(),
+            points: c.points.iter().map(|p| (*p).into()).collect(),
+            forces: c.forces.iter().map(|p| (*p).into()).collect(),
+            normal_forces: c.normal_forces.clone(),
+            force: c.force.into(),
+            moment: c.moment.into(),
+            cap: c.cap,
+        });
+        pts.extend(c.points.iter().copied());
+    }
+    fr.support_polygon = metrics::support_polygon(&pts);
+    let mut levels: BTreeMap<i32, (f64, Vec<String>)> = BTreeMap::new();
+    let mut active = 0;
+    for r in &out.tasks {
+        fr.tasks.push(cap::TaskRecord {
+            name: r.name.clone(),
+            priority: r.priority,
+            error: r.error.clone(),
+            slack_norm: r.slack_norm,
+            active_rows: r.active_rows,
+        });
+        active += r.active_rows;
+        let e = levels.entry(r.priority).or_insert((0.0, vec![]));
+        e.0 += r.slack_norm * r.slack_norm;
+        e.1.push(r.name.clone());
+    }
+    for (p, (s2, names)) in levels {
+        fr.levels.push(cap::LevelRecord { priority: p, slack_norm: s2.sqrt(), tasks: names });
+    }
+    fr.status = match &out.status {
+        Some(SolveStatus::Optimal) => "optimal".into(),
+        Some(SolveStatus::Infeasible(_)) => "infeasible".into(),
+        Some(SolveStatus::IterationLimit) => "iteration_limit".into(),
+        None => "none".into(),
+    };
+    fr.iterations = out.iterations;
+    fr.n_variables = out.n_variables;
+    fr.active_inequalities = active;
+    fr.contact_slack = out.contact_slack;
+    fr.timings = cap::Timings {
+        rbd_us: out.timings.rbd_us,
+        formulation_us: out.timings.formulation_us,
+        solve_us: out.timings.solve_us,
+        total_us: out.timings.total_us,
+    };
+}
+
+pub(crate) fn pose(m: &osid_rbd::SE3) -> cap::Pose {
+    let r = nalgebra::Rotation3::from_matrix_unchecked(m.rotation);
+    let uq = nalgebra::UnitQuaternion::from_rotation_matrix(&r);
+    cap::Pose { translation: m.translation.into(), rotation: [uq.i, uq.j, uq.k, uq.w] }
+}
+
+/// The static description of a run for the log: joints, links, geometry, environment.
+pub fn layout(sc: &Scenario, model: &Model, scene: &Scene, body_frames: &[usize], dt: f64) -> cap::RunLayout {
+    let mut joints = vec![];
+    for j in 1..model.njoints {
+        if (model.has_free_flyer && j == 1) || model.nvs[j] != 1 {
+            continue;
+        }
+        let iq = model.idx_q[j];
+        let iv = model.idx_v[j];
+        let cont = model.nqs[j] == 2;
+        joints.push(cap::JointLimits {
+            name: model.names[j].clone(),
+            lower: if cont { -std::f64::consts::PI } else { model.lower_position_limit[iq] },
+            upper: if cont { std::f64::consts::PI } else { model.upper_position_limit[iq] },
+            velocity: model.velocity_limit[iv],
+            effort: model.effort_limit[iv],
+        });
+    }
+    let links: Vec<String> = body_frames.iter().map(|&f| model.frames[f].name.clone()).collect();
+    let mut robot_geometry = vec![];
+    let has_collision = model.geometries.iter().any(|g| g.role == osid_rbd::GeometryRole::Collision);
+    for g in &model.geometries {
+        if has_collision && g.role != osid_rbd::GeometryRole::Collision {
+            continue;
+        }
+        let Ok(lf) = model.frame_id(&g.link) else { continue };
+        let link_m_geom = model.frames[lf].placement.inverse() * g.placement;
+        let shape = match &g.shape {
+            Shape::Box { size } => cap::Shape::Box { size: (*size).into() },
+            Shape::Sphere { radius } => cap::Shape::Sphere { radius: *radius },
+            Shape::Cylinder { radius, length } => cap::Shape::Cylinder { radius: *radius, length: *length },
+            Shape::Capsule { radius, length } => cap::Shape::Capsule { radius: *radius, length: *length },
+            Shape::Mesh { uri, path, scale } => {
+                let url = path.as_ref().map(|p| format!("file://{}", p.display())).unwrap_or_else(|| uri.clone());
+                cap::Shape::Mesh { url, scale: (*scale).into() }
+            }
+        };
+        let c = g.rgba.unwrap_or([0.7, 0.7, 0.75, 1.0]);
+        robot_geometry.push(cap::Geometry {
+            frame: g.link.clone(),
+            name: g.name.clone(),
+            shape,
+            pose: pose(&link_m_geom),
+            color: [c[0] as f32, c[1] as f32, c[2] as f32, c[3] as f32],
+        });
+    }
+    let mut environment = vec![];
+    for o in &scene.objects {
+        let (shape, pose_) = match &o.shape {
+            EnvShape::Plane { normal, offset } => {
+                let z = Vector3::z();
+                let n = normal.normalize();
+                let rot = nalgebra::Rotation3::rotation_between(&z, &n).unwrap_or_else(nalgebra::Rotation3::identity);
+                (cap::Shape::Plane { half_extent: 3.0 }, osid_rbd::SE3::new(rot.into_inner(), n * *offset))
+            }
+            EnvShape::Box { size } => (cap::Shape::Box { size: (*size).into() }, o.pose),
+            EnvShape::Sphere { radius } => (cap::Shape::Sphere { radius: *radius }, o.pose),
+            EnvShape::Heightfield { heights, size } => (metrics::heightfield_triangles(heights, *size), o.pose),
+            EnvShape::TriMesh { vertices, triangles } => (
+                cap::Shape::Triangles { vertices: vertices.iter().map(|v| (*v).into()).collect(), triangles: triangles.clone() },
+                o.pose,
+            ),
+            EnvShape::Convex { points } => (metrics::convex_triangles(points), o.pose),
+        };
+        environment.push(cap::Geometry { frame: "world".into(), name: o.name.clone(), shape, pose: pose(&pose_), color: [0.55, 0.45, 0.35, 1.0] });
+    }
+    cap::RunLayout {
+        robot: model.name.clone(),
+        scene: scene.name.clone(),
+        nq: model.nq,
+        nv: model.nv,
+        mass: model.total_mass(),
+        dt,
+        joints,
+        links,
+        contact_frames: sc.spec.contacts.iter().map(|c| c.frame.get_ref().clone()).collect(),
+        robot_geometry,
+        environment,
+        force_scale: 1.0 / 500.0,
+        extra: serde_json::json!({
+            "scenario": sc.name(),
+            "description": sc.spec.description,
+            "formulation": sc.spec.controller.formulation.get_ref(),
+            "backend": sc.spec.sim.backend.get_ref(),
+            "mode": sc.spec.sim.mode.get_ref(),
+        }),
+    }
+}

@@ -1,0 +1,512 @@
+//! The scenario file (TOML): robot, scene, initial posture, controller, contacts, the initial
+//! stack of tasks and a timeline of steps. Every semantic error names the file and line of the
+//! offending value (values are kept [`Spanned`]).
+//!
+//! ```toml
+//! name = "reach"
+//! duration = 4.0                      # s of simulated time
+//! [robot]
+//! urdf = "../robots/hrp2c/hrp2c.urdf" # relative to this file
+//! [scene]
+//! file = "../crates/sim/scenes/flat.toml"
+//! [initial]
+//! base_position = [0.0, 0.0, 0.705]
+//! joints = { RARM_JOINT3 = -0.3 }     # rad, by joint name; others 0
+//! [[contacts]]
+//! name = "right_foot"
+//! frame = "r_sole"
+//! shape = "rectangle"
+//! size = [0.24, 0.136]
+//! mu = 0.7
+//! [[tasks]]
+//! name = "hand"
+//! type = "se3"
+//! level = 3
+//! frame = "r_gripper"
+//! position = [0.35, -0.25, 0.9]
+//! mask = ["x", "y", "z"]
+//! kp = 10.0
+//! [[timeline]]
+//! when = { task = "hand", error_below = 0.01 }
+//! timeout = 3.0
+//! phase = "reached"
+//! stop = true
+//! ```
+//!
+//! Timeline steps run **in order**: step k is armed once step k − 1 has fired. A step fires when
+//! its condition holds: `at` (absolute time), `after` (seconds after the previous step fired) or
+//! `when` (a task error below ε, a contact detected by the simulator, a base height below a
+//! value). With `when`, `timeout` bounds the wait: the run then ends with a report of the task
+//! that stayed infeasible (its slack, by name).
+use crate::error::{ScenarioError, SourceFile};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+pub use toml::Spanned;
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioSpec {
+    pub name: Option<String>,
+    #[serde(default)]
+    pub description: String,
+    pub duration: Spanned<f64>,
+    #[serde(default = "default_dt")]
+    pub dt: Spanned<f64>,
+    pub robot: RobotSpec,
+    #[serde(default)]
+    pub scene: SceneSpec,
+    #[serde(default)]
+    pub initial: InitialSpec,
+    #[serde(default)]
+    pub controller: ControllerSpec,
+    #[serde(default)]
+    pub sim: SimSpec,
+    #[serde(default)]
+    pub contacts: Vec<ContactSpec>,
+    #[serde(default)]
+    pub tasks: Vec<TaskSpec>,
+    #[serde(default)]
+    pub timeline: Vec<StepSpec>,
+    /// Success checks evaluated at the end of the run (see [`crate::RunSummary::checks`]).
+    #[serde(default)]
+    pub checks: ChecksSpec,
+}
+
+fn default_dt() -> Spanned<f64> {
+    Spanned::new(0..0, 1e-3)
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSpec {
+    pub urdf: Spanned<String>,
+    #[serde(default = "yes")]
+    pub free_flyer: bool,
+    /// Directories searched for `package://` URIs (relative to the scenario file). Defaults to
+    /// the URDF's grandparent directory.
+    #[serde(default)]
+    pub package_dirs: Vec<String>,
+    /// Joint armature (kg·m²) added to every actuated joint of the controller's model.
+    #[serde(default)]
+    pub armature: f64,
+    #[serde(default)]
+    pub allow_massless: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneSpec {
+    /// A scene file of crates/sim (TOML), relative to the scenario file.
+    pub file: Option<Spanned<String>>,
+    /// A flat floor with this friction when no file is given (default 0.8).
+    pub mu: Option<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialSpec {
+    #[serde(default)]
+    pub base_position: Option<[f64; 3]>,
+    /// Roll, pitch, yaw (rad) of the base.
+    #[serde(default)]
+    pub base_rpy: Option<[f64; 3]>,
+    #[serde(default)]
+    pub joints: BTreeMap<String, Spanned<f64>>,
+    /// Lower the base until the lowest sole touches the ground (default true).
+    #[serde(default = "yes")]
+    pub settle_on_ground: bool,
+}
+
+impl Default for InitialSpec {
+    fn default() -> Self {
+        InitialSpec { base_position: None, base_rpy: None, joints: BTreeMap::new(), settle_on_ground: true }
+    }
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSpec {
+    /// `reduced` (default), `full` or `reduced_explicit_force`.
+    #[serde(default = "default_formulation")]
+    pub formulation: Spanned<String>,
+}
+
+impl Default for ControllerSpec {
+    fn default() -> Self {
+        ControllerSpec { formulation: default_formulation() }
+    }
+}
+
+fn default_formulation() -> Spanned<String> {
+    Spanned::new(0..0, "reduced".into())
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimSpec {
+    /// `native` (default) or `rapier`.
+    #[serde(default = "default_backend")]
+    pub backend: Spanned<String>,
+    /// `torque` (default: torques through the simulator) or `kinematic` (double integration of
+    /// the controller's q̈, no physics, the way HRP-2 was driven).
+    #[serde(default = "default_mode")]
+    pub mode: Spanned<String>,
+    #[serde(default = "one")]
+    pub substeps: usize,
+}
+
+impl Default for SimSpec {
+    fn default() -> Self {
+        SimSpec { backend: default_backend(), mode: default_mode(), substeps: 1 }
+    }
+}
+
+fn default_backend() -> Spanned<String> {
+    Spanned::new(0..0, "native".into())
+}
+fn default_mode() -> Spanned<String> {
+    Spanned::new(0..0, "torque".into())
+}
+fn one() -> usize {
+    1
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactSpec {
+    pub name: Spanned<String>,
+    pub frame: Spanned<String>,
+    /// `rectangle` (needs `size`), `point`, or `points` (needs `points`).
+    #[serde(default = "default_shape")]
+    pub shape: Spanned<String>,
+    pub size: Option<[f64; 2]>,
+    pub points: Option<Vec<[f64; 3]>>,
+    /// Direction of the reaction on the robot in the frame's coordinates (default +z).
+    pub normal: Option<[f64; 3]>,
+    /// Friction coefficient of a linearized cone; omitted = unbounded tangential force.
+    pub mu: Option<f64>,
+    #[serde(default = "four")]
+    pub generators: usize,
+    /// Force-bound ramp (s) used when the contact is added or removed by the timeline.
+    #[serde(default = "default_ramp")]
+    pub ramp: f64,
+    /// Active from t = 0 (default true).
+    #[serde(default = "yes")]
+    pub active: bool,
+}
+
+fn default_shape() -> Spanned<String> {
+    Spanned::new(0..0, "rectangle".into())
+}
+fn four() -> usize {
+    4
+}
+fn default_ramp() -> f64 {
+    0.1
+}
+
+/// One task. `type` selects the task; the other fields are its parameters (unused ones are an
+/// error, so a typo cannot be silently ignored).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskSpec {
+    pub name: Spanned<String>,
+    #[serde(rename = "type")]
+    pub kind: Spanned<String>,
+    pub level: i32,
+    /// SE3, interpolation: the controlled frame. Gaze: the camera frame.
+    pub frame: Option<Spanned<String>>,
+    /// SE3/interpolation target position (world, m); for `com`, the CoM target.
+    pub position: Option<[f64; 3]>,
+    /// Target position relative to the frame's (or CoM's) initial position.
+    pub offset: Option<[f64; 3]>,
+    /// SE3 target orientation (roll, pitch, yaw, rad, world).
+    pub rpy: Option<[f64; 3]>,
+    /// Components: any of x y z rx ry rz (SE3) or x y z (CoM). Default: all.
+    pub mask: Option<Spanned<Vec<String>>>,
+    pub kp: Option<f64>,
+    pub kd: Option<f64>,
+    /// Gaze: a fixed world point to look at.
+    pub point: Option<[f64; 3]>,
+    /// Gaze: a frame to keep at the image centre.
+    pub follow: Option<Spanned<String>>,
+    /// Posture: target joint angles by name (others keep their initial value).
+    pub joints: Option<BTreeMap<String, Spanned<f64>>>,
+    /// Interpolation: duration (s) to reach the target. SE3: duration of a minimum-jerk line
+    /// from the frame's position when the task is added to the target.
+    pub duration: Option<f64>,
+    /// Capture point: bounds of the box (x, y).
+    pub lo: Option<[f64; 2]>,
+    pub hi: Option<[f64; 2]>,
+    /// Regularization weight, torque/force tasks.
+    pub weight: Option<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConditionSpec {
+    /// A task whose error norm must fall below `error_below`.
+    pub task: Option<Spanned<String>>,
+    pub error_below: Option<f64>,
+    /// A frame (of the robot) the simulator must report in contact with the environment.
+    pub contact: Option<Spanned<String>>,
+    /// Minimum normal force (N) for `contact` to count (default 1 N).
+    pub min_force: Option<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TargetSpec {
+    pub task: Spanned<String>,
+    pub position: Option<[f64; 3]>,
+    pub offset: Option<[f64; 3]>,
+    pub rpy: Option<[f64; 3]>,
+    pub point: Option<[f64; 3]>,
+    pub follow: Option<Spanned<String>>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StepSpec {
+    pub at: Option<Spanned<f64>>,
+    pub after: Option<Spanned<f64>>,
+    pub when: Option<Spanned<ConditionSpec>>,
+    pub timeout: Option<f64>,
+    pub phase: Option<String>,
+    #[serde(default)]
+    pub add_task: Vec<TaskSpec>,
+    #[serde(default)]
+    pub remove_task: Vec<Spanned<String>>,
+    #[serde(default)]
+    pub set_target: Vec<TargetSpec>,
+    #[serde(default)]
+    pub add_contact: Vec<Spanned<String>>,
+    #[serde(default)]
+    pub remove_contact: Vec<Spanned<String>>,
+    /// End the run successfully when this step fires.
+    #[serde(default)]
+    pub stop: bool,
+}
+
+/// End-of-run success checks. Each is optional; a failed check makes `osid run` exit non-zero.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChecksSpec {
+    /// Final error norm of these tasks below the value.
+    #[serde(default)]
+    pub final_task_error: BTreeMap<String, f64>,
+    /// Base height never below this (m): the robot did not fall.
+    pub min_base_height: Option<f64>,
+    /// These contact frames stay in contact (simulator) on every tick.
+    #[serde(default)]
+    pub always_in_contact: Vec<String>,
+    /// Horizontal slip of these frames over the run below this (m).
+    pub max_slip: Option<f64>,
+    #[serde(default)]
+    pub slip_frames: Vec<String>,
+    /// Every timeline step fired.
+    #[serde(default)]
+    pub timeline_completed: bool,
+    /// No joint crossed its position limit (tolerance 1e-6 rad).
+    #[serde(default)]
+    pub joint_limits: bool,
+}
+
+/// A parsed scenario with its source (for error lines) and directory (for relative paths).
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    pub spec: ScenarioSpec,
+    pub source: SourceFile,
+    pub dir: PathBuf,
+}
+
+impl Scenario {
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Scenario, ScenarioError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io { path: path.into(), source: e })?;
+        Scenario::from_str(&text, path, path.parent().unwrap_or(Path::new(".")))
+    }
+
+    /// `path` names the source in messages; relative paths in the file resolve against `dir`.
+    pub fn from_str(text: &str, path: &Path, dir: &Path) -> Result<Scenario, ScenarioError> {
+        let source = SourceFile { path: path.into(), text: text.into() };
+        let spec: ScenarioSpec = toml::from_str(text).map_err(|e| {
+            let (line, col) = e.span().map(|s| source.line_col(s.start)).unwrap_or((0, 0));
+            ScenarioError::Parse { file: path.into(), line, col, message: e.message().trim().to_string() }
+        })?;
+        let sc = Scenario { spec, source, dir: dir.into() };
+        sc.validate()?;
+        Ok(sc)
+    }
+
+    pub fn name(&self) -> String {
+        self.spec.name.clone().unwrap_or_else(|| {
+            self.source.path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scenario".into())
+        })
+    }
+
+    pub fn resolve(&self, rel: &str) -> PathBuf {
+        let p = Path::new(rel);
+        if p.is_absolute() { p.into() } else { self.dir.join(p) }
+    }
+
+    /// An error at a value's span.
+    pub fn err_at<T>(&self, v: &Spanned<T>, message: impl Into<String>) -> ScenarioError {
+        self.source.error_at(v.span(), message)
+    }
+
+    /// Checks that need no model: numbers in range, names unique, references between sections.
+    fn validate(&self) -> Result<(), ScenarioError> {
+        let s = &self.spec;
+        let dur = *s.duration.get_ref();
+        if !(dur.is_finite() && dur > 0.0) {
+            return Err(self.err_at(&s.duration, format!("duration must be a positive number of seconds, got {dur}")));
+        }
+        let dt = *s.dt.get_ref();
+        if !(dt.is_finite() && dt > 0.0 && dt <= 0.05) {
+            return Err(self.err_at(&s.dt, format!("dt must be in (0, 0.05] s, got {dt}")));
+        }
+        let f = s.controller.formulation.get_ref().as_str();
+        if !["reduced", "full", "reduced_explicit_force"].contains(&f) {
+            return Err(self.err_at(
+                &s.controller.formulation,
+                format!("unknown formulation `{f}` (expected reduced, full or reduced_explicit_force)"),
+            ));
+        }
+        let b = s.sim.backend.get_ref().as_str();
+        if !["native", "rapier"].contains(&b) {
+            return Err(self.err_at(&s.sim.backend, format!("unknown backend `{b}` (expected native or rapier)")));
+        }
+        let m = s.sim.mode.get_ref().as_str();
+        if !["torque", "kinematic"].contains(&m) {
+            return Err(self.err_at(&s.sim.mode, format!("unknown mode `{m}` (expected torque or kinematic)")));
+        }
+        let mut contact_names: Vec<&str> = vec![];
+        for c in &s.contacts {
+            let n = c.name.get_ref().as_str();
+            if contact_names.contains(&n) {
+                return Err(self.err_at(&c.name, format!("duplicate contact name `{n}`")));
+            }
+            contact_names.push(n);
+            let sh = c.shape.get_ref().as_str();
+            match sh {
+                "rectangle" if c.size.is_none() => return Err(self.err_at(&c.shape, "a rectangle contact needs `size = [lx, ly]`")),
+                "points" if c.points.as_ref().is_none_or(|p| p.is_empty()) => {
+                    return Err(self.err_at(&c.shape, "a `points` contact needs `points = [[x, y, z], ...]`"));
+                }
+                "rectangle" | "point" | "points" => {}
+                _ => return Err(self.err_at(&c.shape, format!("unknown contact shape `{sh}` (expected rectangle, point or points)"))),
+            }
+        }
+        let mut task_names: Vec<String> = vec![];
+        for t in &s.tasks {
+            self.validate_task(t)?;
+            let n = t.name.get_ref();
+            if task_names.contains(n) {
+                return Err(self.err_at(&t.name, format!("duplicate task name `{n}`")));
+            }
+            task_names.push(n.clone());
+        }
+        for st in &s.timeline {
+            let n_cond = st.at.is_some() as u8 + st.after.is_some() as u8 + st.when.is_some() as u8;
+            if n_cond > 1 {
+                let span = st.at.as_ref().map(|x| x.span()).or(st.after.as_ref().map(|x| x.span())).unwrap_or(0..0);
+                return Err(self.source.error_at(span, "a timeline step takes one of `at`, `after` or `when`"));
+            }
+            if let Some(at) = &st.at {
+                let v = *at.get_ref();
+                if !(v.is_finite() && v >= 0.0 && v <= dur) {
+                    return Err(self.err_at(at, format!("time {v} s is out of range [0, duration = {dur} s]")));
+                }
+            }
+            if let Some(a) = &st.after {
+                let v = *a.get_ref();
+                if !(v.is_finite() && v >= 0.0 && v <= dur) {
+                    return Err(self.err_at(a, format!("delay {v} s is out of range [0, duration = {dur} s]")));
+                }
+            }
+            if let Some(w) = &st.when {
+                let c = w.get_ref();
+                let ok = (c.task.is_some() && c.error_below.is_some() && c.contact.is_none())
+                    || (c.contact.is_some() && c.task.is_none() && c.error_below.is_none());
+                if !ok {
+                    return Err(self.err_at(w, "`when` takes either { task, error_below } or { contact [, min_force] }"));
+                }
+                if let Some(tn) = &c.task
+                    && !task_names.contains(tn.get_ref())
+                {
+                    return Err(self.err_at(tn, format!("`when` refers to unknown task `{}`", tn.get_ref())));
+                }
+            }
+            for t in &st.add_task {
+                self.validate_task(t)?;
+                task_names.push(t.name.get_ref().clone());
+            }
+            for r in &st.remove_task {
+                if !task_names.contains(r.get_ref()) {
+                    return Err(self.err_at(r, format!("remove_task: unknown task `{}`", r.get_ref())));
+                }
+            }
+            for tg in &st.set_target {
+                if !task_names.contains(tg.task.get_ref()) {
+                    return Err(self.err_at(&tg.task, format!("set_target: unknown task `{}`", tg.task.get_ref())));
+                }
+            }
+            for c in st.add_contact.iter().chain(st.remove_contact.iter()) {
+                if !contact_names.contains(&c.get_ref().as_str()) {
+                    return Err(self.err_at(c, format!("unknown contact `{}` (declare it under [[contacts]])", c.get_ref())));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn validate_task(&self, t: &TaskSpec) -> Result<(), ScenarioError> {
+        let k = t.kind.get_ref().as_str();
+        if !TASK_TYPES.contains(&k) {
+            return Err(self.err_at(&t.kind, format!("unknown task type `{k}` (expected one of: {})", TASK_TYPES.join(", "))));
+        }
+        let need_frame = matches!(k, "se3" | "interpolation" | "gaze");
+        if need_frame && t.frame.is_none() {
+            return Err(self.err_at(&t.kind, format!("a `{k}` task needs `frame`")));
+        }
+        if let Some(m) = &t.mask {
+            let allowed: &[&str] = if k == "com" { &["x", "y", "z"] } else { &["x", "y", "z", "rx", "ry", "rz"] };
+            for c in m.get_ref() {
+                if !allowed.contains(&c.as_str()) {
+                    return Err(self.err_at(m, format!("unknown mask component `{c}` (expected {})", allowed.join(", "))));
+                }
+            }
+        }
+        if k == "gaze" && t.point.is_none() && t.follow.is_none() {
+            return Err(self.err_at(&t.kind, "a gaze task needs `point` or `follow`"));
+        }
+        if k == "interpolation" && t.duration.is_none_or(|d| !(d > 0.0)) {
+            return Err(self.err_at(&t.kind, "an interpolation task needs a positive `duration`"));
+        }
+        if k == "capture_point" && (t.lo.is_none() || t.hi.is_none()) {
+            return Err(self.err_at(&t.kind, "a capture_point task needs `lo` and `hi`"));
+        }
+        Ok(())
+    }
+}
+
+/// Task types a scenario can name.
+pub const TASK_TYPES: &[&str] = &[
+    "se3",
+    "com",
+    "posture",
+    "gaze",
+    "joint_position_limits",
+    "joint_velocity_limits",
+    "torque_limits",
+    "torque_regularization",
+    "force_regularization",
+    "interpolation",
+    "capture_point",
+];

@@ -1,0 +1,208 @@
+//! Scenario files with mistakes give errors that name the line (and nothing panics).
+use osid_scenario::{Scenario, ScenarioError, Session, SessionOptions};
+use std::path::{Path, PathBuf};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+const BASE: &str = r#"duration = 0.02
+[robot]
+urdf = "robots/hrp2c/hrp2c.urdf"
+[[contacts]]
+name = "right_foot"
+frame = "r_sole"
+size = [0.24, 0.136]
+[[tasks]]
+name = "com"
+type = "com"
+level = 0
+"#;
+
+fn parse(text: &str) -> Result<Scenario, ScenarioError> {
+    Scenario::from_str(text, Path::new("test.toml"), &root())
+}
+
+/// Parses and builds the session (model-dependent checks happen there).
+fn load(text: &str) -> Result<Session, ScenarioError> {
+    Session::new(parse(text)?, SessionOptions::default())
+}
+
+fn line_of(e: &ScenarioError) -> usize {
+    match e {
+        ScenarioError::Parse { line, .. } | ScenarioError::Invalid { line, .. } => *line,
+        other => panic!("expected an error with a line, got {other}"),
+    }
+}
+
+fn line_containing(text: &str, needle: &str) -> usize {
+    text.lines().position(|l| l.contains(needle)).expect("needle") + 1
+}
+
+#[test]
+fn base_scenario_loads() {
+    let s = load(BASE).unwrap();
+    assert_eq!(s.ticks(), 20);
+}
+
+#[test]
+fn typo_in_task_type_names_the_line() {
+    let text = format!("{BASE}[[tasks]]\nname = \"hand\"\ntype = \"se4\"\nlevel = 1\nframe = \"r_gripper\"\n");
+    let e = load(&text).err().unwrap();
+    assert_eq!(line_of(&e), line_containing(&text, "se4"), "{e}");
+    assert!(e.to_string().contains("unknown task type `se4`"), "{e}");
+    assert!(e.to_string().starts_with("test.toml:"), "{e}");
+}
+
+#[test]
+fn unknown_frame_names_the_line() {
+    let text = format!("{BASE}[[tasks]]\nname = \"hand\"\ntype = \"se3\"\nlevel = 1\nframe = \"r_griper\"\n");
+    let e = load(&text).err().unwrap();
+    assert_eq!(line_of(&e), line_containing(&text, "r_griper"), "{e}");
+    assert!(e.to_string().contains("unknown frame `r_griper`"), "{e}");
+    // A near name is suggested.
+    assert!(e.to_string().contains("r_gripper"), "{e}");
+}
+
+#[test]
+fn unknown_frame_in_a_contact_and_in_a_later_step() {
+    let text = BASE.replace("frame = \"r_sole\"", "frame = \"r_soul\"");
+    let e = load(&text).err().unwrap();
+    assert_eq!(line_of(&e), line_containing(&text, "r_soul"), "{e}");
+    let text = format!(
+        "{BASE}[[timeline]]\nat = 0.01\nadd_task = [ {{ name = \"g\", type = \"gaze\", level = 2, frame = \"head_camera\", follow = \"nowhere\" }} ]\n"
+    );
+    let e = load(&text).err().unwrap();
+    assert_eq!(line_of(&e), line_containing(&text, "nowhere"), "{e}");
+}
+
+#[test]
+fn time_out_of_range_names_the_line() {
+    let text = format!("{BASE}[[timeline]]\nat = 5.0\nphase = \"late\"\n");
+    let e = parse(&text).err().unwrap();
+    assert_eq!(line_of(&e), line_containing(&text, "at = 5.0"), "{e}");
+    assert!(e.to_string().contains("out of range"), "{e}");
+    let text = format!("{BASE}[[timeline]]\nafter = -1.0\n");
+    let e = parse(&text).err().unwrap();
+    assert_eq!(line_of(&e), line_containing(&text, "after = -1.0"), "{e}");
+}
+
+#[test]
+fn unknown_field_is_a_parse_error_with_its_line() {
+    let text = format!("{BASE}[[tasks]]\nname = \"p\"\ntype = \"posture\"\nlevel = 2\nkpp = 3.0\n");
+    let e = parse(&text).err().unwrap();
+    assert_eq!(line_of(&e), line_containing(&text, "kpp"), "{e}");
+    assert!(matches!(e, ScenarioError::Parse { .. }));
+}
+
+#[test]
+fn references_to_undeclared_things() {
+    let text = format!("{BASE}[[timeline]]\nat = 0.01\nremove_contact = [\"left_foot\"]\n");
+    let e = parse(&text).err().unwrap();
+    assert_eq!(line_of(&e), line_containing(&text, "remove_contact"), "{e}");
+    let text = format!("{BASE}[[timeline]]\nwhen = {{ task = \"hand\", error_below = 0.01 }}\n");
+    let e = parse(&text).err().unwrap();
+    assert_eq!(line_of(&e), line_containing(&text, "when"), "{e}");
+    let text = format!("{BASE}[[tasks]]\nname = \"com\"\ntype = \"posture\"\nlevel = 1\n");
+    let e = parse(&text).err().unwrap();
+    assert!(e.to_string().contains("duplicate task name"), "{e}");
+}
+
+#[test]
+fn bad_values() {
+    for (from, to, needle) in [
+        ("duration = 0.02", "duration = -1.0", "duration"),
+        ("level = 0", "level = 0\nmask = [\"q\"]", "mask"),
+        ("urdf = \"robots/hrp2c/hrp2c.urdf\"", "urdf = \"robots/none.urdf\"", "urdf"),
+    ] {
+        let text = BASE.replace(from, to);
+        let e = load(&text).err().unwrap_or_else(|| panic!("{to} accepted"));
+        assert_eq!(line_of(&e), line_containing(&text, needle), "{e}");
+    }
+    // An initial joint value outside the limits, and an unknown joint.
+    let text = format!("{BASE}[initial]\njoints = {{ RARM_JOINT3 = 1.0 }}\n");
+    let e = load(&text).err().unwrap();
+    assert!(e.to_string().contains("outside its limits"), "{e}");
+    let text = format!("{BASE}[initial]\njoints = {{ RARM_JOINT9 = 0.1 }}\n");
+    let e = load(&text).err().unwrap();
+    assert!(e.to_string().contains("unknown joint `RARM_JOINT9`"), "{e}");
+}
+
+#[test]
+fn malformed_toml_is_an_error_with_a_line() {
+    let text = format!("{BASE}[[tasks]\nname = 1\n");
+    let e = parse(&text).err().unwrap();
+    assert_eq!(line_of(&e), BASE.lines().count() + 1, "{e}");
+}
+
+#[test]
+fn existing_output_is_not_overwritten_without_force() {
+    let dir = std::env::temp_dir().join(format!("osid-scn-exists-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("run.mcap");
+    std::fs::write(&out, b"precious").unwrap();
+    let opts = SessionOptions { out: Some(out.clone()), ..Default::default() };
+    let e = Session::new(parse(BASE).unwrap(), opts).err().unwrap();
+    assert!(e.to_string().contains("exists"), "{e}");
+    assert_eq!(std::fs::read(&out).unwrap(), b"precious");
+    let opts = SessionOptions { out: Some(out.clone()), force: true, ..Default::default() };
+    let s = Session::new(parse(BASE).unwrap(), opts).unwrap().run(|_| {}).unwrap();
+    assert_eq!(s.ticks, 20);
+    assert_ne!(std::fs::read(&out).unwrap(), b"precious");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn impossible_reach_reports_the_infeasible_task_by_name() {
+    // A target 3 m in front: the hand task cannot converge; the step times out and the report
+    // names the hand task and its slack (not a silent fall).
+    let text = r#"duration = 1.0
+[robot]
+urdf = "robots/hrp2c/hrp2c.urdf"
+[initial]
+joints = { RLEG_JOINT2 = -0.2, RLEG_JOINT3 = 0.4, RLEG_JOINT4 = -0.2, LLEG_JOINT2 = -0.2, LLEG_JOINT3 = 0.4, LLEG_JOINT4 = -0.2, RARM_JOINT3 = -0.5 }
+[[contacts]]
+name = "right_foot"
+frame = "r_sole"
+size = [0.24, 0.136]
+mu = 0.7
+[[contacts]]
+name = "left_foot"
+frame = "l_sole"
+size = [0.24, 0.136]
+mu = 0.7
+[[tasks]]
+name = "limits"
+type = "joint_position_limits"
+level = 0
+[[tasks]]
+name = "vlimits"
+type = "joint_velocity_limits"
+level = 1
+[[tasks]]
+name = "com"
+type = "com"
+level = 2
+[[tasks]]
+name = "hand"
+type = "se3"
+level = 3
+frame = "r_gripper"
+position = [3.0, -0.25, 1.0]
+mask = ["x", "y", "z"]
+[[tasks]]
+name = "posture"
+type = "posture"
+level = 4
+[[timeline]]
+when = { task = "hand", error_below = 0.01 }
+timeout = 0.6
+"#;
+    let s = load(text).unwrap().run(|_| {}).unwrap();
+    assert!(!s.passed());
+    let f = s.failure.clone().unwrap();
+    assert!(f.contains("timed out") && f.contains("task `hand`") && f.contains("slack norm"), "{f}");
+    assert!(f.contains(&format!("test.toml:{}", line_containing(text, "when ="))), "{f}");
+    assert!(s.infeasible.iter().any(|(n, _, sl)| n == "hand" && *sl > 0.1), "{:?}", s.infeasible);
+    assert!(s.min_base_height > 0.6, "did not fall: {}", s.min_base_height);
+}
