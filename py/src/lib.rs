@@ -3,6 +3,7 @@ use pyo3::prelude::*;
 
 mod hqp;
 mod rbd;
+mod session;
 mod tasks;
 
 #[pymodule]
@@ -10,5 +11,6 @@ fn _osid(m: &Bound<'_, PyModule>) -> PyResult<()> {
     rbd::register(m)?;
     hqp::register(m)?;
     tasks::register(m)?;
+    session::register(m)?;
     Ok(())
 }

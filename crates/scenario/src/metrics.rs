@@ -38,31 +38,62 @@ pub fn zmp_from_controller(contacts: &[osid_tasks::ContactForce]) -> Option<[f64
     (w > 1.0).then(|| [sx / w, sy / w, sz / w])
 }
 
-/// Convex hull (counter-clockwise, Andrew's monotone chain) of the points projected on z = 0.
+/// Convex hull (counter-clockwise, Andrew's monotone chain) of the points projected on z = 0
+/// (at most 64 points are used).
 pub fn support_polygon(points: &[Vector3<f64>]) -> Vec<[f64; 3]> {
-    let mut p: Vec<(f64, f64)> = points.iter().map(|v| (v.x, v.y)).collect();
+    let mut out = Vec::new();
+    support_polygon_into(points.iter(), &mut out);
+    out
+}
+
+/// [`support_polygon`] into a reused vector (no allocation once its capacity suffices, for up
+/// to 64 points).
+pub fn support_polygon_into<'a>(points: impl Iterator<Item = &'a Vector3<f64>>, out: &mut Vec<[f64; 3]>) {
+    let mut buf = [Vector3::zeros(); 64];
+    let mut n = 0;
+    for p in points.take(64) {
+        buf[n] = *p;
+        n += 1;
+    }
+    out.clear();
+    let mut p: [(f64, f64); 64] = [(0.0, 0.0); 64];
+    for k in 0..n {
+        p[k] = (buf[k].x, buf[k].y);
+    }
+    let p = &mut p[..n];
     p.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
-    p.dedup_by(|a, b| (a.0 - b.0).abs() < 1e-9 && (a.1 - b.1).abs() < 1e-9);
-    if p.len() < 3 {
-        return p.iter().map(|&(x, y)| [x, y, 0.0]).collect();
+    let mut m = 0;
+    for k in 0..p.len() {
+        if m == 0 || (p[k].0 - p[m - 1].0).abs() > 1e-9 || (p[k].1 - p[m - 1].1).abs() > 1e-9 {
+            p[m] = p[k];
+            m += 1;
+        }
+    }
+    let p = &p[..m];
+    if m < 3 {
+        out.extend(p.iter().map(|&(x, y)| [x, y, 0.0]));
+        return;
     }
     let cross = |o: (f64, f64), a: (f64, f64), b: (f64, f64)| (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0);
-    let mut h: Vec<(f64, f64)> = Vec::with_capacity(2 * p.len());
+    let mut h = [(0.0, 0.0); 130];
+    let mut len = 0;
     for &pt in p.iter() {
-        while h.len() >= 2 && cross(h[h.len() - 2], h[h.len() - 1], pt) <= 0.0 {
-            h.pop();
+        while len >= 2 && cross(h[len - 2], h[len - 1], pt) <= 0.0 {
+            len -= 1;
         }
-        h.push(pt);
+        h[len] = pt;
+        len += 1;
     }
-    let lower = h.len() + 1;
+    let lower = len + 1;
     for &pt in p.iter().rev().skip(1) {
-        while h.len() >= lower && cross(h[h.len() - 2], h[h.len() - 1], pt) <= 0.0 {
-            h.pop();
+        while len >= lower && cross(h[len - 2], h[len - 1], pt) <= 0.0 {
+            len -= 1;
         }
-        h.push(pt);
+        h[len] = pt;
+        len += 1;
     }
-    h.pop();
-    h.iter().map(|&(x, y)| [x, y, 0.0]).collect()
+    len -= 1;
+    out.extend(h[..len].iter().map(|&(x, y)| [x, y, 0.0]));
 }
 
 /// Whether `p` (x, y) lies inside the convex polygon `poly` (counter-clockwise), with margin.
@@ -107,4 +138,33 @@ pub fn convex_triangles(points: &[Vector3<f64>]) -> cap::Shape {
     let pts: Vec<parry3d_f64::math::Vector> = points.iter().map(|p| parry3d_f64::math::Vector::new(p.x, p.y, p.z)).collect();
     let (v, t) = parry3d_f64::transformation::convex_hull(&pts);
     cap::Shape::Triangles { vertices: v.iter().map(|p| [p.x, p.y, p.z]).collect(), triangles: t }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[test]
+    fn hull_of_two_rectangles() {
+        let mut pts = vec![];
+        for (cx, cy) in [(0.0, -0.1), (0.0, 0.1)] {
+            for (dx, dy) in [(-0.1, -0.05), (0.1, -0.05), (0.1, 0.05), (-0.1, 0.05)] {
+                pts.push(Vector3::new(cx + dx, cy + dy, 0.0));
+            }
+        }
+        pts.push(Vector3::new(0.0, 0.0, 0.0)); // interior
+        let h = support_polygon(&pts);
+        assert_eq!(h.len(), 4, "{h:?}");
+        assert!(inside(&h, [0.0, 0.0], 0.01));
+        assert!(!inside(&h, [0.2, 0.0], 0.0));
+        // Counter-clockwise: positive area.
+        let a: f64 = (0..h.len()).map(|i| h[i][0] * h[(i + 1) % h.len()][1] - h[(i + 1) % h.len()][0] * h[i][1]).sum();
+        assert!((0.5 * a - 0.2 * 0.3).abs() < 1e-12, "{a}");
+    }
+    #[test]
+    fn capture_point_at_rest_is_the_com() {
+        let c = Vector3::new(0.1, 0.2, 0.8);
+        assert_eq!(capture_point(&c, &Vector3::zeros(), 9.81), [0.1, 0.2, 0.0]);
+        let xi = capture_point(&c, &Vector3::new(0.3, 0.0, 0.0), 9.81);
+        assert!((xi[0] - (0.1 + 0.3 * (0.8f64 / 9.81).sqrt())).abs() < 1e-12);
+    }
 }

@@ -653,10 +653,15 @@ impl Session {
                 s.min_normal_force = s.min_normal_force.min(fnrm);
             }
             let fz = c.force.z;
-            if let Some(prev) = self.last_fz.get(&c.name) {
-                s.max_force_jump = s.max_force_jump.max((fz - prev).abs());
+            match self.last_fz.get_mut(&c.name) {
+                Some(prev) => {
+                    s.max_force_jump = s.max_force_jump.max((fz - *prev).abs());
+                    *prev = fz;
+                }
+                None => {
+                    self.last_fz.insert(c.name.clone(), fz);
+                }
             }
-            self.last_fz.insert(c.name.clone(), fz);
         }
         self.last_fz.retain(|k, _| out.contacts.iter().any(|c| &c.name == k));
         for &(iq, _, cont) in &self.actuated {
@@ -709,22 +714,12 @@ impl Session {
             match &self.plant {
                 Plant::Native(sim) => {
                     for c in sim.contacts() {
-                        fr.sim_contacts.push(cap::SimContactRecord {
-                            body: model.names[c.joint].clone(),
-                            point: c.point.into(),
-                            normal: c.normal.into(),
-                            force: c.force.into(),
-                        });
+                        fr.push_sim_contact(&model.names[c.joint], c.point.into(), c.normal.into(), c.force.into());
                     }
                 }
                 Plant::Rapier(sim) => {
                     for c in sim.contacts() {
-                        fr.sim_contacts.push(cap::SimContactRecord {
-                            body: model.names[c.joint].clone(),
-                            point: c.point.into(),
-                            normal: c.normal.into(),
-                            force: c.force.into(),
-                        });
+                        fr.push_sim_contact(&model.names[c.joint], c.point.into(), c.normal.into(), c.force.into());
                     }
                 }
                 Plant::Kinematic { .. } => {}
@@ -870,44 +865,40 @@ fn fill_frame(
     fr.com = com.into();
     fr.com_vel = data.vcom.into();
     fr.cp = metrics::capture_point(&com, &data.vcom, model.gravity.linear.z.abs());
-    let mut pts = vec![];
     for c in &out.contacts {
-        fr.contacts.push(cap::ContactRecord {
-            name: c.name.clone(),
-            points: c.points.iter().map(|p| (*p).into()).collect(),
-            forces: c.forces.iter().map(|p| (*p).into()).collect(),
-            normal_forces: c.normal_forces.clone(),
-            force: c.force.into(),
-            moment: c.moment.into(),
-            cap: c.cap,
-        });
-        pts.extend(c.points.iter().copied());
+        let r = fr.push_contact(&c.name);
+        r.points.extend(c.points.iter().map(|p| <[f64; 3]>::from(*p)));
+        r.forces.extend(c.forces.iter().map(|p| <[f64; 3]>::from(*p)));
+        r.normal_forces.extend_from_slice(&c.normal_forces);
+        r.force = c.force.into();
+        r.moment = c.moment.into();
+        r.cap = c.cap;
     }
-    fr.support_polygon = metrics::support_polygon(&pts);
-    let mut levels: BTreeMap<i32, (f64, Vec<String>)> = BTreeMap::new();
+    metrics::support_polygon_into(out.contacts.iter().flat_map(|c| c.points.iter()), &mut fr.support_polygon);
     let mut active = 0;
     for r in &out.tasks {
-        fr.tasks.push(cap::TaskRecord {
-            name: r.name.clone(),
-            priority: r.priority,
-            error: r.error.clone(),
-            slack_norm: r.slack_norm,
-            active_rows: r.active_rows,
-        });
+        fr.push_task(&r.name, r.priority, &r.error, r.slack_norm, r.active_rows);
         active += r.active_rows;
-        let e = levels.entry(r.priority).or_insert((0.0, vec![]));
-        e.0 += r.slack_norm * r.slack_norm;
-        e.1.push(r.name.clone());
     }
-    for (p, (s2, names)) in levels {
-        fr.levels.push(cap::LevelRecord { priority: p, slack_norm: s2.sqrt(), tasks: names });
+    // Levels: tasks sorted by priority in the report; one record per distinct priority.
+    let mut k = 0;
+    while k < out.tasks.len() {
+        let p = out.tasks[k].priority;
+        let mut e = k;
+        let mut s2 = 0.0;
+        while e < out.tasks.len() && out.tasks[e].priority == p {
+            s2 += out.tasks[e].slack_norm * out.tasks[e].slack_norm;
+            e += 1;
+        }
+        fr.push_level(p, s2.sqrt(), out.tasks[k..e].iter().map(|t| t.name.as_str()));
+        k = e;
     }
-    fr.status = match &out.status {
-        Some(SolveStatus::Optimal) => "optimal".into(),
-        Some(SolveStatus::Infeasible(_)) => "infeasible".into(),
-        Some(SolveStatus::IterationLimit) => "iteration_limit".into(),
-        None => "none".into(),
-    };
+    fr.set_status(match &out.status {
+        Some(SolveStatus::Optimal) => "optimal",
+        Some(SolveStatus::Infeasible(_)) => "infeasible",
+        Some(SolveStatus::IterationLimit) => "iteration_limit",
+        None => "none",
+    });
     fr.iterations = out.iterations;
     fr.n_variables = out.n_variables;
     fr.active_inequalities = active;

@@ -2,7 +2,9 @@
 
 Rigid-body dynamics (Pinocchio's conventions: q = [p, quat(x,y,z,w), joints], v = [v, ω] in the
 base frame, spatial vectors linear first), the hierarchical QP solver (`osid.hqp`) and the
-inverse-dynamics controller (`Controller`, `PlanarContact`, `PointContact`; tasks in `osid.tasks`).
+inverse-dynamics controller (`Controller`, `PlanarContact`, `PointContact`; tasks in `osid.tasks`),
+closed-loop runs of scenario files (`Session`, `run_scenario`, `scenario_toml`) and the MCAP
+run-log reader and figures (`osid.capture`, `osid.plot`).
 """
 from ._osid import (  # noqa: F401
     Contact,
@@ -40,6 +42,7 @@ from ._osid import (  # noqa: F401
     rnea,
 )
 from . import hqp  # noqa: F401
+from .session import Session, run_scenario, scenario_toml  # noqa: F401
 from . import tasks  # noqa: F401
 
 __all__ = [n for n in dir() if not n.startswith("_")]

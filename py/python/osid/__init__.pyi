@@ -7,6 +7,7 @@ import numpy.typing as npt
 
 from . import hqp as hqp
 from . import tasks as tasks
+from .session import Session as Session, run_scenario as run_scenario, scenario_toml as scenario_toml
 
 Array = npt.NDArray[np.float64]
 Reference = Literal["local", "world", "local_world_aligned"]

@@ -1,0 +1,110 @@
+"""Closed-loop runs: a scenario (robot, scene, contacts, stack of tasks, timeline) driven in the
+native simulator under torque control (or rapier, or kinematic integration), logged to MCAP.
+
+    >>> import osid
+    >>> res = osid.run_scenario("scenarios/reach.toml", out="run.mcap", force=True)
+    >>> res["passed"], res["final_task_error"]["hand"]
+    >>> h = res["history"]; h["t"], h["q"], h["tau"], h["task_error"]["hand"]
+
+A scenario can be written in code as a dict and turned into TOML with `scenario_toml`; the
+keys are those of the scenario file format (crates/scenario/src/spec.rs).
+"""
+from __future__ import annotations
+
+import math
+from typing import Any, Callable, Mapping, Optional
+
+from ._osid import Session
+
+__all__ = ["Session", "run_scenario", "scenario_toml"]
+
+
+def run_scenario(
+    scenario: str,
+    *,
+    out: Optional[str] = None,
+    force: bool = False,
+    progress: bool | Callable[[int, int, float], None] = True,
+    **options: Any,
+) -> dict:
+    """Runs a scenario (a file path or TOML text) to its end and returns the summary dict, with
+    the per-tick arrays under ``"history"``.
+
+    ``progress=True`` shows a tqdm bar (when tqdm is installed); a callable receives
+    ``(tick, ticks, t)`` about 100 times. Other keyword options go to :class:`Session`
+    (``backend``, ``mode``, ``duration``, ``formulation``, ``base_dir``).
+    """
+    s = Session(scenario, out=out, force=force, **options)
+    bar = None
+    cb = None
+    if callable(progress):
+        cb = progress
+    elif progress:
+        try:
+            from tqdm import tqdm
+
+            bar = tqdm(total=s.ticks, unit="tick", desc="osid", leave=False)
+            last = [0]
+
+            def cb(tick: int, ticks: int, t: float) -> None:
+                bar.update(tick - last[0])
+                last[0] = tick
+                bar.set_postfix(t=f"{t:.2f} s")
+
+        except ImportError:  # pragma: no cover - tqdm is optional
+            cb = None
+    try:
+        s.advance(progress=cb)
+    finally:
+        if bar is not None:
+            bar.close()
+    res = s.finish()
+    res["history"] = s.history()
+    return res
+
+
+def _toml_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int,)) and not isinstance(v, bool):
+        return str(v)
+    if isinstance(v, float):
+        if not math.isfinite(v):
+            raise ValueError(f"non-finite number {v} in a scenario")
+        return repr(v)
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, Mapping):
+        return "{ " + ", ".join(f"{_key(k)} = {_toml_value(x)}" for k, x in v.items()) + " }"
+    if hasattr(v, "tolist"):
+        return _toml_value(v.tolist())
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise TypeError(f"cannot write {type(v).__name__} to TOML")
+
+
+def _key(k: str) -> str:
+    return k if k.replace("_", "").replace("-", "").isalnum() else _toml_value(k)
+
+
+def scenario_toml(spec: Mapping[str, Any]) -> str:
+    """TOML text of a scenario given as nested dicts and lists, e.g.
+    ``{"duration": 2.0, "robot": {"urdf": "robots/hrp2c/hrp2c.urdf"}, "contacts": [{...}],
+    "tasks": [{...}], "timeline": [{...}]}``. Lists of dicts become arrays of tables."""
+    top, tables, arrays = [], [], []
+    for k, v in spec.items():
+        if isinstance(v, Mapping):
+            tables.append((k, v))
+        elif isinstance(v, (list, tuple)) and v and all(isinstance(x, Mapping) for x in v):
+            arrays.append((k, v))
+        else:
+            top.append(f"{_key(k)} = {_toml_value(v)}")
+    out = top[:]
+    for k, v in tables:
+        out.append(f"\n[{_key(k)}]")
+        out += [f"{_key(a)} = {_toml_value(b)}" for a, b in v.items()]
+    for k, items in arrays:
+        for item in items:
+            out.append(f"\n[[{_key(k)}]]")
+            out += [f"{_key(a)} = {_toml_value(b)}" for a, b in item.items()]
+    return "\n".join(out) + "\n"

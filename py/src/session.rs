@@ -1,0 +1,232 @@
+//! Python bindings of osid-scenario: `Session`, a closed-loop run of a scenario (robot, scene,
+//! controller, timeline) against the native simulator, rapier, or kinematic integration, with
+//! the MCAP log. The Python wrapper `osid.session` adds the tqdm progress bar and a TOML writer
+//! for scenarios built in code.
+use crate::rbd::err;
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1};
+use osid_scenario::{RunSummary, Scenario, Session, SessionOptions};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use std::path::{Path, PathBuf};
+
+#[pyclass(name = "Session", module = "osid._osid", unsendable)]
+pub struct PySession {
+    inner: Option<Session>,
+    summary: Option<RunSummary>,
+    history: Option<osid_scenario::History>,
+}
+
+fn summary_dict<'py>(py: Python<'py>, s: &RunSummary) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("scenario", &s.scenario)?;
+    d.set_item("passed", s.passed())?;
+    d.set_item("report", s.report())?;
+    d.set_item("failure", s.failure.clone())?;
+    d.set_item("ticks", s.ticks)?;
+    d.set_item("t_end", s.t_end)?;
+    d.set_item("steps_fired", s.steps_fired)?;
+    d.set_item("steps_total", s.steps_total)?;
+    d.set_item("median_us", s.median_us)?;
+    d.set_item("p99_us", s.p99_us)?;
+    d.set_item("max_us", s.max_us)?;
+    d.set_item("min_base_height", s.min_base_height)?;
+    d.set_item("min_normal_force", s.min_normal_force)?;
+    d.set_item("max_force_jump", s.max_force_jump)?;
+    d.set_item("max_limit_violation", s.max_limit_violation)?;
+    d.set_item("final_task_error", s.final_task_error.clone())?;
+    d.set_item("max_slip", s.max_slip.clone())?;
+    d.set_item("final_contact_fz", s.final_contact_fz.clone())?;
+    d.set_item("dropped_frames", s.dropped_frames)?;
+    let inf = PyList::empty(py);
+    for (n, p, sl) in &s.infeasible {
+        inf.append((n, *p, *sl))?;
+    }
+    d.set_item("infeasible", inf)?;
+    let checks = PyList::empty(py);
+    for c in &s.checks {
+        let cd = PyDict::new(py);
+        cd.set_item("name", &c.name)?;
+        cd.set_item("passed", c.passed)?;
+        cd.set_item("detail", &c.detail)?;
+        checks.append(cd)?;
+    }
+    d.set_item("checks", checks)?;
+    if let Some(l) = &s.log {
+        let ld = PyDict::new(py);
+        ld.set_item("ticks", l.ticks)?;
+        ld.set_item("messages", l.messages)?;
+        ld.set_item("bytes", l.bytes)?;
+        ld.set_item("dropped", l.dropped)?;
+        d.set_item("log", ld)?;
+    } else {
+        d.set_item("log", py.None())?;
+    }
+    Ok(d)
+}
+
+fn rows_array<'py>(py: Python<'py>, rows: &[Vec<f64>]) -> Bound<'py, numpy::PyArray2<f64>> {
+    let n = rows.len();
+    let m = rows.first().map(|r| r.len()).unwrap_or(0);
+    let flat: Vec<f64> = rows.iter().flat_map(|r| r.iter().copied()).collect();
+    Array2::from_shape_vec((n, m), flat).unwrap_or_else(|_| Array2::zeros((0, 0))).into_pyarray(py)
+}
+
+#[pymethods]
+impl PySession {
+    /// `Session(scenario, *, out=None, force=False, backend=None, mode=None, duration=None,
+    /// formulation=None, keep_history=True, base_dir=None)`.
+    ///
+    /// `scenario` is a path to a scenario TOML file, or the TOML text itself (relative paths in
+    /// it resolve against `base_dir`, default the working directory). `out` writes the MCAP log
+    /// (an existing file is an error unless `force`). `backend` ("native", "rapier"), `mode`
+    /// ("torque", "kinematic"), `duration` (s) and `formulation` override the file. Raises
+    /// OsidError with file:line on a bad scenario.
+    #[new]
+    #[pyo3(signature = (scenario, *, out=None, force=false, backend=None, mode=None, duration=None, formulation=None, keep_history=true, base_dir=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        scenario: &str,
+        out: Option<PathBuf>,
+        force: bool,
+        backend: Option<String>,
+        mode: Option<String>,
+        duration: Option<f64>,
+        formulation: Option<String>,
+        keep_history: bool,
+        base_dir: Option<PathBuf>,
+    ) -> PyResult<PySession> {
+        let looks_like_path = !scenario.contains('\n') && (scenario.ends_with(".toml") || Path::new(scenario).exists());
+        let sc = if looks_like_path {
+            Scenario::from_file(scenario)
+        } else {
+            let dir = base_dir.unwrap_or_else(|| std::env::current_dir().unwrap_or_else(|_| PathBuf::from(".")));
+            Scenario::from_str(scenario, Path::new("<scenario>"), &dir)
+        }
+        .map_err(|e| err(e.to_string()))?;
+        if let Some(d) = duration
+            && !(d.is_finite() && d > 0.0)
+        {
+            return Err(err(format!("duration must be a positive number of seconds, got {d}")));
+        }
+        let opts = SessionOptions { out, force, backend, mode, duration, formulation, keep_history };
+        let s = Session::new(sc, opts).map_err(|e| err(e.to_string()))?;
+        Ok(PySession { inner: Some(s), summary: None, history: None })
+    }
+
+    /// Number of ticks of the whole run (duration / dt).
+    #[getter]
+    fn ticks(&self) -> PyResult<usize> {
+        Ok(self.inner.as_ref().map(|s| s.ticks()).unwrap_or(0))
+    }
+
+    /// Simulated time (s).
+    #[getter]
+    fn time(&self) -> f64 {
+        self.inner.as_ref().map(|s| s.time()).unwrap_or(f64::NAN)
+    }
+
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let s = self.inner.as_ref().ok_or_else(|| err("the session has finished"))?;
+        Ok(s.q().to_vec().into_pyarray(py))
+    }
+
+    #[getter]
+    fn v<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let s = self.inner.as_ref().ok_or_else(|| err("the session has finished"))?;
+        Ok(s.v().to_vec().into_pyarray(py))
+    }
+
+    /// One control tick; returns False once the run has ended (duration, a `stop` step, a
+    /// failure). A solver or simulator failure raises OsidError naming the tick.
+    fn step(&mut self) -> PyResult<bool> {
+        let s = self.inner.as_mut().ok_or_else(|| err("the session has finished"))?;
+        if s.ended() || s_tick_done(s) {
+            return Ok(false);
+        }
+        s.step().map_err(|e| err(e.to_string()))
+    }
+
+    /// Runs `n` ticks (default: to the end) without leaving Rust, calling `progress(tick, ticks,
+    /// t)` about 100 times (and checking for Ctrl-C). Returns the number of ticks run.
+    #[pyo3(signature = (n=None, progress=None))]
+    fn advance(&mut self, py: Python<'_>, n: Option<usize>, progress: Option<Py<PyAny>>) -> PyResult<usize> {
+        let s = self.inner.as_mut().ok_or_else(|| err("the session has finished"))?;
+        let total = s.ticks();
+        let n = n.unwrap_or(total);
+        let every = (total / 100).max(1);
+        let mut done = 0;
+        let start_tick = (s.time() / dt_of(s)).round() as usize;
+        while done < n && !s.ended() && !s_tick_done(s) {
+            if !s.step().map_err(|e| err(e.to_string()))? {
+                done += 1;
+                break;
+            }
+            done += 1;
+            if (start_tick + done) % every == 0 {
+                py.check_signals()?;
+                if let Some(cb) = &progress {
+                    cb.call1(py, (start_tick + done, total, s.time()))?;
+                }
+            }
+        }
+        Ok(done)
+    }
+
+    /// Ends the run: evaluates the checks, closes the log, returns the summary as a dict
+    /// (`passed`, `report`, `failure`, `checks`, `final_task_error`, timings, …).
+    fn finish<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        if let Some(s) = self.inner.take() {
+            self.history = s.history().cloned();
+            let sum = s.finish().map_err(|e| err(e.to_string()))?;
+            self.summary = Some(sum);
+        }
+        let s = self.summary.as_ref().ok_or_else(|| err("no summary"))?;
+        summary_dict(py, s)
+    }
+
+    /// Per-tick arrays (numpy): `t`, `q` (N×nq), `v`, `tau`, `com` (N×3), `base_height`,
+    /// `total_us`, and dicts `task_error` (name → N) and `contact_fz` (name → N, NaN while
+    /// absent). Empty unless `keep_history`.
+    fn history<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let h = match (&self.inner, &self.history) {
+            (Some(s), _) => s.history().cloned(),
+            (None, h) => h.clone(),
+        }
+        .unwrap_or_default();
+        let d = PyDict::new(py);
+        d.set_item("t", h.t.clone().into_pyarray(py))?;
+        d.set_item("q", rows_array(py, &h.q))?;
+        d.set_item("v", rows_array(py, &h.v))?;
+        d.set_item("tau", rows_array(py, &h.tau))?;
+        let com: Vec<Vec<f64>> = h.com.iter().map(|c| c.to_vec()).collect();
+        d.set_item("com", rows_array(py, &com))?;
+        d.set_item("base_height", h.base_height.clone().into_pyarray(py))?;
+        d.set_item("total_us", h.total_us.clone().into_pyarray(py))?;
+        let te = PyDict::new(py);
+        for (k, v) in &h.task_error {
+            te.set_item(k, v.clone().into_pyarray(py))?;
+        }
+        d.set_item("task_error", te)?;
+        let cf = PyDict::new(py);
+        for (k, v) in &h.contact_fz {
+            cf.set_item(k, v.clone().into_pyarray(py))?;
+        }
+        d.set_item("contact_fz", cf)?;
+        Ok(d)
+    }
+}
+
+fn s_tick_done(s: &Session) -> bool {
+    s.time() >= s.ticks() as f64 * dt_of(s) - 1e-9
+}
+
+fn dt_of(s: &Session) -> f64 {
+    *s.scenario.spec.dt.get_ref()
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PySession>()?;
+    Ok(())
+}
