@@ -4,6 +4,7 @@ use pyo3::prelude::*;
 mod hqp;
 mod rbd;
 mod session;
+mod sim;
 mod tasks;
 
 #[pymodule]
@@ -12,5 +13,6 @@ fn _osid(m: &Bound<'_, PyModule>) -> PyResult<()> {
     hqp::register(m)?;
     tasks::register(m)?;
     session::register(m)?;
+    sim::register(m)?;
     Ok(())
 }

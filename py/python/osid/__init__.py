@@ -15,6 +15,7 @@ from ._osid import (  # noqa: F401
     OsidError,
     PlanarContact,
     PointContact,
+    Simulator,
     aba,
     apply_b,
     center_of_mass,
