@@ -6,9 +6,12 @@ run and prints the time per step, steps/s, real-time factor and the ratio osid/M
 
 MuJoCo model: hrp2c.urdf loaded through MjSpec, a free joint added to the root body, a floor plane,
 timestep 1e-3, robot geoms collide with the floor only (as in osid-sim), default solver
-(Newton, pyramidal cone, soft constraints). The MuJoCo number is a loop of bare mj_step with the
-control held (no Python work inside the timed loop); the controller is run in Python between
-timed batches of 10 steps to keep the robot standing.
+(Newton, pyramidal cone, soft constraints). The joint PD is MuJoCo position actuators (legs and
+chest kp 3000 / kv 30, others 300 / 3) with the `implicitfast` integrator, which treats the
+actuator damping implicitly: with the default Euler integrator and an explicit PD the light wrist
+bodies go unstable at 1 ms. Gravity compensation is `qfrc_bias` applied as a generalized force.
+The MuJoCo number is a loop of bare mj_step with the control held (no Python work inside the
+timed loop); the compensation is refreshed in Python between timed batches of 10 steps.
 
 Usage: .venv/bin/python benches/compare_mujoco.py [--skip-cargo] [--steps N]
 """
@@ -41,6 +44,7 @@ def criterion_ns(name):
 def build_mujoco():
     spec = mujoco.MjSpec.from_file(URDF)
     spec.option.timestep = 1e-3
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     root = spec.worldbody.first_body()
     root.add_freejoint()
     for g in spec.geoms:
@@ -52,6 +56,14 @@ def build_mujoco():
     floor.contype = 0
     floor.conaffinity = 1
     floor.friction = [0.8, 0.005, 0.0001]
+    for j in spec.joints:
+        if j.type == mujoco.mjtJoint.mjJNT_FREE:
+            continue
+        a = spec.add_actuator()
+        a.target = j.name
+        a.trntype = mujoco.mjtTrn.mjTRN_JOINT
+        kp, kv = (3000.0, 30.0) if ("LEG" in j.name or "CHEST" in j.name) else (300.0, 3.0)
+        a.set_to_position(kp=kp, kv=kv)
     model = spec.compile()
     return model
 
@@ -71,24 +83,11 @@ def main():
     d.qpos[3] = 1.0  # quaternion w, x, y, z
     q0 = d.qpos.copy()
     mujoco.mj_forward(m, d)
-    # Joint PD gains as in the osid bench: legs/chest 3000/30, others M_ii * (400, 40).
-    M = np.zeros((m.nv, m.nv))
-    mujoco.mj_fullM(m, d, M)
-    kp = np.zeros(m.nv - 6)
-    kd = np.zeros(m.nv - 6)
-    for j in range(1, m.njnt):
-        name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j)
-        i = m.jnt_dofadr[j] - 6
-        if "LEG" in name or "CHEST" in name:
-            kp[i], kd[i] = 3000.0, 30.0
-        else:
-            kp[i], kd[i] = 400.0 * M[i + 6, i + 6], 40.0 * M[i + 6, i + 6]
+    d.ctrl[:] = q0[7:]
 
     def control():
-        # gravity compensation: qfrc_bias at zero velocity would need a second call; use the
-        # current bias (gravity + Coriolis, tiny when standing).
-        tau = d.qfrc_bias[6:] + kp * (q0[7:] - d.qpos[7:]) - kd * d.qvel[6:]
-        d.qfrc_applied[6:] = tau
+        # Gravity compensation (plus the tiny Coriolis terms of a standing robot).
+        d.qfrc_applied[6:] = d.qfrc_bias[6:]
 
     for _ in range(500):
         control()
@@ -105,7 +104,10 @@ def main():
         n += 10
     mj_ns = t_total / n
     fz = sum(d.efc_force[d.contact[i].efc_address] for i in range(d.ncon)) if d.ncon else 0.0
-    print(f"MuJoCo {mujoco.__version__}: {ncon} contacts, base z {d.qpos[2]:.4f} after {0.5 + n * 1e-3:.1f} s")
+    print(f"MuJoCo {mujoco.__version__}: {ncon} contacts, base z {d.qpos[2]:.4f} after {0.5 + n * 1e-3:.1f} s, "
+          f"max |v| {np.abs(d.qvel).max():.2e}")
+    if not (d.qpos[2] > 0.65 and np.abs(d.qvel).max() < 0.1):
+        raise SystemExit("MuJoCo robot did not stand: the timing is not comparable")
     osid_ns = criterion_ns("native")
     try:
         rapier_ns = criterion_ns("rapier")
