@@ -286,3 +286,126 @@ pub fn b_dense(model: &Model, data: &Data) -> Result<DMatrix<f64>> {
 pub fn ltdl_d(data: &Data) -> &[f64] {
     data.d.as_slice()
 }
+
+// ---------------------------------------------------------------- sparsity-aware products
+//
+// The same products on vectors with structural zeros (a frame-Jacobian row is nonzero only on its
+// support joints, a unit vector on one dof, …): the zero entries are skipped instead of
+// multiplied, so the cost is that of the nonzeros' ancestor chains instead of `O(nv · depth)`.
+// The results equal the dense kernels' (the skipped terms are exact zeros).
+
+/// `x ← Bᵀ x`, skipping the zero entries of `x` (`Bᵀ = D^{-½} L⁻ᵀ`: the nonzeros of the result
+/// are those of `x` and their ancestors; cost `O(nv + Σ_{x_k ≠ 0} depth(k))`).
+pub fn bt_mul_sparse(model: &Model, data: &Data, x: &mut [f64]) -> Result<()> {
+    check(model, data, x.len())?;
+    let lam = &model.dof_parent[..];
+    let h = &data.ltdl;
+    for k in (0..x.len()).rev() {
+        let xk = x[k];
+        if xk == 0.0 {
+            continue;
+        }
+        let mut i = lam[k];
+        while i != NONE {
+            x[i] -= h[(k, i)] * xk;
+            i = lam[i];
+        }
+    }
+    for (xk, s) in x.iter_mut().zip(data.sqrt_d.iter()) {
+        *xk /= s;
+    }
+    Ok(())
+}
+
+/// `x ← B⁻ᵀ x = Lᵀ D^{½} x`, skipping the zero entries of `x` (same support rule and cost as
+/// [`bt_mul_sparse`]).
+pub fn b_inv_t_mul_sparse(model: &Model, data: &Data, x: &mut [f64]) -> Result<()> {
+    check(model, data, x.len())?;
+    let lam = &model.dof_parent[..];
+    let h = &data.ltdl;
+    for (xk, s) in x.iter_mut().zip(data.sqrt_d.iter()) {
+        *xk *= s;
+    }
+    for k in 0..x.len() {
+        let xk = x[k];
+        if xk == 0.0 {
+            continue;
+        }
+        let mut i = lam[k];
+        while i != NONE {
+            x[i] += h[(k, i)] * xk;
+            i = lam[i];
+        }
+    }
+    Ok(())
+}
+
+/// `x ← B x = L⁻¹ D^{-½} x` for an `x` whose first `start` entries are zero (they stay zero: `B`
+/// is lower triangular). Only the ancestors at or after `start` are visited, e.g. `B e_j` costs
+/// `O(Σ_{k ≥ j} #(ancestors of k in [j, k)))` instead of `O(nv · depth)`.
+pub fn b_mul_from(model: &Model, data: &Data, x: &mut [f64], start: usize) -> Result<()> {
+    check(model, data, x.len())?;
+    if start > x.len() {
+        return Err(RbdError::InvalidArgument(format!("b_mul_from: start {start} > nv {}", x.len())));
+    }
+    let lam = &model.dof_parent[..];
+    let h = &data.ltdl;
+    for k in start..x.len() {
+        x[k] /= data.sqrt_d[k];
+    }
+    for k in start..x.len() {
+        let mut s = x[k];
+        let mut i = lam[k];
+        while i != NONE && i >= start {
+            s -= h[(k, i)] * x[i];
+            i = lam[i];
+        }
+        x[k] = s;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod sparse_tests {
+    use super::*;
+
+    fn model() -> Model {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let opts = crate::UrdfOptions { free_flyer: true, package_dirs: vec![root.join("robots")], ..Default::default() };
+        Model::from_urdf_file(root.join("robots/hrp2c/hrp2c.urdf"), &opts).unwrap()
+    }
+
+    #[test]
+    fn sparse_products_equal_dense() {
+        let m = model();
+        let mut d = m.create_data();
+        let mut q = crate::neutral(&m);
+        for (i, x) in q.iter_mut().enumerate().skip(7) {
+            *x = 0.3 * ((i as f64) * 1.7).sin();
+        }
+        crba_ltdl(&m, &mut d, &q).unwrap();
+        let nv = m.nv;
+        // Sparse vectors: unit vectors, a frame-Jacobian-like row (root + one chain), dense.
+        let mut cases: Vec<Vec<f64>> = (0..nv).map(|j| (0..nv).map(|k| if k == j { 1.5 } else { 0.0 }).collect()).collect();
+        let fid = m.frame_id("r_sole").unwrap();
+        let j = crate::frame_jacobian(&m, &d, fid, crate::ReferenceFrame::LocalWorldAligned);
+        cases.push((0..nv).map(|c| j[(2, c)]).collect());
+        cases.push((0..nv).map(|k| (k as f64 * 0.37).cos()).collect());
+        for x0 in &cases {
+            for (sparse, dense) in [
+                (bt_mul_sparse as fn(&Model, &Data, &mut [f64]) -> Result<()>, bt_mul as fn(&Model, &Data, &mut [f64]) -> Result<()>),
+                (b_inv_t_mul_sparse, b_inv_t_mul),
+            ] {
+                let (mut a, mut b) = (x0.clone(), x0.clone());
+                sparse(&m, &d, &mut a).unwrap();
+                dense(&m, &d, &mut b).unwrap();
+                assert!(a.iter().zip(&b).all(|(u, v)| (u - v).abs() <= 1e-14 * (1.0 + v.abs())));
+            }
+            let start = x0.iter().position(|v| *v != 0.0).unwrap_or(nv);
+            let (mut a, mut b) = (x0.clone(), x0.clone());
+            b_mul_from(&m, &d, &mut a, start).unwrap();
+            b_mul(&m, &d, &mut b).unwrap();
+            assert!(a.iter().zip(&b).all(|(u, v)| (u - v).abs() <= 1e-14 * (1.0 + v.abs())));
+        }
+    }
+}
