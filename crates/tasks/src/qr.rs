@@ -44,11 +44,26 @@ impl KernelQr {
                 self.qr[(j, i)] = a[(i, j)];
             }
         }
+        self.factor_in_place(rel_tol);
+    }
+
+    /// Like [`factor`](Self::factor) with `Aᵀ` given directly: `at` is `n × m` column-major
+    /// (column `i` = row `i` of `A`).
+    pub fn factor_transposed(&mut self, at: &[f64], n: usize, m: usize, rel_tol: f64) {
+        assert_eq!(at.len(), n * m, "factor_transposed: at has {} entries, expected {n}·{m}", at.len());
+        self.resize(n, m);
+        self.qr.as_mut_slice().copy_from_slice(at);
+        self.factor_in_place(rel_tol);
+    }
+
+    fn factor_in_place(&mut self, rel_tol: f64) {
+        let (n, m) = (self.qr.nrows(), self.qr.ncols());
         for (k, p) in self.perm.iter_mut().enumerate() {
             *p = k;
         }
+        let qr = self.qr.as_mut_slice();
         for c in 0..m {
-            self.norms[c] = self.qr.column(c).norm_squared();
+            self.norms[c] = qr[c * n..(c + 1) * n].iter().map(|x| x * x).sum();
         }
         let kmax = m.min(n);
         let mut r00 = 0.0f64;
@@ -62,21 +77,19 @@ impl KernelQr {
                 }
             }
             if best != k {
-                self.qr.swap_columns(k, best);
+                let (a, b) = qr.split_at_mut(best * n);
+                a[k * n..(k + 1) * n].swap_with_slice(&mut b[..n]);
                 self.perm.swap(k, best);
                 self.norms.swap_rows(k, best);
             }
             // Householder reflector for column k, rows k..n.
-            let mut alpha = 0.0;
-            for i in k..n {
-                alpha += self.qr[(i, k)] * self.qr[(i, k)];
-            }
-            let alpha = alpha.sqrt();
+            let (head, tail) = qr.split_at_mut((k + 1) * n);
+            let colk = &mut head[k * n..];
+            let alpha = colk[k..].iter().map(|x| x * x).sum::<f64>().sqrt();
             if k == 0 {
                 r00 = alpha;
             }
             if alpha <= rel_tol * r00.max(f64::MIN_POSITIVE) || alpha == 0.0 {
-                self.tau[k] = 0.0;
                 // Remaining columns are (numerically) dependent: stop.
                 for kk in k..kmax {
                     self.tau[kk] = 0.0;
@@ -84,33 +97,29 @@ impl KernelQr {
                 break;
             }
             self.rank = k + 1;
-            let x0 = self.qr[(k, k)];
+            let x0 = colk[k];
             let beta = if x0 >= 0.0 { -alpha } else { alpha };
             let v0 = x0 - beta;
             // v = [1; x[k+1..]/v0], tau = (beta − x0)/beta
-            for i in k + 1..n {
-                self.qr[(i, k)] /= v0;
+            for x in colk[k + 1..].iter_mut() {
+                *x /= v0;
             }
-            self.tau[k] = (beta - x0) / beta;
-            self.qr[(k, k)] = beta;
+            let tk = (beta - x0) / beta;
+            self.tau[k] = tk;
+            colk[k] = beta;
+            let v = &colk[k + 1..];
             // Apply H = I − tau v vᵀ to the remaining columns.
-            for c in k + 1..m {
-                let mut s = self.qr[(k, c)];
-                for i in k + 1..n {
-                    s += self.qr[(i, k)] * self.qr[(i, c)];
-                }
-                s *= self.tau[k];
-                self.qr[(k, c)] -= s;
-                for i in k + 1..n {
-                    let vik = self.qr[(i, k)];
-                    self.qr[(i, c)] -= s * vik;
-                }
-                // Downdate the column norm (recompute exactly: columns are short).
+            for (ci, colc) in tail.chunks_exact_mut(n).enumerate() {
+                let (ck, cr) = colc[k..].split_first_mut().unwrap();
+                let s = tk * (*ck + dot(v, cr));
+                *ck -= s;
                 let mut nn = 0.0;
-                for i in k + 1..n {
-                    nn += self.qr[(i, c)] * self.qr[(i, c)];
+                for (y, &vi) in cr.iter_mut().zip(v) {
+                    *y -= s * vi;
+                    nn += *y * *y;
                 }
-                self.norms[c] = nn;
+                // Downdate the column norm (recomputed exactly: columns are short).
+                self.norms[k + 1 + ci] = nn;
             }
         }
     }
@@ -122,25 +131,29 @@ impl KernelQr {
     /// `x ← Q x` (`transpose = false`) or `x ← Qᵀ x`: the reflectors applied in reverse or forward order.
     fn apply_reflectors(&self, x: &mut [f64], transpose: bool) {
         let n = self.qr.nrows();
+        let qr = self.qr.as_slice();
         for step in 0..self.rank {
             let k = if transpose { step } else { self.rank - 1 - step };
             let t = self.tau[k];
             if t == 0.0 {
                 continue;
             }
-            let mut s = x[k];
-            for i in k + 1..n {
-                s += self.qr[(i, k)] * x[i];
-            }
-            s *= t;
-            x[k] -= s;
-            for i in k + 1..n {
-                x[i] -= s * self.qr[(i, k)];
+            let v = &qr[k * n + k + 1..(k + 1) * n];
+            let (xk, xr) = x[k..n].split_first_mut().unwrap();
+            let s = t * (*xk + dot(v, xr));
+            *xk -= s;
+            for (y, &vi) in xr.iter_mut().zip(v) {
+                *y -= s * vi;
             }
         }
     }
 
     fn apply_q(&self, x: &mut [f64]) {
+        self.apply_reflectors(x, false)
+    }
+
+    /// `x ← Q x` (x of length n).
+    pub fn q_mul(&self, x: &mut [f64]) {
         self.apply_reflectors(x, false)
     }
 
@@ -160,21 +173,64 @@ impl KernelQr {
         }
     }
 
+    /// Columns `from..n` of `Q` into `out` (`n × (n − from)` column-major, resized if needed):
+    /// `from = rank` gives the kernel basis of [`kernel`](Self::kernel), `from = 0` all of `Q`.
+    /// Each column applies only the reflectors that can touch it (`H_k e_j = e_j` for `j < k`).
+    pub fn q_columns(&self, from: usize, out: &mut Vec<f64>) {
+        let n = self.qr.nrows();
+        let qr = self.qr.as_slice();
+        out.clear();
+        out.resize(n * (n - from), 0.0);
+        for (jj, col) in out.chunks_exact_mut(n).enumerate() {
+            let j = from + jj;
+            col[j] = 1.0;
+            // Q e_j = H_0 ⋯ H_{r−1} e_j, and H_k e_j = e_j for k > j (v_k vanishes above row k).
+            let top = self.rank.min(j + 1);
+            for k in (0..top).rev() {
+                let t = self.tau[k];
+                if t == 0.0 {
+                    continue;
+                }
+                let v = &qr[k * n + k + 1..(k + 1) * n];
+                let (xk, xr) = col[k..n].split_first_mut().unwrap();
+                let s = t * (*xk + dot(v, xr));
+                *xk -= s;
+                for (y, &vi) in xr.iter_mut().zip(v) {
+                    *y -= s * vi;
+                }
+            }
+        }
+    }
+
     /// Minimum-norm `x` with `A x = b` in the least-squares sense (rows of `A` beyond the rank
     /// are treated as consistent). `x` has length n, `b` length m.
     pub fn min_norm_solve(&mut self, b: &[f64], x: &mut [f64]) {
         let r = self.rank;
-        // A = Π Rᵀ Qᵀ ⇒ (Πᵀ b)[..r] = R11ᵀ y1, x = Q [y1; 0].
-        for k in 0..r {
-            let mut s = b[self.perm[k]];
-            for i in 0..k {
-                s -= self.qr[(i, k)] * self.work[i];
-            }
-            self.work[k] = s / self.qr[(k, k)];
-        }
+        self.r_transpose_solve(b);
         x.fill(0.0);
         x[..r].copy_from_slice(&self.work.as_slice()[..r]);
         self.apply_q(x);
+    }
+
+    /// `work[..r] = R11⁻ᵀ (Πᵀ b)[..r]`.
+    fn r_transpose_solve(&mut self, b: &[f64]) {
+        let r = self.rank;
+        let n = self.qr.nrows();
+        let qr = self.qr.as_slice();
+        // A = Π Rᵀ Qᵀ ⇒ (Πᵀ b)[..r] = R11ᵀ y1, x = Q [y1; 0].
+        for k in 0..r {
+            let colk = &qr[k * n..k * n + k];
+            let s = b[self.perm[k]] - dot(colk, &self.work.as_slice()[..k]);
+            self.work[k] = s / qr[k * n + k];
+        }
+    }
+
+    /// `y = R11⁻ᵀ (Πᵀ b)[..rank]` (length rank) into `y[..rank]`: the coordinates of the
+    /// minimum-norm solution in the first `rank` columns of `Q` (`x = Q [y; 0]`).
+    pub fn min_norm_coords(&mut self, b: &[f64], y: &mut [f64]) {
+        self.r_transpose_solve(b);
+        let r = self.rank;
+        y[..r].copy_from_slice(&self.work.as_slice()[..r]);
     }
 
     /// `x ← Qᵀ x`.
@@ -183,6 +239,25 @@ impl KernelQr {
     }
 }
 
+#[inline]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    // Four partial sums (vectorizes; the order differs from a plain loop only by rounding).
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut s = [0.0f64; 4];
+    let mut ca = a.chunks_exact(4);
+    let mut cb = b.chunks_exact(4);
+    for (x, y) in (&mut ca).zip(&mut cb) {
+        for l in 0..4 {
+            s[l] += x[l] * y[l];
+        }
+    }
+    let mut t = (s[0] + s[2]) + (s[1] + s[3]);
+    for (x, y) in ca.remainder().iter().zip(cb.remainder()) {
+        t += x * y;
+    }
+    t
+}
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -212,5 +287,23 @@ mod tests {
         qr.apply_q(&mut y);
         qr.qt_mul(&mut y);
         assert!(y.iter().zip(y0).all(|(a, b)| (a - b).abs() < 1e-12));
+        // All of Q: orthonormal, its last n − rank columns are the kernel basis; the coordinates
+        // of the minimum-norm solution in its first rank columns.
+        let mut qf = vec![];
+        qr.q_columns(0, &mut qf);
+        let qm = DMatrix::from_column_slice(5, 5, &qf);
+        assert!((qm.transpose() * &qm - DMatrix::identity(5, 5)).abs().max() < 1e-12);
+        assert!((qm.columns(2, 3) - &k).abs().max() < 1e-14);
+        let mut y = [0.0; 5];
+        qr.min_norm_coords(&b, &mut y);
+        assert!((qm.columns(0, 2) * DVector::from_column_slice(&y[..2]) - &xv).norm() < 1e-12);
+        // The same factorization from Aᵀ given directly.
+        let at = a.transpose();
+        let mut qr2 = KernelQr::new(0, 0);
+        qr2.factor_transposed(at.as_slice(), 5, 3, 1e-12);
+        let mut k2 = DMatrix::zeros(0, 0);
+        qr2.kernel(&mut k2);
+        assert_eq!(qr2.rank(), 2);
+        assert!((k2 - &k).abs().max() == 0.0);
     }
 }
