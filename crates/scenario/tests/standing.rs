@@ -1,0 +1,136 @@
+//! Standing closed loop with the controller's torques (contacts, limits, CoM, posture) for 10 s
+//! of simulated time, in both backends, on hrp2c and TALOS (example-robot-data, installed into
+//! the repo's .venv by scripts/test): the robot stays up, the feet stay down and do not slide, and
+//! the simulator's total vertical contact force equals m·g within 0.5 %.
+use osid_scenario::{Scenario, Session, SessionOptions};
+use std::path::{Path, PathBuf};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn erd() -> PathBuf {
+    let lib = root().join(".venv/lib");
+    for e in std::fs::read_dir(&lib).unwrap_or_else(|_| panic!("no {} (run scripts/test, which installs example-robot-data)", lib.display())) {
+        let p = e.unwrap().path().join("site-packages/cmeel.prefix/share/example-robot-data/robots");
+        if p.is_dir() {
+            return p;
+        }
+    }
+    panic!("example-robot-data not found under {}", lib.display());
+}
+
+const HRP2C: &str = r#"duration = 10.0
+[robot]
+urdf = "robots/hrp2c/hrp2c.urdf"
+[initial]
+joints = { RLEG_JOINT2 = -0.2, RLEG_JOINT3 = 0.4, RLEG_JOINT4 = -0.2, LLEG_JOINT2 = -0.2, LLEG_JOINT3 = 0.4, LLEG_JOINT4 = -0.2 }
+[[contacts]]
+name = "right_foot"
+frame = "r_sole"
+size = [0.24, 0.136]
+mu = 0.7
+[[contacts]]
+name = "left_foot"
+frame = "l_sole"
+size = [0.24, 0.136]
+mu = 0.7
+[[tasks]]
+name = "limits"
+type = "joint_position_limits"
+level = 0
+[[tasks]]
+name = "com"
+type = "com"
+level = 1
+[[tasks]]
+name = "posture"
+type = "posture"
+level = 2
+[checks]
+min_base_height = 0.6
+always_in_contact = ["r_sole", "l_sole"]
+slip_frames = ["r_sole", "l_sole"]
+max_slip = 0.01
+"#;
+
+fn talos() -> String {
+    let erd = erd();
+    format!(
+        r#"duration = 10.0
+[robot]
+urdf = "{urdf}"
+package_dirs = ["{pkg}"]
+[initial]
+joints = {{ arm_left_1_joint = 0.25847, arm_left_2_joint = 0.173046, arm_left_4_joint = -0.525366, arm_left_7_joint = 0.1, arm_right_1_joint = -0.25847, arm_right_2_joint = -0.173046, arm_right_4_joint = -0.525366, arm_right_7_joint = 0.1, leg_left_3_joint = -0.411354, leg_left_4_joint = 0.859395, leg_left_5_joint = -0.448041, leg_right_3_joint = -0.411354, leg_right_4_joint = 0.859395, leg_right_5_joint = -0.448041, torso_2_joint = 0.006761 }}
+[[contacts]]
+name = "right_foot"
+frame = "right_sole_link"
+size = [0.2, 0.13]
+mu = 0.7
+[[contacts]]
+name = "left_foot"
+frame = "left_sole_link"
+size = [0.2, 0.13]
+mu = 0.7
+[[tasks]]
+name = "limits"
+type = "joint_position_limits"
+level = 0
+[[tasks]]
+name = "com"
+type = "com"
+level = 1
+[[tasks]]
+name = "posture"
+type = "posture"
+level = 2
+[checks]
+min_base_height = 0.9
+always_in_contact = ["right_sole_link", "left_sole_link"]
+slip_frames = ["right_sole_link", "left_sole_link"]
+max_slip = 0.01
+"#,
+        urdf = erd.join("talos_data/robots/talos_reduced.urdf").display(),
+        pkg = erd.join("../..").display()
+    )
+}
+
+/// `max_slip` (m) overrides the scenario's: rapier's contacts creep under a standing TALOS
+/// (about 1.3 mm/s with its default solver: soft contact constraints, 8 PGS iterations), which
+/// the native rigid PGS does not (0.01 mm in 10 s).
+fn stand(text: &str, backend: &str, max_slip: f64) {
+    let text = text.replace("max_slip = 0.01", &format!("max_slip = {max_slip}"));
+    let sc = Scenario::from_str(&text, Path::new("standing.toml"), &root()).unwrap();
+    let s = Session::new(sc, SessionOptions { backend: Some(backend.into()), ..Default::default() }).unwrap();
+    let mass = s.model().total_mass();
+    let summary = s.run(|_| {}).unwrap();
+    println!("{backend}: {}", summary.report());
+    assert_eq!(summary.ticks, 10_000);
+    // The simulator's vertical contact forces on the soles at the last tick (at rest).
+    let fz: f64 = summary.final_contact_fz.values().sum();
+    let mg = mass * 9.81;
+    println!("{backend}: Σ f_z = {fz:.2} N, m g = {mg:.2} N, rel. err {:.2e}", (fz - mg).abs() / mg);
+    assert!((fz - mg).abs() / mg < 0.005, "Σf_z {fz} vs m g {mg}");
+    assert!(summary.passed(), "{}", summary.report());
+}
+
+#[test]
+fn hrp2c_stands_native() {
+    stand(HRP2C, "native", 0.001);
+}
+
+#[test]
+fn hrp2c_stands_rapier() {
+    stand(HRP2C, "rapier", 0.005);
+}
+
+#[test]
+fn talos_stands_native() {
+    stand(&talos(), "native", 0.001);
+}
+
+#[test]
+fn talos_stands_rapier() {
+    stand(&talos(), "rapier", 0.02);
+}
