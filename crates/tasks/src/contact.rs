@@ -115,8 +115,11 @@ impl Contact {
 
     /// Rank of the point set's spatial-force map X (3.48): 3 (one point), 5 (collinear), 6.
     pub fn rank(&self) -> usize {
-        let p = self.points();
-        if p.len() == 1 {
+        let p = match &self.geometry {
+            ContactGeometry::Point => return 3,
+            ContactGeometry::Planar { points } => points.as_slice(),
+        };
+        if p.len() <= 1 {
             return 3;
         }
         let scale = p.iter().map(|x| (x - p[0]).norm()).fold(0.0, f64::max).max(1e-12);

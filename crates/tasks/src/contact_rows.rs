@@ -31,30 +31,40 @@ pub struct ContactRows {
     pub hi: Vec<f64>,
     pub slot: ContactSlot,
     j6: DMatrix<f64>,
+    /// The frame's support dofs (the only nonzero columns of its Jacobian) and point offsets.
+    cols: Vec<usize>,
+    offs: Vec<Vector3<f64>>,
 }
 
 impl ContactRows {
     /// Fills the rows of `contact` (frame `frame_id`), with the normal-force cap `cap`.
-    /// Needs placements, velocities and bias accelerations in `data`.
+    /// Needs placements, velocities and bias accelerations in `data`. Allocation-free once sized.
     pub fn update(&mut self, model: &Model, data: &Data, contact: &Contact, frame_id: usize, cap: Option<f64>, offset: usize) {
         let nv = model.nv;
         let omf = osid_rbd::frame_placement(model, data, frame_id);
         let r = omf.rotation;
         let n = (r * contact.normal).normalize();
         let (t1, t2) = tangents(&n);
-        let pts_local = contact.points();
-        let np = pts_local.len();
-        let offs: Vec<Vector3<f64>> = pts_local.iter().map(|p| r * p).collect();
+        self.offs.clear();
+        match &contact.geometry {
+            ContactGeometry::Point => self.offs.push(Vector3::zeros()),
+            ContactGeometry::Planar { points } => self.offs.extend(points.iter().map(|p| r * p)),
+        }
+        let np = self.offs.len();
+        self.cols.clear();
+        for &j in &model.supports[model.frames[frame_id].parent_joint] {
+            self.cols.extend(model.idx_v[j]..model.idx_v[j] + model.nvs[j]);
+        }
         if self.j6.nrows() != 6 || self.j6.ncols() != nv {
             self.j6 = DMatrix::zeros(6, nv);
         }
         osid_rbd::frame_jacobian_into(model, data, frame_id, ReferenceFrame::LocalWorldAligned, self.j6.as_view_mut());
         let vel = osid_rbd::frame_velocity(model, data, frame_id, ReferenceFrame::LocalWorldAligned);
         let acc = osid_rbd::frame_classical_acceleration(model, data, frame_id, ReferenceFrame::LocalWorldAligned);
-        // Point Jacobians J_k = J_v − [p_k]× J_ω (LWA).
+        // Point Jacobians J_k = J_v − [p_k]× J_ω (LWA), on the support columns only.
         resize(&mut self.jf, 3 * np, nv);
-        for (k, p) in offs.iter().enumerate() {
-            for col in 0..nv {
+        for (k, p) in self.offs.iter().enumerate() {
+            for &col in &self.cols {
                 let w = Vector3::new(self.j6[(3, col)], self.j6[(4, col)], self.j6[(5, col)]);
                 let lin = Vector3::new(self.j6[(0, col)], self.j6[(1, col)], self.j6[(2, col)]) + w.cross(p);
                 for a in 0..3 {
@@ -86,7 +96,7 @@ impl ContactRows {
             }
         } else {
             self.c.copy_from(&self.jf);
-            for (k, p) in offs.iter().enumerate() {
+            for (k, p) in self.offs.iter().enumerate() {
                 let dd = point_drift(p);
                 for a in 0..3 {
                     self.d[3 * k + a] = dd[a];
@@ -136,15 +146,17 @@ impl ContactRows {
                 }
             }
         }
-        self.slot = ContactSlot {
-            name: contact.name.clone(),
-            offset,
-            num_points: np,
-            points: offs.iter().map(|p| omf.translation + p).collect(),
-            normal: n,
-            t1,
-            t2,
-        };
+        let slot = &mut self.slot;
+        if slot.name != contact.name {
+            slot.name.clone_from(&contact.name);
+        }
+        slot.offset = offset;
+        slot.num_points = np;
+        slot.points.clear();
+        slot.points.extend(self.offs.iter().map(|p| omf.translation + p));
+        slot.normal = n;
+        slot.t1 = t1;
+        slot.t2 = t2;
     }
 }
 

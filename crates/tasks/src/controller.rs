@@ -7,8 +7,8 @@
 use crate::contact::{Contact, Ramp};
 use crate::contact_rows::ContactRows;
 use crate::error::TaskError;
-use crate::formulation::{Formulation, MapInputs, Maps};
-use crate::task::{ContactLayout, Space, Task, TaskContext, TaskRows};
+use crate::formulation::{Formulation, Formulator, MapInputs, Maps};
+use crate::task::{ContactLayout, ContactSlot, Space, Task, TaskContext, TaskRows};
 use nalgebra::{DMatrix, DVector, Vector3};
 use osid_hqp::{ActiveSetSolver, Hierarchy};
 use osid_rbd::{Data, Model};
@@ -127,14 +127,20 @@ pub struct ControlOutput {
 }
 
 /// The inverse-dynamics stack-of-tasks controller.
+///
+/// A tick allocates nothing once the contact set and the stack are the same as in the previous
+/// tick (the hierarchy handed to osid-hqp is then updated in place); a change of the contact set,
+/// of the stack or of a task's row count rebuilds the hierarchy.
 pub struct Controller {
     model: Arc<Model>,
     data: Data,
     pub options: ControllerOptions,
     contacts: Vec<ContactEntry>,
     tasks: Vec<TaskEntry>,
-    maps: Maps,
+    form: Formulator,
     hier: Hierarchy,
+    /// The priorities the hierarchy's task levels were built for.
+    hier_prios: Vec<i32>,
     solver: Option<ActiveSetSolver>,
     out: ControlOutput,
     // workspace
@@ -142,13 +148,13 @@ pub struct Controller {
     d: DVector<f64>,
     jf: DMatrix<f64>,
     b: DVector<f64>,
-    ne_a: DMatrix<f64>,
-    ne_b: DVector<f64>,
+    x: Vec<f64>,
+    nz: Vec<(usize, f64)>,
+    prios: Vec<i32>,
+    level_rows: Vec<usize>,
     layout: ContactLayout,
-    buf_a: Vec<f64>,
-    buf_lo: Vec<f64>,
-    buf_hi: Vec<f64>,
     level_tasks: Vec<(i32, Vec<(usize, usize, usize)>)>, // priority, (task index, row offset, rows)
+    infeasible_spare: Vec<(i32, Vec<String>, f64)>,
     last_t: f64,
 }
 
@@ -161,21 +167,22 @@ impl Controller {
             options,
             contacts: vec![],
             tasks: vec![],
-            maps: Maps::default(),
+            form: Formulator::default(),
             hier: Hierarchy::new(0),
+            hier_prios: vec![],
             solver: None,
             out: ControlOutput::default(),
             c: DMatrix::zeros(0, 0),
             d: DVector::zeros(0),
             jf: DMatrix::zeros(0, 0),
             b: DVector::zeros(0),
-            ne_a: DMatrix::zeros(0, 0),
-            ne_b: DVector::zeros(0),
+            x: vec![],
+            nz: vec![],
+            prios: vec![],
+            level_rows: vec![],
             layout: ContactLayout::default(),
-            buf_a: vec![],
-            buf_lo: vec![],
-            buf_hi: vec![],
             level_tasks: vec![],
+            infeasible_spare: vec![],
             last_t: 0.0,
         }
     }
@@ -287,12 +294,15 @@ impl Controller {
         self.contacts.retain(|c| !c.ramp.finished_removal(t));
         let nv = m.nv;
         let na = m.n_actuated();
+        let form = self.options.formulation;
         // --- rigid-body quantities
         osid_rbd::crba(m, &mut self.data, q)?;
         let b = osid_rbd::nonlinear_effects(m, &mut self.data, q, v)?;
-        self.b = DVector::from_column_slice(b);
-        let reduced = self.options.formulation != Formulation::Full;
-        if reduced {
+        if self.b.len() != nv {
+            self.b = DVector::zeros(nv);
+        }
+        self.b.as_mut_slice().copy_from_slice(b);
+        if form != Formulation::Full {
             osid_rbd::ltdl_factorize(m, &mut self.data)?;
         }
         osid_rbd::center_of_mass_drift(m, &mut self.data, q, v)?;
@@ -307,33 +317,41 @@ impl Controller {
             mc += ce.rows.c.nrows();
             nf += ce.rows.jf.nrows();
         }
-        self.c = DMatrix::zeros(mc, nv);
-        self.d = DVector::zeros(mc);
-        self.jf = DMatrix::zeros(nf, nv);
-        self.layout.slots.clear();
+        if self.c.shape() != (mc, nv) {
+            self.c = DMatrix::zeros(mc, nv);
+        }
+        if self.d.len() != mc {
+            self.d = DVector::zeros(mc);
+        }
+        if self.jf.shape() != (nf, nv) {
+            self.jf = DMatrix::zeros(nf, nv);
+        }
         self.layout.nf = nf;
+        self.layout.slots.truncate(self.contacts.len());
         let (mut rc, mut rf) = (0, 0);
-        for ce in &self.contacts {
+        for (k, ce) in self.contacts.iter().enumerate() {
             let r = &ce.rows;
             self.c.rows_mut(rc, r.c.nrows()).copy_from(&r.c);
-            for (i, x) in r.d.iter().enumerate() {
-                self.d[rc + i] = *x;
-            }
+            self.d.as_mut_slice()[rc..rc + r.d.len()].copy_from_slice(&r.d);
             self.jf.rows_mut(rf, r.jf.nrows()).copy_from(&r.jf);
             rc += r.c.nrows();
             rf += r.jf.nrows();
-            self.layout.slots.push(r.slot.clone());
+            match self.layout.slots.get_mut(k) {
+                Some(slot) => copy_slot(slot, &r.slot),
+                None => self.layout.slots.push(r.slot.clone()),
+            }
         }
         let t_contacts = t_start.elapsed();
         // --- maps x → (q̈, τ, f)
-        match self.options.formulation {
-            Formulation::Full => self.maps.build_full(nv, na, nf),
-            f => {
-                let inp = MapInputs { model: m, data: &self.data, c: &self.c, d: &self.d, jf: &self.jf, b: &self.b, rank_tol: self.options.rank_tol };
-                self.maps.build_reduced(&inp, f == Formulation::ReducedExplicitForce, &mut self.ne_a, &mut self.ne_b)?;
+        let needs_torque_map = form != Formulation::Full && self.tasks.iter().any(|t| t.task.space() == Space::Torque);
+        {
+            let inp = MapInputs { model: m, data: &self.data, c: &self.c, d: &self.d, jf: &self.jf, b: &self.b, rank_tol: self.options.rank_tol };
+            self.form.build(form, &inp)?;
+            if needs_torque_map {
+                self.form.ensure_torque_map(&inp)?;
             }
         }
-        let n = self.maps.n;
+        let n = self.form.n;
         let t_maps = t_start.elapsed();
         // --- task rows
         {
@@ -354,143 +372,155 @@ impl Controller {
             }
         }
         let t_tasks = t_start.elapsed();
-        // --- hierarchy
-        self.hier = Hierarchy::new(n);
-        // Level 0: dynamics and contacts.
-        let maps = &self.maps;
-        // Row-major copies of the maps (rows of Q, T, F as contiguous slices) for the assembly.
-        let (qt, tt, ft) = (maps.q.transpose(), maps.t.transpose(), maps.f.transpose());
+        // --- hierarchy: level 0 = dynamics and contacts, then one level per priority. Same shape
+        // as the last tick: the levels are rewritten in place.
+        let m0 = match form {
+            Formulation::Full => nv + mc,
+            Formulation::ReducedExplicitForce => 6,
+            Formulation::Reduced => 0,
+        } + self.contacts.iter().map(|c| c.rows.af.nrows()).sum::<usize>();
+        self.prios.clear();
+        self.prios.extend(self.tasks.iter().map(|t| t.priority));
+        self.prios.sort_unstable();
+        self.prios.dedup();
+        self.level_rows.clear();
+        self.level_rows.push(m0);
+        for &p in &self.prios {
+            self.level_rows.push(self.tasks.iter().filter(|t| t.priority == p).map(|t| t.rows.rows()).sum());
+        }
+        let same_shape = self.hier.n() == n
+            && self.hier.num_levels() == self.level_rows.len()
+            && self.hier.levels().iter().zip(&self.level_rows).all(|(l, &r)| l.rows() == r)
+            && self.hier_prios == self.prios;
+        if !same_shape {
+            let mut h = Hierarchy::new(n);
+            for (k, &rows) in self.level_rows.iter().enumerate() {
+                let name = if k == 0 { "contacts".to_string() } else { format!("priority {}", self.prios[k - 1]) };
+                let zeros = vec![0.0; rows];
+                h.push_level_row_major(rows, &vec![0.0; rows * n], &zeros, &zeros, &name)?;
+            }
+            self.hier = h;
+            self.hier_prios.clone_from(&self.prios);
+        }
         {
-            let (a, lo, hi) = (&mut self.buf_a, &mut self.buf_lo, &mut self.buf_hi);
-            a.clear();
-            lo.clear();
-            hi.clear();
-            let mut push_row = |row: &[f64], l: f64, h: f64| {
-                a.extend_from_slice(row);
-                lo.push(l);
-                hi.push(h);
-            };
-            let mut row = vec![0.0; n];
-            match self.options.formulation {
+            let f = &self.form;
+            let nz = &mut self.nz;
+            // Level 0.
+            let mut lvl = self.hier.level_mut(0)?;
+            let mut i = 0;
+            match form {
                 Formulation::Full => {
                     // M q̈ − Sᵀτ − J_fᵀ f = −b
-                    for i in 0..nv {
-                        row.fill(0.0);
-                        for j in 0..nv {
-                            row[j] = self.data.M[(i, j)];
+                    for r in 0..nv {
+                        let row = lvl.row_mut(i);
+                        for (j, x) in row[..nv].iter_mut().enumerate() {
+                            *x = self.data.M[(r, j)];
                         }
-                        if i >= nv - na {
-                            row[nv + i - (nv - na)] = -1.0;
+                        row[nv..].fill(0.0);
+                        if r >= nv - na {
+                            row[nv + r - (nv - na)] = -1.0;
                         }
-                        for k in 0..nf {
-                            row[nv + na + k] = -self.jf[(k, i)];
+                        for (x, y) in row[nv + na..].iter_mut().zip(&self.jf.as_slice()[r * nf..(r + 1) * nf]) {
+                            *x = -y;
                         }
-                        push_row(&row, -self.b[i], -self.b[i]);
+                        set_bounds(&mut lvl, i, -self.b[r], -self.b[r]);
+                        i += 1;
                     }
                     // C q̈ = −d
-                    for i in 0..mc {
-                        row.fill(0.0);
-                        for j in 0..nv {
-                            row[j] = self.c[(i, j)];
+                    for r in 0..mc {
+                        let row = lvl.row_mut(i);
+                        for (j, x) in row[..nv].iter_mut().enumerate() {
+                            *x = self.c[(r, j)];
                         }
-                        push_row(&row, -self.d[i], -self.d[i]);
+                        row[nv..].fill(0.0);
+                        set_bounds(&mut lvl, i, -self.d[r], -self.d[r]);
+                        i += 1;
                     }
                 }
                 Formulation::ReducedExplicitForce => {
-                    for i in 0..6 {
-                        for j in 0..n {
-                            row[j] = self.ne_a[(i, j)];
-                        }
-                        push_row(&row, self.ne_b[i], self.ne_b[i]);
+                    for r in 0..6 {
+                        lvl.row_mut(i).copy_from_slice(&f.ne_a[r * n..(r + 1) * n]);
+                        set_bounds(&mut lvl, i, f.ne_b[r], f.ne_b[r]);
+                        i += 1;
                     }
                 }
                 Formulation::Reduced => {}
             }
             // Force rows: A_f,c f ∈ [lo, hi] with f = F x + f0.
+            let fmap = f.force_map();
+            let fscale = fmap.scale().max(1e-300);
             let mut off = 0;
             for ce in &self.contacts {
                 let r = &ce.rows;
                 let k3 = r.jf.nrows();
-                for i in 0..r.af.nrows() {
-                    row.fill(0.0);
-                    let mut shift = 0.0;
+                for ir in 0..r.af.nrows() {
+                    nz.clear();
                     for c in 0..k3 {
-                        let w = r.af[(i, c)];
-                        if w == 0.0 {
-                            continue;
+                        let w = r.af[(ir, c)];
+                        if w != 0.0 {
+                            nz.push((off + c, w));
                         }
-                        let src = &ft.as_slice()[(off + c) * n..(off + c + 1) * n];
-                        for (x, y) in row.iter_mut().zip(src) {
-                            *x += w * y;
-                        }
-                        shift += w * maps.f0[off + c];
                     }
-                    let fscale = maps.f.amax().max(1e-300);
-                    if row.iter().map(|x| x * x).sum::<f64>().sqrt() <= 1e-10 * fscale {
+                    let row = lvl.row_mut(i);
+                    row.fill(0.0);
+                    let shift = fmap.accumulate(nz, row);
+                    if norm(row) <= 1e-10 * fscale {
                         row.fill(0.0);
                     }
-                    push_row(&row, r.lo[i] - shift, r.hi[i] - shift);
+                    set_bounds(&mut lvl, i, r.lo[ir] - shift, r.hi[ir] - shift);
+                    i += 1;
                 }
                 off += k3;
             }
-            let m0 = lo.len();
-            self.hier.push_level_row_major(m0, a, lo, hi, "contacts")?;
-        }
-        // Task levels.
-        let mut prios: Vec<i32> = self.tasks.iter().map(|t| t.priority).collect();
-        prios.sort_unstable();
-        prios.dedup();
-        self.level_tasks.clear();
-        for &p in &prios {
-            let (a, lo, hi) = (&mut self.buf_a, &mut self.buf_lo, &mut self.buf_hi);
-            a.clear();
-            lo.clear();
-            hi.clear();
-            let mut members = vec![];
-            for (ti, te) in self.tasks.iter().enumerate() {
-                if te.priority != p {
-                    continue;
-                }
-                let (map, map0) = match te.task.space() {
-                    Space::Motion => (&qt, &maps.q0),
-                    Space::Torque => (&tt, &maps.t0),
-                    Space::Force => (&ft, &maps.f0),
-                };
-                members.push((ti, lo.len(), te.rows.rows()));
-                let map_scale = map.amax().max(1e-300);
-                let ra = &te.rows.a;
-                for i in 0..te.rows.rows() {
-                    // Row i of A·map, skipping A's zeros (joint-space rows have a single one).
-                    let start = a.len();
-                    a.resize(start + n, 0.0);
-                    let mut shift = 0.0;
-                    let mut rn2 = 0.0;
-                    for c in 0..ra.ncols() {
-                        let w = ra[(i, c)];
-                        if w == 0.0 {
-                            continue;
-                        }
-                        rn2 += w * w;
-                        shift += w * map0[c];
-                        let src = &map.as_slice()[c * n..(c + 1) * n];
-                        for (x, y) in a[start..start + n].iter_mut().zip(src) {
-                            *x += w * y;
-                        }
+            debug_assert_eq!(i, m0);
+            // Task levels.
+            self.level_tasks.truncate(self.prios.len());
+            while self.level_tasks.len() < self.prios.len() {
+                self.level_tasks.push((0, Vec::new()));
+            }
+            for (li, &p) in self.prios.iter().enumerate() {
+                let mut lvl = self.hier.level_mut(li + 1)?;
+                let (lp, members) = &mut self.level_tasks[li];
+                *lp = p;
+                members.clear();
+                let mut i = 0;
+                for (ti, te) in self.tasks.iter().enumerate() {
+                    if te.priority != p {
+                        continue;
                     }
-                    // A row that the map sends to (numerically) zero — e.g. a task direction fixed
-                    // by a contact, which the reduced variables cannot move — is exactly zero:
-                    // rounding noise must not become a constraint direction when frozen.
-                    let xn = a[start..].iter().map(|x| x * x).sum::<f64>().sqrt();
-                    if xn <= 1e-10 * rn2.sqrt() * map_scale {
-                        a[start..].fill(0.0);
+                    let map = match te.task.space() {
+                        Space::Motion => f.motion_map(),
+                        Space::Torque => f.torque_map(),
+                        Space::Force => f.force_map(),
+                    };
+                    let map_scale = map.scale().max(1e-300);
+                    members.push((ti, i, te.rows.rows()));
+                    let ra = &te.rows.a;
+                    for r in 0..ra.nrows() {
+                        // Row r of A·map, skipping A's zeros (joint-space rows have a single one).
+                        nz.clear();
+                        let mut rn2 = 0.0;
+                        for c in 0..ra.ncols() {
+                            let w = ra[(r, c)];
+                            if w != 0.0 {
+                                nz.push((c, w));
+                                rn2 += w * w;
+                            }
+                        }
+                        let row = lvl.row_mut(i);
+                        row.fill(0.0);
+                        let shift = map.accumulate(nz, row);
+                        // A row that the map sends to (numerically) zero — e.g. a task direction
+                        // fixed by a contact, which the reduced variables cannot move — is exactly
+                        // zero: rounding noise must not become a constraint direction when frozen.
+                        if norm(row) <= 1e-10 * rn2.sqrt() * map_scale {
+                            row.fill(0.0);
+                        }
+                        set_bounds(&mut lvl, i, te.rows.lo[r] - shift, te.rows.hi[r] - shift);
+                        i += 1;
                     }
-                    lo.push(te.rows.lo[i] - shift);
-                    hi.push(te.rows.hi[i] - shift);
                 }
             }
-            let name = format!("priority {p}");
-            self.hier.push_level_row_major(lo.len(), a, lo, hi, &name)?;
-            self.level_tasks.push((p, members));
         }
         let t_form = t_start.elapsed();
         // --- solve
@@ -500,66 +530,105 @@ impl Controller {
         };
         let sol = solver.solve(&self.hier)?;
         let t_solve = t_start.elapsed();
-        let x = DVector::from_column_slice(&sol.x);
         // --- outputs
+        self.x.clear();
+        self.x.extend_from_slice(&sol.x);
         let out = &mut self.out;
-        out.qdd = &maps.q * &x + &maps.q0;
-        out.tau = &maps.t * &x + &maps.t0;
-        out.f = &maps.f * &x + &maps.f0;
+        for (vec, len) in [(&mut out.qdd, nv), (&mut out.tau, na), (&mut out.f, nf)] {
+            if vec.len() != len {
+                *vec = DVector::zeros(len);
+            }
+        }
+        {
+            let inp = MapInputs { model: m, data: &self.data, c: &self.c, d: &self.d, jf: &self.jf, b: &self.b, rank_tol: self.options.rank_tol };
+            self.form.evaluate(&inp, &self.x, out.qdd.as_mut_slice(), out.tau.as_mut_slice(), out.f.as_mut_slice())?;
+        }
         out.iterations = sol.iterations;
         out.n_variables = n;
         out.contact_slack = sol.slack_norms[0];
-        out.contacts.clear();
+        out.contacts.truncate(self.contacts.len());
         let mut off = 0;
-        for ce in &self.contacts {
+        for (k, ce) in self.contacts.iter().enumerate() {
+            if k == out.contacts.len() {
+                out.contacts.push(ContactForce {
+                    name: String::new(),
+                    points: vec![],
+                    forces: vec![],
+                    normal_forces: vec![],
+                    force: Vector3::zeros(),
+                    moment: Vector3::zeros(),
+                    cap: None,
+                });
+            }
+            let cf = &mut out.contacts[k];
             let s = &ce.rows.slot;
             let np = s.num_points;
-            let forces: Vec<Vector3<f64>> = (0..np).map(|k| Vector3::new(out.f[off + 3 * k], out.f[off + 3 * k + 1], out.f[off + 3 * k + 2])).collect();
+            if cf.name != s.name {
+                cf.name.clone_from(&s.name);
+            }
+            let fv = out.f.as_slice();
+            cf.forces.clear();
+            cf.forces.extend((0..np).map(|k| Vector3::new(fv[off + 3 * k], fv[off + 3 * k + 1], fv[off + 3 * k + 2])));
             let origin = osid_rbd::frame_placement(m, &self.data, ce.frame_id).translation;
-            let force = forces.iter().sum::<Vector3<f64>>();
-            let moment = s.points.iter().zip(&forces).map(|(p, f)| (p - origin).cross(f)).sum::<Vector3<f64>>();
-            out.contacts.push(ContactForce {
-                name: s.name.clone(),
-                normal_forces: forces.iter().map(|f| f.dot(&s.normal)).collect(),
-                points: s.points.clone(),
-                forces,
-                force,
-                moment,
-                cap: ce.ramp.cap(t),
-            });
+            cf.force = cf.forces.iter().sum::<Vector3<f64>>();
+            cf.moment = s.points.iter().zip(&cf.forces).map(|(p, f)| (p - origin).cross(f)).sum::<Vector3<f64>>();
+            cf.normal_forces.clear();
+            cf.normal_forces.extend(cf.forces.iter().map(|f| f.dot(&s.normal)));
+            cf.points.clear();
+            cf.points.extend_from_slice(&s.points);
+            cf.cap = ce.ramp.cap(t);
             off += 3 * np;
         }
-        out.tasks.clear();
-        let mut infeasible = vec![];
+        // Reports and status, in place (the infeasible list reuses last tick's storage).
+        let mut infeasible = match out.status.take() {
+            Some(SolveStatus::Infeasible(v)) => v,
+            _ => std::mem::take(&mut self.infeasible_spare),
+        };
+        let mut ninf = 0;
         let tol = self.options.infeasibility_tol;
-        let lvl0_scale = 1.0 + self.hier.level(0).lo().iter().chain(self.hier.level(0).hi()).filter(|v| v.is_finite()).fold(0.0f64, |a, b| a.max(b.abs()));
+        let lvl0_scale = 1.0 + bound_scale(self.hier.level(0));
         if sol.slack_norms[0] > tol * lvl0_scale {
-            infeasible.push((i32::MIN, self.contacts.iter().map(|c| c.contact.name.clone()).collect(), sol.slack_norms[0]));
+            set_infeasible(&mut infeasible, &mut ninf, i32::MIN, self.contacts.iter().map(|c| c.contact.name.as_str()), sol.slack_norms[0]);
         }
+        let mut ntask = 0;
         for (li, (p, members)) in self.level_tasks.iter().enumerate() {
             let slack = &sol.slacks[li + 1];
-            let lvl = self.hier.level(li + 1);
-            let scale = 1.0 + lvl.lo().iter().chain(lvl.hi()).filter(|v| v.is_finite()).fold(0.0f64, |a, b| a.max(b.abs()));
-            let mut names = vec![];
+            let scale = 1.0 + bound_scale(self.hier.level(li + 1));
+            let first = ntask;
             for &(ti, r0, nr) in members {
                 let te = &self.tasks[ti];
-                let s: Vec<f64> = slack[r0..r0 + nr].to_vec();
-                let sn = s.iter().map(|x| x * x).sum::<f64>().sqrt();
-                let active = sol.active[li + 1].iter().filter(|a| a.row >= r0 && a.row < r0 + nr).count();
-                if sn > tol * scale {
-                    names.push(te.task.name().to_string());
+                if ntask == out.tasks.len() {
+                    out.tasks.push(TaskReport { name: String::new(), priority: 0, slack: vec![], slack_norm: 0.0, active_rows: 0, error: vec![] });
                 }
-                out.tasks.push(TaskReport { name: te.task.name().into(), priority: *p, slack: s, slack_norm: sn, active_rows: active, error: te.task.error().to_vec() });
+                let rep = &mut out.tasks[ntask];
+                ntask += 1;
+                if rep.name != te.task.name() {
+                    rep.name.clear();
+                    rep.name.push_str(te.task.name());
+                }
+                rep.priority = *p;
+                rep.slack.clear();
+                rep.slack.extend_from_slice(&slack[r0..r0 + nr]);
+                rep.slack_norm = norm(&rep.slack);
+                rep.active_rows = sol.active[li + 1].iter().filter(|a| a.row >= r0 && a.row < r0 + nr).count();
+                rep.error.clear();
+                rep.error.extend_from_slice(te.task.error());
             }
-            if !names.is_empty() {
-                infeasible.push((*p, names, sol.slack_norms[li + 1]));
+            let reps = &out.tasks[first..ntask];
+            if reps.iter().any(|r| r.slack_norm > tol * scale) {
+                let names = reps.iter().filter(|r| r.slack_norm > tol * scale).map(|r| r.name.as_str());
+                set_infeasible(&mut infeasible, &mut ninf, *p, names, sol.slack_norms[li + 1]);
             }
         }
+        out.tasks.truncate(ntask);
         out.status = Some(if sol.status == osid_hqp::Status::IterationLimit {
+            self.infeasible_spare = infeasible;
             SolveStatus::IterationLimit
-        } else if infeasible.is_empty() {
+        } else if ninf == 0 {
+            self.infeasible_spare = infeasible;
             SolveStatus::Optimal
         } else {
+            infeasible.truncate(ninf);
             SolveStatus::Infeasible(infeasible)
         });
         let total = t_start.elapsed();
@@ -591,7 +660,64 @@ impl Controller {
     pub fn last_hierarchy(&self) -> &Hierarchy {
         &self.hier
     }
-    pub fn last_maps(&self) -> &Maps {
-        &self.maps
+    /// The dense maps `x → (q̈, τ, f)` of the last solve (formed on request, allocates: for
+    /// inspection and tests; the controller works on their structured factors).
+    pub fn last_maps(&self) -> Maps {
+        let mut f = self.form.clone();
+        let inp = MapInputs { model: &self.model, data: &self.data, c: &self.c, d: &self.d, jf: &self.jf, b: &self.b, rank_tol: self.options.rank_tol };
+        f.dense_maps(&inp).unwrap_or_default()
     }
+}
+
+fn norm(x: &[f64]) -> f64 {
+    x.iter().map(|v| v * v).sum::<f64>().sqrt()
+}
+
+fn set_bounds(lvl: &mut osid_hqp::LevelMut<'_>, i: usize, lo: f64, hi: f64) {
+    let (l, h) = lvl.bounds_mut();
+    l[i] = lo;
+    h[i] = hi;
+}
+
+/// Largest finite bound magnitude of a level.
+fn bound_scale(l: &osid_hqp::Level) -> f64 {
+    l.lo().iter().chain(l.hi()).filter(|v| v.is_finite()).fold(0.0f64, |a, b| a.max(b.abs()))
+}
+
+/// `dst ← src` reusing `dst`'s storage.
+fn copy_slot(dst: &mut ContactSlot, src: &ContactSlot) {
+    if dst.name != src.name {
+        dst.name.clone_from(&src.name);
+    }
+    dst.offset = src.offset;
+    dst.num_points = src.num_points;
+    dst.points.clear();
+    dst.points.extend_from_slice(&src.points);
+    dst.normal = src.normal;
+    dst.t1 = src.t1;
+    dst.t2 = src.t2;
+}
+
+/// Writes entry `*count` of an infeasibility list in place (reusing its strings) and bumps `count`.
+fn set_infeasible<'a>(list: &mut Vec<(i32, Vec<String>, f64)>, count: &mut usize, priority: i32, names: impl Iterator<Item = &'a str>, slack: f64) {
+    if *count == list.len() {
+        list.push((priority, Vec::new(), slack));
+    }
+    let e = &mut list[*count];
+    *count += 1;
+    e.0 = priority;
+    e.2 = slack;
+    let mut k = 0;
+    for nm in names {
+        match e.1.get_mut(k) {
+            Some(s) if s == nm => {}
+            Some(s) => {
+                s.clear();
+                s.push_str(nm);
+            }
+            None => e.1.push(nm.to_string()),
+        }
+        k += 1;
+    }
+    e.1.truncate(k);
 }

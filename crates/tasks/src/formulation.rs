@@ -19,14 +19,29 @@
 //!   `A_f` (one or two points).
 //!
 //! A motion row `lo ≤ A q̈ ≤ hi` becomes `A B V u ∈ [lo, hi] − A B δ_c` in both reduced forms.
+//!
+//! ## Structure used (per tick, allocation-free once sized)
+//!
+//! * A contact row is a frame-Jacobian row: nonzero only on the frame's support joints (an
+//!   ancestor-closed dof set). `Bᵀ = D^{-½} L⁻ᵀ` keeps that support, so `G = C B` is computed row by
+//!   row with the sparse tree op, and every dof `j` outside the union `S` of the supports (the upper
+//!   body when only the feet touch) has an exactly zero column in `G`: `e_j ∈ ker G`. Hence
+//!   `V = [E_Z, V_S]` with `Z` the zero columns and `V_S` the kernel of the `|S| × mc` block, from a
+//!   QR of that block only (same span and orthonormality as the QR of the whole `Gᵀ`).
+//! * `B E_Z` costs only the subtrees below each `j ∈ Z` ([`osid_rbd::ltdl::b_mul_from`]),
+//!   `S̄ B⁻ᵀ e_j` only the ancestors of `j`; `B V_S`, `B δ_c` are the only dense tree solves.
+//! * `τ` is evaluated from `x` by (3.45) directly; the dense torque map `T` is formed only when a
+//!   torque task needs it.
 use crate::error::TaskError;
 use crate::qr::KernelQr;
 use nalgebra::{DMatrix, DVector};
+use osid_rbd::ltdl::{b_inv_t_mul_sparse, b_mul_from, bt_mul_sparse};
 
 /// Which decision vector the controller solves for.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Formulation {
     Full,
+    #[default]
     Reduced,
     ReducedExplicitForce,
 }
@@ -43,8 +58,9 @@ impl std::str::FromStr for Formulation {
     }
 }
 
-/// The per-tick linear maps from the decision vector `x` to `q̈`, `τ` and `f`:
-/// `q̈ = Q x + q0`, `τ = T x + t0`, `f = F x + f0`.
+/// The per-tick linear maps from the decision vector `x` to `q̈`, `τ` and `f`, dense:
+/// `q̈ = Q x + q0`, `τ = T x + t0`, `f = F x + f0` (see [`crate::Controller::last_maps`]; the
+/// controller itself works on their structured factors).
 #[derive(Clone, Debug, Default)]
 pub struct Maps {
     pub n: usize,
@@ -60,24 +76,6 @@ pub struct Maps {
     /// Rank of `G = C B` and of `A_f`.
     pub rank_g: usize,
     pub rank_af: usize,
-    // workspace
-    pub(crate) qr_g: Option<KernelQr>,
-    pub(crate) qr_f: Option<KernelQr>,
-}
-
-fn set_zero(m: &mut DMatrix<f64>, r: usize, c: usize) {
-    if m.nrows() != r || m.ncols() != c {
-        *m = DMatrix::zeros(r, c);
-    } else {
-        m.fill(0.0);
-    }
-}
-fn set_zero_v(v: &mut DVector<f64>, r: usize) {
-    if v.len() != r {
-        *v = DVector::zeros(r);
-    } else {
-        v.fill(0.0);
-    }
 }
 
 /// Inputs of the map construction for one tick.
@@ -95,136 +93,519 @@ pub struct MapInputs<'a> {
     pub rank_tol: f64,
 }
 
-impl Maps {
-    /// Full formulation: `x = (q̈, τ, f)`; maps are selections.
-    pub fn build_full(&mut self, nv: usize, na: usize, nf: usize) {
-        let n = nv + na + nf;
-        self.n = n;
-        self.nu = 0;
-        self.npsi = 0;
-        set_zero(&mut self.q, nv, n);
-        set_zero(&mut self.t, na, n);
-        set_zero(&mut self.f, nf, n);
-        set_zero_v(&mut self.q0, nv);
-        set_zero_v(&mut self.t0, na);
-        set_zero_v(&mut self.f0, nf);
-        for i in 0..nv {
-            self.q[(i, i)] = 1.0;
-        }
-        for i in 0..na {
-            self.t[(i, nv + i)] = 1.0;
-        }
-        for i in 0..nf {
-            self.f[(i, nv + na + i)] = 1.0;
+/// How a task space `y` (q̈, τ or f) depends on `x`: `y = M x + y0`.
+pub(crate) enum RowMap<'a> {
+    /// `y = x[off .. off + dim]`.
+    Select(usize),
+    /// `M` row-major (`dim × width`; columns `width..n` of `M` are zero), `y0`, and `max |M|`.
+    Dense { m: &'a [f64], width: usize, y0: &'a [f64], scale: f64 },
+}
+
+impl RowMap<'_> {
+    /// `out += Σ_c w_c M[c, :]` for the nonzeros `(c, w_c)` of a row over `y`; returns the shift
+    /// `Σ_c w_c y0[c]`.
+    #[inline]
+    pub(crate) fn accumulate(&self, nz: &[(usize, f64)], out: &mut [f64]) -> f64 {
+        match *self {
+            RowMap::Select(off) => {
+                for &(c, w) in nz {
+                    out[off + c] += w;
+                }
+                0.0
+            }
+            RowMap::Dense { m, width, y0, .. } => {
+                let mut shift = 0.0;
+                let dst = &mut out[..width];
+                for &(c, w) in nz {
+                    shift += w * y0[c];
+                    axpy(w, &m[c * width..(c + 1) * width], dst);
+                }
+                shift
+            }
         }
     }
+    /// `max |M|` (1 for a selection).
+    pub(crate) fn scale(&self) -> f64 {
+        match *self {
+            RowMap::Select(_) => 1.0,
+            RowMap::Dense { scale, .. } => scale,
+        }
+    }
+}
 
-    /// Reduced formulations. Returns the top-level Newton–Euler rows (3.40) for the explicit
-    /// variant in `ne_a`, `ne_b` (`ne_a x = ne_b`), empty for the (u, ψ) form.
-    pub fn build_reduced(&mut self, inp: &MapInputs<'_>, explicit: bool, ne_a: &mut DMatrix<f64>, ne_b: &mut DVector<f64>) -> Result<(), TaskError> {
+#[inline]
+pub(crate) fn axpy(w: f64, x: &[f64], y: &mut [f64]) {
+    for (a, b) in y.iter_mut().zip(x) {
+        *a += w * b;
+    }
+}
+
+#[inline]
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut s = [0.0f64; 4];
+    let mut ca = a.chunks_exact(4);
+    let mut cb = b.chunks_exact(4);
+    for (x, y) in (&mut ca).zip(&mut cb) {
+        for l in 0..4 {
+            s[l] += x[l] * y[l];
+        }
+    }
+    let mut t = (s[0] + s[2]) + (s[1] + s[3]);
+    for (x, y) in ca.remainder().iter().zip(cb.remainder()) {
+        t += x * y;
+    }
+    t
+}
+
+fn amax(x: &[f64]) -> f64 {
+    x.iter().fold(0.0f64, |a, v| a.max(v.abs()))
+}
+
+/// The per-tick structured factors of the maps and their workspace (allocation-free once the
+/// contact set is sized).
+#[derive(Clone, Debug)]
+pub(crate) struct Formulator {
+    pub kind: Formulation,
+    pub nv: usize,
+    pub na: usize,
+    pub nf: usize,
+    pub n: usize,
+    pub nu: usize,
+    pub npsi: usize,
+    pub rank_g: usize,
+    pub rank_af: usize,
+    /// `Gᵀ` (nv × mc, column-major: column r = `Bᵀ C[r, :]ᵀ`).
+    gt: Vec<f64>,
+    /// Zero columns of `G` (their unit vectors are the first `|Z|` columns of `V`) and the rest.
+    z: Vec<usize>,
+    s: Vec<usize>,
+    /// `Gᵀ` restricted to the rows `S` (|S| × mc) and its QR.
+    gts: Vec<f64>,
+    qr_g: KernelQr,
+    /// `V_S`: |S| × (|S| − rank G), column-major.
+    vs: Vec<f64>,
+    negd: Vec<f64>,
+    dcs: Vec<f64>,
+    /// `δ_c` (nv) and `q0 = B δ_c`.
+    pub dc: Vec<f64>,
+    pub q0: Vec<f64>,
+    /// `B V`, row-major nv × nu, and `max |B V|`.
+    pub bv: Vec<f64>,
+    pub bv_scale: f64,
+    /// `S̄ B⁻ᵀ V` (6 × nu, column-major) and `S̄ B⁻ᵀ δ_c`.
+    p: Vec<f64>,
+    pdc: [f64; 6],
+    qr_f: KernelQr,
+    /// All of `Q` of the QR of `A_fᵀ` (nf × nf, column-major).
+    qf: Vec<f64>,
+    /// Reduced: `F` row-major (nf × n), `f0`, `max |F|`.
+    pub fm: Vec<f64>,
+    pub f0: Vec<f64>,
+    pub f_scale: f64,
+    /// Torque map `T` row-major (na × n), `t0`, `max |T|`; valid when `t_built`.
+    pub tm: Vec<f64>,
+    pub t0: Vec<f64>,
+    pub t_scale: f64,
+    t_built: bool,
+    /// Explicit-force top rows (3.40): `ne_a` row-major 6 × n, `ne_b`.
+    pub ne_a: Vec<f64>,
+    pub ne_b: [f64; 6],
+    col: Vec<f64>,
+    col2: Vec<f64>,
+}
+
+impl Default for Formulator {
+    fn default() -> Self {
+        Formulator {
+            kind: Formulation::Reduced,
+            nv: 0,
+            na: 0,
+            nf: 0,
+            n: 0,
+            nu: 0,
+            npsi: 0,
+            rank_g: 0,
+            rank_af: 0,
+            gt: vec![],
+            z: vec![],
+            s: vec![],
+            gts: vec![],
+            qr_g: KernelQr::new(0, 0),
+            vs: vec![],
+            negd: vec![],
+            dcs: vec![],
+            dc: vec![],
+            q0: vec![],
+            bv: vec![],
+            bv_scale: 0.0,
+            p: vec![],
+            pdc: [0.0; 6],
+            qr_f: KernelQr::new(0, 0),
+            qf: vec![],
+            fm: vec![],
+            f0: vec![],
+            f_scale: 0.0,
+            tm: vec![],
+            t0: vec![],
+            t_scale: 0.0,
+            t_built: false,
+            ne_a: vec![],
+            ne_b: [0.0; 6],
+            col: vec![],
+            col2: vec![],
+        }
+    }
+}
+
+impl Formulator {
+    /// Builds this tick's factors for `kind`.
+    pub fn build(&mut self, kind: Formulation, inp: &MapInputs<'_>) -> Result<(), TaskError> {
         let m = inp.model;
-        let d = inp.data;
         let nv = m.nv;
+        let nf = inp.jf.nrows();
+        self.kind = kind;
+        self.nv = nv;
+        self.nf = nf;
+        self.t_built = false;
+        if kind == Formulation::Full {
+            let na = m.n_actuated();
+            self.na = na;
+            self.n = nv + na + nf;
+            self.nu = 0;
+            self.npsi = 0;
+            self.rank_g = 0;
+            self.rank_af = 0;
+            return Ok(());
+        }
         if !m.has_free_flyer {
             return Err(TaskError::InvalidTask { task: "formulation".into(), reason: "the reduced formulations need a free-flyer model".into() });
         }
-        let na = nv - 6;
-        let nf = inp.jf.nrows();
+        self.na = nv - 6;
+        self.build_motion(inp)?;
+        self.build_forces(inp, kind == Formulation::ReducedExplicitForce)
+    }
+
+    /// `V`, `δ_c`, `B V`, `B δ_c`, `S̄ B⁻ᵀ V`, `S̄ B⁻ᵀ δ_c`.
+    fn build_motion(&mut self, inp: &MapInputs<'_>) -> Result<(), TaskError> {
+        let (m, d) = (inp.model, inp.data);
+        let nv = m.nv;
         let mc = inp.c.nrows();
-        // G = C B, V = ker G, δc = −G⁺ d.
-        let mut g = inp.c.clone();
-        osid_rbd::mul_b_right(m, d, &mut g)?;
-        let qr = self.qr_g.get_or_insert_with(|| KernelQr::new(nv, mc));
-        qr.factor(&g, inp.rank_tol);
-        self.rank_g = qr.rank();
-        let mut v = DMatrix::zeros(0, 0);
-        qr.kernel(&mut v);
-        let nu = nv - self.rank_g;
-        let mut dc = vec![0.0; nv];
-        let negd: Vec<f64> = inp.d.iter().map(|x| -x).collect();
-        if mc > 0 {
-            qr.min_norm_solve(&negd, &mut dc);
-        }
-        let dc = DVector::from_vec(dc);
-        // B V, B δc, B⁻ᵀ V, B⁻ᵀ δc.
-        let mut bv = v.clone();
-        osid_rbd::b_mul_mat(m, d, &mut bv)?;
-        let mut bdc = dc.clone();
-        osid_rbd::b_mul(m, d, bdc.as_mut_slice())?;
-        let mut btv = v.clone();
-        osid_rbd::b_inv_t_mul_mat(m, d, &mut btv)?;
-        let mut btdc = dc.clone();
-        osid_rbd::b_inv_t_mul(m, d, btdc.as_mut_slice())?;
-        // A_f = S̄ J_fᵀ: first 6 columns of J_f, transposed.
-        let af = inp.jf.columns(0, 6).transpose();
-        let npsi;
-        if explicit {
-            npsi = nf;
-            self.rank_af = 0;
-        } else {
-            let qf = self.qr_f.get_or_insert_with(|| KernelQr::new(nf, 6));
-            qf.factor(&af, inp.rank_tol);
-            self.rank_af = qf.rank();
-            if self.rank_af < 6 {
-                return Err(TaskError::RankDeficientContacts { rank: self.rank_af });
+        // Gᵀ, one sparse tree op per contact row.
+        self.gt.resize(nv * mc, 0.0);
+        for r in 0..mc {
+            let col = &mut self.gt[r * nv..(r + 1) * nv];
+            for (k, x) in col.iter_mut().enumerate() {
+                *x = inp.c[(r, k)];
             }
-            npsi = nf - 6;
+            bt_mul_sparse(m, d, col)?;
         }
+        // Z = exactly zero columns of G, S = the others.
+        self.z.clear();
+        self.s.clear();
+        for k in 0..nv {
+            if (0..mc).all(|r| self.gt[r * nv + k] == 0.0) {
+                self.z.push(k);
+            } else {
+                self.s.push(k);
+            }
+        }
+        let ns = self.s.len();
+        self.gts.resize(ns * mc, 0.0);
+        for r in 0..mc {
+            for (i, &k) in self.s.iter().enumerate() {
+                self.gts[r * ns + i] = self.gt[r * nv + k];
+            }
+        }
+        self.qr_g.factor_transposed(&self.gts, ns, mc, inp.rank_tol);
+        let rank = self.qr_g.rank();
+        self.rank_g = rank;
+        let nk = ns - rank;
+        let nz = self.z.len();
+        let nu = nz + nk;
+        self.nu = nu;
+        self.qr_g.q_columns(rank, &mut self.vs);
+        // δ_c = −G⁺ d (supported on S).
+        self.negd.clear();
+        self.negd.extend(inp.d.iter().map(|x| -x));
+        self.dcs.resize(ns, 0.0);
+        self.dcs.fill(0.0);
+        if mc > 0 {
+            self.qr_g.min_norm_solve(&self.negd, &mut self.dcs);
+        }
+        self.dc.resize(nv, 0.0);
+        self.dc.fill(0.0);
+        for (i, &k) in self.s.iter().enumerate() {
+            self.dc[k] = self.dcs[i];
+        }
+        // q0 = B δ_c.
+        self.q0.clear();
+        self.q0.extend_from_slice(&self.dc);
+        let start = self.q0.iter().position(|x| *x != 0.0).unwrap_or(nv);
+        b_mul_from(m, d, &mut self.q0, start)?;
+        // B V (row-major) and S̄ B⁻ᵀ V, column by column.
+        self.bv.resize(nv * nu, 0.0);
+        self.p.resize(6 * nu, 0.0);
+        self.col.resize(nv, 0.0);
+        self.col2.resize(nv, 0.0);
+        for c in 0..nu {
+            self.col.fill(0.0);
+            let start = if c < nz {
+                let j = self.z[c];
+                self.col[j] = 1.0;
+                j
+            } else {
+                let l = c - nz;
+                for (i, &k) in self.s.iter().enumerate() {
+                    self.col[k] = self.vs[l * ns + i];
+                }
+                self.s.first().copied().unwrap_or(0)
+            };
+            self.col2.copy_from_slice(&self.col);
+            b_mul_from(m, d, &mut self.col, start)?;
+            for k in 0..nv {
+                self.bv[k * nu + c] = self.col[k];
+            }
+            b_inv_t_mul_sparse(m, d, &mut self.col2)?;
+            self.p[c * 6..c * 6 + 6].copy_from_slice(&self.col2[..6]);
+        }
+        self.bv_scale = amax(&self.bv);
+        self.col2.copy_from_slice(&self.dc);
+        b_inv_t_mul_sparse(m, d, &mut self.col2)?;
+        self.pdc.copy_from_slice(&self.col2[..6]);
+        Ok(())
+    }
+
+    /// `F`, `f0` (reduced) or the Newton–Euler rows (explicit).
+    fn build_forces(&mut self, inp: &MapInputs<'_>, explicit: bool) -> Result<(), TaskError> {
+        let nf = self.nf;
+        let nu = self.nu;
+        // A_fᵀ = J_f[:, 0..6] (nf × 6, column-major slice of J_f).
+        let af_t = &inp.jf.as_slice()[..6 * nf];
+        if explicit {
+            self.rank_af = 0;
+            self.npsi = nf;
+            let n = nu + nf;
+            self.n = n;
+            self.ne_a.resize(6 * n, 0.0);
+            for r in 0..6 {
+                let row = &mut self.ne_a[r * n..(r + 1) * n];
+                for c in 0..nu {
+                    row[c] = self.p[c * 6 + r];
+                }
+                for c in 0..nf {
+                    row[nu + c] = -af_t[r * nf + c];
+                }
+                self.ne_b[r] = -inp.b[r] - self.pdc[r];
+            }
+            return Ok(());
+        }
+        self.qr_f.factor_transposed(af_t, nf, 6, inp.rank_tol);
+        self.rank_af = self.qr_f.rank();
+        if self.rank_af < 6 {
+            return Err(TaskError::RankDeficientContacts { rank: self.rank_af });
+        }
+        let npsi = nf - 6;
+        self.npsi = npsi;
         let n = nu + npsi;
         self.n = n;
-        self.nu = nu;
-        self.npsi = npsi;
-        // q̈ = B δc + B V u.
-        set_zero(&mut self.q, nv, n);
-        self.q.columns_mut(0, nu).copy_from(&bv);
-        self.q0 = bdc;
-        // f.
-        set_zero(&mut self.f, nf, n);
-        set_zero_v(&mut self.f0, nf);
-        if explicit {
-            for i in 0..nf {
-                self.f[(i, nu + i)] = 1.0;
-            }
-            // (3.40): S̄ B⁻ᵀ V u − A_f f = −S̄ b − S̄ B⁻ᵀ δc.
-            set_zero(ne_a, 6, n);
-            set_zero_v(ne_b, 6);
-            ne_a.columns_mut(0, nu).copy_from(&btv.rows(0, 6));
-            for r in 0..6 {
-                for c in 0..nf {
-                    ne_a[(r, nu + c)] = -af[(r, c)];
+        self.qr_f.q_columns(0, &mut self.qf);
+        self.fm.resize(nf * n, 0.0);
+        // F_u = A_f⁺ S̄B⁻ᵀV = Q₁ (R⁻ᵀ Πᵀ S̄B⁻ᵀV), column by column; K = Q[:, 6..].
+        let mut y = [0.0; 6];
+        for c in 0..nu {
+            self.qr_f.min_norm_coords(&self.p[c * 6..c * 6 + 6], &mut y);
+            for r in 0..nf {
+                let mut s = 0.0;
+                for (l, yl) in y.iter().enumerate() {
+                    s += self.qf[l * nf + r] * yl;
                 }
-                ne_b[r] = -inp.b[r] - btdc[r];
+                self.fm[r * n + c] = s;
             }
-        } else {
-            let qf = self.qr_f.as_mut().unwrap();
-            let mut kk = DMatrix::zeros(0, 0);
-            qf.kernel(&mut kk);
-            self.f.columns_mut(nu, npsi).copy_from(&kk);
-            let mut rhs = [0.0; 6];
-            let mut sol = vec![0.0; nf];
-            for c in 0..nu {
-                for r in 0..6 {
-                    rhs[r] = btv[(r, c)];
-                }
-                qf.min_norm_solve(&rhs, &mut sol);
-                for r in 0..nf {
-                    self.f[(r, c)] = sol[r];
-                }
-            }
-            for r in 0..6 {
-                rhs[r] = btdc[r] + inp.b[r];
-            }
-            qf.min_norm_solve(&rhs, &mut sol);
-            self.f0.copy_from_slice(&sol);
-            ne_a.resize_mut(0, n, 0.0);
-            ne_b.resize_vertically_mut(0, 0.0);
         }
-        // τ = S B⁻ᵀ(δc + V u) + S b − S J_fᵀ f.
-        let sjft = inp.jf.columns(6, na).transpose(); // na × nf
-        set_zero(&mut self.t, na, n);
-        self.t.columns_mut(0, nu).copy_from(&btv.rows(6, na));
-        self.t -= &sjft * &self.f;
-        self.t0 = btdc.rows(6, na) + inp.b.rows(6, na) - &sjft * &self.f0;
+        for j in 0..npsi {
+            let qc = &self.qf[(6 + j) * nf..(7 + j) * nf];
+            for r in 0..nf {
+                self.fm[r * n + nu + j] = qc[r];
+            }
+        }
+        let mut rhs = [0.0; 6];
+        for r in 0..6 {
+            rhs[r] = self.pdc[r] + inp.b[r];
+        }
+        self.qr_f.min_norm_coords(&rhs, &mut y);
+        self.f0.resize(nf, 0.0);
+        for r in 0..nf {
+            let mut s = 0.0;
+            for (l, yl) in y.iter().enumerate() {
+                s += self.qf[l * nf + r] * yl;
+            }
+            self.f0[r] = s;
+        }
+        self.f_scale = amax(&self.fm);
         Ok(())
+    }
+
+    /// `V x_u` added into `y` (nv).
+    fn add_v_times(&self, u: &[f64], y: &mut [f64]) {
+        let nz = self.z.len();
+        let ns = self.s.len();
+        for (c, &j) in self.z.iter().enumerate() {
+            y[j] += u[c];
+        }
+        for l in 0..self.nu - nz {
+            let w = u[nz + l];
+            if w == 0.0 {
+                continue;
+            }
+            for (i, &k) in self.s.iter().enumerate() {
+                y[k] += w * self.vs[l * ns + i];
+            }
+        }
+    }
+
+    /// The dense torque map `T` (row-major na × n) and `t0` of the reduced forms, for torque
+    /// tasks; the full formulation selects `τ` from `x`.
+    pub fn ensure_torque_map(&mut self, inp: &MapInputs<'_>) -> Result<(), TaskError> {
+        if self.kind == Formulation::Full || self.t_built {
+            return Ok(());
+        }
+        let (m, d) = (inp.model, inp.data);
+        let (nv, na, nf, n, nu) = (self.nv, self.na, self.nf, self.n, self.nu);
+        self.tm.resize(na * n, 0.0);
+        self.tm.fill(0.0);
+        let mut col = std::mem::take(&mut self.col);
+        col.resize(nv, 0.0);
+        let mut unit = std::mem::take(&mut self.col2);
+        unit.resize(nu.max(1), 0.0);
+        // S B⁻ᵀ V, column by column.
+        for c in 0..nu {
+            col.fill(0.0);
+            unit.fill(0.0);
+            unit[c] = 1.0;
+            self.add_v_times(&unit[..nu], &mut col);
+            b_inv_t_mul_sparse(m, d, &mut col)?;
+            for j in 0..na {
+                self.tm[j * n + c] = col[6 + j];
+            }
+        }
+        // − S J_fᵀ F, over the nonzeros of J_f's actuated columns.
+        let explicit = self.kind == Formulation::ReducedExplicitForce;
+        for k in 6..nv {
+            let jcol = &inp.jf.as_slice()[k * nf..(k + 1) * nf];
+            let trow = &mut self.tm[(k - 6) * n..(k - 5) * n];
+            for (c, &w) in jcol.iter().enumerate() {
+                if w == 0.0 {
+                    continue;
+                }
+                if explicit {
+                    trow[nu + c] -= w;
+                } else {
+                    axpy(-w, &self.fm[c * n..(c + 1) * n], trow);
+                }
+            }
+        }
+        // t0 = S B⁻ᵀ δ_c + S b − S J_fᵀ f0.
+        col.copy_from_slice(&self.dc);
+        b_inv_t_mul_sparse(m, d, &mut col)?;
+        self.t0.resize(na, 0.0);
+        for j in 0..na {
+            let mut t = col[6 + j] + inp.b[6 + j];
+            if !explicit {
+                t -= dot(&inp.jf.as_slice()[(6 + j) * nf..(7 + j) * nf], &self.f0);
+            }
+            self.t0[j] = t;
+        }
+        self.t_scale = amax(&self.tm);
+        self.col = col;
+        self.col2 = unit;
+        self.t_built = true;
+        Ok(())
+    }
+
+    pub fn motion_map(&self) -> RowMap<'_> {
+        match self.kind {
+            Formulation::Full => RowMap::Select(0),
+            _ => RowMap::Dense { m: &self.bv, width: self.nu, y0: &self.q0, scale: self.bv_scale },
+        }
+    }
+    pub fn force_map(&self) -> RowMap<'_> {
+        match self.kind {
+            Formulation::Full => RowMap::Select(self.nv + self.na),
+            Formulation::ReducedExplicitForce => RowMap::Select(self.nu),
+            Formulation::Reduced => RowMap::Dense { m: &self.fm, width: self.n, y0: &self.f0, scale: self.f_scale },
+        }
+    }
+    /// Call [`ensure_torque_map`](Self::ensure_torque_map) first for the reduced forms.
+    pub fn torque_map(&self) -> RowMap<'_> {
+        match self.kind {
+            Formulation::Full => RowMap::Select(self.nv),
+            _ => {
+                debug_assert!(self.t_built);
+                RowMap::Dense { m: &self.tm, width: self.n, y0: &self.t0, scale: self.t_scale }
+            }
+        }
+    }
+
+    /// `q̈`, `τ`, `f` at the solution `x`.
+    pub fn evaluate(&mut self, inp: &MapInputs<'_>, x: &[f64], qdd: &mut [f64], tau: &mut [f64], f: &mut [f64]) -> Result<(), TaskError> {
+        let (nv, na, nf, n, nu) = (self.nv, self.na, self.nf, self.n, self.nu);
+        debug_assert_eq!(x.len(), n);
+        if self.kind == Formulation::Full {
+            qdd.copy_from_slice(&x[..nv]);
+            tau.copy_from_slice(&x[nv..nv + na]);
+            f.copy_from_slice(&x[nv + na..]);
+            return Ok(());
+        }
+        let u = &x[..nu];
+        for k in 0..nv {
+            qdd[k] = self.q0[k] + dot(&self.bv[k * nu..(k + 1) * nu], u);
+        }
+        if self.kind == Formulation::ReducedExplicitForce {
+            f.copy_from_slice(&x[nu..]);
+        } else {
+            for c in 0..nf {
+                f[c] = self.f0[c] + dot(&self.fm[c * n..(c + 1) * n], x);
+            }
+        }
+        // (3.45): τ = S B⁻ᵀ (δ_c + V u) + S b − S J_fᵀ f.
+        let mut y = std::mem::take(&mut self.col);
+        y.clear();
+        y.extend_from_slice(&self.dc);
+        self.add_v_times(u, &mut y);
+        osid_rbd::b_inv_t_mul(inp.model, inp.data, &mut y)?;
+        for j in 0..na {
+            tau[j] = y[6 + j] + inp.b[6 + j] - dot(&inp.jf.as_slice()[(6 + j) * nf..(7 + j) * nf], f);
+        }
+        self.col = y;
+        Ok(())
+    }
+
+    /// The dense maps (allocates; for inspection and tests).
+    pub fn dense_maps(&mut self, inp: &MapInputs<'_>) -> Result<Maps, TaskError> {
+        self.ensure_torque_map(inp)?;
+        let (nv, na, nf, n, nu) = (self.nv, self.na, self.nf, self.n, self.nu);
+        let mut mp = Maps { n, nu, npsi: self.npsi, rank_g: self.rank_g, rank_af: self.rank_af, ..Default::default() };
+        mp.q = DMatrix::zeros(nv, n);
+        mp.t = DMatrix::zeros(na, n);
+        mp.f = DMatrix::zeros(nf, n);
+        mp.q0 = DVector::zeros(nv);
+        mp.t0 = DVector::zeros(na);
+        mp.f0 = DVector::zeros(nf);
+        let fill = |dst: &mut DMatrix<f64>, map: RowMap<'_>, dst0: &mut DVector<f64>| {
+            let mut row = vec![0.0; n];
+            for i in 0..dst.nrows() {
+                row.fill(0.0);
+                dst0[i] = map.accumulate(&[(i, 1.0)], &mut row);
+                for (c, v) in row.iter().enumerate() {
+                    dst[(i, c)] = *v;
+                }
+            }
+        };
+        fill(&mut mp.q, self.motion_map(), &mut mp.q0);
+        fill(&mut mp.t, self.torque_map(), &mut mp.t0);
+        fill(&mut mp.f, self.force_map(), &mut mp.f0);
+        Ok(mp)
     }
 }

@@ -116,6 +116,14 @@ impl<S: Clone> Reference<S> {
             Reference::Function(f) => f(t),
         }
     }
+    /// Like [`sample`](Self::sample) without copying a constant reference (no allocation for a
+    /// constant [`Sample`]).
+    pub fn sample_cow(&self, t: f64) -> std::borrow::Cow<'_, S> {
+        match self {
+            Reference::Constant(s) => std::borrow::Cow::Borrowed(s),
+            Reference::Function(f) => std::borrow::Cow::Owned(f(t)),
+        }
+    }
 }
 
 impl<S: Clone + std::fmt::Debug> std::fmt::Debug for Reference<S> {

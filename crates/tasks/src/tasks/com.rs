@@ -49,7 +49,7 @@ impl Task for Com {
         Ok(())
     }
     fn compute(&mut self, ctx: &TaskContext<'_>, rows: &mut TaskRows) -> Result<(), TaskError> {
-        let r = self.reference.sample(ctx.t);
+        let r = self.reference.sample_cow(ctx.t);
         if r.pos.len() != 3 || r.vel.len() != 3 || r.acc.len() != 3 {
             return Err(TaskError::WrongDimension { task: self.name.clone(), what: "reference", expected: 3, got: r.pos.len() });
         }

@@ -31,11 +31,11 @@ impl Task for ForceRegularization {
     }
     fn compute(&mut self, ctx: &TaskContext<'_>, rows: &mut TaskRows) -> Result<(), TaskError> {
         let lay = ctx.contacts;
-        let sel: Vec<_> = lay.slots.iter().filter(|s| self.contacts.is_empty() || self.contacts.contains(&s.name)).collect();
-        let m: usize = sel.iter().map(|s| 3 * s.num_points).sum();
+        let selected = |s: &&crate::task::ContactSlot| self.contacts.is_empty() || self.contacts.contains(&s.name);
+        let m: usize = lay.slots.iter().filter(selected).map(|s| 3 * s.num_points).sum();
         rows.reset(m, lay.nf);
         let mut i = 0;
-        for s in sel {
+        for s in lay.slots.iter().filter(selected) {
             for k in 0..3 * s.num_points {
                 rows.a[(i, s.offset + k)] = 1.0;
                 rows.set_eq(i, 0.0);
