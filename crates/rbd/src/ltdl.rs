@@ -365,6 +365,243 @@ pub fn b_mul_from(model: &Model, data: &Data, x: &mut [f64], start: usize) -> Re
     Ok(())
 }
 
+/// The factor of `M = Lᵀ D L` packed by rows for repeated sparse products: for each dof `k` its
+/// ancestors (nearest first) and the entries `L[k, ·]` in contiguous arrays, with `√D` and `1/√D`.
+/// The products stream these arrays instead of chasing `λ` through the dense storage (the chase is
+/// a chain of dependent loads), and skip structural zeros like [`bt_mul_sparse`] and
+/// [`b_mul_from`]. Build once per model with [`LtdlPacked::new`], refresh the numbers after each
+/// [`ltdl_factorize`] with [`LtdlPacked::update`] (allocation-free).
+#[derive(Clone, Debug, Default)]
+pub struct LtdlPacked {
+    nv: usize,
+    /// Row `k` occupies `start[k]..start[k + 1]` of `anc` / `val`.
+    start: Vec<usize>,
+    anc: Vec<usize>,
+    val: Vec<f64>,
+    sqrt_d: Vec<f64>,
+    inv_sqrt_d: Vec<f64>,
+    /// One past the last dof of each dof's subtree (`nv` if the dof order is not depth-first).
+    subtree_end: Vec<usize>,
+    valid: bool,
+}
+
+impl LtdlPacked {
+    /// The ancestor structure of `model` (no numbers yet).
+    pub fn new(model: &Model) -> Self {
+        let nv = model.nv;
+        let lam = &model.dof_parent;
+        let mut start = Vec::with_capacity(nv + 1);
+        let mut anc = Vec::new();
+        start.push(0);
+        for k in 0..nv {
+            let mut i = lam[k];
+            while i != NONE {
+                anc.push(i);
+                i = lam[i];
+            }
+            start.push(anc.len());
+        }
+        let nnz = anc.len();
+        // Subtree ranges: contiguous when the dofs are in depth-first order (Pinocchio's); checked,
+        // else every range runs to nv.
+        let mut end: Vec<usize> = (1..=nv).collect();
+        for k in (0..nv).rev() {
+            if lam[k] != NONE {
+                end[lam[k]] = end[lam[k]].max(end[k]);
+            }
+        }
+        let is_ancestor = |a: usize, mut k: usize| {
+            while k != NONE && k > a {
+                k = lam[k];
+            }
+            k == a
+        };
+        let contiguous = (0..nv).all(|k| lam[k] == NONE || lam[k] < k) && (0..nv).all(|k| (k + 1..end[k]).all(|j| is_ancestor(k, j)));
+        if !contiguous {
+            end.iter_mut().for_each(|e| *e = nv);
+        }
+        LtdlPacked { nv, start, anc, val: vec![0.0; nnz], sqrt_d: vec![0.0; nv], inv_sqrt_d: vec![0.0; nv], subtree_end: end, valid: false }
+    }
+
+    /// Copies the numbers of the factorization in `data` (call after [`ltdl_factorize`]).
+    pub fn update(&mut self, model: &Model, data: &Data) -> Result<()> {
+        data.check(model)?;
+        if self.nv != model.nv || self.start.len() != model.nv + 1 {
+            *self = LtdlPacked::new(model);
+        }
+        if !data.ltdl_valid {
+            self.valid = false;
+            return Err(RbdError::InvalidArgument("mass-matrix factorization not computed (call ltdl_factorize)".into()));
+        }
+        let h = &data.ltdl;
+        for k in 0..self.nv {
+            for p in self.start[k]..self.start[k + 1] {
+                self.val[p] = h[(k, self.anc[p])];
+            }
+            self.sqrt_d[k] = data.sqrt_d[k];
+            self.inv_sqrt_d[k] = 1.0 / data.sqrt_d[k];
+        }
+        self.valid = true;
+        Ok(())
+    }
+
+    fn check(&self, n: usize) -> Result<()> {
+        if !self.valid {
+            return Err(RbdError::InvalidArgument("packed factor not updated (call LtdlPacked::update)".into()));
+        }
+        if n != self.nv {
+            return Err(RbdError::WrongLength { what: "vector", expected: self.nv, got: n });
+        }
+        Ok(())
+    }
+
+    /// Number of velocity coordinates.
+    pub fn nv(&self) -> usize {
+        self.nv
+    }
+
+    /// `x ← Bᵀ x = D^{-½} L⁻ᵀ x`, skipping the zero entries of `x` (as [`bt_mul_sparse`]).
+    pub fn bt_mul(&self, x: &mut [f64]) -> Result<()> {
+        self.check(x.len())?;
+        for k in (0..self.nv).rev() {
+            let xk = x[k];
+            if xk == 0.0 {
+                continue;
+            }
+            let (a, b) = (self.start[k], self.start[k + 1]);
+            for (&i, &l) in self.anc[a..b].iter().zip(&self.val[a..b]) {
+                x[i] -= l * xk;
+            }
+        }
+        for (xk, s) in x.iter_mut().zip(&self.inv_sqrt_d) {
+            *xk *= s;
+        }
+        Ok(())
+    }
+
+    /// `x ← B⁻ᵀ x = Lᵀ D^{½} x`, skipping the zero entries of `x` (as [`b_inv_t_mul_sparse`]).
+    pub fn b_inv_t_mul(&self, x: &mut [f64]) -> Result<()> {
+        self.check(x.len())?;
+        for k in 0..self.nv {
+            let xk = x[k];
+            if xk == 0.0 {
+                continue;
+            }
+            let xk = xk * self.sqrt_d[k];
+            x[k] = xk;
+            let (a, b) = (self.start[k], self.start[k + 1]);
+            for (&i, &l) in self.anc[a..b].iter().zip(&self.val[a..b]) {
+                x[i] += l * xk;
+            }
+        }
+        Ok(())
+    }
+
+    /// `x ← B x = L⁻¹ D^{-½} x` for an `x` whose first `start` entries are zero (as [`b_mul_from`]).
+    /// The result is supported on the subtrees of the nonzeros of `x`: only that range is visited
+    /// (e.g. `B e_j` costs the subtree of `j`).
+    pub fn b_mul_from(&self, x: &mut [f64], start: usize) -> Result<()> {
+        self.check(x.len())?;
+        if start > self.nv {
+            return Err(RbdError::InvalidArgument(format!("b_mul_from: start {start} > nv {}", self.nv)));
+        }
+        let mut end = start;
+        for k in start..self.nv {
+            if x[k] != 0.0 {
+                end = end.max(self.subtree_end[k]);
+            }
+        }
+        for k in start..end {
+            let (a, b) = (self.start[k], self.start[k + 1]);
+            let mut s = x[k] * self.inv_sqrt_d[k];
+            // Ancestors come nearest first, i.e. in decreasing index order.
+            for (&i, &l) in self.anc[a..b].iter().zip(&self.val[a..b]) {
+                if i < start {
+                    break;
+                }
+                s -= l * x[i];
+            }
+            x[k] = s;
+        }
+        Ok(())
+    }
+
+    /// `X ← B X` on the columns `c0 .. c0 + nc` of a row-major `nv × ld` matrix `x` (all columns at
+    /// once: each tree step is an axpy over the row segment).
+    pub fn b_mul_block(&self, x: &mut [f64], ld: usize, c0: usize, nc: usize) -> Result<()> {
+        if x.len() != self.nv * ld || c0 + nc > ld {
+            return Err(RbdError::WrongLength { what: "row-major block", expected: self.nv * ld, got: x.len() });
+        }
+        self.check(self.nv)?;
+        for k in 0..self.nv {
+            let (a, b) = (self.start[k], self.start[k + 1]);
+            let (head, tail) = x.split_at_mut(k * ld);
+            let row = &mut tail[c0..c0 + nc];
+            let s = self.inv_sqrt_d[k];
+            row.iter_mut().for_each(|v| *v *= s);
+            for (&i, &l) in self.anc[a..b].iter().zip(&self.val[a..b]) {
+                let src = &head[i * ld + c0..i * ld + c0 + nc];
+                for (y, v) in row.iter_mut().zip(src) {
+                    *y -= l * v;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// `X ← Bᵀ X` on the columns `c0 .. c0 + nc` of a row-major `nv × ld` matrix `x`, skipping
+    /// rows that are zero on those columns (e.g. `Gᵀ = Bᵀ Cᵀ` for contact rows `C`, whose
+    /// column-major storage is `Cᵀ` row-major).
+    pub fn bt_mul_block(&self, x: &mut [f64], ld: usize, c0: usize, nc: usize) -> Result<()> {
+        if x.len() != self.nv * ld || c0 + nc > ld {
+            return Err(RbdError::WrongLength { what: "row-major block", expected: self.nv * ld, got: x.len() });
+        }
+        self.check(self.nv)?;
+        for k in (0..self.nv).rev() {
+            let (head, tail) = x.split_at_mut(k * ld);
+            let row = &tail[c0..c0 + nc];
+            if row.iter().all(|v| *v == 0.0) {
+                continue;
+            }
+            let (a, b) = (self.start[k], self.start[k + 1]);
+            for (&i, &l) in self.anc[a..b].iter().zip(&self.val[a..b]) {
+                let dst = &mut head[i * ld + c0..i * ld + c0 + nc];
+                for (y, v) in dst.iter_mut().zip(row) {
+                    *y -= l * v;
+                }
+            }
+        }
+        for k in 0..self.nv {
+            let s = self.inv_sqrt_d[k];
+            x[k * ld + c0..k * ld + c0 + nc].iter_mut().for_each(|v| *v *= s);
+        }
+        Ok(())
+    }
+
+    /// The first `r` rows of `B⁻ᵀ = Lᵀ D^{½}` into `out` (row-major `r × nv`): row `i` holds
+    /// `√d_k L[k, i]` on the descendants `k` of `i` and `√d_i` on the diagonal.
+    pub fn b_inv_t_top_rows(&self, r: usize, out: &mut [f64]) -> Result<()> {
+        let nv = self.nv;
+        if r > nv || out.len() != r * nv {
+            return Err(RbdError::WrongLength { what: "top rows of B⁻ᵀ", expected: r * nv, got: out.len() });
+        }
+        self.check(nv)?;
+        out.fill(0.0);
+        for k in 0..nv {
+            if k < r {
+                out[k * nv + k] = self.sqrt_d[k];
+            }
+            let (a, b) = (self.start[k], self.start[k + 1]);
+            for (&i, &l) in self.anc[a..b].iter().zip(&self.val[a..b]) {
+                if i < r {
+                    out[i * nv + k] = l * self.sqrt_d[k];
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod sparse_tests {
     use super::*;
@@ -406,6 +643,43 @@ mod sparse_tests {
             b_mul_from(&m, &d, &mut a, start).unwrap();
             b_mul(&m, &d, &mut b).unwrap();
             assert!(a.iter().zip(&b).all(|(u, v)| (u - v).abs() <= 1e-14 * (1.0 + v.abs())));
+            // The packed factor: the same products.
+            let mut pk = LtdlPacked::new(&m);
+            pk.update(&m, &d).unwrap();
+            let mut c = x0.clone();
+            pk.b_mul_from(&mut c, start).unwrap();
+            assert!(c.iter().zip(&b).all(|(u, v)| (u - v).abs() <= 1e-14 * (1.0 + v.abs())));
+            // Block form on two columns of a row-major matrix, and the top rows of B⁻ᵀ.
+            let mut blk = vec![0.0; nv * 3];
+            for k in 0..nv {
+                blk[k * 3 + 1] = x0[k];
+                blk[k * 3 + 2] = 2.0 * x0[k];
+            }
+            let blk0 = blk.clone();
+            let mut bt = x0.clone();
+            bt_mul(&m, &d, &mut bt).unwrap();
+            let mut blt = blk0.clone();
+            pk.bt_mul_block(&mut blt, 3, 1, 2).unwrap();
+            assert!((0..nv).all(|k| blt[k * 3] == 0.0 && (blt[k * 3 + 1] - bt[k]).abs() <= 1e-14 * (1.0 + bt[k].abs()) && (blt[k * 3 + 2] - 2.0 * bt[k]).abs() <= 1e-14 * (1.0 + bt[k].abs())));
+            pk.b_mul_block(&mut blk, 3, 1, 2).unwrap();
+            assert!((0..nv).all(|k| blk[k * 3] == 0.0 && (blk[k * 3 + 1] - b[k]).abs() <= 1e-14 * (1.0 + b[k].abs()) && (blk[k * 3 + 2] - 2.0 * b[k]).abs() <= 1e-14 * (1.0 + b[k].abs())));
+            let mut w = vec![0.0; 6 * nv];
+            pk.b_inv_t_top_rows(6, &mut w).unwrap();
+            let mut bi = x0.clone();
+            b_inv_t_mul(&m, &d, &mut bi).unwrap();
+            for i in 0..6 {
+                let wi: f64 = (0..nv).map(|k| w[i * nv + k] * x0[k]).sum();
+                assert!((wi - bi[i]).abs() <= 1e-13 * (1.0 + bi[i].abs()));
+            }
+            for (packed, dense) in [
+                (LtdlPacked::bt_mul as fn(&LtdlPacked, &mut [f64]) -> Result<()>, bt_mul as fn(&Model, &Data, &mut [f64]) -> Result<()>),
+                (LtdlPacked::b_inv_t_mul, b_inv_t_mul),
+            ] {
+                let (mut a, mut b) = (x0.clone(), x0.clone());
+                packed(&pk, &mut a).unwrap();
+                dense(&m, &d, &mut b).unwrap();
+                assert!(a.iter().zip(&b).all(|(u, v)| (u - v).abs() <= 1e-14 * (1.0 + v.abs())));
+            }
         }
     }
 }
