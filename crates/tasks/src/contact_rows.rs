@@ -89,13 +89,13 @@ impl ContactRows {
             self.d[1] = t1.dot(&acc.angular);
             self.d[2] = t2.dot(&acc.angular);
         } else if mc == 6 && matches!(contact.geometry, ContactGeometry::Planar { .. }) {
-            self.c.copy_from(&self.j6);
+            self.c.as_mut_slice().copy_from_slice(self.j6.as_slice());
             for a in 0..3 {
                 self.d[a] = acc.linear[a];
                 self.d[3 + a] = acc.angular[a];
             }
         } else {
-            self.c.copy_from(&self.jf);
+            self.c.as_mut_slice().copy_from_slice(self.jf.as_slice());
             for (k, p) in self.offs.iter().enumerate() {
                 let dd = point_drift(p);
                 for a in 0..3 {
@@ -164,6 +164,6 @@ fn resize(m: &mut DMatrix<f64>, r: usize, c: usize) {
     if m.nrows() != r || m.ncols() != c {
         *m = DMatrix::zeros(r, c);
     } else {
-        m.fill(0.0);
+        m.as_mut_slice().fill(0.0);
     }
 }

@@ -331,9 +331,9 @@ impl Controller {
         let (mut rc, mut rf) = (0, 0);
         for (k, ce) in self.contacts.iter().enumerate() {
             let r = &ce.rows;
-            self.c.rows_mut(rc, r.c.nrows()).copy_from(&r.c);
+            copy_rows(&mut self.c, rc, &r.c);
             self.d.as_mut_slice()[rc..rc + r.d.len()].copy_from_slice(&r.d);
-            self.jf.rows_mut(rf, r.jf.nrows()).copy_from(&r.jf);
+            copy_rows(&mut self.jf, rf, &r.jf);
             rc += r.c.nrows();
             rf += r.jf.nrows();
             match self.layout.slots.get_mut(k) {
@@ -366,7 +366,7 @@ impl Controller {
                 if te.rows.a.ncols() != cols {
                     return Err(TaskError::WrongDimension { task: te.task.name().into(), what: "task rows (columns)", expected: cols, got: te.rows.a.ncols() });
                 }
-                if te.rows.a.iter().chain(te.rows.lo.iter()).chain(te.rows.hi.iter()).any(|x| x.is_nan()) {
+                if has_nan(te.rows.a.as_slice()) || has_nan(te.rows.lo.as_slice()) || has_nan(te.rows.hi.as_slice()) {
                     return Err(TaskError::NonFinite("task rows"));
                 }
             }
@@ -496,12 +496,13 @@ impl Controller {
                     let map_scale = map.scale().max(1e-300);
                     members.push((ti, i, te.rows.rows()));
                     let ra = &te.rows.a;
-                    for r in 0..ra.nrows() {
+                    let (rm, ra) = (ra.nrows(), ra.as_slice());
+                    for r in 0..rm {
                         // Row r of A·map, skipping A's zeros (joint-space rows have a single one).
                         nz.clear();
                         let mut rn2 = 0.0;
-                        for c in 0..ra.ncols() {
-                            let w = ra[(r, c)];
+                        for (c, col) in ra.chunks_exact(rm).enumerate() {
+                            let w = col[r];
                             if w != 0.0 {
                                 nz.push((c, w));
                                 rn2 += w * w;
@@ -667,6 +668,21 @@ impl Controller {
         let inp = MapInputs { model: &self.model, data: &self.data, c: &self.c, d: &self.d, jf: &self.jf, b: &self.b, rank_tol: self.options.rank_tol };
         f.dense_maps(&inp).unwrap_or_default()
     }
+}
+
+/// Rows `r0 .. r0 + src.nrows()` of `dst` ← `src` (same number of columns), column by column.
+fn copy_rows(dst: &mut DMatrix<f64>, r0: usize, src: &DMatrix<f64>) {
+    let (m, k) = (dst.nrows(), src.nrows());
+    if k == 0 {
+        return;
+    }
+    for (d, s) in dst.as_mut_slice().chunks_exact_mut(m).zip(src.as_slice().chunks_exact(k)) {
+        d[r0..r0 + k].copy_from_slice(s);
+    }
+}
+
+fn has_nan(x: &[f64]) -> bool {
+    x.iter().fold(false, |a, v| a | v.is_nan())
 }
 
 fn norm(x: &[f64]) -> f64 {

@@ -35,7 +35,7 @@ impl TaskRows {
             self.lo = DVector::zeros(m);
             self.hi = DVector::zeros(m);
         } else {
-            self.a.fill(0.0);
+            self.a.as_mut_slice().fill(0.0);
         }
     }
     pub fn rows(&self) -> usize {
