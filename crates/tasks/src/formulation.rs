@@ -34,8 +34,9 @@
 //!   torque task needs it.
 use crate::error::TaskError;
 use crate::qr::KernelQr;
+use crate::simd::{axpy, dot};
 use nalgebra::{DMatrix, DVector};
-use osid_rbd::ltdl::{b_inv_t_mul_sparse, b_mul_from, bt_mul_sparse};
+use osid_rbd::ltdl::LtdlPacked;
 
 /// Which decision vector the controller solves for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -133,32 +134,6 @@ impl RowMap<'_> {
     }
 }
 
-#[inline]
-pub(crate) fn axpy(w: f64, x: &[f64], y: &mut [f64]) {
-    for (a, b) in y.iter_mut().zip(x) {
-        *a += w * b;
-    }
-}
-
-#[inline]
-pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len().min(b.len());
-    let (a, b) = (&a[..n], &b[..n]);
-    let mut s = [0.0f64; 4];
-    let mut ca = a.chunks_exact(4);
-    let mut cb = b.chunks_exact(4);
-    for (x, y) in (&mut ca).zip(&mut cb) {
-        for l in 0..4 {
-            s[l] += x[l] * y[l];
-        }
-    }
-    let mut t = (s[0] + s[2]) + (s[1] + s[3]);
-    for (x, y) in ca.remainder().iter().zip(cb.remainder()) {
-        t += x * y;
-    }
-    t
-}
-
 fn amax(x: &[f64]) -> f64 {
     x.iter().fold(0.0f64, |a, v| a.max(v.abs()))
 }
@@ -184,7 +159,7 @@ pub(crate) struct Formulator {
     /// `Gᵀ` restricted to the rows `S` (|S| × mc) and its QR.
     gts: Vec<f64>,
     qr_g: KernelQr,
-    /// `V_S`: |S| × (|S| − rank G), column-major.
+    /// `V_S`: |S| × (|S| − rank G), row-major.
     vs: Vec<f64>,
     negd: Vec<f64>,
     dcs: Vec<f64>,
@@ -194,12 +169,13 @@ pub(crate) struct Formulator {
     /// `B V`, row-major nv × nu, and `max |B V|`.
     pub bv: Vec<f64>,
     pub bv_scale: f64,
-    /// `S̄ B⁻ᵀ V` (6 × nu, column-major) and `S̄ B⁻ᵀ δ_c`.
+    /// `S̄ B⁻ᵀ V` (6 × nu, column-major) and `S̄ B⁻ᵀ δ_c`; `W = S̄ B⁻ᵀ` (6 × nv, row-major).
     p: Vec<f64>,
+    w: Vec<f64>,
     pdc: [f64; 6],
     qr_f: KernelQr,
-    /// All of `Q` of the QR of `A_fᵀ` (nf × nf, column-major).
-    qf: Vec<f64>,
+    /// Row buffer of the block reflector products.
+    wbuf: Vec<f64>,
     /// Reduced: `F` row-major (nf × n), `f0`, `max |F|`.
     pub fm: Vec<f64>,
     pub f0: Vec<f64>,
@@ -212,6 +188,8 @@ pub(crate) struct Formulator {
     /// Explicit-force top rows (3.40): `ne_a` row-major 6 × n, `ne_b`.
     pub ne_a: Vec<f64>,
     pub ne_b: [f64; 6],
+    /// `L`, `√D` packed by rows for the tree products.
+    lp: LtdlPacked,
     col: Vec<f64>,
     col2: Vec<f64>,
 }
@@ -241,9 +219,10 @@ impl Default for Formulator {
             bv: vec![],
             bv_scale: 0.0,
             p: vec![],
+            w: vec![],
             pdc: [0.0; 6],
             qr_f: KernelQr::new(0, 0),
-            qf: vec![],
+            wbuf: vec![],
             fm: vec![],
             f0: vec![],
             f_scale: 0.0,
@@ -253,6 +232,7 @@ impl Default for Formulator {
             t_built: false,
             ne_a: vec![],
             ne_b: [0.0; 6],
+            lp: LtdlPacked::default(),
             col: vec![],
             col2: vec![],
         }
@@ -283,29 +263,27 @@ impl Formulator {
             return Err(TaskError::InvalidTask { task: "formulation".into(), reason: "the reduced formulations need a free-flyer model".into() });
         }
         self.na = nv - 6;
+        if self.lp.nv() != nv {
+            self.lp = LtdlPacked::new(m);
+        }
+        self.lp.update(m, inp.data)?;
         self.build_motion(inp)?;
         self.build_forces(inp, kind == Formulation::ReducedExplicitForce)
     }
 
     /// `V`, `δ_c`, `B V`, `B δ_c`, `S̄ B⁻ᵀ V`, `S̄ B⁻ᵀ δ_c`.
     fn build_motion(&mut self, inp: &MapInputs<'_>) -> Result<(), TaskError> {
-        let (m, d) = (inp.model, inp.data);
-        let nv = m.nv;
+        let nv = inp.model.nv;
         let mc = inp.c.nrows();
-        // Gᵀ, one sparse tree op per contact row.
-        self.gt.resize(nv * mc, 0.0);
-        for r in 0..mc {
-            let col = &mut self.gt[r * nv..(r + 1) * nv];
-            for (k, x) in col.iter_mut().enumerate() {
-                *x = inp.c[(r, k)];
-            }
-            bt_mul_sparse(m, d, col)?;
-        }
-        // Z = exactly zero columns of G, S = the others.
+        // Gᵀ = Bᵀ Cᵀ as one block tree op on the row-major Cᵀ (= C's column-major storage).
+        self.gt.clear();
+        self.gt.extend_from_slice(inp.c.as_slice());
+        self.lp.bt_mul_block(&mut self.gt, mc, 0, mc)?;
+        // Z = exactly zero columns of G (zero rows of Gᵀ), S = the others.
         self.z.clear();
         self.s.clear();
         for k in 0..nv {
-            if (0..mc).all(|r| self.gt[r * nv + k] == 0.0) {
+            if self.gt[k * mc..(k + 1) * mc].iter().all(|v| *v == 0.0) {
                 self.z.push(k);
             } else {
                 self.s.push(k);
@@ -313,9 +291,9 @@ impl Formulator {
         }
         let ns = self.s.len();
         self.gts.resize(ns * mc, 0.0);
-        for r in 0..mc {
-            for (i, &k) in self.s.iter().enumerate() {
-                self.gts[r * ns + i] = self.gt[r * nv + k];
+        for (i, &k) in self.s.iter().enumerate() {
+            for r in 0..mc {
+                self.gts[r * ns + i] = self.gt[k * mc + r];
             }
         }
         self.qr_g.factor_transposed(&self.gts, ns, mc, inp.rank_tol);
@@ -325,7 +303,13 @@ impl Formulator {
         let nz = self.z.len();
         let nu = nz + nk;
         self.nu = nu;
-        self.qr_g.q_columns(rank, &mut self.vs);
+        // V_S = Q [0; I] (row-major |S| × nk).
+        self.vs.clear();
+        self.vs.resize(ns * nk, 0.0);
+        for l in 0..nk {
+            self.vs[(rank + l) * nk + l] = 1.0;
+        }
+        self.qr_g.q_mul_rows(&mut self.vs, nk, &mut self.wbuf);
         // δ_c = −G⁺ d (supported on S).
         self.negd.clear();
         self.negd.extend(inp.d.iter().map(|x| -x));
@@ -343,37 +327,44 @@ impl Formulator {
         self.q0.clear();
         self.q0.extend_from_slice(&self.dc);
         let start = self.q0.iter().position(|x| *x != 0.0).unwrap_or(nv);
-        b_mul_from(m, d, &mut self.q0, start)?;
-        // B V (row-major) and S̄ B⁻ᵀ V, column by column.
+        self.lp.b_mul_from(&mut self.q0, start)?;
+        // B V, row-major: a unit column e_j (j ∈ Z) maps to B e_j on the subtree of j; the V_S
+        // columns go through the tree as one block.
+        self.bv.clear();
         self.bv.resize(nv * nu, 0.0);
-        self.p.resize(6 * nu, 0.0);
         self.col.resize(nv, 0.0);
-        self.col2.resize(nv, 0.0);
-        for c in 0..nu {
+        for (c, &j) in self.z.iter().enumerate() {
             self.col.fill(0.0);
-            let start = if c < nz {
-                let j = self.z[c];
-                self.col[j] = 1.0;
-                j
-            } else {
-                let l = c - nz;
-                for (i, &k) in self.s.iter().enumerate() {
-                    self.col[k] = self.vs[l * ns + i];
-                }
-                self.s.first().copied().unwrap_or(0)
-            };
-            self.col2.copy_from_slice(&self.col);
-            b_mul_from(m, d, &mut self.col, start)?;
-            for k in 0..nv {
+            self.col[j] = 1.0;
+            self.lp.b_mul_from(&mut self.col, j)?;
+            for k in j..nv {
                 self.bv[k * nu + c] = self.col[k];
             }
-            b_inv_t_mul_sparse(m, d, &mut self.col2)?;
-            self.p[c * 6..c * 6 + 6].copy_from_slice(&self.col2[..6]);
         }
+        for (i, &k) in self.s.iter().enumerate() {
+            self.bv[k * nu + nz..(k + 1) * nu].copy_from_slice(&self.vs[i * nk..(i + 1) * nk]);
+        }
+        self.lp.b_mul_block(&mut self.bv, nu, nz, nk)?;
         self.bv_scale = amax(&self.bv);
-        self.col2.copy_from_slice(&self.dc);
-        b_inv_t_mul_sparse(m, d, &mut self.col2)?;
-        self.pdc.copy_from_slice(&self.col2[..6]);
+        // S̄ B⁻ᵀ V and S̄ B⁻ᵀ δ_c from the first six rows W of B⁻ᵀ.
+        self.w.resize(6 * nv, 0.0);
+        self.lp.b_inv_t_top_rows(6, &mut self.w)?;
+        self.p.resize(6 * nu, 0.0);
+        for (c, &j) in self.z.iter().enumerate() {
+            for r in 0..6 {
+                self.p[c * 6 + r] = self.w[r * nv + j];
+            }
+        }
+        for l in 0..nk {
+            for r in 0..6 {
+                let wr = &self.w[r * nv..(r + 1) * nv];
+                self.p[(nz + l) * 6 + r] = self.s.iter().enumerate().map(|(i, &k)| wr[k] * self.vs[i * nk + l]).sum();
+            }
+        }
+        for r in 0..6 {
+            let wr = &self.w[r * nv..(r + 1) * nv];
+            self.pdc[r] = self.s.iter().zip(&self.dcs).map(|(&k, v)| wr[k] * v).sum();
+        }
         Ok(())
     }
 
@@ -410,39 +401,30 @@ impl Formulator {
         self.npsi = npsi;
         let n = nu + npsi;
         self.n = n;
-        self.qr_f.q_columns(0, &mut self.qf);
+        // F = [F_u, K] = Q [[Y, 0], [0, I]] with F_u = A_f⁺ S̄B⁻ᵀV = Q₁ Y, Y = R⁻ᵀ Πᵀ S̄B⁻ᵀV, and
+        // K = Q[:, 6..]: one pass of the six reflectors over the row-major block.
+        self.fm.clear();
         self.fm.resize(nf * n, 0.0);
-        // F_u = A_f⁺ S̄B⁻ᵀV = Q₁ (R⁻ᵀ Πᵀ S̄B⁻ᵀV), column by column; K = Q[:, 6..].
         let mut y = [0.0; 6];
         for c in 0..nu {
             self.qr_f.min_norm_coords(&self.p[c * 6..c * 6 + 6], &mut y);
-            for r in 0..nf {
-                let mut s = 0.0;
-                for (l, yl) in y.iter().enumerate() {
-                    s += self.qf[l * nf + r] * yl;
-                }
-                self.fm[r * n + c] = s;
+            for (l, yl) in y.iter().enumerate() {
+                self.fm[l * n + c] = *yl;
             }
         }
         for j in 0..npsi {
-            let qc = &self.qf[(6 + j) * nf..(7 + j) * nf];
-            for r in 0..nf {
-                self.fm[r * n + nu + j] = qc[r];
-            }
+            self.fm[(6 + j) * n + nu + j] = 1.0;
         }
+        self.qr_f.q_mul_rows(&mut self.fm, n, &mut self.wbuf);
         let mut rhs = [0.0; 6];
         for r in 0..6 {
             rhs[r] = self.pdc[r] + inp.b[r];
         }
         self.qr_f.min_norm_coords(&rhs, &mut y);
+        self.f0.clear();
         self.f0.resize(nf, 0.0);
-        for r in 0..nf {
-            let mut s = 0.0;
-            for (l, yl) in y.iter().enumerate() {
-                s += self.qf[l * nf + r] * yl;
-            }
-            self.f0[r] = s;
-        }
+        self.f0[..6].copy_from_slice(&y);
+        self.qr_f.q_mul(&mut self.f0);
         self.f_scale = amax(&self.fm);
         Ok(())
     }
@@ -450,18 +432,12 @@ impl Formulator {
     /// `V x_u` added into `y` (nv).
     fn add_v_times(&self, u: &[f64], y: &mut [f64]) {
         let nz = self.z.len();
-        let ns = self.s.len();
         for (c, &j) in self.z.iter().enumerate() {
             y[j] += u[c];
         }
-        for l in 0..self.nu - nz {
-            let w = u[nz + l];
-            if w == 0.0 {
-                continue;
-            }
-            for (i, &k) in self.s.iter().enumerate() {
-                y[k] += w * self.vs[l * ns + i];
-            }
+        let nk = self.nu - nz;
+        for (i, &k) in self.s.iter().enumerate() {
+            y[k] += dot(&self.vs[i * nk..(i + 1) * nk], &u[nz..self.nu]);
         }
     }
 
@@ -471,7 +447,6 @@ impl Formulator {
         if self.kind == Formulation::Full || self.t_built {
             return Ok(());
         }
-        let (m, d) = (inp.model, inp.data);
         let (nv, na, nf, n, nu) = (self.nv, self.na, self.nf, self.n, self.nu);
         self.tm.resize(na * n, 0.0);
         self.tm.fill(0.0);
@@ -485,7 +460,7 @@ impl Formulator {
             unit.fill(0.0);
             unit[c] = 1.0;
             self.add_v_times(&unit[..nu], &mut col);
-            b_inv_t_mul_sparse(m, d, &mut col)?;
+            self.lp.b_inv_t_mul(&mut col)?;
             for j in 0..na {
                 self.tm[j * n + c] = col[6 + j];
             }
@@ -508,7 +483,7 @@ impl Formulator {
         }
         // t0 = S B⁻ᵀ δ_c + S b − S J_fᵀ f0.
         col.copy_from_slice(&self.dc);
-        b_inv_t_mul_sparse(m, d, &mut col)?;
+        self.lp.b_inv_t_mul(&mut col)?;
         self.t0.resize(na, 0.0);
         for j in 0..na {
             let mut t = col[6 + j] + inp.b[6 + j];
@@ -574,7 +549,7 @@ impl Formulator {
         y.clear();
         y.extend_from_slice(&self.dc);
         self.add_v_times(u, &mut y);
-        osid_rbd::b_inv_t_mul(inp.model, inp.data, &mut y)?;
+        self.lp.b_inv_t_mul(&mut y)?;
         for j in 0..na {
             tau[j] = y[6 + j] + inp.b[6 + j] - dot(&inp.jf.as_slice()[(6 + j) * nf..(7 + j) * nf], f);
         }

@@ -21,6 +21,7 @@ pub mod error;
 pub mod formulation;
 pub mod qr;
 pub mod reference;
+mod simd;
 pub mod task;
 pub mod tasks;
 

@@ -2,6 +2,7 @@
 //! the kernel of `A` (from the QR of `Aᵀ`), and the minimum-norm solution of a consistent
 //! `A x = b`. Used for `V = ker(J_c B)` and `K = ker(S̄ J_fᵀ)` (digest §D2.10), allocation-free once
 //! sized.
+use crate::simd::{axpy_lanes as axpy, dispatch, dot_lanes as dot};
 use nalgebra::{DMatrix, DVector};
 
 /// QR of `Aᵀ` (`n × m` for `A` of size `m × n`): `Aᵀ Π = Q R`.
@@ -57,13 +58,19 @@ impl KernelQr {
     }
 
     fn factor_in_place(&mut self, rel_tol: f64) {
+        dispatch(|| self.factor_kernel(rel_tol))
+    }
+
+    #[inline(always)]
+    fn factor_kernel(&mut self, rel_tol: f64) {
         let (n, m) = (self.qr.nrows(), self.qr.ncols());
         for (k, p) in self.perm.iter_mut().enumerate() {
             *p = k;
         }
         let qr = self.qr.as_mut_slice();
         for c in 0..m {
-            self.norms[c] = qr[c * n..(c + 1) * n].iter().map(|x| x * x).sum();
+            let col = &qr[c * n..(c + 1) * n];
+            self.norms[c] = dot(col, col);
         }
         let kmax = m.min(n);
         let mut r00 = 0.0f64;
@@ -85,7 +92,7 @@ impl KernelQr {
             // Householder reflector for column k, rows k..n.
             let (head, tail) = qr.split_at_mut((k + 1) * n);
             let colk = &mut head[k * n..];
-            let alpha = colk[k..].iter().map(|x| x * x).sum::<f64>().sqrt();
+            let alpha = dot(&colk[k..], &colk[k..]).sqrt();
             if k == 0 {
                 r00 = alpha;
             }
@@ -113,13 +120,9 @@ impl KernelQr {
                 let (ck, cr) = colc[k..].split_first_mut().unwrap();
                 let s = tk * (*ck + dot(v, cr));
                 *ck -= s;
-                let mut nn = 0.0;
-                for (y, &vi) in cr.iter_mut().zip(v) {
-                    *y -= s * vi;
-                    nn += *y * *y;
-                }
+                axpy(-s, v, cr);
                 // Downdate the column norm (recomputed exactly: columns are short).
-                self.norms[k + 1 + ci] = nn;
+                self.norms[k + 1 + ci] = dot(cr, cr);
             }
         }
     }
@@ -130,6 +133,11 @@ impl KernelQr {
 
     /// `x ← Q x` (`transpose = false`) or `x ← Qᵀ x`: the reflectors applied in reverse or forward order.
     fn apply_reflectors(&self, x: &mut [f64], transpose: bool) {
+        dispatch(|| self.reflectors_kernel(x, transpose))
+    }
+
+    #[inline(always)]
+    fn reflectors_kernel(&self, x: &mut [f64], transpose: bool) {
         let n = self.qr.nrows();
         let qr = self.qr.as_slice();
         for step in 0..self.rank {
@@ -142,9 +150,7 @@ impl KernelQr {
             let (xk, xr) = x[k..n].split_first_mut().unwrap();
             let s = t * (*xk + dot(v, xr));
             *xk -= s;
-            for (y, &vi) in xr.iter_mut().zip(v) {
-                *y -= s * vi;
-            }
+            axpy(-s, v, xr);
         }
     }
 
@@ -177,6 +183,11 @@ impl KernelQr {
     /// `from = rank` gives the kernel basis of [`kernel`](Self::kernel), `from = 0` all of `Q`.
     /// Each column applies only the reflectors that can touch it (`H_k e_j = e_j` for `j < k`).
     pub fn q_columns(&self, from: usize, out: &mut Vec<f64>) {
+        dispatch(|| self.q_columns_kernel(from, out))
+    }
+
+    #[inline(always)]
+    fn q_columns_kernel(&self, from: usize, out: &mut Vec<f64>) {
         let n = self.qr.nrows();
         let qr = self.qr.as_slice();
         out.clear();
@@ -195,11 +206,42 @@ impl KernelQr {
                 let (xk, xr) = col[k..n].split_first_mut().unwrap();
                 let s = t * (*xk + dot(v, xr));
                 *xk -= s;
-                for (y, &vi) in xr.iter_mut().zip(v) {
-                    *y -= s * vi;
-                }
+                axpy(-s, v, xr);
             }
         }
+    }
+
+    /// `X ← Q X` for `X` row-major `n × ld` (all columns at once: each reflector is two passes of
+    /// row axpys).
+    pub fn q_mul_rows(&self, x: &mut [f64], ld: usize, w: &mut Vec<f64>) {
+        let n = self.qr.nrows();
+        assert_eq!(x.len(), n * ld, "q_mul_rows: X has {} entries, expected {n}·{ld}", x.len());
+        w.resize(ld, 0.0);
+        dispatch(|| {
+            let qr = self.qr.as_slice();
+            for k in (0..self.rank).rev() {
+                let t = self.tau[k];
+                if t == 0.0 {
+                    continue;
+                }
+                let v = &qr[k * n + k + 1..(k + 1) * n];
+                // w = Xₖ + Σ_{i>k} v_i X_i, then X_k −= τ w, X_i −= τ v_i w.
+                w.copy_from_slice(&x[k * ld..(k + 1) * ld]);
+                for (i, &vi) in v.iter().enumerate() {
+                    if vi != 0.0 {
+                        let r = k + 1 + i;
+                        axpy(vi, &x[r * ld..(r + 1) * ld], w);
+                    }
+                }
+                axpy(-t, w, &mut x[k * ld..(k + 1) * ld]);
+                for (i, &vi) in v.iter().enumerate() {
+                    if vi != 0.0 {
+                        let r = k + 1 + i;
+                        axpy(-t * vi, w, &mut x[r * ld..(r + 1) * ld]);
+                    }
+                }
+            }
+        })
     }
 
     /// Minimum-norm `x` with `A x = b` in the least-squares sense (rows of `A` beyond the rank
@@ -239,25 +281,6 @@ impl KernelQr {
     }
 }
 
-#[inline]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    // Four partial sums (vectorizes; the order differs from a plain loop only by rounding).
-    let n = a.len().min(b.len());
-    let (a, b) = (&a[..n], &b[..n]);
-    let mut s = [0.0f64; 4];
-    let mut ca = a.chunks_exact(4);
-    let mut cb = b.chunks_exact(4);
-    for (x, y) in (&mut ca).zip(&mut cb) {
-        for l in 0..4 {
-            s[l] += x[l] * y[l];
-        }
-    }
-    let mut t = (s[0] + s[2]) + (s[1] + s[3]);
-    for (x, y) in ca.remainder().iter().zip(cb.remainder()) {
-        t += x * y;
-    }
-    t
-}
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -292,6 +315,12 @@ mod tests {
         let mut qf = vec![];
         qr.q_columns(0, &mut qf);
         let qm = DMatrix::from_column_slice(5, 5, &qf);
+        // Q applied to a row-major block equals the explicit product.
+        let xb: Vec<f64> = (0..15).map(|i| (i as f64 * 0.9).sin()).collect();
+        let mut yb = xb.clone();
+        qr.q_mul_rows(&mut yb, 3, &mut vec![]);
+        let prod = &qm * DMatrix::from_row_slice(5, 3, &xb);
+        assert!((DMatrix::from_row_slice(5, 3, &yb) - prod).abs().max() < 1e-14);
         assert!((qm.transpose() * &qm - DMatrix::identity(5, 5)).abs().max() < 1e-12);
         assert!((qm.columns(2, 3) - &k).abs().max() < 1e-14);
         let mut y = [0.0; 5];
