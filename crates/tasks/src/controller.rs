@@ -462,9 +462,8 @@ impl Controller {
                         }
                     }
                     let row = lvl.row_mut(i);
-                    row.fill(0.0);
-                    let shift = fmap.accumulate(nz, row);
-                    if norm(row) <= 1e-10 * fscale {
+                    let (shift, n2) = fmap.write_row(nz, row);
+                    if n2.sqrt() <= 1e-10 * fscale {
                         row.fill(0.0);
                     }
                     set_bounds(&mut lvl, i, r.lo[ir] - shift, r.hi[ir] - shift);
@@ -509,12 +508,11 @@ impl Controller {
                             }
                         }
                         let row = lvl.row_mut(i);
-                        row.fill(0.0);
-                        let shift = map.accumulate(nz, row);
+                        let (shift, n2) = map.write_row(nz, row);
                         // A row that the map sends to (numerically) zero — e.g. a task direction
                         // fixed by a contact, which the reduced variables cannot move — is exactly
                         // zero: rounding noise must not become a constraint direction when frozen.
-                        if norm(row) <= 1e-10 * rn2.sqrt() * map_scale {
+                        if n2.sqrt() <= 1e-10 * rn2.sqrt() * map_scale {
                             row.fill(0.0);
                         }
                         set_bounds(&mut lvl, i, te.rows.lo[r] - shift, te.rows.hi[r] - shift);

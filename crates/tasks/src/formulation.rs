@@ -103,25 +103,36 @@ pub(crate) enum RowMap<'a> {
 }
 
 impl RowMap<'_> {
-    /// `out += Σ_c w_c M[c, :]` for the nonzeros `(c, w_c)` of a row over `y`; returns the shift
-    /// `Σ_c w_c y0[c]`.
+    /// Writes `out = Σ_c w_c M[c, :]` (all `n` entries) for the nonzeros `(c, w_c)` of a row over
+    /// `y`; returns the shift `Σ_c w_c y0[c]` and `‖out‖²`.
     #[inline]
-    pub(crate) fn accumulate(&self, nz: &[(usize, f64)], out: &mut [f64]) -> f64 {
+    pub(crate) fn write_row(&self, nz: &[(usize, f64)], out: &mut [f64]) -> (f64, f64) {
         match *self {
             RowMap::Select(off) => {
+                out.fill(0.0);
+                let mut n2 = 0.0;
                 for &(c, w) in nz {
-                    out[off + c] += w;
+                    out[off + c] = w;
+                    n2 += w * w;
                 }
-                0.0
+                (0.0, n2)
             }
             RowMap::Dense { m, width, y0, .. } => {
-                let mut shift = 0.0;
-                let dst = &mut out[..width];
-                for &(c, w) in nz {
+                let (dst, rest) = out.split_at_mut(width);
+                rest.fill(0.0);
+                let Some((&(c0, w0), tail)) = nz.split_first() else {
+                    dst.fill(0.0);
+                    return (0.0, 0.0);
+                };
+                let mut shift = w0 * y0[c0];
+                for (d, v) in dst.iter_mut().zip(&m[c0 * width..(c0 + 1) * width]) {
+                    *d = w0 * v;
+                }
+                for &(c, w) in tail {
                     shift += w * y0[c];
                     axpy(w, &m[c * width..(c + 1) * width], dst);
                 }
-                shift
+                (shift, dot(dst, dst))
             }
         }
     }
@@ -134,8 +145,21 @@ impl RowMap<'_> {
     }
 }
 
+/// `max |x_i|` (four independent running maxima, so the loop vectorizes; NaN-free input).
 fn amax(x: &[f64]) -> f64 {
-    x.iter().fold(0.0f64, |a, v| a.max(v.abs()))
+    let mut m = [0.0f64; 4];
+    let mut c = x.chunks_exact(4);
+    for q in &mut c {
+        for l in 0..4 {
+            let a = q[l].abs();
+            m[l] = if a > m[l] { a } else { m[l] };
+        }
+    }
+    let mut r = m[0].max(m[1]).max(m[2].max(m[3]));
+    for v in c.remainder() {
+        r = r.max(v.abs());
+    }
+    r
 }
 
 /// The per-tick structured factors of the maps and their workspace (allocation-free once the
@@ -571,8 +595,7 @@ impl Formulator {
         let fill = |dst: &mut DMatrix<f64>, map: RowMap<'_>, dst0: &mut DVector<f64>| {
             let mut row = vec![0.0; n];
             for i in 0..dst.nrows() {
-                row.fill(0.0);
-                dst0[i] = map.accumulate(&[(i, 1.0)], &mut row);
+                dst0[i] = map.write_row(&[(i, 1.0)], &mut row).0;
                 for (c, v) in row.iter().enumerate() {
                     dst[(i, c)] = *v;
                 }

@@ -2,7 +2,7 @@
 //! the kernel of `A` (from the QR of `Aᵀ`), and the minimum-norm solution of a consistent
 //! `A x = b`. Used for `V = ker(J_c B)` and `K = ker(S̄ J_fᵀ)` (digest §D2.10), allocation-free once
 //! sized.
-use crate::simd::{axpy_lanes as axpy, dispatch, dot_lanes as dot};
+use crate::simd::{axpy_lanes as axpy, dot_lanes as dot, multiversion};
 use nalgebra::{DMatrix, DVector};
 
 /// QR of `Aᵀ` (`n × m` for `A` of size `m × n`): `Aᵀ Π = Q R`.
@@ -58,7 +58,7 @@ impl KernelQr {
     }
 
     fn factor_in_place(&mut self, rel_tol: f64) {
-        dispatch(|| self.factor_kernel(rel_tol))
+        factor_mv(self, rel_tol)
     }
 
     #[inline(always)]
@@ -133,7 +133,7 @@ impl KernelQr {
 
     /// `x ← Q x` (`transpose = false`) or `x ← Qᵀ x`: the reflectors applied in reverse or forward order.
     fn apply_reflectors(&self, x: &mut [f64], transpose: bool) {
-        dispatch(|| self.reflectors_kernel(x, transpose))
+        reflectors_mv(self, x, transpose)
     }
 
     #[inline(always)]
@@ -183,7 +183,7 @@ impl KernelQr {
     /// `from = rank` gives the kernel basis of [`kernel`](Self::kernel), `from = 0` all of `Q`.
     /// Each column applies only the reflectors that can touch it (`H_k e_j = e_j` for `j < k`).
     pub fn q_columns(&self, from: usize, out: &mut Vec<f64>) {
-        dispatch(|| self.q_columns_kernel(from, out))
+        q_columns_mv(self, from, out)
     }
 
     #[inline(always)]
@@ -217,7 +217,13 @@ impl KernelQr {
         let n = self.qr.nrows();
         assert_eq!(x.len(), n * ld, "q_mul_rows: X has {} entries, expected {n}·{ld}", x.len());
         w.resize(ld, 0.0);
-        dispatch(|| {
+        q_mul_rows_mv(self, x, ld, w)
+    }
+
+    #[inline(always)]
+    fn q_mul_rows_kernel(&self, x: &mut [f64], ld: usize, w: &mut [f64]) {
+        let n = self.qr.nrows();
+        {
             let qr = self.qr.as_slice();
             for k in (0..self.rank).rev() {
                 let t = self.tau[k];
@@ -241,7 +247,7 @@ impl KernelQr {
                     }
                 }
             }
-        })
+        }
     }
 
     /// Minimum-norm `x` with `A x = b` in the least-squares sense (rows of `A` beyond the rank
@@ -280,6 +286,11 @@ impl KernelQr {
         self.apply_reflectors(x, true)
     }
 }
+
+multiversion!(fn factor_mv / factor_avx2(q: &mut KernelQr, rel_tol: f64) = KernelQr::factor_kernel);
+multiversion!(fn reflectors_mv / reflectors_avx2(q: &KernelQr, x: &mut [f64], transpose: bool) = KernelQr::reflectors_kernel);
+multiversion!(fn q_columns_mv / q_columns_avx2(q: &KernelQr, from: usize, out: &mut Vec<f64>) = KernelQr::q_columns_kernel);
+multiversion!(fn q_mul_rows_mv / q_mul_rows_avx2(q: &KernelQr, x: &mut [f64], ld: usize, w: &mut [f64]) = KernelQr::q_mul_rows_kernel);
 
 #[cfg(test)]
 mod tests {
@@ -320,7 +331,7 @@ mod tests {
         let mut yb = xb.clone();
         qr.q_mul_rows(&mut yb, 3, &mut vec![]);
         let prod = &qm * DMatrix::from_row_slice(5, 3, &xb);
-        assert!((DMatrix::from_row_slice(5, 3, &yb) - prod).abs().max() < 1e-14);
+        assert!((DMatrix::from_row_slice(5, 3, &yb) - &prod).abs().max() < 1e-14);
         assert!((qm.transpose() * &qm - DMatrix::identity(5, 5)).abs().max() < 1e-12);
         assert!((qm.columns(2, 3) - &k).abs().max() < 1e-14);
         let mut y = [0.0; 5];

@@ -3,7 +3,7 @@
 
 #[cfg(target_arch = "x86_64")]
 #[inline]
-fn avx2() -> bool {
+pub(crate) fn avx2() -> bool {
     use std::sync::atomic::{AtomicU8, Ordering};
     static STATE: AtomicU8 = AtomicU8::new(0);
     match STATE.load(Ordering::Relaxed) {
@@ -18,24 +18,27 @@ fn avx2() -> bool {
     }
 }
 
-/// Runs `f` compiled for AVX2 + FMA when the CPU has them (the closure and what it inlines are
-/// code-generated in that context), else as is: for whole loops of short dots and axpys, where a
-/// call per kernel would cost more than the kernel.
-#[inline(always)]
-pub(crate) fn dispatch<R>(f: impl FnOnce() -> R) -> R {
-    #[cfg(target_arch = "x86_64")]
-    if avx2() {
-        // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
-        return unsafe { run_avx2(f) };
-    }
-    f()
+/// Declares `$avx` (compiled for AVX2 + FMA) and `$base` wrappers around an `#[inline(always)]`
+/// kernel, and a dispatching `$name` that picks one at run time: whole loops of short dots and
+/// axpys get vector code without a call per kernel.
+macro_rules! multiversion {
+    ($vis:vis fn $name:ident / $avx:ident ( $($arg:ident : $ty:ty),* ) $(-> $ret:ty)? = $kernel:path) => {
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx2,fma")]
+        unsafe fn $avx($($arg: $ty),*) $(-> $ret)? {
+            $kernel($($arg),*)
+        }
+        $vis fn $name($($arg: $ty),*) $(-> $ret)? {
+            #[cfg(target_arch = "x86_64")]
+            if $crate::simd::avx2() {
+                // SAFETY: the CPU supports AVX2 and FMA (checked at run time).
+                return unsafe { $avx($($arg),*) };
+            }
+            $kernel($($arg),*)
+        }
+    };
 }
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn run_avx2<R>(f: impl FnOnce() -> R) -> R {
-    f()
-}
+pub(crate) use multiversion;
 
 /// Eight independent partial sums (the compiler keeps them in vector lanes).
 #[inline(always)]
