@@ -413,8 +413,8 @@ impl Controller {
                     // M q̈ − Sᵀτ − J_fᵀ f = −b
                     for r in 0..nv {
                         let row = lvl.row_mut(i);
-                        for (j, x) in row[..nv].iter_mut().enumerate() {
-                            *x = self.data.M[(r, j)];
+                        for (x, col) in row[..nv].iter_mut().zip(self.data.M.as_slice().chunks_exact(nv)) {
+                            *x = col[r];
                         }
                         row[nv..].fill(0.0);
                         if r >= nv - na {
@@ -429,8 +429,8 @@ impl Controller {
                     // C q̈ = −d
                     for r in 0..mc {
                         let row = lvl.row_mut(i);
-                        for (j, x) in row[..nv].iter_mut().enumerate() {
-                            *x = self.c[(r, j)];
+                        for (x, col) in row[..nv].iter_mut().zip(self.c.as_slice().chunks_exact(mc)) {
+                            *x = col[r];
                         }
                         row[nv..].fill(0.0);
                         set_bounds(&mut lvl, i, -self.d[r], -self.d[r]);
