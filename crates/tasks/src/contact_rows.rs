@@ -34,6 +34,9 @@ pub struct ContactRows {
     /// The frame's support dofs (the only nonzero columns of its Jacobian) and point offsets.
     cols: Vec<usize>,
     offs: Vec<Vector3<f64>>,
+    /// `(cos, sin)` of the pyramid's generator angles and this tick's facet normals.
+    trig: Vec<(f64, f64)>,
+    facets: Vec<Vector3<f64>>,
 }
 
 impl ContactRows {
@@ -103,6 +106,25 @@ impl ContactRows {
                 }
             }
         }
+        // Friction facets (the same for every point of the contact): generator angles cached.
+        self.facets.clear();
+        if let (false, Friction::Pyramid { mu, generators: g }) = (contact.sliding, contact.friction) {
+            if self.trig.len() != g + 1 {
+                self.trig.clear();
+                self.trig.extend((0..=g).map(|j| {
+                    let th = std::f64::consts::TAU * (j as f64) / (g as f64);
+                    (th.cos(), th.sin())
+                }));
+            }
+            let generator = |j: usize| {
+                let (c, s) = self.trig[j];
+                (t1 * c + t2 * s) * mu + n
+            };
+            for j in 0..g {
+                let facet = generator(j).cross(&generator(j + 1)).normalize();
+                self.facets.push(facet);
+            }
+        }
         // Force rows.
         let per = contact.force_rows() / np;
         resize(&mut self.af, per * np, 3 * np);
@@ -131,13 +153,9 @@ impl ContactRows {
                     self.lo[row0 + j] = 0.0;
                     self.hi[row0 + j] = 0.0;
                 }
-            } else if let Friction::Pyramid { mu, generators: g } = contact.friction {
-                let generator = |j: usize| {
-                    let th = std::f64::consts::TAU * (j as f64) / (g as f64);
-                    (t1 * th.cos() + t2 * th.sin()) * mu + n
-                };
+            } else if let Friction::Pyramid { generators: g, .. } = contact.friction {
                 for j in 0..g {
-                    let facet = generator(j).cross(&generator(j + 1)).normalize();
+                    let facet = self.facets[j];
                     for a in 0..3 {
                         self.af[(row0 + 1 + j, 3 * k + a)] = facet[a];
                     }
