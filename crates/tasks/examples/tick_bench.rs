@@ -124,6 +124,9 @@ fn armchair(m: &Arc<Model>, form: Formulation) -> (Controller, Vec<f64>) {
 }
 
 struct Run {
+    /// Ticks that rebuild the hierarchy: the first one and the one pushing the gaze (µs).
+    first: f64,
+    change: Option<f64>,
     total: Vec<f64>,
     phases: Vec<[f64; 7]>,
     allocs: u64,
@@ -138,7 +141,7 @@ fn run(m: &Arc<Model>, mut ctrl: Controller, mut q: Vec<f64>, warm: usize, ticks
     let mut v = vec![0.0; nv];
     let mut q2 = vec![0.0; m.nq];
     let mut dq = vec![0.0; nv];
-    let mut r = Run { total: Vec::with_capacity(ticks), phases: Vec::with_capacity(ticks), allocs: 0, ticks, n: 0, iters: Vec::with_capacity(ticks) };
+    let mut r = Run { first: 0.0, change: None, total: Vec::with_capacity(ticks), phases: Vec::with_capacity(ticks), allocs: 0, ticks, n: 0, iters: Vec::with_capacity(ticks) };
     for k in 0..warm + ticks {
         if Some(k) == gaze_at {
             ctrl.push_task(Box::new(Gaze::following("gaze", "head_camera", "r_gripper", Gains::critical(12.0))), 4).unwrap();
@@ -146,6 +149,12 @@ fn run(m: &Arc<Model>, mut ctrl: Controller, mut q: Vec<f64>, warm: usize, ticks
         let a0 = allocs();
         let o = ctrl.solve(&q, &v, k as f64 * dt).expect("solve");
         let a1 = allocs();
+        if k == 0 {
+            r.first = o.timings.total_us;
+        }
+        if Some(k) == gaze_at {
+            r.change = Some(o.timings.total_us);
+        }
         for i in 0..nv {
             v[i] += o.qdd[i] * dt;
             dq[i] = v[i] * dt;
@@ -204,7 +213,7 @@ fn main() {
             let mut it = r.iters.clone();
             it.sort_unstable();
             println!(
-                "{stack:<9} {:<8} n = {:>2}  tick median {:>6.1} µs  p99 {:>6.1}  max {:>7.1}  | medians: rbd {:.1} contacts {:.1} maps {:.1} tasks {:.1} assembly {:.1} (formulation {:.1}) solve {:.1}  | iters median {} max {}  | allocs/tick {:.1}",
+                "{stack:<9} {:<8} n = {:>2}  tick median {:>6.1} µs  p99 {:>6.1}  max {:>7.1}  | medians: rbd {:.1} contacts {:.1} maps {:.1} tasks {:.1} assembly {:.1} (formulation {:.1}) solve {:.1}  | iters median {} max {}  | allocs/tick {:.1}  | first tick {:.0} µs{}",
                 format!("{form:?}"),
                 r.n,
                 s[s.len() / 2],
@@ -213,7 +222,9 @@ fn main() {
                 ph[0], ph[1], ph[2], ph[3], ph[4], ph[5], ph[6],
                 it[it.len() / 2],
                 it[it.len() - 1],
-                r.allocs as f64 / r.ticks as f64
+                r.allocs as f64 / r.ticks as f64,
+                r.first,
+                r.change.map(|c| format!(", gaze-push tick {c:.0} µs")).unwrap_or_default()
             );
         }
     }
