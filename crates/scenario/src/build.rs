@@ -2,11 +2,12 @@
 //! and tasks. Unknown frames and joints are reported at the line that names them.
 use crate::error::ScenarioError;
 use crate::spec::{ContactSpec, Scenario, TaskSpec};
-use nalgebra::{Matrix3, Rotation3, Vector2, Vector3};
-use osid_rbd::{Data, Model, SE3, UrdfOptions};
+use nalgebra::{DVector, Matrix3, Rotation3, Vector2, Vector3};
+use osid_rbd::spatial::{exp3, log3};
+use osid_rbd::{Data, Model, Motion, SE3, UrdfOptions};
 use osid_sim::Scene;
 use osid_tasks::tasks::*;
-use osid_tasks::{Contact, Friction, Gains, Task};
+use osid_tasks::{Contact, Friction, Gains, Reference, Sample, Se3Sample, Task, min_jerk};
 
 pub fn load_model(sc: &Scenario) -> Result<Model, ScenarioError> {
     let r = &sc.spec.robot;
@@ -138,6 +139,37 @@ pub fn contact(sc: &Scenario, model: &Model, c: &ContactSpec) -> Result<Contact,
     Ok(ct)
 }
 
+/// A minimum-jerk path from `from` to `to` over `[t0, t0 + duration]`: the position along the
+/// straight line, the orientation along the geodesic `R(s) = exp(s w) R₀`, `w = log(R₁ R₀ᵀ)`
+/// (world axes, so `ω = ṡ w` and `ω̇ = s̈ w`, the convention of the SE3 task's error
+/// `log(R R*ᵀ)`). The reference velocity and acceleration are zero at both ends.
+pub fn min_jerk_pose(from: SE3, to: SE3, t0: f64, duration: f64) -> Reference<Se3Sample> {
+    let d = to.translation - from.translation;
+    let w = log3(&(to.rotation * from.rotation.transpose()));
+    Reference::Function(std::sync::Arc::new(move |t| {
+        let (s, ds, dds) = min_jerk(t, t0, duration);
+        let rot = if s >= 1.0 { to.rotation } else { exp3(&(w * s)) * from.rotation };
+        Se3Sample {
+            pos: SE3::new(rot, from.translation + d * s),
+            vel: Motion::new(d * ds, w * ds),
+            acc: Motion::new(d * dds, w * dds),
+        }
+    }))
+}
+
+/// A minimum-jerk line from `from` to `to` over `[t0, t0 + duration]` (e.g. a CoM target).
+pub fn min_jerk_point(from: Vector3<f64>, to: Vector3<f64>, t0: f64, duration: f64) -> Reference<Sample> {
+    let d = to - from;
+    Reference::Function(std::sync::Arc::new(move |t| {
+        let (s, ds, dds) = min_jerk(t, t0, duration);
+        Sample {
+            pos: DVector::from_column_slice((from + d * s).as_slice()),
+            vel: DVector::from_column_slice((d * ds).as_slice()),
+            acc: DVector::from_column_slice((d * dds).as_slice()),
+        }
+    }))
+}
+
 fn gains(t: &TaskSpec, default_kp: f64) -> Gains {
     let kp = t.kp.unwrap_or(default_kp);
     match t.kd {
@@ -180,10 +212,11 @@ pub fn task(sc: &Scenario, model: &Model, data: &mut Data, q: &[f64], t: &TaskSp
                 }
             }
             let task = Se3::new(name, t.frame.as_ref().map(|f| f.get_ref().as_str()).unwrap_or(""), SE3::new(rot, pos), gains(t, 10.0)).with_mask(mask);
-            // With `duration`: a minimum-jerk line from the current position, so the task's
-            // reference acceleration starts at zero (no force step when the task is added).
+            // With `duration`: a minimum-jerk path from the current pose (position along a line,
+            // orientation along the geodesic), so the task's reference starts at the frame's pose
+            // with zero velocity and acceleration (no force step when the task is added).
             match t.duration {
-                Some(d) if d > 0.0 => Box::new(task.with_min_jerk(omf.translation, now, d)),
+                Some(d) if d > 0.0 => Box::new(task.with_reference(min_jerk_pose(omf, SE3::new(rot, pos), now, d))),
                 _ => Box::new(task),
             }
         }
@@ -229,7 +262,12 @@ pub fn task(sc: &Scenario, model: &Model, data: &mut Data, q: &[f64], t: &TaskSp
                 _ => return Err(sc.err_at(&t.kind, "a gaze task needs `point` or `follow`")),
             }
         }
-        "joint_position_limits" => Box::new(JointPositionLimits::new(name)),
+        "joint_position_limits" => {
+            let mut l = JointPositionLimits::new(name);
+            l.margin = t.margin.unwrap_or(0.0);
+            l.preview = t.preview;
+            Box::new(l)
+        }
         "joint_velocity_limits" => Box::new(JointVelocityLimits::new(name)),
         "torque_limits" => Box::new(TorqueLimits::new(name)),
         "torque_regularization" => Box::new(TorqueRegularization::new(name)),

@@ -109,6 +109,23 @@ pub fn inside(poly: &[[f64; 3]], p: [f64; 2], margin: f64) -> bool {
     })
 }
 
+/// Signed margin of `p` (x, y) inside the convex polygon `poly` (counter-clockwise): the smallest
+/// signed distance to the lines of its edges, positive inside, negative outside (then its
+/// magnitude is at most the distance to the polygon). `-inf` for fewer than 3 vertices.
+pub fn signed_margin(poly: &[[f64; 3]], p: [f64; 2]) -> f64 {
+    if poly.len() < 3 {
+        return f64::NEG_INFINITY;
+    }
+    let mut m = f64::INFINITY;
+    for i in 0..poly.len() {
+        let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);
+        let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
+        let l = (ex * ex + ey * ey).sqrt().max(1e-12);
+        m = m.min((ex * (p[1] - a[1]) - ey * (p[0] - a[0])) / l);
+    }
+    m
+}
+
 pub fn heightfield_triangles(heights: &[Vec<f64>], size: (f64, f64)) -> cap::Shape {
     let ny = heights.len();
     let nx = heights.first().map(|r| r.len()).unwrap_or(0);
@@ -159,6 +176,19 @@ mod tests {
         // Counter-clockwise: positive area.
         let a: f64 = (0..h.len()).map(|i| h[i][0] * h[(i + 1) % h.len()][1] - h[(i + 1) % h.len()][0] * h[i][1]).sum();
         assert!((0.5 * a - 0.2 * 0.3).abs() < 1e-12, "{a}");
+    }
+    #[test]
+    fn signed_margin_inside_and_outside() {
+        let sq = support_polygon(&[
+            Vector3::new(-0.1, -0.1, 0.0),
+            Vector3::new(0.1, -0.1, 0.0),
+            Vector3::new(0.1, 0.1, 0.0),
+            Vector3::new(-0.1, 0.1, 0.0),
+        ]);
+        assert!((signed_margin(&sq, [0.0, 0.0]) - 0.1).abs() < 1e-12);
+        assert!((signed_margin(&sq, [0.07, 0.0]) - 0.03).abs() < 1e-12);
+        assert!((signed_margin(&sq, [-0.15, 0.0]) + 0.05).abs() < 1e-12);
+        assert_eq!(signed_margin(&sq[..2], [0.0, 0.0]), f64::NEG_INFINITY);
     }
     #[test]
     fn capture_point_at_rest_is_the_com() {

@@ -4,7 +4,7 @@
 use crate::build;
 use crate::error::ScenarioError;
 use crate::metrics;
-use crate::spec::{Scenario, StepSpec, TaskSpec};
+use crate::spec::{FinalFrameCheck, Scenario, StepSpec, TaskSpec};
 use nalgebra::Vector3;
 use osid_capture as cap;
 use osid_rbd::{FrameKind, Model, Shape};
@@ -93,6 +93,23 @@ pub struct RunSummary {
     pub max_limit_violation: f64,
     /// Simulator contacts by frame on the last tick (vertical force, N).
     pub final_contact_fz: BTreeMap<String, f64>,
+    /// Controller vertical force per active contact on the last tick (N).
+    pub final_controller_fz: BTreeMap<String, f64>,
+    /// With `[checks.load_sharing]`: each considered contact's share of the weight at the end
+    /// (simulator vertical force on its body, averaged over the check's window, / m·g).
+    pub load_share: BTreeMap<String, f64>,
+    /// With `[checks.com_in_support]`: the smallest margin of the CoM's ground projection inside
+    /// the support polygon over the run (m, negative = outside), and when it first went below the
+    /// check's margin.
+    pub min_com_support_margin: Option<f64>,
+    pub com_left_support_at: Option<f64>,
+    /// With `[[checks.final_frame]]`: each frame's final world position and the simulator's
+    /// vertical contact force on its body (N).
+    pub final_frames: BTreeMap<String, ([f64; 3], f64)>,
+    /// Largest simulator contact force on a body that is no declared contact's body (N), with
+    /// that body's joint name and the time (`max_unplanned_force` check).
+    pub max_unplanned_force: f64,
+    pub unplanned_contact: Option<(String, f64)>,
     pub log: Option<cap::RecordStats>,
     pub dropped_frames: u64,
 }
@@ -121,6 +138,27 @@ impl RunSummary {
         if !self.final_contact_fz.is_empty() {
             let parts: Vec<_> = self.final_contact_fz.iter().map(|(k, v)| format!("{k} {v:.1} N")).collect();
             s += &format!("  final contact forces (simulator): {}\n", parts.join(", "));
+        }
+        if !self.final_controller_fz.is_empty() {
+            let parts: Vec<_> = self.final_controller_fz.iter().map(|(k, v)| format!("{k} {v:.1} N")).collect();
+            s += &format!("  final contact forces (controller): {}\n", parts.join(", "));
+        }
+        if !self.load_share.is_empty() {
+            let parts: Vec<_> = self.load_share.iter().map(|(k, v)| format!("{k} {:.1} %", v * 100.0)).collect();
+            s += &format!("  final weight shares (simulator): {}\n", parts.join(", "));
+        }
+        for (k, (p, fz)) in &self.final_frames {
+            s += &format!("  final {k}: ({:.4}, {:.4}, {:.4}) m, contact force {fz:.1} N\n", p[0], p[1], p[2]);
+        }
+        if let Some((b, t)) = &self.unplanned_contact {
+            s += &format!("  largest unplanned contact: {:.1} N on {b} at t = {t:.3} s\n", self.max_unplanned_force);
+        }
+        if let Some(m) = self.min_com_support_margin {
+            s += &format!("  CoM support margin: min {:.1} mm", m * 1e3);
+            match self.com_left_support_at {
+                Some(t) => s += &format!(", left the support polygon at t = {t:.3} s\n"),
+                None => s += "\n",
+            }
         }
         for c in &self.checks {
             s += &format!("  check {:<28} {}  {}\n", c.name, if c.passed { "ok  " } else { "FAIL" }, c.detail);
@@ -176,6 +214,37 @@ pub struct Session {
     base_height0: f64,
     /// For `when = { contact = ... }`: frames currently touching (simulator).
     touching: Vec<(usize, f64)>, // (joint, fz)
+    /// Gaze targets moving along minimum-jerk lines.
+    gaze_lines: Vec<GazeLine>,
+    /// `[[checks.final_frame]]` with resolved frame ids.
+    final_frames: Vec<(FinalFrameCheck, usize)>,
+    /// `[checks.load_sharing]`: (contact name, frame id) and a ring buffer of the last ticks'
+    /// simulator vertical forces (row-major, one row per tick).
+    share_contacts: Vec<(String, usize)>,
+    share_ring: Vec<f64>,
+    share_rows: usize,
+    share_next: usize,
+    share_filled: usize,
+    /// `[checks.com_in_support]`: contact names (empty = all active) and a reused polygon.
+    support_contacts: Option<(Vec<String>, f64)>,
+    support_poly: Vec<[f64; 3]>,
+    support_pts: Vec<Vector3<f64>>,
+    /// Joints (bodies) of the declared contact frames, and a reused per-body force sum.
+    declared_joints: Vec<usize>,
+    body_force: Vec<(usize, Vector3<f64>)>,
+}
+
+/// A gaze target turning about the camera position `eye`, from the optical axis `axis` by the
+/// rotation vector `turn` (minimum-jerk over `[t0, t0 + d]`), at distance `dist`; at the end it
+/// is the requested point.
+struct GazeLine {
+    task: String,
+    eye: Vector3<f64>,
+    axis: Vector3<f64>,
+    turn: Vector3<f64>,
+    dist: f64,
+    t0: f64,
+    d: f64,
 }
 
 impl Session {
@@ -229,7 +298,8 @@ impl Session {
                 Plant::Native(Box::new(sim))
             }
             ("torque", "rapier") => {
-                let mut sim = RapierSim::new(model.clone(), &scene, RapierOptions { dt, ..Default::default() })?;
+                let mut sim =
+                    RapierSim::new(model.clone(), &scene, RapierOptions { dt, substeps: sc.spec.sim.substeps.max(1), ..Default::default() })?;
                 sim.set_state(&q0, &v0)?;
                 Plant::Rapier(Box::new(sim))
             }
@@ -263,6 +333,32 @@ impl Session {
         }
         let contact_frames: Vec<(String, usize)> =
             sc.spec.contacts.iter().map(|c| (c.frame.get_ref().clone(), model.frame_id(c.frame.get_ref()).unwrap_or(0))).collect();
+        let mut final_frames = vec![];
+        for f in &checks.final_frame {
+            final_frames.push((f.clone(), build::frame_id(&sc, &model, &f.frame)?));
+        }
+        let mut share_contacts = vec![];
+        let mut share_rows = 0;
+        if let Some(ls) = &checks.load_sharing {
+            let ls = ls.get_ref();
+            for c in &sc.spec.contacts {
+                if ls.contacts.is_empty() || ls.contacts.iter().any(|n| n.get_ref() == c.name.get_ref()) {
+                    share_contacts.push((c.name.get_ref().clone(), build::frame_id(&sc, &model, &c.frame)?));
+                }
+            }
+            share_rows = ((ls.window / dt).round() as usize).max(1);
+        }
+        let mut declared_joints: Vec<usize> = vec![];
+        for c in &sc.spec.contacts {
+            let j = model.frames[build::frame_id(&sc, &model, &c.frame)?].parent_joint;
+            if !declared_joints.contains(&j) {
+                declared_joints.push(j);
+            }
+        }
+        let support_contacts = checks
+            .com_in_support
+            .as_ref()
+            .map(|cs| (cs.get_ref().contacts.iter().map(|n| n.get_ref().clone()).collect::<Vec<_>>(), cs.get_ref().margin));
         let recorder = match &options.out {
             Some(path) => {
                 let layout = layout(&sc, &model, &scene, &body_frames, dt);
@@ -313,6 +409,18 @@ impl Session {
             ended: false,
             base_height0,
             touching: vec![],
+            gaze_lines: vec![],
+            final_frames,
+            share_ring: vec![0.0; share_rows * share_contacts.len()],
+            share_contacts,
+            share_rows,
+            share_next: 0,
+            share_filled: 0,
+            support_contacts,
+            support_poly: Vec::with_capacity(64),
+            support_pts: Vec::with_capacity(64),
+            declared_joints,
+            body_force: Vec::with_capacity(16),
         };
         for (n, _) in s.always_frames.clone() {
             s.in_contact_everywhere.insert(n, 0);
@@ -382,6 +490,7 @@ impl Session {
         if self.ended {
             return Ok(false);
         }
+        self.update_gaze_lines()?;
         let t = self.t;
         let out = match self.ctrl.solve(&self.q, &self.v, t) {
             Ok(o) => o,
@@ -565,10 +674,17 @@ impl Session {
         let sc = self.scenario.clone();
         for r in &st.remove_task {
             self.ctrl.remove_task(r.get_ref())?;
+            self.gaze_lines.retain(|g| &g.task != r.get_ref());
             self.event(cap::EventKind::TaskRemoved, r.get_ref(), "")?;
         }
         for t in &st.add_task {
             push(&sc, &self.model.clone(), &mut self.data, &mut self.ctrl, &self.q.clone(), t, self.t)?;
+            if t.kind.get_ref() == "gaze"
+                && let (Some(p), Some(d)) = (t.point, t.duration)
+            {
+                let cam = t.frame.as_ref().map(|f| f.get_ref().clone()).unwrap_or_default();
+                self.start_gaze_line(t.name.get_ref(), &cam, Vector3::from(p), d)?;
+            }
             self.event(cap::EventKind::TaskAdded, t.name.get_ref(), t.kind.get_ref())?;
         }
         for tg in &st.set_target {
@@ -599,9 +715,17 @@ impl Session {
         let name = tg.task.get_ref().clone();
         let model = self.model.clone();
         osid_rbd::forward_kinematics(&model, &mut self.data, &self.q)?;
+        osid_rbd::update_frame_placements(&model, &mut self.data);
+        self.gaze_lines.retain(|g| g.task != name);
+        let duration = tg.duration.as_ref().map(|d| *d.get_ref());
+        let now = self.t;
+        let mut gaze_line: Option<(String, Vector3<f64>, f64)> = None;
         let task = self.ctrl.task_mut(&name)?;
         let any = task.as_any_mut().ok_or_else(|| sc.err_at(&tg.task, format!("task `{name}` has no settable target")))?;
         use osid_tasks::tasks::*;
+        if duration.is_some() && any.downcast_mut::<Se3>().is_none() && any.downcast_mut::<Gaze>().is_none() && any.downcast_mut::<Com>().is_none() {
+            return Err(sc.err_at(&tg.task, format!("set_target: `duration` applies to se3, gaze and com tasks, not to `{name}`")));
+        }
         if let Some(se3) = any.downcast_mut::<Se3>() {
             let f = model.frame_id(se3.frame())?;
             let omf = osid_rbd::frame_placement(&model, &self.data, f);
@@ -612,10 +736,17 @@ impl Session {
                 _ => cur.translation,
             };
             let rot = tg.rpy.map(build::rpy_matrix).unwrap_or(cur.rotation);
-            se3.set_target(osid_rbd::SE3::new(rot, pos));
+            let goal = osid_rbd::SE3::new(rot, pos);
+            se3.set_target(goal);
+            if let Some(d) = duration {
+                se3.reference = build::min_jerk_pose(omf, goal, now, d);
+            }
         } else if let Some(g) = any.downcast_mut::<Gaze>() {
             if let Some(p) = tg.point {
-                g.set_target_point(Vector3::from(p));
+                match duration {
+                    Some(d) => gaze_line = Some((g.camera_frame().to_string(), Vector3::from(p), d)),
+                    None => g.set_target_point(Vector3::from(p)),
+                }
             } else if let Some(f) = &tg.follow {
                 let gains = g.gains;
                 let cam = g.camera_frame().to_string();
@@ -629,16 +760,66 @@ impl Session {
                 (None, Some(o)) => c0 + Vector3::from(o),
                 _ => c0,
             };
-            c.set_target(p);
+            match duration {
+                Some(d) => c.reference = build::min_jerk_point(c0, p, now, d),
+                None => c.set_target(p),
+            }
         } else {
             return Err(sc.err_at(&tg.task, format!("task `{name}` has no settable target")));
         }
+        if let Some((cam, p, d)) = gaze_line {
+            self.start_gaze_line(&name, &cam, p, d)?;
+        }
         self.event(cap::EventKind::Phase, &format!("target {name}"), "")
+    }
+
+    /// Starts turning gaze `task` towards `to`: the target point starts on the optical axis (at
+    /// the distance of `to`), so the image error starts at zero, and its viewing direction from
+    /// the camera's current position turns along the great circle to the direction of `to`
+    /// (minimum-jerk in time, at a constant distance), so it never passes behind the camera.
+    fn start_gaze_line(&mut self, task: &str, camera: &str, to: Vector3<f64>, d: f64) -> Result<(), ScenarioError> {
+        let model = self.model.clone();
+        osid_rbd::forward_kinematics(&model, &mut self.data, &self.q)?;
+        let cam = osid_rbd::frame_placement(&model, &self.data, model.frame_id(camera)?);
+        let axis = cam.rotation.column(2).into_owned();
+        let rel = to - cam.translation;
+        let dist = rel.norm().max(0.05);
+        let dir = rel / dist;
+        // Rotation vector turning `axis` onto `dir` (an arbitrary perpendicular for opposite ones).
+        let c = axis.cross(&dir);
+        let ang = c.norm().atan2(axis.dot(&dir));
+        let turn = if c.norm() > 1e-9 {
+            c / c.norm() * ang
+        } else if ang > 1.0 {
+            let p = if axis.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+            p.cross(&axis).normalize() * ang
+        } else {
+            Vector3::zeros()
+        };
+        self.gaze_lines.retain(|g| g.task != task);
+        self.gaze_lines.push(GazeLine { task: task.into(), eye: cam.translation, axis, turn, dist, t0: self.t, d });
+        self.update_gaze_lines()
+    }
+
+    /// Moves the gaze targets along their lines (before the solve of each tick).
+    fn update_gaze_lines(&mut self) -> Result<(), ScenarioError> {
+        let t = self.t;
+        for g in &self.gaze_lines {
+            let (s, _, _) = osid_tasks::min_jerk(t, g.t0, g.d);
+            let p = g.eye + osid_rbd::spatial::exp3(&(g.turn * s)) * g.axis * g.dist;
+            let task = self.ctrl.task_mut(&g.task)?;
+            if let Some(gz) = task.as_any_mut().and_then(|a| a.downcast_mut::<osid_tasks::tasks::Gaze>()) {
+                gz.set_target_point(p);
+            }
+        }
+        self.gaze_lines.retain(|g| t < g.t0 + g.d);
+        Ok(())
     }
 
     /// After the plant stepped: metrics, summary accumulators, log frame.
     fn observe(&mut self) -> Result<(), ScenarioError> {
         self.refresh_touching();
+        self.unplanned_contacts();
         let model = self.model.clone();
         let out = self.ctrl.output();
         // The state the controller saw this tick (its data holds FK at that state).
@@ -681,6 +862,32 @@ impl Session {
         for (n, f) in self.always_frames.clone() {
             if self.frame_fz(f) < 1.0 {
                 *self.in_contact_everywhere.entry(n).or_insert(0) += 1;
+            }
+        }
+        if self.share_rows > 0 {
+            let n = self.share_contacts.len();
+            let row = self.share_next;
+            for k in 0..n {
+                self.share_ring[row * n + k] = self.frame_fz(self.share_contacts[k].1);
+            }
+            self.share_next = (row + 1) % self.share_rows;
+            self.share_filled = (self.share_filled + 1).min(self.share_rows);
+        }
+        if let Some((names, margin)) = &self.support_contacts {
+            self.support_pts.clear();
+            for c in out.contacts.iter().filter(|c| names.is_empty() || names.contains(&c.name)) {
+                self.support_pts.extend(c.points.iter().copied());
+            }
+            metrics::support_polygon_into(self.support_pts.iter(), &mut self.support_poly);
+            let com = cdata.com[0];
+            let mut m = metrics::signed_margin(&self.support_poly, [com.x, com.y]);
+            if m.is_nan() {
+                m = f64::NEG_INFINITY; // a non-finite state is not "inside"
+            }
+            let s = &mut self.summary;
+            s.min_com_support_margin = Some(s.min_com_support_margin.map_or(m, |x| x.min(m)));
+            if m < *margin && s.com_left_support_at.is_none() {
+                s.com_left_support_at = Some(self.t);
             }
         }
         // Fall: base below half its initial height.
@@ -736,6 +943,41 @@ impl Session {
         Ok(())
     }
 
+    /// Tracks the largest simulator force on a body that is no declared contact's body.
+    fn unplanned_contacts(&mut self) {
+        self.body_force.clear();
+        let add = |j: usize, f: Vector3<f64>, declared: &[usize], acc: &mut Vec<(usize, Vector3<f64>)>| {
+            if declared.contains(&j) {
+                return;
+            }
+            match acc.iter_mut().find(|(k, _)| *k == j) {
+                Some((_, s)) => *s += f,
+                None => acc.push((j, f)),
+            }
+        };
+        match &self.plant {
+            Plant::Native(sim) => {
+                for c in sim.contacts() {
+                    add(c.joint, c.force, &self.declared_joints, &mut self.body_force);
+                }
+            }
+            Plant::Rapier(sim) => {
+                for c in sim.contacts() {
+                    add(c.joint, c.force, &self.declared_joints, &mut self.body_force);
+                }
+            }
+            Plant::Kinematic { .. } => {}
+        }
+        for (j, f) in &self.body_force {
+            let n = f.norm();
+            let n = if n.is_finite() { n } else { f64::INFINITY };
+            if n > self.summary.max_unplanned_force {
+                self.summary.max_unplanned_force = n;
+                self.summary.unplanned_contact = Some((self.model.names[*j].clone(), self.t));
+            }
+        }
+    }
+
     /// Ends the run: final checks, closes the log.
     pub fn finish(mut self) -> Result<RunSummary, ScenarioError> {
         let out = self.ctrl.output().clone();
@@ -748,6 +990,28 @@ impl Session {
             let fz = self.frame_fz(f);
             if fz.abs() > 1e-9 {
                 self.summary.final_contact_fz.insert(n, fz);
+            }
+        }
+        for c in &out.contacts {
+            self.summary.final_controller_fz.insert(c.name.clone(), c.force.z);
+        }
+        if self.share_filled > 0 {
+            let n = self.share_contacts.len();
+            let w = self.model.total_mass() * self.model.gravity.linear.z.abs();
+            for k in 0..n {
+                let mut sum = 0.0;
+                for r in 0..self.share_filled {
+                    sum += self.share_ring[r * n + k];
+                }
+                self.summary.load_share.insert(self.share_contacts[k].0.clone(), sum / self.share_filled as f64 / w);
+            }
+        }
+        if !self.final_frames.is_empty() {
+            let model = self.model.clone();
+            osid_rbd::forward_kinematics(&model, &mut self.data, &self.q)?;
+            for (f, id) in self.final_frames.clone() {
+                let p = osid_rbd::frame_placement(&model, &self.data, id).translation;
+                self.summary.final_frames.insert(f.frame.get_ref().clone(), ([p.x, p.y, p.z], self.frame_fz(id)));
             }
         }
         let mut tt = self.timings.clone();
@@ -814,6 +1078,57 @@ impl Session {
                 name: "joint limits respected".into(),
                 passed: s.max_limit_violation <= 1e-6,
                 detail: format!("max violation {:.2e} rad", s.max_limit_violation.max(0.0)),
+            });
+        }
+        for (f, _) in &self.final_frames {
+            let name = f.frame.get_ref();
+            let Some((p, fz)) = s.final_frames.get(name).copied() else { continue };
+            let (z, tol) = (*f.z.get_ref(), *f.tol.get_ref());
+            let mut ok = (p[2] - z).abs() <= tol;
+            let mut detail = format!("z = {:.4} m, {:+.1} mm from {z} (tol {:.0} mm)", p[2], (p[2] - z) * 1e3, tol * 1e3);
+            if let (Some(lo), Some(hi)) = (f.xy_lo, f.xy_hi) {
+                let inside = p[0] >= lo[0] && p[0] <= hi[0] && p[1] >= lo[1] && p[1] <= hi[1];
+                ok &= inside;
+                detail += &format!(", (x, y) = ({:.3}, {:.3}) {} [{lo:?}, {hi:?}]", p[0], p[1], if inside { "in" } else { "NOT in" });
+            }
+            if let Some(mf) = &f.min_force {
+                ok &= fz >= *mf.get_ref();
+                detail += &format!(", contact force {fz:.1} N (≥ {})", mf.get_ref());
+            }
+            s.checks.push(CheckResult { name: format!("{name} at the end"), passed: ok, detail });
+        }
+        if let Some(ls) = &c.load_sharing {
+            let ls = ls.get_ref();
+            // A share above 1.5 m·g is no static sharing (a diverged or impacting run).
+            let carrying = s.load_share.values().filter(|v| **v >= ls.min_share && **v <= 1.5).count();
+            let parts: Vec<_> = s.load_share.iter().map(|(k, v)| format!("{k} {:.1} %", v * 100.0)).collect();
+            s.checks.push(CheckResult {
+                name: "weight shared at the end".into(),
+                passed: carrying >= ls.min_contacts,
+                detail: format!("{carrying} contacts carry ≥ {:.0} % (need {}): {}", ls.min_share * 100.0, ls.min_contacts, parts.join(", ")),
+            });
+        }
+        if let Some(f) = &c.max_unplanned_force {
+            let lim = *f.get_ref();
+            s.checks.push(CheckResult {
+                name: "no unplanned contact".into(),
+                passed: s.max_unplanned_force <= lim,
+                detail: match &s.unplanned_contact {
+                    Some((b, t)) => format!("max {:.1} N on {b} at t = {t:.3} s (≤ {lim} N)", s.max_unplanned_force),
+                    None => format!("none (≤ {lim} N)"),
+                },
+            });
+        }
+        if let Some(cs) = &c.com_in_support {
+            let margin = cs.get_ref().margin;
+            let m = s.min_com_support_margin.unwrap_or(f64::NEG_INFINITY);
+            s.checks.push(CheckResult {
+                name: "CoM in the support polygon".into(),
+                passed: m >= margin,
+                detail: match s.com_left_support_at {
+                    Some(t) => format!("min margin {:.1} mm (≥ {:.1} mm), lost at t = {t:.3} s", m * 1e3, margin * 1e3),
+                    None => format!("min margin {:.1} mm (≥ {:.1} mm)", m * 1e3, margin * 1e3),
+                },
             });
         }
         s.checks.push(CheckResult {

@@ -38,6 +38,14 @@
 //! `when` (a task error below ε, a contact detected by the simulator, a base height below a
 //! value). With `when`, `timeout` bounds the wait: the run then ends with a report of the task
 //! that stayed infeasible (its slack, by name).
+//!
+//! A `set_target` with `duration` moves the target smoothly (minimum jerk) instead of stepping it.
+//! `[checks]` are evaluated at the end of the run; besides the simple ones (`min_base_height`,
+//! `max_slip`, `joint_limits`, …) there are `[[checks.final_frame]]` (a frame's final height and
+//! place, e.g. the waist on a seat), `load_sharing` (how many contacts carry the weight at the
+//! end), `com_in_support` (the CoM over the support polygon on every tick) and
+//! `max_unplanned_force` (no collision of a body that is not a declared contact's). Their names
+//! and values are checked with line numbers like every other field.
 use crate::error::{ScenarioError, SourceFile};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -156,6 +164,7 @@ pub struct SimSpec {
     /// the controller's q̈, no physics, the way HRP-2 was driven).
     #[serde(default = "default_mode")]
     pub mode: Spanned<String>,
+    /// Simulator steps per control period (both backends; default 1).
     #[serde(default = "one")]
     pub substeps: usize,
 }
@@ -237,14 +246,24 @@ pub struct TaskSpec {
     pub follow: Option<Spanned<String>>,
     /// Posture: target joint angles by name (others keep their initial value).
     pub joints: Option<BTreeMap<String, Spanned<f64>>>,
-    /// Interpolation: duration (s) to reach the target. SE3: duration of a minimum-jerk line
-    /// from the frame's position when the task is added to the target.
+    /// Interpolation: duration (s) to reach the target. SE3: duration of a minimum-jerk path
+    /// (position line, orientation geodesic) from the frame's pose when the task is added to the
+    /// target. Gaze with `point`: the target point starts on the optical axis (at the distance
+    /// of `point`) and turns about the camera to `point` (minimum jerk), so the image error
+    /// starts at zero.
     pub duration: Option<f64>,
     /// Capture point: bounds of the box (x, y).
     pub lo: Option<[f64; 2]>,
     pub hi: Option<[f64; 2]>,
     /// Regularization weight, torque/force tasks.
     pub weight: Option<f64>,
+    /// Joint position limits: keep this far (rad or m) inside every limit, so that the small
+    /// overshoot of a torque-controlled plant (whose realized q̈ is not exactly the controller's)
+    /// does not cross the model's limits.
+    pub margin: Option<f64>,
+    /// Joint position limits: the preview horizon Δt (s) of the braking bound (3.58) (default 10
+    /// control periods); a longer preview brakes a joint earlier and more gently.
+    pub preview: Option<f64>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -268,6 +287,10 @@ pub struct TargetSpec {
     pub rpy: Option<[f64; 3]>,
     pub point: Option<[f64; 3]>,
     pub follow: Option<Spanned<String>>,
+    /// Move to the new target along a minimum-jerk path over this many seconds, from the current
+    /// pose (SE3), from the current CoM (com), or turning from the optical axis (gaze with
+    /// `point`), instead of a step.
+    pub duration: Option<Spanned<f64>>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -315,6 +338,68 @@ pub struct ChecksSpec {
     /// No joint crossed its position limit (tolerance 1e-6 rad).
     #[serde(default)]
     pub joint_limits: bool,
+    /// Frames that must end at a height, e.g. the waist on a seat: `[[checks.final_frame]]`.
+    #[serde(default)]
+    pub final_frame: Vec<FinalFrameCheck>,
+    /// At the end, at least `min_contacts` contacts each carry `min_share` of the weight.
+    pub load_sharing: Option<Spanned<LoadSharingCheck>>,
+    /// The CoM's ground projection stays inside the support polygon on every tick.
+    pub com_in_support: Option<Spanned<ComSupportCheck>>,
+    /// Bodies that are not the body of a declared contact (any of `[[contacts]]`, active or not)
+    /// never take more than this force (N, simulator, norm of the sum over the body's contact
+    /// points): no unplanned collision, e.g. a thigh on the seat edge or a fall into the chair.
+    pub max_unplanned_force: Option<Spanned<f64>>,
+}
+
+/// A frame's final placement: its height within `tol` of `z`, optionally its (x, y) inside a
+/// box and its body carrying at least `min_force` (simulator contacts, vertical, N).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FinalFrameCheck {
+    pub frame: Spanned<String>,
+    /// Target height (world, m).
+    pub z: Spanned<f64>,
+    #[serde(default = "default_tol")]
+    pub tol: Spanned<f64>,
+    /// (x, y) box the frame's origin must end in.
+    pub xy_lo: Option<[f64; 2]>,
+    pub xy_hi: Option<[f64; 2]>,
+    pub min_force: Option<Spanned<f64>>,
+}
+
+fn default_tol() -> Spanned<f64> {
+    Spanned::new(0..0, 0.01)
+}
+
+/// Weight sharing at the end of the run, measured on the simulator's contact forces (vertical
+/// force on each contact's body, averaged over the last `window` seconds, as a fraction of m·g).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoadSharingCheck {
+    pub min_contacts: usize,
+    /// Fraction of the robot's weight each of those contacts carries at least (e.g. 0.05).
+    pub min_share: f64,
+    #[serde(default = "default_window")]
+    pub window: f64,
+    /// Contacts considered (names under `[[contacts]]`); default all.
+    #[serde(default)]
+    pub contacts: Vec<Spanned<String>>,
+}
+
+fn default_window() -> f64 {
+    0.2
+}
+
+/// The CoM's ground projection inside the convex hull of the ground projections of the points of
+/// the named controller contacts (those active at the tick; default all active ones), with a
+/// margin (m, > 0 = strictly inside). The run reports the smallest margin and when it was lost.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ComSupportCheck {
+    #[serde(default)]
+    pub contacts: Vec<Spanned<String>>,
+    #[serde(default)]
+    pub margin: f64,
 }
 
 /// A parsed scenario with its source (for error lines) and directory (for relative paths).
@@ -403,6 +488,7 @@ impl Scenario {
                 _ => return Err(self.err_at(&c.shape, format!("unknown contact shape `{sh}` (expected rectangle, point or points)"))),
             }
         }
+        self.validate_checks(&contact_names)?;
         let mut task_names: Vec<String> = vec![];
         for t in &s.tasks {
             self.validate_task(t)?;
@@ -456,11 +542,71 @@ impl Scenario {
                 if !task_names.contains(tg.task.get_ref()) {
                     return Err(self.err_at(&tg.task, format!("set_target: unknown task `{}`", tg.task.get_ref())));
                 }
+                if let Some(d) = &tg.duration
+                    && !(d.get_ref().is_finite() && *d.get_ref() > 0.0)
+                {
+                    return Err(self.err_at(d, format!("set_target: duration must be a positive number of seconds, got {}", d.get_ref())));
+                }
             }
             for c in st.add_contact.iter().chain(st.remove_contact.iter()) {
                 if !contact_names.contains(&c.get_ref().as_str()) {
                     return Err(self.err_at(c, format!("unknown contact `{}` (declare it under [[contacts]])", c.get_ref())));
                 }
+            }
+        }
+        Ok(())
+    }
+
+    fn validate_checks(&self, contact_names: &[&str]) -> Result<(), ScenarioError> {
+        let c = &self.spec.checks;
+        for f in &c.final_frame {
+            let tol = *f.tol.get_ref();
+            if !(tol.is_finite() && tol > 0.0) {
+                return Err(self.err_at(&f.tol, format!("final_frame: tol must be positive, got {tol}")));
+            }
+            if !f.z.get_ref().is_finite() {
+                return Err(self.err_at(&f.z, "final_frame: z must be finite"));
+            }
+            if f.xy_lo.is_some() != f.xy_hi.is_some() {
+                return Err(self.err_at(&f.frame, "final_frame: give both `xy_lo` and `xy_hi` or neither"));
+            }
+            if let (Some(lo), Some(hi)) = (f.xy_lo, f.xy_hi)
+                && !(lo[0] <= hi[0] && lo[1] <= hi[1])
+            {
+                return Err(self.err_at(&f.frame, format!("final_frame: empty box xy_lo = {lo:?}, xy_hi = {hi:?}")));
+            }
+        }
+        let known = |n: &Spanned<String>, what: &str| -> Result<(), ScenarioError> {
+            if contact_names.contains(&n.get_ref().as_str()) {
+                Ok(())
+            } else {
+                Err(self.err_at(n, format!("{what}: unknown contact `{}` (declare it under [[contacts]])", n.get_ref())))
+            }
+        };
+        if let Some(ls) = &c.load_sharing {
+            let l = ls.get_ref();
+            if l.min_contacts == 0 || !(l.min_share > 0.0 && l.min_share <= 1.0) || !(l.window >= 0.0) {
+                return Err(self.err_at(ls, "load_sharing needs min_contacts ≥ 1, 0 < min_share ≤ 1 and window ≥ 0"));
+            }
+            for n in &l.contacts {
+                known(n, "load_sharing")?;
+            }
+            let n = if l.contacts.is_empty() { contact_names.len() } else { l.contacts.len() };
+            if l.min_contacts > n {
+                return Err(self.err_at(ls, format!("load_sharing: min_contacts = {} but only {n} contacts are considered", l.min_contacts)));
+            }
+        }
+        if let Some(f) = &c.max_unplanned_force
+            && !(f.get_ref().is_finite() && *f.get_ref() >= 0.0)
+        {
+            return Err(self.err_at(f, format!("max_unplanned_force must be ≥ 0 N, got {}", f.get_ref())));
+        }
+        if let Some(cs) = &c.com_in_support {
+            if !cs.get_ref().margin.is_finite() {
+                return Err(self.err_at(cs, "com_in_support: margin must be finite"));
+            }
+            for n in &cs.get_ref().contacts {
+                known(n, "com_in_support")?;
             }
         }
         Ok(())
@@ -486,8 +632,32 @@ impl Scenario {
         if k == "gaze" && t.point.is_none() && t.follow.is_none() {
             return Err(self.err_at(&t.kind, "a gaze task needs `point` or `follow`"));
         }
+        if let Some(d) = t.duration
+            && !(d.is_finite() && d > 0.0)
+        {
+            return Err(self.err_at(&t.kind, format!("`duration` must be a positive number of seconds, got {d}")));
+        }
+        if k == "gaze" && t.duration.is_some() && t.point.is_none() {
+            return Err(self.err_at(&t.kind, "a gaze `duration` moves a `point` target (not a `follow` frame)"));
+        }
         if k == "interpolation" && t.duration.is_none_or(|d| !(d > 0.0)) {
             return Err(self.err_at(&t.kind, "an interpolation task needs a positive `duration`"));
+        }
+        if let Some(m) = t.margin {
+            if k != "joint_position_limits" {
+                return Err(self.err_at(&t.kind, format!("`margin` applies to joint_position_limits, not to a `{k}` task")));
+            }
+            if !(m.is_finite() && m >= 0.0) {
+                return Err(self.err_at(&t.kind, format!("`margin` must be ≥ 0, got {m}")));
+            }
+        }
+        if let Some(p) = t.preview {
+            if k != "joint_position_limits" {
+                return Err(self.err_at(&t.kind, format!("`preview` applies to joint_position_limits, not to a `{k}` task")));
+            }
+            if !(p.is_finite() && p > 0.0) {
+                return Err(self.err_at(&t.kind, format!("`preview` must be a positive number of seconds, got {p}")));
+            }
         }
         if k == "capture_point" && (t.lo.is_none() || t.hi.is_none()) {
             return Err(self.err_at(&t.kind, "a capture_point task needs `lo` and `hi`"));
