@@ -213,12 +213,14 @@ fn main() {
             let mut it = r.iters.clone();
             it.sort_unstable();
             println!(
-                "{stack:<9} {:<8} n = {:>2}  tick median {:>6.1} µs  p99 {:>6.1}  max {:>7.1}  | medians: rbd {:.1} contacts {:.1} maps {:.1} tasks {:.1} assembly {:.1} (formulation {:.1}) solve {:.1}  | iters median {} max {}  | allocs/tick {:.1}  | first tick {:.0} µs{}",
+                "{stack:<9} {:<8} n = {:>2}  tick median {:>6.1} µs  p99 {:>6.1}  p99.9 {:>7.1}  max {:>7.1}  (> 500 µs: {})  | medians: rbd {:.1} contacts {:.1} maps {:.1} tasks {:.1} assembly {:.1} (formulation {:.1}) solve {:.1}  | iters median {} max {}  | allocs/tick {:.1}  | first tick {:.0} µs{}",
                 format!("{form:?}"),
                 r.n,
                 s[s.len() / 2],
                 s[s.len() * 99 / 100],
+                s[s.len() * 999 / 1000],
                 s[s.len() - 1],
+                s.iter().filter(|t| **t > 500.0).count(),
                 ph[0], ph[1], ph[2], ph[3], ph[4], ph[5], ph[6],
                 it[it.len() / 2],
                 it[it.len() - 1],
