@@ -23,13 +23,16 @@
 //! ## Structure used (per tick, allocation-free once sized)
 //!
 //! * A contact row is a frame-Jacobian row: nonzero only on the frame's support joints (an
-//!   ancestor-closed dof set). `Bᵀ = D^{-½} L⁻ᵀ` keeps that support, so `G = C B` is computed row by
-//!   row with the sparse tree op, and every dof `j` outside the union `S` of the supports (the upper
-//!   body when only the feet touch) has an exactly zero column in `G`: `e_j ∈ ker G`. Hence
-//!   `V = [E_Z, V_S]` with `Z` the zero columns and `V_S` the kernel of the `|S| × mc` block, from a
-//!   QR of that block only (same span and orthonormality as the QR of the whole `Gᵀ`).
-//! * `B E_Z` costs only the subtrees below each `j ∈ Z` ([`osid_rbd::ltdl::b_mul_from`]),
-//!   `S̄ B⁻ᵀ e_j` only the ancestors of `j`; `B V_S`, `B δ_c` are the only dense tree solves.
+//!   ancestor-closed dof set). `Bᵀ = D^{-½} L⁻ᵀ` keeps that support, so in `Gᵀ = Bᵀ Cᵀ` (one block
+//!   tree op on the packed factor [`osid_rbd::ltdl::LtdlPacked`], skipping zero rows) every dof `j`
+//!   outside the union `S` of the supports (the upper body when only the feet touch) has an
+//!   exactly zero column in `G`: `e_j ∈ ker G`. Hence `V = [E_Z, V_S]` with `Z` the zero columns
+//!   and `V_S` the kernel of the `|S| × mc` block, from a QR of that block only (same span and
+//!   orthonormality as the QR of the whole `Gᵀ`).
+//! * `B e_j` (`j ∈ Z`) costs only the subtree of `j`; `B V_S` goes through the tree as one block;
+//!   `S̄ B⁻ᵀ V` and `S̄ B⁻ᵀ δ_c` come from the first six rows of `B⁻ᵀ`.
+//! * `F = [F_u, K] = Q [[Y, 0], [0, I]]` (`Q` of the QR of `A_fᵀ`, `Y = R⁻ᵀ Πᵀ S̄ B⁻ᵀ V`): one pass
+//!   of the six reflectors over the row-major block, no explicit `nf × nf` `Q`.
 //! * `τ` is evaluated from `x` by (3.45) directly; the dense torque map `T` is formed only when a
 //!   torque task needs it.
 use crate::error::TaskError;
