@@ -52,6 +52,7 @@ min_base_height = 0.6
 always_in_contact = ["r_sole", "l_sole"]
 slip_frames = ["r_sole", "l_sole"]
 max_slip = 0.01
+load_sharing = { min_contacts = 2, min_share = 0.3, window = 1.0 }
 "#;
 
 fn talos() -> String {
@@ -90,6 +91,7 @@ min_base_height = 0.9
 always_in_contact = ["right_sole_link", "left_sole_link"]
 slip_frames = ["right_sole_link", "left_sole_link"]
 max_slip = 0.01
+load_sharing = {{ min_contacts = 2, min_share = 0.3, window = 1.0 }}
 "#,
         urdf = erd.join("talos_data/robots/talos_reduced.urdf").display(),
         pkg = erd.join("../..").display()
@@ -107,11 +109,14 @@ fn stand(text: &str, backend: &str, max_slip: f64) {
     let summary = s.run(|_| {}).unwrap();
     println!("{backend}: {}", summary.report());
     assert_eq!(summary.ticks, 10_000);
-    // The simulator's vertical contact forces on the soles at the last tick (at rest).
-    let fz: f64 = summary.final_contact_fz.values().sum();
+    // The simulator's vertical contact forces on the soles, averaged over the last second: at
+    // rest, momentum balance gives Σ f_z = m g on average. rapier's per-tick forces oscillate by
+    // a few percent (its soft contacts), so a single tick is not a fair test.
+    let share: f64 = summary.load_share.values().sum();
     let mg = mass * 9.81;
-    println!("{backend}: Σ f_z = {fz:.2} N, m g = {mg:.2} N, rel. err {:.2e}", (fz - mg).abs() / mg);
-    assert!((fz - mg).abs() / mg < 0.005, "Σf_z {fz} vs m g {mg}");
+    println!("{backend}: mean Σ f_z / m g over the last second = {share:.5} (m g = {mg:.2} N)");
+    assert_eq!(summary.load_share.len(), 2, "{:?}", summary.load_share);
+    assert!((share - 1.0).abs() < 1e-3, "mean Σf_z / m g = {share}");
     assert!(summary.passed(), "{}", summary.report());
 }
 
