@@ -214,6 +214,8 @@ pub struct Session {
     base_height0: f64,
     /// For `when = { contact = ... }`: frames currently touching (simulator).
     touching: Vec<(usize, f64)>, // (joint, fz)
+    /// Per actuated joint: −1 at its lower limit, +1 at its upper, 0 inside (for `limit` events).
+    at_limit: Vec<i8>,
     /// Gaze targets moving along minimum-jerk lines.
     gaze_lines: Vec<GazeLine>,
     /// `[[checks.final_frame]]` with resolved frame ids.
@@ -409,6 +411,7 @@ impl Session {
             ended: false,
             base_height0,
             touching: vec![],
+            at_limit: vec![],
             gaze_lines: vec![],
             final_frames,
             share_ring: vec![0.0; share_rows * share_contacts.len()],
@@ -422,6 +425,7 @@ impl Session {
             declared_joints,
             body_force: Vec::with_capacity(16),
         };
+        s.at_limit = vec![0; s.actuated.len()];
         for (n, _) in s.always_frames.clone() {
             s.in_contact_everywhere.insert(n, 0);
         }
@@ -482,6 +486,9 @@ impl Session {
 
     /// One control tick. Returns `Ok(false)` once the run has ended.
     pub fn step(&mut self) -> Result<bool, ScenarioError> {
+        if self.tick >= self.ticks() {
+            self.ended = true;
+        }
         if self.ended {
             return Ok(false);
         }
@@ -845,13 +852,23 @@ impl Session {
             }
         }
         self.last_fz.retain(|k, _| out.contacts.iter().any(|c| &c.name == k));
-        for &(iq, _, cont) in &self.actuated {
+        let mut limit_events: [(usize, i8); 8] = [(0, 0); 8];
+        let mut n_limit_events = 0;
+        for (k, &(iq, _, cont)) in self.actuated.iter().enumerate() {
             if cont {
                 continue;
             }
             let (lo, hi) = (model.lower_position_limit[iq], model.upper_position_limit[iq]);
             let x = self.q[iq];
             s.max_limit_violation = s.max_limit_violation.max(lo - x).max(x - hi);
+            // A joint "at its limit" is within 1 mrad of it; an event marks each arrival.
+            let band = 1e-3;
+            let state = if x <= lo + band { -1 } else if x >= hi - band { 1 } else { 0 };
+            if state != 0 && state != self.at_limit[k] && n_limit_events < limit_events.len() {
+                limit_events[n_limit_events] = (k, state);
+                n_limit_events += 1;
+            }
+            self.at_limit[k] = state;
         }
         for (n, f, p0) in &self.slip_frames {
             let p = osid_rbd::frame_placement(&model, cdata, *f).translation;
@@ -935,6 +952,12 @@ impl Session {
             if !rec.submit(fr)? {
                 self.summary.dropped_frames += 1;
             }
+        }
+        for &(k, state) in &limit_events[..n_limit_events] {
+            let (iq, _, _) = self.actuated[k];
+            let j = model.idx_q.iter().position(|&x| x == iq).unwrap_or(0);
+            let name = model.names[j].clone();
+            self.event(cap::EventKind::Limit, &name, if state < 0 { "lower" } else { "upper" })?;
         }
         if fell {
             let msg = format!("the robot fell: base height {base_h:.3} m at t = {:.3} s", self.t);
@@ -1312,6 +1335,10 @@ pub fn layout(sc: &Scenario, model: &Model, scene: &Scene, body_frames: &[usize]
         environment,
         force_scale: 1.0 / 500.0,
         extra: serde_json::json!({
+            "contacts": sc.spec.contacts.iter().map(|c| {
+                let body = model.frame_id(c.frame.get_ref()).map(|f| model.names[model.frames[f].parent_joint].clone()).unwrap_or_default();
+                serde_json::json!({ "name": c.name.get_ref(), "frame": c.frame.get_ref(), "body": body })
+            }).collect::<Vec<_>>(),
             "scenario": sc.name(),
             "description": sc.spec.description,
             "formulation": sc.spec.controller.formulation.get_ref(),
