@@ -246,6 +246,27 @@ pub fn task(sc: &Scenario, model: &Model, data: &mut Data, q: &[f64], t: &TaskSp
                     target[k] = *v.get_ref();
                 }
             }
+            // `mask`: the subset of joints held (exact names, or prefixes ending in `*`).
+            let (names, target) = match &t.mask {
+                None => (names, target),
+                Some(m) => {
+                    let mut keep = vec![false; names.len()];
+                    for pat in m.get_ref() {
+                        let hit: Vec<usize> = match pat.strip_suffix('*') {
+                            Some(pre) => (0..names.len()).filter(|&k| names[k].starts_with(pre)).collect(),
+                            None => (0..names.len()).filter(|&k| names[k] == *pat).collect(),
+                        };
+                        if hit.is_empty() {
+                            return Err(sc.err_at(m, format!("posture `{name}`: mask `{pat}` matches no actuated joint")));
+                        }
+                        for k in hit {
+                            keep[k] = true;
+                        }
+                    }
+                    let idx: Vec<usize> = (0..names.len()).filter(|&k| keep[k]).collect();
+                    (idx.iter().map(|&k| names[k].clone()).collect(), idx.iter().map(|&k| target[k]).collect())
+                }
+            };
             let kp = t.kp.unwrap_or(10.0);
             let n = names.len();
             let kv = t.kd.unwrap_or(2.0 * kp.sqrt());

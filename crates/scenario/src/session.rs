@@ -87,8 +87,10 @@ pub struct RunSummary {
     pub max_slip: BTreeMap<String, f64>,
     /// Smallest controller normal force over the run (N).
     pub min_normal_force: f64,
-    /// Largest tick-to-tick change of a contact's vertical force (N).
+    /// Largest tick-to-tick change of a contact's total normal force (controller, N), and which
+    /// contact and when.
     pub max_force_jump: f64,
+    pub force_jump_at: Option<(String, f64)>,
     /// Largest joint-limit violation (rad, 0 = none).
     pub max_limit_violation: f64,
     /// Simulator contacts by frame on the last tick (vertical force, N).
@@ -840,15 +842,32 @@ impl Session {
             for &fnrm in &c.normal_forces {
                 s.min_normal_force = s.min_normal_force.min(fnrm);
             }
-            let fz = c.force.z;
+            let fz: f64 = c.normal_forces.iter().sum();
             match self.last_fz.get_mut(&c.name) {
                 Some(prev) => {
-                    s.max_force_jump = s.max_force_jump.max((fz - *prev).abs());
+                    let jump = (fz - *prev).abs();
+                    if jump > s.max_force_jump {
+                        s.max_force_jump = jump;
+                        s.force_jump_at = Some((c.name.clone(), self.t));
+                    }
                     *prev = fz;
                 }
                 None => {
+                    // A contact added by the timeline starts from zero force; the initial
+                    // contacts at tick 0 do not jump.
+                    if self.tick > 0 && fz.abs() > s.max_force_jump {
+                        s.max_force_jump = fz.abs();
+                        s.force_jump_at = Some((c.name.clone(), self.t));
+                    }
                     self.last_fz.insert(c.name.clone(), fz);
                 }
+            }
+        }
+        // A contact that left the set drops to zero force.
+        for (k, prev) in &self.last_fz {
+            if !out.contacts.iter().any(|c| &c.name == k) && prev.abs() > s.max_force_jump {
+                s.max_force_jump = prev.abs();
+                s.force_jump_at = Some((k.clone(), self.t));
             }
         }
         self.last_fz.retain(|k, _| out.contacts.iter().any(|c| &c.name == k));
@@ -1138,6 +1157,17 @@ impl Session {
                 passed: s.max_unplanned_force <= lim,
                 detail: match &s.unplanned_contact {
                     Some((b, t)) => format!("max {:.1} N on {b} at t = {t:.3} s (≤ {lim} N)", s.max_unplanned_force),
+                    None => format!("none (≤ {lim} N)"),
+                },
+            });
+        }
+        if let Some(f) = &c.max_force_jump {
+            let lim = *f.get_ref();
+            s.checks.push(CheckResult {
+                name: "no contact force jump".into(),
+                passed: s.max_force_jump <= lim,
+                detail: match &s.force_jump_at {
+                    Some((n, t)) => format!("max {:.2} N/tick on {n} at t = {t:.3} s (≤ {lim} N)", s.max_force_jump),
                     None => format!("none (≤ {lim} N)"),
                 },
             });

@@ -236,7 +236,8 @@ pub struct TaskSpec {
     pub offset: Option<[f64; 3]>,
     /// SE3 target orientation (roll, pitch, yaw, rad, world).
     pub rpy: Option<[f64; 3]>,
-    /// Components: any of x y z rx ry rz (SE3) or x y z (CoM). Default: all.
+    /// Components: any of x y z rx ry rz (SE3) or x y z (CoM). Posture: the joints it holds, by
+    /// name or by prefix with a trailing `*` (e.g. `"LARM_*"`). Default: all.
     pub mask: Option<Spanned<Vec<String>>>,
     pub kp: Option<f64>,
     pub kd: Option<f64>,
@@ -349,6 +350,9 @@ pub struct ChecksSpec {
     /// never take more than this force (N, simulator, norm of the sum over the body's contact
     /// points): no unplanned collision, e.g. a thigh on the seat edge or a fall into the chair.
     pub max_unplanned_force: Option<Spanned<f64>>,
+    /// No contact's total normal force (controller, Σ over its points) changes by more than this
+    /// in one tick (N), through every contact switch: e.g. 0.01·m·g, the tasks issue's bound.
+    pub max_force_jump: Option<Spanned<f64>>,
 }
 
 /// A frame's final placement: its height within `tol` of `z`, optionally its (x, y) inside a
@@ -621,7 +625,8 @@ impl Scenario {
         if need_frame && t.frame.is_none() {
             return Err(self.err_at(&t.kind, format!("a `{k}` task needs `frame`")));
         }
-        if let Some(m) = &t.mask {
+        // A posture's mask lists joints (checked against the model when the task is built).
+        if let Some(m) = t.mask.as_ref().filter(|_| k != "posture") {
             let allowed: &[&str] = if k == "com" { &["x", "y", "z"] } else { &["x", "y", "z", "rx", "ry", "rz"] };
             for c in m.get_ref() {
                 if !allowed.contains(&c.as_str()) {

@@ -206,3 +206,45 @@ fn min_jerk_pose_is_consistent() {
     assert!((mid.pos[0] - 0.5).abs() < 1e-15 && (mid.pos[1] - 1.0).abs() < 1e-15 && (mid.pos[2] - 0.5).abs() < 1e-15);
     assert_eq!(p.sample(1.0).vel.norm(), 0.0);
 }
+
+/// A posture `mask` holds only the joints it names (exact names or `PREFIX*`); a pattern that
+/// matches no joint is an error at its line.
+#[test]
+fn posture_mask_selects_joints() {
+    let text = format!(
+        "{STAND}[[tasks]]\nname = \"arms\"\ntype = \"posture\"\nlevel = 2\nmask = [\"LARM_*\", \"RARM_JOINT0\"]\n"
+    );
+    let mut s = load(&text).unwrap();
+    s.step().unwrap();
+    let arms = s.controller().output().tasks.iter().find(|r| r.name == "arms").unwrap().error.len();
+    assert_eq!(arms, 7 + 1, "7 left-arm joints and RARM_JOINT0");
+    let bad = format!("{STAND}[[tasks]]\nname = \"arms\"\ntype = \"posture\"\nlevel = 2\nmask = [\"LARM*\", \"NECK_*\"]\n");
+    let e = match load(&bad) {
+        Err(e) => e,
+        Ok(_) => panic!("a mask matching no joint must be rejected"),
+    };
+    assert!(e.to_string().contains("`NECK_*` matches no actuated joint"), "{e}");
+    assert_eq!(line_of(&e), line_containing(&bad, "NECK_*"));
+}
+
+/// `max_force_jump` bounds each contact's per-tick change of total normal force, with a
+/// contact added from zero counted as a jump: a contact added without a ramp fails a tight
+/// bound, and the check names the contact.
+#[test]
+fn force_jump_check_names_the_contact() {
+    // Lift nothing: remove the left foot with a long ramp, then add it back with none.
+    let base = STAND.replace("[[contacts]]\nname = \"left_foot\"\nframe = \"l_sole\"\nsize = [0.24, 0.136]\nmu = 0.7", "[[contacts]]\nname = \"left_foot\"\nframe = \"l_sole\"\nsize = [0.24, 0.136]\nmu = 0.7\nramp = 0.001");
+    assert_ne!(base, STAND);
+    let text = format!("{base}[checks]\nmax_force_jump = 5.0\n[[timeline]]\nat = 0.02\nremove_contact = [\"left_foot\"]\n[[timeline]]\nat = 0.05\nadd_contact = [\"left_foot\"]\n")
+        .replace("duration = 0.1\n", "duration = 0.08\n");
+    let s = run(&text);
+    let c = s.checks.iter().find(|c| c.name == "no contact force jump").expect("check present");
+    assert!(!c.passed, "{}", c.detail);
+    assert!(c.detail.contains("left_foot") || c.detail.contains("right_foot"), "{}", c.detail);
+    assert!(s.max_force_jump > 5.0, "{}", s.max_force_jump);
+    // A smooth stand stays within the bound.
+    let quiet = format!("{STAND}[checks]\nmax_force_jump = 5.0\n");
+    let s = run(&quiet);
+    let c = s.checks.iter().find(|c| c.name == "no contact force jump").unwrap();
+    assert!(c.passed, "{}", c.detail);
+}
