@@ -32,9 +32,13 @@ fn example_scenes_load_with_the_stated_dimensions() {
     let ladder = Scene::from_file(scene_path("ladder.toml")).unwrap();
     let rungs: Vec<_> = ladder.objects.iter().filter(|o| o.name.starts_with("rung")).collect();
     assert!(rungs.len() >= 3);
+    for (k, r) in rungs.iter().enumerate() {
+        assert!((top(r) - 0.22 * (k + 1) as f64).abs() < 1e-9, "rung{k} top {}", top(r));
+    }
     for w in rungs.windows(2) {
+        // Sized to hrp2c: 0.22 m apart vertically, 0.228 m along the rails.
         let d = w[1].pose.translation - w[0].pose.translation;
-        assert!(d.norm() >= 0.25 && d.norm() <= 0.3);
+        assert!((d.z - 0.22).abs() < 1e-9 && (d.norm() - 0.22 / 75f64.to_radians().sin()).abs() < 1e-4, "{}", d.norm());
         let angle = d.z.atan2(d.x).to_degrees();
         assert!((angle - 75.0).abs() < 0.01, "{angle}");
     }
