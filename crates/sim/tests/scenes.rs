@@ -36,11 +36,11 @@ fn example_scenes_load_with_the_stated_dimensions() {
         assert!((top(r) - 0.22 * (k + 1) as f64).abs() < 1e-9, "rung{k} top {}", top(r));
     }
     for w in rungs.windows(2) {
-        // Sized to hrp2c: 0.22 m apart vertically, 0.228 m along the rails.
+        // Sized to hrp2c: 0.22 m apart vertically, 0.234 m along the rails (70°).
         let d = w[1].pose.translation - w[0].pose.translation;
-        assert!((d.z - 0.22).abs() < 1e-9 && (d.norm() - 0.22 / 75f64.to_radians().sin()).abs() < 1e-4, "{}", d.norm());
+        assert!((d.z - 0.22).abs() < 1e-9 && (d.norm() - 0.22 / 70f64.to_radians().sin()).abs() < 1e-4, "{}", d.norm());
         let angle = d.z.atan2(d.x).to_degrees();
-        assert!((angle - 75.0).abs() < 0.01, "{angle}");
+        assert!((angle - 70.0).abs() < 0.01, "{angle}");
     }
     let rough = Scene::from_file(scene_path("rough.toml")).unwrap();
     let rough2 = Scene::from_file(scene_path("rough.toml")).unwrap();
