@@ -7,6 +7,21 @@
 //! `s̈ = L J_c q̈ + L a_c + L̇ v_c`, with `a_c` the camera's LOCAL spatial acceleration at `q̈ = 0`
 //! (`d/dt(J_local q̇)`) and `L̇` from `ẋ, ẏ` (the rows of `ṡ`) and `Ż = −v_z − Z(ω_x y − ω_y x)`.
 //! Rows: `L J_c q̈ = s̈* − L a_c − L̇ v_c`, `s̈* = −k_p e − k_v ṡ`.
+//!
+//! **Targets far off the optical axis or behind the camera** (best effort, no error): the image
+//! feature needs `Z > 0`, and near `Z = 0` it and `L` blow up. When the target's angle `θ` from
+//! the optical axis exceeds `θ_max = acos(0.1) ≈ 84.3°` (`Z < 0.1 ρ`, `ρ = ‖P_c‖`; this includes
+//! every target behind the camera, `Z ≤ 0`), the rows above are written for a *virtual* target
+//! in the same direction around the axis, pulled onto the cone `θ = θ_max` at the same distance:
+//! `P̃_c = ρ (sin θ_max · (X, Y)/‖(X, Y)‖, cos θ_max)` (for a target exactly behind, `(X, Y) = 0`,
+//! the direction `+x` of the camera is taken, so it pans). Its depth is `0.1 ρ > 0` and its
+//! image error has the bounded norm `tan θ_max ≈ 9.95`, pointing from the image centre towards
+//! the target's direction: the camera turns towards the target at a rate set by the gains, and
+//! once the target is within `θ_max` the exact task takes over, continuously (`P̃ = P` on the
+//! cone). The reported error is that of the virtual target while it is used
+//! ([`Gaze::target_outside_view`]). A target at the camera centre (`ρ < 1e-6` m) has no
+//! direction: it is treated as already at `s*` (zero error; the rows only damp the camera's
+//! motion). Image targets `s*` are expected inside the cone (`‖s*‖ < tan θ_max`).
 use crate::error::TaskError;
 use crate::reference::Gains;
 use crate::task::{Space, Task, TaskContext, TaskRows};
@@ -25,6 +40,8 @@ pub struct Gaze {
     /// motion is not fed forward, so a moving frame is followed with a lag set by the gains).
     follow: Option<(String, usize)>,
     err: Vec<f64>,
+    /// The last compute used the virtual target on the `θ_max` cone (target off the view).
+    outside_view: bool,
     j: DMatrix<f64>,
 }
 
@@ -39,6 +56,7 @@ impl Gaze {
             gains,
             follow: None,
             err: vec![0.0; 2],
+            outside_view: false,
             j: DMatrix::zeros(0, 0),
         }
     }
@@ -55,6 +73,30 @@ impl Gaze {
         self.target_point = p;
         self.follow = None;
     }
+    /// Whether the last tick's target was more than `θ_max ≈ 84.3°` off the optical axis (or
+    /// behind the camera, or at the camera centre), so that the rows were written for a virtual
+    /// target (see the module doc).
+    pub fn target_outside_view(&self) -> bool {
+        self.outside_view
+    }
+}
+
+/// `cos θ_max`: targets further off the optical axis are pulled onto this cone.
+const MIN_COS: f64 = 0.1;
+
+/// The point (camera frame) the rows are written for, and whether it is the virtual one.
+fn viewed_point(pc: &Vector3<f64>, image_target: &Vector2<f64>) -> (Vector3<f64>, bool) {
+    let rho = pc.norm();
+    if !(rho >= 1e-6) {
+        return (Vector3::new(image_target.x, image_target.y, 1.0), true);
+    }
+    if pc.z >= MIN_COS * rho {
+        return (*pc, false);
+    }
+    let rxy = pc.x.hypot(pc.y);
+    let (ux, uy) = if rxy > 1e-12 * rho { (pc.x / rxy, pc.y / rxy) } else { (1.0, 0.0) };
+    let sin_max = (1.0 - MIN_COS * MIN_COS).sqrt();
+    (Vector3::new(rho * sin_max * ux, rho * sin_max * uy, rho * MIN_COS), true)
 }
 
 /// Interaction matrix of a point feature.
@@ -82,11 +124,12 @@ impl Task for Gaze {
         if let Some((_, id)) = self.follow {
             self.target_point = osid_rbd::frame_placement(ctx.model, ctx.data, id).translation;
         }
-        let pc = omc.act_inv_point(&self.target_point);
-        let z = pc.z;
-        if !(z > 1e-3) {
-            return Err(TaskError::InvalidTask { task: self.name.clone(), reason: format!("target point is behind the camera (depth {z:.3} m)") });
+        if !self.target_point.iter().all(|c| c.is_finite()) {
+            return Err(TaskError::InvalidTask { task: self.name.clone(), reason: "target point is not finite".into() });
         }
+        let (pc, outside) = viewed_point(&omc.act_inv_point(&self.target_point), &self.image_target);
+        self.outside_view = outside;
+        let z = pc.z;
         let (x, y) = (pc.x / z, pc.y / z);
         let l = interaction(x, y, z);
         let vl = osid_rbd::frame_velocity(ctx.model, ctx.data, f, ReferenceFrame::Local);

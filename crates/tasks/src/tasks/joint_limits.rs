@@ -1,10 +1,46 @@
 //! Joint position limits (3.57)–(3.58) and velocity limits (3.59)–(3.60), as inequality tasks on
 //! the actuated accelerations `q̈_a` (rows `[0₆ I]`).
 //!
-//! Position: `(2/Δt²)(q_min − q − q̇Δt) ≤ q̈ ≤ (2/Δt²)(q_max − q − q̇Δt)`, with the preview
-//! `Δt = T_s/λ_s` (here `preview`, default `10 T_s`), intersected with the exact one-period bound
-//! `q + q̇ T_s + q̈ T_s² ∈ [q_min, q_max]` of semi-implicit Euler (so a limit is never crossed at
-//! the next sample); velocity: `(q̇_min − q̇)/Δt ≤ q̈ ≤ (q̇_max − q̇)/Δt` (default `Δt = 5 T_s`).
+//! Position, per joint, with the limits shrunk by the margin `m` (`q̄_min = q_min + m`,
+//! `q̄_max = q_max − m`; `m` is clamped to a quarter of the range), the preview
+//! `Δt = T_s/λ_s` (here `preview`, default `10 T_s`), `k = 2/Δt²` and `k_s = 1/T_s²`:
+//!
+//! * **inside** (`q̄_min − ε ≤ q ≤ q̄_max + ε`, `ε = 1e-9`): the preview bound (3.58)
+//!   `k(q̄_min − q − q̇Δt) ≤ q̈ ≤ k(q̄_max − q − q̇Δt)` intersected with the exact one-period bound
+//!   `q + q̇ T_s + q̈ T_s² ∈ [q̄_min, q̄_max]` of semi-implicit Euler (so a limit is never crossed at
+//!   the next sample), i.e. `max(k(q̄_min − q − q̇Δt), k_s(q̄_min − q − q̇T_s)) ≤ q̈ ≤
+//!   min(k(q̄_max − q − q̇Δt), k_s(q̄_max − q − q̇T_s))`;
+//! * **beyond a limit** (e.g. `q > q̄_max + ε`, after a torque-tracking error in a simulator or on
+//!   the robot; excess `d = q − q̄_max`): the one-period bound alone would ask `k_s d + q̇/T_s`
+//!   (thousands of rad/s² for a few mrad, below the other side's bound). It is clipped so that it
+//!   never asks more than `a_cap = q̇_max/Δt + max(q̇, 0)/T_s`: the deceleration that stops the
+//!   joint from its URDF velocity limit `q̇_max` within the preview (0 if the URDF has none), plus
+//!   the stop of its outward motion within one period (what the one-period bound asks of a joint
+//!   that reaches its limit at speed `q̇`); and the preview return `q + q̇Δt + ½q̈Δt² = q̄_max`
+//!   is kept:
+//!   `q̈ ≤ min(k(q̄_max − q − q̇Δt), max(k_s(q̄_max − q − q̇T_s), −a_cap))`.
+//!   So a small excess (a tracking error, `k_s d ≤ q̇_max/Δt`) is corrected within one period as
+//!   before, and a large one asks at most `max(a_cap, k(d + |q̇|Δt))`. With ideal tracking the
+//!   outward motion stops within one period (no further excursion) and the joint comes back at
+//!   about `q̇_max/Δt`, i.e. within `≈ √(2dΔt/q̇_max)` (measured: 4–6 ms for 5 mrad with the
+//!   default 10-period preview, 35–45 ms for 15 mrad with a 0.2 s preview). The other side keeps
+//!   its inside bound;
+//! * **if the two sides cross** (`lo > hi`: the joint moves so fast towards one limit, or is so
+//!   far beyond it, that the bound of that side is below the other side's preview bound, e.g.
+//!   `k_s(q̄_max − q − q̇T_s) < k(q̄_min − q − q̇Δt)`; with a 0.2 s preview at 1 kHz, for a joint
+//!   reaching its limit faster than ≈ 0.05 rad/s per rad of range), the side the joint is beyond,
+//!   or else moving towards, keeps its bound and the other side keeps only its one-period bound
+//!   (its preview term constrains motion towards that far limit, which is not happening), e.g.
+//!   `k_s(q̄_min − q − q̇T_s) ≤ q̈ ≤ min(k(q̄_max − q − q̇Δt), k_s(q̄_max − q − q̇T_s))`; such a
+//!   pair never crosses.
+//!   (This used to be an equality at the midpoint of the crossed bounds.)
+//!
+//! So `lo ≤ hi` always holds, and no row is an equality unless the (margin-shrunk) range is a
+//! single point. Note that the braking bounds can still be infeasible *together with the contacts*
+//! (a joint in a closed chain arriving at its limit at speed, whose one-period stop the chain
+//! cannot follow): the level is then met in least squares and reported infeasible by the solver.
+//!
+//! Velocity: `(q̇_min − q̇)/Δt ≤ q̈ ≤ (q̇_max − q̇)/Δt` (default `Δt = 5 T_s`).
 //! Joints with infinite limits get no row.
 use crate::error::TaskError;
 use crate::task::{Space, Task, TaskContext, TaskRows};
@@ -35,11 +71,48 @@ fn bounded_joints(model: &Model, pos: bool) -> Vec<(usize, usize, f64, f64)> {
     out
 }
 
+/// Tolerance (rad or m) under which a position past a limit counts as on it (the one-period
+/// bound lands exactly on the limit, up to rounding).
+const BEYOND_TOL: f64 = 1e-9;
+
+/// Acceleration bounds `(lo, hi)` of one joint (see the module doc for the formulas):
+/// position `q`, velocity `v`, URDF limits `[lo, hi]` (one may be infinite), URDF velocity limit
+/// `vmax` (0 or non-finite: none), margin, preview `dt` and control period `ts`. Always `lo ≤ hi`.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn position_bounds(q: f64, v: f64, lo: f64, hi: f64, vmax: f64, margin: f64, dt: f64, ts: f64) -> (f64, f64) {
+    let m = margin.max(0.0).min(0.25 * (hi - lo));
+    let (lo, hi) = (lo + m, hi - m);
+    let k = 2.0 / (dt * dt);
+    let ks = 1.0 / (ts * ts);
+    // Preview (3.58) and one-period bounds of each side (±∞ for an infinite limit).
+    let side = |lim: f64| if lim.is_finite() { (k * (lim - q - v * dt), ks * (lim - q - v * ts)) } else { (lim, lim) };
+    let (lo_p, lo_s) = side(lo);
+    let (hi_p, hi_s) = side(hi);
+    // Beyond a limit: the one-period bound clipped to the demand a_cap = q̇_max/Δt + outward
+    // q̇/T_s, and at least the preview return; inside: the intersection.
+    let a_ret = if vmax.is_finite() && vmax > 0.0 { vmax / dt } else { 0.0 };
+    let l = if q < lo - BEYOND_TOL { lo_p.max(lo_s.min(a_ret + (-v).max(0.0) / ts)) } else { lo_p.max(lo_s) };
+    let h = if q > hi + BEYOND_TOL { hi_p.min(hi_s.max(-a_ret - v.max(0.0) / ts)) } else { hi_p.min(hi_s) };
+    if l <= h {
+        return (l, h);
+    }
+    // The sides cross: the side the joint is beyond, or else moving towards, keeps its bound; the
+    // other side drops its preview term (the `min`/`max` only matter for absurd velocities).
+    let upper = if q > hi + BEYOND_TOL {
+        true
+    } else if q < lo - BEYOND_TOL {
+        false
+    } else {
+        v > 0.0
+    };
+    if upper { (lo_s.min(h), h) } else { (l, hi_s.max(l)) }
+}
+
 pub struct JointPositionLimits {
     name: String,
     /// Preview horizon `Δt` (s); `None` = 10 control periods.
     pub preview: Option<f64>,
-    /// Limits shrunk by this margin (rad or m) on each side.
+    /// Limits shrunk by this margin (rad or m) on each side (at most a quarter of the range).
     pub margin: f64,
     rows: Vec<(usize, usize, f64, f64)>,
 }
@@ -75,32 +148,14 @@ impl Task for JointPositionLimits {
     }
     fn compute(&mut self, ctx: &TaskContext<'_>, rows: &mut TaskRows) -> Result<(), TaskError> {
         let dt = self.preview.unwrap_or(10.0 * ctx.dt);
-        let k = 2.0 / (dt * dt);
         rows.reset(self.rows.len(), ctx.model.nv);
         let ts = ctx.dt;
-        let ks = 1.0 / (ts * ts);
         for (i, &(iq, iv, lo, hi)) in self.rows.iter().enumerate() {
             let (q, v) = (ctx.q[iq], ctx.v[iv]);
             rows.a[(i, iv)] = 1.0;
-            // (3.58) with the preview Δt, intersected with the exact one-period bound of the
-            // semi-implicit Euler integrator, q + q̇ T_s + q̈ T_s² ∈ [q_min, q_max], so that the next
-            // sample never crosses a limit (the preview alone only shapes the braking).
-            rows.lo[i] = if lo.is_finite() {
-                (k * (lo + self.margin - q - v * dt)).max(ks * (lo + self.margin - q - v * ts))
-            } else {
-                f64::NEG_INFINITY
-            };
-            rows.hi[i] = if hi.is_finite() {
-                (k * (hi - self.margin - q - v * dt)).min(ks * (hi - self.margin - q - v * ts))
-            } else {
-                f64::INFINITY
-            };
-            if rows.lo[i] > rows.hi[i] {
-                // Limits closer than the margin: aim at the middle.
-                let mid = 0.5 * (rows.lo[i] + rows.hi[i]);
-                rows.lo[i] = mid;
-                rows.hi[i] = mid;
-            }
+            let (l, h) = position_bounds(q, v, lo, hi, ctx.model.velocity_limit[iv], self.margin, dt, ts);
+            rows.lo[i] = l;
+            rows.hi[i] = h;
         }
         Ok(())
     }
