@@ -70,3 +70,56 @@ fn feet_only_descent_fails() {
     assert!(!check(&s, "no unplanned contact").passed && s.max_unplanned_force > 200.0, "{report}");
     assert!(s.max_slip.values().any(|d| *d > 0.01), "{report}");
 }
+
+#[test]
+#[ignore = "known failure, issue 7 (bad input) open: the armchair stack ranks the hand (level 3) above the CoM (level 5), so the out-of-reach hand drags the CoM out of the foot polygon (t = 2.30 s) and the robot falls at t ≈ 2.7 s (reported as a fall, `infeasible` empty, then the native simulator diverges) before the step times out; run with --ignored"]
+fn out_of_reach_armrest_reports_the_hand_task_by_name() {
+    // Issue 7, bad input: scenarios/armchair.toml with the left pre-grasp pose moved out of
+    // reach (y = 0.28 → 0.9 m, 0.62 m further left than the armrest, ~0.75 m from the shoulder)
+    // and the first reach shortened (the pre-grasp 1.0 s after the look-left step instead of
+    // 2.5 s, its reference reaching the pose in 1.5 s instead of 3, then a 1.0 s wait instead of
+    // 3), so that the run is about 4 s of simulated time. Stated outcome: no fall and no foot slip
+    // over 1 cm; the wait times out and the run ends there (t < 5 s, before the 6 s duration),
+    // with a failure message naming the hand task, its level and its slack, and `infeasible`
+    // holding the hand task with a slack norm > 0.5 (m/s², rad/s²).
+    let path = root().join("scenarios/armchair.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let edits = [
+        ("duration = 25.0", "duration = 6.0"),
+        ("after = 2.5\nphase = \"pre-grasp left\"", "after = 1.0\nphase = \"pre-grasp left\""),
+        (
+            "frame = \"l_gripper\", position = [-0.13, 0.28, 0.72], rpy = [3.141592653589793, 0.0, 0.0], kp = 15.0, duration = 3.0",
+            "frame = \"l_gripper\", position = [-0.13, 0.9, 0.72], rpy = [3.141592653589793, 0.0, 0.0], kp = 15.0, duration = 1.5",
+        ),
+        (
+            "[[timeline]]\nafter = 3.0\n\n[[timeline]]\nwhen = { task = \"hand\", error_below = 0.01 }\ntimeout = 3.0",
+            "[[timeline]]\nafter = 1.5\n\n[[timeline]]\nwhen = { task = \"hand\", error_below = 0.01 }\ntimeout = 1.0",
+        ),
+    ];
+    let mut text = text;
+    for (from, to) in edits {
+        assert!(text.contains(from), "scenarios/armchair.toml no longer contains {from:?}");
+        text = text.replacen(from, to, 1);
+    }
+    // The 1-based line of the `when` is the 0-based index of the `timeout` line below it.
+    let when_line = text.lines().position(|l| l.contains("timeout = 1.0")).unwrap();
+    let sc = Scenario::from_str(&text, &path, &root().join("scenarios")).unwrap_or_else(|e| panic!("{e}"));
+    let t0 = Instant::now();
+    let s = Session::new(sc, SessionOptions::default()).unwrap().run(|_| {}).unwrap();
+    let report = s.report();
+    eprintln!("out-of-reach armrest: {:.2} s of simulated time in {:.1} s\n{report}\ninfeasible: {:?}", s.t_end, t0.elapsed().as_secs_f64(), s.infeasible);
+    assert!(!s.passed(), "{report}");
+    // Not a fall.
+    assert!(s.min_base_height > 0.6, "fell: base down to {} m\n{report}", s.min_base_height);
+    for fr in ["r_sole", "l_sole"] {
+        assert!(s.max_slip[fr] <= 0.01, "{fr} slipped {} m\n{report}", s.max_slip[fr]);
+    }
+    // Not silent: the timeout names the hand task, its level and slack, and the `when` line.
+    let f = s.failure.clone().unwrap_or_else(|| panic!("no failure reported\n{report}"));
+    assert!(f.contains("timed out") && f.contains("task `hand` (level 3) stayed infeasible, slack norm"), "{f}");
+    assert!(f.contains(&format!("armchair.toml:{when_line}:")), "the message should name the `when` line {when_line}: {f}");
+    let hand = s.infeasible.iter().find(|(n, _, _)| n == "hand").unwrap_or_else(|| panic!("hand not in {:?}", s.infeasible));
+    assert!(hand.1 == 3 && hand.2 > 0.5, "{hand:?}");
+    // It ended at the timeout, not at the duration.
+    assert!(s.t_end < 5.0 && s.steps_fired < s.steps_total, "t_end {} s, {}/{} steps\n{report}", s.t_end, s.steps_fired, s.steps_total);
+}
