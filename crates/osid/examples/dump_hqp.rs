@@ -3,11 +3,11 @@
 //! (warm, as the controller ran it, and cold) with the Clarabel cascade on it.
 //!
 //! ```sh
-//! cargo run --release -p osid-scenario --example dump_hqp -- scenarios/ladder.toml OUT_DIR TICK [TICK…] [--mode kinematic]
+//! cargo run --release -p osid --example dump_hqp -- scenarios/ladder.toml OUT_DIR TICK [TICK…] [--mode kinematic] [--log run.mcap]
 //! ```
-use osid_hqp::cascade::{self, CascadeOptions};
-use osid_hqp::Hierarchy;
-use osid_scenario::{Scenario, Session, SessionOptions};
+use osid::hqp::cascade::{self, CascadeOptions};
+use osid::hqp::Hierarchy;
+use osid::scenario::{Scenario, Session, SessionOptions};
 use std::io::Write;
 use std::path::Path;
 
@@ -36,11 +36,15 @@ fn fmt_v(v: &[f64]) -> String {
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let mut mode = None;
+    let mut log = None;
     let mut pos = vec![];
     let mut i = 0;
     while i < args.len() {
         if args[i] == "--mode" {
             mode = Some(args[i + 1].clone());
+            i += 2;
+        } else if args[i] == "--log" {
+            log = Some(std::path::PathBuf::from(&args[i + 1]));
             i += 2;
         } else {
             pos.push(args[i].clone());
@@ -53,9 +57,10 @@ fn main() {
     let ticks: Vec<usize> = pos[2..].iter().map(|s| s.parse().unwrap()).collect();
     let last = *ticks.iter().max().unwrap();
     let sc = Scenario::from_file(path).unwrap();
-    let mut s = Session::new(sc, SessionOptions { mode, ..Default::default() }).unwrap();
+    let mut s = Session::new(sc, SessionOptions { mode, out: log, force: true, ..Default::default() }).unwrap();
     for tick in 0..=last {
         if !s.step().unwrap() {
+            println!("the run ended at tick {tick} (t = {:.3} s)", s.time());
             break;
         }
         if ticks.contains(&tick) {
@@ -63,7 +68,7 @@ fn main() {
             let file = out.join(format!("case_{tick}.txt"));
             write_case(&h, &file).unwrap();
             let warm: Vec<f64> = s.controller().output().tasks.iter().map(|t| t.slack_norm).collect();
-            let cold = osid_hqp::solve(&h).unwrap();
+            let cold = osid::hqp::solve(&h).unwrap();
             let casc = cascade::solve(&h, &CascadeOptions::default());
             println!("tick {tick}: n {} levels {} → {}", h.n(), h.num_levels(), file.display());
             println!("  controller task slacks: {}", fmt_v(&warm));
