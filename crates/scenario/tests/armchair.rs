@@ -3,6 +3,8 @@
 //! feet, hands and seat, and `scenarios/armchair_feet_only.toml` (the same motion with the feet as
 //! the only contacts) must fail the way the thesis argues, with the CoM leaving the foot support
 //! polygon. Both run the full timelines (about 19 s and 18 s of simulated time), without a log.
+//! An out-of-reach armrest must end at the hand's wait with the hand task named (issue 7, bad
+//! input): the capture-point balance constraint above the hand keeps the robot standing.
 use osid_scenario::{RunSummary, Scenario, Session, SessionOptions};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -72,7 +74,6 @@ fn feet_only_descent_fails() {
 }
 
 #[test]
-#[ignore = "known failure, issue 7 (bad input) open: the armchair stack ranks the hand (level 3) above the CoM (level 5), so the out-of-reach hand drags the CoM out of the foot polygon (t = 2.30 s) and the robot falls at t ≈ 2.7 s (reported as a fall, `infeasible` empty, then the native simulator diverges) before the step times out; run with --ignored"]
 fn out_of_reach_armrest_reports_the_hand_task_by_name() {
     // Issue 7, bad input: scenarios/armchair.toml with the left pre-grasp pose moved out of
     // reach (y = 0.28 → 0.9 m, 0.62 m further left than the armrest, ~0.75 m from the shoulder)
@@ -110,7 +111,9 @@ fn out_of_reach_armrest_reports_the_hand_task_by_name() {
     eprintln!("out-of-reach armrest: {:.2} s of simulated time in {:.1} s\n{report}\ninfeasible: {:?}", s.t_end, t0.elapsed().as_secs_f64(), s.infeasible);
     assert!(!s.passed(), "{report}");
     // Not a fall.
-    assert!(s.min_base_height > 0.6, "fell: base down to {} m\n{report}", s.min_base_height);
+    // (The scenario bends the waist 10 cm, to a base height of about 0.59 m; a fall ends below
+    // 0.35 m.)
+    assert!(s.min_base_height > 0.5, "fell: base down to {} m\n{report}", s.min_base_height);
     for fr in ["r_sole", "l_sole"] {
         assert!(s.max_slip[fr] <= 0.01, "{fr} slipped {} m\n{report}", s.max_slip[fr]);
     }
