@@ -45,3 +45,17 @@ def test_ladder_example_runs_in_code(tmp_path):
     res = osid.run_scenario(ex.scenario_text(), base_dir=str(ROOT / "scenarios"), duration=3.0, progress=False)
     assert res["ticks"] == 3000
     assert res["min_base_height"] > 0.6
+
+
+def test_armchair_example_builds_the_committed_scenario():
+    ex = load_example("armchair")
+    built = tomllib.loads(ex.scenario_text())
+    committed = tomllib.loads((ROOT / "scenarios" / "armchair.toml").read_text())
+    assert built == committed
+    # The grasp poses come from the scene's armrests: tops 0.62 m at y = ±0.28.
+    scene = tomllib.loads((ROOT / "crates/sim/scenes/armchair.toml").read_text())
+    rests = {o["name"]: o for o in scene["object"]}
+    for name, y in (("armrest_left", 0.28), ("armrest_right", -0.28)):
+        o = rests[name]
+        assert abs(o["position"][2] + o["size"][2] / 2 - ex.ARMREST_TOP) < 1e-12
+        assert abs(o["position"][1] - y) < 1e-12
