@@ -670,6 +670,50 @@ impl Session {
         self.fail(msg)
     }
 
+    /// What the controller was doing when the robot fell: the timeline step it waited for (a
+    /// task's error, with its current value) and the tasks infeasible on that tick (also kept
+    /// in [`RunSummary::infeasible`]), so that a fall is never a silent failure.
+    fn fall_context(&mut self) -> String {
+        let out = self.ctrl.output();
+        let mut worst: Vec<(String, i32, f64)> = vec![];
+        if let Some(SolveStatus::Infeasible(levels)) = &out.status {
+            for (p, names, slack) in levels {
+                for n in names {
+                    worst.push((n.clone(), *p, *slack));
+                }
+            }
+        }
+        let mut ctx = String::new();
+        if let Some(st) = self.scenario.spec.timeline.get(self.step_idx)
+            && let Some(w) = &st.when
+            && let Some(task) = &w.get_ref().task
+        {
+            let name = task.get_ref();
+            let err = out.tasks.iter().find(|r| &r.name == name).map(|r| norm(&r.error));
+            let line = self.scenario.source.line_col(w.span().start).0;
+            ctx += &format!(
+                "; timeline step {} ({}:{line}) was waiting for task `{name}` error below {}{}",
+                self.step_idx + 1,
+                self.scenario.source.path.display(),
+                w.get_ref().error_below.unwrap_or(0.0),
+                err.map(|e| format!(" (error {e:.4})")).unwrap_or_default()
+            );
+        }
+        if !worst.is_empty() {
+            let min_prio = worst.iter().map(|w| w.1).max();
+            let parts: Vec<String> = worst
+                .iter()
+                .filter(|w| Some(w.1) != min_prio || worst.len() == 1)
+                .map(|(n, p, sl)| format!("`{n}` (level {p}) slack {sl:.4}"))
+                .collect();
+            if !parts.is_empty() {
+                ctx += &format!("; infeasible: {}", parts.join(", "));
+            }
+        }
+        self.summary.infeasible = worst;
+        ctx
+    }
+
     fn fail(&mut self, msg: String) -> Result<(), ScenarioError> {
         self.summary.failure = Some(msg.clone());
         self.ended = true;
@@ -928,6 +972,10 @@ impl Session {
         }
         // Fall: base below half its initial height.
         let fell = model.has_free_flyer && base_h < 0.5 * self.base_height0 && !self.ended;
+        // A state that has left any physical range (after a fall, an impact the controller
+        // fights, or a diverging plant) ends the run at once, before it reaches 1e30.
+        let vmax = self.v.iter().fold(0.0f64, |m, x| if x.is_finite() { m.max(x.abs()) } else { f64::INFINITY });
+        let diverged = !fell && !self.ended && vmax > 100.0;
         let com = cdata.com[0];
         if let Some(h) = &mut self.history {
             let k = h.t.len();
@@ -979,7 +1027,12 @@ impl Session {
             self.event(cap::EventKind::Limit, &name, if state < 0 { "lower" } else { "upper" })?;
         }
         if fell {
-            let msg = format!("the robot fell: base height {base_h:.3} m at t = {:.3} s", self.t);
+            let mut msg = format!("the robot fell: base height {base_h:.3} m at t = {:.3} s", self.t);
+            msg += &self.fall_context();
+            self.fail(msg)?;
+        } else if diverged {
+            let mut msg = format!("the motion diverged: a joint or base velocity reached {vmax:.3e} (> 100 rad/s or m/s) at t = {:.3} s, base height {base_h:.3} m", self.t);
+            msg += &self.fall_context();
             self.fail(msg)?;
         }
         Ok(())

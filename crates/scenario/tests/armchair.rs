@@ -71,6 +71,12 @@ fn feet_only_descent_fails() {
     // slip and lose contact.
     assert!(!check(&s, "no unplanned contact").passed && s.max_unplanned_force > 200.0, "{report}");
     assert!(s.max_slip.values().any(|d| *d > 0.01), "{report}");
+    // The end is not silent: the failure names what the controller could not do (the tasks
+    // infeasible on the last tick, by name and level), and the run stops before the state
+    // leaves any physical range.
+    let f = s.failure.clone().unwrap_or_default();
+    assert!((f.contains("fell") || f.contains("diverged")) && f.contains("infeasible: `"), "{f}");
+    assert!(!s.infeasible.is_empty() && s.min_base_height > -1.0, "{report}");
 }
 
 #[test]
