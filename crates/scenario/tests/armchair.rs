@@ -5,29 +5,14 @@
 //! polygon. Both run the full timelines (about 19 s and 18 s of simulated time), without a log.
 //! An out-of-reach armrest must end at the hand's wait with the hand task named (issue 7, bad
 //! input): the capture-point balance constraint above the hand keeps the robot standing.
-use osid_scenario::{RunSummary, Scenario, Session, SessionOptions};
-use std::path::{Path, PathBuf};
+mod common;
+use common::*;
+use osid_scenario::{Scenario, Session, SessionOptions};
 use std::time::Instant;
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn run(file: &str) -> RunSummary {
-    let sc = Scenario::from_file(root().join(file)).unwrap_or_else(|e| panic!("{e}"));
-    let t0 = Instant::now();
-    let summary = Session::new(sc, SessionOptions::default()).unwrap().run(|_| {}).unwrap();
-    eprintln!("{file}: {:.1} s of simulated time in {:.1} s\n{}", summary.t_end, t0.elapsed().as_secs_f64(), summary.report());
-    summary
-}
-
-fn check<'a>(s: &'a RunSummary, name: &str) -> &'a osid_scenario::CheckResult {
-    s.checks.iter().find(|c| c.name == name).unwrap_or_else(|| panic!("no check `{name}` in\n{}", s.report()))
-}
 
 #[test]
 fn hrp2c_sits_in_the_armchair() {
-    let s = run("scenarios/armchair.toml");
+    let s = run_file("scenarios/armchair.toml");
     let report = s.report();
     assert!(s.passed(), "{report}");
     assert_eq!(s.steps_fired, s.steps_total, "{report}");
@@ -57,7 +42,7 @@ fn hrp2c_sits_in_the_armchair() {
 
 #[test]
 fn feet_only_descent_fails() {
-    let s = run("scenarios/armchair_feet_only.toml");
+    let s = run_file("scenarios/armchair_feet_only.toml");
     let report = s.report();
     assert!(!s.passed(), "the feet-only descent should fail\n{report}");
     // The thesis's argument: the CoM leaves the foot support polygon…

@@ -1,10 +1,7 @@
 //! Scenario files with mistakes give errors that name the line (and nothing panics).
-use osid_scenario::{Scenario, ScenarioError, Session, SessionOptions};
-use std::path::{Path, PathBuf};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+mod common;
+use common::*;
+use osid_scenario::{ScenarioError, Session, SessionOptions};
 
 const BASE: &str = r#"duration = 0.02
 [robot]
@@ -18,26 +15,6 @@ name = "com"
 type = "com"
 level = 0
 "#;
-
-fn parse(text: &str) -> Result<Scenario, ScenarioError> {
-    Scenario::from_str(text, Path::new("test.toml"), &root())
-}
-
-/// Parses and builds the session (model-dependent checks happen there).
-fn load(text: &str) -> Result<Session, ScenarioError> {
-    Session::new(parse(text)?, SessionOptions::default())
-}
-
-fn line_of(e: &ScenarioError) -> usize {
-    match e {
-        ScenarioError::Parse { line, .. } | ScenarioError::Invalid { line, .. } => *line,
-        other => panic!("expected an error with a line, got {other}"),
-    }
-}
-
-fn line_containing(text: &str, needle: &str) -> usize {
-    text.lines().position(|l| l.contains(needle)).expect("needle") + 1
-}
 
 #[test]
 fn base_scenario_loads() {

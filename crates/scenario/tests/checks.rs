@@ -2,15 +2,12 @@
 //! changes (`set_target` with `duration`, gaze turns), the joint-limit `margin` / `preview`, and
 //! the checks `final_frame`, `load_sharing`, `com_in_support` and `max_unplanned_force`. Bad
 //! values are reported at their line.
+mod common;
+use common::*;
 use nalgebra::Vector3;
 use osid_rbd::SE3;
 use osid_scenario::build::{min_jerk_point, min_jerk_pose, rpy_matrix};
-use osid_scenario::{RunSummary, Scenario, ScenarioError, Session, SessionOptions};
-use std::path::{Path, PathBuf};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+use osid_scenario::Session;
 
 /// hrp2c standing on both feet (flat floor), limits, CoM and posture.
 const STAND: &str = r#"duration = 0.1
@@ -44,29 +41,6 @@ name = "posture"
 type = "posture"
 level = 2
 "#;
-
-fn parse(text: &str) -> Result<Scenario, ScenarioError> {
-    Scenario::from_str(text, Path::new("test.toml"), &root())
-}
-
-fn load(text: &str) -> Result<Session, ScenarioError> {
-    Session::new(parse(text)?, SessionOptions::default())
-}
-
-fn run(text: &str) -> RunSummary {
-    load(text).unwrap_or_else(|e| panic!("{e}")).run(|_| {}).unwrap()
-}
-
-fn line_of(e: &ScenarioError) -> usize {
-    match e {
-        ScenarioError::Parse { line, .. } | ScenarioError::Invalid { line, .. } => *line,
-        other => panic!("expected an error with a line, got {other}"),
-    }
-}
-
-fn line_containing(text: &str, needle: &str) -> usize {
-    text.lines().position(|l| l.contains(needle)).expect("needle") + 1
-}
 
 /// The error of `text` names the line holding `needle` and contains `msg`.
 fn assert_error_at(text: &str, needle: &str, msg: &str) {

@@ -7,25 +7,13 @@
 //! Two of the scenario's own checks fail today and are reported, not asserted: the head brushes
 //! the left rail while the right foot moves to rung 1, and single-tick solution jumps (a joint
 //! limit's one-period bound becoming active) break the 1 %·m·g per-tick force continuity.
-use osid_scenario::{RunSummary, Scenario, Session, SessionOptions};
-use std::path::{Path, PathBuf};
-use std::time::Instant;
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn check<'a>(s: &'a RunSummary, name: &str) -> &'a osid_scenario::CheckResult {
-    s.checks.iter().find(|c| c.name == name).unwrap_or_else(|| panic!("no check `{name}` in\n{}", s.report()))
-}
+mod common;
+use common::*;
 
 #[test]
 fn hrp2c_climbs_two_rungs() {
-    let sc = Scenario::from_file(root().join("scenarios/ladder.toml")).unwrap_or_else(|e| panic!("{e}"));
-    let t0 = Instant::now();
-    let s = Session::new(sc, SessionOptions::default()).unwrap().run(|_| {}).unwrap();
+    let s = run_file("scenarios/ladder.toml");
     let report = s.report();
-    eprintln!("ladder: {:.1} s of simulated time in {:.1} s\n{report}", s.t_end, t0.elapsed().as_secs_f64());
     // Every step of the sequence fired: hands to rung 3, feet to rung 0, hands to rung 4, feet
     // to rung 1, each contact added only once the simulator reported the limb touching.
     assert_eq!(s.steps_fired, s.steps_total, "{report}");

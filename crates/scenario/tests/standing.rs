@@ -1,13 +1,12 @@
 //! Standing closed loop with the controller's torques (contacts, limits, CoM, posture) for 10 s
 //! of simulated time, in both backends, on hrp2c and TALOS (example-robot-data, installed into
 //! the repo's .venv by scripts/test): the robot stays up, the feet stay down and do not slide, and
-//! the simulator's total vertical contact force equals m·g within 0.5 %.
+//! the simulator's total vertical contact force, averaged over the last second, equals m·g
+//! within 0.1 %.
+mod common;
+use common::*;
 use osid_scenario::{Scenario, Session, SessionOptions};
 use std::path::{Path, PathBuf};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
 
 fn erd() -> PathBuf {
     let lib = root().join(".venv/lib");
