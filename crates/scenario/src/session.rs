@@ -631,14 +631,7 @@ impl Session {
 
     fn timeout(&mut self, st: &StepSpec, to: f64) -> Result<(), ScenarioError> {
         let out = self.ctrl.output();
-        let mut worst: Vec<(String, i32, f64)> = vec![];
-        if let Some(SolveStatus::Infeasible(levels)) = &out.status {
-            for (p, names, slack) in levels {
-                for n in names {
-                    worst.push((n.clone(), *p, *slack));
-                }
-            }
-        }
+        let worst = infeasible_tasks(out);
         let what = st.when.as_ref().map(|w| {
             let c = w.get_ref();
             match (&c.task, &c.contact) {
@@ -675,14 +668,7 @@ impl Session {
     /// in [`RunSummary::infeasible`]), so that a fall is never a silent failure.
     fn fall_context(&mut self) -> String {
         let out = self.ctrl.output();
-        let mut worst: Vec<(String, i32, f64)> = vec![];
-        if let Some(SolveStatus::Infeasible(levels)) = &out.status {
-            for (p, names, slack) in levels {
-                for n in names {
-                    worst.push((n.clone(), *p, *slack));
-                }
-            }
-        }
+        let worst = infeasible_tasks(out);
         let mut ctx = String::new();
         if let Some(st) = self.scenario.spec.timeline.get(self.step_idx)
             && let Some(w) = &st.when
@@ -1428,5 +1414,15 @@ pub fn layout(sc: &Scenario, model: &Model, scene: &Scene, body_frames: &[usize]
             "backend": sc.spec.sim.backend.get_ref(),
             "mode": sc.spec.sim.mode.get_ref(),
         }),
+    }
+}
+
+/// The tasks of the levels the last solve left infeasible: (task, level, slack norm).
+fn infeasible_tasks(out: &osid_tasks::ControlOutput) -> Vec<(String, i32, f64)> {
+    match &out.status {
+        Some(SolveStatus::Infeasible(levels)) => {
+            levels.iter().flat_map(|(p, names, slack)| names.iter().map(move |n| (n.clone(), *p, *slack))).collect()
+        }
+        _ => vec![],
     }
 }
