@@ -121,6 +121,14 @@ impl Recorder {
         let (tx, rx) = mpsc::sync_channel::<Msg>(options.queue_capacity);
         // Frames in circulation: the queue, the one being written, the one being filled, spares.
         let (pool_tx, pool_rx) = mpsc::sync_channel::<TickFrame>(options.queue_capacity + 4);
+        // Every frame that can be in circulation at once exists from the start (empty: no heap
+        // yet): `queue_capacity` queued + 1 being written + 1 held by the control thread (being
+        // filled, or the spare of a dropped tick). So `frame()` never finds the pool empty,
+        // however the writer thread is scheduled, and once each of these frames has been filled
+        // once, nothing on the control path allocates.
+        for _ in 0..options.queue_capacity + 2 {
+            let _ = pool_tx.try_send(TickFrame::default());
+        }
         let shared = Arc::new(Shared {
             failed: AtomicBool::new(false),
             error: Mutex::new(None),
@@ -150,8 +158,9 @@ impl Recorder {
         &self.path
     }
 
-    /// A frame to fill: recycled from the writer thread (cleared, capacity kept), or a new one
-    /// when the pool is empty (the first ticks only).
+    /// A frame to fill: recycled from the writer thread (cleared, capacity kept). The pool holds
+    /// `queue_capacity + 2` frames, enough for every frame in circulation; a new one is made only
+    /// if the caller holds more than one frame at a time.
     pub fn frame(&mut self) -> TickFrame {
         if let Some(mut f) = self.spare.take() {
             f.clear();

@@ -8,22 +8,22 @@ mod common;
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use common::*;
 use osid_capture::{Recorder, RecorderOptions};
 
 struct Counting;
 
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
+// Both the flag and the count are per thread: the test harness runs tests in parallel, and a
+// global count would add another test's allocations to this one's.
 thread_local! {
     static COUNT_HERE: Cell<bool> = const { Cell::new(false) };
+    static ALLOCS: Cell<usize> = const { Cell::new(0) };
 }
 
 fn counted() {
     if COUNT_HERE.try_with(|c| c.get()).unwrap_or(false) {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        let _ = ALLOCS.try_with(|n| n.set(n.get() + 1));
     }
 }
 
@@ -49,11 +49,11 @@ unsafe impl GlobalAlloc for Counting {
 static GLOBAL: Counting = Counting;
 
 fn count_allocs<R>(f: impl FnOnce() -> R) -> (R, usize) {
-    let before = ALLOCS.load(Ordering::Relaxed);
+    let before = ALLOCS.with(|n| n.get());
     COUNT_HERE.with(|c| c.set(true));
     let r = f();
     COUNT_HERE.with(|c| c.set(false));
-    (r, ALLOCS.load(Ordering::Relaxed) - before)
+    (r, ALLOCS.with(|n| n.get()) - before)
 }
 
 #[test]
@@ -71,15 +71,27 @@ fn steady_state(
     pace: std::time::Duration,
 ) -> (usize, u64, u64) {
     let path = temp_path("noalloc");
+    let need_cap = options.queue_capacity;
     let mut rec = Recorder::create(&path, layout(), options).unwrap();
     let mut k = 0;
-    // Warm-up: the pool fills with frames whose vectors, strings and spare records have reached
-    // their working sizes.
-    for _ in 0..warmup {
+    // Warm-up: every frame of the pool (queue_capacity + 2 of them) is filled at least once, so
+    // its vectors, strings and spare records reach their working sizes. The pool is FIFO, so
+    // that takes queue_capacity + 2 accepted ticks; in non-blocking mode under load the writer
+    // thread may accept few, so warm up until enough were accepted (3000 ticks at least).
+    let need = 2 * (need_cap as u64 + 2);
+    let mut accepted_warm = 0u64;
+    let started = std::time::Instant::now();
+    while k < warmup || accepted_warm < need {
         let mut f = rec.frame();
         fill(&mut f, k, 1e-3);
-        rec.submit(f).unwrap();
+        if rec.submit(f).unwrap() {
+            accepted_warm += 1;
+        }
         k += 1;
+        assert!(
+            started.elapsed() < std::time::Duration::from_secs(60),
+            "warm-up: the writer thread accepted only {accepted_warm} ticks in 60 s"
+        );
     }
     let dropped_before = rec.dropped();
     let (accepted, n) = count_allocs(|| {
@@ -101,7 +113,7 @@ fn steady_state(
     });
     let dropped = rec.dropped() - dropped_before;
     let stats = rec.finish().unwrap();
-    assert_eq!(stats.ticks + stats.dropped, (warmup + measured) as u64);
+    assert_eq!(stats.ticks + stats.dropped, (k) as u64);
     std::fs::remove_file(&path).unwrap();
     (n, accepted, dropped)
 }

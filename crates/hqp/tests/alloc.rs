@@ -8,10 +8,17 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 struct Counting;
 static ALLOCS: AtomicUsize = AtomicUsize::new(0);
 static ON: AtomicBool = AtomicBool::new(false);
+// Only the test's own thread counts: the harness's threads may allocate at any moment.
+thread_local! {
+    static SOLVER_THREAD: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+fn counting() -> bool {
+    ON.load(Ordering::Relaxed) && SOLVER_THREAD.try_with(|c| c.get()).unwrap_or(false)
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        if ON.load(Ordering::Relaxed) {
+        if counting() {
             ALLOCS.fetch_add(1, Ordering::Relaxed);
         }
         unsafe { System.alloc(l) }
@@ -20,7 +27,7 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(p, l) }
     }
     unsafe fn realloc(&self, p: *mut u8, l: Layout, s: usize) -> *mut u8 {
-        if ON.load(Ordering::Relaxed) {
+        if counting() {
             ALLOCS.fetch_add(1, Ordering::Relaxed);
         }
         unsafe { System.realloc(p, l, s) }
@@ -31,6 +38,7 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn solve_does_not_allocate() {
+    SOLVER_THREAD.with(|c| c.set(true));
     let mut r = rand_chacha::ChaCha8Rng::seed_from_u64(3);
     let mut hs = vec![controller_like(&mut r, true), controller_like(&mut r, false)];
     let mut spec = RandomSpec::new(20, 5);
