@@ -238,6 +238,8 @@ pub struct ActiveSetSolver {
     unit: Vec<f64>,
     hbuf: Vec<f64>,
     sol: Solution,
+    /// the current solve is warm-started (`prev_side` describes the previous solution)
+    warm_now: bool,
 }
 
 impl ActiveSetSolver {
@@ -279,6 +281,7 @@ impl ActiveSetSolver {
             unit: Vec::new(),
             hbuf: Vec::new(),
             sol: Solution::default(),
+            warm_now: false,
         };
         s.reshape(h);
         s
@@ -433,6 +436,7 @@ impl ActiveSetSolver {
         let p = h.levels.len();
         let nb = self.nb;
         let warm = self.opts.warm_start && self.has_prev;
+        self.warm_now = warm;
         let max_iter = if self.opts.max_iterations > 0 { self.opts.max_iterations } else { 10 * (n + self.nrows) + 100 };
         let tol_feas = self.opts.tol_feas;
         // row norms
@@ -1019,12 +1023,76 @@ impl ActiveSetSolver {
                 if pass == 0 && frozen {
                     self.side_frozen[gr] = side_code(sd);
                     self.target[gr] = v;
-                    self.st[gr] = if self.add_to_c(h, gr) { St::FrozenC } else { St::FrozenDep };
+                    self.st[gr] = if self.add_to_c(h, gr) || self.swap_into_c(h, stage, i) { St::FrozenC } else { St::FrozenDep };
                 } else if pass == 1 && !frozen {
                     self.side_frozen[gr] = side_code(sd);
                     self.st[gr] = if self.add_to_c(h, gr) { St::Hard(sd) } else { St::Inactive };
                 }
             }
+        }
+    }
+
+    /// Frozen row `i` of level `stage` is linearly dependent on `C` (warm starts only).
+    /// If its dependence involves a hard *inequality* of `C` (a zero-slack row or bound
+    /// at its bound) that was **not** active in the previous solution, that inequality
+    /// is replaced by the frozen row. `span(C)` — hence `Z` and every later step — is
+    /// unchanged; the inequality stays at its bound as a consequence of `C` (zero rate,
+    /// still watched by the ratio test), and the frozen equality, which never leaves
+    /// `C`, carries the direction instead. Without the swap the regularization stage
+    /// releases the inequality (wrong-sign multiplier), the frozen row blocks at once
+    /// (`α = 0`) and enters `C`: two degenerate iterations per such row, re-created by
+    /// every warm start because a lower level re-activates the inequality (it sits
+    /// exactly at its bound). Cold solves are unchanged. Returns whether the row
+    /// entered `C`. Called right after `try_add` failed (`cqr.work` holds `Qᵀa` when `rc < n`).
+    fn swap_into_c(&mut self, h: &Hierarchy, stage: usize, i: usize) -> bool {
+        if !self.warm_now || self.cqr.rc == 0 {
+            return false;
+        }
+        let gr = self.off[stage] + i;
+        let an = self.anorm[gr];
+        let cand = |st: St, prev: u8| matches!(st, St::Hard(_)) && prev == NO_SIDE;
+        if !(an > 0.0) || !self.cqr.rows.iter().any(|&r| cand(self.st[r], self.prev_side[r])) {
+            return false;
+        }
+        // coefficients of a in the rows of C: μ = R⁻¹ (Q₁ᵀ a)
+        if self.cqr.rc < self.n {
+            self.cqr.coefficients_of_last(&mut self.mu);
+        } else {
+            // `try_add` returns before computing `Qᵀa` when C is already full
+            self.cqr.multipliers(h.levels[stage].row(i), &mut self.mu);
+        }
+        let mut best: Option<usize> = None;
+        let mut best_v = 1e-3 * an;
+        for pos in 0..self.cqr.rc {
+            let r = self.cqr.rows[pos];
+            if cand(self.st[r], self.prev_side[r]) {
+                let v = self.mu[pos].abs() * self.anorm[r];
+                if v > best_v {
+                    best_v = v;
+                    best = Some(pos);
+                }
+            }
+        }
+        let Some(pos) = best else { return false };
+        let r = self.cqr.rows[pos];
+        let sd = match self.st[r] {
+            St::Hard(sd) => sd,
+            _ => unreachable!(),
+        };
+        self.cqr.remove(pos);
+        if self.add_to_c(h, gr) {
+            self.st[r] = St::Inactive;
+            self.ax[r] = if r < self.nb {
+                self.sol.x[r]
+            } else {
+                let k = self.level_of(r).unwrap();
+                kernels::dot(h.levels[k].row(r - self.off[k]), &self.sol.x)
+            };
+            true
+        } else {
+            // numerically not separable after all: restore the inequality
+            self.st[r] = if self.add_to_c(h, r) { St::Hard(sd) } else { St::Inactive };
+            false
         }
     }
 

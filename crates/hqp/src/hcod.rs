@@ -250,11 +250,17 @@ impl ConstraintQr {
         self.rc -= 1;
     }
 
-    /// Solves `Cᵀ μ = g` in the least-squares sense (`μ = R⁻¹ Q₁ᵀ g`).
-    pub fn multipliers(&self, g: &[f64], mu: &mut [f64]) {
+    /// After a failed [`try_add`](Self::try_add) of a dependent row `a` (`work` = `Qᵀa`):
+    /// its coefficients in the rows of `C`, `μ = R⁻¹ (Q₁ᵀ a)`.
+    pub fn coefficients_of_last(&self, mu: &mut [f64]) {
+        let rc = self.rc;
+        mu[..rc].copy_from_slice(&self.work[..rc]);
+        self.back_substitute(mu);
+    }
+
+    fn back_substitute(&self, mu: &mut [f64]) {
         let n = self.n;
         let rc = self.rc;
-        kernels::gemv_t(&self.q, n, rc, g, mu);
         for j in (0..rc).rev() {
             let mut s = mu[j];
             for l in j + 1..rc {
@@ -263,6 +269,14 @@ impl ConstraintQr {
             let d = self.r[j * n + j];
             mu[j] = if d != 0.0 { s / d } else { 0.0 };
         }
+    }
+
+    /// Solves `Cᵀ μ = g` in the least-squares sense (`μ = R⁻¹ Q₁ᵀ g`).
+    pub fn multipliers(&self, g: &[f64], mu: &mut [f64]) {
+        let n = self.n;
+        let rc = self.rc;
+        kernels::gemv_t(&self.q, n, rc, g, mu);
+        self.back_substitute(mu);
     }
 }
 

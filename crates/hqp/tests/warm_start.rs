@@ -62,3 +62,27 @@ fn unchanged_problem_needs_one_iteration_per_stage() {
     let w2 = s2.solve(&h).unwrap();
     assert!(w2.iterations < c.iterations);
 }
+
+#[test]
+fn warm_start_does_not_recreate_regularization_cycle() {
+    // Reduced bench hierarchy (seed 42, as in examples/profile.rs). Before the swap of
+    // a released inequality for a dependent frozen row at freeze, every warm solve took
+    // 5 iterations in the regularization stage (release, α = 0 block, twice, + final).
+    let mut r = rng(42);
+    let h = controller_like(&mut r, true);
+    let mut hp = h.clone();
+    let mut s = ActiveSetSolver::new(&hp, Options::default());
+    s.solve(&hp).unwrap();
+    let mut r = rng(7);
+    let p = h.num_levels();
+    let (mut reg, mut total) = (0usize, 0usize);
+    for _ in 0..50 {
+        perturb(&mut hp, &mut r, 1e-5);
+        let w = s.solve(&hp).unwrap();
+        assert_eq!(w.status, Status::Optimal);
+        reg += w.level_iterations[p];
+        total += w.iterations;
+    }
+    assert!(reg <= 60, "regularization stage: {reg} iterations in 50 warm solves");
+    assert!(total <= 11 * 50, "{total} iterations in 50 warm solves");
+}
