@@ -178,7 +178,9 @@ def scenario() -> Dict[str, Any]:
                          "normal": [0.0, 0.0, -1.0], "mu": 0.7, "active": False, "ramp": 0.5})
     tasks = [
         {"name": "torque_limits", "type": "torque_limits", "level": 0},
-        {"name": "joint_limits", "type": "joint_position_limits", "level": 0, "margin": 0.01, "preview": 0.2},
+        {"name": "joint_limits", "type": "joint_position_limits", "level": 0, "margin": 0.01, "preview": 0.2,
+         # (3.58) as written (ζ = 1/√2), with which this climb was tuned; see HEADER.
+         "damping_ratio": 0.7071067811865476},
         {"name": "velocity_limits", "type": "joint_velocity_limits", "level": 1},
         {"name": "com", "type": "com", "level": 3, "kp": 20.0},
         {"name": "upper_body", "type": "posture", "level": 3, "mask": ["CHEST_*", "HEAD_*"], "kp": 10.0},
@@ -285,6 +287,10 @@ HEADER = """# Thesis case study §4.1.2 (digest D3.1.2): a humanoid climbs a lad
 # least-norm contact forces. The head/chest and idle-arm postures sit at the CoM's level: with
 # four limbs constrained, the least-norm solution otherwise spends the cheapest joints (the
 # chest yawed 25° and swung the idle arm into the rungs).
+#
+# The joint position limits use (3.58) as written (damping_ratio = 1/√2), with which this climb
+# was tuned. With the library's critically damped default the run (chaotic with four contacts)
+# takes another path and times out at step 40 of 58, with the CoM level infeasible.
 """
 
 

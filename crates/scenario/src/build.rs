@@ -287,6 +287,9 @@ pub fn task(sc: &Scenario, model: &Model, data: &mut Data, q: &[f64], t: &TaskSp
             let mut l = JointPositionLimits::new(name);
             l.margin = t.margin.unwrap_or(0.0);
             l.preview = t.preview;
+            if let Some(z) = t.damping_ratio {
+                l.damping_ratio = z;
+            }
             Box::new(l)
         }
         "joint_velocity_limits" => Box::new(JointVelocityLimits::new(name)),

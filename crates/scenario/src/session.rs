@@ -268,6 +268,11 @@ impl Session {
         };
         let amodel = Arc::new(model.clone());
         let mut ctrl = Controller::new(amodel.clone(), ControllerOptions { formulation, dt, ..Default::default() });
+        let ld = &sc.spec.controller.level_damping;
+        for (p, &d) in ld.get_ref() {
+            let prio: i32 = p.trim().parse().map_err(|_| sc.err_at(ld, format!("level_damping: `{p}` is not a priority (an integer)")))?;
+            ctrl.set_level_damping(prio, d).map_err(|e| sc.err_at(ld, format!("level_damping: {e}")))?;
+        }
         let mut data = model.create_data();
         for c in sc.spec.contacts.iter().filter(|c| c.active) {
             ctrl.add_contact(build::contact(&sc, &model, c)?, 0.0, 0.0)?;

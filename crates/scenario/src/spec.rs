@@ -142,12 +142,20 @@ pub struct ControllerSpec {
     /// `reduced` (default), `full` or `reduced_explicit_force`.
     #[serde(default = "default_formulation")]
     pub formulation: Spanned<String>,
+    /// Damped least squares per priority, `{ "3" = 0.01 }` (see
+    /// `osid_tasks::Controller::set_level_damping`): keys are task priorities, values d ≥ 0.
+    #[serde(default = "no_damping")]
+    pub level_damping: Spanned<BTreeMap<String, f64>>,
 }
 
 impl Default for ControllerSpec {
     fn default() -> Self {
-        ControllerSpec { formulation: default_formulation() }
+        ControllerSpec { formulation: default_formulation(), level_damping: no_damping() }
     }
+}
+
+fn no_damping() -> Spanned<BTreeMap<String, f64>> {
+    Spanned::new(0..0, BTreeMap::new())
 }
 
 fn default_formulation() -> Spanned<String> {
@@ -265,6 +273,9 @@ pub struct TaskSpec {
     /// Joint position limits: the preview horizon Δt (s) of the braking bound (3.58) (default 10
     /// control periods); a longer preview brakes a joint earlier and more gently.
     pub preview: Option<f64>,
+    /// Joint position limits: the damping ratio ζ of the braking bound (default 1, critically
+    /// damped; 0.7071 is (3.58) as written, which overshoots onto the one-period bound).
+    pub damping_ratio: Option<f64>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -662,6 +673,14 @@ impl Scenario {
             }
             if !(p.is_finite() && p > 0.0) {
                 return Err(self.err_at(&t.kind, format!("`preview` must be a positive number of seconds, got {p}")));
+            }
+        }
+        if let Some(z) = t.damping_ratio {
+            if k != "joint_position_limits" {
+                return Err(self.err_at(&t.kind, format!("`damping_ratio` applies to joint_position_limits, not to a `{k}` task")));
+            }
+            if !(z.is_finite() && z > 0.0) {
+                return Err(self.err_at(&t.kind, format!("`damping_ratio` must be > 0, got {z}")));
             }
         }
         if k == "capture_point" && (t.lo.is_none() || t.hi.is_none()) {

@@ -156,6 +156,8 @@ pub struct Controller {
     level_tasks: Vec<(i32, Vec<(usize, usize, usize)>)>, // priority, (task index, row offset, rows)
     infeasible_spare: Vec<(i32, Vec<String>, f64)>,
     last_t: f64,
+    /// Damped least squares per priority (see [`Controller::set_level_damping`]).
+    level_damping: Vec<(i32, f64)>,
 }
 
 impl Controller {
@@ -184,7 +186,40 @@ impl Controller {
             level_tasks: vec![],
             infeasible_spare: vec![],
             last_t: 0.0,
+            level_damping: vec![],
         }
+    }
+
+    /// Solves the level of `priority` in damped least squares: it minimizes
+    /// `‖w_k‖² + d²‖x − x_k‖²` over the freedom the higher levels leave, where `x_k` is the
+    /// solution of the levels above (osid-hqp's level damping, in the formulation's variables:
+    /// (u, ψ) for the reduced one). `d = 0` (the default) is the strict least-squares level.
+    ///
+    /// Why: when the tasks of a level nearly use up the freedom left to it (e.g. four limbs in
+    /// contact plus CoM and trunk tasks), its least-squares solution reaches for directions the
+    /// higher levels leave almost singular. The strict solution is then exact at that level but
+    /// very sensitive to the data, and the levels below it (posture, force regularization) can
+    /// change by a large amount from one tick to the next. Those changes are force jumps in the
+    /// closed loop. A small damping (1e-2 on the ladder's CoM level: a level slack of 2e-2)
+    /// keeps the solution continuous. The level keeps the damping while it is empty, and
+    /// priorities with no task are ignored.
+    pub fn set_level_damping(&mut self, priority: i32, d: f64) -> Result<(), TaskError> {
+        if !(d.is_finite() && d >= 0.0) {
+            return Err(TaskError::InvalidTask {
+                task: format!("priority {priority}"),
+                reason: format!("level damping must be finite and ≥ 0, got {d}"),
+            });
+        }
+        self.level_damping.retain(|(p, _)| *p != priority);
+        if d > 0.0 {
+            self.level_damping.push((priority, d));
+        }
+        Ok(())
+    }
+
+    /// The level damping of `priority` (0 when none was set).
+    pub fn level_damping(&self, priority: i32) -> f64 {
+        self.level_damping.iter().find(|(p, _)| *p == priority).map_or(0.0, |(_, d)| *d)
     }
 
     pub fn model(&self) -> &Arc<Model> {
@@ -520,6 +555,10 @@ impl Controller {
                     }
                 }
             }
+        }
+        for (li, &p) in self.prios.iter().enumerate() {
+            let d = self.level_damping.iter().find(|(q, _)| *q == p).map_or(0.0, |(_, d)| *d);
+            self.hier.set_damping(li + 1, d)?;
         }
         let t_form = t_start.elapsed();
         // --- solve

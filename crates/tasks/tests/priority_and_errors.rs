@@ -111,3 +111,38 @@ fn bad_input() {
         s => panic!("{s:?}"),
     }
 }
+
+/// `set_level_damping`: a damped level trades a small slack for a smaller step (damped least
+/// squares); it is applied to the level of that priority only, and bad values are typed errors.
+#[test]
+fn level_damping() {
+    let m = hrp2c();
+    let q0 = hrp2c_standing(&m);
+    let (q, v) = perturbed(&m, &q0, 7, 0.05, 0.2);
+    for form in [Formulation::Reduced, Formulation::Full] {
+        let mut strict = build(&m, &q, 5, form);
+        let a = strict.solve(&q, &v, 0.0).unwrap().clone();
+        let mut damped = build(&m, &q, 5, form);
+        damped.set_level_damping(2, 0.5).unwrap();
+        assert_eq!(damped.level_damping(2), 0.5);
+        assert_eq!(damped.level_damping(3), 0.0);
+        let b = damped.solve(&q, &v, 0.0).unwrap().clone();
+        let slack = |o: &ControlOutput, n: &str| o.tasks.iter().find(|t| t.name == n).unwrap().slack_norm;
+        // Level 1 (right_foot_up, above) is untouched; the CoM level (2) is met exactly when
+        // strict and with a slack when damped.
+        assert!((slack(&a, "right_foot_up") - slack(&b, "right_foot_up")).abs() <= 1e-9 * (1.0 + slack(&a, "right_foot_up")));
+        assert!(slack(&a, "com") < 1e-8, "{form:?}: strict com slack {}", slack(&a, "com"));
+        assert!(slack(&b, "com") > 1e-4, "{form:?}: damped com slack {}", slack(&b, "com"));
+        let h = damped.last_hierarchy();
+        let dampings: Vec<f64> = (0..h.num_levels()).map(|k| h.level(k).damping()).collect();
+        assert_eq!(dampings, vec![0.0, 0.0, 0.0, 0.5, 0.0, 0.0], "{form:?}: level dampings {dampings:?}");
+        // Removing it restores the strict solution.
+        damped.set_level_damping(2, 0.0).unwrap();
+        let c = damped.solve(&q, &v, 0.0).unwrap().clone();
+        assert!(slack(&c, "com") < 1e-8);
+    }
+    let mut ctrl = build(&m, &q0, 5, Formulation::Reduced);
+    for bad in [f64::NAN, f64::INFINITY, -1.0] {
+        assert!(matches!(ctrl.set_level_damping(2, bad), Err(TaskError::InvalidTask { .. })), "{bad}");
+    }
+}

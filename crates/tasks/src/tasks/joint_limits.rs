@@ -5,8 +5,19 @@
 //! `q̄_max = q_max − m`; `m` is clamped to a quarter of the range), the preview
 //! `Δt = T_s/λ_s` (here `preview`, default `10 T_s`), `k = 2/Δt²` and `k_s = 1/T_s²`:
 //!
-//! * **inside** (`q̄_min − ε ≤ q ≤ q̄_max + ε`, `ε = 1e-9`): the preview bound (3.58)
-//!   `k(q̄_min − q − q̇Δt) ≤ q̈ ≤ k(q̄_max − q − q̇Δt)` intersected with the exact one-period bound
+//! * **the braking bound.** With a damping ratio ζ and `c = √2 ζ Δt`, the preview bound is
+//!   `k(q̄_min − q − c q̇) ≤ q̈ ≤ k(q̄_max − q − c q̇)`. With ζ = 1/√2 (`c = Δt`) this is (3.58)
+//!   exactly ([`JointPositionLimits::THESIS`]). When the bound is saturated, the distance to the limit
+//!   `e = q̄_max − q` obeys `ë + (2√2 ζ/Δt) ė + (2/Δt²) e = 0`. That is a second-order system
+//!   with natural frequency `√2/Δt` and damping ratio ζ. (3.58)'s ζ = 0.707 overshoots by
+//!   `e^{−π} ≈ 4.3 %` (the "strong rebound" of §D3.1.1): a joint braking along its bound runs
+//!   into the one-period bound below. That bound's stiffness is `1/T_s²` (10⁶ at 1 kHz), so
+//!   the admitted acceleration then changes by tens of rad/s² in one tick, and every contact
+//!   force of the stack changes with it (measured on the ladder: 180–500 N in a tick).
+//!   The default ζ = 1 ([`JointPositionLimits::CRITICAL`]) brakes without overshoot, with the same stiffness and
+//!   more damping. The one-period bound is then only a safety net for tracking errors.
+//! * **inside** (`q̄_min − ε ≤ q ≤ q̄_max + ε`, `ε = 1e-9`): the preview bound
+//!   `k(q̄_min − q − c q̇) ≤ q̈ ≤ k(q̄_max − q − c q̇)` intersected with the exact one-period bound
 //!   `q + q̇ T_s + q̈ T_s² ∈ [q̄_min, q̄_max]` of semi-implicit Euler (so a limit is never crossed at
 //!   the next sample), i.e. `max(k(q̄_min − q − q̇Δt), k_s(q̄_min − q − q̇T_s)) ≤ q̈ ≤
 //!   min(k(q̄_max − q − q̇Δt), k_s(q̄_max − q − q̇T_s))`;
@@ -18,7 +29,7 @@
 //!   the stop of its outward motion within one period (what the one-period bound asks of a joint
 //!   that reaches its limit at speed `q̇`); and the preview return `q + q̇Δt + ½q̈Δt² = q̄_max`
 //!   is kept:
-//!   `q̈ ≤ min(k(q̄_max − q − q̇Δt), max(k_s(q̄_max − q − q̇T_s), −a_cap))`.
+//!   `q̈ ≤ min(k(q̄_max − q − c q̇), max(k_s(q̄_max − q − q̇T_s), −a_cap))`.
 //!   So a small excess (a tracking error, `k_s d ≤ q̇_max/Δt`) is corrected within one period as
 //!   before, and a large one asks at most `max(a_cap, k(d + |q̇|Δt))`. With ideal tracking the
 //!   outward motion stops within one period (no further excursion) and the joint comes back at
@@ -27,11 +38,11 @@
 //!   its inside bound;
 //! * **if the two sides cross** (`lo > hi`: the joint moves so fast towards one limit, or is so
 //!   far beyond it, that the bound of that side is below the other side's preview bound, e.g.
-//!   `k_s(q̄_max − q − q̇T_s) < k(q̄_min − q − q̇Δt)`; with a 0.2 s preview at 1 kHz, for a joint
+//!   `k_s(q̄_max − q − q̇T_s) < k(q̄_min − q − c q̇)`; with a 0.2 s preview at 1 kHz, for a joint
 //!   reaching its limit faster than ≈ 0.05 rad/s per rad of range), the side the joint is beyond,
 //!   or else moving towards, keeps its bound and the other side keeps only its one-period bound
 //!   (its preview term constrains motion towards that far limit, which is not happening), e.g.
-//!   `k_s(q̄_min − q − q̇T_s) ≤ q̈ ≤ min(k(q̄_max − q − q̇Δt), k_s(q̄_max − q − q̇T_s))`; such a
+//!   `k_s(q̄_min − q − q̇T_s) ≤ q̈ ≤ min(k(q̄_max − q − c q̇), k_s(q̄_max − q − q̇T_s))`; such a
 //!   pair never crosses.
 //!   (This used to be an equality at the midpoint of the crossed bounds.)
 //!
@@ -79,13 +90,16 @@ const BEYOND_TOL: f64 = 1e-9;
 /// position `q`, velocity `v`, URDF limits `[lo, hi]` (one may be infinite), URDF velocity limit
 /// `vmax` (0 or non-finite: none), margin, preview `dt` and control period `ts`. Always `lo ≤ hi`.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn position_bounds(q: f64, v: f64, lo: f64, hi: f64, vmax: f64, margin: f64, dt: f64, ts: f64) -> (f64, f64) {
+pub(crate) fn position_bounds(q: f64, v: f64, lo: f64, hi: f64, vmax: f64, margin: f64, dt: f64, ts: f64, zeta: f64) -> (f64, f64) {
     let m = margin.max(0.0).min(0.25 * (hi - lo));
     let (lo, hi) = (lo + m, hi - m);
     let k = 2.0 / (dt * dt);
     let ks = 1.0 / (ts * ts);
+    // The velocity coefficient of the preview bound: √2·ζ·Δt (Δt for (3.58), ζ = 1/√2).
+    // (3.58) exactly (not √2·(1/√2)·Δt, which rounds differently) for the thesis' ζ.
+    let c = if zeta == JointPositionLimits::THESIS { dt } else { std::f64::consts::SQRT_2 * zeta * dt };
     // Preview (3.58) and one-period bounds of each side (±∞ for an infinite limit).
-    let side = |lim: f64| if lim.is_finite() { (k * (lim - q - v * dt), ks * (lim - q - v * ts)) } else { (lim, lim) };
+    let side = |lim: f64| if lim.is_finite() { (k * (lim - q - v * c), ks * (lim - q - v * ts)) } else { (lim, lim) };
     let (lo_p, lo_s) = side(lo);
     let (hi_p, hi_s) = side(hi);
     // Beyond a limit: the one-period bound clipped to the demand a_cap = q̇_max/Δt + outward
@@ -112,14 +126,22 @@ pub struct JointPositionLimits {
     name: String,
     /// Preview horizon `Δt` (s); `None` = 10 control periods.
     pub preview: Option<f64>,
+    /// Damping ratio ζ of the braking bound (see the module doc): [`Self::CRITICAL`] (default)
+    /// never overshoots a limit; [`Self::THESIS`] (1/√2) is (3.58) as written.
+    pub damping_ratio: f64,
     /// Limits shrunk by this margin (rad or m) on each side (at most a quarter of the range).
     pub margin: f64,
     rows: Vec<(usize, usize, f64, f64)>,
 }
 
 impl JointPositionLimits {
+    /// Critically damped braking (ζ = 1), the default.
+    pub const CRITICAL: f64 = 1.0;
+    /// (3.58) as written: ζ = 1/√2.
+    pub const THESIS: f64 = std::f64::consts::FRAC_1_SQRT_2;
+
     pub fn new(name: &str) -> Self {
-        JointPositionLimits { name: name.into(), preview: None, margin: 0.0, rows: vec![] }
+        JointPositionLimits { name: name.into(), preview: None, damping_ratio: Self::CRITICAL, margin: 0.0, rows: vec![] }
     }
     pub fn with_preview(mut self, dt: f64) -> Self {
         self.preview = Some(dt);
@@ -144,6 +166,12 @@ impl Task for JointPositionLimits {
                 return Err(TaskError::InvalidTask { task: self.name.clone(), reason: "preview must be > 0".into() });
             }
         }
+        if !(self.damping_ratio > 0.0 && self.damping_ratio.is_finite()) {
+            return Err(TaskError::InvalidTask {
+                task: self.name.clone(),
+                reason: format!("damping must be a finite ratio > 0, got {}", self.damping_ratio),
+            });
+        }
         Ok(())
     }
     fn compute(&mut self, ctx: &TaskContext<'_>, rows: &mut TaskRows) -> Result<(), TaskError> {
@@ -153,7 +181,7 @@ impl Task for JointPositionLimits {
         for (i, &(iq, iv, lo, hi)) in self.rows.iter().enumerate() {
             let (q, v) = (ctx.q[iq], ctx.v[iv]);
             rows.a[(i, iv)] = 1.0;
-            let (l, h) = position_bounds(q, v, lo, hi, ctx.model.velocity_limit[iv], self.margin, dt, ts);
+            let (l, h) = position_bounds(q, v, lo, hi, ctx.model.velocity_limit[iv], self.margin, dt, ts, self.damping_ratio);
             rows.lo[i] = l;
             rows.hi[i] = h;
         }
@@ -200,5 +228,71 @@ impl Task for JointVelocityLimits {
             rows.hi[i] = (self.scale * hi - v) / dt;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A joint driven hard towards its upper limit (it asks +50 rad/s² throughout), integrated by
+    /// semi-implicit Euler at 1 kHz with the admitted acceleration `min(50, hi)` (the bound
+    /// saturated, as the hierarchy does). Returns (largest q − q_max, largest change of the
+    /// admitted acceleration in one tick once braking started, ticks on which the one-period
+    /// bound was the tighter one).
+    fn brake(zeta: f64) -> (f64, f64, usize) {
+        let (lo, hi, ts, dt) = (-1.0, 1.0, 1e-3, 0.2);
+        let (mut q, mut v) = (0.0, 0.0);
+        let (mut over, mut jump, mut one_period) = (f64::NEG_INFINITY, 0.0f64, 0);
+        let mut prev: Option<f64> = None;
+        for _ in 0..5000 {
+            let (l, h) = position_bounds(q, v, lo, hi, 0.0, 0.0, dt, ts, zeta);
+            assert!(l <= h);
+            let a = h.min(50.0);
+            let hs = (hi - q - v * ts) / (ts * ts);
+            if hs < 2.0 / (dt * dt) * (hi - q - std::f64::consts::SQRT_2 * zeta * dt * v) {
+                one_period += 1;
+            }
+            if a < 50.0 {
+                if let Some(p) = prev {
+                    jump = jump.max((a - p).abs());
+                }
+                prev = Some(a);
+            }
+            v += a * ts;
+            q += v * ts;
+            over = over.max(q - hi);
+        }
+        (over, jump, one_period)
+    }
+
+    #[test]
+    fn critical_damping_brakes_smoothly_and_the_thesis_form_hits_the_one_period_bound() {
+        let (over_c, jump_c, one_c) = brake(JointPositionLimits::CRITICAL);
+        let (over_t, jump_t, one_t) = brake(JointPositionLimits::THESIS);
+        eprintln!("critical: over {over_c:.3e} jump {jump_c:.3} one-period ticks {one_c}");
+        eprintln!("thesis:   over {over_t:.3e} jump {jump_t:.3} one-period ticks {one_t}");
+        // Neither crosses the limit (the one-period bound guarantees that)...
+        assert!(over_c <= 1e-12 && over_t <= 1e-12);
+        // ...but (3.58) as written overshoots its own braking schedule onto the stiff
+        // one-period bound, and the admitted acceleration jumps when it does.
+        assert!(one_t > 0, "the thesis form should reach the one-period bound");
+        assert!(jump_t > 20.0, "jump with the thesis form: {jump_t}");
+        // Critically damped: never on the one-period bound, and the admitted acceleration moves
+        // by at most 1 rad/s² per tick (measured 0.71, where braking starts; thesis form: 498).
+        assert_eq!(one_c, 0);
+        assert!(jump_c < 1.0, "jump with critical damping: {jump_c}");
+    }
+
+    #[test]
+    fn bounds_never_cross() {
+        for zeta in [JointPositionLimits::THESIS, JointPositionLimits::CRITICAL, 2.0] {
+            for &q in &[-1.2, -1.0, -0.999, 0.0, 0.999, 1.0, 1.2] {
+                for &v in &[-50.0, -3.0, -0.1, 0.0, 0.1, 3.0, 50.0] {
+                    let (l, h) = position_bounds(q, v, -1.0, 1.0, 2.0, 0.01, 0.2, 1e-3, zeta);
+                    assert!(l <= h, "q {q} v {v} zeta {zeta}: {l} > {h}");
+                }
+            }
+        }
     }
 }
