@@ -162,7 +162,7 @@ enum Spec {
     Com { target: Vector3<f64>, kp: f64, kv: f64, mask: [bool; 3] },
     Posture { joints: Option<Vec<String>>, target: Vec<f64>, kp: PerJoint, kv: Option<PerJoint> },
     Gaze { frame: String, point: Vector3<f64>, image_target: Vector2<f64>, kp: f64, kv: f64 },
-    JointPositionLimits { preview: Option<f64>, margin: f64 },
+    JointPositionLimits { preview: Option<f64>, margin: f64, damping_ratio: f64 },
     JointVelocityLimits { horizon: Option<f64>, scale: f64 },
     TorqueLimits { scale: f64 },
     Interpolation { frame: String, target: Vector3<f64>, target_vel: Vector3<f64>, t_final: f64, threshold: f64 },
@@ -215,10 +215,11 @@ impl Spec {
                 g.image_target = *image_target;
                 Box::new(g)
             }
-            Spec::JointPositionLimits { preview, margin } => {
+            Spec::JointPositionLimits { preview, margin, damping_ratio } => {
                 let mut t = tk::JointPositionLimits::new(name);
                 t.preview = *preview;
                 t.margin = *margin;
+                t.damping_ratio = *damping_ratio;
                 Box::new(t)
             }
             Spec::JointVelocityLimits { horizon, scale } => {
@@ -407,19 +408,24 @@ impl PyGaze {
 
 /// Joint position limits (inequality) from the URDF limits, with preview horizon `preview`
 /// seconds (`None` = 10 control periods) and the limits shrunk by `margin` on each side.
+/// `damping_ratio` ζ of the braking bound: 1 (default) is critically damped; 1/√2 is the
+/// thesis' (3.58), which overshoots onto the stiff one-period bound.
 #[pyclass(name = "JointPositionLimits", extends = PyTask, module = "osid.tasks")]
 pub struct PyJointPositionLimits;
 
 #[pymethods]
 impl PyJointPositionLimits {
     #[new]
-    #[pyo3(signature = (name, preview = None, margin = 0.0))]
-    fn new(name: &str, preview: Option<f64>, margin: f64) -> PyResult<PyClassInitializer<Self>> {
+    #[pyo3(signature = (name, preview = None, margin = 0.0, damping_ratio = 1.0))]
+    fn new(name: &str, preview: Option<f64>, margin: f64, damping_ratio: f64) -> PyResult<PyClassInitializer<Self>> {
         let preview = positive_opt(name, "preview", preview)?;
         if !(margin >= 0.0 && margin.is_finite()) {
             return Err(err(format!("task '{name}': margin must be finite and >= 0")));
         }
-        Ok(PyClassInitializer::from(base(name, Spec::JointPositionLimits { preview, margin })).add_subclass(PyJointPositionLimits))
+        if !(damping_ratio > 0.0 && damping_ratio.is_finite()) {
+            return Err(err(format!("task '{name}': damping_ratio must be finite and > 0")));
+        }
+        Ok(PyClassInitializer::from(base(name, Spec::JointPositionLimits { preview, margin, damping_ratio })).add_subclass(PyJointPositionLimits))
     }
 }
 
@@ -1013,6 +1019,16 @@ impl PyController {
     /// Moves a task to another level.
     fn set_level(&mut self, name: &str, level: i32) -> PyResult<()> {
         self.c().set_priority(name, level).map_err(err)
+    }
+    /// Solves `level` in damped least squares with damping `d` (0 = strict, the default): a
+    /// small slack at that level for a solution that stays continuous when the level nearly
+    /// exhausts the freedom left to it. Raises OsidError on a negative or non-finite `d`.
+    fn set_level_damping(&mut self, level: i32, d: f64) -> PyResult<()> {
+        self.c().set_level_damping(level, d).map_err(err)
+    }
+    /// The damping of `level` (0 when none was set).
+    fn level_damping(&mut self, level: i32) -> f64 {
+        self.c().level_damping(level)
     }
     /// The level of a task.
     fn level(&mut self, name: &str) -> PyResult<i32> {

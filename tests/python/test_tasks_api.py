@@ -408,3 +408,27 @@ def test_exports():
         cls = getattr(tasks, name)
         assert cls.__module__ == "osid.tasks" and cls.__doc__, name
     assert osid.tasks is tasks
+
+
+def test_level_damping_and_limit_damping_ratio(model):
+    q = standing(model)
+    v = np.zeros(model.nv)
+    strict = make_controller(model, q, "reduced")
+    a = strict.solve(q, v, 0.0)
+    damped = make_controller(model, q, "reduced")
+    damped.set_level_damping(2, 0.5)
+    assert damped.level_damping(2) == 0.5 and damped.level_damping(1) == 0.0
+    b = damped.solve(q, v, 0.0)
+    # The hand level (2) is met exactly when strict, with a slack when damped; the CoM above is not touched.
+    assert a.slack_norms["hand"] < 1e-8
+    assert b.slack_norms["hand"] > 1e-4
+    assert abs(a.slack_norms["com"] - b.slack_norms["com"]) < 1e-9
+    for bad in (float("nan"), -1.0, float("inf")):
+        with pytest.raises(osid.OsidError):
+            damped.set_level_damping(2, bad)
+    lim = tasks.JointPositionLimits("limits", preview=0.2, damping_ratio=2 ** -0.5)
+    damped.push(lim, level=0)
+    damped.solve(q, v, 0.0)
+    for bad in (0.0, -1.0, float("nan")):
+        with pytest.raises(osid.OsidError):
+            tasks.JointPositionLimits("bad", damping_ratio=bad)

@@ -39,8 +39,10 @@ class Gaze(Task):
                  image_target: Optional[ArrayLike] = None) -> None: ...
 
 class JointPositionLimits(Task):
-    """URDF position limits (inequality); preview horizon in s (None = 10 dt), margin shrinks the limits."""
-    def __init__(self, name: str, preview: Optional[float] = None, margin: float = 0.0) -> None: ...
+    """URDF position limits (inequality); preview horizon in s (None = 10 dt), margin shrinks the limits,
+    damping_ratio of the braking bound (1 = critically damped, 1/sqrt(2) = thesis (3.58))."""
+    def __init__(self, name: str, preview: Optional[float] = None, margin: float = 0.0,
+                 damping_ratio: float = 1.0) -> None: ...
 
 class JointVelocityLimits(Task):
     """URDF velocity limits times scale (inequality), reached over horizon s (None = 5 dt)."""
