@@ -30,34 +30,69 @@ pub struct CascadeOptions {
     pub tol: f64,
     /// Clarabel iteration cap. Default 200.
     pub max_iter: u32,
-    /// When a stage fails (the band is too tight for the IPM's accuracy), the whole
-    /// cascade is retried with the band multiplied by 100 and the Clarabel tolerance by
-    /// 10, up to this many times; the
-    /// result is then reported as [`Status::Inaccurate`]. Default 2.
+    /// When a stage fails, the cascade is retried with the band multiplied by 100 and
+    /// the Clarabel tolerance by 10, up to this many times; the result is then reported
+    /// as [`Status::Inaccurate`]. With [`robust`](Self::robust), a same-band attempt
+    /// comes first (see there). Default 2.
     pub retries: u32,
-    /// Weight `ε` of a proximal term `ε‖x‖²` added to the level stages (not the final
-    /// one) to keep the KKT system nonsingular. Default `1e-10`.
+    /// Weight `ε` of a proximal term `ε‖x − x_c‖²` added to the level stages (not the
+    /// final one) to keep the KKT system nonsingular in the directions no row touches
+    /// (relative, `ε·s_k²` with `s_k` the level's largest row norm, when
+    /// [`robust`](Self::robust)). Default `1e-10`.
     pub x_prox: f64,
+    /// Proximal passes per level stage when [`robust`](Self::robust) (≥ 1): each pass
+    /// is re-centred at the previous pass's `x` (`x_c = 0` first), a proximal-point
+    /// iteration, so the term's bias on the level's slack decays instead of staying
+    /// `O(ε)`. Default 1.
+    pub prox_passes: u32,
+    /// Robust variant (the oracle of the long tests; about 3–4× the time on hierarchies
+    /// where Clarabel struggles, so off by default): every QP row scaled to unit norm,
+    /// `x_prox` relative to the level's row scale, and when a stage fails the whole
+    /// cascade is first retried at the **same** band and tolerance with
+    /// `ε = max(x_prox, 1e-8)` in 2 passes — still [`Status::Optimal`] if every stage
+    /// is `Solved` (the band, which makes the cascade a valid oracle, is unchanged) —
+    /// before the band-widened retries (also with that term). On the long test's 1,000
+    /// big hierarchies this takes the share checked at the tightest band from 10 % to
+    /// 37 %. Default `false`; see [`CascadeOptions::robust`].
+    pub robust: bool,
+}
+
+impl CascadeOptions {
+    /// The default options with [`robust`](Self::robust) set.
+    pub fn robust() -> Self {
+        CascadeOptions { robust: true, ..Default::default() }
+    }
 }
 
 impl Default for CascadeOptions {
     fn default() -> Self {
-        CascadeOptions { band_rel: 1e-9, tol: 1e-10, max_iter: 200, retries: 2, x_prox: 1e-10 }
+        CascadeOptions { band_rel: 1e-9, tol: 1e-10, max_iter: 200, retries: 2, x_prox: 1e-10, prox_passes: 1, robust: false }
     }
 }
 
 struct QpBuilder {
     nv: usize,
+    /// scale every row to unit norm
+    scale_rows: bool,
     eq_rows: Vec<(Vec<(usize, f64)>, f64)>,
     le_rows: Vec<(Vec<(usize, f64)>, f64)>,
 }
 
 impl QpBuilder {
-    fn new(nv: usize) -> Self {
-        QpBuilder { nv, eq_rows: Vec::new(), le_rows: Vec::new() }
+    fn new(nv: usize, scale_rows: bool) -> Self {
+        QpBuilder { nv, scale_rows, eq_rows: Vec::new(), le_rows: Vec::new() }
     }
-    /// `lo ≤ coeffs·v ≤ hi` (`lo == hi` → equality; infinite sides skipped).
+    /// `lo ≤ coeffs·v ≤ hi` (`lo == hi` → equality; infinite sides skipped). With
+    /// `scale_rows` the row is scaled to unit norm (same constraint; Clarabel's
+    /// equilibration alone leaves the thin held bands of rows of very different norms
+    /// badly conditioned).
     fn range(&mut self, coeffs: Vec<(usize, f64)>, lo: f64, hi: f64) {
+        let nr = coeffs.iter().map(|c| c.1 * c.1).sum::<f64>().sqrt();
+        let (coeffs, lo, hi) = if self.scale_rows && nr > 0.0 && nr.is_finite() {
+            (coeffs.into_iter().map(|(j, v)| (j, v / nr)).collect(), lo / nr, hi / nr)
+        } else {
+            (coeffs, lo, hi)
+        };
         if lo == hi {
             self.eq_rows.push((coeffs, lo));
             return;
@@ -69,7 +104,7 @@ impl QpBuilder {
             self.le_rows.push((coeffs.into_iter().map(|(j, v)| (j, -v)).collect(), -lo));
         }
     }
-    fn solve(self, pdiag: &[f64], q: &[f64], opts: &CascadeOptions) -> (Vec<f64>, SolverStatus) {
+    fn solve(&self, pdiag: &[f64], q: &[f64], opts: &CascadeOptions) -> (Vec<f64>, SolverStatus) {
         let nv = self.nv;
         let m = self.eq_rows.len() + self.le_rows.len();
         let mut cols: Vec<Vec<(usize, f64)>> = vec![Vec::new(); nv];
@@ -191,22 +226,79 @@ fn add_held(bld: &mut QpBuilder, h: &Hierarchy, upto: usize, wstar: &[Vec<f64>],
 /// (within `1e-7` relative).
 pub fn solve(h: &Hierarchy, opts: &CascadeOptions) -> Result<Solution, HqpError> {
     h.validate()?;
-    let mut o = *opts;
-    let mut last = None;
-    for attempt in 0..=opts.retries {
-        match solve_once(h, &o) {
-            Ok(mut s) => {
-                if attempt > 0 {
-                    s.status = Status::Inaccurate;
+    if !opts.robust {
+        let mut o = *opts;
+        let mut last = None;
+        for attempt in 0..=opts.retries {
+            match solve_once(h, &o) {
+                Ok(mut s) => {
+                    if attempt > 0 {
+                        s.status = Status::Inaccurate;
+                    }
+                    return Ok(s);
                 }
-                return Ok(s);
+                Err(e) => last = Some(e),
             }
-            Err(e) => last = Some(e),
+            o.band_rel *= 100.0;
+            o.tol = (o.tol * 10.0).min(1e-6);
         }
+        return Err(last.unwrap());
+    }
+    let mut last = match solve_once(h, opts) {
+        Ok(s) => return Ok(s),
+        Err(e) => e,
+    };
+    if opts.retries > 0 {
+        // same band and tolerance (still a valid oracle), stronger proximal regularization
+        // (a 1e-6 term, even with 4 passes, left slacks off by ~1e-5 relative at levels
+        // with a flat objective, beyond the tests' slack check: not used)
+        let o = CascadeOptions { x_prox: opts.x_prox.max(1e-8), prox_passes: opts.prox_passes.max(2), ..*opts };
+        match solve_once(h, &o) {
+            Ok(s) => return Ok(s),
+            Err(e) => last = e,
+        }
+    }
+    let mut o = CascadeOptions { x_prox: opts.x_prox.max(1e-8), prox_passes: opts.prox_passes.max(2), ..*opts };
+    for _ in 0..opts.retries {
         o.band_rel *= 100.0;
         o.tol = (o.tol * 10.0).min(1e-6);
+        match solve_once(h, &o) {
+            Ok(mut s) => {
+                s.status = Status::Inaccurate;
+                return Ok(s);
+            }
+            Err(e) => last = e,
+        }
     }
-    Err(last.unwrap())
+    Err(last)
+}
+
+/// One level stage: `passes` proximal passes with weight `eps` (the first must be
+/// accepted; a failing re-centred pass keeps the previous one). Returns whether the
+/// result is only `AlmostSolved`.
+fn solve_stage(bld: &QpBuilder, n: usize, m: usize, eps: f64, passes: u32, k: usize, x: &mut [f64], opts: &CascadeOptions) -> Result<bool, HqpError> {
+    let nv = n + m;
+    let mut pd = vec![2.0 * eps; nv];
+    for i in 0..m {
+        pd[n + i] = 2.0;
+    }
+    let mut q = vec![0.0; nv];
+    let mut stage_inexact = false;
+    for pass in 0..passes.max(1) {
+        let (sol, st) = bld.solve(&pd, &q, opts);
+        if pass == 0 {
+            accept(st, k, &mut stage_inexact)?;
+        } else if st != SolverStatus::Solved {
+            break;
+        } else {
+            stage_inexact = false;
+        }
+        x.copy_from_slice(&sol[..n]);
+        for j in 0..n {
+            q[j] = -2.0 * eps * x[j];
+        }
+    }
+    Ok(stage_inexact)
 }
 
 fn solve_once(h: &Hierarchy, opts: &CascadeOptions) -> Result<Solution, HqpError> {
@@ -218,7 +310,7 @@ fn solve_once(h: &Hierarchy, opts: &CascadeOptions) -> Result<Solution, HqpError
     for k in 0..p {
         let l = &h.levels[k];
         let nv = n + l.m;
-        let mut bld = QpBuilder::new(nv);
+        let mut bld = QpBuilder::new(nv, opts.robust);
         let xn = norm(&x);
         add_held(&mut bld, h, k, &wstar, xn, opts.band_rel);
         for i in 0..l.m {
@@ -226,22 +318,20 @@ fn solve_once(h: &Hierarchy, opts: &CascadeOptions) -> Result<Solution, HqpError
             c.push((n + i, 1.0));
             bld.range(c, l.lo[i], l.hi[i]);
         }
-        // tiny proximal term on x: without it the KKT system is singular in the
-        // directions no row touches and Clarabel reports NumericalError on large n
-        let mut pd = vec![2.0 * opts.x_prox; nv];
-        for i in 0..l.m {
-            pd[n + i] = 2.0;
-        }
-        let q = vec![0.0; nv];
-        let (sol, st) = bld.solve(&pd, &q, opts);
-        accept(st, k, &mut inexact)?;
-        x.copy_from_slice(&sol[..n]);
+        // proximal term on x (relative to the level's row scale), re-centred each pass:
+        // without it the KKT system is singular in the directions no row touches and
+        // Clarabel reports NumericalError / InsufficientProgress on large n
+        let amax = (0..l.m).map(|i| norm(l.row(i))).fold(0.0, f64::max);
+        let scale2 = if opts.robust && amax > 0.0 && amax.is_finite() { amax * amax } else { 1.0 };
+        let passes = if opts.robust { opts.prox_passes } else { 1 };
+        let stage_inexact = solve_stage(&bld, n, l.m, opts.x_prox * scale2, passes, k, &mut x, opts)?;
+        inexact |= stage_inexact;
         let mut w = vec![0.0; l.m];
         level_slack(h, k, &x, &mut w);
         wstar.push(w);
     }
     // final regularization
-    let mut bld = QpBuilder::new(n);
+    let mut bld = QpBuilder::new(n, opts.robust);
     add_held(&mut bld, h, p, &wstar, norm(&x), opts.band_rel);
     let mut pd = vec![2.0; n];
     let mut q = vec![0.0; n];
@@ -316,7 +406,7 @@ pub fn solve_weighted(h: &Hierarchy, level_weights: &[f64], eps: f64, opts: &Cas
     let n = h.n;
     let mtot = h.total_rows();
     let nv = n + mtot;
-    let mut bld = QpBuilder::new(nv);
+    let mut bld = QpBuilder::new(nv, opts.robust);
     add_held(&mut bld, h, 0, &[], 0.0, 0.0);
     let mut pd = vec![0.0; nv];
     let mut q = vec![0.0; nv];

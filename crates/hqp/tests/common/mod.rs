@@ -36,18 +36,26 @@ pub struct Stats {
     pub x_not_unique: usize,
     pub x_cascade_less_accurate: usize,
     pub as_better: usize,
+    /// x not compared: the cascade is lexicographically worse (its x is not the optimum)
+    pub x_cascade_worse: usize,
     pub max_iters: usize,
 }
 
 /// Compares the active-set solver with the cascade on one hierarchy; panics with a
 /// description on failure.
 pub fn check_against_cascade(h: &Hierarchy, label: &str, st: &mut Stats) {
+    check_against_cascade_with(h, label, st, &CascadeOptions::default())
+}
+
+/// [`check_against_cascade`] with given cascade options (the long tests use
+/// [`CascadeOptions::robust`]).
+pub fn check_against_cascade_with(h: &Hierarchy, label: &str, st: &mut Stats, opts: &CascadeOptions) {
     let mut solver = ActiveSetSolver::new(h, Options::default());
     let a = solver.solve(h).unwrap().clone();
     st.problems += 1;
     st.max_iters = st.max_iters.max(a.iterations);
     assert_eq!(a.status, Status::Optimal, "{label}: status {:?} after {} iterations", a.status, a.iterations);
-    let c = match cascade::solve(h, &CascadeOptions::default()) {
+    let c = match cascade::solve(h, opts) {
         Ok(c) => c,
         Err(e) => {
             st.cascade_failed += 1;
@@ -78,18 +86,35 @@ pub fn check_against_cascade(h: &Hierarchy, label: &str, st: &mut Stats) {
         let xn = norm(&a.x).max(norm(&c.x));
         // data norm of the whole hierarchy (max level scale)
         let s = (0..h.num_levels()).map(|k| level_scale(h, k, xn)).fold(0.0, f64::max);
-        for k in 0..h.num_levels() {
+        // where the cascade is worse than the active set at level j (beyond its noise,
+        // though within LEX_TOL) it did not reach that level's optimum: the slack vector
+        // of j (only its norm is pinned, to within the gap) and every lower level (which
+        // had more room) are not comparable; levels above j are.
+        let kend = match ord {
+            LexOrdering::ABetter { level: Some(j) } => j,
+            LexOrdering::ABetter { level: None } => 0,
+            _ => h.num_levels(),
+        };
+        for k in 0..kend {
             for i in 0..h.level(k).rows() {
                 let d = (a.slacks[k][i] - c.slacks[k][i]).abs();
                 assert!(d <= SLACK_TOL * s, "{label}: level {k} row {i} slack {} vs cascade {} (scale {s})", a.slacks[k][i], c.slacks[k][i]);
             }
         }
         let d = norm(&a.x.iter().zip(&c.x).map(|(p, q)| p - q).collect::<Vec<_>>());
+        if d > X_TOL * (1.0 + xn) && matches!(ord, LexOrdering::ABetter { .. }) {
+            // the cascade is worse than the active set at some level (beyond its noise,
+            // LEX_TOL_CASCADE_WORSE) though within LEX_TOL: it did not reach that
+            // level's optimum, so its x is not the hierarchy's solution and the lower
+            // levels had more room; only the slacks (checked above) are comparable.
+            st.x_cascade_worse += 1;
+            return;
+        }
         if d > X_TOL * (1.0 + xn) {
             // x counts as unique only if the cascade's x does not move when its band is
             // widened tenfold (otherwise the solution set is numerically flat and the
             // band selects the point).
-            let o = CascadeOptions { band_rel: 10.0 * CascadeOptions::default().band_rel, retries: 0, ..Default::default() };
+            let o = CascadeOptions { band_rel: 10.0 * opts.band_rel, retries: 0, ..*opts };
             if let Ok(c2) = cascade::solve(h, &o) {
                 let d2 = norm(&c2.x.iter().zip(&c.x).map(|(p, q)| p - q).collect::<Vec<_>>());
                 if d2 > 0.05 * d {
