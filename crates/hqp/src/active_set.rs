@@ -19,7 +19,6 @@ use crate::error::HqpError;
 use crate::hcod::{cholesky_solve, ConstraintQr, LevelCod};
 use crate::kernels;
 use crate::hierarchy::Hierarchy;
-use faer::{Accum, MatMut, MatRef, Par};
 
 /// Which bound of a row is active.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -175,9 +174,6 @@ const TIGHT_FRAC: f64 = 1e-2;
 const TIGHT_FLOOR_REL: f64 = 1e-3;
 const TIGHT_FLOOR_EPS: f64 = 1e3;
 
-/// From this many variables on, the level products `Zᵀ A_Wᵀ`, `Q₁ᵀ A_Wᵀ` use faer's
-/// matmul (below it its fixed cost per call exceeds the hand-written AVX2 loops).
-const FAER_MIN_N: usize = 48;
 
 fn side_code(s: BoundSide) -> u8 {
     match s {
@@ -220,14 +216,8 @@ pub struct ActiveSetSolver {
     wlist: Vec<usize>,
     resid: Vec<f64>,
     gbuf: Vec<f64>,
-    /// `Q₁ᵀ A_Wᵀ` at freeze (`n × mmax`).
-    q1a: Vec<f64>,
-    /// global row ids of the working rows (wlist order).
-    wids: Vec<usize>,
-    /// freeze classification of the working rows (wlist order).
+    /// freeze classification of the working rows (column order of `cqr.wp`).
     wfrozen: Vec<bool>,
-    /// `(stage, rc, m)` of the last level COD, if it is valid for the current C / W.
-    cod_state: Option<(usize, usize, usize)>,
     y: Vec<f64>,
     u: Vec<f64>,
     e: Vec<f64>,
@@ -267,10 +257,7 @@ impl ActiveSetSolver {
             wlist: Vec::new(),
             resid: Vec::new(),
             gbuf: Vec::new(),
-            q1a: Vec::new(),
-            wids: Vec::new(),
             wfrozen: Vec::new(),
-            cod_state: None,
             y: Vec::new(),
             u: Vec::new(),
             e: Vec::new(),
@@ -322,12 +309,11 @@ impl ActiveSetSolver {
         self.has_prev = false;
         let mmax = h.levels.iter().map(|l| l.m).max().unwrap_or(0);
         self.cqr = ConstraintQr::new(n, mmax);
+        self.cqr.wtol = self.opts.tol_rank;
         self.cod = LevelCod::new(n, mmax);
         self.wlist = Vec::with_capacity(mmax);
         self.resid = vec![0.0; mmax.max(1)];
         self.gbuf = vec![0.0; n * mmax.max(1)];
-        self.q1a = vec![0.0; n * mmax.max(1)];
-        self.wids = vec![0; mmax.max(1)];
         self.wfrozen = vec![false; mmax.max(1)];
         self.y = vec![0.0; n.max(1)];
         self.u = vec![0.0; n.max(1)];
@@ -416,6 +402,9 @@ impl ActiveSetSolver {
         let tol = 0.5 * self.opts.tol_rank;
         let an = self.anorm[gr];
         let nb = self.nb;
+        if gr < nb {
+            return self.cqr.try_add_unit(gr, tol, gr);
+        }
         let a = Self::row_vec(&mut self.unit, h, nb, &self.off, gr);
         self.cqr.try_add(a, an, tol, gr)
     }
@@ -459,6 +448,7 @@ impl ActiveSetSolver {
             x.iter_mut().for_each(|v| *v = 0.0);
         }
         self.cqr.reset();
+        self.cqr.wtol = self.opts.tol_rank;
         for s in self.st.iter_mut() {
             *s = St::Pending;
         }
@@ -516,6 +506,8 @@ impl ActiveSetSolver {
         let mut degenerate = 0usize;
         'stages: for stage in 0..=p {
             let is_reg = stage == p;
+            // the level's working-row decomposition is built at its first step
+            self.cqr.w_clear();
             // refresh a·x of hard rows (drift control) and initialize the level's rows
             let hi_row = if is_reg { self.nrows } else { self.off[stage + 1] };
             {
@@ -666,6 +658,10 @@ impl ActiveSetSolver {
                     let own = !is_reg && gr >= self.off[stage] && gr < self.off[stage + 1];
                     if own {
                         self.st[gr] = St::Ls(sd);
+                        if self.cqr.wvalid {
+                            // update of the level's decomposition: one reflection of Z_F
+                            self.cqr.w_add(h.levels[stage].row(gr - self.off[stage]), self.anorm[gr], gr);
+                        }
                     } else if self.add_to_c(h, gr) {
                         self.st[gr] = if self.st[gr] == St::FrozenDep { St::FrozenC } else { St::Hard(sd) };
                     }
@@ -724,6 +720,13 @@ impl ActiveSetSolver {
                                     changed = true;
                                 }
                                 _ => {}
+                            }
+                            // a dropped row leaves the level's decomposition (Givens
+                            // update); a side switch keeps the row (only its target moves)
+                            if self.st[gr] == St::Inactive && self.cqr.wvalid {
+                                if let Some(c) = self.cqr.w_col(gr) {
+                                    self.cqr.w_remove(c);
+                                }
                             }
                         }
                     }
@@ -824,75 +827,63 @@ impl ActiveSetSolver {
         scale
     }
 
-    /// Step of a level stage into `self.dx`.
+    /// Step of a level stage into `self.dx`: the minimum-norm (or damped) least-squares
+    /// step `Δx = Z z` of `min ‖A_W (x + Z z) − b_W‖²`. The level's decomposition
+    /// (`Zᵀ A_Wᵀ = [R_W; 0]` in the rotated basis `Z = [Z_W | Z_F]`, see
+    /// [`crate::hcod`]) is kept up to date by the updates of `W` and `C`; it is
+    /// rebuilt here only at the level's first step or after an update flagged a rank
+    /// change it does not handle. Then `Δx = Z_W y` with `R_Wᵀ y = s` (triangular) when
+    /// all working rows are pivots, else the least-squares / damped solve on `R_Wᵀ`.
     #[inline(never)]
     fn level_step(&mut self, h: &Hierarchy, stage: usize, damping: f64) {
         let n = self.n;
         let nz = self.cqr.nz();
         let l = &h.levels[stage];
-        self.wlist.clear();
-        for i in 0..l.m {
-            if let St::Ls(_) = self.st[self.off[stage] + i] {
-                self.wlist.push(i);
+        if !self.cqr.wvalid {
+            // (re)build: gather the working rows (n × m, column-major)
+            let mut m = 0;
+            for i in 0..l.m {
+                let gr = self.off[stage] + i;
+                if let St::Ls(_) = self.st[gr] {
+                    self.gbuf[m * n..(m + 1) * n].copy_from_slice(l.row(i));
+                    self.cqr.wid[m] = gr;
+                    self.cqr.wnorm[m] = self.anorm[gr];
+                    m += 1;
+                }
             }
+            self.cqr.w_rebuild(&self.gbuf[..n * m], m, &mut self.cod);
         }
-        let m = self.wlist.len();
-        self.cod_state = None;
-        self.dx.iter_mut().for_each(|v| *v = 0.0);
-        if nz == 0 || (m == 0 && damping == 0.0) {
-            return;
-        }
-        // gather working rows (n × m, column-major) and residuals
-        for (c, &i) in self.wlist.iter().enumerate() {
-            let gr = self.off[stage] + i;
-            self.gbuf[c * n..(c + 1) * n].copy_from_slice(l.row(i));
+        let m = self.cqr.wm;
+        let r = self.cqr.wr;
+        for c in 0..m {
+            let gr = self.cqr.wid[c];
+            let i = gr - self.off[stage];
             let b = match self.st[gr] {
                 St::Ls(BoundSide::Upper) => l.hi[i],
                 _ => l.lo[i],
             };
             self.resid[c] = b - self.ax[gr];
-            self.cod.rnorm[c] = self.anorm[gr];
-            self.wids[c] = gr;
         }
-        // Mᵀ = Zᵀ A_Wᵀ  (nz × m)  — faer matmul, sequential
-        if m > 0 {
-            if n >= FAER_MIN_N {
-                let z = MatRef::from_column_major_slice(self.cqr.z(), n, nz);
-                let g = MatRef::from_column_major_slice(&self.gbuf[..n * m], n, m);
-                let dst = MatMut::from_column_major_slice_mut(&mut self.cod.mt[..nz * m], nz, m);
-                faer::linalg::matmul::matmul(dst, Accum::Replace, z.transpose(), g, 1.0, Par::Seq);
-            } else {
-                // hand-written (AVX2) products: faer's fixed cost per call dominates here
-                let z = self.cqr.z();
-                for c in 0..m {
-                    kernels::gemv_t(z, n, nz, &self.gbuf[c * n..(c + 1) * n], &mut self.cod.mt[c * nz..(c + 1) * nz]);
-                }
-            }
-            self.cod.factor(nz, m, self.opts.tol_rank);
-            self.cod_state = Some((stage, self.cqr.rc, m));
-        } else {
-            self.cod.factor(nz, 0, self.opts.tol_rank);
+        self.dx.iter_mut().for_each(|v| *v = 0.0);
+        if nz == 0 || (m == 0 && damping == 0.0) {
+            return;
         }
-        let r = self.cod.rank;
-        // damping target e = Vᵀ Zᵀ (x0 − x)
+        self.cod.load_triangle(&self.cqr);
         if damping > 0.0 {
-            for j in 0..nz {
-                let zc = self.cqr.qcol(self.cqr.rc + j);
-                let mut s = 0.0;
-                for i in 0..n {
-                    s += zc[i] * (self.x0[i] - self.sol.x[i]);
-                }
-                self.e[j] = s;
+            // damping target e = Zᵀ (x0 − x) in the rotated basis
+            for j in 0..n {
+                self.g[j] = self.x0[j] - self.sol.x[j];
             }
-            self.cod.apply_vt(&mut self.e[..nz]);
+            kernels::gemv_t(self.cqr.z(), n, nz, &self.g, &mut self.e[..nz]);
         }
         self.cod.solve_y(&self.resid[..m], damping, &self.e[..r], &mut self.y[..r]);
         self.u[..r].copy_from_slice(&self.y[..r]);
-        for j in r..nz {
-            self.u[j] = if damping > 0.0 { self.e[j] } else { 0.0 };
+        if damping > 0.0 {
+            self.u[r..nz].copy_from_slice(&self.e[r..nz]);
+            self.z_times_u(nz);
+        } else {
+            self.z_times_u(r);
         }
-        self.cod.apply_v(&mut self.u[..nz]);
-        self.z_times_u(nz);
     }
 
     fn z_times_u(&mut self, nz: usize) {
@@ -944,69 +935,51 @@ impl ActiveSetSolver {
         let l = &h.levels[stage];
         let tol_feas = self.opts.tol_feas;
         let xn = norm(&self.sol.x);
-        // Fast path: the last level COD (of `Zᵀ A_Wᵀ`, current Z and W) has full rank:
-        // append all working rows at once with its reflectors (no `Qᵀ a` per row).
+        // Fast path: the level's decomposition has full rank (every working row is a
+        // pivot): its rows enter C at once; `Z_W` is already their part of the basis,
+        // so `Q` is unchanged (no `Qᵀ a` per row, no reflection).
         // With dependent rows (rank < m) rows are added one by one, frozen ones first.
         let nls = (0..l.m).filter(|&i| matches!(self.st[self.off[stage] + i], St::Ls(_))).count();
-        if let Some((s_cod, rc_cod, m_cod)) = self.cod_state {
-            let mut usable = s_cod == stage && rc_cod == self.cqr.rc && m_cod == nls && m_cod > 0;
-            if usable {
-                for c in 0..m_cod {
-                    let gr = self.wids[c];
-                    let i = gr - self.off[stage];
-                    let sd = match self.st[gr] {
-                        St::Ls(sd) => sd,
-                        _ => unreachable!(),
-                    };
-                    let (lo, hi) = (l.lo[i], l.hi[i]);
-                    let w = row_slack(self.ax[gr], lo, hi);
-                    let t = tol_feas * (finite_abs(lo).max(finite_abs(hi)) + self.anorm[gr] * xn);
-                    self.wfrozen[c] = sd == BoundSide::Equal || w.abs() > t;
-                }
-                // (allowing rank < m when all rows are frozen equalities is valid, but the
-                // norm-pivoted choice of the dependent rows costs extra iterations in the
-                // regularization stage, 5.0 → 8.2 on the reduced bench: not done)
-                usable = self.cod.rank == m_cod;
+        debug_assert!(!self.cqr.wvalid || self.cqr.wm == nls);
+        if self.cqr.wvalid && self.cqr.wm == nls && nls > 0 && self.cqr.wr == nls {
+            let m = nls;
+            for c in 0..m {
+                let gr = self.cqr.wid[c];
+                let i = gr - self.off[stage];
+                let sd = match self.st[gr] {
+                    St::Ls(sd) => sd,
+                    _ => unreachable!(),
+                };
+                let (lo, hi) = (l.lo[i], l.hi[i]);
+                let w = row_slack(self.ax[gr], lo, hi);
+                let t = tol_feas * (finite_abs(lo).max(finite_abs(hi)) + self.anorm[gr] * xn);
+                self.wfrozen[c] = sd == BoundSide::Equal || w.abs() > t;
             }
-            if usable {
-                let (n, rc, m) = (self.n, self.cqr.rc, m_cod);
-                if n >= FAER_MIN_N && rc > 0 {
-                    let q1 = MatRef::from_column_major_slice(&self.cqr.q[..n * rc], n, rc);
-                    let g = MatRef::from_column_major_slice(&self.gbuf[..n * m], n, m);
-                    let dst = MatMut::from_column_major_slice_mut(&mut self.q1a[..rc * m], rc, m);
-                    faer::linalg::matmul::matmul(dst, Accum::Replace, q1.transpose(), g, 1.0, Par::Seq);
+            for c in 0..m {
+                let gr = self.cqr.wid[c];
+                let sd = match self.st[gr] {
+                    St::Ls(sd) => sd,
+                    _ => unreachable!(),
+                };
+                self.side_frozen[gr] = side_code(sd);
+                if self.wfrozen[c] {
+                    self.target[gr] = self.ax[gr];
+                    self.st[gr] = St::FrozenC;
                 } else {
-                    for c in 0..m {
-                        kernels::gemv_t(&self.cqr.q, n, rc, &self.gbuf[c * n..(c + 1) * n], &mut self.q1a[c * rc..(c + 1) * rc]);
-                    }
+                    self.st[gr] = St::Hard(sd);
                 }
-                self.cqr.add_block(&self.cod, &self.q1a[..rc * m], &self.wids[..m]);
-                self.cod_state = None;
-                for c in 0..m {
-                    let gr = self.wids[c];
-                    let sd = match self.st[gr] {
-                        St::Ls(sd) => sd,
-                        _ => unreachable!(),
-                    };
-                    self.side_frozen[gr] = side_code(sd);
-                    if self.wfrozen[c] {
-                        self.target[gr] = self.ax[gr];
-                        self.st[gr] = St::FrozenDep;
-                    } else {
-                        self.st[gr] = St::Hard(sd);
-                    }
-                }
-                // pivots (the first `rank`) are in C
-                for j in 0..self.cod.rank {
-                    let gr = self.wids[self.cod.perm[j]];
-                    if self.st[gr] == St::FrozenDep {
-                        self.st[gr] = St::FrozenC;
-                    }
-                }
-                return;
             }
+            self.cqr.absorb_working();
+            return;
         }
-        self.cod_state = None;
+        // rank-deficient level: its rows enter C one by one; `P = Qᵀ A_Wᵀ` is kept
+        // current by each entry (plain mode), so no row needs a new `Qᵀ a`
+        let reuse = self.cqr.wvalid && self.cqr.wm == nls;
+        if reuse {
+            self.cqr.w_plain();
+        } else {
+            self.cqr.w_clear();
+        }
         // frozen equalities first, then active inequalities
         for pass in 0..2 {
             for i in 0..l.m {
@@ -1023,13 +996,26 @@ impl ActiveSetSolver {
                 if pass == 0 && frozen {
                     self.side_frozen[gr] = side_code(sd);
                     self.target[gr] = v;
-                    self.st[gr] = if self.add_to_c(h, gr) || self.swap_into_c(h, stage, i) { St::FrozenC } else { St::FrozenDep };
+                    let added = self.add_working_to_c(h, gr, reuse);
+                    self.st[gr] = if added || self.swap_into_c(h, stage, i) { St::FrozenC } else { St::FrozenDep };
                 } else if pass == 1 && !frozen {
                     self.side_frozen[gr] = side_code(sd);
-                    self.st[gr] = if self.add_to_c(h, gr) { St::Hard(sd) } else { St::Inactive };
+                    self.st[gr] = if self.add_working_to_c(h, gr, reuse) { St::Hard(sd) } else { St::Inactive };
                 }
             }
         }
+        self.cqr.w_clear();
+    }
+
+    /// A working row of the level being frozen enters `C`: from its column of `P`
+    /// when `reuse` (plain mode), else with a fresh `Qᵀ a`.
+    fn add_working_to_c(&mut self, h: &Hierarchy, gr: usize, reuse: bool) -> bool {
+        if reuse {
+            if let Some(c) = self.cqr.w_col(gr) {
+                return self.cqr.try_add_working(c, 0.5 * self.opts.tol_rank);
+            }
+        }
+        self.add_to_c(h, gr)
     }
 
     /// Frozen row `i` of level `stage` is linearly dependent on `C` (warm starts only).

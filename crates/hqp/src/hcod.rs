@@ -1,29 +1,50 @@
-//! The shared orthogonal decomposition used by the active-set solver.
+//! The shared orthogonal decomposition used by the active-set solver (a hierarchical
+//! complete orthogonal decomposition in the sense of Escande–Mansard–Wieber, IJRR 2014,
+//! restricted to the constraints `C` and the working rows of the level being solved).
 //!
 //! * [`ConstraintQr`]: `Q` (`n × n`, orthogonal) and `R` (upper triangular) with
 //!   `Cᵀ = Q[:, :r] R`, where `C` stacks every row that is currently a *hard*
 //!   constraint: active bounds, frozen rows of already-solved levels (equalities and
 //!   violated rows at their optimal slack) and their active inequalities. The trailing
 //!   columns `Z = Q[:, r:]` are an orthonormal basis of the free directions left to the
-//!   level being solved. One decomposition is shared by all levels: a row **entering**
-//!   is appended by one Householder reflection of `Z` (O(n·nz)), a row **leaving** is
-//!   removed by a sequence of Givens rotations (O(n·r)). It is never recomputed from
-//!   scratch within a solve.
-//! * [`LevelCod`]: the complete orthogonal decomposition of the current level's
-//!   working rows projected on `Z`, `Π ᵀ (A_W Z) V = [L 0; 0 0]`-style
-//!   (column-pivoted Householder QR of `(A_W Z)ᵀ` with a relative rank threshold,
-//!   then a QR of the trapezoid for rank-deficient / damped levels). It is
-//!   **recomputed** at every active-set iteration of the level (it is small: `m_W × nz`).
+//!   level being solved. It is never recomputed from scratch within a solve.
+//! * **Working rows of the current level, in the same basis.** `Z` is split as
+//!   `Z = [Z_W | Z_F]` and the working rows `A_W` (`m` rows) are kept as
+//!   `P = Qᵀ A_Wᵀ` (`n × m`), so that the level's own decomposition is
+//!   `A_W [Q₁ | Z_W | Z_F] = [P₁ᵀ | R_Wᵀ | 0]` (the `L` block of the HCOD, up to
+//!   the dependent rows), i.e. `Zᵀ A_Wᵀ = [R_W; 0]`: the first `r_W`
+//!   columns of `P` (the *pivots*) are upper triangular in the `Z_W` rows with nonzero
+//!   diagonal (`|R_W[j, j]| > tol · ‖a_j‖`), the others (*dependent* rows) have a
+//!   component `≤ tol · ‖a‖` in `Z_F`. This is the level's complete orthogonal
+//!   decomposition; it is **updated** when
+//!   - a row enters `W` (`w_add`): `Qᵀa`, one Householder reflection of `Z_F`;
+//!   - a row leaves `W` (`w_remove`): Givens rotations of `Z_W` restore the triangle;
+//!   - a row enters `C` (`try_add`): a Householder reflection of `Z_F` and a sweep of
+//!     Givens rotations of `Z_W` move the new direction to the front of `Z` while the
+//!     triangle stays triangular (an upper Hessenberg with its first row removed); a
+//!     pivot whose diagonal fell to the tolerance (the row became dependent on `C`) is
+//!     demoted to a dependent row by a further Givens sweep;
+//!   - a row leaves `C` (`remove`): the released direction enters `Z` in front and a
+//!     sweep of Givens rotations re-triangularizes (Hessenberg QR).
+//!   After a removal a dependent row whose `Z_F` component now exceeds the tolerance is
+//!   promoted to a pivot (Householder of `Z_F`). The decomposition is **recomputed**
+//!   (`w_rebuild`: `Qᵀ A_Wᵀ` and a column-pivoted Householder QR of its `Z` part,
+//!   applied to `Z`) when a level starts (and, as a fallback, whenever an update left
+//!   `wvalid` false; no update does so at present). When the level is frozen with full rank its
+//!   rows enter `C` without any further transformation: `Z_W` is already their part of
+//!   the basis and the new columns of `R` are the columns of `P`.
+//! * [`LevelCod`]: the column-pivoted Householder QR used by the rebuild, and the
+//!   least-squares / damped solve on the level's triangle.
 use crate::kernels::norm;
 use crate::kernels;
 use faer::linalg::matmul::matmul;
 
-/// Smallest `n` for which a block freeze uses compact WY with faer matmuls (below it,
-/// one reflector at a time with the AVX kernels is faster).
+/// Smallest `n` for which the rebuild applies its reflectors with compact WY and faer
+/// matmuls (below it, one reflector at a time with the AVX kernels is faster).
 const WY_MIN_N: usize = 48;
 use faer::{Accum, MatMut, MatRef, Par};
 
-/// `Cᵀ = Q[:, :rc] R`, `Z = Q[:, rc:]`.
+/// `Cᵀ = Q[:, :rc] R`, `Z = Q[:, rc:] = [Z_W | Z_F]`, `P = Qᵀ A_Wᵀ`.
 #[derive(Debug, Clone)]
 pub(crate) struct ConstraintQr {
     pub n: usize,
@@ -42,11 +63,35 @@ pub(crate) struct ConstraintQr {
     tbuf: Vec<f64>,
     wbuf: Vec<f64>,
     wbuf2: Vec<f64>,
+    /// `P = Qᵀ A_Wᵀ` (`n × mmax`, column-major): pivots in columns `[0, wr)`, dependent
+    /// working rows in `[wr, wm)`.
+    pub wp: Vec<f64>,
+    /// global row id of each column of `P`
+    pub wid: Vec<usize>,
+    /// `‖a‖` of each column of `P`
+    pub wnorm: Vec<f64>,
+    /// number of working rows / pivots
+    pub wm: usize,
+    pub wr: usize,
+    /// `P` and `Z_W` describe the current working set (false: rebuild before use)
+    pub wvalid: bool,
+    /// plain mode: `P` kept current, no triangle (`wr = 0`, no promotion)
+    pub wplain: bool,
+    /// relative rank tolerance of the working rows
+    pub wtol: f64,
+    /// scratch for the rebuild's permutation (`n × mmax`)
+    wtmp: Vec<f64>,
+    widtmp: Vec<usize>,
+    wntmp: Vec<f64>,
+    /// number of updates / rebuilds of the working-row decomposition (diagnostics)
+    pub w_updates: usize,
+    pub w_rebuilds: usize,
 }
 
 impl ConstraintQr {
     pub fn new(n: usize, mmax: usize) -> Self {
         let mb = mmax.min(n).max(1);
+        let mm = mmax.max(1);
         let mut s = Self {
             n,
             q: vec![0.0; n * n],
@@ -60,6 +105,19 @@ impl ConstraintQr {
             tbuf: vec![0.0; mb * mb],
             wbuf: vec![0.0; n * mb],
             wbuf2: vec![0.0; n * mb],
+            wp: vec![0.0; n * mm],
+            wid: vec![0; mm],
+            wnorm: vec![0.0; mm],
+            wm: 0,
+            wr: 0,
+            wvalid: false,
+            wplain: false,
+            wtol: 1e-9,
+            wtmp: vec![0.0; n * mm],
+            widtmp: vec![0; mm],
+            wntmp: vec![0.0; mm],
+            w_updates: 0,
+            w_rebuilds: 0,
         };
         s.reset();
         s
@@ -73,6 +131,15 @@ impl ConstraintQr {
         }
         self.rc = 0;
         self.rows.clear();
+        self.w_clear();
+    }
+
+    /// Forgets the working rows (`Z_W` becomes part of `Z_F`; `Q` is unchanged).
+    pub fn w_clear(&mut self) {
+        self.wm = 0;
+        self.wr = 0;
+        self.wvalid = false;
+        self.wplain = false;
     }
 
     #[inline]
@@ -91,44 +158,158 @@ impl ConstraintQr {
         &self.q[j * self.n..(j + 1) * self.n]
     }
 
+    /// `work = Qᵀ a` (a unit vector `e_i` is read off row `i` of `Q`).
+    fn qt_into_work(&mut self, a: &[f64]) {
+        let n = self.n;
+        kernels::gemv_t(&self.q, n, n, a, &mut self.work);
+    }
+
+    /// Householder reflector `H` with `H x = β e₀` for `x = work[f..n]` (`‖x‖ = xn`):
+    /// `Q[:, f..] ← Q[:, f..] H` and `P[f.., c] ← H P[f.., c]` for the dependent columns
+    /// `c ∈ [wr, wm)` (the pivots are zero in those rows). Leaves `work[f..] = β e₀` and
+    /// returns `β`.
+    fn reflect_tail(&mut self, f: usize, xn: f64) -> f64 {
+        let n = self.n;
+        let len = n - f;
+        let x0 = self.work[f];
+        if len == 1 {
+            return x0;
+        }
+        // H = I − τ v vᵀ, v = [1; x[1:]/(x0 − β)], τ = (β − x0)/β
+        let beta = if x0 >= 0.0 { -xn } else { xn };
+        let tau = (beta - x0) / beta;
+        let inv = 1.0 / (x0 - beta);
+        let v = &mut self.work2[..len];
+        v[0] = 1.0;
+        for l in 1..len {
+            v[l] = self.work[f + l] * inv;
+        }
+        for c in self.wr..self.wm {
+            let col = &mut self.wp[c * n + f..(c + 1) * n];
+            let s = tau * kernels::dot(v, col);
+            kernels::axpy(-s, v, col);
+        }
+        let qtail = &mut self.q[f * n..];
+        kernels::gemv_n(qtail, n, v, &mut self.work3[..n]);
+        for t in v.iter_mut() {
+            *t *= tau;
+        }
+        kernels::rank1(qtail, n, v, &self.work3[..n]);
+        self.work[f] = beta;
+        self.work[f + 1..n].iter_mut().for_each(|t| *t = 0.0);
+        beta
+    }
+
+    /// Plane rotation of `Q` columns `(i, i+1)` and, identically, of rows `(i, i+1)` of
+    /// `P` for the columns `[c0, wm)` (and of `work` when `with_work`):
+    /// `(u, v) ← (c u + s v, −s u + c v)`.
+    fn rot_pair(&mut self, i: usize, c: f64, s: f64, c0: usize, with_work: bool) {
+        let n = self.n;
+        for col in c0..self.wm {
+            let a = self.wp[col * n + i];
+            let b = self.wp[col * n + i + 1];
+            self.wp[col * n + i] = c * a + s * b;
+            self.wp[col * n + i + 1] = -s * a + c * b;
+        }
+        if with_work {
+            let a = self.work[i];
+            let b = self.work[i + 1];
+            self.work[i] = c * a + s * b;
+            self.work[i + 1] = -s * a + c * b;
+        }
+        let (qa, qb) = self.q.split_at_mut((i + 1) * n);
+        kernels::rot(c, s, &mut qa[i * n..], &mut qb[..n]);
+    }
+
     /// Appends constraint row `a` (norm `anorm`) if its component in `Z` exceeds
     /// `tol · anorm`; returns whether it was added (otherwise it is linearly dependent
     /// on the current hard constraints within the rank tolerance).
+    ///
+    /// With working rows present the new direction is moved to the front of `Z`
+    /// without destroying their triangle: a reflection of `Z_F` gathers the `Z_F` part
+    /// of `Zᵀa` into its first entry, then Givens rotations of rows `(j, j+1)`,
+    /// `j = r_W − 1, …, 0`, gather it into entry 0; the triangle becomes upper
+    /// Hessenberg, and dropping its first row (which now belongs to `Q₁`) leaves it
+    /// upper triangular again. A pivot whose diagonal fell to `≤ wtol · ‖a_j‖` is
+    /// demoted to a dependent row ([`demote`](Self::demote)).
     pub fn try_add(&mut self, a: &[f64], anorm: f64, tol: f64, id: usize) -> bool {
         let n = self.n;
         let rc = self.rc;
         if rc >= n {
             return false;
         }
-        kernels::gemv_t(&self.q, n, n, a, &mut self.work);
+        self.qt_into_work(a);
+        self.add_from_work(anorm, tol, id)
+    }
+
+    /// [`try_add`](Self::try_add) for the unit row `e_i` (a hard bound): `Qᵀ e_i` is row
+    /// `i` of `Q`, no product.
+    pub fn try_add_unit(&mut self, i: usize, tol: f64, id: usize) -> bool {
+        let n = self.n;
+        if self.rc >= n {
+            return false;
+        }
+        for j in 0..n {
+            self.work[j] = self.q[j * n + i];
+        }
+        self.add_from_work(1.0, tol, id)
+    }
+
+    /// [`try_add`](Self::try_add) for the working row in column `c` of `P` (plain
+    /// mode, see [`w_plain`](Self::w_plain)): `P[:, c]` already is `Qᵀ a`, no product.
+    pub fn try_add_working(&mut self, c: usize, tol: f64) -> bool {
+        let n = self.n;
+        debug_assert!(self.wplain && c < self.wm);
+        if self.rc >= n {
+            return false;
+        }
+        self.work.copy_from_slice(&self.wp[c * n..(c + 1) * n]);
+        let (anorm, id) = (self.wnorm[c], self.wid[c]);
+        self.add_from_work(anorm, tol, id)
+    }
+
+    /// The working rows stop being a triangle (`r_W = 0`) but `P = Qᵀ A_Wᵀ` is kept
+    /// current by every later update, so that the rows can enter `C` one by one with
+    /// [`try_add_working`](Self::try_add_working) (freeze of a rank-deficient level).
+    pub fn w_plain(&mut self) {
+        debug_assert!(self.wvalid);
+        self.wr = 0;
+        self.wplain = true;
+    }
+
+    /// Second half of [`try_add`](Self::try_add), `work = Qᵀ a`.
+    fn add_from_work(&mut self, anorm: f64, tol: f64, id: usize) -> bool {
+        let n = self.n;
+        let rc = self.rc;
         let tn = norm(&self.work[rc..n]);
         if !(tn > tol * anorm) || !tn.is_finite() {
             return false;
         }
-        let nz = n - rc;
-        let x0 = self.work[rc];
-        let diag;
-        if nz > 1 {
-            // H = I − τ v vᵀ, v = [1; x[1:]/(x0 − β)], τ = (β − x0)/β  (H x = β e1)
-            let beta = if x0 >= 0.0 { -tn } else { tn };
-            let tau = (beta - x0) / beta;
-            let inv = 1.0 / (x0 - beta);
-            let v = &mut self.work2[..nz];
-            v[0] = 1.0;
-            for l in 1..nz {
-                v[l] = self.work[rc + l] * inv;
-            }
-            // Z ← Z H :  w = Z v ; Z −= τ w vᵀ
-            let qtail = &mut self.q[rc * n..];
-            kernels::gemv_n(qtail, n, v, &mut self.work3[..n]);
-            for t in v.iter_mut() {
-                *t *= tau;
-            }
-            kernels::rank1(qtail, n, v, &self.work3[..n]);
-            diag = beta;
-        } else {
-            diag = x0;
+        let wr = if self.wm > 0 && self.wvalid { self.wr } else { 0 };
+        if self.wm > 0 && !self.wvalid {
+            // stale working rows: nothing to keep
+            self.wm = 0;
+            self.wr = 0;
         }
+        let f = rc + wr;
+        if f < n {
+            let fnorm = norm(&self.work[f..n]);
+            if fnorm > 0.0 {
+                self.reflect_tail(f, fnorm);
+            }
+        }
+        // highest row (relative to rc) that may be nonzero in work
+        let top = if f < n { wr } else { wr - 1 };
+        for j in (0..top).rev() {
+            let (x, y) = (self.work[rc + j], self.work[rc + j + 1]);
+            if y == 0.0 {
+                continue;
+            }
+            let h = x.hypot(y);
+            self.rot_pair(rc + j, x / h, y / h, j, true);
+            self.work[rc + j + 1] = 0.0;
+        }
+        let diag = self.work[rc];
         let rcol = &mut self.r[rc * n..(rc + 1) * n];
         rcol[..rc].copy_from_slice(&self.work[..rc]);
         rcol[rc] = diag;
@@ -137,21 +318,141 @@ impl ConstraintQr {
         }
         self.rows.push(id);
         self.rc += 1;
+        if self.wm > 0 && !self.wplain {
+            // pivots whose diagonal fell to the tolerance became dependent on C
+            let rc = self.rc;
+            let mut c = 0;
+            while c < self.wr {
+                let d = if rc + c < n { self.wp[c * n + rc + c] } else { 0.0 };
+                if !(d.abs() > self.wtol * self.wnorm[c]) || !d.is_finite() {
+                    self.demote(c);
+                } else {
+                    c += 1;
+                }
+            }
+            if self.wvalid {
+                self.w_updates += 1;
+            }
+        }
         true
     }
 
-    /// Appends the `cod.rank` pivot rows factored in `cod` at once, when `cod` is the
-    /// column-pivoted QR of `Zᵀ A_Wᵀ` for the current `Z`:
-    /// `Z ← Z H₀⋯H_{m−1}` (the COD's reflectors) and the new columns of `R` are
-    /// `[Q₁ᵀ a; R_cod[:, j]]` in pivot order. `q1a` holds `Q₁ᵀ A_Wᵀ` (`rc × m`,
-    /// column-major, ld `rc`, unpivoted order); `ids[c]` is the row id of column `c`.
-    pub fn add_block(&mut self, cod: &LevelCod, q1a: &[f64], ids: &[usize]) {
+    /// Pivot `c` becomes a dependent working row (its diagonal is at the rank
+    /// tolerance): its column moves behind the pivots and the triangle, upper Hessenberg
+    /// from `c` on, is restored by Givens rotations of `Z_W` rows `(j, j+1)`. Its free
+    /// component stays `≤ |R_W[c, c]|` (only its diagonal entry is rotated out of `Z_W`).
+    fn demote(&mut self, c: usize) {
+        let n = self.n;
+        let rc = self.rc;
+        let m = self.wm;
+        self.wtmp[..n].copy_from_slice(&self.wp[c * n..(c + 1) * n]);
+        let (id, an) = (self.wid[c], self.wnorm[c]);
+        self.wp.copy_within((c + 1) * n..m * n, c * n);
+        self.wid.copy_within(c + 1..m, c);
+        self.wnorm.copy_within(c + 1..m, c);
+        self.wp[(m - 1) * n..m * n].copy_from_slice(&self.wtmp[..n]);
+        self.wid[m - 1] = id;
+        self.wnorm[m - 1] = an;
+        self.wr -= 1;
+        // (with no free direction left, the Hessenberg has no row below the last pivot)
+        for j in c..self.wr.min((n - rc).saturating_sub(1)) {
+            let x = self.wp[j * n + rc + j];
+            let y = self.wp[j * n + rc + j + 1];
+            if y == 0.0 {
+                continue;
+            }
+            let h = x.hypot(y);
+            self.rot_pair(rc + j, x / h, y / h, j, false);
+            self.wp[j * n + rc + j + 1] = 0.0;
+        }
+    }
+
+    /// The working rows enter `C` at once (full rank, `wr == wm`): `Z_W` already spans
+    /// their part of `Z`, so `Q` is unchanged and the new columns of `R` are `P`'s
+    /// (`[Q₁ᵀ a; R_W[:, j]]`). Returns the row ids in the order they entered.
+    pub fn absorb_working(&mut self) {
+        let n = self.n;
+        let rc = self.rc;
+        let m = self.wr;
+        debug_assert!(self.wvalid && self.wr == self.wm);
+        for j in 0..m {
+            let rcol = &mut self.r[(rc + j) * n..(rc + j + 1) * n];
+            rcol[..rc + j + 1].copy_from_slice(&self.wp[j * n..j * n + rc + j + 1]);
+            for t in rcol[rc + j + 1..].iter_mut() {
+                *t = 0.0;
+            }
+            self.rows.push(self.wid[j]);
+        }
+        self.rc += m;
+        self.w_clear();
+    }
+
+    /// Recomputes the working rows' decomposition from scratch: `P = Qᵀ A_Wᵀ` for the
+    /// `m` rows in `rows` (`n × m`, column-major; ids and norms already in `wid`,
+    /// `wnorm`), a column-pivoted Householder QR of `Zᵀ A_Wᵀ` (`cod`, relative rank
+    /// threshold `wtol`), then `Z ← Z H₀⋯H_{k−1}` with its reflectors (compact WY with
+    /// faer matmuls for `n ≥ 48`) and `P` permuted to pivot order.
+    pub fn w_rebuild(&mut self, rows: &[f64], m: usize, cod: &mut LevelCod) {
         let n = self.n;
         let rc = self.rc;
         let nz = n - rc;
-        // the first `rank` pivots enter C; the remaining (dependent) rows do not
-        let m = cod.rank;
-        debug_assert!(cod.nz == nz && m <= nz);
+        self.wm = m;
+        self.wr = 0;
+        self.wvalid = true;
+        self.w_rebuilds += 1;
+        if m == 0 {
+            return;
+        }
+        if n >= WY_MIN_N {
+            let q = MatRef::from_column_major_slice(&self.q, n, n);
+            let g = MatRef::from_column_major_slice(&rows[..n * m], n, m);
+            let dst = MatMut::from_column_major_slice_mut(&mut self.wp[..n * m], n, m);
+            matmul(dst, Accum::Replace, q.transpose(), g, 1.0, Par::Seq);
+        } else {
+            for c in 0..m {
+                kernels::gemv_t(&self.q, n, n, &rows[c * n..(c + 1) * n], &mut self.wp[c * n..(c + 1) * n]);
+            }
+        }
+        if nz == 0 {
+            return;
+        }
+        for c in 0..m {
+            cod.mt[c * nz..(c + 1) * nz].copy_from_slice(&self.wp[c * n + rc..(c + 1) * n]);
+            cod.rnorm[c] = self.wnorm[c];
+        }
+        cod.factor(nz, m, self.wtol);
+        let k = cod.rank;
+        self.apply_reflectors(cod, k);
+        // P in pivot order; Z rows from the factored columns (reflectors below the
+        // diagonal of the pivot columns are zeros of R)
+        self.wtmp[..n * m].copy_from_slice(&self.wp[..n * m]);
+        for j in 0..m {
+            let src = cod.perm[j];
+            let dst = &mut self.wp[j * n..(j + 1) * n];
+            dst[..rc].copy_from_slice(&self.wtmp[src * n..src * n + rc]);
+            if j < k {
+                dst[rc..rc + j + 1].copy_from_slice(&cod.mt[j * nz..j * nz + j + 1]);
+                dst[rc + j + 1..].iter_mut().for_each(|t| *t = 0.0);
+            } else {
+                dst[rc..].copy_from_slice(&cod.mt[j * nz..(j + 1) * nz]);
+            }
+        }
+        // ids and norms follow the permutation
+        self.widtmp[..m].copy_from_slice(&self.wid[..m]);
+        self.wntmp[..m].copy_from_slice(&self.wnorm[..m]);
+        for j in 0..m {
+            let src = cod.perm[j];
+            self.wid[j] = self.widtmp[src];
+            self.wnorm[j] = self.wntmp[src];
+        }
+        self.wr = k;
+    }
+
+    /// `Z ← Z H₀⋯H_{k−1}` with the first `k` reflectors of `cod` (factored for the current `Z`).
+    fn apply_reflectors(&mut self, cod: &LevelCod, m: usize) {
+        let n = self.n;
+        let rc = self.rc;
+        let nz = n - rc;
         if m >= 3 && n >= WY_MIN_N {
             // compact WY: H₀⋯H_{m−1} = I − Y T Yᵀ;  Z ← Z − (Z Y) T Yᵀ  (faer matmuls)
             let y = &mut self.ybuf[..nz * m];
@@ -204,24 +505,128 @@ impl ConstraintQr {
                 kernels::rank1(zt, n, v, &self.work3[..n]);
             }
         }
-        for j in 0..m {
-            let c = cod.perm[j];
-            let rcol = &mut self.r[(rc + j) * n..(rc + j + 1) * n];
-            rcol[..rc].copy_from_slice(&q1a[c * rc..(c + 1) * rc]);
-            rcol[rc..rc + j + 1].copy_from_slice(&cod.mt[j * nz..j * nz + j + 1]);
-            for t in rcol[rc + j + 1..].iter_mut() {
-                *t = 0.0;
-            }
-            self.rows.push(ids[c]);
-        }
-        self.rc += m;
     }
 
-    /// Removes the constraint in column `pos` (Givens re-triangularization).
+    /// Row `a` (norm `anorm`, id `id`) enters the working set: `P[:, wm] = Qᵀ a`; if its
+    /// `Z_F` component exceeds `wtol · anorm` it becomes a pivot (one reflection of
+    /// `Z_F`, the new triangle column is `[Z_Wᵀ a; β]`), otherwise it is dependent.
+    pub fn w_add(&mut self, a: &[f64], anorm: f64, id: usize) {
+        debug_assert!(self.wvalid);
+        let n = self.n;
+        let rc = self.rc;
+        let m = self.wm;
+        self.qt_into_work(a);
+        let f = rc + self.wr;
+        let fnorm = if f < n { norm(&self.work[f..n]) } else { 0.0 };
+        let pivot = fnorm > self.wtol * anorm && fnorm.is_finite();
+        if pivot {
+            self.reflect_tail(f, fnorm);
+        }
+        self.wp[m * n..(m + 1) * n].copy_from_slice(&self.work[..n]);
+        self.wid[m] = id;
+        self.wnorm[m] = anorm;
+        self.wm += 1;
+        if pivot {
+            self.swap_cols(self.wr, m);
+            self.wr += 1;
+        }
+        self.w_updates += 1;
+    }
+
+    fn swap_cols(&mut self, a: usize, b: usize) {
+        if a == b {
+            return;
+        }
+        let n = self.n;
+        let (lo, hi) = (a.min(b), a.max(b));
+        let (x, y) = self.wp.split_at_mut(hi * n);
+        x[lo * n..(lo + 1) * n].swap_with_slice(&mut y[..n]);
+        self.wid.swap(a, b);
+        self.wnorm.swap(a, b);
+    }
+
+    /// Column of `P` holding row `id`.
+    pub fn w_col(&self, id: usize) -> Option<usize> {
+        self.wid[..self.wm].iter().position(|&v| v == id)
+    }
+
+    /// Working row in column `c` leaves `W`. A dependent row is simply dropped; a pivot's
+    /// column is deleted from the triangle, which leaves it upper Hessenberg from `c`
+    /// on, and Givens rotations of `Z_W` rows `(j, j+1)`, `j = c, …, r_W − 2`, restore
+    /// it (the last `Z_W` column joins `Z_F`). Dependent rows that gained a component
+    /// in `Z_F` are then promoted.
+    pub fn w_remove(&mut self, c: usize) {
+        debug_assert!(self.wvalid && c < self.wm);
+        let n = self.n;
+        let rc = self.rc;
+        let m = self.wm;
+        if c >= self.wr {
+            if c != m - 1 {
+                self.swap_cols(c, m - 1);
+            }
+            self.wm -= 1;
+            self.w_updates += 1;
+            return;
+        }
+        // shift columns c+1..m left by one
+        self.wp.copy_within((c + 1) * n..m * n, c * n);
+        self.wid.copy_within(c + 1..m, c);
+        self.wnorm.copy_within(c + 1..m, c);
+        self.wm -= 1;
+        self.wr -= 1;
+        for j in c..self.wr {
+            let x = self.wp[j * n + rc + j];
+            let y = self.wp[j * n + rc + j + 1];
+            if y == 0.0 {
+                continue;
+            }
+            let h = x.hypot(y);
+            self.rot_pair(rc + j, x / h, y / h, j, false);
+            self.wp[j * n + rc + j + 1] = 0.0;
+        }
+        self.promote();
+        self.w_updates += 1;
+    }
+
+    /// Dependent working rows whose `Z_F` component exceeds `wtol · ‖a‖` become pivots.
+    fn promote(&mut self) {
+        let n = self.n;
+        loop {
+            let f = self.rc + self.wr;
+            if f >= n || self.wr >= self.wm {
+                return;
+            }
+            let mut best = None;
+            let mut best_v = self.wtol;
+            for c in self.wr..self.wm {
+                let v = norm(&self.wp[c * n + f..(c + 1) * n]) / self.wnorm[c];
+                if v > best_v {
+                    best_v = v;
+                    best = Some(c);
+                }
+            }
+            let Some(c) = best else { return };
+            let fnorm = best_v * self.wnorm[c];
+            self.work[f..n].copy_from_slice(&self.wp[c * n + f..(c + 1) * n]);
+            self.reflect_tail(f, fnorm);
+            self.wp[c * n + f..(c + 1) * n].copy_from_slice(&self.work[f..n]);
+            self.swap_cols(self.wr, c);
+            self.wr += 1;
+        }
+    }
+
+    /// Removes the constraint in column `pos` (Givens re-triangularization of `R`,
+    /// applied to `Q₁` and to `P`); the released direction enters `Z` in front of `Z_W`
+    /// and the working rows' triangle, now upper Hessenberg, is re-triangularized by
+    /// Givens rotations of `Z` rows `(j, j+1)`, `j = 0, …, r_W − 1`.
     pub fn remove(&mut self, pos: usize) {
         let n = self.n;
         let rc = self.rc;
         debug_assert!(pos < rc);
+        if self.wm > 0 && !self.wvalid {
+            self.wm = 0;
+            self.wr = 0;
+        }
         for j in pos..rc - 1 {
             let (dst, src) = self.r.split_at_mut((j + 1) * n);
             dst[j * n..j * n + j + 2].copy_from_slice(&src[..j + 2]);
@@ -241,13 +646,27 @@ impl ConstraintQr {
                 self.r[col * n + j + 1] = -s * rj + c * rj1;
             }
             self.r[j * n + j + 1] = 0.0;
-            let (qa, qb) = self.q.split_at_mut((j + 1) * n);
-            let qj = &mut qa[j * n..];
-            let qj1 = &mut qb[..n];
-            kernels::rot(c, s, &mut qj[..n], qj1);
+            self.rot_pair(j, c, s, 0, false);
         }
         self.rows.remove(pos);
         self.rc -= 1;
+        if self.wm > 0 {
+            let rc = self.rc;
+            for j in 0..self.wr {
+                let x = self.wp[j * n + rc + j];
+                let y = self.wp[j * n + rc + j + 1];
+                if y == 0.0 {
+                    continue;
+                }
+                let h = x.hypot(y);
+                self.rot_pair(rc + j, x / h, y / h, j, false);
+                self.wp[j * n + rc + j + 1] = 0.0;
+            }
+            if !self.wplain {
+                self.promote();
+                self.w_updates += 1;
+            }
+        }
     }
 
     /// After a failed [`try_add`](Self::try_add) of a dependent row `a` (`work` = `Qᵀa`):
@@ -258,16 +677,17 @@ impl ConstraintQr {
         self.back_substitute(mu);
     }
 
+    /// `μ ← R⁻¹ μ` (column-oriented: each step is an axpy over a contiguous column of `R`).
     fn back_substitute(&self, mu: &mut [f64]) {
         let n = self.n;
         let rc = self.rc;
         for j in (0..rc).rev() {
-            let mut s = mu[j];
-            for l in j + 1..rc {
-                s -= self.r[l * n + j] * mu[l];
-            }
             let d = self.r[j * n + j];
-            mu[j] = if d != 0.0 { s / d } else { 0.0 };
+            let v = if d != 0.0 { mu[j] / d } else { 0.0 };
+            mu[j] = v;
+            if v != 0.0 && j > 0 {
+                kernels::axpy(-v, &self.r[j * n..j * n + j], &mut mu[..j]);
+            }
         }
     }
 
@@ -395,7 +815,22 @@ impl LevelCod {
         self.rank = rank;
     }
 
+    /// Loads the working rows' triangle from `cqr` for [`solve_y`](Self::solve_y):
+    /// `mt[c·r + j] = (Z_Wᵀ a_c)[j]`, `j < r_W` (leading dimension `r_W`), identity
+    /// permutation.
+    pub fn load_triangle(&mut self, cqr: &ConstraintQr) {
+        let (n, rc, r, m) = (cqr.n, cqr.rc, cqr.wr, cqr.wm);
+        for c in 0..m {
+            self.mt[c * r..(c + 1) * r].copy_from_slice(&cqr.wp[c * n + rc..c * n + rc + r]);
+            self.perm[c] = c;
+        }
+        self.nz = r;
+        self.m = m;
+        self.rank = r;
+    }
+
     /// `u ← V u` (`V = H_0 ⋯ H_{r−1}`), `u` of length `nz`.
+    #[cfg(test)]
     pub fn apply_v(&self, u: &mut [f64]) {
         let nz = self.nz;
         for j in (0..self.rank).rev() {
@@ -403,12 +838,14 @@ impl LevelCod {
         }
     }
     /// `u ← Vᵀ u`.
+    #[cfg(test)]
     pub fn apply_vt(&self, u: &mut [f64]) {
         let nz = self.nz;
         for j in 0..self.rank {
             self.apply_h(j, u, nz);
         }
     }
+    #[cfg(test)]
     #[inline]
     fn apply_h(&self, j: usize, u: &mut [f64], nz: usize) {
         let v = &self.mt[j * nz..(j + 1) * nz];
@@ -535,4 +972,298 @@ pub(crate) fn cholesky_solve(a: &mut [f64], k: usize, b: &mut [f64]) -> bool {
         b[i] = s / a[i * k + i];
     }
     true
+}
+
+#[cfg(test)]
+mod tests {
+    //! Oracle for the updated level decomposition: after every update, the maintained
+    //! `Q`, `R`, `P = Qᵀ A_Wᵀ`, rank and least-squares step are compared with a fresh
+    //! recomputation from the current rows (column-pivoted QR of `Zᵀ A_Wᵀ` computed
+    //! from scratch, the previous per-iteration method).
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn gauss(rng: &mut ChaCha8Rng) -> f64 {
+        // Box–Muller
+        let u: f64 = rng.random::<f64>().max(1e-300);
+        let v: f64 = rng.random();
+        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+    }
+
+    fn rand_row(rng: &mut ChaCha8Rng, n: usize) -> Vec<f64> {
+        let s = 10f64.powf(rng.random_range(-1.0..1.0));
+        (0..n).map(|_| s * gauss(rng)).collect()
+    }
+
+    /// A row that is an exact combination of the given rows (or a random row when none).
+    fn combo(rng: &mut ChaCha8Rng, n: usize, rows: &[&Vec<f64>]) -> Vec<f64> {
+        if rows.is_empty() {
+            return rand_row(rng, n);
+        }
+        let mut a = vec![0.0; n];
+        for r in rows {
+            if rng.random_bool(0.6) {
+                let c = gauss(rng);
+                for i in 0..n {
+                    a[i] += c * r[i];
+                }
+            }
+        }
+        if a.iter().all(|v| *v == 0.0) {
+            a.copy_from_slice(rows[0]);
+        }
+        a
+    }
+
+    struct Stats {
+        updates: usize,
+        fallbacks: usize,
+        checks: usize,
+        max_step_err: f64,
+        max_p_err: f64,
+        max_q_err: f64,
+    }
+
+    /// Least-squares step `Δx` for the residual `s` (and damping `d`, target `v`) from a
+    /// fresh column-pivoted QR of `Zᵀ A_Wᵀ` (the per-iteration recompute).
+    fn fresh_step(cqr: &ConstraintQr, rows: &[Vec<f64>], s: &[f64], d: f64, v: &[f64]) -> (Vec<f64>, usize) {
+        let n = cqr.n;
+        let nz = cqr.nz();
+        let m = rows.len();
+        let mut cod = LevelCod::new(n, m.max(1));
+        let z = cqr.z();
+        for (c, a) in rows.iter().enumerate() {
+            for j in 0..nz {
+                cod.mt[c * nz + j] = dot_s(&z[j * n..(j + 1) * n], a);
+            }
+            cod.rnorm[c] = norm(a);
+        }
+        cod.factor(nz, m, cqr.wtol);
+        let r = cod.rank;
+        let mut e = vec![0.0; nz];
+        for j in 0..nz {
+            e[j] = dot_s(&z[j * n..(j + 1) * n], v);
+        }
+        cod.apply_vt(&mut e);
+        let mut y = vec![0.0; r.max(1)];
+        cod.solve_y(s, d, &e[..r], &mut y[..r]);
+        let mut u = vec![0.0; nz];
+        u[..r].copy_from_slice(&y[..r]);
+        if d > 0.0 {
+            u[r..].copy_from_slice(&e[r..]);
+        }
+        cod.apply_v(&mut u);
+        let mut dx = vec![0.0; n];
+        for j in 0..nz {
+            for i in 0..n {
+                dx[i] += z[j * n + i] * u[j];
+            }
+        }
+        (dx, r)
+    }
+
+    fn dot_s(a: &[f64], b: &[f64]) -> f64 {
+        a.iter().zip(b).map(|(x, y)| x * y).sum()
+    }
+
+    /// Step from the maintained decomposition (what `level_step` does).
+    fn updated_step(cqr: &ConstraintQr, s_by_id: &dyn Fn(usize) -> f64, d: f64, v: &[f64]) -> Vec<f64> {
+        let n = cqr.n;
+        let nz = cqr.nz();
+        let (m, r) = (cqr.wm, cqr.wr);
+        let mut cod = LevelCod::new(n, m.max(1));
+        cod.load_triangle(cqr);
+        let s: Vec<f64> = (0..m).map(|c| s_by_id(cqr.wid[c])).collect();
+        let z = cqr.z();
+        let e: Vec<f64> = (0..nz).map(|j| dot_s(&z[j * n..(j + 1) * n], v)).collect();
+        let mut y = vec![0.0; r.max(1)];
+        cod.solve_y(&s, d, &e[..r], &mut y[..r]);
+        let mut u = vec![0.0; nz];
+        u[..r].copy_from_slice(&y[..r]);
+        if d > 0.0 {
+            u[r..].copy_from_slice(&e[r..]);
+        }
+        let mut dx = vec![0.0; n];
+        for j in 0..nz {
+            for i in 0..n {
+                dx[i] += z[j * n + i] * u[j];
+            }
+        }
+        dx
+    }
+
+    fn check(cqr: &ConstraintQr, crow: &[Vec<f64>], wrows: &[(usize, Vec<f64>)], rng: &mut ChaCha8Rng, st: &mut Stats) {
+        let n = cqr.n;
+        let rc = cqr.rc;
+        // Q orthonormal
+        for a in 0..n {
+            for b in 0..n {
+                let v = dot_s(cqr.qcol(a), cqr.qcol(b)) - if a == b { 1.0 } else { 0.0 };
+                st.max_q_err = st.max_q_err.max(v.abs());
+            }
+        }
+        // Cᵀ = Q₁ R
+        assert_eq!(crow.len(), rc);
+        for (j, a) in crow.iter().enumerate() {
+            for i in 0..n {
+                let mut v = 0.0;
+                for l in 0..=j {
+                    v += cqr.q[l * n + i] * cqr.r[j * n + l];
+                }
+                let err = (v - a[i]).abs() / norm(a);
+                assert!(err < 1e-11, "C = Q1 R off by {err:e}");
+            }
+        }
+        // P = Qᵀ A_Wᵀ and the triangle structure
+        assert_eq!(cqr.wm, wrows.len());
+        let mut ordered = Vec::new();
+        for c in 0..cqr.wm {
+            let (id, a) = wrows.iter().find(|(id, _)| *id == cqr.wid[c]).expect("id");
+            let an = norm(a);
+            assert!((cqr.wnorm[c] - an).abs() <= 1e-14 * an);
+            for j in 0..n {
+                let fresh = dot_s(cqr.qcol(j), a);
+                let err = (cqr.wp[c * n + j] - fresh).abs() / an;
+                st.max_p_err = st.max_p_err.max(err);
+            }
+            if c < cqr.wr {
+                assert!(cqr.wp[c * n + rc + c].abs() > cqr.wtol * an, "pivot diagonal");
+                for j in rc + c + 1..n {
+                    assert_eq!(cqr.wp[c * n + j], 0.0, "triangle");
+                }
+            } else {
+                let f = norm(&cqr.wp[c * n + rc + cqr.wr..(c + 1) * n]);
+                assert!(f <= cqr.wtol * an * (1.0 + 1e-6), "dependent row with a free component {:e}", f / an);
+            }
+            ordered.push((*id, a.clone()));
+        }
+        // the least-squares step (plain and damped) against a fresh recompute
+        let resid: Vec<f64> = ordered.iter().map(|_| gauss(rng)).collect();
+        let rows: Vec<Vec<f64>> = ordered.iter().map(|(_, a)| a.clone()).collect();
+        let ids: Vec<usize> = ordered.iter().map(|(id, _)| *id).collect();
+        let s_by_id = |id: usize| resid[ids.iter().position(|v| *v == id).unwrap()];
+        let v: Vec<f64> = (0..n).map(|_| gauss(rng)).collect();
+        for d in [0.0, 0.3] {
+            let (fresh, rank) = fresh_step(cqr, &rows, &resid, d, &v);
+            assert_eq!(rank, cqr.wr, "rank of the updated decomposition differs from a fresh one");
+            let upd = updated_step(cqr, &s_by_id, d, &v);
+            let scale = norm(&fresh).max(1e-300);
+            let err = fresh.iter().zip(&upd).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / scale;
+            st.max_step_err = st.max_step_err.max(err);
+        }
+        st.checks += 1;
+    }
+
+    /// Random sequences of working-set and constraint changes: the updated level
+    /// decomposition equals a fresh recompute to a tight tolerance, with the same rank
+    /// (rank tolerance `wtol = 1e-9` relative; dependent rows are exact combinations, so
+    /// the rank is unambiguous), and the update (not the fallback) is the normal path.
+    #[test]
+    fn updated_level_decomposition_matches_recompute() {
+        let mut st = Stats { updates: 0, fallbacks: 0, checks: 0, max_step_err: 0.0, max_p_err: 0.0, max_q_err: 0.0 };
+        let mut ops = 0usize;
+        for seed in 0..300u64 {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let n = rng.random_range(3..=16);
+            let mmax = rng.random_range(1..=n.min(9) + 2);
+            let mut cqr = ConstraintQr::new(n, mmax);
+            let mut cod = LevelCod::new(n, mmax);
+            let mut crow: Vec<Vec<f64>> = Vec::new();
+            let mut wrows: Vec<(usize, Vec<f64>)> = Vec::new();
+            let mut next_id = 0usize;
+            // initial constraints
+            for _ in 0..rng.random_range(0..n / 2 + 1) {
+                let a = rand_row(&mut rng, n);
+                if cqr.try_add(&a, norm(&a), 1e-9, next_id) {
+                    crow.push(a);
+                }
+                next_id += 1;
+            }
+            // initial working set, built from scratch
+            let m0 = rng.random_range(0..=mmax);
+            for k in 0..m0 {
+                let a = if k > 0 && rng.random_bool(0.25) {
+                    let refs: Vec<&Vec<f64>> = wrows.iter().map(|(_, a)| a).chain(crow.iter()).collect();
+                    combo(&mut rng, n, &refs)
+                } else {
+                    rand_row(&mut rng, n)
+                };
+                wrows.push((next_id, a));
+                next_id += 1;
+            }
+            let rebuild = |cqr: &mut ConstraintQr, cod: &mut LevelCod, wrows: &[(usize, Vec<f64>)]| {
+                let mut buf = vec![0.0; n * wrows.len().max(1)];
+                for (c, (id, a)) in wrows.iter().enumerate() {
+                    buf[c * n..(c + 1) * n].copy_from_slice(a);
+                    cqr.wid[c] = *id;
+                    cqr.wnorm[c] = norm(a);
+                }
+                cqr.w_rebuild(&buf, wrows.len(), cod);
+            };
+            rebuild(&mut cqr, &mut cod, &wrows);
+            check(&cqr, &crow, &wrows, &mut rng, &mut st);
+            for _ in 0..40 {
+                let before = cqr.w_updates;
+                match rng.random_range(0..4) {
+                    0 if wrows.len() < mmax => {
+                        // a row enters W: random, or dependent on W and C
+                        let a = if rng.random_bool(0.3) {
+                            let refs: Vec<&Vec<f64>> = wrows.iter().map(|(_, a)| a).chain(crow.iter()).collect();
+                            combo(&mut rng, n, &refs)
+                        } else {
+                            rand_row(&mut rng, n)
+                        };
+                        cqr.w_add(&a, norm(&a), next_id);
+                        wrows.push((next_id, a));
+                        next_id += 1;
+                    }
+                    1 if !wrows.is_empty() => {
+                        let k = rng.random_range(0..wrows.len());
+                        let id = wrows.remove(k).0;
+                        let c = cqr.w_col(id).unwrap();
+                        cqr.w_remove(c);
+                    }
+                    2 => {
+                        // a row enters C: random, or a combination of working rows (which
+                        // makes a pivot dependent on C: the fallback)
+                        let a = if rng.random_bool(0.2) && !wrows.is_empty() {
+                            let refs: Vec<&Vec<f64>> = wrows.iter().map(|(_, a)| a).collect();
+                            combo(&mut rng, n, &refs)
+                        } else {
+                            rand_row(&mut rng, n)
+                        };
+                        if cqr.try_add(&a, norm(&a), 1e-9, next_id) {
+                            crow.push(a);
+                        }
+                        next_id += 1;
+                    }
+                    3 if !crow.is_empty() => {
+                        let pos = rng.random_range(0..crow.len());
+                        cqr.remove(pos);
+                        crow.remove(pos);
+                    }
+                    _ => continue,
+                }
+                ops += 1;
+                if cqr.w_updates > before {
+                    st.updates += 1;
+                }
+                if !cqr.wvalid {
+                    st.fallbacks += 1;
+                    rebuild(&mut cqr, &mut cod, &wrows);
+                }
+                check(&cqr, &crow, &wrows, &mut rng, &mut st);
+            }
+        }
+        eprintln!(
+            "ops {ops}, updates {}, fallback rebuilds {}, checks {}, max |ΔP|/‖a‖ {:.1e}, max |QᵀQ − I| {:.1e}, max step error {:.1e}",
+            st.updates, st.fallbacks, st.checks, st.max_p_err, st.max_q_err, st.max_step_err
+        );
+        assert!(st.max_q_err < 1e-13, "Q lost orthogonality: {:e}", st.max_q_err);
+        assert!(st.max_p_err < 1e-13, "P = QᵀA_Wᵀ drifted: {:e}", st.max_p_err);
+        assert!(st.max_step_err < 1e-10, "step differs from a fresh recompute: {:e}", st.max_step_err);
+        assert!(st.fallbacks * 20 < ops, "the fallback is not the exception: {} of {ops}", st.fallbacks);
+        assert!(st.updates * 2 > ops, "few updates: {} of {ops}", st.updates);
+    }
 }
