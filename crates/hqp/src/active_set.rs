@@ -740,8 +740,13 @@ impl ActiveSetSolver {
                 }
                 // ---- multipliers of the hard inequalities
                 if self.cqr.rows.iter().any(|&gr| matches!(self.st[gr], St::Hard(_))) {
-                    let gscale = self.gradient(h, stage, damping);
-                    self.cqr.multipliers(&self.g, &mut self.mu);
+                    let gscale = if !is_reg && damping == 0.0 && self.cqr.wvalid && !self.cqr.wplain {
+                        self.working_multipliers(h, stage)
+                    } else {
+                        let s = self.gradient(h, stage, damping);
+                        self.cqr.multipliers(&self.g, &mut self.mu);
+                        s
+                    };
                     let thr = self.opts.tol_mult * gscale;
                     let mut worst: Option<usize> = None;
                     let mut worst_v = -thr;
@@ -782,6 +787,27 @@ impl ActiveSetSolver {
         }
         // final multipliers (regularization stage gradient)
         self.finish(h, iters, status);
+    }
+
+    /// Multipliers of `C` for an undamped level stage into `self.mu`, from the working
+    /// rows' `P = Qᵀ A_Wᵀ` (the gradient is `Σ (a_i x − b_i) a_i` over `W`); returns the
+    /// gradient scale of [`gradient`](Self::gradient).
+    fn working_multipliers(&mut self, h: &Hierarchy, stage: usize) -> f64 {
+        let l = &h.levels[stage];
+        let xn = norm(&self.sol.x);
+        let mut scale = 0.0;
+        for c in 0..self.cqr.wm {
+            let gr = self.cqr.wid[c];
+            let i = gr - self.off[stage];
+            let b = match self.st[gr] {
+                St::Ls(BoundSide::Upper) => l.hi[i],
+                _ => l.lo[i],
+            };
+            self.resid[c] = self.ax[gr] - b;
+            scale += self.anorm[gr] * (b.abs() + self.anorm[gr] * xn);
+        }
+        self.cqr.multipliers_from_working(&self.resid, &mut self.mu);
+        scale
     }
 
     /// Gradient of the stage objective at x into `self.g`; returns its scale.

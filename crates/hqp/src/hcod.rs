@@ -409,9 +409,7 @@ impl ConstraintQr {
             let dst = MatMut::from_column_major_slice_mut(&mut self.wp[..n * m], n, m);
             matmul(dst, Accum::Replace, q.transpose(), g, 1.0, Par::Seq);
         } else {
-            for c in 0..m {
-                kernels::gemv_t(&self.q, n, n, &rows[c * n..(c + 1) * n], &mut self.wp[c * n..(c + 1) * n]);
-            }
+            kernels::gemm_tn(&self.q, n, n, rows, n, m, n, &mut self.wp, n);
         }
         if nz == 0 {
             return;
@@ -696,6 +694,21 @@ impl ConstraintQr {
         let n = self.n;
         let rc = self.rc;
         kernels::gemv_t(&self.q, n, rc, g, mu);
+        self.back_substitute(mu);
+    }
+
+    /// Multipliers of `C` for the gradient `g = A_Wᵀ s` of the working rows (`s` in
+    /// column order of `P`) without forming `g`: `Q₁ᵀ g = P₁ s` (`rc × m` instead of
+    /// `n × m` for `g` and `n × rc` for `Q₁ᵀ g`), then `μ = R⁻¹ Q₁ᵀ g`.
+    pub fn multipliers_from_working(&self, s: &[f64], mu: &mut [f64]) {
+        let n = self.n;
+        let rc = self.rc;
+        mu[..rc].iter_mut().for_each(|v| *v = 0.0);
+        for c in 0..self.wm {
+            if s[c] != 0.0 {
+                kernels::axpy(s[c], &self.wp[c * n..c * n + rc], &mut mu[..rc]);
+            }
+        }
         self.back_substitute(mu);
     }
 }

@@ -136,23 +136,160 @@ mod avx {
         }
     }
 
-    /// `w = Σ_l c[l] · cols[l]` (`w` of length `ld`).
+    /// `w = Σ_l c[l] · cols[l]` (`w` of length `ld`). Rows in blocks of 16 held in four
+    /// accumulators across all columns (one broadcast per column and block; `w` is
+    /// written once instead of once per column).
     #[target_feature(enable = "avx2,fma")]
     pub unsafe fn gemv_n(cols: &[f64], ld: usize, c: &[f64], w: &mut [f64]) {
-        w.iter_mut().for_each(|t| *t = 0.0);
-        for (l, &cl) in c.iter().enumerate() {
-            if cl != 0.0 {
-                unsafe { axpy(cl, &cols[l * ld..(l + 1) * ld], w) };
+        let n = w.len();
+        let k = c.len();
+        assert!(k == 0 || cols.len() >= (k - 1) * ld + n);
+        let pc = cols.as_ptr();
+        let pw = w.as_mut_ptr();
+        let mut i = 0;
+        unsafe {
+            while i + 16 <= n {
+                let mut a0 = _mm256_setzero_pd();
+                let mut a1 = _mm256_setzero_pd();
+                let mut a2 = _mm256_setzero_pd();
+                let mut a3 = _mm256_setzero_pd();
+                for l in 0..k {
+                    let b = _mm256_set1_pd(*c.get_unchecked(l));
+                    let p = pc.add(l * ld + i);
+                    a0 = _mm256_fmadd_pd(b, _mm256_loadu_pd(p), a0);
+                    a1 = _mm256_fmadd_pd(b, _mm256_loadu_pd(p.add(4)), a1);
+                    a2 = _mm256_fmadd_pd(b, _mm256_loadu_pd(p.add(8)), a2);
+                    a3 = _mm256_fmadd_pd(b, _mm256_loadu_pd(p.add(12)), a3);
+                }
+                _mm256_storeu_pd(pw.add(i), a0);
+                _mm256_storeu_pd(pw.add(i + 4), a1);
+                _mm256_storeu_pd(pw.add(i + 8), a2);
+                _mm256_storeu_pd(pw.add(i + 12), a3);
+                i += 16;
+            }
+            while i + 4 <= n {
+                let mut a0 = _mm256_setzero_pd();
+                for l in 0..k {
+                    let b = _mm256_set1_pd(*c.get_unchecked(l));
+                    a0 = _mm256_fmadd_pd(b, _mm256_loadu_pd(pc.add(l * ld + i)), a0);
+                }
+                _mm256_storeu_pd(pw.add(i), a0);
+                i += 4;
+            }
+            while i < n {
+                let mut s = 0.0f64;
+                for l in 0..k {
+                    s = (*c.get_unchecked(l)).mul_add(*pc.add(l * ld + i), s);
+                }
+                *pw.add(i) = s;
+                i += 1;
             }
         }
     }
 
-    /// `cols[:, l] −= f[l] · w` for each column `l`.
+    /// `out[c·ldo + j] = cols[:, j] · a[:, c]` for `j < k`, `c < m` (columns of `a`
+    /// of length `len` at stride `lda`): four right-hand sides per pass over a column
+    /// of `cols` (one load of it feeds four FMAs).
+    #[target_feature(enable = "avx2,fma")]
+    pub unsafe fn gemm_tn(cols: &[f64], ld: usize, k: usize, a: &[f64], lda: usize, m: usize, len: usize, out: &mut [f64], ldo: usize) {
+        assert!(k == 0 || cols.len() >= (k - 1) * ld + len);
+        assert!(m == 0 || a.len() >= (m - 1) * lda + len);
+        assert!(m == 0 || k == 0 || out.len() >= (m - 1) * ldo + k);
+        let pq = cols.as_ptr();
+        let pa = a.as_ptr();
+        let po = out.as_mut_ptr();
+        let mut c = 0;
+        unsafe {
+            while c + 4 <= m {
+                let (p0, p1, p2, p3) = (pa.add(c * lda), pa.add((c + 1) * lda), pa.add((c + 2) * lda), pa.add((c + 3) * lda));
+                for j in 0..k {
+                    let q = pq.add(j * ld);
+                    let mut s0 = _mm256_setzero_pd();
+                    let mut s1 = _mm256_setzero_pd();
+                    let mut s2 = _mm256_setzero_pd();
+                    let mut s3 = _mm256_setzero_pd();
+                    let mut i = 0;
+                    while i + 4 <= len {
+                        let qv = _mm256_loadu_pd(q.add(i));
+                        s0 = _mm256_fmadd_pd(qv, _mm256_loadu_pd(p0.add(i)), s0);
+                        s1 = _mm256_fmadd_pd(qv, _mm256_loadu_pd(p1.add(i)), s1);
+                        s2 = _mm256_fmadd_pd(qv, _mm256_loadu_pd(p2.add(i)), s2);
+                        s3 = _mm256_fmadd_pd(qv, _mm256_loadu_pd(p3.add(i)), s3);
+                        i += 4;
+                    }
+                    // [Σs0, Σs1, Σs2, Σs3]
+                    let t0 = _mm256_hadd_pd(s0, s1);
+                    let t1 = _mm256_hadd_pd(s2, s3);
+                    let lo = _mm256_permute2f128_pd(t0, t1, 0x20);
+                    let hi = _mm256_permute2f128_pd(t0, t1, 0x31);
+                    let mut r = [0.0f64; 4];
+                    _mm256_storeu_pd(r.as_mut_ptr(), _mm256_add_pd(lo, hi));
+                    while i < len {
+                        let qi = *q.add(i);
+                        r[0] = qi.mul_add(*p0.add(i), r[0]);
+                        r[1] = qi.mul_add(*p1.add(i), r[1]);
+                        r[2] = qi.mul_add(*p2.add(i), r[2]);
+                        r[3] = qi.mul_add(*p3.add(i), r[3]);
+                        i += 1;
+                    }
+                    *po.add(c * ldo + j) = r[0];
+                    *po.add((c + 1) * ldo + j) = r[1];
+                    *po.add((c + 2) * ldo + j) = r[2];
+                    *po.add((c + 3) * ldo + j) = r[3];
+                }
+                c += 4;
+            }
+            while c < m {
+                for j in 0..k {
+                    *po.add(c * ldo + j) = dot(std::slice::from_raw_parts(pq.add(j * ld), len), std::slice::from_raw_parts(pa.add(c * lda), len));
+                }
+                c += 1;
+            }
+        }
+    }
+
+    /// `cols[:, l] −= f[l] · w` for each column `l`. Rows in blocks of 16: that part
+    /// of `w` stays in four registers across all columns.
     #[target_feature(enable = "avx2,fma")]
     pub unsafe fn rank1(cols: &mut [f64], ld: usize, f: &[f64], w: &[f64]) {
-        for (l, &fl) in f.iter().enumerate() {
-            if fl != 0.0 {
-                unsafe { axpy(-fl, w, &mut cols[l * ld..(l + 1) * ld]) };
+        let n = w.len();
+        let k = f.len();
+        assert!(k == 0 || cols.len() >= (k - 1) * ld + n);
+        let pc = cols.as_mut_ptr();
+        let pw = w.as_ptr();
+        let mut i = 0;
+        unsafe {
+            while i + 16 <= n {
+                let w0 = _mm256_loadu_pd(pw.add(i));
+                let w1 = _mm256_loadu_pd(pw.add(i + 4));
+                let w2 = _mm256_loadu_pd(pw.add(i + 8));
+                let w3 = _mm256_loadu_pd(pw.add(i + 12));
+                for l in 0..k {
+                    let b = _mm256_set1_pd(-*f.get_unchecked(l));
+                    let p = pc.add(l * ld + i);
+                    _mm256_storeu_pd(p, _mm256_fmadd_pd(b, w0, _mm256_loadu_pd(p)));
+                    _mm256_storeu_pd(p.add(4), _mm256_fmadd_pd(b, w1, _mm256_loadu_pd(p.add(4))));
+                    _mm256_storeu_pd(p.add(8), _mm256_fmadd_pd(b, w2, _mm256_loadu_pd(p.add(8))));
+                    _mm256_storeu_pd(p.add(12), _mm256_fmadd_pd(b, w3, _mm256_loadu_pd(p.add(12))));
+                }
+                i += 16;
+            }
+            while i + 4 <= n {
+                let w0 = _mm256_loadu_pd(pw.add(i));
+                for l in 0..k {
+                    let b = _mm256_set1_pd(-*f.get_unchecked(l));
+                    let p = pc.add(l * ld + i);
+                    _mm256_storeu_pd(p, _mm256_fmadd_pd(b, w0, _mm256_loadu_pd(p)));
+                }
+                i += 4;
+            }
+            while i < n {
+                let wi = *pw.add(i);
+                for l in 0..k {
+                    let p = pc.add(l * ld + i);
+                    *p = (-*f.get_unchecked(l)).mul_add(wi, *p);
+                }
+                i += 1;
             }
         }
     }
@@ -204,6 +341,21 @@ pub(crate) fn gemv_t(cols: &[f64], ld: usize, k: usize, v: &[f64], out: &mut [f6
     }
 }
 
+/// `out[c·ldo + j] = cols[:, j] · a[:, c]`, `j < k`, `c < m`: `Colsᵀ A` for `len`-long
+/// columns (`cols` at stride `ld`, `a` at stride `lda`, `out` at stride `ldo`).
+#[inline]
+pub(crate) fn gemm_tn(cols: &[f64], ld: usize, k: usize, a: &[f64], lda: usize, m: usize, len: usize, out: &mut [f64], ldo: usize) {
+    #[cfg(target_arch = "x86_64")]
+    if has_fma() {
+        return unsafe { avx::gemm_tn(cols, ld, k, a, lda, m, len, out, ldo) };
+    }
+    for c in 0..m {
+        for j in 0..k {
+            out[c * ldo + j] = dot_scalar(&cols[j * ld..j * ld + len], &a[c * lda..c * lda + len]);
+        }
+    }
+}
+
 /// `w = Σ_l c[l] cols[:, l]` (columns of length `ld = w.len()`).
 #[inline]
 pub(crate) fn gemv_n(cols: &[f64], ld: usize, c: &[f64], w: &mut [f64]) {
@@ -246,6 +398,41 @@ mod tests {
             axpy(0.3, &a, &mut y);
             for i in 0..n {
                 assert!((y[i] - (b[i] + 0.3 * a[i])).abs() < 1e-14);
+            }
+        }
+        // blocked products against plain loops
+        for n in [1usize, 3, 4, 5, 15, 16, 17, 33, 40] {
+            for k in [0usize, 1, 2, 7] {
+                let ld = n + 2;
+                let cols: Vec<f64> = (0..ld * k.max(1)).map(|i| (i as f64 * 0.29).sin()).collect();
+                let c: Vec<f64> = (0..k).map(|i| (i as f64 * 0.7).cos()).collect();
+                let mut w = vec![9.0; n];
+                gemv_n(&cols, ld, &c, &mut w);
+                for i in 0..n {
+                    let e: f64 = (0..k).map(|l| c[l] * cols[l * ld + i]).sum();
+                    assert!((w[i] - e).abs() < 1e-13, "gemv_n n {n} k {k}");
+                }
+                let mut c2 = cols.clone();
+                rank1(&mut c2, ld, &c, &w);
+                for l in 0..k {
+                    for i in 0..ld {
+                        let e = if i < n { cols[l * ld + i] - c[l] * w[i] } else { cols[l * ld + i] };
+                        assert!((c2[l * ld + i] - e).abs() < 1e-13, "rank1 n {n} k {k}");
+                    }
+                }
+                for m in [0usize, 1, 3, 4, 5, 9] {
+                    let lda = n + 1;
+                    let a: Vec<f64> = (0..lda * m.max(1)).map(|i| (i as f64 * 0.13).cos()).collect();
+                    let ldo = k + 3;
+                    let mut out = vec![7.0; ldo * m.max(1)];
+                    gemm_tn(&cols, ld, k, &a, lda, m, n, &mut out, ldo);
+                    for cc in 0..m {
+                        for j in 0..k {
+                            let e: f64 = (0..n).map(|i| cols[j * ld + i] * a[cc * lda + i]).sum();
+                            assert!((out[cc * ldo + j] - e).abs() < 1e-13, "gemm_tn n {n} k {k} m {m}");
+                        }
+                    }
+                }
             }
         }
     }
