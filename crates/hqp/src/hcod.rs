@@ -305,7 +305,7 @@ impl ConstraintQr {
             if y == 0.0 {
                 continue;
             }
-            let h = x.hypot(y);
+            let h = fast_hypot(x, y);
             self.rot_pair(rc + j, x / h, y / h, j, true);
             self.work[rc + j + 1] = 0.0;
         }
@@ -361,7 +361,7 @@ impl ConstraintQr {
             if y == 0.0 {
                 continue;
             }
-            let h = x.hypot(y);
+            let h = fast_hypot(x, y);
             self.rot_pair(rc + j, x / h, y / h, j, false);
             self.wp[j * n + rc + j + 1] = 0.0;
         }
@@ -578,7 +578,7 @@ impl ConstraintQr {
             if y == 0.0 {
                 continue;
             }
-            let h = x.hypot(y);
+            let h = fast_hypot(x, y);
             self.rot_pair(rc + j, x / h, y / h, j, false);
             self.wp[j * n + rc + j + 1] = 0.0;
         }
@@ -632,7 +632,7 @@ impl ConstraintQr {
         for j in pos..rc - 1 {
             let a = self.r[j * n + j];
             let b = self.r[j * n + j + 1];
-            let h = a.hypot(b);
+            let h = fast_hypot(a, b);
             if h == 0.0 {
                 continue;
             }
@@ -656,7 +656,7 @@ impl ConstraintQr {
                 if y == 0.0 {
                     continue;
                 }
-                let h = x.hypot(y);
+                let h = fast_hypot(x, y);
                 self.rot_pair(rc + j, x / h, y / h, j, false);
                 self.wp[j * n + rc + j + 1] = 0.0;
             }
@@ -946,6 +946,17 @@ impl LevelCod {
             let d = t[j * mm + j];
             y[j] = if d != 0.0 { acc / d } else { 0.0 };
         }
+    }
+}
+
+/// `√(a² + b²)`; falls back to `hypot` where the squares could over- or underflow.
+#[inline]
+fn fast_hypot(a: f64, b: f64) -> f64 {
+    let h = (a * a + b * b).sqrt();
+    if h.is_finite() && h > 1e-150 {
+        h
+    } else {
+        a.hypot(b)
     }
 }
 

@@ -271,7 +271,9 @@ impl Hierarchy {
             return Err(HqpError::DimensionMismatch { what: "level storage", expected: level.m * n, got: level.a.len() });
         }
         // fast path: every entry finite (branch-free over chunks), errors located below
-        let all_finite = level.a.chunks(16).all(|c| c.iter().fold(true, |ok, v| ok & v.is_finite()));
+        // (‖A‖² finite ⇒ every entry finite; an overflowing sum only takes the exact
+        // per-entry path below)
+        let all_finite = crate::kernels::dot(&level.a, &level.a).is_finite();
         for i in 0..level.m {
             if all_finite {
                 check_interval(Some(k), i, level.lo[i], level.hi[i])?;
@@ -323,3 +325,4 @@ impl Hierarchy {
             && self.levels.iter().zip(rows).all(|(l, &m)| l.m == m)
     }
 }
+
