@@ -215,7 +215,6 @@ pub struct ActiveSetSolver {
     cod: LevelCod,
     wlist: Vec<usize>,
     resid: Vec<f64>,
-    gbuf: Vec<f64>,
     /// freeze classification of the working rows (column order of `cqr.wp`).
     wfrozen: Vec<bool>,
     y: Vec<f64>,
@@ -256,7 +255,6 @@ impl ActiveSetSolver {
             cod: LevelCod::new(0, 0),
             wlist: Vec::new(),
             resid: Vec::new(),
-            gbuf: Vec::new(),
             wfrozen: Vec::new(),
             y: Vec::new(),
             u: Vec::new(),
@@ -313,7 +311,6 @@ impl ActiveSetSolver {
         self.cod = LevelCod::new(n, mmax);
         self.wlist = Vec::with_capacity(mmax);
         self.resid = vec![0.0; mmax.max(1)];
-        self.gbuf = vec![0.0; n * mmax.max(1)];
         self.wfrozen = vec![false; mmax.max(1)];
         self.y = vec![0.0; n.max(1)];
         self.u = vec![0.0; n.max(1)];
@@ -866,18 +863,17 @@ impl ActiveSetSolver {
         let nz = self.cqr.nz();
         let l = &h.levels[stage];
         if !self.cqr.wvalid {
-            // (re)build: gather the working rows (n × m, column-major)
-            let mut m = 0;
+            // (re)build from the working rows, read in place from the level's row-major A
+            self.wlist.clear();
             for i in 0..l.m {
                 let gr = self.off[stage] + i;
                 if let St::Ls(_) = self.st[gr] {
-                    self.gbuf[m * n..(m + 1) * n].copy_from_slice(l.row(i));
-                    self.cqr.wid[m] = gr;
-                    self.cqr.wnorm[m] = self.anorm[gr];
-                    m += 1;
+                    self.cqr.wid[self.wlist.len()] = gr;
+                    self.cqr.wnorm[self.wlist.len()] = self.anorm[gr];
+                    self.wlist.push(i);
                 }
             }
-            self.cqr.w_rebuild(&self.gbuf[..n * m], m, &mut self.cod);
+            self.cqr.w_rebuild(&l.a, &self.wlist, &mut self.cod);
         }
         let m = self.cqr.wm;
         let r = self.cqr.wr;
@@ -894,7 +890,6 @@ impl ActiveSetSolver {
         if nz == 0 || (m == 0 && damping == 0.0) {
             return;
         }
-        self.cod.load_triangle(&self.cqr);
         if damping > 0.0 {
             // damping target e = Zᵀ (x0 − x) in the rotated basis
             for j in 0..n {
@@ -902,7 +897,8 @@ impl ActiveSetSolver {
             }
             kernels::gemv_t(self.cqr.z(), n, nz, &self.g, &mut self.e[..nz]);
         }
-        self.cod.solve_y(&self.resid[..m], damping, &self.e[..r], &mut self.y[..r]);
+        let rc = self.cqr.rc;
+        self.cod.solve_working(&self.cqr.wp[rc..], n, m, r, &self.resid[..m], damping, &self.e[..r], &mut self.y[..r]);
         self.u[..r].copy_from_slice(&self.y[..r]);
         if damping > 0.0 {
             self.u[r..nz].copy_from_slice(&self.e[r..nz]);

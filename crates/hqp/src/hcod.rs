@@ -265,6 +265,9 @@ impl ConstraintQr {
         }
         self.work.copy_from_slice(&self.wp[c * n..(c + 1) * n]);
         let (anorm, id) = (self.wnorm[c], self.wid[c]);
+        // the row leaves P (plain mode keeps no order): later reflections skip it
+        self.swap_cols(c, self.wm - 1);
+        self.wm -= 1;
         self.add_from_work(anorm, tol, id)
     }
 
@@ -388,12 +391,13 @@ impl ConstraintQr {
     }
 
     /// Recomputes the working rows' decomposition from scratch: `P = Qᵀ A_Wᵀ` for the
-    /// `m` rows in `rows` (`n × m`, column-major; ids and norms already in `wid`,
-    /// `wnorm`), a column-pivoted Householder QR of `Zᵀ A_Wᵀ` (`cod`, relative rank
+    /// `m = idx.len()` rows `rows[idx[c]·n ..][..n]` (e.g. a row-major level; ids and
+    /// norms already in `wid`, `wnorm`), a column-pivoted Householder QR of `Zᵀ A_Wᵀ` (`cod`, relative rank
     /// threshold `wtol`), then `Z ← Z H₀⋯H_{k−1}` with its reflectors (compact WY with
     /// faer matmuls for `n ≥ 48`) and `P` permuted to pivot order.
-    pub fn w_rebuild(&mut self, rows: &[f64], m: usize, cod: &mut LevelCod) {
+    pub fn w_rebuild(&mut self, rows: &[f64], idx: &[usize], cod: &mut LevelCod) {
         let n = self.n;
+        let m = idx.len();
         let rc = self.rc;
         let nz = n - rc;
         self.wm = m;
@@ -403,14 +407,7 @@ impl ConstraintQr {
         if m == 0 {
             return;
         }
-        if n >= WY_MIN_N {
-            let q = MatRef::from_column_major_slice(&self.q, n, n);
-            let g = MatRef::from_column_major_slice(&rows[..n * m], n, m);
-            let dst = MatMut::from_column_major_slice_mut(&mut self.wp[..n * m], n, m);
-            matmul(dst, Accum::Replace, q.transpose(), g, 1.0, Par::Seq);
-        } else {
-            kernels::gemm_tn(&self.q, n, n, rows, n, m, n, &mut self.wp, n);
-        }
+        kernels::gemm_tn(&self.q, n, n, rows, n, idx, n, &mut self.wp, n);
         if nz == 0 {
             return;
         }
@@ -828,20 +825,6 @@ impl LevelCod {
         self.rank = rank;
     }
 
-    /// Loads the working rows' triangle from `cqr` for [`solve_y`](Self::solve_y):
-    /// `mt[c·r + j] = (Z_Wᵀ a_c)[j]`, `j < r_W` (leading dimension `r_W`), identity
-    /// permutation.
-    pub fn load_triangle(&mut self, cqr: &ConstraintQr) {
-        let (n, rc, r, m) = (cqr.n, cqr.rc, cqr.wr, cqr.wm);
-        for c in 0..m {
-            self.mt[c * r..(c + 1) * r].copy_from_slice(&cqr.wp[c * n + rc..c * n + rc + r]);
-            self.perm[c] = c;
-        }
-        self.nz = r;
-        self.m = m;
-        self.rank = r;
-    }
-
     /// `u ← V u` (`V = H_0 ⋯ H_{r−1}`), `u` of length `nz`.
     #[cfg(test)]
     pub fn apply_v(&self, u: &mut [f64]) {
@@ -867,20 +850,42 @@ impl LevelCod {
         kernels::axpy(-s, &v[j + 1..nz], &mut u[j + 1..nz]);
     }
 
-    /// Solves `min ‖Tᵀ... ‖`: given the residual `s` of the working rows (original
-    /// order, length m) and optionally the damping pair `(d, e1)` (`e1 = (Vᵀe)[:r]`),
-    /// writes `y` (length `rank`) into `y`.
-    #[inline(never)]
+    /// Solves `min ‖Tᵀ... ‖` on this factorization (`mt`, pivot order `perm`): given
+    /// the residual `s` of the working rows (original order, length m) and optionally
+    /// the damping pair `(d, e1)` (`e1 = (Vᵀe)[:r]`), writes `y` (length `rank`).
+    #[cfg(test)]
     pub fn solve_y(&mut self, s: &[f64], damping: f64, e1: &[f64], y: &mut [f64]) {
-        let (nz, m, r) = (self.nz, self.m, self.rank);
+        let (m, r, nz) = (self.m, self.rank, self.nz);
+        let mt = std::mem::take(&mut self.mt);
+        let perm = std::mem::take(&mut self.perm);
+        self.solve_tri(&mt, nz, m, r, Some(&perm), s, damping, e1, y);
+        self.mt = mt;
+        self.perm = perm;
+    }
+
+    /// The same on the working rows' triangle read in place from `P` (`a = &P[rc..]`,
+    /// leading dimension `n`; `m` rows, the first `r` pivots), no permutation.
+    pub fn solve_working(&mut self, a: &[f64], ld: usize, m: usize, r: usize, s: &[f64], damping: f64, e1: &[f64], y: &mut [f64]) {
+        self.solve_tri(a, ld, m, r, None, s, damping, e1, y);
+    }
+
+    /// `min ‖T y − s‖² (+ d²‖y − e1‖²)` with `T[i, j] = mt[i·ld + j]` (`j ≤ min(i, r−1)`;
+    /// rows `i < r` lower triangular): forward substitution when `r = m` and `d = 0`,
+    /// else a Householder QR of the stacked `[T; d I]`.
+    #[inline(never)]
+    fn solve_tri(&mut self, mt: &[f64], nz: usize, m: usize, r: usize, perm: Option<&[usize]>, s: &[f64], damping: f64, e1: &[f64], y: &mut [f64]) {
         if r == 0 {
             return;
         }
+        let sp = |i: usize| match perm {
+            Some(p) => s[p[i]],
+            None => s[i],
+        };
         // T[i, j] = R[j, i] = mt[i*nz + j]  (j <= min(i, r-1)), rows in pivoted order.
         if r == m && damping == 0.0 {
             for i in 0..r {
-                let mut acc = s[self.perm[i]];
-                let ci = &self.mt[i * nz..];
+                let mut acc = sp(i);
+                let ci = &mt[i * nz..];
                 for j in 0..i {
                     acc -= ci[j] * y[j];
                 }
@@ -893,7 +898,7 @@ impl LevelCod {
         for j in 0..r {
             let tc = &mut t[j * mm..(j + 1) * mm];
             for i in 0..m {
-                tc[i] = if j <= i { self.mt[i * nz + j] } else { 0.0 };
+                tc[i] = if j <= i { mt[i * nz + j] } else { 0.0 };
             }
             for i in m..mm {
                 tc[i] = if i - m == j { damping } else { 0.0 };
@@ -901,7 +906,7 @@ impl LevelCod {
         }
         let rhs = &mut self.trhs[..mm];
         for i in 0..m {
-            rhs[i] = s[self.perm[i]];
+            rhs[i] = sp(i);
         }
         for i in m..mm {
             rhs[i] = damping * e1[i - m];
@@ -1097,12 +1102,11 @@ mod tests {
         let nz = cqr.nz();
         let (m, r) = (cqr.wm, cqr.wr);
         let mut cod = LevelCod::new(n, m.max(1));
-        cod.load_triangle(cqr);
         let s: Vec<f64> = (0..m).map(|c| s_by_id(cqr.wid[c])).collect();
         let z = cqr.z();
         let e: Vec<f64> = (0..nz).map(|j| dot_s(&z[j * n..(j + 1) * n], v)).collect();
         let mut y = vec![0.0; r.max(1)];
-        cod.solve_y(&s, d, &e[..r], &mut y[..r]);
+        cod.solve_working(&cqr.wp[cqr.rc..], n, m, r, &s, d, &e[..r], &mut y[..r]);
         let mut u = vec![0.0; nz];
         u[..r].copy_from_slice(&y[..r]);
         if d > 0.0 {
@@ -1223,7 +1227,8 @@ mod tests {
                     cqr.wid[c] = *id;
                     cqr.wnorm[c] = norm(a);
                 }
-                cqr.w_rebuild(&buf, wrows.len(), cod);
+                let idx: Vec<usize> = (0..wrows.len()).collect();
+                cqr.w_rebuild(&buf, &idx, cod);
             };
             rebuild(&mut cqr, &mut cod, &wrows);
             check(&cqr, &crow, &wrows, &mut rng, &mut st);

@@ -187,13 +187,14 @@ mod avx {
         }
     }
 
-    /// `out[c·ldo + j] = cols[:, j] · a[:, c]` for `j < k`, `c < m` (columns of `a`
-    /// of length `len` at stride `lda`): four right-hand sides per pass over a column
-    /// of `cols` (one load of it feeds four FMAs).
+    /// `out[c·ldo + j] = cols[:, j] · a[idx[c]·lda ..][..len]` for `j < k`,
+    /// `c < idx.len()`: four right-hand sides per pass over a column of `cols` (one
+    /// load of it feeds four FMAs).
     #[target_feature(enable = "avx2,fma")]
-    pub unsafe fn gemm_tn(cols: &[f64], ld: usize, k: usize, a: &[f64], lda: usize, m: usize, len: usize, out: &mut [f64], ldo: usize) {
+    pub unsafe fn gemm_tn(cols: &[f64], ld: usize, k: usize, a: &[f64], lda: usize, idx: &[usize], len: usize, out: &mut [f64], ldo: usize) {
+        let m = idx.len();
         assert!(k == 0 || cols.len() >= (k - 1) * ld + len);
-        assert!(m == 0 || a.len() >= (m - 1) * lda + len);
+        assert!(idx.iter().all(|&i| a.len() >= i * lda + len));
         assert!(m == 0 || k == 0 || out.len() >= (m - 1) * ldo + k);
         let pq = cols.as_ptr();
         let pa = a.as_ptr();
@@ -201,7 +202,7 @@ mod avx {
         let mut c = 0;
         unsafe {
             while c + 4 <= m {
-                let (p0, p1, p2, p3) = (pa.add(c * lda), pa.add((c + 1) * lda), pa.add((c + 2) * lda), pa.add((c + 3) * lda));
+                let (p0, p1, p2, p3) = (pa.add(idx[c] * lda), pa.add(idx[c + 1] * lda), pa.add(idx[c + 2] * lda), pa.add(idx[c + 3] * lda));
                 for j in 0..k {
                     let q = pq.add(j * ld);
                     let mut s0 = _mm256_setzero_pd();
@@ -241,7 +242,7 @@ mod avx {
             }
             while c < m {
                 for j in 0..k {
-                    *po.add(c * ldo + j) = dot(std::slice::from_raw_parts(pq.add(j * ld), len), std::slice::from_raw_parts(pa.add(c * lda), len));
+                    *po.add(c * ldo + j) = dot(std::slice::from_raw_parts(pq.add(j * ld), len), std::slice::from_raw_parts(pa.add(idx[c] * lda), len));
                 }
                 c += 1;
             }
@@ -341,17 +342,19 @@ pub(crate) fn gemv_t(cols: &[f64], ld: usize, k: usize, v: &[f64], out: &mut [f6
     }
 }
 
-/// `out[c·ldo + j] = cols[:, j] · a[:, c]`, `j < k`, `c < m`: `Colsᵀ A` for `len`-long
-/// columns (`cols` at stride `ld`, `a` at stride `lda`, `out` at stride `ldo`).
+/// `out[c·ldo + j] = cols[:, j] · a[idx[c]·lda ..][..len]`, `j < k`, `c < idx.len()`:
+/// `Colsᵀ A` for `len`-long columns (`cols` at stride `ld`, the columns of `A` picked
+/// by `idx` from `a` at stride `lda` — e.g. rows of a row-major level —, `out` at
+/// stride `ldo`).
 #[inline]
-pub(crate) fn gemm_tn(cols: &[f64], ld: usize, k: usize, a: &[f64], lda: usize, m: usize, len: usize, out: &mut [f64], ldo: usize) {
+pub(crate) fn gemm_tn(cols: &[f64], ld: usize, k: usize, a: &[f64], lda: usize, idx: &[usize], len: usize, out: &mut [f64], ldo: usize) {
     #[cfg(target_arch = "x86_64")]
     if has_fma() {
-        return unsafe { avx::gemm_tn(cols, ld, k, a, lda, m, len, out, ldo) };
+        return unsafe { avx::gemm_tn(cols, ld, k, a, lda, idx, len, out, ldo) };
     }
-    for c in 0..m {
+    for (c, &ic) in idx.iter().enumerate() {
         for j in 0..k {
-            out[c * ldo + j] = dot_scalar(&cols[j * ld..j * ld + len], &a[c * lda..c * lda + len]);
+            out[c * ldo + j] = dot_scalar(&cols[j * ld..j * ld + len], &a[ic * lda..ic * lda + len]);
         }
     }
 }
@@ -425,10 +428,12 @@ mod tests {
                     let a: Vec<f64> = (0..lda * m.max(1)).map(|i| (i as f64 * 0.13).cos()).collect();
                     let ldo = k + 3;
                     let mut out = vec![7.0; ldo * m.max(1)];
-                    gemm_tn(&cols, ld, k, &a, lda, m, n, &mut out, ldo);
+                    // columns of `a` picked in reverse order
+                    let idx: Vec<usize> = (0..m).rev().collect();
+                    gemm_tn(&cols, ld, k, &a, lda, &idx, n, &mut out, ldo);
                     for cc in 0..m {
                         for j in 0..k {
-                            let e: f64 = (0..n).map(|i| cols[j * ld + i] * a[cc * lda + i]).sum();
+                            let e: f64 = (0..n).map(|i| cols[j * ld + i] * a[idx[cc] * lda + i]).sum();
                             assert!((out[cc * ldo + j] - e).abs() < 1e-13, "gemm_tn n {n} k {k} m {m}");
                         }
                     }
