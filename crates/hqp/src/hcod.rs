@@ -911,11 +911,16 @@ impl LevelCod {
         for i in m..mm {
             rhs[i] = damping * e1[i - m];
         }
-        // Householder QR of t (mm × r), applied to rhs
+        // Householder QR of t (mm × r), applied to rhs. Structure of [T; d I]: before
+        // step j, column j is nonzero only in rows [j, m) (T lower trapezoidal) and
+        // [m, m + j] (fill of the earlier reflections in the damping block, plus its own
+        // d at m + j), so reflector j spans rows [j, hi) with hi = m + j + 1 (m when
+        // undamped) and leaves rows [hi, mm) of every column untouched.
         for j in 0..r {
+            let hi = if damping > 0.0 { m + j + 1 } else { m };
             let (head, tail) = t.split_at_mut((j + 1) * mm);
             let col = &mut head[j * mm..];
-            let xn = norm(&col[j..mm]);
+            let xn = norm(&col[j..hi]);
             if xn == 0.0 {
                 continue;
             }
@@ -923,20 +928,15 @@ impl LevelCod {
             let beta = if x0 >= 0.0 { -xn } else { xn };
             let tau = (beta - x0) / beta;
             let inv = 1.0 / (x0 - beta);
-            for v in col[j + 1..mm].iter_mut() {
+            for v in col[j + 1..hi].iter_mut() {
                 *v *= inv;
             }
             col[j] = beta;
+            let v = &col[j + 1..hi];
             let apply = |c: &mut [f64]| {
-                let mut sacc = c[j];
-                for i in j + 1..mm {
-                    sacc += col[i] * c[i];
-                }
-                sacc *= tau;
+                let sacc = tau * (c[j] + kernels::dot(v, &c[j + 1..hi]));
                 c[j] -= sacc;
-                for i in j + 1..mm {
-                    c[i] -= sacc * col[i];
-                }
+                kernels::axpy(-sacc, v, &mut c[j + 1..hi]);
             };
             for l in 0..(r - j - 1) {
                 apply(&mut tail[l * mm..(l + 1) * mm]);
@@ -1181,6 +1181,57 @@ mod tests {
             st.max_step_err = st.max_step_err.max(err);
         }
         st.checks += 1;
+    }
+
+    /// The triangle / damped least-squares solve against the normal equations
+    /// `(TᵀT + d²I) y = Tᵀ s + d² e` (well conditioned random cases).
+    #[test]
+    fn damped_triangle_solve_matches_normal_equations() {
+        let mut worst: f64 = 0.0;
+        for seed in 0..400u64 {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let r = rng.random_range(1..=8);
+            let m = r + rng.random_range(0..=5);
+            let ld = r + rng.random_range(0..3);
+            let d = if rng.random_bool(0.2) { 0.0 } else { 10f64.powf(rng.random_range(-2.0..0.5)) };
+            // T[i, j] = mt[i·ld + j], lower trapezoidal with a dominant diagonal
+            let mut mt = vec![0.0; m * ld];
+            for i in 0..m {
+                for j in 0..r.min(i + 1) {
+                    mt[i * ld + j] = gauss(&mut rng) + if i == j { 3.0 } else { 0.0 };
+                }
+            }
+            let s: Vec<f64> = (0..m).map(|_| gauss(&mut rng)).collect();
+            let e: Vec<f64> = (0..r).map(|_| gauss(&mut rng)).collect();
+            let mut cod = LevelCod::new(ld.max(m), m);
+            let mut y = vec![0.0; r];
+            cod.solve_working(&mt, ld, m, r, &s, d, &e, &mut y);
+            // normal equations, Gaussian elimination
+            let mut a = vec![vec![0.0; r + 1]; r];
+            for p in 0..r {
+                for q in 0..r {
+                    a[p][q] = (0..m).map(|i| mt[i * ld + p] * mt[i * ld + q]).sum::<f64>() + if p == q { d * d } else { 0.0 };
+                }
+                a[p][r] = (0..m).map(|i| mt[i * ld + p] * s[i]).sum::<f64>() + d * d * e[p];
+            }
+            for p in 0..r {
+                for q in p + 1..r {
+                    let f = a[q][p] / a[p][p];
+                    for c in p..=r {
+                        a[q][c] -= f * a[p][c];
+                    }
+                }
+            }
+            let mut z = vec![0.0; r];
+            for p in (0..r).rev() {
+                z[p] = (a[p][r] - (p + 1..r).map(|c| a[p][c] * z[c]).sum::<f64>()) / a[p][p];
+            }
+            let scale = norm(&z).max(1.0);
+            for p in 0..r {
+                worst = worst.max((y[p] - z[p]).abs() / scale);
+            }
+        }
+        assert!(worst < 1e-12, "triangle solve off by {worst:e}");
     }
 
     /// Random sequences of working-set and constraint changes: the updated level
