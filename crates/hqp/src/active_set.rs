@@ -81,7 +81,7 @@ pub struct Solution {
     pub multipliers: Vec<Vec<f64>>,
     /// Multipliers of the hard bounds at the final stage.
     pub bound_multipliers: Vec<f64>,
-    /// Total active-set iterations (one factorization + step each).
+    /// Total active-set iterations (one step each).
     pub iterations: usize,
     /// Iterations per stage (levels, then the regularization).
     pub level_iterations: Vec<usize>,
