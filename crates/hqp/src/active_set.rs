@@ -129,11 +129,19 @@ pub struct Options {
     /// rate `|a_i·Δx| / (‖a_i‖‖Δx‖)` for a row to block a step. Default `1e-9`.
     pub tol_rank: f64,
     /// Feasibility tolerance: a row is violated / on the wrong side when off by more than
-    /// `tol_feas · (|b_i| + ‖a_i‖‖x‖)`. Default `1e-10`.
+    /// `tol_feas · (|b_i| + ‖a_i‖‖x‖)`. Default `1e-12` (≈ 4500 ε, above the rounding of
+    /// `a_i·x − b_i`). With `1e-10` (the default until 2026-12) a joint-limit row with
+    /// `|b| ≈ 3·10⁴` could sit 3e-6 past its bound through warm starts, and the lower levels
+    /// used that room (whole-body controller, full formulation, `osid-tasks`
+    /// `tests/reach_and_maps.rs`).
     pub tol_feas: f64,
     /// Multiplier tolerance: a hard constraint is released when its (row-normalized)
-    /// multiplier has the wrong sign by more than `tol_mult · (gradient scale)`.
-    /// Default `1e-9`.
+    /// multiplier has the wrong sign by more than `tol_mult · (gradient scale)`. The
+    /// gradient scale `Σ_i ‖a_i‖ (|b_i| + ‖a_i‖ ‖x‖)` over the level's working rows bounds
+    /// the rounding error of the gradient divided by ε, so the default `1e-12` (≈ 4500 ε)
+    /// stays clear of noise. `1e-9` (the default until 2026-12) kept a wrong-sign
+    /// multiplier on a controller hierarchy (`tests/data/hrp2c_seed91_explicit.txt`,
+    /// posture slack 82.84450 instead of 82.84389).
     pub tol_mult: f64,
     /// Iteration cap; 0 = automatic `10·(n + rows) + 100`.
     pub max_iterations: usize,
@@ -143,7 +151,7 @@ pub struct Options {
 
 impl Default for Options {
     fn default() -> Self {
-        Options { tol_rank: 1e-9, tol_feas: 1e-10, tol_mult: 1e-9, max_iterations: 0, warm_start: true }
+        Options { tol_rank: 1e-9, tol_feas: 1e-12, tol_mult: 1e-12, max_iterations: 0, warm_start: true }
     }
 }
 

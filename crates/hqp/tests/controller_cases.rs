@@ -46,7 +46,8 @@ fn norm(v: &[f64]) -> f64 {
 /// lexicographically worse than the cascade's.
 fn check(h: &Hierarchy, label: &str) -> (Solution, Solution) {
     let a = osid_hqp::solve(h).unwrap();
-    let c = match cascade::solve(h, &CascadeOptions::default()) {
+    // The default cascade first; if it fails, the robust one (rows scaled to unit norm).
+    let c = match cascade::solve(h, &CascadeOptions::default()).or_else(|_| cascade::solve(h, &CascadeOptions::robust())) {
         Ok(c) => c,
         Err(e) => {
             // (only the solver's own slacks can be reported)
@@ -94,6 +95,34 @@ fn hrp2c_seed2_reduced_force_level_feasible() {
     let h = load(include_str!("data/hrp2c_seed2_reduced.txt"));
     let (a, _c) = check(&h, "hrp2c seed 2");
     assert!(a.slack_norms[0] < 1e-9, "contacts slack {:.3e}", a.slack_norms[0]);
+}
+
+/// hrp2c, seed 91, two feet with friction pyramids, explicit-force formulation (the
+/// exactness test's reduced = full comparison). With the former multiplier tolerance
+/// (1e-9) the solver kept a hard inequality whose multiplier had the wrong sign and
+/// stopped at posture slack 82.84450; the full formulation's solution, mapped into these
+/// variables (`hrp2c_seed91_explicit.cert`), meets every higher level and reaches
+/// 82.84389. The cascade cannot separate the two (it holds the upper levels only to
+/// ~1e-5), so the certificate is the oracle: no level may be worse than it, beyond
+/// 1e-9 of the level's scale, before the first level where the solver is better.
+#[test]
+fn hrp2c_seed91_explicit_not_worse_than_certificate() {
+    let h = load(include_str!("data/hrp2c_seed91_explicit.txt"));
+    let cert: Vec<f64> = include_str!("data/hrp2c_seed91_explicit.cert").split_whitespace().map(parse_f).collect();
+    assert_eq!(cert.len(), h.n());
+    let a = osid_hqp::solve(&h).unwrap();
+    assert_eq!(a.status, Status::Optimal);
+    let cs = compare::slacks(&h, &cert);
+    let xn = norm(&a.x).max(norm(&cert));
+    for k in 0..h.num_levels() {
+        let sc = level_scale(&h, k, xn);
+        let c = norm(&cs[k]);
+        eprintln!("level {k}: solver {:.9e}  certificate {:.9e}  (scale {sc:.2e})", a.slack_norms[k], c);
+        assert!(a.slack_norms[k] <= c + 1e-9 * sc, "level {k} ({}): solver slack {:.9e} worse than the certificate's {:.9e}", h.level(k).name(), a.slack_norms[k], c);
+        if a.slack_norms[k] < c - 1e-9 * sc {
+            break;
+        }
+    }
 }
 
 /// Checks the hierarchies of the files listed in `$HQP_CASES` (whitespace separated, same
