@@ -47,12 +47,17 @@ pub fn hrp2c_standing(m: &Model) -> Vec<f64> {
     q
 }
 
-/// TALOS standing: half-sitting-like posture with the soles on the ground.
+/// TALOS standing: half-sitting-like posture with the soles on the ground and the elbows bent
+/// (`arm_*_4_joint` = −0.8, as in the benches). With straight arms (the neutral 0) the 6-D hand
+/// task of the exactness stack sits at the arm's singularity: the strict hierarchy then asks for
+/// |q̈| ~ 2·10⁴ rad/s² and contact forces ~ 10⁷ N (seed 40), where double precision cannot hold
+/// an absolute 1e-8 m/s² on the contact accelerations (rounding alone is ε·‖x‖ ≈ 4e-9).
 pub fn talos_standing(m: &Model) -> Vec<f64> {
     let mut q = osid_rbd::neutral(m);
     for (name, val) in [
         ("leg_left_3_joint", -0.4), ("leg_left_4_joint", 0.8), ("leg_left_5_joint", -0.4),
         ("leg_right_3_joint", -0.4), ("leg_right_4_joint", 0.8), ("leg_right_5_joint", -0.4),
+        ("arm_left_4_joint", -0.8), ("arm_right_4_joint", -0.8),
     ] {
         let j = m.joint_id(name).unwrap();
         q[m.idx_q[j]] = val;

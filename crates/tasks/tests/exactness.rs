@@ -70,6 +70,9 @@ fn contacts(ctrl: &mut Controller, set: Set, names: (&str, &str, &str), size: (f
 fn check_robot(m: Arc<Model>, q0: Vec<f64>, names: (&str, &str, &str), size: (f64, f64), n_states: u64, compare: bool) {
     let sets = [Set::TwoFeet, Set::TwoFeetFriction, Set::OneFoot, Set::FeetAndHandPoint, Set::FeetEdgeAndSliding];
     let mut compared = 0;
+    // Every failure is collected (and printed) before the test fails, so that one run gives the
+    // whole picture.
+    let mut failures: Vec<String> = vec![];
     for seed in 0..n_states {
         let set = sets[(seed as usize) % sets.len()];
         let (q, v) = perturbed(&m, &q0, seed, 0.1, 0.3);
@@ -78,26 +81,34 @@ fn check_robot(m: Arc<Model>, q0: Vec<f64>, names: (&str, &str, &str), size: (f6
             let mut ctrl = Controller::new(m.clone(), ControllerOptions { formulation: form, ..Default::default() });
             contacts(&mut ctrl, set, names, size);
             stack(&mut ctrl, &m, &q, names.2);
-            let res = ctrl.solve(&q, &v, 0.0);
-            if form == Formulation::Reduced && matches!(set, Set::OneFoot) {
-                // one planar foot spans the 6 directions: fine
-            }
-            let out = match res {
+            let out = match ctrl.solve(&q, &v, 0.0) {
                 Ok(o) => o.clone(),
                 Err(TaskError::RankDeficientContacts { .. }) => continue,
-                Err(e) => panic!("seed {seed} {set:?} {form:?}: {e}"),
+                Err(e) => {
+                    failures.push(format!("seed {seed} {set:?} {form:?}: {e}"));
+                    continue;
+                }
             };
             let r = residuals(&ctrl);
             // Tolerances: dynamics ≤ 1e-8 · scale (scale = 1 + largest term, N or N·m),
             // contact accelerations ≤ 1e-8 m/s², normal forces ≥ −1e-9 N.
-            assert!(r.dynamics <= 1e-8 * r.dynamics_scale, "seed {seed} {set:?} {form:?}: dynamics residual {:.3e} (scale {:.1})", r.dynamics, r.dynamics_scale);
-            assert!(r.contact_acc <= 1e-8, "seed {seed} {set:?} {form:?}: contact acceleration {:.3e}", r.contact_acc);
-            assert!(r.min_normal >= -1e-9, "seed {seed} {set:?} {form:?}: normal force {:.3e}", r.min_normal);
-            // Inside the friction pyramid.
+            let tag = format!("seed {seed} {set:?} {form:?} (max |q̈| {:.1e})", out.qdd.amax());
+            if r.dynamics > 1e-8 * r.dynamics_scale {
+                failures.push(format!("{tag}: dynamics residual {:.3e} (scale {:.1})", r.dynamics, r.dynamics_scale));
+            }
+            if r.contact_acc > 1e-8 {
+                failures.push(format!("{tag}: contact acceleration {:.3e}", r.contact_acc));
+            }
+            if r.min_normal < -1e-9 {
+                failures.push(format!("{tag}: normal force {:.3e}", r.min_normal));
+            }
             outs.push((form, out));
         }
         if !compare {
             compared += 1;
+            continue;
+        }
+        if outs.is_empty() || outs[0].0 != Formulation::Full {
             continue;
         }
         let full = &outs[0].1;
@@ -106,11 +117,16 @@ fn check_robot(m: Arc<Model>, q0: Vec<f64>, names: (&str, &str, &str), size: (f6
             let dt = (&o.tau - &full.tau).amax();
             let df = (&o.f - &full.f).amax();
             // 1e-6 relative to (1 + the largest entry): q̈ in rad/s² (up to ~20 here), τ in N·m, f in N.
-            assert!(dq <= 1e-6 * (1.0 + full.qdd.amax()) && dt <= 1e-6 * (1.0 + full.tau.amax()) && df <= 1e-6 * (1.0 + full.f.amax()),
-                "seed {seed} {set:?}: {form:?} vs full: |Δq̈| {dq:.2e}, |Δτ| {dt:.2e}, |Δf| {df:.2e}");
+            if !(dq <= 1e-6 * (1.0 + full.qdd.amax()) && dt <= 1e-6 * (1.0 + full.tau.amax()) && df <= 1e-6 * (1.0 + full.f.amax())) {
+                failures.push(format!("seed {seed} {set:?}: {form:?} vs full (max |q̈| {:.1e}): |Δq̈| {dq:.2e}, |Δτ| {dt:.2e}, |Δf| {df:.2e}", full.qdd.amax()));
+            }
             compared += 1;
         }
     }
+    for f in &failures {
+        eprintln!("{f}");
+    }
+    assert!(failures.is_empty(), "{} failures (listed above), first: {}", failures.len(), failures[0]);
     assert!(compared as u64 >= n_states, "only {compared} comparisons");
 }
 
@@ -122,7 +138,6 @@ fn hrp2c_exact() {
 }
 
 #[test]
-#[ignore = "known failure, issue open: on 2 of 100 TALOS states (hand point contact, full formulation) osid-hqp holds the contact-acceleration equalities only to 1.0e-8–1.8e-8 m/s², above the 1e-8 bound; run with --ignored"]
 fn talos_exact() {
     let m = talos().expect("example-robot-data (TALOS) not found: run ./scripts/test, which installs it into .venv");
     let q0 = talos_standing(&m);
@@ -130,7 +145,6 @@ fn talos_exact() {
 }
 
 #[test]
-#[ignore = "known failure, issue open: after the hqp fix 9f8f68e, hrp2c seed 91 (TwoFeetFriction, explicit-force vs full) still differs; run with --ignored"]
 fn hrp2c_reduced_equals_full() {
     let m = hrp2c();
     let q0 = hrp2c_standing(&m);
@@ -138,7 +152,6 @@ fn hrp2c_reduced_equals_full() {
 }
 
 #[test]
-#[ignore = "known failure, issue open: reduced and full differ on ~14 of 100 TALOS states (mostly the hand-point-contact set, ill-conditioned, up to |Δq̈| 1e5); run with --ignored"]
 fn talos_reduced_equals_full() {
     let m = talos().expect("example-robot-data (TALOS) not found: run ./scripts/test, which installs it into .venv");
     let q0 = talos_standing(&m);

@@ -151,15 +151,6 @@ fn level_slacks(o: &ControlOutput) -> Vec<f64> {
 }
 
 /// Whether `b`'s slacks are lexicographically larger than `a`'s (same stack).
-fn lex_worse(a: &ControlOutput, b: &ControlOutput) -> bool {
-    for (sa, sb) in level_slacks(a).into_iter().zip(level_slacks(b)) {
-        if (sa - sb).abs() > 1e-9 * (1.0 + sa.max(sb)) {
-            return sb > sa;
-        }
-    }
-    false
-}
-
 fn reach_compare(force_reg: bool) {
     let m: Arc<Model> = hrp2c();
     let q0 = reach_initial(&m);
@@ -186,14 +177,12 @@ fn reach_compare(force_reg: bool) {
         if k % 5 == 0 || k >= gaze_at {
             let b = full.solve(&q, &v, t).unwrap();
             let dq = (&a.qdd - &b.qdd).amax() / (1.0 + b.qdd.amax());
+            // No exception: since osid-hqp's tolerances were tightened (tol_feas 1e-12, tol_mult
+            // 1e-12), the full solve no longer freezes the spurious 1e-4 CoM slack it had on the
+            // tick the gaze is pushed, nor carries a 3e-6 joint-limit violation through warm starts.
             if dq > 1e-6 {
-                // Known osid-hqp weakness (present before the structured maps too): on the tick the
-                // gaze is pushed the full formulation (n = 90, 63 iterations) freezes a spurious
-                // 1e-4 CoM slack that the reduced one (and the lexicographic optimum) does not
-                // have. A mismatch is accepted only where the full solution is the
-                // lexicographically worse one, and only on that tick.
-                assert!(lex_worse(&a, b), "tick {k}: reduced vs full |Δq̈| {dq:.2e} (relative), and the reduced slacks are not the smaller ones: reduced {:?}, full {:?}", level_slacks(&a), level_slacks(b));
                 full_suboptimal.push(k);
+                eprintln!("tick {k}: reduced vs full |Δq̈| {dq:.2e} (relative); reduced slacks {:?}, full {:?}", level_slacks(&a), level_slacks(b));
                 continue;
             }
             worst.0 = worst.0.max(dq);
@@ -222,10 +211,10 @@ fn reach_compare(force_reg: bool) {
     let hand0 = osid_rbd::frame_placement(&m, &d0, m.frame_id("r_gripper").unwrap()).translation;
     assert!((hand - hand0).norm() > 0.1, "the hand moved only {:.3} m", (hand - hand0).norm());
     eprintln!(
-        "reach, force regularization {force_reg}: worst relative |Δq̈| {:.1e}, |Δτ| {:.1e}, |Δf| {:.1e}; ticks where the full solve was lexicographically worse: {full_suboptimal:?}",
+        "reach, force regularization {force_reg}: worst relative |Δq̈| {:.1e}, |Δτ| {:.1e}, |Δf| {:.1e}; mismatching ticks: {full_suboptimal:?}",
         worst.0, worst.1, worst.2
     );
-    assert!(full_suboptimal.iter().all(|&k| k == gaze_at), "full-formulation mismatches at {full_suboptimal:?}");
+    assert!(full_suboptimal.is_empty(), "reduced and full differ at ticks {full_suboptimal:?}");
 }
 
 #[test]
