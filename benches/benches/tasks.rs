@@ -7,10 +7,9 @@
 //! After criterion, each scenario also runs 2,000 ticks and prints the median, 99th percentile
 //! and max of the controller's own tick time, and the iteration counts.
 use criterion::{Criterion, criterion_group, criterion_main};
-use nalgebra::{DVector, Vector3};
-use osid_benches::erd_dir;
-use osid_rbd::{Model, SE3, UrdfOptions};
-use osid_tasks::tasks::*;
+use nalgebra::DVector;
+use osid_benches::stacks;
+use osid_rbd::{Model, UrdfOptions};
 use osid_tasks::*;
 use std::sync::Arc;
 
@@ -40,55 +39,10 @@ impl Scenario {
     }
 }
 
-fn set_joint(m: &Model, q: &mut [f64], name: &str, v: f64) {
-    let j = m.joint_id(name).unwrap();
-    q[m.idx_q[j]] = v;
-}
-
-fn place_on_ground(m: &Model, q: &mut [f64], sole: &str) {
-    let mut d = m.create_data();
-    osid_rbd::forward_kinematics(m, &mut d, q).unwrap();
-    q[2] -= osid_rbd::frame_placement(m, &d, m.frame_id(sole).unwrap()).translation.z;
-}
-
 fn talos(form: Formulation) -> Option<Scenario> {
-    let erd = erd_dir()?;
-    let opts = UrdfOptions { free_flyer: true, package_dirs: vec![erd.clone()], allow_massless_bodies: false };
-    let m = Arc::new(Model::from_urdf_file(erd.join("talos_data/robots/talos_reduced.urdf"), &opts).ok()?);
-    let mut q = osid_rbd::neutral(&m);
-    for side in ["left", "right"] {
-        set_joint(&m, &mut q, &format!("leg_{side}_3_joint"), -0.4);
-        set_joint(&m, &mut q, &format!("leg_{side}_4_joint"), 0.8);
-        set_joint(&m, &mut q, &format!("leg_{side}_5_joint"), -0.4);
-    }
-    set_joint(&m, &mut q, "arm_right_4_joint", -0.8);
-    set_joint(&m, &mut q, "arm_left_4_joint", -0.8);
-    place_on_ground(&m, &mut q, "right_sole_link");
-    let mut ctrl = Controller::new(m.clone(), ControllerOptions { formulation: form, ..Default::default() });
-    // TALOS soles: x −0.111…0.100 m, y ±0.062 m (anchor-figures.md), μ = 0.3 pyramids as TSID.
-    for (n, f) in [("right_foot", "right_sole_link"), ("left_foot", "left_sole_link")] {
-        let pts = vec![Vector3::new(0.100, 0.062, 0.0), Vector3::new(-0.111, 0.062, 0.0), Vector3::new(-0.111, -0.062, 0.0), Vector3::new(0.100, -0.062, 0.0)];
-        ctrl.add_contact(Contact::planar(n, f, pts).with_friction(Friction::Pyramid { mu: 0.3, generators: 4 }), 0.0, 0.0).unwrap();
-    }
-    let mut d = m.create_data();
-    osid_rbd::forward_kinematics(&m, &mut d, &q).unwrap();
-    let com = osid_rbd::center_of_mass(&m, &mut d, &q, None, None).unwrap();
-    let hand = osid_rbd::frame_placement(&m, &d, m.frame_id("gripper_right_base_link").unwrap());
-    ctrl.push_task(Box::new(JointPositionLimits::new("position_limits")), 0).unwrap();
-    ctrl.push_task(Box::new(JointVelocityLimits::new("velocity_limits")), 1).unwrap();
-    ctrl.push_task(Box::new(Com::new("com", com, Gains::critical(30.0))), 2).unwrap();
-    let mut se3 = Se3::new("right_hand", "gripper_right_base_link", hand, Gains::critical(50.0));
-    let h0 = hand;
-    se3.reference = Reference::Function(Arc::new(move |t: f64| {
-        // 1 Hz, 5 cm sinusoid along y (TSID's exercise), with feed-forward velocity and acceleration.
-        let w = std::f64::consts::TAU;
-        let mut s = Se3Sample::constant(SE3::new(h0.rotation, h0.translation + Vector3::new(0.0, 0.05 * (w * t).sin(), 0.0)));
-        s.vel.linear.y = 0.05 * w * (w * t).cos();
-        s.acc.linear.y = -0.05 * w * w * (w * t).sin();
-        s
-    }));
-    ctrl.push_task(Box::new(se3), 3).unwrap();
-    ctrl.push_task(Box::new(Posture::all("posture", &m, &q[7..].to_vec(), 10.0)), 4).unwrap();
+    let m = stacks::talos_model()?;
+    let q = stacks::talos_initial_q(&m);
+    let ctrl = stacks::talos_stand_reach(&m, &q, form);
     let nv = m.nv;
     Some(Scenario { m, ctrl, q, v: vec![0.0; nv], t: 0.0 })
 }
@@ -97,34 +51,8 @@ fn hrp2c_armchair(form: Formulation) -> Scenario {
     let root = osid_benches::repo_root();
     let opts = UrdfOptions { free_flyer: true, package_dirs: vec![root.join("robots")], allow_massless_bodies: false };
     let m = Arc::new(Model::from_urdf_file(root.join("robots/hrp2c/hrp2c.urdf"), &opts).unwrap());
-    let mut q = osid_rbd::neutral(&m);
-    for side in ["R", "L"] {
-        set_joint(&m, &mut q, &format!("{side}LEG_JOINT2"), -0.6);
-        set_joint(&m, &mut q, &format!("{side}LEG_JOINT3"), 1.2);
-        set_joint(&m, &mut q, &format!("{side}LEG_JOINT4"), -0.6);
-        set_joint(&m, &mut q, &format!("{side}ARM_JOINT3"), -1.57);
-    }
-    place_on_ground(&m, &mut q, "r_sole");
-    let mut ctrl = Controller::new(m.clone(), ControllerOptions { formulation: form, ..Default::default() });
-    ctrl.add_contact(Contact::rectangle("right_foot", "r_sole", 0.24, 0.136), 0.0, 0.0).unwrap();
-    ctrl.add_contact(Contact::rectangle("left_foot", "l_sole", 0.24, 0.136), 0.0, 0.0).unwrap();
-    // Gripper patches: 5 cm squares; the frame's z points out of the patch, the reaction into it.
-    for (n, f) in [("right_armrest", "r_gripper"), ("left_armrest", "l_gripper")] {
-        ctrl.add_contact(Contact::rectangle(n, f, 0.05, 0.05).with_normal(Vector3::new(0.0, 0.0, -1.0)), 0.0, 0.0).unwrap();
-    }
-    let mut d = m.create_data();
-    osid_rbd::forward_kinematics(&m, &mut d, &q).unwrap();
-    let waist = osid_rbd::frame_placement(&m, &d, m.frame_id("waist").unwrap());
-    let hand = osid_rbd::frame_placement(&m, &d, m.frame_id("r_wrist").unwrap());
-    let cam = osid_rbd::frame_placement(&m, &d, m.frame_id("head_camera").unwrap());
-    ctrl.push_task(Box::new(JointPositionLimits::new("position_limits")), 0).unwrap();
-    ctrl.push_task(Box::new(JointVelocityLimits::new("velocity_limits")), 1).unwrap();
-    ctrl.push_task(Box::new(Se3::new("hand", "r_wrist", hand, Gains::critical(30.0))), 2).unwrap();
-    let look = cam.act_point(&Vector3::new(0.1, 0.2, 1.0));
-    ctrl.push_task(Box::new(Gaze::new("gaze", "head_camera", look, Gains::critical(20.0))), 3).unwrap();
-    let w = SE3::new(waist.rotation, waist.translation + Vector3::new(0.0, 0.0, -0.05));
-    ctrl.push_task(Box::new(Se3::new("waist", "waist", w, Gains::critical(20.0)).with_mask([false, false, true, false, true, false])), 4).unwrap();
-    ctrl.push_task(Box::new(Posture::all("posture", &m, &q[7..].to_vec(), 10.0)), 5).unwrap();
+    let q = stacks::hrp2c_armchair_q(&m);
+    let ctrl = stacks::hrp2c_armchair(&m, &q, form);
     let nv = m.nv;
     Scenario { m, ctrl, q, v: vec![0.0; nv], t: 0.0 }
 }

@@ -1,7 +1,7 @@
 //! Per-tick controller time of the TALOS stand-and-reach stack of `benches/benches/tasks.rs`
 //! (`talos_stand_reach/{reduced,full}`), printed as JSON for `benches/compare_tsid.py`.
 //!
-//! The stack is the bench's, rebuilt here line for line (keep the two in step): TALOS
+//! The stack is the bench's (`osid_benches::stacks::talos_stand_reach`, shared): TALOS
 //! `talos_reduced.urdf` with a free-flyer, knees bent (leg 3/4/5 = −0.4/0.8/−0.4, arm 4 = −0.8),
 //! the right sole on the ground; two planar feet (the sole corners x −0.111…0.100 m,
 //! y ±0.062 m, μ = 0.3 4-generator pyramids); then 5 strict levels: joint position limits, joint
@@ -23,69 +23,13 @@
 //! OSID_ERD_DIR=<site-packages>/cmeel.prefix/share/example-robot-data/robots \
 //!   cargo run --release -p osid-benches --example talos_tick -- [--ticks 2000] [--warmup 1000] [--form reduced|full|reduced_explicit|all]
 //! ```
-use nalgebra::Vector3;
-use osid_rbd::{Model, SE3, UrdfOptions};
-use osid_tasks::tasks::*;
+use osid_rbd::{Model, UrdfOptions};
 use osid_tasks::*;
 use std::fmt::Write as _;
 use std::sync::Arc;
 use std::time::Instant;
 
-const HAND: &str = "gripper_right_base_link";
-const AMPLITUDE: f64 = 0.05;
-
-fn set_joint(m: &Model, q: &mut [f64], name: &str, v: f64) {
-    let j = m.joint_id(name).unwrap();
-    q[m.idx_q[j]] = v;
-}
-
-fn place_on_ground(m: &Model, q: &mut [f64], sole: &str) {
-    let mut d = m.create_data();
-    osid_rbd::forward_kinematics(m, &mut d, q).unwrap();
-    q[2] -= osid_rbd::frame_placement(m, &d, m.frame_id(sole).unwrap()).translation.z;
-}
-
-/// The initial configuration of `benches/benches/tasks.rs`'s `talos()`.
-fn initial_q(m: &Model) -> Vec<f64> {
-    let mut q = osid_rbd::neutral(m);
-    for side in ["left", "right"] {
-        set_joint(m, &mut q, &format!("leg_{side}_3_joint"), -0.4);
-        set_joint(m, &mut q, &format!("leg_{side}_4_joint"), 0.8);
-        set_joint(m, &mut q, &format!("leg_{side}_5_joint"), -0.4);
-    }
-    set_joint(m, &mut q, "arm_right_4_joint", -0.8);
-    set_joint(m, &mut q, "arm_left_4_joint", -0.8);
-    place_on_ground(m, &mut q, "right_sole_link");
-    q
-}
-
-/// The controller of `benches/benches/tasks.rs`'s `talos()`.
-fn controller(m: &Arc<Model>, q: &[f64], form: Formulation) -> Controller {
-    let mut ctrl = Controller::new(m.clone(), ControllerOptions { formulation: form, ..Default::default() });
-    for (n, f) in [("right_foot", "right_sole_link"), ("left_foot", "left_sole_link")] {
-        let pts = vec![Vector3::new(0.100, 0.062, 0.0), Vector3::new(-0.111, 0.062, 0.0), Vector3::new(-0.111, -0.062, 0.0), Vector3::new(0.100, -0.062, 0.0)];
-        ctrl.add_contact(Contact::planar(n, f, pts).with_friction(Friction::Pyramid { mu: 0.3, generators: 4 }), 0.0, 0.0).unwrap();
-    }
-    let mut d = m.create_data();
-    osid_rbd::forward_kinematics(m, &mut d, q).unwrap();
-    let com = osid_rbd::center_of_mass(m, &mut d, q, None, None).unwrap();
-    let hand = osid_rbd::frame_placement(m, &d, m.frame_id(HAND).unwrap());
-    ctrl.push_task(Box::new(JointPositionLimits::new("position_limits")), 0).unwrap();
-    ctrl.push_task(Box::new(JointVelocityLimits::new("velocity_limits")), 1).unwrap();
-    ctrl.push_task(Box::new(Com::new("com", com, Gains::critical(30.0))), 2).unwrap();
-    let mut se3 = Se3::new("right_hand", HAND, hand, Gains::critical(50.0));
-    let h0 = hand;
-    se3.reference = Reference::Function(Arc::new(move |t: f64| {
-        let w = std::f64::consts::TAU;
-        let mut s = Se3Sample::constant(SE3::new(h0.rotation, h0.translation + Vector3::new(0.0, AMPLITUDE * (w * t).sin(), 0.0)));
-        s.vel.linear.y = AMPLITUDE * w * (w * t).cos();
-        s.acc.linear.y = -AMPLITUDE * w * w * (w * t).sin();
-        s
-    }));
-    ctrl.push_task(Box::new(se3), 3).unwrap();
-    ctrl.push_task(Box::new(Posture::all("posture", m, &q[7..], 10.0)), 4).unwrap();
-    ctrl
-}
+use osid_benches::stacks::{TALOS_AMPLITUDE as AMPLITUDE, TALOS_HAND as HAND, talos_initial_q as initial_q, talos_stand_reach as controller};
 
 fn pct(s: &[f64], p: f64) -> f64 {
     // Nearest rank on sorted data (p in [0, 1]); the same rule as compare_tsid.py.
@@ -114,6 +58,7 @@ fn run(m: &Arc<Model>, q0: &[f64], form: Formulation, warmup: usize, ticks: usiz
     let mut dq = vec![0.0; m.nv];
     let mg = m.total_mass() * 9.81;
     let (mut total, mut call, mut rbd, mut formulation, mut solve, mut iters) = (vec![], vec![], vec![], vec![], vec![], vec![]);
+    let (mut contacts_us, mut maps_us, mut tasks_us, mut assembly_us) = (vec![], vec![], vec![], vec![]);
     let mut infeasible = std::collections::BTreeMap::<String, usize>::new();
     let (mut hand_err, mut hand_y, mut fz, mut t_over_n, mut l1_over_n, mut not_optimal, mut n_var) = (vec![], vec![], vec![], 0.0f64, 0.0f64, 0usize, 0usize);
     for k in 0..warmup + ticks {
@@ -130,6 +75,10 @@ fn run(m: &Arc<Model>, q0: &[f64], form: Formulation, warmup: usize, ticks: usiz
             call.push(c1);
             rbd.push(o.timings.rbd_us);
             formulation.push(o.timings.formulation_us);
+            contacts_us.push(o.timings.contacts_us);
+            maps_us.push(o.timings.maps_us);
+            tasks_us.push(o.timings.tasks_us);
+            assembly_us.push(o.timings.assembly_us);
             solve.push(o.timings.solve_us);
             iters.push(o.iterations as f64);
             n_var = o.n_variables;
@@ -173,11 +122,15 @@ fn run(m: &Arc<Model>, q0: &[f64], form: Formulation, warmup: usize, ticks: usiz
     let mut s = String::new();
     write!(
         s,
-        "{{\"n_variables\": {n_var}, \"levels\": {{\"contacts_and_dynamics\": 1, \"tasks\": 5}}, \"total_us\": {}, \"call_us\": {}, \"rbd_us\": {}, \"formulation_us\": {}, \"solve_us\": {}, \"iterations\": {{\"median\": {}, \"max\": {}}}, \"sanity\": {{\"hand_err_max_m\": {:.6e}, \"hand_err_median_m\": {:.6e}, \"hand_y_half_range_m\": {:.6}, \"fz_sum\": {}, \"mg\": {:.6}, \"max_tangential_over_normal\": {:.6}, \"max_l1_tangential_over_normal\": {:.6}, \"ticks_not_optimal\": {not_optimal}, \"ticks_infeasible_by_task\": {{{}}}, \"final_q\": {}}}}}",
+        "{{\"n_variables\": {n_var}, \"levels\": {{\"contacts_and_dynamics\": 1, \"tasks\": 5}}, \"total_us\": {}, \"call_us\": {}, \"rbd_us\": {}, \"formulation_us\": {}, \"formulation_parts_us\": {{\"contacts\": {}, \"maps\": {}, \"tasks\": {}, \"assembly\": {}}}, \"solve_us\": {}, \"iterations\": {{\"median\": {}, \"max\": {}}}, \"sanity\": {{\"hand_err_max_m\": {:.6e}, \"hand_err_median_m\": {:.6e}, \"hand_y_half_range_m\": {:.6}, \"fz_sum\": {}, \"mg\": {:.6}, \"max_tangential_over_normal\": {:.6}, \"max_l1_tangential_over_normal\": {:.6}, \"ticks_not_optimal\": {not_optimal}, \"ticks_infeasible_by_task\": {{{}}}, \"final_q\": {}}}}}",
         stats_json(&total),
         stats_json(&call),
         stats_json(&rbd),
         stats_json(&formulation),
+        stats_json(&contacts_us),
+        stats_json(&maps_us),
+        stats_json(&tasks_us),
+        stats_json(&assembly_us),
         stats_json(&solve),
         pct(&it, 0.5),
         it[it.len() - 1],

@@ -63,3 +63,125 @@ pub fn states(m: &Model, n: usize) -> Vec<(Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64
         })
         .collect()
 }
+
+/// The controller stacks measured by `benches/tasks.rs` and `examples/talos_tick.rs` (one
+/// definition, so the criterion bench and the TSID comparison time the same problem).
+pub mod stacks {
+    use nalgebra::Vector3;
+    use osid_rbd::{Model, SE3, UrdfOptions};
+    use osid_tasks::tasks::*;
+    use osid_tasks::*;
+    use std::sync::Arc;
+
+    /// TALOS's right-hand frame of the stand-and-reach stack.
+    pub const TALOS_HAND: &str = "gripper_right_base_link";
+    /// Amplitude (m) of the hand's 1 Hz sinusoid along world y.
+    pub const TALOS_AMPLITUDE: f64 = 0.05;
+
+    pub fn set_joint(m: &Model, q: &mut [f64], name: &str, v: f64) {
+        let j = m.joint_id(name).unwrap();
+        q[m.idx_q[j]] = v;
+    }
+
+    /// Shifts the base so that `sole` is at z = 0.
+    pub fn place_on_ground(m: &Model, q: &mut [f64], sole: &str) {
+        let mut d = m.create_data();
+        osid_rbd::forward_kinematics(m, &mut d, q).unwrap();
+        q[2] -= osid_rbd::frame_placement(m, &d, m.frame_id(sole).unwrap()).translation.z;
+    }
+
+    /// TALOS (`talos_reduced.urdf`, free flyer) from example-robot-data, `None` if absent.
+    pub fn talos_model() -> Option<Arc<Model>> {
+        let erd = crate::erd_dir()?;
+        let opts = UrdfOptions { free_flyer: true, package_dirs: vec![erd.clone()], allow_massless_bodies: false };
+        Model::from_urdf_file(erd.join("talos_data/robots/talos_reduced.urdf"), &opts).ok().map(Arc::new)
+    }
+
+    /// TALOS knees bent (leg 3/4/5 = −0.4/0.8/−0.4), elbows at −0.8, the right sole on the ground.
+    pub fn talos_initial_q(m: &Model) -> Vec<f64> {
+        let mut q = osid_rbd::neutral(m);
+        for side in ["left", "right"] {
+            set_joint(m, &mut q, &format!("leg_{side}_3_joint"), -0.4);
+            set_joint(m, &mut q, &format!("leg_{side}_4_joint"), 0.8);
+            set_joint(m, &mut q, &format!("leg_{side}_5_joint"), -0.4);
+        }
+        set_joint(m, &mut q, "arm_right_4_joint", -0.8);
+        set_joint(m, &mut q, "arm_left_4_joint", -0.8);
+        place_on_ground(m, &mut q, "right_sole_link");
+        q
+    }
+
+    /// The TALOS stand-and-reach stack at `q`: two planar feet (sole corners x −0.111…0.100 m,
+    /// y ±0.062 m, μ = 0.3 4-generator pyramids, as TSID's TALOS demos), then 5 strict levels:
+    /// joint position limits, joint velocity limits, CoM (kp 30), right-hand SE3 following a
+    /// 1 Hz, 5 cm sinusoid along world y with feed-forward velocity and acceleration (kp 50),
+    /// posture on all joints (kp 10); gains critically damped.
+    pub fn talos_stand_reach(m: &Arc<Model>, q: &[f64], form: Formulation) -> Controller {
+        let mut ctrl = Controller::new(m.clone(), ControllerOptions { formulation: form, ..Default::default() });
+        for (n, f) in [("right_foot", "right_sole_link"), ("left_foot", "left_sole_link")] {
+            let pts = vec![Vector3::new(0.100, 0.062, 0.0), Vector3::new(-0.111, 0.062, 0.0), Vector3::new(-0.111, -0.062, 0.0), Vector3::new(0.100, -0.062, 0.0)];
+            ctrl.add_contact(Contact::planar(n, f, pts).with_friction(Friction::Pyramid { mu: 0.3, generators: 4 }), 0.0, 0.0).unwrap();
+        }
+        let mut d = m.create_data();
+        osid_rbd::forward_kinematics(m, &mut d, q).unwrap();
+        let com = osid_rbd::center_of_mass(m, &mut d, q, None, None).unwrap();
+        let hand = osid_rbd::frame_placement(m, &d, m.frame_id(TALOS_HAND).unwrap());
+        ctrl.push_task(Box::new(JointPositionLimits::new("position_limits")), 0).unwrap();
+        ctrl.push_task(Box::new(JointVelocityLimits::new("velocity_limits")), 1).unwrap();
+        ctrl.push_task(Box::new(Com::new("com", com, Gains::critical(30.0))), 2).unwrap();
+        let mut se3 = Se3::new("right_hand", TALOS_HAND, hand, Gains::critical(50.0));
+        let h0 = hand;
+        se3.reference = Reference::Function(Arc::new(move |t: f64| {
+            let w = std::f64::consts::TAU;
+            let a = TALOS_AMPLITUDE;
+            let mut s = Se3Sample::constant(SE3::new(h0.rotation, h0.translation + Vector3::new(0.0, a * (w * t).sin(), 0.0)));
+            s.vel.linear.y = a * w * (w * t).cos();
+            s.acc.linear.y = -a * w * w * (w * t).sin();
+            s
+        }));
+        ctrl.push_task(Box::new(se3), 3).unwrap();
+        ctrl.push_task(Box::new(Posture::all("posture", m, &q[7..], 10.0)), 4).unwrap();
+        ctrl
+    }
+
+    /// hrp2c (robots/hrp2c) crouched (legs 2/3/4 = −0.6/1.2/−0.6, arm 3 = −1.57), right sole on
+    /// the ground.
+    pub fn hrp2c_armchair_q(m: &Model) -> Vec<f64> {
+        let mut q = osid_rbd::neutral(m);
+        for side in ["R", "L"] {
+            set_joint(m, &mut q, &format!("{side}LEG_JOINT2"), -0.6);
+            set_joint(m, &mut q, &format!("{side}LEG_JOINT3"), 1.2);
+            set_joint(m, &mut q, &format!("{side}LEG_JOINT4"), -0.6);
+            set_joint(m, &mut q, &format!("{side}ARM_JOINT3"), -1.57);
+        }
+        place_on_ground(m, &mut q, "r_sole");
+        q
+    }
+
+    /// The armchair-sized stack on hrp2c at `q`: four planar contacts (2 soles, 2 gripper
+    /// patches of 5 cm), then joint position limits, joint velocity limits, hand SE3, gaze,
+    /// waist (height + pitch) and posture levels.
+    pub fn hrp2c_armchair(m: &Arc<Model>, q: &[f64], form: Formulation) -> Controller {
+        let mut ctrl = Controller::new(m.clone(), ControllerOptions { formulation: form, ..Default::default() });
+        ctrl.add_contact(Contact::rectangle("right_foot", "r_sole", 0.24, 0.136), 0.0, 0.0).unwrap();
+        ctrl.add_contact(Contact::rectangle("left_foot", "l_sole", 0.24, 0.136), 0.0, 0.0).unwrap();
+        // Gripper patches: 5 cm squares; the frame's z points out of the patch, the reaction into it.
+        for (n, f) in [("right_armrest", "r_gripper"), ("left_armrest", "l_gripper")] {
+            ctrl.add_contact(Contact::rectangle(n, f, 0.05, 0.05).with_normal(Vector3::new(0.0, 0.0, -1.0)), 0.0, 0.0).unwrap();
+        }
+        let mut d = m.create_data();
+        osid_rbd::forward_kinematics(m, &mut d, q).unwrap();
+        let waist = osid_rbd::frame_placement(m, &d, m.frame_id("waist").unwrap());
+        let hand = osid_rbd::frame_placement(m, &d, m.frame_id("r_wrist").unwrap());
+        let cam = osid_rbd::frame_placement(m, &d, m.frame_id("head_camera").unwrap());
+        ctrl.push_task(Box::new(JointPositionLimits::new("position_limits")), 0).unwrap();
+        ctrl.push_task(Box::new(JointVelocityLimits::new("velocity_limits")), 1).unwrap();
+        ctrl.push_task(Box::new(Se3::new("hand", "r_wrist", hand, Gains::critical(30.0))), 2).unwrap();
+        let look = cam.act_point(&Vector3::new(0.1, 0.2, 1.0));
+        ctrl.push_task(Box::new(Gaze::new("gaze", "head_camera", look, Gains::critical(20.0))), 3).unwrap();
+        let w = SE3::new(waist.rotation, waist.translation + Vector3::new(0.0, 0.0, -0.05));
+        ctrl.push_task(Box::new(Se3::new("waist", "waist", w, Gains::critical(20.0)).with_mask([false, false, true, false, true, false])), 4).unwrap();
+        ctrl.push_task(Box::new(Posture::all("posture", m, &q[7..], 10.0)), 5).unwrap();
+        ctrl
+    }
+}
