@@ -250,7 +250,7 @@ def scenario() -> Dict[str, Any]:
         "initial": {"base_position": [STANCE_X, 0.0, 0.705],
                     "joints": {"RLEG_JOINT2": -0.2, "RLEG_JOINT3": 0.4, "RLEG_JOINT4": -0.2, "LLEG_JOINT2": -0.2,
                                "LLEG_JOINT3": 0.4, "LLEG_JOINT4": -0.2, "RARM_JOINT3": -0.2, "LARM_JOINT3": -0.2}},
-        "controller": {"formulation": "reduced"},
+        "controller": {"formulation": "reduced", "hqp_tol_feas": 1e-10, "hqp_tol_mult": 1e-9},
         "sim": {"backend": "native", "mode": "torque"},
         "contacts": contacts,
         "tasks": tasks,
@@ -291,6 +291,11 @@ HEADER = """# Thesis case study §4.1.2 (digest D3.1.2): a humanoid climbs a lad
 # The joint position limits use (3.58) as written (damping_ratio = 1/√2), with which this climb
 # was tuned. With the library's critically damped default the run (chaotic with four contacts)
 # takes another path and times out at step 40 of 58, with the CoM level infeasible.
+#
+# For the same reason the controller keeps osid-hqp's former tolerances (hqp_tol_feas = 1e-10,
+# hqp_tol_mult = 1e-9; the defaults are now 1e-12, which fixed a wrong-sign multiplier and a
+# warm-start bound drift elsewhere): with the defaults the climb diverges at 45–47 s, while the
+# feet move to rung 1. The climb is open in issue 7: it passes on a tuned path only.
 """
 
 

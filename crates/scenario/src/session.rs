@@ -267,7 +267,17 @@ impl Session {
             f => return Err(ScenarioError::Other(format!("unknown formulation `{f}`"))),
         };
         let amodel = Arc::new(model.clone());
-        let mut ctrl = Controller::new(amodel.clone(), ControllerOptions { formulation, dt, ..Default::default() });
+        let mut copts = ControllerOptions { formulation, dt, ..Default::default() };
+        for (spec, what, dst) in [(&sc.spec.controller.hqp_tol_feas, "hqp_tol_feas", &mut copts.hqp.tol_feas), (&sc.spec.controller.hqp_tol_mult, "hqp_tol_mult", &mut copts.hqp.tol_mult)] {
+            if let Some(v) = spec {
+                let x = *v.get_ref();
+                if !(x.is_finite() && x > 0.0) {
+                    return Err(sc.err_at(v, format!("{what}: must be finite and > 0, got {x}")));
+                }
+                *dst = x;
+            }
+        }
+        let mut ctrl = Controller::new(amodel.clone(), copts);
         let ld = &sc.spec.controller.level_damping;
         for (p, &d) in ld.get_ref() {
             let prio: i32 = p.trim().parse().map_err(|_| sc.err_at(ld, format!("level_damping: `{p}` is not a priority (an integer)")))?;

@@ -146,11 +146,17 @@ pub struct ControllerSpec {
     /// `osid_tasks::Controller::set_level_damping`): keys are task priorities, values d ≥ 0.
     #[serde(default = "no_damping")]
     pub level_damping: Spanned<BTreeMap<String, f64>>,
+    /// osid-hqp's feasibility and multiplier tolerances (`osid_hqp::Options::tol_feas`,
+    /// `tol_mult`), finite and > 0; absent = the solver's defaults (1e-12 both).
+    #[serde(default)]
+    pub hqp_tol_feas: Option<Spanned<f64>>,
+    #[serde(default)]
+    pub hqp_tol_mult: Option<Spanned<f64>>,
 }
 
 impl Default for ControllerSpec {
     fn default() -> Self {
-        ControllerSpec { formulation: default_formulation(), level_damping: no_damping() }
+        ControllerSpec { formulation: default_formulation(), level_damping: no_damping(), hqp_tol_feas: None, hqp_tol_mult: None }
     }
 }
 

@@ -183,3 +183,13 @@ timeout = 0.6
     assert!(s.infeasible.iter().any(|(n, _, sl)| n == "hand" && *sl > 0.1), "{:?}", s.infeasible);
     assert!(s.min_base_height > 0.6, "did not fall: {}", s.min_base_height);
 }
+
+#[test]
+fn non_positive_solver_tolerance_names_the_line() {
+    let text = format!("{BASE}[controller]\nhqp_tol_mult = -1e-9\n");
+    let e = load(&text).err().unwrap();
+    assert_eq!(line_of(&e), line_containing(&text, "hqp_tol_mult"), "{e}");
+    assert!(e.to_string().contains("hqp_tol_mult: must be finite and > 0"), "{e}");
+    // A valid override loads.
+    load(&format!("{BASE}[controller]\nhqp_tol_feas = 1e-10\nhqp_tol_mult = 1e-9\n")).unwrap();
+}
