@@ -200,6 +200,23 @@ impl ConstraintQr {
         beta
     }
 
+    /// Restores the upper-triangular `R_W` (rows `rc + j` of `P`) from upper Hessenberg
+    /// form on the columns `j ∈ [from, to)`: one Givens rotation of rows `(rc + j, rc + j + 1)`
+    /// per subdiagonal entry (applied to `Q` and `P` by [`rot_pair`](Self::rot_pair)).
+    fn retriangulate(&mut self, from: usize, to: usize) {
+        let (n, rc) = (self.n, self.rc);
+        for j in from..to {
+            let x = self.wp[j * n + rc + j];
+            let y = self.wp[j * n + rc + j + 1];
+            if y == 0.0 {
+                continue;
+            }
+            let h = fast_hypot(x, y);
+            self.rot_pair(rc + j, x / h, y / h, j, false);
+            self.wp[j * n + rc + j + 1] = 0.0;
+        }
+    }
+
     /// Plane rotation of `Q` columns `(i, i+1)` and, identically, of rows `(i, i+1)` of
     /// `P` for the columns `[c0, wm)` (and of `work` when `with_work`):
     /// `(u, v) ← (c u + s v, −s u + c v)`.
@@ -358,16 +375,7 @@ impl ConstraintQr {
         self.wnorm[m - 1] = an;
         self.wr -= 1;
         // (with no free direction left, the Hessenberg has no row below the last pivot)
-        for j in c..self.wr.min((n - rc).saturating_sub(1)) {
-            let x = self.wp[j * n + rc + j];
-            let y = self.wp[j * n + rc + j + 1];
-            if y == 0.0 {
-                continue;
-            }
-            let h = fast_hypot(x, y);
-            self.rot_pair(rc + j, x / h, y / h, j, false);
-            self.wp[j * n + rc + j + 1] = 0.0;
-        }
+        self.retriangulate(c, self.wr.min((n - rc).saturating_sub(1)));
     }
 
     /// The working rows enter `C` at once (full rank, `wr == wm`): `Z_W` already spans
@@ -553,7 +561,6 @@ impl ConstraintQr {
     pub fn w_remove(&mut self, c: usize) {
         debug_assert!(self.wvalid && c < self.wm);
         let n = self.n;
-        let rc = self.rc;
         let m = self.wm;
         if c >= self.wr {
             if c != m - 1 {
@@ -569,16 +576,7 @@ impl ConstraintQr {
         self.wnorm.copy_within(c + 1..m, c);
         self.wm -= 1;
         self.wr -= 1;
-        for j in c..self.wr {
-            let x = self.wp[j * n + rc + j];
-            let y = self.wp[j * n + rc + j + 1];
-            if y == 0.0 {
-                continue;
-            }
-            let h = fast_hypot(x, y);
-            self.rot_pair(rc + j, x / h, y / h, j, false);
-            self.wp[j * n + rc + j + 1] = 0.0;
-        }
+        self.retriangulate(c, self.wr);
         self.promote();
         self.w_updates += 1;
     }
@@ -646,17 +644,7 @@ impl ConstraintQr {
         self.rows.remove(pos);
         self.rc -= 1;
         if self.wm > 0 {
-            let rc = self.rc;
-            for j in 0..self.wr {
-                let x = self.wp[j * n + rc + j];
-                let y = self.wp[j * n + rc + j + 1];
-                if y == 0.0 {
-                    continue;
-                }
-                let h = fast_hypot(x, y);
-                self.rot_pair(rc + j, x / h, y / h, j, false);
-                self.wp[j * n + rc + j + 1] = 0.0;
-            }
+            self.retriangulate(0, self.wr);
             if !self.wplain {
                 self.promote();
                 self.w_updates += 1;
