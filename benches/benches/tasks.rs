@@ -9,7 +9,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::DVector;
 use osid_benches::stacks;
-use osid_rbd::{Model, UrdfOptions};
+use osid_rbd::Model;
 use osid_tasks::*;
 use std::sync::Arc;
 
@@ -48,9 +48,7 @@ fn talos(form: Formulation) -> Option<Scenario> {
 }
 
 fn hrp2c_armchair(form: Formulation) -> Scenario {
-    let root = osid_benches::repo_root();
-    let opts = UrdfOptions { free_flyer: true, package_dirs: vec![root.join("robots")], allow_massless_bodies: false };
-    let m = Arc::new(Model::from_urdf_file(root.join("robots/hrp2c/hrp2c.urdf"), &opts).unwrap());
+    let m = stacks::hrp2c_model();
     let q = stacks::hrp2c_armchair_q(&m);
     let ctrl = stacks::hrp2c_armchair(&m, &q, form);
     let nv = m.nv;

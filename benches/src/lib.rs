@@ -144,6 +144,13 @@ pub mod stacks {
         ctrl
     }
 
+    /// hrp2c (`robots/hrp2c/hrp2c.urdf`, free flyer).
+    pub fn hrp2c_model() -> Arc<Model> {
+        let root = crate::repo_root();
+        let opts = UrdfOptions { free_flyer: true, package_dirs: vec![root.join("robots")], allow_massless_bodies: false };
+        Arc::new(Model::from_urdf_file(root.join("robots/hrp2c/hrp2c.urdf"), &opts).expect("robots/hrp2c/hrp2c.urdf"))
+    }
+
     /// hrp2c (robots/hrp2c) crouched (legs 2/3/4 = −0.6/1.2/−0.6, arm 3 = −1.57), right sole on
     /// the ground.
     pub fn hrp2c_armchair_q(m: &Model) -> Vec<f64> {

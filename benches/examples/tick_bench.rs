@@ -5,23 +5,25 @@
 //!   pyramids), joint position and velocity limits, CoM, right-hand position (min-jerk line),
 //!   a gaze following the hand, posture;
 //! * `armchair`: four planar contacts (2 soles, 2 gripper patches), joint position and velocity
-//!   limits, hand SE3, gaze, waist (height + pitch), posture (as `benches/benches/tasks.rs`).
+//!   limits, hand SE3, gaze, waist (height + pitch), posture (`osid_benches::stacks::hrp2c_armchair`,
+//!   the stack of `benches/benches/tasks.rs`).
 //!
 //! Prints, per stack and formulation, the median / p99 / max of `Timings::total_us` and the
 //! per-phase medians over the measured ticks, and the heap allocations per tick (a counting
 //! global allocator on the calling thread).
 //!
 //! ```sh
-//! CARGO_TARGET_DIR=/work/target-perf cargo run --release -p osid-tasks --example tick_bench [ticks] [reach|armchair|all] [reduced|full]
+//! CARGO_TARGET_DIR=/work/target-perf cargo run --release -p osid-benches --example tick_bench [ticks] [reach|armchair|all] [reduced|full]
 //! ```
 //! With `TICK_DUMP=file`, every measured tick's `q̈`, `τ`, `f` are written to `file` (text, one
 //! line per tick) to compare two builds.
 use nalgebra::Vector3;
-use osid_rbd::{Model, SE3, UrdfOptions};
+use osid_rbd::{Model, SE3};
 use osid_tasks::{tasks::*, *};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::io::Write;
+use osid_benches::stacks::{self, place_on_ground, set_joint};
 use std::sync::Arc;
 
 struct Counting;
@@ -47,22 +49,6 @@ fn allocs() -> u64 {
     ALLOCS.with(|c| c.get())
 }
 
-fn set_joint(m: &Model, q: &mut [f64], name: &str, v: f64) {
-    let j = m.joint_id(name).unwrap();
-    q[m.idx_q[j]] = v;
-}
-
-fn place_on_ground(m: &Model, q: &mut [f64], sole: &str) {
-    let mut d = m.create_data();
-    osid_rbd::forward_kinematics(m, &mut d, q).unwrap();
-    q[2] -= osid_rbd::frame_placement(m, &d, m.frame_id(sole).unwrap()).translation.z;
-}
-
-fn hrp2c() -> Arc<Model> {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let opts = UrdfOptions { free_flyer: true, package_dirs: vec![root.join("robots")], ..Default::default() };
-    Arc::new(Model::from_urdf_file(root.join("robots/hrp2c/hrp2c.urdf"), &opts).unwrap())
-}
 
 /// The reach stack; the gaze is pushed after `gaze_after` ticks (the hand must be in view).
 fn reach(m: &Arc<Model>, form: Formulation) -> (Controller, Vec<f64>) {
@@ -93,34 +79,8 @@ fn reach(m: &Arc<Model>, form: Formulation) -> (Controller, Vec<f64>) {
 }
 
 fn armchair(m: &Arc<Model>, form: Formulation) -> (Controller, Vec<f64>) {
-    let mut q = osid_rbd::neutral(m);
-    for side in ["R", "L"] {
-        set_joint(m, &mut q, &format!("{side}LEG_JOINT2"), -0.6);
-        set_joint(m, &mut q, &format!("{side}LEG_JOINT3"), 1.2);
-        set_joint(m, &mut q, &format!("{side}LEG_JOINT4"), -0.6);
-        set_joint(m, &mut q, &format!("{side}ARM_JOINT3"), -1.57);
-    }
-    place_on_ground(m, &mut q, "r_sole");
-    let mut ctrl = Controller::new(m.clone(), ControllerOptions { formulation: form, ..Default::default() });
-    ctrl.add_contact(Contact::rectangle("right_foot", "r_sole", 0.24, 0.136), 0.0, 0.0).unwrap();
-    ctrl.add_contact(Contact::rectangle("left_foot", "l_sole", 0.24, 0.136), 0.0, 0.0).unwrap();
-    for (n, f) in [("right_armrest", "r_gripper"), ("left_armrest", "l_gripper")] {
-        ctrl.add_contact(Contact::rectangle(n, f, 0.05, 0.05).with_normal(Vector3::new(0.0, 0.0, -1.0)), 0.0, 0.0).unwrap();
-    }
-    let mut d = m.create_data();
-    osid_rbd::forward_kinematics(m, &mut d, &q).unwrap();
-    let waist = osid_rbd::frame_placement(m, &d, m.frame_id("waist").unwrap());
-    let hand = osid_rbd::frame_placement(m, &d, m.frame_id("r_wrist").unwrap());
-    let cam = osid_rbd::frame_placement(m, &d, m.frame_id("head_camera").unwrap());
-    ctrl.push_task(Box::new(JointPositionLimits::new("position_limits")), 0).unwrap();
-    ctrl.push_task(Box::new(JointVelocityLimits::new("velocity_limits")), 1).unwrap();
-    ctrl.push_task(Box::new(Se3::new("hand", "r_wrist", hand, Gains::critical(30.0))), 2).unwrap();
-    let look = cam.act_point(&Vector3::new(0.1, 0.2, 1.0));
-    ctrl.push_task(Box::new(Gaze::new("gaze", "head_camera", look, Gains::critical(20.0))), 3).unwrap();
-    let w = SE3::new(waist.rotation, waist.translation + Vector3::new(0.0, 0.0, -0.05));
-    ctrl.push_task(Box::new(Se3::new("waist", "waist", w, Gains::critical(20.0)).with_mask([false, false, true, false, true, false])), 4).unwrap();
-    ctrl.push_task(Box::new(Posture::all("posture", m, &q[7..].to_vec(), 10.0)), 5).unwrap();
-    (ctrl, q)
+    let q = stacks::hrp2c_armchair_q(m);
+    (stacks::hrp2c_armchair(m, &q, form), q)
 }
 
 struct Run {
@@ -187,7 +147,7 @@ fn median(mut x: Vec<f64>) -> f64 {
 
 fn main() {
     let ticks: usize = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(3000);
-    let m = hrp2c();
+    let m = stacks::hrp2c_model();
     let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
     println!("load average: {}", load.split_whitespace().take(3).collect::<Vec<_>>().join(" "));
     let mut dump = std::env::var("TICK_DUMP").ok().map(|p| std::io::BufWriter::new(std::fs::File::create(p).unwrap()));
