@@ -150,6 +150,7 @@ pub struct Controller {
     b: DVector<f64>,
     x: Vec<f64>,
     nz: Vec<(usize, f64)>,
+    rnz: RowNonzeros,
     prios: Vec<i32>,
     level_rows: Vec<usize>,
     layout: ContactLayout,
@@ -180,6 +181,7 @@ impl Controller {
             b: DVector::zeros(0),
             x: vec![],
             nz: vec![],
+            rnz: RowNonzeros::default(),
             prios: vec![],
             level_rows: vec![],
             layout: ContactLayout::default(),
@@ -401,7 +403,8 @@ impl Controller {
                 if te.rows.a.ncols() != cols {
                     return Err(TaskError::WrongDimension { task: te.task.name().into(), what: "task rows (columns)", expected: cols, got: te.rows.a.ncols() });
                 }
-                if has_nan(te.rows.a.as_slice()) || has_nan(te.rows.lo.as_slice()) || has_nan(te.rows.hi.as_slice()) {
+                // (NaN in the rows' coefficients is caught by the assembly's nonzero scan.)
+                if has_nan(te.rows.lo.as_slice()) || has_nan(te.rows.hi.as_slice()) {
                     return Err(TaskError::NonFinite("task rows"));
                 }
             }
@@ -440,6 +443,7 @@ impl Controller {
         {
             let f = &self.form;
             let nz = &mut self.nz;
+            let rnz = &mut self.rnz;
             // Level 0.
             let mut lvl = self.hier.level_mut(0)?;
             let mut i = 0;
@@ -530,20 +534,15 @@ impl Controller {
                     let map_scale = map.scale().max(1e-300);
                     members.push((ti, i, te.rows.rows()));
                     let ra = &te.rows.a;
-                    let (rm, ra) = (ra.nrows(), ra.as_slice());
+                    let (rm, nc) = (ra.nrows(), ra.ncols());
+                    // Row r of A·map, skipping A's zeros (joint-space rows have a single one).
+                    if !rnz.scan(ra.as_slice(), rm, nc) {
+                        return Err(TaskError::NonFinite("task rows"));
+                    }
                     for r in 0..rm {
-                        // Row r of A·map, skipping A's zeros (joint-space rows have a single one).
-                        nz.clear();
-                        let mut rn2 = 0.0;
-                        for (c, col) in ra.chunks_exact(rm).enumerate() {
-                            let w = col[r];
-                            if w != 0.0 {
-                                nz.push((c, w));
-                                rn2 += w * w;
-                            }
-                        }
+                        let (rnzr, rn2) = rnz.row(r);
                         let row = lvl.row_mut(i);
-                        let (shift, n2) = map.write_row(nz, row);
+                        let (shift, n2) = map.write_row(rnzr, row);
                         // A row that the map sends to (numerically) zero — e.g. a task direction
                         // fixed by a contact, which the reduced variables cannot move — is exactly
                         // zero: rounding noise must not become a constraint direction when frozen.
@@ -715,6 +714,70 @@ fn copy_rows(dst: &mut DMatrix<f64>, r0: usize, src: &DMatrix<f64>) {
     }
     for (d, s) in dst.as_mut_slice().chunks_exact_mut(m).zip(src.as_slice().chunks_exact(k)) {
         d[r0..r0 + k].copy_from_slice(s);
+    }
+}
+
+/// The nonzeros of each row of a column-major `rm × nc` matrix, found in one contiguous pass
+/// over its storage (the row-by-row scan strides through every column): row `r`'s entries
+/// `(column, value)`, in column order, are `buf[r·nc .. r·nc + len[r]]`; `n2[r]` is their
+/// squared norm.
+#[derive(Default)]
+struct RowNonzeros {
+    buf: Vec<(usize, f64)>,
+    len: Vec<usize>,
+    n2: Vec<f64>,
+    nc: usize,
+}
+
+impl RowNonzeros {
+    /// Scans `a`; false when it holds a NaN (which compares unequal to zero, so it is seen).
+    fn scan(&mut self, a: &[f64], rm: usize, nc: usize) -> bool {
+        debug_assert_eq!(a.len(), rm * nc);
+        if self.buf.len() < rm * nc {
+            self.buf.resize(rm * nc, (0, 0.0));
+        }
+        self.len.clear();
+        self.len.resize(rm, 0);
+        self.n2.clear();
+        self.n2.resize(rm, 0.0);
+        self.nc = nc;
+        let mut nan = false;
+        for (c, col) in a.chunks_exact(rm.max(1)).enumerate().take(nc) {
+            // Eight entries at a time: a bit mask of the nonzeros (a vector compare), then only
+            // the set bits are visited, so a joint-space row's column of zeros costs little.
+            let mut chunks = col.chunks_exact(8);
+            let mut r0 = 0;
+            for ch in &mut chunks {
+                let mut mask = 0u32;
+                for (k, w) in ch.iter().enumerate() {
+                    mask |= ((*w != 0.0) as u32) << k;
+                }
+                while mask != 0 {
+                    let r = r0 + mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    nan |= self.push(r, c, col[r]);
+                }
+                r0 += 8;
+            }
+            for (k, &w) in chunks.remainder().iter().enumerate() {
+                if w != 0.0 {
+                    nan |= self.push(r0 + k, c, w);
+                }
+            }
+        }
+        !nan
+    }
+    /// Appends `(c, w)` to row `r`; true when `w` is NaN.
+    #[inline(always)]
+    fn push(&mut self, r: usize, c: usize, w: f64) -> bool {
+        let l = self.len[r];
+        self.buf[r * self.nc + l] = (c, w);
+        self.len[r] = l + 1;
+        self.n2[r] += w * w;
+        w.is_nan()
+    }
+    fn row(&self, r: usize) -> (&[(usize, f64)], f64) {
+        (&self.buf[r * self.nc..r * self.nc + self.len[r]], self.n2[r])
     }
 }
 

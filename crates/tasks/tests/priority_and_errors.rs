@@ -146,3 +146,55 @@ fn level_damping() {
         assert!(matches!(ctrl.set_level_damping(2, bad), Err(TaskError::InvalidTask { .. })), "{bad}");
     }
 }
+
+/// A user task whose rows hold one bad number at `(row, col)` (`col = usize::MAX`: in `lo`).
+struct Poisoned {
+    rows: usize,
+    at: (usize, usize),
+    value: f64,
+}
+
+impl Task for Poisoned {
+    fn name(&self) -> &str {
+        "poisoned"
+    }
+    fn space(&self) -> Space {
+        Space::Motion
+    }
+    fn compute(&mut self, ctx: &TaskContext<'_>, rows: &mut TaskRows) -> Result<(), TaskError> {
+        let nv = ctx.model.nv;
+        rows.reset(self.rows, nv);
+        for i in 0..self.rows {
+            rows.a[(i, 6 + i)] = 1.0;
+            rows.set_eq(i, 0.0);
+        }
+        match self.at {
+            (r, usize::MAX) => rows.lo[r] = self.value,
+            (r, c) => rows.a[(r, c)] = self.value,
+        }
+        Ok(())
+    }
+}
+
+/// NaN in a task's coefficients (anywhere in the matrix, including after the first chunk of
+/// eight rows that the assembly's nonzero scan reads at once, and in the remainder rows) or in
+/// its bounds is a typed error in every formulation, not a solve on garbage.
+#[test]
+fn non_finite_task_rows_are_typed_errors() {
+    let m = hrp2c();
+    let q = hrp2c_standing(&m);
+    let v = vec![0.0; m.nv];
+    for form in [Formulation::Reduced, Formulation::ReducedExplicitForce, Formulation::Full] {
+        for (rows, at) in [(3, (1, 6)), (11, (9, 20)), (11, (7, 0)), (16, (15, 30)), (5, (2, usize::MAX))] {
+            let mut c = Controller::new(m.clone(), ControllerOptions { formulation: form, ..Default::default() });
+            soles(&mut c, 0.24, 0.136, Friction::Unbounded);
+            c.push_task(Box::new(Poisoned { rows, at, value: f64::NAN }), 1).unwrap();
+            let r = c.solve(&q, &v, 0.0);
+            assert!(matches!(r, Err(TaskError::NonFinite(_))), "{form:?} {rows} rows, NaN at {at:?}: {:?}", r.err());
+            // The same controller solves once the task is healthy again.
+            c.remove_task("poisoned").unwrap();
+            c.push_task(Box::new(Poisoned { rows, at, value: -0.5 }), 1).unwrap();
+            assert!(c.solve(&q, &v, 0.0).is_ok(), "{form:?} {rows} rows after the NaN");
+        }
+    }
+}
