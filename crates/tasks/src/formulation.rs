@@ -37,7 +37,7 @@
 //!   torque task needs it.
 use crate::error::TaskError;
 use crate::qr::KernelQr;
-use crate::simd::{axpy, dot};
+use crate::simd::{axpy, axpy_lanes, dot, dot_lanes, multiversion};
 use nalgebra::{DMatrix, DVector};
 use osid_rbd::ltdl::LtdlPacked;
 
@@ -110,6 +110,13 @@ impl RowMap<'_> {
     /// `y`; returns the shift `Σ_c w_c y0[c]` and `‖out‖²`.
     #[inline]
     pub(crate) fn write_row(&self, nz: &[(usize, f64)], out: &mut [f64]) -> (f64, f64) {
+        write_row_mv(self, nz, out)
+    }
+
+    /// [`write_row`](Self::write_row)'s body, compiled whole for AVX2 (no call per axpy / dot;
+    /// the same arithmetic as the baseline path, so the same bits).
+    #[inline(always)]
+    fn write_row_kernel(&self, nz: &[(usize, f64)], out: &mut [f64]) -> (f64, f64) {
         match *self {
             RowMap::Select(off) => {
                 out.fill(0.0);
@@ -133,9 +140,9 @@ impl RowMap<'_> {
                 }
                 for &(c, w) in tail {
                     shift += w * y0[c];
-                    axpy(w, &m[c * width..(c + 1) * width], dst);
+                    axpy_lanes(w, &m[c * width..(c + 1) * width], dst);
                 }
-                (shift, dot(dst, dst))
+                (shift, dot_lanes(dst, dst))
             }
         }
     }
@@ -147,6 +154,8 @@ impl RowMap<'_> {
         }
     }
 }
+
+multiversion!(fn write_row_mv / write_row_avx2(map: &RowMap<'_>, nz: &[(usize, f64)], out: &mut [f64]) -> (f64, f64) = RowMap::write_row_kernel);
 
 /// `max |x_i|` (four independent running maxima, so the loop vectorizes; NaN-free input).
 fn amax(x: &[f64]) -> f64 {
