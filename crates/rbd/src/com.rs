@@ -109,6 +109,11 @@ pub fn jacobian_center_of_mass<'d>(model: &Model, data: &'d mut Data, q: &[f64])
 /// CoM Jacobian from the current placements (no input check).
 pub fn jacobian_com_from_placements(model: &Model, data: &mut Data) {
     subtree_coms(model, data);
+    jacobian_com_from_subtree_coms(model, data);
+}
+
+/// The CoM Jacobian from the current placements and subtree CoMs.
+pub(crate) fn jacobian_com_from_subtree_coms(model: &Model, data: &mut Data) {
     let m = data.mass[0];
     for j in 1..model.njoints {
         let iv = model.idx_v[j];

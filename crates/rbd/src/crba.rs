@@ -22,6 +22,11 @@ pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d nalg
 
 pub(crate) fn crba_unchecked(model: &Model, data: &mut Data, q: &[f64]) {
     fk_placements(model, data, q);
+    crba_from_placements(model, data);
+}
+
+/// The CRBA on the current `liMi` (no input check).
+pub(crate) fn crba_from_placements(model: &Model, data: &mut Data) {
     for i in 0..model.njoints {
         data.Ycrb[i] = crate::spatial::OriginInertia::from_inertia(&model.inertias[i]);
     }

@@ -5,7 +5,7 @@
 //! * Immutable [`Model`] (from URDF) and preallocated [`Data`]; every algorithm is allocation-free
 //!   once `Data` exists (the `*_dense` / allocating convenience wrappers say so in their name or
 //!   doc).
-//! * One algorithm per module: [`kinematics`], [`jacobian`], [`drift`], [`com`], [`crba`], [`rnea`],
+//! * One algorithm per module: [`kinematics`], [`all_terms`] (one pass for a controller tick), [`jacobian`], [`drift`], [`com`], [`crba`], [`rnea`],
 //!   [`aba`], [`centroidal`], [`energy`], [`configuration`], [`ltdl`].
 //!
 //! ```
@@ -26,6 +26,7 @@
 //! assert!((tau + 9.81 * 0.25 * 0.3f64.sin()).abs() < 1e-12);
 //! ```
 pub mod aba;
+pub mod all_terms;
 pub mod centroidal;
 pub mod com;
 pub mod configuration;
@@ -45,6 +46,7 @@ pub mod spatial;
 pub mod urdf;
 
 pub use aba::aba;
+pub use all_terms::compute_all_terms;
 pub use centroidal::{centroidal_map, centroidal_map_from_placements, centroidal_momentum_drift};
 pub use com::{center_of_mass, center_of_mass_drift, jacobian_center_of_mass, jacobian_com_from_placements};
 pub use configuration::{difference, integrate, neutral, random_configuration};

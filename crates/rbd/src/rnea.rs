@@ -68,6 +68,11 @@ pub(crate) fn rnea_unchecked(
     gravity: bool,
 ) {
     fk_placements(model, data, q);
+    rnea_from_placements(model, data, v, a, f_ext, gravity);
+}
+
+/// The RNEA on the current `liMi` (no input check); leaves the body velocities in `data.v`.
+pub(crate) fn rnea_from_placements(model: &Model, data: &mut Data, v: Option<&[f64]>, a: Option<&[f64]>, f_ext: Option<&[Force]>, gravity: bool) {
     data.v[0] = Motion::zero();
     data.a_gf[0] = if gravity { -model.gravity } else { Motion::zero() };
     for i in 1..model.njoints {

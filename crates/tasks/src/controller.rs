@@ -333,17 +333,15 @@ impl Controller {
         let na = m.n_actuated();
         let form = self.options.formulation;
         // --- rigid-body quantities
-        osid_rbd::crba(m, &mut self.data, q)?;
-        let b = osid_rbd::nonlinear_effects(m, &mut self.data, q, v)?;
+        // M, b, placements, velocities, bias accelerations, CoM drift and Jacobian: one pass.
+        osid_rbd::compute_all_terms(m, &mut self.data, q, v)?;
         if self.b.len() != nv {
             self.b = DVector::zeros(nv);
         }
-        self.b.as_mut_slice().copy_from_slice(b);
+        self.b.as_mut_slice().copy_from_slice(self.data.nle.as_slice());
         if form != Formulation::Full {
             osid_rbd::ltdl_factorize(m, &mut self.data)?;
         }
-        osid_rbd::center_of_mass_drift(m, &mut self.data, q, v)?;
-        osid_rbd::jacobian_com_from_placements(m, &mut self.data);
         let t_rbd = t_start.elapsed();
         // --- contacts
         let mut mc = 0;
