@@ -126,3 +126,33 @@ fn out_of_reach_armrest_reports_the_hand_task_by_name() {
     // It ended at the timeout, not at the duration.
     assert!(s.t_end < 5.0 && s.steps_fired < s.steps_total, "t_end {} s, {}/{} steps\n{report}", s.t_end, s.steps_fired, s.steps_total);
 }
+
+/// The same scenario on the independent engine (rapier), gated by `OSID_LONG_TESTS=1` (about
+/// 70 s on 2 cores; CI's budget is spent). What holds there: the robot sits (waist on the seat
+/// within 1 cm, five contacts loaded, no fall, no unplanned contact, normal forces ≥ 0, joint
+/// limits). What does not: both feet slide 16–17 mm (> the 1 cm check) while the controller asks
+/// them for under 1 N of tangential force on 280 N of normal force; the sliding is unchanged
+/// with 4 rapier substeps per tick, so it is rapier's compliant, velocity-level friction (no
+/// tangential anchoring of a resting contact), not our time step. The bound asserted below is
+/// that known gap, so a worse drift fails.
+#[test]
+fn hrp2c_sits_in_the_armchair_on_rapier() {
+    if std::env::var_os("OSID_LONG_TESTS").is_none() {
+        eprintln!("skipped: set OSID_LONG_TESTS=1 (about 70 s)");
+        return;
+    }
+    let sc = Scenario::from_file(root().join("scenarios/armchair.toml")).unwrap();
+    let t0 = Instant::now();
+    let s = Session::new(sc, SessionOptions { backend: Some("rapier".into()), ..Default::default() }).unwrap().run(|_| {}).unwrap();
+    let report = s.report();
+    eprintln!("armchair on rapier: {:.1} s simulated in {:.1} s\n{report}", s.t_end, t0.elapsed().as_secs_f64());
+    assert!(s.failure.is_none(), "{report}");
+    for name in ["did not fall", "timeline completed", "joint limits respected", "waist at the end", "weight shared at the end", "no unplanned contact", "normal forces ≥ 0"] {
+        let c = check(&s, name);
+        assert!(c.passed, "{name}: {}\n{report}", c.detail);
+    }
+    for f in ["r_sole", "l_sole"] {
+        eprintln!("rapier slip of {f}: {:.2} mm (native check: 10 mm)", 1e3 * s.max_slip[f]);
+        assert!(s.max_slip[f] <= 0.025, "{f} slipped {} m\n{report}", s.max_slip[f]);
+    }
+}
