@@ -132,9 +132,10 @@ fn out_of_reach_armrest_reports_the_hand_task_by_name() {
 /// within 1 cm, five contacts loaded, no fall, no unplanned contact, normal forces ≥ 0, joint
 /// limits). What does not: both feet slide 16–17 mm (> the 1 cm check) while the controller asks
 /// them for under 1 N of tangential force on 280 N of normal force; the sliding is unchanged
-/// with 4 rapier substeps per tick, so it is rapier's compliant, velocity-level friction (no
-/// tangential anchoring of a resting contact), not our time step. The bound asserted below is
-/// that known gap, so a worse drift fails.
+/// with 4 rapier substeps per tick, so it is not our time step; it is consistent with rapier's
+/// compliant, velocity-level contact friction (no tangential anchoring of a resting contact; our
+/// reading, not verified inside rapier). The bound asserted below is that known gap, so a worse
+/// drift fails.
 #[test]
 fn hrp2c_sits_in_the_armchair_on_rapier() {
     if std::env::var_os("OSID_LONG_TESTS").is_none() {
