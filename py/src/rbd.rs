@@ -396,6 +396,15 @@ fn nonlinear_effects<'py>(py: Python<'py>, model: &PyModel, data: &mut PyData, q
     Ok(PyArray1::from_slice(py, b))
 }
 
+/// Everything a controller tick needs with one placement pass (Pinocchio's `computeAllTerms`):
+/// fills `data.M` (both triangles), `data.nle`, the placements, velocities and bias
+/// accelerations, `data.com`, `data.vcom`, `data.acom` (the CoM drift) and `data.Jcom`.
+#[pyfunction]
+fn compute_all_terms(model: &PyModel, data: &mut PyData, q: PyReadonlyArray1<'_, f64>, v: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
+    check(model, data)?;
+    rbd::compute_all_terms(&model.inner, &mut data.inner, &vec1(&q), &vec1(&v)).map_err(err)
+}
+
 /// Generalized gravity g(q).
 #[pyfunction]
 fn gravity<'py>(py: Python<'py>, model: &PyModel, data: &mut PyData, q: PyReadonlyArray1<'_, f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
@@ -547,6 +556,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(crba, m)?)?;
     m.add_function(wrap_pyfunction!(aba, m)?)?;
     m.add_function(wrap_pyfunction!(nonlinear_effects, m)?)?;
+    m.add_function(wrap_pyfunction!(compute_all_terms, m)?)?;
     m.add_function(wrap_pyfunction!(gravity, m)?)?;
     m.add_function(wrap_pyfunction!(center_of_mass, m)?)?;
     m.add_function(wrap_pyfunction!(center_of_mass_drift, m)?)?;

@@ -149,6 +149,28 @@ def test_kinematics_and_jacobians(robot):
                       pin.getFrameClassicalAcceleration(pm, pd, fid, rp).vector, f"drift {fname} {rs} {ctx}")
 
 
+def test_compute_all_terms(robot):
+    """osid.compute_all_terms against pin.computeAllTerms (M, b, CoM, its velocity and Jacobian)
+    and against pin.centerOfMass at q̈ = 0 for the CoM drift, to TOL relative."""
+    name, pm, om = robot
+    pd, od = pm.createData(), om.create_data()
+    for k, q, v, a, tau, fext in samples(om, 7):
+        ctx = f"{name} sample {k}"
+        osid.compute_all_terms(om, od, q, v)
+        pin.computeAllTerms(pm, pd, q, v)
+        close_mat(od.M, full(pd.M), f"M {ctx}")
+        close_vec(od.nle, pd.nle, f"nle {ctx}")
+        close_vec(od.com, pd.com[0], f"com {ctx}")
+        close_vec(od.vcom, pd.vcom[0], f"vcom {ctx}")
+        close_mat(od.Jcom, pd.Jcom, f"Jcom {ctx}")
+        pin.centerOfMass(pm, pd, q, v, np.zeros(om.nv))
+        close_vec(od.acom, pd.acom[0], f"com drift {ctx}")
+    with pytest.raises(Exception):
+        osid.compute_all_terms(om, od, np.full(om.nq, np.nan), np.zeros(om.nv))
+    with pytest.raises(Exception):
+        osid.compute_all_terms(om, od, osid.neutral(om), np.zeros(3))
+
+
 def test_com_and_centroidal(robot):
     name, pm, om = robot
     pd, od = pm.createData(), om.create_data()

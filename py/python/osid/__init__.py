@@ -38,6 +38,7 @@ from ._osid import (  # noqa: F401
     mass_matrix_factor,
     neutral,
     nonlinear_effects,
+    compute_all_terms,
     potential_energy,
     random_configuration,
     rnea,
