@@ -26,14 +26,19 @@ ROOT = Path(__file__).resolve().parents[2]
 # --- geometry ------------------------------------------------------------------------------------
 PITCH_DEG = 70.0  # ladder angle from the ground
 RAIL_FOOT_X = 0.40  # rails' feet (x, m)
-RAIL_Y = 0.27
+# The rails stand wider than a person's ladder (inner faces at ±0.34 m): hrp2c's shoulders are
+# ±0.25 m apart and their inward roll stops at 10°, so its hands go slightly wider than its
+# shoulders (HAND_Y). With the hands at ±0.22 m between rails at ±0.27 m the shoulder rolls sat
+# on their limits, the grippers rubbed the rails' inner faces and the climb failed with the
+# library's default solver tolerances and joint-limit damping.
+RAIL_Y = 0.36
 RISE = 0.22  # vertical rung spacing (hrp2c's hip height is 0.78 of a person's: 0.28 m → 0.22 m)
 N_RUNGS = 5
-TREAD = (0.10, 0.50, 0.03)  # depth, width, thickness of a flat rung
+TREAD = (0.10, 0.68, 0.03)  # depth, width, thickness of a flat rung
 STANCE_X = 0.26  # ankle x when standing in front of the ladder
 FOOT_BACK = 0.09  # a foot's sole centre lands this far behind the tread's centre
-FOOT_Y = 0.075
-HAND_Y = 0.22
+FOOT_Y = 0.09  # hip roll adduction stops at 20°: feet a little wider than the hips (±0.06 m)
+HAND_Y = 0.28
 SOLE = (0.24, 0.136)
 MASS = 58.0  # hrp2c (robots/hrp2c/README.md)
 PI = math.pi
@@ -179,8 +184,7 @@ def scenario() -> Dict[str, Any]:
     tasks = [
         {"name": "torque_limits", "type": "torque_limits", "level": 0},
         {"name": "joint_limits", "type": "joint_position_limits", "level": 0, "margin": 0.01, "preview": 0.2,
-         # (3.58) as written (ζ = 1/√2), with which this climb was tuned; see HEADER.
-         "damping_ratio": 0.7071067811865476},
+},
         {"name": "velocity_limits", "type": "joint_velocity_limits", "level": 1},
         {"name": "com", "type": "com", "level": 3, "kp": 20.0},
         {"name": "upper_body", "type": "posture", "level": 3, "mask": ["CHEST_*", "HEAD_*"], "kp": 10.0},
@@ -250,7 +254,7 @@ def scenario() -> Dict[str, Any]:
         "initial": {"base_position": [STANCE_X, 0.0, 0.705],
                     "joints": {"RLEG_JOINT2": -0.2, "RLEG_JOINT3": 0.4, "RLEG_JOINT4": -0.2, "LLEG_JOINT2": -0.2,
                                "LLEG_JOINT3": 0.4, "LLEG_JOINT4": -0.2, "RARM_JOINT3": -0.2, "LARM_JOINT3": -0.2}},
-        "controller": {"formulation": "reduced", "hqp_tol_feas": 1e-10, "hqp_tol_mult": 1e-9},
+        "controller": {"formulation": "reduced"},
         "sim": {"backend": "native", "mode": "torque"},
         "contacts": contacts,
         "tasks": tasks,
@@ -288,14 +292,13 @@ HEADER = """# Thesis case study §4.1.2 (digest D3.1.2): a humanoid climbs a lad
 # four limbs constrained, the least-norm solution otherwise spends the cheapest joints (the
 # chest yawed 25° and swung the idle arm into the rungs).
 #
-# The joint position limits use (3.58) as written (damping_ratio = 1/√2), with which this climb
-# was tuned. With the library's critically damped default the run (chaotic with four contacts)
-# takes another path and times out at step 40 of 58, with the CoM level infeasible.
+# The stack runs with the library's defaults: critically damped joint-limit braking and
+# osid-hqp's default tolerances. The climb also passes with the former tolerances
+# (hqp_tol_feas = 1e-10, hqp_tol_mult = 1e-9), checked by hand; with the former narrower
+# ladder (rails at ±0.27 m, hands at ±0.22 m) it passed only with those and ζ = 1/√2.
 #
-# For the same reason the controller keeps osid-hqp's former tolerances (hqp_tol_feas = 1e-10,
-# hqp_tol_mult = 1e-9; the defaults are now 1e-12, which fixed a wrong-sign multiplier and a
-# warm-start bound drift elsewhere): with the defaults the climb diverges at 45–47 s, while the
-# feet move to rung 1. The climb is open in issue 7: it passes on a tuned path only.
+# Known failures, reported by the scenario's own checks: the head touches rung 4's rear edge
+# while the left foot leaves the ground, and some single-tick force jumps exceed 1 %·m·g.
 """
 
 
