@@ -210,7 +210,10 @@ def scenario() -> Dict[str, Any]:
     step(tl, "right", 0, "right_foot", [c0, 0.0, 0.83],
          [((STANCE_X - 0.005, rung_top(0) + 0.03), rear_edge(1) - 0.10, 1.2),
           ((rung_x(0) - FOOT_BACK - 0.005, rung_top(0) + 0.05), rear_edge(1) - 0.07, 1.0)])
-    step(tl, "left", 0, "left_foot", [rung_x(0) - 0.06, -0.03, 0.82],
+    # The CoM stays 8 cm behind rung 0's centre while the left foot leaves the ground: at 6 cm
+    # the right knee task held the knee back, the CoM task pitched the trunk forward instead and
+    # the head struck rung 4's rear edge (up to 1 kN).
+    step(tl, "left", 0, "left_foot", [rung_x(0) - 0.08, -0.03, 0.82],
          [((STANCE_X - 0.005, rung_top(0) + 0.03), rear_edge(1) - 0.10, 1.2),
           ((rung_x(0) - FOOT_BACK - 0.005, rung_top(0) + 0.05), rear_edge(1) - 0.07, 1.0)])
     h = 4
@@ -300,8 +303,8 @@ HEADER = """# Thesis case study §4.1.2 (digest D3.1.2): a humanoid climbs a lad
 # (hqp_tol_feas = 1e-10, hqp_tol_mult = 1e-9), checked by hand; with the former narrower
 # ladder (rails at ±0.27 m, hands at ±0.22 m) it passed only with those and ζ = 1/√2.
 #
-# Known failures, reported by the scenario's own checks: the head touches rung 4's rear edge
-# while the left foot leaves the ground, and some single-tick force jumps exceed 1 %·m·g.
+# Known failure, reported by the scenario's own check: some single-tick force jumps exceed
+# 1 %·m·g, most of them on the tick a contact enters or leaves the set.
 """
 
 
