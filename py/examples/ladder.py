@@ -257,10 +257,12 @@ def scenario() -> Dict[str, Any]:
         "initial": {"base_position": [STANCE_X, 0.0, 0.705],
                     "joints": {"RLEG_JOINT2": -0.2, "RLEG_JOINT3": 0.4, "RLEG_JOINT4": -0.2, "LLEG_JOINT2": -0.2,
                                "LLEG_JOINT3": 0.4, "LLEG_JOINT4": -0.2, "RARM_JOINT3": -0.2, "LARM_JOINT3": -0.2}},
-        # Damped least squares (d = 1e-2) on the CoM, trunk and posture levels: with four limbs
-        # constrained these levels are infeasible for long stretches and their strict solutions
-        # jumped between ticks (single-tick force spikes of up to 240 N/tick; damped, 38 N).
-        "controller": {"formulation": "reduced", "level_damping": {"3": 0.01, "4": 0.01, "5": 0.01}},
+        # Damped least squares on the CoM (d = 3e-3), trunk and posture (1e-2) levels: with four
+        # limbs constrained these levels are infeasible for long stretches and their strict
+        # solutions jumped between ticks (single-tick force spikes of up to 240 N/tick). With
+        # 1e-2 on the CoM level too, the ticks where a contact enters or leaves the set jumped
+        # instead (up to 38 N/tick); without damping on it, the spikes came back (63 N/tick).
+        "controller": {"formulation": "reduced", "level_damping": {"3": 0.003, "4": 0.01, "5": 0.01}},
         "sim": {"backend": "native", "mode": "torque"},
         "contacts": contacts,
         "tasks": tasks,
