@@ -1,24 +1,52 @@
 //! The thesis's ladder case study (§4.1.2) as a closed-loop run in the native simulator, torque
-//! control: `scenarios/ladder.toml` (built by `py/examples/ladder.py`) must take hrp2c's hands
-//! to rung 3 then 4 and its feet to rung 0 then rung 1, each limb's contact removed before it
-//! moves and added when it lands, without a fall and with normal forces ≥ 0. The full timeline
-//! (about 51 s of simulated time) runs, without a log.
+//! control, with the library's defaults (critically damped joint-limit braking, osid-hqp's
+//! default tolerances): `scenarios/ladder.toml` (built by `py/examples/ladder.py`) must take
+//! hrp2c's hands to rung 3 then 4 and its feet to rung 0 then rung 1, each limb's contact removed
+//! before it moves and added when it lands, without a fall, with normal forces ≥ 0 and without
+//! an unplanned contact (no body other than the declared contacts' touches the ladder with more
+//! than 20 N: the head, arms and shins stay off the rungs and rails). The full timeline (about
+//! 51 s of simulated time) runs, without a log.
 //!
-//! Two of the scenario's own checks fail today and are reported, not asserted: the head brushes
-//! the left rail while the right foot moves to rung 1, and single-tick solution jumps (a joint
-//! limit's one-period bound becoming active) break the 1 %·m·g per-tick force continuity.
+//! Force continuity at the contact switches is asserted at 5 %·m·g per tick (28.4 N), in a
+//! window around each switch (0.1 s before an addition, which holds the limb's touchdown, to
+//! 0.1 s after its ramp, and 0.1 s before a removal's ramp to 0.1 s after the contact left),
+//! and over the whole run. The tasks issue's bound, 1 %·m·g (5.69 N, the scenario's
+//! `max_force_jump` check), still fails: a few single-tick jumps of up to about 17 N remain,
+//! on the tick a contact enters or leaves the set, inside a ramp (right foot leaving the
+//! ground, left foot landing on rung 1) and during the left foot's swing to rung 0. They are
+//! reported, with the 1 % check, not asserted.
 mod common;
 use common::*;
+use osid_scenario::{Scenario, Session, SessionOptions};
+
+/// hrp2c's mass (robots/hrp2c/README.md) times g.
+const WEIGHT: f64 = 58.0 * 9.81;
 
 #[test]
 fn hrp2c_climbs_two_rungs() {
-    let s = run_file("scenarios/ladder.toml");
+    let sc = Scenario::from_file(root().join("scenarios/ladder.toml")).unwrap_or_else(|e| panic!("{e}"));
+    let ramps: Vec<(String, f64)> = sc.spec.contacts.iter().map(|c| (c.name.get_ref().clone(), c.ramp)).collect();
+    let t0 = std::time::Instant::now();
+    let mut sess = Session::new(sc, SessionOptions { keep_history: true, ..Default::default() }).unwrap();
+    while sess.step().unwrap_or_else(|e| panic!("{e}")) {}
+    let h = sess.history().expect("history").clone();
+    let s = sess.finish().unwrap();
     let report = s.report();
+    eprintln!("scenarios/ladder.toml: {:.1} s of simulated time in {:.1} s\n{report}", s.t_end, t0.elapsed().as_secs_f64());
+
     // Every step of the sequence fired: hands to rung 3, feet to rung 0, hands to rung 4, feet
     // to rung 1, each contact added only once the simulator reported the limb touching.
     assert_eq!(s.steps_fired, s.steps_total, "{report}");
     assert!(s.failure.is_none(), "{report}");
-    for name in ["did not fall", "timeline completed", "joint limits respected", "normal forces ≥ 0", "r_sole at the end", "l_sole at the end"] {
+    for name in [
+        "did not fall",
+        "timeline completed",
+        "joint limits respected",
+        "normal forces ≥ 0",
+        "r_sole at the end",
+        "l_sole at the end",
+        "no unplanned contact",
+    ] {
         let c = check(&s, name);
         assert!(c.passed, "{name}: {}\n{report}", c.detail);
     }
@@ -31,9 +59,72 @@ fn hrp2c_climbs_two_rungs() {
     for (body, fz) in &s.final_contact_fz {
         eprintln!("final {body}: {fz:.1} N");
     }
-    assert!(s.final_contact_fz.len() >= 4, "{report}");
+    for body in ["r_sole", "l_sole", "r_gripper", "l_gripper"] {
+        let fz = s.final_contact_fz.get(body).copied().unwrap_or(0.0);
+        assert!(fz >= 50.0, "{body} carries {fz} N at the end\n{report}");
+    }
+
+    // Force continuity. The jump of a tick is the largest change of a contact's vertical
+    // controller force (a contact absent from the set counts as 0 N, so entering or leaving the
+    // set with a force is a jump).
+    let n = h.t.len();
+    let fz = |c: &Vec<f64>, k: usize| if c[k].is_nan() { 0.0 } else { c[k] };
+    let mut jump = vec![(0.0f64, String::new()); n];
+    for (name, c) in &h.contact_fz {
+        for k in 1..n {
+            let j = (fz(c, k) - fz(c, k - 1)).abs();
+            if j > jump[k].0 {
+                jump[k] = (j, name.clone());
+            }
+        }
+    }
+    // The switch windows, from the force history: a contact enters the set at its addition
+    // (its ramp starts) and leaves it when its removal ramp ends.
+    let margin = 0.1;
+    let mut windows: Vec<(String, f64, f64)> = Vec::new();
+    for (name, c) in &h.contact_fz {
+        let ramp = ramps.iter().find(|(k, _)| k == name).map(|r| r.1).expect("contact in the scenario");
+        for k in 1..n {
+            if c[k - 1].is_nan() && !c[k].is_nan() {
+                windows.push((format!("{name} added at {:.3} s", h.t[k]), h.t[k] - margin, h.t[k] + ramp + margin));
+            }
+            if !c[k - 1].is_nan() && c[k].is_nan() {
+                windows.push((format!("{name} removed, left the set at {:.3} s", h.t[k]), h.t[k] - ramp - margin, h.t[k] + margin));
+            }
+        }
+    }
+    windows.sort_by(|a, b| a.1.total_cmp(&b.1));
+    // The sequence switches 14 times: 2 hand additions, 2 foot removals and 2 additions to
+    // rung 0, 2 hand removals and 2 additions to rung 4, 2 foot removals and 2 additions to rung 1.
+    assert_eq!(windows.len(), 14, "{windows:?}");
+    let strict = 0.01 * WEIGHT;
+    let bound = 0.05 * WEIGHT;
+    let mut worst_switch = (0.0, 0.0, String::new());
+    for (what, a, b) in &windows {
+        let (mut m, mut at, mut on, mut over) = (0.0, 0.0, String::new(), 0);
+        for k in 0..n {
+            if h.t[k] >= *a && h.t[k] <= *b {
+                if jump[k].0 > m {
+                    (m, at, on) = (jump[k].0, h.t[k], jump[k].1.clone());
+                }
+                over += (jump[k].0 > strict) as usize;
+            }
+        }
+        eprintln!("switch {what}: max jump {m:.2} N/tick on {on} at {at:.3} s, {over} ticks over 1 %·m·g");
+        assert!(m <= bound, "{what}: force jump {m:.2} N/tick on {on} at {at:.3} s (> 5 %·m·g = {bound:.2} N)\n{report}");
+        if m > worst_switch.0 {
+            worst_switch = (m, at, on);
+        }
+    }
+    let (k, (m, on)) = jump.iter().enumerate().max_by(|a, b| a.1 .0.total_cmp(&b.1 .0)).unwrap();
+    let over = jump.iter().filter(|j| j.0 > strict).count();
     eprintln!(
-        "known failures: unplanned contact {:.1} N ({:?}), force jump {:.1} N/tick ({:?})",
-        s.max_unplanned_force, s.unplanned_contact, s.max_force_jump, s.force_jump_at
+        "force jumps: at the switches max {:.2} N/tick on {} at {:.3} s; over the run max {m:.2} N/tick on {on} at {:.3} s, {over} ticks over 1 %·m·g",
+        worst_switch.0, worst_switch.2, worst_switch.1, h.t[k]
     );
+    assert!(*m <= bound, "force jump {m:.2} N/tick on {on} at {:.3} s (> 5 %·m·g = {bound:.2} N)\n{report}", h.t[k]);
+    // The scenario's own 1 %·m·g check agrees with this history (same bound, its normal-force
+    // sums against these vertical forces).
+    let c = check(&s, "no contact force jump");
+    eprintln!("known failure: {} {}", if c.passed { "passed" } else { "failed" }, c.detail);
 }
