@@ -300,13 +300,29 @@ HEADER = """# Thesis case study §4.1.2 (digest D3.1.2): a humanoid climbs a lad
 # four limbs constrained, the least-norm solution otherwise spends the cheapest joints (the
 # chest yawed 25° and swung the idle arm into the rungs).
 #
-# The stack runs with the library's defaults: critically damped joint-limit braking and
-# osid-hqp's default tolerances. The climb also passes with the former tolerances
-# (hqp_tol_feas = 1e-10, hqp_tol_mult = 1e-9), checked by hand; with the former narrower
-# ladder (rails at ±0.27 m, hands at ±0.22 m) it passed only with those and ζ = 1/√2.
+# Ladder: rails at ±0.36 m (wider than a person's ladder) so that the hands go at ±0.28 m, a
+# little wider than hrp2c's shoulders (±0.25 m; their inward roll stops at 10°), as the
+# armchair's armrests do. With the hands at ±0.22 m between rails at ±0.27 m the shoulder rolls
+# rested on their limits, the grippers rubbed the rails and the climb needed a tuned path.
 #
-# Known failure, reported by the scenario's own check: some single-tick force jumps exceed
-# 1 %·m·g, most of them on the tick a contact enters or leaves the set.
+# Solver settings: the library's defaults (joint-limit braking critically damped, ζ = 1;
+# osid-hqp's tolerances 1e-12), plus damped least squares on the CoM level (3e-3), the trunk
+# and the posture levels (1e-2); these levels stay infeasible for long stretches with four
+# contacts, and their strict solutions jumped from tick to tick (force spikes up to 240 N/tick).
+# The climb is not a knife-edge path: it also completes, without an unplanned contact, with
+# osid-hqp's former tolerances (hqp_tol_feas = 1e-10, hqp_tol_mult = 1e-9; largest force jump
+# 17.5 N/tick against 17.4 N/tick) and with ζ = 1/√2 (but then the forces jump by 676 N in
+# one tick, at 18.0 s).
+#
+# What holds (crates/scenario/tests/ladder.rs asserts it): all steps fire, no fall, joint
+# limits kept, normal forces ≥ 0, both soles loaded on rung 1 and both grippers on rung 4 at
+# the end, no unplanned contact (no other body touches the ladder with more than 20 N), and no
+# force jump beyond 5 %·m·g per tick around the contact switches or anywhere else.
+# Known failure, reported by the check below (max_force_jump, the tasks issue's 1 %·m·g =
+# 5.69 N per tick): 22 ticks jump by more, by up to 17.4 N: the ticks a contact enters or
+# leaves the set (worst: the left foot landing on rung 1, 48.26 s), a few ticks inside the
+# ramps of the feet's removals and additions, and the left foot's swing to rung 0 (19.2 s),
+# while joints rest on their margin-shrunk limits (elbow, hip roll, grippers).
 """
 
 

@@ -5,7 +5,8 @@
 //! before it moves and added when it lands, without a fall, with normal forces ≥ 0 and without
 //! an unplanned contact (no body other than the declared contacts' touches the ladder with more
 //! than 20 N: the head, arms and shins stay off the rungs and rails). The full timeline (about
-//! 51 s of simulated time) runs, without a log.
+//! 51 s of simulated time) runs, without a log. The same climb, checked by hand, also passes
+//! with osid-hqp's former tolerances (`hqp_tol_feas = 1e-10`, `hqp_tol_mult = 1e-9`).
 //!
 //! Force continuity at the contact switches is asserted at 5 %·m·g per tick (28.4 N), in a
 //! window around each switch (0.1 s before an addition, which holds the limb's touchdown, to
