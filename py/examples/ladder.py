@@ -26,14 +26,19 @@ ROOT = Path(__file__).resolve().parents[2]
 # --- geometry ------------------------------------------------------------------------------------
 PITCH_DEG = 70.0  # ladder angle from the ground
 RAIL_FOOT_X = 0.40  # rails' feet (x, m)
-RAIL_Y = 0.27
+# The rails stand wider than a person's ladder (inner faces at ±0.34 m): hrp2c's shoulders are
+# ±0.25 m apart and their inward roll stops at 10°, so its hands go slightly wider than its
+# shoulders (HAND_Y). With the hands at ±0.22 m between rails at ±0.27 m the shoulder rolls sat
+# on their limits, the grippers rubbed the rails' inner faces and the climb failed with the
+# library's default solver tolerances and joint-limit damping.
+RAIL_Y = 0.36
 RISE = 0.22  # vertical rung spacing (hrp2c's hip height is 0.78 of a person's: 0.28 m → 0.22 m)
 N_RUNGS = 5
-TREAD = (0.10, 0.50, 0.03)  # depth, width, thickness of a flat rung
+TREAD = (0.10, 0.68, 0.03)  # depth, width, thickness of a flat rung
 STANCE_X = 0.26  # ankle x when standing in front of the ladder
 FOOT_BACK = 0.09  # a foot's sole centre lands this far behind the tread's centre
-FOOT_Y = 0.075
-HAND_Y = 0.22
+FOOT_Y = 0.09  # hip roll adduction stops at 20°: feet a little wider than the hips (±0.06 m)
+HAND_Y = 0.28
 SOLE = (0.24, 0.136)
 MASS = 58.0  # hrp2c (robots/hrp2c/README.md)
 PI = math.pi
@@ -179,8 +184,7 @@ def scenario() -> Dict[str, Any]:
     tasks = [
         {"name": "torque_limits", "type": "torque_limits", "level": 0},
         {"name": "joint_limits", "type": "joint_position_limits", "level": 0, "margin": 0.01, "preview": 0.2,
-         # (3.58) as written (ζ = 1/√2), with which this climb was tuned; see HEADER.
-         "damping_ratio": 0.7071067811865476},
+},
         {"name": "velocity_limits", "type": "joint_velocity_limits", "level": 1},
         {"name": "com", "type": "com", "level": 3, "kp": 20.0},
         {"name": "upper_body", "type": "posture", "level": 3, "mask": ["CHEST_*", "HEAD_*"], "kp": 10.0},
@@ -206,7 +210,10 @@ def scenario() -> Dict[str, Any]:
     step(tl, "right", 0, "right_foot", [c0, 0.0, 0.83],
          [((STANCE_X - 0.005, rung_top(0) + 0.03), rear_edge(1) - 0.10, 1.2),
           ((rung_x(0) - FOOT_BACK - 0.005, rung_top(0) + 0.05), rear_edge(1) - 0.07, 1.0)])
-    step(tl, "left", 0, "left_foot", [rung_x(0) - 0.06, -0.03, 0.82],
+    # The CoM stays 8 cm behind rung 0's centre while the left foot leaves the ground: at 6 cm
+    # the right knee task held the knee back, the CoM task pitched the trunk forward instead and
+    # the head struck rung 4's rear edge (up to 1 kN).
+    step(tl, "left", 0, "left_foot", [rung_x(0) - 0.08, -0.03, 0.82],
          [((STANCE_X - 0.005, rung_top(0) + 0.03), rear_edge(1) - 0.10, 1.2),
           ((rung_x(0) - FOOT_BACK - 0.005, rung_top(0) + 0.05), rear_edge(1) - 0.07, 1.0)])
     h = 4
@@ -250,7 +257,12 @@ def scenario() -> Dict[str, Any]:
         "initial": {"base_position": [STANCE_X, 0.0, 0.705],
                     "joints": {"RLEG_JOINT2": -0.2, "RLEG_JOINT3": 0.4, "RLEG_JOINT4": -0.2, "LLEG_JOINT2": -0.2,
                                "LLEG_JOINT3": 0.4, "LLEG_JOINT4": -0.2, "RARM_JOINT3": -0.2, "LARM_JOINT3": -0.2}},
-        "controller": {"formulation": "reduced", "hqp_tol_feas": 1e-10, "hqp_tol_mult": 1e-9},
+        # Damped least squares on the CoM (d = 3e-3), trunk and posture (1e-2) levels: with four
+        # limbs constrained these levels are infeasible for long stretches and their strict
+        # solutions jumped between ticks (single-tick force spikes of up to 240 N/tick). With
+        # 1e-2 on the CoM level too, the ticks where a contact enters or leaves the set jumped
+        # instead (up to 38 N/tick); without damping on it, the spikes came back (63 N/tick).
+        "controller": {"formulation": "reduced", "level_damping": {"3": 0.003, "4": 0.01, "5": 0.01}},
         "sim": {"backend": "native", "mode": "torque"},
         "contacts": contacts,
         "tasks": tasks,
@@ -288,14 +300,29 @@ HEADER = """# Thesis case study §4.1.2 (digest D3.1.2): a humanoid climbs a lad
 # four limbs constrained, the least-norm solution otherwise spends the cheapest joints (the
 # chest yawed 25° and swung the idle arm into the rungs).
 #
-# The joint position limits use (3.58) as written (damping_ratio = 1/√2), with which this climb
-# was tuned. With the library's critically damped default the run (chaotic with four contacts)
-# takes another path and times out at step 40 of 58, with the CoM level infeasible.
+# Ladder: rails at ±0.36 m (wider than a person's ladder) so that the hands go at ±0.28 m, a
+# little wider than hrp2c's shoulders (±0.25 m; their inward roll stops at 10°), as the
+# armchair's armrests do. With the hands at ±0.22 m between rails at ±0.27 m the shoulder rolls
+# rested on their limits, the grippers rubbed the rails and the climb needed a tuned path.
 #
-# For the same reason the controller keeps osid-hqp's former tolerances (hqp_tol_feas = 1e-10,
-# hqp_tol_mult = 1e-9; the defaults are now 1e-12, which fixed a wrong-sign multiplier and a
-# warm-start bound drift elsewhere): with the defaults the climb diverges at 45–47 s, while the
-# feet move to rung 1. The climb is open in issue 7: it passes on a tuned path only.
+# Solver settings: the library's defaults (joint-limit braking critically damped, ζ = 1;
+# osid-hqp's tolerances 1e-12), plus damped least squares on the CoM level (3e-3), the trunk
+# and the posture levels (1e-2); these levels stay infeasible for long stretches with four
+# contacts, and their strict solutions jumped from tick to tick (force spikes up to 240 N/tick).
+# The climb is not a knife-edge path: it also completes, without an unplanned contact, with
+# osid-hqp's former tolerances (hqp_tol_feas = 1e-10, hqp_tol_mult = 1e-9; largest force jump
+# 17.5 N/tick against 17.4 N/tick) and with ζ = 1/√2 (but then the forces jump by 676 N in
+# one tick, at 18.0 s).
+#
+# What holds (crates/scenario/tests/ladder.rs asserts it): all steps fire, no fall, joint
+# limits kept, normal forces ≥ 0, both soles loaded on rung 1 and both grippers on rung 4 at
+# the end, no unplanned contact (no other body touches the ladder with more than 20 N), and no
+# force jump beyond 5 %·m·g per tick around the contact switches or anywhere else.
+# Known failure, reported by the check below (max_force_jump, the tasks issue's 1 %·m·g =
+# 5.69 N per tick): 22 ticks jump by more, by up to 17.4 N: the ticks a contact enters or
+# leaves the set (worst: the left foot landing on rung 1, 48.26 s), a few ticks inside the
+# ramps of the feet's removals and additions, and the left foot's swing to rung 0 (19.2 s),
+# while joints rest on their margin-shrunk limits (elbow, hip roll, grippers).
 """
 
 
