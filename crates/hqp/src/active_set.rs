@@ -215,6 +215,10 @@ pub struct ActiveSetSolver {
     ax: Vec<f64>,
     rate: Vec<f64>,
     anorm: Vec<f64>,
+    /// support of each row (one past its last nonzero): dots with it stop there
+    rsup: Vec<usize>,
+    /// support of `dx` (rows of `Z` beyond the active dimension are zero)
+    dxs: usize,
     target: Vec<f64>,
     prev_side: Vec<u8>,
     prev_x: Vec<f64>,
@@ -255,6 +259,8 @@ impl ActiveSetSolver {
             ax: Vec::new(),
             rate: Vec::new(),
             anorm: Vec::new(),
+            rsup: Vec::new(),
+            dxs: 0,
             target: Vec::new(),
             prev_side: Vec::new(),
             prev_x: Vec::new(),
@@ -309,6 +315,7 @@ impl ActiveSetSolver {
         self.ax = vec![0.0; nr];
         self.rate = vec![0.0; nr];
         self.anorm = vec![0.0; nr];
+        self.rsup = vec![0; nr];
         self.target = vec![0.0; nr];
         self.prev_side = vec![NO_SIDE; nr];
         self.prev_x = vec![0.0; n];
@@ -440,7 +447,9 @@ impl ActiveSetSolver {
         for k in 0..p {
             let l = &h.levels[k];
             for i in 0..l.m {
-                self.anorm[self.off[k] + i] = norm(l.row(i));
+                let a = l.row(i);
+                self.anorm[self.off[k] + i] = norm(a);
+                self.rsup[self.off[k] + i] = kernels::support(a);
             }
         }
         // starting point
@@ -524,7 +533,8 @@ impl ActiveSetSolver {
                     let l = &h.levels[k];
                     let o = self.off[k];
                     for i in 0..l.m {
-                        self.ax[o + i] = kernels::dot(l.row(i), &self.sol.x);
+                        let s = self.rsup[o + i];
+                        self.ax[o + i] = kernels::dot(&l.row(i)[..s], &self.sol.x[..s]);
                     }
                 }
             }
@@ -602,7 +612,10 @@ impl ActiveSetSolver {
                             // stage.
                             self.rate[o + i] = match self.st[o + i] {
                                 St::Free | St::Pending | St::FrozenC | St::Hard(_) => 0.0,
-                                _ => kernels::dot(l.row(i), &self.dx),
+                                _ => {
+                                    let s = self.rsup[o + i].min(self.dxs);
+                                    kernels::dot(&l.row(i)[..s], &self.dx[..s])
+                                }
                             };
                         }
                     }
@@ -779,7 +792,8 @@ impl ActiveSetSolver {
                         self.st[gr] = St::Inactive;
                         if gr >= nb {
                             let k = self.level_of(gr).unwrap();
-                            self.ax[gr] = kernels::dot(h.levels[k].row(gr - self.off[k]), &self.sol.x);
+                            let s = self.rsup[gr];
+                            self.ax[gr] = kernels::dot(&h.levels[k].row(gr - self.off[k])[..s], &self.sol.x[..s]);
                         }
                         continue;
                     }
@@ -895,6 +909,7 @@ impl ActiveSetSolver {
             self.resid[c] = b - self.ax[gr];
         }
         self.dx.iter_mut().for_each(|v| *v = 0.0);
+        self.dxs = 0;
         if nz == 0 || (m == 0 && damping == 0.0) {
             return;
         }
@@ -910,15 +925,18 @@ impl ActiveSetSolver {
         self.u[..r].copy_from_slice(&self.y[..r]);
         if damping > 0.0 {
             self.u[r..nz].copy_from_slice(&self.e[r..nz]);
-            self.z_times_u(nz);
+            self.z_times_u(nz, n);
         } else {
-            self.z_times_u(r);
+            // Z_W lies in the active block of Q: Δx is zero from qs on
+            self.z_times_u(r, self.cqr.qs);
         }
     }
 
-    fn z_times_u(&mut self, nz: usize) {
+    /// `Δx = Z[:, :k] u` on the rows `[0, rows)` (the others zero), `dxs = rows`.
+    fn z_times_u(&mut self, k: usize, rows: usize) {
         let n = self.n;
-        kernels::gemv_n(self.cqr.z(), n, &self.u[..nz], &mut self.dx[..n]);
+        kernels::gemv_n(self.cqr.z(), n, &self.u[..k], &mut self.dx[..rows]);
+        self.dxs = rows;
     }
 
     /// Step of the regularization stage: `min ‖S(x + Z z − x_ref)‖²`.
@@ -927,6 +945,7 @@ impl ActiveSetSolver {
         let n = self.n;
         let nz = self.cqr.nz();
         self.dx.iter_mut().for_each(|v| *v = 0.0);
+        self.dxs = 0;
         if nz == 0 {
             return;
         }
@@ -956,7 +975,7 @@ impl ActiveSetSolver {
                 self.u[..nz].iter_mut().for_each(|v| *v = 0.0);
             }
         }
-        self.z_times_u(nz);
+        self.z_times_u(nz, n);
     }
 
     /// Freezes level `stage` at its optimum (slacks become fixed).
@@ -971,8 +990,9 @@ impl ActiveSetSolver {
         // With dependent rows (rank < m) rows are added one by one, frozen ones first.
         let nls = (0..l.m).filter(|&i| matches!(self.st[self.off[stage] + i], St::Ls(_))).count();
         debug_assert!(!self.cqr.wvalid || self.cqr.wm == nls);
-        if self.cqr.wvalid && self.cqr.wm == nls && nls > 0 && self.cqr.wr == nls {
+        if self.cqr.wvalid && self.cqr.wm == nls && nls > 0 {
             let m = nls;
+            let r = self.cqr.wr;
             for c in 0..m {
                 let gr = self.cqr.wid[c];
                 let i = gr - self.off[stage];
@@ -985,22 +1005,36 @@ impl ActiveSetSolver {
                 let t = tol_feas * (finite_abs(lo).max(finite_abs(hi)) + self.anorm[gr] * xn);
                 self.wfrozen[c] = sd == BoundSide::Equal || w.abs() > t;
             }
-            for c in 0..m {
-                let gr = self.cqr.wid[c];
-                let sd = match self.st[gr] {
-                    St::Ls(sd) => sd,
-                    _ => unreachable!(),
-                };
-                self.side_frozen[gr] = side_code(sd);
-                if self.wfrozen[c] {
-                    self.target[gr] = self.ax[gr];
-                    self.st[gr] = St::FrozenC;
-                } else {
-                    self.st[gr] = St::Hard(sd);
+            // Rank-deficient level (dependent working rows, `Z_F` component ≤ tol·‖a‖):
+            // the pivots span the level's rows within the rank tolerance, so they enter
+            // `C` at once as well and the dependent rows are kept by the ratio test, as
+            // the one-by-one path below would do — unless that path could choose
+            // differently: a frozen dependent row while an inequality pivot exists (the
+            // one-by-one path adds the frozen rows first, and frozen rows never leave `C`),
+            // or a frozen dependent row that the warm-start swap could put into `C`.
+            let frozen_dep = (r..m).any(|c| self.wfrozen[c]);
+            let fast = r == m
+                || !frozen_dep
+                || (!(0..r).any(|c| !self.wfrozen[c])
+                    && !(self.warm_now && self.cqr.rows.iter().any(|&g| matches!(self.st[g], St::Hard(_)) && self.prev_side[g] == NO_SIDE)));
+            if fast {
+                for c in 0..m {
+                    let gr = self.cqr.wid[c];
+                    let sd = match self.st[gr] {
+                        St::Ls(sd) => sd,
+                        _ => unreachable!(),
+                    };
+                    self.side_frozen[gr] = side_code(sd);
+                    if self.wfrozen[c] {
+                        self.target[gr] = self.ax[gr];
+                        self.st[gr] = if c < r { St::FrozenC } else { St::FrozenDep };
+                    } else {
+                        self.st[gr] = if c < r { St::Hard(sd) } else { St::Inactive };
+                    }
                 }
+                self.cqr.absorb_working();
+                return;
             }
-            self.cqr.absorb_working();
-            return;
         }
         // rank-deficient level: its rows enter C one by one; `P = Qᵀ A_Wᵀ` is kept
         // current by each entry (plain mode), so no row needs a new `Qᵀ a`
@@ -1102,7 +1136,8 @@ impl ActiveSetSolver {
                 self.sol.x[r]
             } else {
                 let k = self.level_of(r).unwrap();
-                kernels::dot(h.levels[k].row(r - self.off[k]), &self.sol.x)
+                let s = self.rsup[r];
+                kernels::dot(&h.levels[k].row(r - self.off[k])[..s], &self.sol.x[..s])
             };
             true
         } else {
@@ -1140,7 +1175,8 @@ impl ActiveSetSolver {
             self.sol.active[k].clear();
             for i in 0..l.m {
                 let gr = self.off[k] + i;
-                let v = dot(l.row(i), x);
+                let s = self.rsup[gr];
+                let v = dot(&l.row(i)[..s], &x[..s]);
                 let w = row_slack(v, l.lo[i], l.hi[i]);
                 self.sol.slacks[k][i] = w;
                 s2 += w * w;

@@ -53,6 +53,11 @@ pub(crate) struct ConstraintQr {
     /// `n × n` column-major, upper triangular in the leading `rc × rc` block.
     pub r: Vec<f64>,
     pub rc: usize,
+    /// Active dimension `s`: `Q = diag(Q₁₁, I)` with `Q₁₁` of size `s × s` (every row
+    /// that entered `C` or `P` so far is zero beyond its first `s` entries, the rows of
+    /// `P` from `s` on are zero). Only that block is transformed; it grows when a row
+    /// with a later nonzero arrives (column block structure of the levels).
+    pub qs: usize,
     /// Global row id of each column of `Cᵀ`.
     pub rows: Vec<usize>,
     work: Vec<f64>,
@@ -97,6 +102,7 @@ impl ConstraintQr {
             q: vec![0.0; n * n],
             r: vec![0.0; n * n],
             rc: 0,
+            qs: n,
             rows: Vec::with_capacity(n),
             work: vec![0.0; n],
             work2: vec![0.0; n],
@@ -125,10 +131,14 @@ impl ConstraintQr {
 
     pub fn reset(&mut self) {
         let n = self.n;
-        self.q.iter_mut().for_each(|v| *v = 0.0);
-        for i in 0..n {
-            self.q[i * n + i] = 1.0;
+        // only the leading `qs × qs` block differs from the identity
+        let qs = self.qs;
+        for j in 0..qs {
+            let col = &mut self.q[j * n..j * n + qs];
+            col.iter_mut().for_each(|v| *v = 0.0);
+            col[j] = 1.0;
         }
+        self.qs = 0;
         self.rc = 0;
         self.rows.clear();
         self.w_clear();
@@ -158,10 +168,23 @@ impl ConstraintQr {
         &self.q[j * self.n..(j + 1) * self.n]
     }
 
-    /// `work = Qᵀ a` (a unit vector `e_i` is read off row `i` of `Q`).
+    /// Grows the active dimension to at least `s` (the new rows and columns of `Q`
+    /// already are the identity's, the new rows of `P` zero).
+    #[inline]
+    pub fn grow(&mut self, s: usize) {
+        if s > self.qs {
+            self.qs = s.min(self.n);
+        }
+    }
+
+    /// `work = Qᵀ a` (a unit vector `e_i` is read off row `i` of `Q`); only the active
+    /// block is multiplied (after growing it to `a`'s support).
     fn qt_into_work(&mut self, a: &[f64]) {
         let n = self.n;
-        kernels::gemv_t(&self.q, n, n, a, &mut self.work);
+        self.grow(kernels::support(a));
+        let qs = self.qs;
+        kernels::gemv_t(&self.q, n, qs, &a[..qs], &mut self.work[..qs]);
+        self.work[qs..n].iter_mut().for_each(|t| *t = 0.0);
     }
 
     /// Householder reflector `H` with `H x = β e₀` for `x = work[f..n]` (`‖x‖ = xn`):
@@ -170,7 +193,11 @@ impl ConstraintQr {
     /// returns `β`.
     fn reflect_tail(&mut self, f: usize, xn: f64) -> f64 {
         let n = self.n;
-        let len = n - f;
+        // `work` is zero from `qs` on: the reflector acts on Z columns `[f, qs)`, whose
+        // rows from `qs` on are zero
+        self.grow(f + 1);
+        let qs = self.qs;
+        let len = qs - f;
         let x0 = self.work[f];
         if len == 1 {
             return x0;
@@ -185,18 +212,18 @@ impl ConstraintQr {
             v[l] = self.work[f + l] * inv;
         }
         for c in self.wr..self.wm {
-            let col = &mut self.wp[c * n + f..(c + 1) * n];
+            let col = &mut self.wp[c * n + f..c * n + qs];
             let s = tau * kernels::dot(v, col);
             kernels::axpy(-s, v, col);
         }
         let qtail = &mut self.q[f * n..];
-        kernels::gemv_n(qtail, n, v, &mut self.work3[..n]);
+        kernels::gemv_n(qtail, n, v, &mut self.work3[..qs]);
         for t in v.iter_mut() {
             *t *= tau;
         }
-        kernels::rank1(qtail, n, v, &self.work3[..n]);
+        kernels::rank1(qtail, n, v, &self.work3[..qs]);
         self.work[f] = beta;
-        self.work[f + 1..n].iter_mut().for_each(|t| *t = 0.0);
+        self.work[f + 1..qs].iter_mut().for_each(|t| *t = 0.0);
         beta
     }
 
@@ -222,6 +249,8 @@ impl ConstraintQr {
     /// `(u, v) ← (c u + s v, −s u + c v)`.
     fn rot_pair(&mut self, i: usize, c: f64, s: f64, c0: usize, with_work: bool) {
         let n = self.n;
+        self.grow(i + 2);
+        let qs = self.qs;
         for col in c0..self.wm {
             let a = self.wp[col * n + i];
             let b = self.wp[col * n + i + 1];
@@ -235,7 +264,7 @@ impl ConstraintQr {
             self.work[i + 1] = -s * a + c * b;
         }
         let (qa, qb) = self.q.split_at_mut((i + 1) * n);
-        kernels::rot(c, s, &mut qa[i * n..], &mut qb[..n]);
+        kernels::rot(c, s, &mut qa[i * n..i * n + qs], &mut qb[..qs]);
     }
 
     /// Appends constraint row `a` (norm `anorm`) if its component in `Z` exceeds
@@ -266,9 +295,12 @@ impl ConstraintQr {
         if self.rc >= n {
             return false;
         }
-        for j in 0..n {
+        self.grow(i + 1);
+        let qs = self.qs;
+        for j in 0..qs {
             self.work[j] = self.q[j * n + i];
         }
+        self.work[qs..n].iter_mut().for_each(|t| *t = 0.0);
         self.add_from_work(1.0, tol, id)
     }
 
@@ -378,14 +410,15 @@ impl ConstraintQr {
         self.retriangulate(c, self.wr.min((n - rc).saturating_sub(1)));
     }
 
-    /// The working rows enter `C` at once (full rank, `wr == wm`): `Z_W` already spans
-    /// their part of `Z`, so `Q` is unchanged and the new columns of `R` are `P`'s
-    /// (`[Q₁ᵀ a; R_W[:, j]]`). Returns the row ids in the order they entered.
+    /// The pivot working rows enter `C` at once: `Z_W` already spans their part of
+    /// `Z`, so `Q` is unchanged and the new columns of `R` are `P`'s
+    /// (`[Q₁ᵀ a; R_W[:, j]]`), in pivot order. The dependent working rows (if any) are
+    /// forgotten (their `Z_F` component is within the rank tolerance).
     pub fn absorb_working(&mut self) {
         let n = self.n;
         let rc = self.rc;
         let m = self.wr;
-        debug_assert!(self.wvalid && self.wr == self.wm);
+        debug_assert!(self.wvalid && !self.wplain);
         for j in 0..m {
             let rcol = &mut self.r[(rc + j) * n..(rc + j + 1) * n];
             rcol[..rc + j + 1].copy_from_slice(&self.wp[j * n..j * n + rc + j + 1]);
@@ -415,12 +448,25 @@ impl ConstraintQr {
         if m == 0 {
             return;
         }
-        kernels::gemm_tn(&self.q, n, n, rows, n, idx, n, &mut self.wp, n);
+        // only the active block of Q (grown to the rows' support) is multiplied; the
+        // rows of P from qs on are zero
+        let sup = idx.iter().map(|&i| kernels::support(&rows[i * n..(i + 1) * n])).max().unwrap_or(0);
+        self.grow(sup);
+        let qs = self.qs;
+        kernels::gemm_tn(&self.q, n, qs, rows, n, idx, qs, &mut self.wp, n);
+        for c in 0..m {
+            self.wp[c * n + qs..(c + 1) * n].iter_mut().for_each(|t| *t = 0.0);
+        }
+        if nz == 0 {
+            return;
+        }
+        // the level's QR only needs the Z rows [rc, qs) of P (the others are zero)
+        let nz = qs.saturating_sub(rc);
         if nz == 0 {
             return;
         }
         for c in 0..m {
-            cod.mt[c * nz..(c + 1) * nz].copy_from_slice(&self.wp[c * n + rc..(c + 1) * n]);
+            cod.mt[c * nz..(c + 1) * nz].copy_from_slice(&self.wp[c * n + rc..c * n + qs]);
             cod.rnorm[c] = self.wnorm[c];
         }
         cod.factor(nz, m, self.wtol);
@@ -437,7 +483,8 @@ impl ConstraintQr {
                 dst[rc..rc + j + 1].copy_from_slice(&cod.mt[j * nz..j * nz + j + 1]);
                 dst[rc + j + 1..].iter_mut().for_each(|t| *t = 0.0);
             } else {
-                dst[rc..].copy_from_slice(&cod.mt[j * nz..(j + 1) * nz]);
+                dst[rc..qs].copy_from_slice(&cod.mt[j * nz..(j + 1) * nz]);
+                dst[qs..].iter_mut().for_each(|t| *t = 0.0);
             }
         }
         // ids and norms follow the permutation
@@ -451,12 +498,14 @@ impl ConstraintQr {
         self.wr = k;
     }
 
-    /// `Z ← Z H₀⋯H_{k−1}` with the first `k` reflectors of `cod` (factored for the current `Z`).
+    /// `Z ← Z H₀⋯H_{k−1}` with the first `k` reflectors of `cod` (factored for the
+    /// current `Z`'s active block: columns `[rc, qs)`, rows `[0, qs)`).
     fn apply_reflectors(&mut self, cod: &LevelCod, m: usize) {
         let n = self.n;
         let rc = self.rc;
-        let nz = n - rc;
-        if m >= 3 && n >= WY_MIN_N {
+        let qs = self.qs;
+        let nz = qs - rc;
+        if m >= 3 && qs >= WY_MIN_N {
             // compact WY: H₀⋯H_{m−1} = I − Y T Yᵀ;  Z ← Z − (Z Y) T Yᵀ  (faer matmuls)
             let y = &mut self.ybuf[..nz * m];
             for j in 0..m {
@@ -483,15 +532,16 @@ impl ConstraintQr {
                 }
                 t[j * m + j] = tau;
             }
-            let z = MatRef::from_column_major_slice(&self.q[rc * n..], n, nz);
+            let zlen = (nz - 1) * n + qs;
+            let z = MatRef::from_column_major_slice_with_stride(&self.q[rc * n..rc * n + zlen], qs, nz, n);
             let ym = MatRef::from_column_major_slice(&self.ybuf[..nz * m], nz, m);
-            let w = MatMut::from_column_major_slice_mut(&mut self.wbuf[..n * m], n, m);
+            let w = MatMut::from_column_major_slice_mut(&mut self.wbuf[..qs * m], qs, m);
             matmul(w, Accum::Replace, z, ym, 1.0, Par::Seq);
-            let w2 = MatMut::from_column_major_slice_mut(&mut self.wbuf2[..n * m], n, m);
+            let w2 = MatMut::from_column_major_slice_mut(&mut self.wbuf2[..qs * m], qs, m);
             let tm = MatRef::from_column_major_slice(&self.tbuf[..m * m], m, m);
-            matmul(w2, Accum::Replace, MatRef::from_column_major_slice(&self.wbuf[..n * m], n, m), tm, 1.0, Par::Seq);
-            let z = MatMut::from_column_major_slice_mut(&mut self.q[rc * n..], n, nz);
-            matmul(z, Accum::Add, MatRef::from_column_major_slice(&self.wbuf2[..n * m], n, m), ym.transpose(), -1.0, Par::Seq);
+            matmul(w2, Accum::Replace, MatRef::from_column_major_slice(&self.wbuf[..qs * m], qs, m), tm, 1.0, Par::Seq);
+            let z = MatMut::from_column_major_slice_with_stride_mut(&mut self.q[rc * n..rc * n + zlen], qs, nz, n);
+            matmul(z, Accum::Add, MatRef::from_column_major_slice(&self.wbuf2[..qs * m], qs, m), ym.transpose(), -1.0, Par::Seq);
         } else {
             for j in 0..m {
                 // reflector j acts on Z columns j..nz
@@ -501,11 +551,11 @@ impl ConstraintQr {
                 v[0] = 1.0;
                 v[1..].copy_from_slice(&cod.mt[j * nz + j + 1..(j + 1) * nz]);
                 let zt = &mut self.q[(rc + j) * n..];
-                kernels::gemv_n(zt, n, v, &mut self.work3[..n]);
+                kernels::gemv_n(zt, n, v, &mut self.work3[..qs]);
                 for t in v.iter_mut() {
                     *t *= tau;
                 }
-                kernels::rank1(zt, n, v, &self.work3[..n]);
+                kernels::rank1(zt, n, v, &self.work3[..qs]);
             }
         }
     }
@@ -678,7 +728,8 @@ impl ConstraintQr {
     pub fn multipliers(&self, g: &[f64], mu: &mut [f64]) {
         let n = self.n;
         let rc = self.rc;
-        kernels::gemv_t(&self.q, n, rc, g, mu);
+        // the columns of Q₁ are zero from qs on
+        kernels::gemv_t(&self.q, n, rc, &g[..self.qs], mu);
         self.back_substitute(mu);
     }
 
@@ -1008,9 +1059,20 @@ mod tests {
         (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
     }
 
+    thread_local! {
+        /// When set, random rows are zero beyond a random support (column block
+        /// structure: exercises the active dimension `qs`).
+        static SPARSE_COLS: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+    }
+
     fn rand_row(rng: &mut ChaCha8Rng, n: usize) -> Vec<f64> {
         let s = 10f64.powf(rng.random_range(-1.0..1.0));
-        (0..n).map(|_| s * gauss(rng)).collect()
+        let mut a: Vec<f64> = (0..n).map(|_| s * gauss(rng)).collect();
+        if SPARSE_COLS.with(|c| c.get()) && rng.random_bool(0.8) {
+            let sup = rng.random_range(1..=n);
+            a[sup..].iter_mut().for_each(|v| *v = 0.0);
+        }
+        a
     }
 
     /// A row that is an exact combination of the given rows (or a random row when none).
@@ -1118,6 +1180,18 @@ mod tests {
                 let v = dot_s(cqr.qcol(a), cqr.qcol(b)) - if a == b { 1.0 } else { 0.0 };
                 st.max_q_err = st.max_q_err.max(v.abs());
             }
+        }
+        // Q = diag(Q₁₁, I) beyond the active dimension, P zero there
+        let qs = cqr.qs;
+        for j in 0..n {
+            for i in 0..n {
+                if i >= qs || j >= qs {
+                    assert_eq!(cqr.q[j * n + i], if i == j { 1.0 } else { 0.0 }, "Q outside its active block (qs = {qs})");
+                }
+            }
+        }
+        for c in 0..cqr.wm {
+            assert!(cqr.wp[c * n + qs..(c + 1) * n].iter().all(|v| *v == 0.0), "P nonzero beyond qs");
         }
         // Cᵀ = Q₁ R
         assert_eq!(crow.len(), rc);
@@ -1230,7 +1304,9 @@ mod tests {
     fn updated_level_decomposition_matches_recompute() {
         let mut st = Stats { updates: 0, fallbacks: 0, checks: 0, max_step_err: 0.0, max_p_err: 0.0, max_q_err: 0.0 };
         let mut ops = 0usize;
-        for seed in 0..300u64 {
+        // seeds from 300 on: rows zero beyond a random support (active dimension)
+        for seed in 0..450u64 {
+            SPARSE_COLS.with(|c| c.set(seed >= 300));
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             let n = rng.random_range(3..=16);
             let mmax = rng.random_range(1..=n.min(9) + 2);

@@ -456,3 +456,9 @@ pub(crate) fn norm(a: &[f64]) -> f64 {
         crate::compare::norm(a)
     }
 }
+
+/// Support of `a`: one past its last nonzero entry (0 for a zero vector).
+#[inline]
+pub(crate) fn support(a: &[f64]) -> usize {
+    a.iter().rposition(|&v| v != 0.0).map_or(0, |i| i + 1)
+}

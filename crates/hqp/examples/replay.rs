@@ -1,0 +1,130 @@
+//! Replays a recorded sequence of hierarchies (e.g. the TALOS controller's, one per tick)
+//! through one warm-started solver, as the controller does.
+//!
+//! `cargo run --release -p osid-hqp --example replay -- SEQ.bin [ticks] [out.bin|-] [ref.bin]`
+//!
+//! File format (little endian), one record per tick: `n: u64, p: u64`, then per level
+//! `m: u64, damping: f64, A (m × n, row-major f64), lo (m f64), hi (m f64)`.
+//! `out.bin` receives each tick's `x` and slack norms; with `ref.bin` (an earlier
+//! `out.bin`) the largest differences are printed. For instruction counts:
+//! `valgrind --tool=callgrind --toggle-collect='*ActiveSetSolver*solve*' target/release/examples/replay SEQ.bin 400`.
+use osid_hqp::{ActiveSetSolver, Hierarchy, Options, Status};
+use std::io::{Read, Write};
+use std::time::Instant;
+
+fn u64_at(b: &[u8], p: &mut usize) -> u64 {
+    let v = u64::from_le_bytes(b[*p..*p + 8].try_into().unwrap());
+    *p += 8;
+    v
+}
+fn f64_at(b: &[u8], p: &mut usize) -> f64 {
+    f64::from_bits(u64_at(b, p))
+}
+
+fn read_one(b: &[u8], p: &mut usize) -> Hierarchy {
+    let n = u64_at(b, p) as usize;
+    let nl = u64_at(b, p) as usize;
+    let mut h = Hierarchy::new(n);
+    for k in 0..nl {
+        let m = u64_at(b, p) as usize;
+        let d = f64_at(b, p);
+        let a: Vec<f64> = (0..m * n).map(|_| f64_at(b, p)).collect();
+        let lo: Vec<f64> = (0..m).map(|_| f64_at(b, p)).collect();
+        let hi: Vec<f64> = (0..m).map(|_| f64_at(b, p)).collect();
+        h.push_level_row_major(m, &a, &lo, &hi, &format!("level {k}")).unwrap();
+        if d > 0.0 {
+            h.set_damping(k, d).unwrap();
+        }
+    }
+    h
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let path = args.get(1).expect("usage: replay SEQ.bin [ticks] [out.bin|-] [ref.bin]");
+    let ticks: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(usize::MAX);
+    let mut bytes = Vec::new();
+    std::fs::File::open(path).unwrap().read_to_end(&mut bytes).unwrap();
+    let mut p = 0;
+    let mut hs = Vec::new();
+    while p < bytes.len() && hs.len() < ticks {
+        hs.push(read_one(&bytes, &mut p));
+    }
+    let h0 = &hs[0];
+    let n = h0.n();
+    eprint!("{} hierarchies, n = {n}, levels:", hs.len());
+    for l in h0.levels() {
+        // columns touched by the level
+        let mut used = vec![false; n];
+        let mut ineq = 0;
+        for i in 0..l.rows() {
+            for (j, v) in l.row(i).iter().enumerate() {
+                if *v != 0.0 {
+                    used[j] = true;
+                }
+            }
+            if l.lo()[i] != l.hi()[i] {
+                ineq += 1;
+            }
+        }
+        let last = used.iter().rposition(|&u| u).map(|v| v + 1).unwrap_or(0);
+        eprint!(" [{} rows, {} ineq, {} cols used, last {}, damping {:.1e}]", l.rows(), ineq, used.iter().filter(|&&u| u).count(), last, l.damping());
+    }
+    eprintln!();
+    let mut s = ActiveSetSolver::new(h0, Options::default());
+    let mut out: Vec<u8> = Vec::new();
+    let mut t = Vec::with_capacity(hs.len());
+    let mut its = 0usize;
+    let mut per = vec![0usize; h0.num_levels() + 1];
+    let mut not_opt = 0;
+    for h in &hs {
+        let t0 = Instant::now();
+        let so = s.solve(h).unwrap();
+        t.push(t0.elapsed().as_secs_f64() * 1e6);
+        its += so.iterations;
+        if so.status != Status::Optimal {
+            not_opt += 1;
+        }
+        for (a, b) in per.iter_mut().zip(&so.level_iterations) {
+            *a += b;
+        }
+        for v in so.x.iter().chain(so.slack_norms.iter()) {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    t.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    let k = hs.len() as f64;
+    println!(
+        "solve median {:.1} us (p10 {:.1}), mean iterations {:.2}, per stage {:?}, not optimal {not_opt}",
+        t[t.len() / 2],
+        t[t.len() / 10],
+        its as f64 / k,
+        per.iter().map(|v| format!("{:.2}", *v as f64 / k)).collect::<Vec<_>>()
+    );
+    if let Some(o) = args.get(3).filter(|s| s.as_str() != "-") {
+        std::fs::File::create(o).unwrap().write_all(&out).unwrap();
+    }
+    if let Some(r) = args.get(4) {
+        let mut rb = Vec::new();
+        std::fs::File::open(r).unwrap().read_to_end(&mut rb).unwrap();
+        let per_tick = n + h0.num_levels();
+        let (mut dx, mut ds) = (0.0f64, 0.0f64);
+        let mut worst = 0;
+        for tk in 0..hs.len().min(rb.len() / 8 / per_tick) {
+            let get = |b: &[u8], i: usize| f64::from_le_bytes(b[(tk * per_tick + i) * 8..(tk * per_tick + i + 1) * 8].try_into().unwrap());
+            let xn: f64 = (0..n).map(|i| get(&rb, i).powi(2)).sum::<f64>().sqrt().max(1.0);
+            for i in 0..n {
+                let d = (get(&out, i) - get(&rb, i)).abs() / xn;
+                if d > dx {
+                    dx = d;
+                    worst = tk;
+                }
+            }
+            for i in n..per_tick {
+                let a = get(&rb, i);
+                ds = ds.max((get(&out, i) - a).abs() / a.abs().max(1.0));
+            }
+        }
+        println!("vs reference: max |Δx|/‖x‖ {dx:.2e} (tick {worst}), max slack-norm difference (relative) {ds:.2e}");
+    }
+}
