@@ -219,6 +219,11 @@ pub struct ActiveSetSolver {
     rsup: Vec<usize>,
     /// support of `dx` (rows of `Z` beyond the active dimension are zero)
     dxs: usize,
+    /// lazy ratio test: `ax[i]` of an inactive row is exact as of the path length
+    /// `axp[i]` (`Σ α‖Δx‖` of the solve so far, `path`), so `|a_i x − ax[i]| ≤
+    /// ‖a_i‖ (path − axp[i])`; `INFINITY` marks a row whose rate this step computed
+    axp: Vec<f64>,
+    path: f64,
     target: Vec<f64>,
     prev_side: Vec<u8>,
     prev_x: Vec<f64>,
@@ -261,6 +266,8 @@ impl ActiveSetSolver {
             anorm: Vec::new(),
             rsup: Vec::new(),
             dxs: 0,
+            axp: Vec::new(),
+            path: 0.0,
             target: Vec::new(),
             prev_side: Vec::new(),
             prev_x: Vec::new(),
@@ -316,6 +323,7 @@ impl ActiveSetSolver {
         self.rate = vec![0.0; nr];
         self.anorm = vec![0.0; nr];
         self.rsup = vec![0; nr];
+        self.axp = vec![0.0; nr];
         self.target = vec![0.0; nr];
         self.prev_side = vec![NO_SIDE; nr];
         self.prev_x = vec![0.0; n];
@@ -518,6 +526,7 @@ impl ActiveSetSolver {
             *li = 0;
         }
         let mut degenerate = 0usize;
+        self.path = 0.0;
         'stages: for stage in 0..=p {
             let is_reg = stage == p;
             // the level's working-row decomposition is built at its first step
@@ -534,7 +543,8 @@ impl ActiveSetSolver {
                     let o = self.off[k];
                     for i in 0..l.m {
                         let s = self.rsup[o + i];
-                        self.ax[o + i] = kernels::dot(&l.row(i)[..s], &self.sol.x[..s]);
+                        self.ax[o + i] = kernels::dot(&l.a[i * n..i * n + s], &self.sol.x[..s]);
+                        self.axp[o + i] = self.path;
                     }
                 }
             }
@@ -599,54 +609,18 @@ impl ActiveSetSolver {
                 let bland = degenerate > 2 * n + 10;
                 let tdir = self.opts.tol_rank;
                 if dxn > 0.0 {
+                    // hard bounds (unit rows): rate = Δx_i
                     self.rate[..nb].copy_from_slice(&self.dx[..nb]);
-                    let kend = if is_reg { p } else { stage + 1 };
-                    for k in 0..kend {
-                        let l = &h.levels[k];
-                        let o = self.off[k];
-                        for i in 0..l.m {
-                            // rows in C have zero rate (Δx ∈ null(C)) and free rows
-                            // are never tested: both are skipped. Their `ax` goes
-                            // stale by rounding only; it is recomputed when a row
-                            // leaves C and for all rows before the regularization
-                            // stage.
-                            self.rate[o + i] = match self.st[o + i] {
-                                St::Free | St::Pending | St::FrozenC | St::Hard(_) => 0.0,
-                                _ => {
-                                    let s = self.rsup[o + i].min(self.dxs);
-                                    kernels::dot(&l.row(i)[..s], &self.dx[..s])
-                                }
-                            };
-                        }
-                    }
-                    let mut kcur = 0usize;
-                    for gr in 0..hi_row {
-                        let st = self.st[gr];
+                    for gr in 0..nb {
                         let rt = self.rate[gr];
-                        let thr = tdir * self.anorm[gr] * dxn;
-                        let cand: Option<(f64, BoundSide)> = match st {
+                        let thr = tdir * dxn;
+                        let cand = match self.st[gr] {
                             St::FrozenDep => {
                                 if rt.abs() > thr { Some((0.0, BoundSide::Equal)) } else { None }
                             }
                             St::Inactive => {
-                                let (lo, hi) = if gr < nb {
-                                    let (lo, hi) = h.bounds.as_ref().unwrap();
-                                    (lo[gr], hi[gr])
-                                } else {
-                                    while self.off[kcur + 1] <= gr {
-                                        kcur += 1;
-                                    }
-                                    let i = gr - self.off[kcur];
-                                    (h.levels[kcur].lo[i], h.levels[kcur].hi[i])
-                                };
-                                let v = self.ax[gr];
-                                if rt < -thr && lo.is_finite() {
-                                    Some(((v - lo).max(0.0) / (-rt), BoundSide::Lower))
-                                } else if rt > thr && hi.is_finite() {
-                                    Some(((hi - v).max(0.0) / rt, BoundSide::Upper))
-                                } else {
-                                    None
-                                }
+                                let (lo, hi) = h.bounds.as_ref().unwrap();
+                                Self::ratio(self.ax[gr], lo[gr], hi[gr], rt, thr)
                             }
                             _ => None,
                         };
@@ -658,8 +632,72 @@ impl ActiveSetSolver {
                             }
                         }
                     }
+                    let kend = if is_reg { p } else { stage + 1 };
+                    let path = self.path;
+                    for k in 0..kend {
+                        let l = &h.levels[k];
+                        let o = self.off[k];
+                        for i in 0..l.m {
+                            // rows in C have zero rate (Δx ∈ null(C)) and free rows
+                            // are never tested: both are skipped. Their `ax` goes
+                            // stale by rounding only; it is recomputed when a row
+                            // leaves C and for all rows before the regularization
+                            // stage.
+                            let gr = o + i;
+                            let st = self.st[gr];
+                            match st {
+                                St::Free | St::Pending | St::FrozenC | St::Hard(_) => {
+                                    self.rate[gr] = 0.0;
+                                    continue;
+                                }
+                                St::Inactive => {
+                                    // lazy ratio test: |a·(x + t Δx) − ax| ≤ ‖a‖ (drift +
+                                    // ‖Δx‖) for t ≤ 1; an inactive row that far inside both
+                                    // bounds cannot block this step: no rate, its `ax` goes
+                                    // stale (bounded by `axp`)
+                                    let reach = self.anorm[gr] * (path - self.axp[gr] + dxn) * (1.0 + 1e-8);
+                                    let v = self.ax[gr];
+                                    if v - l.lo[i] > reach && l.hi[i] - v > reach {
+                                        self.rate[gr] = 0.0;
+                                        continue;
+                                    }
+                                    if self.axp[gr] < path {
+                                        let s = self.rsup[gr];
+                                        self.ax[gr] = kernels::dot(&l.a[i * n..i * n + s], &self.sol.x[..s]);
+                                    }
+                                }
+                                _ => {}
+                            }
+                            self.axp[gr] = f64::INFINITY;
+                            let s = self.rsup[gr].min(self.dxs);
+                            let rt = kernels::dot(&l.a[i * n..i * n + s], &self.dx[..s]);
+                            self.rate[gr] = rt;
+                            let thr = tdir * self.anorm[gr] * dxn;
+                            let cand = match st {
+                                St::FrozenDep => {
+                                    if rt.abs() > thr { Some((0.0, BoundSide::Equal)) } else { None }
+                                }
+                                St::Inactive => Self::ratio(self.ax[gr], l.lo[i], l.hi[i], rt, thr),
+                                _ => None,
+                            };
+                            if let Some((a, sd)) = cand {
+                                // strict `<` in increasing row order: ties go to the smallest index
+                                if a < alpha {
+                                    alpha = a;
+                                    block = Some((gr, sd));
+                                }
+                            }
+                        }
+                    }
                     kernels::axpy(alpha, &self.rate[..hi_row], &mut self.ax[..hi_row]);
                     kernels::axpy(alpha, &self.dx, &mut self.sol.x);
+                    self.path += alpha * dxn;
+                    let path = self.path;
+                    for t in self.axp[nb..hi_row].iter_mut() {
+                        if *t == f64::INFINITY {
+                            *t = path;
+                        }
+                    }
                 }
                 if !self.sol.x.iter().all(|v| v.is_finite()) {
                     // numerical breakdown (cannot happen with validated finite data unless
@@ -806,6 +844,19 @@ impl ActiveSetSolver {
         }
         // final multipliers (regularization stage gradient)
         self.finish(h, iters, status);
+    }
+
+    /// Step length at which an inactive row with `a·x = v` and rate `rt` reaches a
+    /// bound (rates within `thr` of zero never block).
+    #[inline]
+    fn ratio(v: f64, lo: f64, hi: f64, rt: f64, thr: f64) -> Option<(f64, BoundSide)> {
+        if rt < -thr && lo.is_finite() {
+            Some(((v - lo).max(0.0) / (-rt), BoundSide::Lower))
+        } else if rt > thr && hi.is_finite() {
+            Some(((hi - v).max(0.0) / rt, BoundSide::Upper))
+        } else {
+            None
+        }
     }
 
     /// Multipliers of `C` for an undamped level stage into `self.mu`, from the working
@@ -1010,14 +1061,14 @@ impl ActiveSetSolver {
             // `C` at once as well and the dependent rows are kept by the ratio test, as
             // the one-by-one path below would do — unless that path could choose
             // differently: a frozen dependent row while an inequality pivot exists (the
-            // one-by-one path adds the frozen rows first, and frozen rows never leave `C`),
-            // or a frozen dependent row that the warm-start swap could put into `C`.
+            // one-by-one path adds the frozen rows first, and frozen rows never leave
+            // `C`). A frozen dependent row that the warm-start swap could put into `C`
+            // is tried after the pivots (below).
             let frozen_dep = (r..m).any(|c| self.wfrozen[c]);
-            let fast = r == m
-                || !frozen_dep
-                || (!(0..r).any(|c| !self.wfrozen[c])
-                    && !(self.warm_now && self.cqr.rows.iter().any(|&g| matches!(self.st[g], St::Hard(_)) && self.prev_side[g] == NO_SIDE)));
+            let fast = r == m || !frozen_dep || !(0..r).any(|c| !self.wfrozen[c]);
             if fast {
+                let swap = frozen_dep && self.warm_now && self.cqr.rows.iter().any(|&g| matches!(self.st[g], St::Hard(_)) && self.prev_side[g] == NO_SIDE);
+                self.wlist.clear();
                 for c in 0..m {
                     let gr = self.cqr.wid[c];
                     let sd = match self.st[gr] {
@@ -1028,11 +1079,26 @@ impl ActiveSetSolver {
                     if self.wfrozen[c] {
                         self.target[gr] = self.ax[gr];
                         self.st[gr] = if c < r { St::FrozenC } else { St::FrozenDep };
+                        if c >= r && swap {
+                            self.wlist.push(gr);
+                        }
                     } else {
                         self.st[gr] = if c < r { St::Hard(sd) } else { St::Inactive };
                     }
                 }
                 self.cqr.absorb_working();
+                // frozen dependent rows, in row order, as the one-by-one path: a row
+                // dependent on C whose dependence involves an inequality of C that was
+                // not active before takes its place (`swap_into_c`)
+                if swap {
+                    self.wlist.sort_unstable();
+                    for j in 0..self.wlist.len() {
+                        let gr = self.wlist[j];
+                        if self.add_to_c(h, gr) || self.swap_into_c(h, stage, gr - self.off[stage]) {
+                            self.st[gr] = St::FrozenC;
+                        }
+                    }
+                }
                 return;
             }
         }
@@ -1176,7 +1242,7 @@ impl ActiveSetSolver {
             for i in 0..l.m {
                 let gr = self.off[k] + i;
                 let s = self.rsup[gr];
-                let v = dot(&l.row(i)[..s], &x[..s]);
+                let v = dot(&l.a[i * self.n..i * self.n + s], &x[..s]);
                 let w = row_slack(v, l.lo[i], l.hi[i]);
                 self.sol.slacks[k][i] = w;
                 s2 += w * w;

@@ -474,7 +474,10 @@ impl ConstraintQr {
         self.apply_reflectors(cod, k);
         // P in pivot order; Z rows from the factored columns (reflectors below the
         // diagonal of the pivot columns are zeros of R)
-        self.wtmp[..n * m].copy_from_slice(&self.wp[..n * m]);
+        // (only the Q₁ rows [0, rc) of P are permuted through the scratch)
+        for c in 0..m {
+            self.wtmp[c * n..c * n + rc].copy_from_slice(&self.wp[c * n..c * n + rc]);
+        }
         for j in 0..m {
             let src = cod.perm[j];
             let dst = &mut self.wp[j * n..(j + 1) * n];
@@ -768,6 +771,9 @@ pub(crate) struct LevelCod {
     /// trapezoid buffer ((m + nz) × nz)
     t: Vec<f64>,
     trhs: Vec<f64>,
+    /// scratch of [`reflect_cols`]
+    idx: Vec<usize>,
+    wv: Vec<f64>,
 }
 
 impl LevelCod {
@@ -784,6 +790,8 @@ impl LevelCod {
             m: 0,
             t: vec![0.0; (mmax + n).max(1) * n.max(1)],
             trhs: vec![0.0; (mmax + n).max(1)],
+            idx: (0..(mmax + n).max(1)).collect(),
+            wv: vec![0.0; (mmax + n).max(1)],
         }
     }
 
@@ -840,11 +848,10 @@ impl LevelCod {
             self.tau[j] = tau;
             let (head, tail) = self.mt.split_at_mut((j + 1) * nz);
             let vcol = &head[j * nz..];
+            // the reflector on all remaining columns at once (four per pass)
+            reflect_cols(&vcol[j + 1..nz], tau, tail, nz, j, m - j - 1, &self.idx, &mut self.wv);
             for l in 0..(m - j - 1) {
                 let c = &mut tail[l * nz..(l + 1) * nz];
-                let s = tau * (c[j] + kernels::dot(&vcol[j + 1..nz], &c[j + 1..nz]));
-                c[j] -= s;
-                kernels::axpy(-s, &vcol[j + 1..nz], &mut c[j + 1..nz]);
                 // downdate the remaining column norm (LAPACK xLAQP2 style), recompute
                 // when cancellation makes the downdate inaccurate
                 let old = self.cn[j + 1 + l];
@@ -972,15 +979,10 @@ impl LevelCod {
             }
             col[j] = beta;
             let v = &col[j + 1..hi];
-            let apply = |c: &mut [f64]| {
-                let sacc = tau * (c[j] + kernels::dot(v, &c[j + 1..hi]));
-                c[j] -= sacc;
-                kernels::axpy(-sacc, v, &mut c[j + 1..hi]);
-            };
-            for l in 0..(r - j - 1) {
-                apply(&mut tail[l * mm..(l + 1) * mm]);
-            }
-            apply(rhs);
+            reflect_cols(v, tau, tail, mm, j, r - j - 1, &self.idx, &mut self.wv);
+            let sacc = tau * (rhs[j] + kernels::dot(v, &rhs[j + 1..hi]));
+            rhs[j] -= sacc;
+            kernels::axpy(-sacc, v, &mut rhs[j + 1..hi]);
         }
         for j in (0..r).rev() {
             let mut acc = rhs[j];
@@ -990,6 +992,30 @@ impl LevelCod {
             let d = t[j * mm + j];
             y[j] = if d != 0.0 { acc / d } else { 0.0 };
         }
+    }
+}
+
+/// Applies the Householder reflector `I − τ u uᵀ`, `u = [1; v]` on rows
+/// `[r0, r0 + 1 + v.len())`, to the `k` columns of `cols` (column `l` at `l·ld`):
+/// `uᵀc` of four columns per pass (`gemm_tn`), then one rank-1 update (`rank1`).
+/// `idx` must hold `0, 1, …` (at least `k` entries), `w` is scratch (≥ `k`).
+fn reflect_cols(v: &[f64], tau: f64, cols: &mut [f64], ld: usize, r0: usize, k: usize, idx: &[usize], w: &mut [f64]) {
+    if k == 0 {
+        return;
+    }
+    let len = v.len();
+    if len > 0 {
+        kernels::gemm_tn(v, len, 1, &cols[r0 + 1..], ld, &idx[..k], len, &mut w[..k], 1);
+    } else {
+        w[..k].iter_mut().for_each(|t| *t = 0.0);
+    }
+    for l in 0..k {
+        let s = tau * (cols[l * ld + r0] + w[l]);
+        cols[l * ld + r0] -= s;
+        w[l] = s;
+    }
+    if len > 0 {
+        kernels::rank1(&mut cols[r0 + 1..], ld, &w[..k], v);
     }
 }
 
