@@ -21,8 +21,10 @@
 //!
 //! ```sh
 //! OSID_ERD_DIR=<site-packages>/cmeel.prefix/share/example-robot-data/robots \
-//!   cargo run --release -p osid-benches --example talos_tick -- [--ticks 2000] [--warmup 1000] [--form reduced|full|reduced_explicit|all]
+//!   cargo run --release -p osid-benches --example talos_tick -- [--ticks 2000] [--warmup 1000] [--form reduced|full|reduced_explicit|all] [--record SEQ.bin]
 //! ```
+//! `--record SEQ.bin` writes every measured tick's hierarchy (of the first formulation run) in
+//! the format of `crates/hqp/examples/replay.rs`, which replays it through a warm solver.
 use osid_rbd::{Model, UrdfOptions};
 use osid_tasks::*;
 use std::fmt::Write as _;
@@ -49,7 +51,23 @@ fn stats_json(x: &[f64]) -> String {
     format!("{{\"median\": {:.3}, \"p99\": {:.3}, \"max\": {:.3}, \"min\": {:.3}, \"mean\": {:.3}}}", pct(&s, 0.5), pct(&s, 0.99), s[s.len() - 1], s[0], mean)
 }
 
-fn run(m: &Arc<Model>, q0: &[f64], form: Formulation, warmup: usize, ticks: usize, hand_y0: f64) -> String {
+/// Appends `h` to `out` in `crates/hqp/examples/replay.rs`'s format (little endian): `n, p`,
+/// then per level `m, damping, A (row-major), lo, hi`.
+fn record(h: &osid_hqp::Hierarchy, out: &mut Vec<u8>) {
+    let mut put = |x: u64| out.extend_from_slice(&x.to_le_bytes());
+    put(h.n() as u64);
+    put(h.num_levels() as u64);
+    for l in h.levels() {
+        put(l.rows() as u64);
+        put(l.damping().to_bits());
+        for i in 0..l.rows() {
+            l.row(i).iter().for_each(|v| put(v.to_bits()));
+        }
+        l.lo().iter().chain(l.hi()).for_each(|v| put(v.to_bits()));
+    }
+}
+
+fn run(m: &Arc<Model>, q0: &[f64], form: Formulation, warmup: usize, ticks: usize, hand_y0: f64, mut rec: Option<&mut Vec<u8>>) -> String {
     let dt = 1e-3;
     let mut ctrl = controller(m, q0, form);
     let mut q = q0.to_vec();
@@ -112,6 +130,11 @@ fn run(m: &Arc<Model>, q0: &[f64], form: Formulation, warmup: usize, ticks: usiz
                 }
             }
         }
+        if k >= warmup {
+            if let Some(buf) = rec.as_deref_mut() {
+                record(ctrl.last_hierarchy(), buf);
+            }
+        }
         osid_rbd::integrate(m, &q, &dq, &mut q2).unwrap();
         std::mem::swap(&mut q, &mut q2);
     }
@@ -152,6 +175,7 @@ fn main() {
     let mut ticks = 2000usize;
     let mut warmup = 1000usize;
     let mut forms = vec![Formulation::Reduced, Formulation::Full];
+    let mut record_path: Option<std::path::PathBuf> = None;
     let args: Vec<String> = std::env::args().skip(1).collect();
     let mut i = 0;
     while i < args.len() {
@@ -165,7 +189,8 @@ fn main() {
                     f => vec![f.parse::<Formulation>().expect("--form reduced|full|all")],
                 }
             }
-            a => panic!("unknown argument {a} (--ticks N --warmup N --form reduced|full|all)"),
+            "--record" => record_path = Some(std::path::PathBuf::from(val)),
+            a => panic!("unknown argument {a} (--ticks N --warmup N --form reduced|full|all --record SEQ.bin)"),
         }
         i += 2;
     }
@@ -211,7 +236,12 @@ fn main() {
             Formulation::Full => "full",
             Formulation::ReducedExplicitForce => "reduced_explicit",
         };
-        let r = run(&m, &q0, *form, warmup, ticks, hand0.translation.y);
+        let mut seq = Vec::new();
+        let rec = if k == 0 && record_path.is_some() { Some(&mut seq) } else { None };
+        let r = run(&m, &q0, *form, warmup, ticks, hand0.translation.y, rec);
+        if let (0, Some(p)) = (k, &record_path) {
+            std::fs::write(p, &seq).unwrap_or_else(|e| panic!("--record {}: {e}", p.display()));
+        }
         if k > 0 {
             out.push_str(", ");
         }
