@@ -142,11 +142,8 @@ fn hrp2c_sits_in_the_armchair_on_rapier() {
         eprintln!("skipped: set OSID_LONG_TESTS=1 (about 70 s)");
         return;
     }
-    let sc = Scenario::from_file(root().join("scenarios/armchair.toml")).unwrap();
-    let t0 = Instant::now();
-    let s = Session::new(sc, SessionOptions { backend: Some("rapier".into()), ..Default::default() }).unwrap().run(|_| {}).unwrap();
+    let s = run_file_with("scenarios/armchair.toml", SessionOptions { backend: Some("rapier".into()), ..Default::default() });
     let report = s.report();
-    eprintln!("armchair on rapier: {:.1} s simulated in {:.1} s\n{report}", s.t_end, t0.elapsed().as_secs_f64());
     assert!(s.failure.is_none(), "{report}");
     for name in ["did not fall", "timeline completed", "joint limits respected", "waist at the end", "weight shared at the end", "no unplanned contact", "normal forces ≥ 0"] {
         let c = check(&s, name);

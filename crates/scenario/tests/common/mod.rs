@@ -25,9 +25,14 @@ pub fn run(text: &str) -> RunSummary {
 
 /// Runs a scenario file (relative to the repository root) without a log, printing its report.
 pub fn run_file(file: &str) -> RunSummary {
+    run_file_with(file, SessionOptions::default())
+}
+
+/// [`run_file`] with session options (e.g. another backend).
+pub fn run_file_with(file: &str, opts: SessionOptions) -> RunSummary {
     let sc = Scenario::from_file(root().join(file)).unwrap_or_else(|e| panic!("{e}"));
     let t0 = std::time::Instant::now();
-    let s = Session::new(sc, SessionOptions::default()).unwrap().run(|_| {}).unwrap();
+    let s = Session::new(sc, opts).unwrap().run(|_| {}).unwrap();
     eprintln!("{file}: {:.1} s of simulated time in {:.1} s\n{}", s.t_end, t0.elapsed().as_secs_f64(), s.report());
     s
 }
