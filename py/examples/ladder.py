@@ -107,7 +107,7 @@ class Timeline:
 
 
 def hand_task(side: str, pos, duration: float) -> Dict[str, Any]:
-    return {"name": f"{side}_hand_task", "type": "se3", "level": 2, "frame": f"{side[0]}_gripper",
+    return {"name": f"{side}_hand_task", "type": "se3", "level": 3, "frame": f"{side[0]}_gripper",
             "position": r3(pos), "rpy": DOWN, "kp": 15.0, "duration": duration}
 
 
@@ -146,12 +146,12 @@ def step(tl: Timeline, side: str, rung: int, off: str, com: List[float], waypoin
         foot = {"task": f"{side}_foot_task", "position": r3([fx, y, fz]), "duration": d}
         kn = {"task": f"{side}_knee_task", "position": r3([kx, 0.0, 0.0]), "duration": d}
         if i == 0:
-            add = [{"name": f"{side}_foot_task", "type": "se3", "level": 2, "frame": f"{side[0]}_sole", "position": foot["position"],
+            add = [{"name": f"{side}_foot_task", "type": "se3", "level": 3, "frame": f"{side[0]}_sole", "position": foot["position"],
                     "rpy": LEVEL, "kp": 20.0, "duration": d}]
             if f"{side}_knee_task" in tl.tasks:
                 tl.add(after=0.5, phase=f"lift {side} foot", add_task=add, set_target=[kn])
             else:
-                add.append({"name": f"{side}_knee_task", "type": "se3", "level": 2, "frame": knee, "position": kn["position"],
+                add.append({"name": f"{side}_knee_task", "type": "se3", "level": 3, "frame": knee, "position": kn["position"],
                             "mask": ["x"], "kp": 20.0, "duration": d})
                 tl.add(after=0.5, phase=f"lift {side} foot", add_task=add)
                 tl.tasks.add(f"{side}_knee_task")
@@ -186,12 +186,17 @@ def scenario() -> Dict[str, Any]:
         {"name": "joint_limits", "type": "joint_position_limits", "level": 0, "margin": 0.01, "preview": 0.2,
 },
         {"name": "velocity_limits", "type": "joint_velocity_limits", "level": 1},
-        {"name": "com", "type": "com", "level": 3, "kp": 20.0},
-        {"name": "upper_body", "type": "posture", "level": 3, "mask": ["CHEST_*", "HEAD_*"], "kp": 10.0},
-        {"name": "left_arm", "type": "posture", "level": 3, "mask": ["LARM_*"], "kp": 10.0},
-        {"name": "trunk", "type": "se3", "level": 4, "frame": "waist", "mask": ["rx", "ry", "rz"], "kp": 20.0},
-        {"name": "posture", "type": "posture", "level": 5, "kp": 10.0},
-        {"name": "forces", "type": "force_regularization", "level": 6},
+        # Force continuity: every contact's resultant force moves by at most 4 N per tick per
+        # axis of its frame (0.7 %·m·g). Without this level the strict solutions of the nearly
+        # singular CoM level below jumped on the ticks a contact entered or left the set (up to
+        # 17.4 N/tick) and during the left foot's swing to rung 0 (18.1 N/tick).
+        {"name": "force_rate", "type": "force_rate", "level": 2, "max_rate": 4000.0},
+        {"name": "com", "type": "com", "level": 4, "kp": 20.0},
+        {"name": "upper_body", "type": "posture", "level": 4, "mask": ["CHEST_*", "HEAD_*"], "kp": 10.0},
+        {"name": "left_arm", "type": "posture", "level": 4, "mask": ["LARM_*"], "kp": 10.0},
+        {"name": "trunk", "type": "se3", "level": 5, "frame": "waist", "mask": ["rx", "ry", "rz"], "kp": 20.0},
+        {"name": "posture", "type": "posture", "level": 6, "kp": 10.0},
+        {"name": "forces", "type": "force_regularization", "level": 7},
     ]
     tl = Timeline()
     # Hands to rung 3: raised behind and above the rung first (the finger rides 8.5 cm above the
@@ -262,7 +267,7 @@ def scenario() -> Dict[str, Any]:
         # solutions jumped between ticks (single-tick force spikes of up to 240 N/tick). With
         # 1e-2 on the CoM level too, the ticks where a contact enters or leaves the set jumped
         # instead (up to 38 N/tick); without damping on it, the spikes came back (63 N/tick).
-        "controller": {"formulation": "reduced", "level_damping": {"3": 0.003, "4": 0.01, "5": 0.01}},
+        "controller": {"formulation": "reduced", "level_damping": {"4": 0.003, "5": 0.01, "6": 0.01}},
         "sim": {"backend": "native", "mode": "torque"},
         "contacts": contacts,
         "tasks": tasks,
@@ -294,8 +299,9 @@ HEADER = """# Thesis case study §4.1.2 (digest D3.1.2): a humanoid climbs a lad
 # foot moves and while it stands, as people climb. Before a foot leaves, the CoM moves towards the new support.
 #
 # Stack (lexicographic, level 0 first): [dynamics + contacts, on top] ≺ torque and joint
-# position limits ≺ joint velocity limits ≺ placement tasks of the free limbs (thesis (3.51)) ≺
-# CoM, head and chest posture, the idle arm's posture ≺ pelvis orientation ≺ posture ≺
+# position limits ≺ joint velocity limits ≺ contact-force rate (each contact's resultant within
+# 4 N per tick of the last tick's, per axis) ≺ placement tasks of the free limbs (thesis (3.51))
+# ≺ CoM, head and chest posture, the idle arm's posture ≺ pelvis orientation ≺ posture ≺
 # least-norm contact forces. The head/chest and idle-arm postures sit at the CoM's level: with
 # four limbs constrained, the least-norm solution otherwise spends the cheapest joints (the
 # chest yawed 25° and swung the idle arm into the rungs).
@@ -309,20 +315,17 @@ HEADER = """# Thesis case study §4.1.2 (digest D3.1.2): a humanoid climbs a lad
 # osid-hqp's tolerances 1e-12), plus damped least squares on the CoM level (3e-3), the trunk
 # and the posture levels (1e-2); these levels stay infeasible for long stretches with four
 # contacts, and their strict solutions jumped from tick to tick (force spikes up to 240 N/tick).
-# The climb is not a knife-edge path: it also completes, without an unplanned contact, with
-# osid-hqp's former tolerances (hqp_tol_feas = 1e-10, hqp_tol_mult = 1e-9; largest force jump
-# 17.5 N/tick against 17.4 N/tick) and with ζ = 1/√2 (but then the forces jump by 676 N in
-# one tick, at 18.0 s).
+# The force-rate level is what makes the contact switches force-continuous: without it the
+# strict solutions of the nearly singular CoM level (four limbs constrained) jumped on the ticks
+# a contact entered or left the set, where the hierarchy changes shape and is solved cold (up to
+# 17.4 N/tick, at 5 of the 14 switches over the tasks issue's bound), and during the left foot's
+# swing to rung 0 (18.1 N/tick at 19.2 s, the hands).
 #
 # What holds (crates/scenario/tests/ladder.rs asserts it): all steps fire, no fall, joint
 # limits kept, normal forces ≥ 0, both soles loaded on rung 1 and both grippers on rung 4 at
 # the end, no unplanned contact (no other body touches the ladder with more than 20 N), and no
-# force jump beyond 5 %·m·g per tick around the contact switches or anywhere else.
-# Known failure, reported by the check below (max_force_jump, the tasks issue's 1 %·m·g =
-# 5.69 N per tick): 22 ticks jump by more, by up to 17.4 N: the ticks a contact enters or
-# leaves the set (worst: the left foot landing on rung 1, 48.26 s), a few ticks inside the
-# ramps of the feet's removals and additions, and the left foot's swing to rung 0 (19.2 s),
-# while joints rest on their margin-shrunk limits (elbow, hip roll, grippers).
+# contact's vertical force changes by more than the tasks issue's 1 %·m·g = 5.69 N in one tick,
+# at the contact switches or anywhere else in the run (the largest is 4.00 N, the rate bound).
 """
 
 

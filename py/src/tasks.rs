@@ -168,6 +168,7 @@ enum Spec {
     Interpolation { frame: String, target: Vector3<f64>, target_vel: Vector3<f64>, t_final: f64, threshold: f64 },
     CapturePoint { halfplanes: Vec<(Vector2<f64>, f64)>, preview: Option<f64>, gravity: f64 },
     ForceRegularization { contacts: Vec<String> },
+    ForceRate { max_rate: f64, contacts: Vec<String> },
     Cop { contact: String, target: Vector3<f64> },
     NormalForce { contact: String, target: f64 },
     TorqueRegularization { reference: Vec<f64> },
@@ -186,6 +187,7 @@ impl Spec {
             Spec::Interpolation { .. } => "Interpolation",
             Spec::CapturePoint { .. } => "CapturePoint",
             Spec::ForceRegularization { .. } => "ForceRegularization",
+            Spec::ForceRate { .. } => "ForceRate",
             Spec::Cop { .. } => "Cop",
             Spec::NormalForce { .. } => "NormalForce",
             Spec::TorqueRegularization { .. } => "TorqueRegularization",
@@ -247,6 +249,11 @@ impl Spec {
             }
             Spec::ForceRegularization { contacts } => {
                 let mut t = tk::ForceRegularization::new(name);
+                t.contacts = contacts.clone();
+                Box::new(t)
+            }
+            Spec::ForceRate { max_rate, contacts } => {
+                let mut t = tk::ForceRate::new(name, *max_rate);
                 t.contacts = contacts.clone();
                 Box::new(t)
             }
@@ -554,6 +561,25 @@ impl PyForceRegularization {
     #[pyo3(signature = (name, contacts = None))]
     fn new(name: &str, contacts: Option<Vec<String>>) -> PyResult<PyClassInitializer<Self>> {
         Ok(PyClassInitializer::from(base(name, Spec::ForceRegularization { contacts: contacts.unwrap_or_default() })).add_subclass(PyForceRegularization))
+    }
+}
+
+/// Contact-force rate bound (force continuity): each contact's resultant force stays within
+/// `max_rate · dt` (N/s · s) of the controller's previous tick, per axis of the contact frame
+/// (normal and tangents); a contact new in the set starts from 0. On the named `contacts`
+/// (`None` = all). `max_rate` must be finite and > 0 (`ValueError`).
+#[pyclass(name = "ForceRate", extends = PyTask, module = "osid.tasks")]
+pub struct PyForceRate;
+
+#[pymethods]
+impl PyForceRate {
+    #[new]
+    #[pyo3(signature = (name, max_rate, contacts = None))]
+    fn new(name: &str, max_rate: f64, contacts: Option<Vec<String>>) -> PyResult<PyClassInitializer<Self>> {
+        if !(max_rate.is_finite() && max_rate > 0.0) {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!("ForceRate: max_rate must be finite and > 0 (got {max_rate})")));
+        }
+        Ok(PyClassInitializer::from(base(name, Spec::ForceRate { max_rate, contacts: contacts.unwrap_or_default() })).add_subclass(PyForceRate))
     }
 }
 
@@ -1103,6 +1129,7 @@ pub fn register(parent: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyInterpolation>()?;
     m.add_class::<PyCapturePoint>()?;
     m.add_class::<PyForceRegularization>()?;
+    m.add_class::<PyForceRate>()?;
     m.add_class::<PyCop>()?;
     m.add_class::<PyNormalForce>()?;
     m.add_class::<PyTorqueRegularization>()?;

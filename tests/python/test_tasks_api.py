@@ -432,3 +432,33 @@ def test_level_damping_and_limit_damping_ratio(model):
     for bad in (0.0, -1.0, float("nan")):
         with pytest.raises(osid.OsidError):
             tasks.JointPositionLimits("bad", damping_ratio=bad)
+
+
+@pytest.mark.parametrize("formulation", FORMULATIONS)
+def test_force_rate_bounds_the_change_between_ticks(model, formulation):
+    """A step of the CoM target moves weight between the feet at once; a ForceRate level above
+    the CoM lets each sole's resultant move by at most max_rate * dt per axis per tick."""
+    q = standing(model)
+    v = np.zeros(model.nv)
+    c = com_of(model, q)
+
+    def jumps(rate):
+        ctrl = make_controller(model, q, formulation)
+        if rate is not None:
+            ctrl.push(tasks.ForceRate("rate", rate), level=0)
+        ctrl.set_target("com", c)
+        before = ctrl.solve(q, v, 0.0)
+        fz0 = {n: f.sum() for n, f in before.normal_forces.items()}
+        ctrl.set_target("com", c + [0.0, -0.03, 0.0])
+        res = ctrl.solve(q, v, 1e-3)
+        check_solution(model, q, v, res, SOLES)
+        return max(abs(res.normal_forces[n].sum() - fz0[n]) for n in fz0), res
+
+    free, _ = jumps(None)
+    bounded, res = jumps(1000.0)  # 1 N per 1-ms tick
+    assert free > 20.0, free
+    assert bounded <= 1.0 + 1e-9, bounded
+    assert res.levels["rate"] == 0
+    for bad in (0.0, -1.0, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="max_rate"):
+            tasks.ForceRate("rate", bad)

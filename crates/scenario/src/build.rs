@@ -296,6 +296,7 @@ pub fn task(sc: &Scenario, model: &Model, data: &mut Data, q: &[f64], t: &TaskSp
         "torque_limits" => Box::new(TorqueLimits::new(name)),
         "torque_regularization" => Box::new(TorqueRegularization::new(name)),
         "force_regularization" => Box::new(ForceRegularization::new(name)),
+        "force_rate" => Box::new(ForceRate::new(name, t.max_rate.unwrap_or(f64::NAN))),
         "interpolation" => {
             let f = fid.unwrap_or(0);
             let omf = placement(data, f);

@@ -282,6 +282,9 @@ pub struct TaskSpec {
     /// Joint position limits: the damping ratio ζ of the braking bound (default 1, critically
     /// damped; 0.7071 is (3.58) as written, which overshoots onto the one-period bound).
     pub damping_ratio: Option<f64>,
+    /// Force rate: the largest change of a contact's resultant force, per axis of the contact
+    /// frame (N/s).
+    pub max_rate: Option<f64>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -681,6 +684,12 @@ impl Scenario {
                 return Err(self.err_at(&t.kind, format!("`preview` must be a positive number of seconds, got {p}")));
             }
         }
+        if k == "force_rate" && t.max_rate.is_none_or(|r| !(r.is_finite() && r > 0.0)) {
+            return Err(self.err_at(&t.kind, "a force_rate task needs a positive `max_rate` (N/s)"));
+        }
+        if t.max_rate.is_some() && k != "force_rate" {
+            return Err(self.err_at(&t.kind, format!("`max_rate` applies to force_rate, not to a `{k}` task")));
+        }
         if let Some(z) = t.damping_ratio {
             if k != "joint_position_limits" {
                 return Err(self.err_at(&t.kind, format!("`damping_ratio` applies to joint_position_limits, not to a `{k}` task")));
@@ -707,6 +716,7 @@ pub const TASK_TYPES: &[&str] = &[
     "torque_limits",
     "torque_regularization",
     "force_regularization",
+    "force_rate",
     "interpolation",
     "capture_point",
 ];

@@ -103,6 +103,17 @@ fn bad_values() {
     let text = format!("{BASE}[initial]\njoints = {{ RARM_JOINT9 = 0.1 }}\n");
     let e = load(&text).err().unwrap();
     assert!(e.to_string().contains("unknown joint `RARM_JOINT9`"), "{e}");
+    // A force_rate task needs a positive max_rate, and only it takes one.
+    for (rate, needle) in [("", "positive `max_rate`"), ("max_rate = 0.0\n", "positive `max_rate`"), ("max_rate = -5.0\n", "positive `max_rate`")] {
+        let text = format!("{BASE}[[tasks]]\nname = \"rate\"\ntype = \"force_rate\"\nlevel = 1\n{rate}");
+        let e = load(&text).err().unwrap_or_else(|| panic!("force_rate with `{rate}` accepted"));
+        assert_eq!(line_of(&e), line_containing(&text, "\"force_rate\""), "{e}");
+        assert!(e.to_string().contains(needle), "{e}");
+    }
+    let e = load(&BASE.replace("level = 0", "level = 0\nmax_rate = 100.0")).err().unwrap();
+    assert!(e.to_string().contains("`max_rate` applies to force_rate"), "{e}");
+    let ok = format!("{BASE}[[tasks]]\nname = \"rate\"\ntype = \"force_rate\"\nlevel = 1\nmax_rate = 4000.0\n");
+    load(&ok).unwrap();
 }
 
 #[test]

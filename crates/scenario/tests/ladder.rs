@@ -8,14 +8,13 @@
 //! 51 s of simulated time) runs, without a log. The same climb, checked by hand, also passes
 //! with osid-hqp's former tolerances (`hqp_tol_feas = 1e-10`, `hqp_tol_mult = 1e-9`).
 //!
-//! Force continuity at the contact switches is asserted at 5 %·m·g per tick (28.4 N), in a
-//! window around each switch (0.1 s before an addition, which holds the limb's touchdown, to
-//! 0.1 s after its ramp, and 0.1 s before a removal's ramp to 0.1 s after the contact left),
-//! and over the whole run. The tasks issue's bound, 1 %·m·g (5.69 N, the scenario's
-//! `max_force_jump` check), still fails: a few single-tick jumps of up to about 17 N remain,
-//! on the tick a contact enters or leaves the set, inside a ramp (right foot leaving the
-//! ground, left foot landing on rung 1) and during the left foot's swing to rung 0. They are
-//! reported, with the 1 % check, not asserted.
+//! Force continuity: no contact's vertical controller force changes by more than the tasks
+//! issue's bound, 1 %·m·g per tick (5.69 N; the scenario's `max_force_jump` check), in a window
+//! around each of the 14 switches (0.1 s before an addition, which holds the limb's touchdown, to
+//! 0.1 s after its ramp, and 0.1 s before a removal's ramp to 0.1 s after the contact left) and
+//! over the whole run. The stack's `force_rate` level (4 N per tick per axis) is what holds it:
+//! without it the ticks a contact entered or left the set jumped by up to 17.4 N, at 5 of the 14
+//! switches.
 mod common;
 use common::*;
 use osid_scenario::{Scenario, Session, SessionOptions};
@@ -98,34 +97,30 @@ fn hrp2c_climbs_two_rungs() {
     // The sequence switches 14 times: 2 hand additions, 2 foot removals and 2 additions to
     // rung 0, 2 hand removals and 2 additions to rung 4, 2 foot removals and 2 additions to rung 1.
     assert_eq!(windows.len(), 14, "{windows:?}");
-    let strict = 0.01 * WEIGHT;
-    let bound = 0.05 * WEIGHT;
+    let bound = 0.01 * WEIGHT;
     let mut worst_switch = (0.0, 0.0, String::new());
     for (what, a, b) in &windows {
-        let (mut m, mut at, mut on, mut over) = (0.0, 0.0, String::new(), 0);
+        let (mut m, mut at, mut on) = (0.0, 0.0, String::new());
         for k in 0..n {
             if h.t[k] >= *a && h.t[k] <= *b {
                 if jump[k].0 > m {
                     (m, at, on) = (jump[k].0, h.t[k], jump[k].1.clone());
                 }
-                over += (jump[k].0 > strict) as usize;
             }
         }
-        eprintln!("switch {what}: max jump {m:.2} N/tick on {on} at {at:.3} s, {over} ticks over 1 %·m·g");
-        assert!(m <= bound, "{what}: force jump {m:.2} N/tick on {on} at {at:.3} s (> 5 %·m·g = {bound:.2} N)\n{report}");
+        eprintln!("switch {what}: max jump {m:.2} N/tick on {on} at {at:.3} s");
+        assert!(m <= bound, "{what}: force jump {m:.2} N/tick on {on} at {at:.3} s (> 1 %·m·g = {bound:.2} N)\n{report}");
         if m > worst_switch.0 {
             worst_switch = (m, at, on);
         }
     }
     let (k, (m, on)) = jump.iter().enumerate().max_by(|a, b| a.1 .0.total_cmp(&b.1 .0)).unwrap();
-    let over = jump.iter().filter(|j| j.0 > strict).count();
     eprintln!(
-        "force jumps: at the switches max {:.2} N/tick on {} at {:.3} s; over the run max {m:.2} N/tick on {on} at {:.3} s, {over} ticks over 1 %·m·g",
+        "force jumps: at the switches max {:.2} N/tick on {} at {:.3} s; over the run max {m:.2} N/tick on {on} at {:.3} s",
         worst_switch.0, worst_switch.2, worst_switch.1, h.t[k]
     );
-    assert!(*m <= bound, "force jump {m:.2} N/tick on {on} at {:.3} s (> 5 %·m·g = {bound:.2} N)\n{report}", h.t[k]);
-    // The scenario's own 1 %·m·g check agrees with this history (same bound, its normal-force
-    // sums against these vertical forces).
+    assert!(*m <= bound, "force jump {m:.2} N/tick on {on} at {:.3} s (> 1 %·m·g = {bound:.2} N)\n{report}", h.t[k]);
+    // The scenario's own check (its normal-force sums against these vertical forces) agrees.
     let c = check(&s, "no contact force jump");
-    eprintln!("known failure: {} {}", if c.passed { "passed" } else { "failed" }, c.detail);
+    assert!(c.passed, "{}\n{report}", c.detail);
 }

@@ -390,7 +390,7 @@ impl Controller {
         let t_maps = t_start.elapsed();
         // --- task rows
         {
-            let ctx = TaskContext { model: m, data: &self.data, q, v, t, dt: self.options.dt, contacts: &self.layout };
+            let ctx = TaskContext { model: m, data: &self.data, q, v, t, dt: self.options.dt, contacts: &self.layout, previous: &self.out.contacts };
             for te in self.tasks.iter_mut() {
                 te.task.compute(&ctx, &mut te.rows)?;
                 let cols = match te.task.space() {

@@ -90,6 +90,9 @@ pub struct TaskContext<'a> {
     /// Control period (s).
     pub dt: f64,
     pub contacts: &'a ContactLayout,
+    /// The controller's contact forces of the last solved tick, by contact name (empty before
+    /// the first solve). [`crate::tasks::ForceRate`] bounds the change from these.
+    pub previous: &'a [crate::controller::ContactForce],
 }
 
 /// A task: an equality or inequality on `(J, ë*)` or on torques or forces, at any level.

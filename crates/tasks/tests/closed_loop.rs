@@ -232,3 +232,64 @@ fn contact_removal_and_addition_without_force_jumps() {
     println!("without ramps: left {jl0:.2} N, right {jr0:.2} N");
     assert!(jl0 > 3.0 * bound, "instant switching should jump: {jl0:.2} N");
 }
+
+/// hrp2c on both feet; at t = 0.1 s the CoM target steps 3 cm towards the right foot (a step
+/// reference, stiff gains), with a [`ForceRate`] level between the limits and the CoM or
+/// without. Returns, over 1 s, the largest per-tick change of a contact's normal force and of its
+/// resultant (norm), the largest slack of the rate level, and the final CoM error.
+fn com_step(rate: Option<f64>) -> (f64, f64, f64, f64) {
+    let m = hrp2c();
+    let mut q = hrp2c_standing(&m);
+    let mut v = vec![0.0; m.nv];
+    let dt = 1e-3;
+    let mut ctrl = Controller::new(m.clone(), ControllerOptions { formulation: Formulation::Reduced, dt, ..Default::default() });
+    soles(&mut ctrl, 0.24, 0.136, Friction::Pyramid { mu: 0.7, generators: 4 });
+    let c0 = com_of(&m, &q);
+    let target = c0 + Vector3::new(0.0, -0.03, 0.0);
+    let mut com = Com::new("com", c0, Gains::critical(40.0)).with_mask([true, true, false]);
+    com.reference = Reference::Function(Arc::new(move |t: f64| Sample::constant(DVector::from_column_slice((if t < 0.1 { c0 } else { target }).as_slice()))));
+    ctrl.push_task(Box::new(JointPositionLimits::new("limits")), 0).unwrap();
+    if let Some(r) = rate {
+        ctrl.push_task(Box::new(ForceRate::new("force_rate", r)), 1).unwrap();
+    }
+    ctrl.push_task(Box::new(com), 2).unwrap();
+    ctrl.push_task(Box::new(Posture::all("posture", &m, &q[7..].to_vec(), 10.0)), 3).unwrap();
+    ctrl.push_task(Box::new(ForceRegularization::new("forces")), 4).unwrap();
+    let (mut jn, mut jf, mut slack) = (0.0f64, 0.0f64, 0.0f64);
+    let mut prev: Vec<(f64, Vector3<f64>)> = vec![];
+    for k in 0..1000 {
+        let out = ctrl.solve(&q, &v, k as f64 * dt).unwrap().clone();
+        assert!(out.status != Some(SolveStatus::IterationLimit));
+        let cur: Vec<(f64, Vector3<f64>)> = out.contacts.iter().map(|c| (c.normal_forces.iter().sum(), c.force)).collect();
+        if !prev.is_empty() {
+            for (a, b) in prev.iter().zip(&cur) {
+                jn = jn.max((b.0 - a.0).abs());
+                jf = jf.max((b.1 - a.1).norm());
+            }
+        }
+        prev = cur;
+        if let Some(r) = out.tasks.iter().find(|r| r.name == "force_rate") {
+            slack = slack.max(r.slack_norm);
+        }
+        step(&m, &mut q, &mut v, &out.qdd, dt);
+    }
+    (jn, jf, slack, (com_of(&m, &q) - target).xy().norm())
+}
+
+#[test]
+fn force_rate_bounds_the_per_tick_change_of_the_contact_forces() {
+    // Without the bound the step of the CoM target moves weight between the feet at once.
+    let (jn0, jf0, _, e0) = com_step(None);
+    // 2000 N/s = 2 N per 1-ms tick, per axis of each sole's frame.
+    let (jn, jf, slack, e) = com_step(Some(2000.0));
+    println!("without ForceRate: max jump {jn0:.2} N normal, {jf0:.2} N resultant, CoM error {e0:.2e} m");
+    println!("with 2000 N/s: max jump {jn:.4} N normal, {jf:.4} N resultant, rate slack {slack:.1e}, CoM error {e:.2e} m");
+    assert!(jn0 > 10.0, "the unbounded step should jump: {jn0:.2} N");
+    // The bound holds to the solver's tolerance: the normal per axis (2 N), the resultant within
+    // √3 · 2 N (three axes at their bound).
+    assert!(jn <= 2.0 + 1e-9, "normal-force jump {jn} N > 2 N");
+    assert!(jf <= 3f64.sqrt() * 2.0 + 1e-9, "resultant jump {jf} N");
+    assert!(slack < 1e-9, "the rate level is feasible here: slack {slack}");
+    // The motion still gets there (the CoM, below the rate level, is only slowed down).
+    assert!(e < 1e-3, "CoM error at 1 s: {e} m");
+}

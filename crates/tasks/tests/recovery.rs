@@ -61,7 +61,7 @@ fn joint_beyond_its_limit_gets_feasible_bounded_rows() {
     let mut d = m.create_data();
     osid_rbd::forward_kinematics(&m, &mut d, &q).unwrap();
     let layout = ContactLayout::default();
-    let ctx = TaskContext { model: &m, data: &d, q: &q, v: &v, t: 0.0, dt: TS, contacts: &layout };
+    let ctx = TaskContext { model: &m, data: &d, q: &q, v: &v, t: 0.0, dt: TS, contacts: &layout, previous: &[] };
     for (preview, margin) in CONFIGS {
         let mut task = limits(preview, margin);
         task.check(&m).unwrap();

@@ -17,6 +17,7 @@ TorqueLimits = _tasks.TorqueLimits
 Interpolation = _tasks.Interpolation
 CapturePoint = _tasks.CapturePoint
 ForceRegularization = _tasks.ForceRegularization
+ForceRate = _tasks.ForceRate
 Cop = _tasks.Cop
 NormalForce = _tasks.NormalForce
 TorqueRegularization = _tasks.TorqueRegularization
@@ -33,6 +34,7 @@ __all__ = [
     "Interpolation",
     "CapturePoint",
     "ForceRegularization",
+    "ForceRate",
     "Cop",
     "NormalForce",
     "TorqueRegularization",

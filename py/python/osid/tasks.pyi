@@ -71,6 +71,12 @@ class ForceRegularization(Task):
     """Contact forces f = 0 in least squares, on the named contacts (None = all)."""
     def __init__(self, name: str, contacts: Optional[Sequence[str]] = None) -> None: ...
 
+class ForceRate(Task):
+    """Each contact's resultant force within max_rate * dt (N/s) of the previous tick's, per axis
+    of the contact frame (normal, tangents); a contact new in the set starts from 0. On the named
+    contacts (None = all). Raises ValueError unless max_rate is finite and > 0."""
+    def __init__(self, name: str, max_rate: float, contacts: Optional[Sequence[str]] = None) -> None: ...
+
 class Cop(Task):
     """Centre of pressure of a planar contact at the world point target (3,)."""
     def __init__(self, name: str, contact: str, target: ArrayLike) -> None: ...

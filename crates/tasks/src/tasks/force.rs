@@ -2,7 +2,9 @@
 //! * [`ForceRegularization`]: `f = 0` in least squares (minimum-norm force distribution);
 //! * [`CopTask`]: a planar contact's centre of pressure at a point `p*` of its plane:
 //!   `Σ_k ((p_k − p*) · t_j)(n · f_k) = 0`, `j = 1, 2`;
-//! * [`NormalForceShare`]: a contact's total normal force equal to a target (N).
+//! * [`NormalForceShare`]: a contact's total normal force equal to a target (N);
+//! * [`ForceRate`]: each contact's resultant force within `r·dt` of the last tick's (force
+//!   continuity, an inequality).
 use crate::error::TaskError;
 use crate::task::{Space, Task, TaskContext, TaskRows};
 use nalgebra::Vector3;
@@ -116,6 +118,83 @@ impl Task for NormalForceShare {
             }
         }
         rows.set_eq(0, self.target);
+        Ok(())
+    }
+}
+
+/// Contact-force continuity: each contact's resultant force `F_c = Σ_k f_k` stays within
+/// `max_rate · dt` of the controller's previous tick, per axis of the contact frame (normal `n`,
+/// tangents `t₁`, `t₂`, world axes):
+/// ```text
+/// F_prev·a − r dt ≤ a · Σ_k f_k ≤ F_prev·a + r dt,    a ∈ {n, t₁, t₂}
+/// ```
+/// (3 inequality rows per contact; `F_prev` is [`TaskContext::previous`]). A contact that was not
+/// in the last tick's set starts from `F_prev = 0`, so its force enters at most `r dt` per tick
+/// (the controller's addition ramp caps it as well); a contact that left the set is not
+/// constrained here (the removal ramp took its force to zero). Before the first solve there is no
+/// previous force and the task has no rows.
+///
+/// The bound is what keeps a strict hierarchy continuous across a change of the contact set:
+/// the levels below the contacts are often nearly singular with several contacts (the CoM and
+/// the trunk over four limbs), and a solve of the new shape can otherwise land on another
+/// solution of them, with a force spike of one tick. Placed below the limits and above the
+/// motion tasks, the rate bound is met unless the levels above it need a faster change, and a
+/// violation then shows as this task's slack.
+pub struct ForceRate {
+    name: String,
+    /// Largest change of a contact's resultant force per second, per axis (N/s).
+    pub max_rate: f64,
+    /// Restrict to these contacts (empty: all).
+    pub contacts: Vec<String>,
+}
+
+impl ForceRate {
+    pub fn new(name: &str, max_rate: f64) -> Self {
+        ForceRate { name: name.into(), max_rate, contacts: vec![] }
+    }
+}
+
+impl Task for ForceRate {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
+        Some(self)
+    }
+    fn space(&self) -> Space {
+        Space::Force
+    }
+    fn check(&mut self, _model: &osid_rbd::Model) -> Result<(), TaskError> {
+        if !(self.max_rate.is_finite() && self.max_rate > 0.0) {
+            return Err(TaskError::InvalidTask { task: self.name.clone(), reason: format!("max_rate must be finite and > 0 (got {})", self.max_rate) });
+        }
+        Ok(())
+    }
+    fn compute(&mut self, ctx: &TaskContext<'_>, rows: &mut TaskRows) -> Result<(), TaskError> {
+        let lay = ctx.contacts;
+        if ctx.previous.is_empty() {
+            rows.reset(0, lay.nf);
+            return Ok(());
+        }
+        let selected = |s: &&crate::task::ContactSlot| self.contacts.is_empty() || self.contacts.contains(&s.name);
+        let m = 3 * lay.slots.iter().filter(selected).count();
+        rows.reset(m, lay.nf);
+        let step = self.max_rate * ctx.dt;
+        let mut i = 0;
+        for s in lay.slots.iter().filter(selected) {
+            let prev = ctx.previous.iter().find(|c| c.name == s.name).map(|c| c.force).unwrap_or_else(Vector3::zeros);
+            for a in [s.normal, s.t1, s.t2] {
+                for k in 0..s.num_points {
+                    for c in 0..3 {
+                        rows.a[(i, s.offset + 3 * k + c)] = a[c];
+                    }
+                }
+                let p = prev.dot(&a);
+                rows.lo[i] = p - step;
+                rows.hi[i] = p + step;
+                i += 1;
+            }
+        }
         Ok(())
     }
 }

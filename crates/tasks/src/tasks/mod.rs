@@ -11,7 +11,7 @@ mod torque;
 
 pub use capture_point::CapturePoint;
 pub use com::Com;
-pub use force::{CopTask, ForceRegularization, NormalForceShare};
+pub use force::{CopTask, ForceRate, ForceRegularization, NormalForceShare};
 pub use gaze::Gaze;
 pub use interpolation::Interpolation;
 pub use joint_limits::{JointPositionLimits, JointVelocityLimits};
