@@ -51,22 +51,6 @@ fn stats_json(x: &[f64]) -> String {
     format!("{{\"median\": {:.3}, \"p99\": {:.3}, \"max\": {:.3}, \"min\": {:.3}, \"mean\": {:.3}}}", pct(&s, 0.5), pct(&s, 0.99), s[s.len() - 1], s[0], mean)
 }
 
-/// Appends `h` to `out` in `crates/hqp/examples/replay.rs`'s format (little endian): `n, p`,
-/// then per level `m, damping, A (row-major), lo, hi`.
-fn record(h: &osid_hqp::Hierarchy, out: &mut Vec<u8>) {
-    let mut put = |x: u64| out.extend_from_slice(&x.to_le_bytes());
-    put(h.n() as u64);
-    put(h.num_levels() as u64);
-    for l in h.levels() {
-        put(l.rows() as u64);
-        put(l.damping().to_bits());
-        for i in 0..l.rows() {
-            l.row(i).iter().for_each(|v| put(v.to_bits()));
-        }
-        l.lo().iter().chain(l.hi()).for_each(|v| put(v.to_bits()));
-    }
-}
-
 fn run(m: &Arc<Model>, q0: &[f64], form: Formulation, warmup: usize, ticks: usize, hand_y0: f64, mut rec: Option<&mut Vec<u8>>) -> String {
     let dt = 1e-3;
     let mut ctrl = controller(m, q0, form);
@@ -132,7 +116,7 @@ fn run(m: &Arc<Model>, q0: &[f64], form: Formulation, warmup: usize, ticks: usiz
         }
         if k >= warmup {
             if let Some(buf) = rec.as_deref_mut() {
-                record(ctrl.last_hierarchy(), buf);
+                osid_hqp::record::write(ctrl.last_hierarchy(), buf);
             }
         }
         osid_rbd::integrate(m, &q, &dq, &mut q2).unwrap();

@@ -34,6 +34,8 @@ fn summary_dict<'py>(py: Python<'py>, s: &RunSummary) -> PyResult<Bound<'py, PyD
     d.set_item("min_normal_force", s.min_normal_force)?;
     d.set_item("max_force_jump", s.max_force_jump)?;
     d.set_item("max_limit_violation", s.max_limit_violation)?;
+    d.set_item("max_iterations", s.max_iterations)?;
+    d.set_item("iteration_limit_ticks", s.iteration_limit_ticks)?;
     d.set_item("final_task_error", s.final_task_error.clone())?;
     d.set_item("max_slip", s.max_slip.clone())?;
     d.set_item("final_contact_fz", s.final_contact_fz.clone())?;

@@ -3,41 +3,13 @@
 //!
 //! `cargo run --release -p osid-hqp --example replay -- SEQ.bin [ticks] [out.bin|-] [ref.bin]`
 //!
-//! File format (little endian), one record per tick: `n: u64, p: u64`, then per level
-//! `m: u64, damping: f64, A (m × n, row-major f64), lo (m f64), hi (m f64)`.
+//! File format: [`osid_hqp::record`] (one record per tick).
 //! `out.bin` receives each tick's `x` and slack norms; with `ref.bin` (an earlier
 //! `out.bin`) the largest differences are printed. For instruction counts:
 //! `valgrind --tool=callgrind --toggle-collect='*ActiveSetSolver*solve*' target/release/examples/replay SEQ.bin 400`.
-use osid_hqp::{ActiveSetSolver, Hierarchy, Options, Status};
+use osid_hqp::{ActiveSetSolver, Options, Status};
 use std::io::{Read, Write};
 use std::time::Instant;
-
-fn u64_at(b: &[u8], p: &mut usize) -> u64 {
-    let v = u64::from_le_bytes(b[*p..*p + 8].try_into().unwrap());
-    *p += 8;
-    v
-}
-fn f64_at(b: &[u8], p: &mut usize) -> f64 {
-    f64::from_bits(u64_at(b, p))
-}
-
-fn read_one(b: &[u8], p: &mut usize) -> Hierarchy {
-    let n = u64_at(b, p) as usize;
-    let nl = u64_at(b, p) as usize;
-    let mut h = Hierarchy::new(n);
-    for k in 0..nl {
-        let m = u64_at(b, p) as usize;
-        let d = f64_at(b, p);
-        let a: Vec<f64> = (0..m * n).map(|_| f64_at(b, p)).collect();
-        let lo: Vec<f64> = (0..m).map(|_| f64_at(b, p)).collect();
-        let hi: Vec<f64> = (0..m).map(|_| f64_at(b, p)).collect();
-        h.push_level_row_major(m, &a, &lo, &hi, &format!("level {k}")).unwrap();
-        if d > 0.0 {
-            h.set_damping(k, d).unwrap();
-        }
-    }
-    h
-}
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -45,11 +17,7 @@ fn main() {
     let ticks: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(usize::MAX);
     let mut bytes = Vec::new();
     std::fs::File::open(path).unwrap().read_to_end(&mut bytes).unwrap();
-    let mut p = 0;
-    let mut hs = Vec::new();
-    while p < bytes.len() && hs.len() < ticks {
-        hs.push(read_one(&bytes, &mut p));
-    }
+    let hs = osid_hqp::record::read(&bytes, ticks).unwrap_or_else(|e| panic!("{path}: {e}"));
     let h0 = &hs[0];
     let n = h0.n();
     eprint!("{} hierarchies, n = {n}, levels:", hs.len());
@@ -77,10 +45,13 @@ fn main() {
     let mut its = 0usize;
     let mut per = vec![0usize; h0.num_levels() + 1];
     let mut not_opt = 0;
-    for h in &hs {
+    for (k, h) in hs.iter().enumerate() {
         let t0 = Instant::now();
         let so = s.solve(h).unwrap();
         t.push(t0.elapsed().as_secs_f64() * 1e6);
+        if so.iterations > 100 || so.status != Status::Optimal {
+            eprintln!("record {k}: {} iterations ({:?}), per stage {:?}", so.iterations, so.status, so.level_iterations);
+        }
         its += so.iterations;
         if so.status != Status::Optimal {
             not_opt += 1;

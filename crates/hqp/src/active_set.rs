@@ -246,6 +246,10 @@ pub struct ActiveSetSolver {
     sol: Solution,
     /// the current solve is warm-started (`prev_side` describes the previous solution)
     warm_now: bool,
+    /// anti-cycling: rows of `C` the current stage may no longer drop (see `run`), and
+    /// the list of those set, to clear them at the next stage
+    pinned: Vec<bool>,
+    pinned_list: Vec<usize>,
 }
 
 impl ActiveSetSolver {
@@ -288,6 +292,8 @@ impl ActiveSetSolver {
             hbuf: Vec::new(),
             sol: Solution::default(),
             warm_now: false,
+            pinned: Vec::new(),
+            pinned_list: Vec::new(),
         };
         s.reshape(h);
         s
@@ -326,6 +332,8 @@ impl ActiveSetSolver {
         self.axp = vec![0.0; nr];
         self.target = vec![0.0; nr];
         self.prev_side = vec![NO_SIDE; nr];
+        self.pinned = vec![false; nr];
+        self.pinned_list = Vec::with_capacity(nr);
         self.prev_x = vec![0.0; n];
         self.has_prev = false;
         let mmax = h.levels.iter().map(|l| l.m).max().unwrap_or(0);
@@ -529,6 +537,18 @@ impl ActiveSetSolver {
         self.path = 0.0;
         'stages: for stage in 0..=p {
             let is_reg = stage == p;
+            // Anti-cycling guard. A row of C dropped on its multiplier that blocks the very
+            // next step at zero length is pinned (not dropped again in this stage): in exact
+            // arithmetic the step after dropping a row with a negative multiplier moves to the
+            // row's feasible side, so a zero-length block by that same row means its multiplier
+            // is round-off (a tiny negative value on a nearly dependent C). Without the pin
+            // the drop / re-add pair repeats until Bland's rule or the iteration cap (seen on
+            // the ladder's damped posture level: 2,992 iterations in one stage).
+            for &gr in &self.pinned_list {
+                self.pinned[gr] = false;
+            }
+            self.pinned_list.clear();
+            let mut just_dropped: Option<usize> = None;
             // the level's working-row decomposition is built at its first step
             self.cqr.w_clear();
             // refresh a·x of hard rows (drift control) and initialize the level's rows
@@ -705,9 +725,14 @@ impl ActiveSetSolver {
                     status = Status::IterationLimit;
                     break 'stages;
                 }
+                let dropped = just_dropped.take();
                 if let Some((gr, sd)) = block {
                     if alpha == 0.0 {
                         degenerate += 1;
+                        if dropped == Some(gr) && !self.pinned[gr] {
+                            self.pinned[gr] = true;
+                            self.pinned_list.push(gr);
+                        }
                     } else {
                         degenerate = 0;
                     }
@@ -809,6 +834,7 @@ impl ActiveSetSolver {
                     for pos in 0..self.cqr.rc {
                         let gr = self.cqr.rows[pos];
                         let sgn = match self.st[gr] {
+                            St::Hard(_) if self.pinned[gr] => continue,
                             St::Hard(BoundSide::Lower) => 1.0,
                             St::Hard(BoundSide::Upper) => -1.0,
                             _ => continue,
@@ -828,6 +854,7 @@ impl ActiveSetSolver {
                         let gr = self.cqr.rows[pos];
                         self.cqr.remove(pos);
                         self.st[gr] = St::Inactive;
+                        just_dropped = Some(gr);
                         if gr >= nb {
                             let k = self.level_of(gr).unwrap();
                             let s = self.rsup[gr];

@@ -9,6 +9,7 @@ mod hcod;
 mod kernels;
 pub mod hierarchy;
 pub mod random;
+pub mod record;
 
 pub use active_set::{ActiveRow, ActiveSet, ActiveSetSolver, BoundSide, Options, Solution, Status};
 pub use cascade::CascadeOptions;

@@ -3,8 +3,11 @@
 //! (warm, as the controller ran it, and cold) with the Clarabel cascade on it.
 //!
 //! ```sh
-//! cargo run --release -p osid --example dump_hqp -- scenarios/ladder.toml OUT_DIR TICK [TICK…] [--mode kinematic] [--log run.mcap]
+//! cargo run --release -p osid --example dump_hqp -- scenarios/ladder.toml OUT_DIR TICK [TICK…] [--mode kinematic] [--log run.mcap] [--record FROM]
 //! ```
+//! `--record FROM` also writes every tick's hierarchy from tick `FROM` to the last `TICK` into
+//! `OUT_DIR/seq_FROM.bin` ([`osid::hqp::record`]), with each tick's controller iterations in
+//! `OUT_DIR/seq_FROM.iters`, for `osid-hqp`'s `examples/replay.rs`.
 use osid::hqp::cascade::{self, CascadeOptions};
 use osid::hqp::Hierarchy;
 use osid::scenario::{Scenario, Session, SessionOptions};
@@ -37,11 +40,15 @@ fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let mut mode = None;
     let mut log = None;
+    let mut from: Option<usize> = None;
     let mut pos = vec![];
     let mut i = 0;
     while i < args.len() {
         if args[i] == "--mode" {
             mode = Some(args[i + 1].clone());
+            i += 2;
+        } else if args[i] == "--record" {
+            from = Some(args[i + 1].parse().expect("--record FROM: a tick"));
             i += 2;
         } else if args[i] == "--log" {
             log = Some(std::path::PathBuf::from(&args[i + 1]));
@@ -58,10 +65,15 @@ fn main() {
     let last = *ticks.iter().max().unwrap();
     let sc = Scenario::from_file(path).unwrap();
     let mut s = Session::new(sc, SessionOptions { mode, out: log, force: true, ..Default::default() }).unwrap();
+    let (mut seq, mut iters) = (Vec::new(), String::new());
     for tick in 0..=last {
         if !s.step().unwrap() {
             println!("the run ended at tick {tick} (t = {:.3} s)", s.time());
             break;
+        }
+        if from.is_some_and(|f| tick >= f) {
+            osid::hqp::record::write(s.controller().last_hierarchy(), &mut seq);
+            iters.push_str(&format!("{tick} {}\n", s.controller().output().iterations));
         }
         if ticks.contains(&tick) {
             let h = s.controller().last_hierarchy().clone();
@@ -85,5 +97,11 @@ fn main() {
                 Err(e) => println!("  cascade failed: {e}"),
             }
         }
+    }
+    if let Some(f) = from {
+        let p = out.join(format!("seq_{f}.bin"));
+        std::fs::write(&p, &seq).unwrap();
+        std::fs::write(out.join(format!("seq_{f}.iters")), &iters).unwrap();
+        println!("recorded ticks {f}..={last} → {}", p.display());
     }
 }

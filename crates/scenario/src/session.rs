@@ -93,6 +93,10 @@ pub struct RunSummary {
     pub force_jump_at: Option<(String, f64)>,
     /// Largest joint-limit violation (rad, 0 = none).
     pub max_limit_violation: f64,
+    /// The HQP solver's active-set iterations: the most in one tick, and the ticks that ended
+    /// at its iteration cap (best-effort solutions, status `IterationLimit`).
+    pub max_iterations: usize,
+    pub iteration_limit_ticks: usize,
     /// Simulator contacts by frame on the last tick (vertical force, N).
     pub final_contact_fz: BTreeMap<String, f64>,
     /// Controller vertical force per active contact on the last tick (N).
@@ -131,6 +135,7 @@ impl RunSummary {
             "  min base height {:.4} m, min normal force {:.3} N, max force jump {:.2} N/tick, max limit violation {:.2e} rad\n",
             self.min_base_height, self.min_normal_force, self.max_force_jump, self.max_limit_violation
         );
+        s += &format!("  solver: max {} iterations in a tick, {} ticks at the iteration cap\n", self.max_iterations, self.iteration_limit_ticks);
         for (k, v) in &self.final_task_error {
             s += &format!("  task {k}: final error {v:.3e}\n");
         }
@@ -883,6 +888,8 @@ impl Session {
         s.ticks = self.tick + 1;
         s.t_end = self.t + self.dt;
         s.min_base_height = s.min_base_height.min(base_h);
+        s.max_iterations = s.max_iterations.max(out.iterations);
+        s.iteration_limit_ticks += matches!(out.status, Some(SolveStatus::IterationLimit)) as usize;
         for c in &out.contacts {
             for &fnrm in &c.normal_forces {
                 s.min_normal_force = s.min_normal_force.min(fnrm);

@@ -16,6 +16,8 @@ fn hrp2c_sits_in_the_armchair() {
     let report = s.report();
     assert!(s.passed(), "{report}");
     assert_eq!(s.steps_fired, s.steps_total, "{report}");
+    // The solver converged on every tick (none at its iteration cap).
+    assert!(s.iteration_limit_ticks == 0 && s.max_iterations <= 1000, "solver: {} ticks at the cap, max {} iterations\n{report}", s.iteration_limit_ticks, s.max_iterations);
     // Sits with the waist on the seat within 1 cm (seat top 0.42 m), inside the seat, loaded.
     let (p, fz) = s.final_frames["waist"];
     assert!((p[2] - 0.42).abs() <= 0.01, "waist at z = {} m\n{report}", p[2]);

@@ -50,6 +50,11 @@ fn hrp2c_climbs_two_rungs() {
         let c = check(&s, name);
         assert!(c.passed, "{name}: {}\n{report}", c.detail);
     }
+    // The solver converged on every tick: none ended at the iteration cap, and none took more
+    // than 1,000 active-set iterations (the cold solves after a change of the contact set take
+    // up to about 280). Before osid-hqp's anti-cycling pin, three ticks of this climb spun at the
+    // cap (3,000: a drop / re-add pair of one friction row on the damped posture level).
+    assert!(s.iteration_limit_ticks == 0 && s.max_iterations <= 1000, "solver: {} ticks at the cap, max {} iterations\n{report}", s.iteration_limit_ticks, s.max_iterations);
     // Two rungs climbed: both soles on rung 1 (top 0.44 m), loaded.
     for f in ["r_sole", "l_sole"] {
         let (p, fz) = s.final_frames[f];
