@@ -130,14 +130,10 @@ fn out_of_reach_armrest_reports_the_hand_task_by_name() {
 }
 
 /// The same scenario on the independent engine (rapier), gated by `OSID_LONG_TESTS=1` (about
-/// 70 s on 2 cores; CI's budget is spent). What holds there: the robot sits (waist on the seat
-/// within 1 cm, five contacts loaded, no fall, no unplanned contact, normal forces ≥ 0, joint
-/// limits). What does not: both feet slide 16–17 mm (> the 1 cm check) while the controller asks
-/// them for under 1 N of tangential force on 280 N of normal force; the sliding is unchanged
-/// with 4 rapier substeps per tick, so it is not our time step; it is consistent with rapier's
-/// compliant, velocity-level contact friction (no tangential anchoring of a resting contact; our
-/// reading, not verified inside rapier). The bound asserted below is that known gap, so a worse
-/// drift fails.
+/// 50 s on 2 cores; CI's budget is spent): every check of the scenario passes there too, the
+/// feet's slip within 1 cm included. That needs rapier's friction in its biased pass
+/// (`RapierOptions::friction_in_bias_pass`, our default): with rapier's own default the feet slid
+/// 16.6 / 17.3 mm while the controller asked them for under 1 N of tangential force on 280 N.
 #[test]
 fn hrp2c_sits_in_the_armchair_on_rapier() {
     if std::env::var_os("OSID_LONG_TESTS").is_none() {
@@ -146,13 +142,13 @@ fn hrp2c_sits_in_the_armchair_on_rapier() {
     }
     let s = run_file_with("scenarios/armchair.toml", SessionOptions { backend: Some("rapier".into()), ..Default::default() });
     let report = s.report();
-    assert!(s.failure.is_none(), "{report}");
-    for name in ["did not fall", "timeline completed", "joint limits respected", "waist at the end", "weight shared at the end", "no unplanned contact", "normal forces ≥ 0"] {
+    eprintln!("{report}");
+    assert!(s.passed(), "{report}");
+    for name in ["did not fall", "timeline completed", "joint limits respected", "waist at the end", "weight shared at the end", "no unplanned contact", "normal forces ≥ 0", "slip of r_sole", "slip of l_sole"] {
         let c = check(&s, name);
         assert!(c.passed, "{name}: {}\n{report}", c.detail);
     }
     for f in ["r_sole", "l_sole"] {
-        eprintln!("rapier slip of {f}: {:.2} mm (native check: 10 mm)", 1e3 * s.max_slip[f]);
-        assert!(s.max_slip[f] <= 0.025, "{f} slipped {} m\n{report}", s.max_slip[f]);
+        assert!(s.max_slip[f] <= 0.01, "{f} slipped {} m\n{report}", s.max_slip[f]);
     }
 }

@@ -31,11 +31,18 @@ pub struct RapierOptions {
     pub solver_iterations: usize,
     /// Gravity override (`None`: the model's).
     pub gravity: Option<[f64; 3]>,
+    /// Solve friction in rapier's biased (penetration-correcting) pass as well (default `true`).
+    /// rapier's own default (`false`) solves friction only in the relax pass, so the pass that
+    /// pushes penetrations out moves contacts without friction: a resting foot creeps under a
+    /// steady load. With it off, hrp2c's feet slid 16.6 / 17.3 mm while it sat in the armchair
+    /// (the controller asking < 1 N tangential on 280 N); with it on, 6.0 / 6.8 mm, and the
+    /// armchair passes every check on rapier (`crates/scenario/tests/armchair.rs`).
+    pub friction_in_bias_pass: bool,
 }
 
 impl Default for RapierOptions {
     fn default() -> Self {
-        RapierOptions { dt: 1e-3, substeps: 1, solver_iterations: 8, gravity: None }
+        RapierOptions { dt: 1e-3, substeps: 1, solver_iterations: 8, gravity: None, friction_in_bias_pass: true }
     }
 }
 
@@ -125,6 +132,10 @@ impl RapierSim {
         world.integration_parameters.dt = options.dt / options.substeps as f64;
         world.integration_parameters.num_solver_iterations = options.solver_iterations;
         world.integration_parameters.contact_clustering = false;
+        world.integration_parameters.friction_in_bias_pass = options.friction_in_bias_pass;
+        // One Coulomb friction constraint per contact point, as in the native simulator (rapier's
+        // default merges a manifold's friction into one constraint plus a twist).
+        world.integration_parameters.friction_model = FrictionModel::Coulomb;
 
         let robot_groups = InteractionGroups::new(Group::GROUP_1, Group::GROUP_2, InteractionTestMode::And);
         let env_groups = InteractionGroups::new(Group::GROUP_2, Group::GROUP_1, InteractionTestMode::And);
@@ -241,7 +252,8 @@ impl RapierSim {
     pub fn n_actuated(&self) -> usize {
         self.model.nv - self.nff
     }
-    /// Contacts of the last step (force = impulse / dt of the last rapier substep).
+    /// Contacts of the last step: the force of each point on the robot, normal and friction
+    /// (impulses of the last rapier substep / its length).
     pub fn contacts(&self) -> &[RapierContact] {
         &self.contacts
     }
@@ -431,6 +443,7 @@ impl RapierSim {
 
     fn collect_contacts(&mut self, h: f64) {
         self.contacts.clear();
+        let iters = self.world.integration_parameters.num_solver_iterations as f64;
         for pair in self.world.narrow_phase.contact_pairs() {
             let (c1, c2) = (pair.collider1, pair.collider2);
             let r1 = self.robot_colliders.iter().find(|r| r.0 == c1);
@@ -457,7 +470,10 @@ impl RapierSim {
                         object,
                         point: p1,
                         normal: n,
-                        force: n * (pt.data.impulse / h),
+                        // normal impulse (over the step) along `n`, plus the friction impulse:
+                        // rapier keeps it as a world vector on collider 1 per solver
+                        // iteration (each iteration is a substep of h / iterations)
+                        force: n * (pt.data.impulse / h) + to_na(pt.data.warmstart_tangent_world) * (sign * iters / h),
                     });
                 }
             }

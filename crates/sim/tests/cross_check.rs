@@ -37,7 +37,7 @@ fn arm_error(substeps: usize, rapier_substeps: usize, iters: usize) -> (f64, Vec
     let model = arm();
     let dt = 1e-3;
     let mut nat = Simulator::new(model.clone(), &Scene::empty(), SimOptions { dt, substeps, gravity: Some([0.0; 3]), ..Default::default() }).unwrap();
-    let mut rap = RapierSim::new(model.clone(), &Scene::empty(), RapierOptions { dt, substeps: rapier_substeps, solver_iterations: iters, gravity: Some([0.0; 3]) }).unwrap();
+    let mut rap = RapierSim::new(model.clone(), &Scene::empty(), RapierOptions { dt, substeps: rapier_substeps, solver_iterations: iters, gravity: Some([0.0; 3]), ..Default::default() }).unwrap();
     let q0 = [0.3, -0.5, 0.8, 0.2];
     let v0 = [0.2, -0.1, 0.1, 0.1];
     nat.set_state(&q0, &v0).unwrap();
@@ -116,4 +116,33 @@ fn humanoid_drop_gives_the_same_resting_contact_set() {
     println!("base z native {:.4}, rapier {:.4}", nat.q()[2], rap.q()[2]);
     assert!(!set_n.is_empty());
     assert_eq!(set_n, set_r);
+}
+
+/// A 10 kg box resting on flat ground (μ = 0.8) under gravity tilted by 0.2 rad-ish
+/// (g = (2, 0, −9.81) m/s², tangential / normal = 0.2): rapier's reported contact forces must
+/// balance the weight in all three axes (the friction included), and the box must stay put.
+#[test]
+fn rapier_reports_friction_and_holds_a_box_on_tilted_gravity() {
+    let model = box_model([0.3, 0.2, 0.1], 10.0);
+    let g = [2.0, 0.0, -9.81];
+    let mut rap = RapierSim::new(model.clone(), &Scene::flat(0.8), RapierOptions { gravity: Some(g), ..Default::default() }).unwrap();
+    let mut q0 = vec![0.0; model.nq];
+    q0[6] = 1.0;
+    q0[2] = 0.05;
+    rap.set_state(&q0, &vec![0.0; model.nv]).unwrap();
+    let mut sum = nalgebra::Vector3::zeros();
+    let (settle, avg) = (500, 500);
+    for k in 0..settle + avg {
+        rap.step(&[]).unwrap();
+        if k >= settle {
+            sum += rap.contacts().iter().map(|c| c.force).sum::<nalgebra::Vector3<f64>>();
+        }
+    }
+    let f = sum / avg as f64;
+    let w = nalgebra::Vector3::new(-10.0 * g[0], 0.0, -10.0 * g[2]);
+    println!("mean contact force {f:?} (weight balance {w:?}); box moved {:.3} mm in x", (rap.q()[0] - q0[0]) * 1e3);
+    // Friction balances the tangential gravity (20 N) to 2 %, the normal force the weight.
+    assert!((f.x - w.x).abs() <= 0.02 * w.x.abs(), "tangential {} N against {} N", f.x, w.x);
+    assert!(f.y.abs() <= 0.2 && (f.z - w.z).abs() <= 0.01 * w.z, "{f:?}");
+    assert!((rap.q()[0] - q0[0]).abs() < 1e-3, "box slid {} m", rap.q()[0] - q0[0]);
 }
