@@ -146,3 +146,53 @@ fn rapier_reports_friction_and_holds_a_box_on_tilted_gravity() {
     assert!(f.y.abs() <= 0.2 && (f.z - w.z).abs() <= 0.01 * w.z, "{f:?}");
     assert!((rap.q()[0] - q0[0]).abs() < 1e-3, "box slid {} m", rap.q()[0] - q0[0]);
 }
+
+/// hrp2c standing under PD + gravity compensation with gravity tilted forwards (g_x = 0.5 and
+/// 1 m/s², tangential / normal = 0.05 and 0.1 on μ = 1 ground), 2 s. The native engine holds the
+/// soles exactly; rapier's reported forces balance the tilted weight, but its multibody feet
+/// creep forwards although the load is far inside the friction cone (0.15 mm and 0.63 mm here,
+/// growing faster than the load; a rigid box at a ratio of 0.2 moves 0.002 mm, see above). This
+/// is the gap behind the ladder's failure on rapier (crates/scenario/README.md): there the
+/// standing sole carries a ratio of 0.57 and slides 33 mm in 0.4 s, unchanged with μ = 3, 32
+/// solver iterations, contact recycling off or no warm start. The bound below is that measured
+/// gap, so a worse creep fails.
+#[test]
+fn humanoid_under_tilted_gravity_native_holds_and_rapier_creeps() {
+    let model = hrp2c(true);
+    let q0 = hrp2c_standing_q(&model);
+    let fid = model.frame_id("r_sole").unwrap();
+    let sole = |q: &[f64]| {
+        let mut d = model.create_data();
+        osid_rbd::forward_kinematics(&model, &mut d, q).unwrap();
+        osid_rbd::frame_placement(&model, &d, fid).translation
+    };
+    let s0 = sole(&q0);
+    let mass = model.total_mass();
+    for (gx, creep_bound) in [(0.5, 0.5e-3), (1.0, 2e-3)] {
+        let g = [gx, 0.0, -9.81];
+        let mut tilted = model.clone();
+        tilted.gravity.linear = nalgebra::Vector3::new(g[0], g[1], g[2]);
+        let mut rap = RapierSim::new(model.clone(), &Scene::flat(1.0), RapierOptions { gravity: Some(g), ..Default::default() }).unwrap();
+        let mut nat = Simulator::new(tilted.clone(), &Scene::flat(1.0), SimOptions::default()).unwrap();
+        rap.set_state(&q0, &vec![0.0; model.nv]).unwrap();
+        nat.set_state(&q0, &vec![0.0; model.nv]).unwrap();
+        let (mut pd_r, mut pd_n) = (Pd::new(&tilted, &q0), Pd::new(&tilted, &q0));
+        let mut tau = vec![0.0; rap.n_actuated()];
+        let mut fsum = nalgebra::Vector3::zeros();
+        for k in 0..2000 {
+            pd_r.torque(&rap.q().to_vec(), &rap.v().to_vec(), &mut tau);
+            rap.step(&tau).unwrap();
+            pd_n.torque(&nat.q().to_vec(), &nat.v().to_vec(), &mut tau);
+            nat.step(&tau).unwrap();
+            if k >= 1000 {
+                fsum += rap.contacts().iter().map(|c| c.force).sum::<nalgebra::Vector3<f64>>();
+            }
+        }
+        let (dn, dr) = ((sole(nat.q()) - s0).xy().norm(), (sole(rap.q()) - s0).xy().norm());
+        let fx = fsum.x / 1000.0;
+        println!("g_x = {gx}: r_sole moved native {:.4} mm, rapier {:.3} mm; rapier mean Σf_x {fx:.2} N (−m g_x = {:.2} N)", dn * 1e3, dr * 1e3, -mass * gx);
+        assert!(dn < 1e-6, "native sole moved {dn} m");
+        assert!((fx + mass * gx).abs() <= 0.1 * mass * gx, "rapier's friction {fx} N against {} N", -mass * gx);
+        assert!(dr <= creep_bound, "rapier sole crept {dr} m (> {creep_bound} m)");
+    }
+}
