@@ -32,9 +32,9 @@ SOLE = (0.24, 0.136)
 SOLE_DX = 0.015  # sole centre ahead of the ankle (robots/hrp2c/README.md)
 HIP_Y = 0.075  # sole centre's lateral offset
 DOWN = [math.pi, 0.0, 0.0]  # gripper patch facing down, fingers forward
-GAZE_LEFT = [0.2, 0.4, 0.75]
-GAZE_CENTRE = [0.6, 0.0, 0.5]
-GAZE_RIGHT = [0.2, -0.4, 0.75]
+GAZE_LEFT = [0.5, 0.4, 0.75]
+GAZE_CENTRE = [0.8, 0.0, 0.8]
+GAZE_RIGHT = [0.5, -0.4, 0.75]
 
 
 def r(x: float, nd: int = 3) -> float:
@@ -126,7 +126,7 @@ def scenario() -> Dict[str, Any]:
         "initial": {"base_position": [STANCE_X, 0.0, 0.705],
                     "joints": {"RLEG_JOINT2": -0.2, "RLEG_JOINT3": 0.4, "RLEG_JOINT4": -0.2, "LLEG_JOINT2": -0.2,
                                "LLEG_JOINT3": 0.4, "LLEG_JOINT4": -0.2, "RARM_JOINT3": -0.5, "LARM_JOINT3": -0.5}},
-        "controller": {"formulation": "reduced"},
+        "controller": {"formulation": "reduced", "level_damping": {"5": 0.003}},
         "sim": {"backend": "native", "mode": "torque"},
         "contacts": contacts,
         "tasks": tasks,

@@ -5,7 +5,11 @@
 //!
 //! File format: [`osid_hqp::record`] (one record per tick).
 //! `out.bin` receives each tick's `x` and slack norms; with `ref.bin` (an earlier
-//! `out.bin`) the largest differences are printed. For instruction counts:
+//! `out.bin`) the largest differences are printed. With `OSID_REPLAY_COLD=1` every tick is also
+//! solved cold (a second solver without warm start), and the ticks where the warm solve is
+//! lexicographically worse (the first level whose slack norm differs by more than
+//! 1e-6·max(1, cold) is larger warm) are listed, up to the first damped level (a damped level's
+//! solution depends on where its stage starts, so warm and cold differ there by design). For instruction counts:
 //! `valgrind --tool=callgrind --toggle-collect='*ActiveSetSolver*solve*' target/release/examples/replay SEQ.bin 400`.
 use osid_hqp::{ActiveSetSolver, Options, Status};
 use std::io::{Read, Write};
@@ -40,6 +44,11 @@ fn main() {
     }
     eprintln!();
     let mut s = ActiveSetSolver::new(h0, Options::default());
+    // OSID_REPLAY_COLD=1: also solve every tick cold and report ticks where the warm solve is
+    // lexicographically worse (first level whose slack norm exceeds the cold one's).
+    let check_cold = std::env::var_os("OSID_REPLAY_COLD").is_some();
+    let mut cold = ActiveSetSolver::new(h0, Options { warm_start: false, ..Options::default() });
+    let mut worse = 0usize;
     let mut out: Vec<u8> = Vec::new();
     let mut t = Vec::with_capacity(hs.len());
     let mut its = 0usize;
@@ -53,6 +62,26 @@ fn main() {
             eprintln!("record {k}: {} iterations ({:?}), per stage {:?}", so.iterations, so.status, so.level_iterations);
         }
         its += so.iterations;
+        if check_cold {
+            let (wn, wit) = (so.slack_norms.clone(), so.iterations);
+            let c = cold.solve(h).unwrap();
+            for (lv, (a, b)) in wn.iter().zip(&c.slack_norms).enumerate() {
+                // A damped level minimizes ‖A x − b‖² + d²‖x − x₀‖² from the x its stage starts
+                // at, which a warm and a cold solve reach differently: from it on the two
+                // solutions are not comparable.
+                if h.levels()[lv].damping() > 0.0 {
+                    break;
+                }
+                let tol = 1e-6 * b.max(1.0);
+                if (a - b).abs() > tol {
+                    if a > b {
+                        worse += 1;
+                        eprintln!("record {k}: warm worse at level {lv}: {a:.4e} vs cold {b:.4e} (warm {wit} it, cold {} it)", c.iterations);
+                    }
+                    break;
+                }
+            }
+        }
         if so.status != Status::Optimal {
             not_opt += 1;
         }
@@ -62,6 +91,9 @@ fn main() {
         for v in so.x.iter().chain(so.slack_norms.iter()) {
             out.extend_from_slice(&v.to_le_bytes());
         }
+    }
+    if check_cold {
+        println!("warm lexicographically worse than cold on {worse} of {} ticks", hs.len());
     }
     t.sort_by(|a, b| a.partial_cmp(b).unwrap());
     let k = hs.len() as f64;
