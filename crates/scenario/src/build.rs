@@ -296,7 +296,11 @@ pub fn task(sc: &Scenario, model: &Model, data: &mut Data, q: &[f64], t: &TaskSp
         "torque_limits" => Box::new(TorqueLimits::new(name)),
         "torque_regularization" => Box::new(TorqueRegularization::new(name)),
         "force_regularization" => Box::new(ForceRegularization::new(name)),
-        "force_rate" => Box::new(ForceRate::new(name, t.max_rate.unwrap_or(f64::NAN))),
+        "force_rate" => {
+            let mut fr = ForceRate::new(name, t.max_rate.unwrap_or(f64::NAN));
+            fr.contacts = t.contacts.iter().flatten().map(|c| c.get_ref().clone()).collect();
+            Box::new(fr)
+        }
         "interpolation" => {
             let f = fid.unwrap_or(0);
             let omf = placement(data, f);

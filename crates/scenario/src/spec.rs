@@ -285,6 +285,8 @@ pub struct TaskSpec {
     /// Force rate: the largest change of a contact's resultant force, per axis of the contact
     /// frame (N/s).
     pub max_rate: Option<f64>,
+    /// Force rate: the contacts it bounds (names under `[[contacts]]`; default all active).
+    pub contacts: Option<Vec<Spanned<String>>>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -515,7 +517,7 @@ impl Scenario {
         self.validate_checks(&contact_names)?;
         let mut task_names: Vec<String> = vec![];
         for t in &s.tasks {
-            self.validate_task(t)?;
+            self.validate_task(t, &contact_names)?;
             let n = t.name.get_ref();
             if task_names.contains(n) {
                 return Err(self.err_at(&t.name, format!("duplicate task name `{n}`")));
@@ -554,7 +556,7 @@ impl Scenario {
                 }
             }
             for t in &st.add_task {
-                self.validate_task(t)?;
+                self.validate_task(t, &contact_names)?;
                 task_names.push(t.name.get_ref().clone());
             }
             for r in &st.remove_task {
@@ -636,7 +638,7 @@ impl Scenario {
         Ok(())
     }
 
-    fn validate_task(&self, t: &TaskSpec) -> Result<(), ScenarioError> {
+    fn validate_task(&self, t: &TaskSpec, contact_names: &[&str]) -> Result<(), ScenarioError> {
         let k = t.kind.get_ref().as_str();
         if !TASK_TYPES.contains(&k) {
             return Err(self.err_at(&t.kind, format!("unknown task type `{k}` (expected one of: {})", TASK_TYPES.join(", "))));
@@ -689,6 +691,16 @@ impl Scenario {
         }
         if t.max_rate.is_some() && k != "force_rate" {
             return Err(self.err_at(&t.kind, format!("`max_rate` applies to force_rate, not to a `{k}` task")));
+        }
+        if let Some(cs) = &t.contacts {
+            if k != "force_rate" {
+                return Err(self.err_at(&t.kind, format!("`contacts` applies to force_rate, not to a `{k}` task")));
+            }
+            for c in cs {
+                if !contact_names.contains(&c.get_ref().as_str()) {
+                    return Err(self.err_at(c, format!("force_rate: unknown contact `{}` (declare it under [[contacts]])", c.get_ref())));
+                }
+            }
         }
         if let Some(z) = t.damping_ratio {
             if k != "joint_position_limits" {

@@ -114,6 +114,14 @@ fn bad_values() {
     assert!(e.to_string().contains("`max_rate` applies to force_rate"), "{e}");
     let ok = format!("{BASE}[[tasks]]\nname = \"rate\"\ntype = \"force_rate\"\nlevel = 1\nmax_rate = 4000.0\n");
     load(&ok).unwrap();
+    // Its `contacts` must be declared contacts, and only it takes them.
+    load(&format!("{ok}contacts = [\"right_foot\"]\n")).unwrap();
+    let bad = format!("{ok}contacts = [\"right_foot\", \"left_hand\"]\n");
+    let e = load(&bad).err().unwrap();
+    assert_eq!(line_of(&e), line_containing(&bad, "contacts = ["), "{e}");
+    assert!(e.to_string().contains("force_rate: unknown contact `left_hand`"), "{e}");
+    let e = load(&BASE.replace("level = 0", "level = 0\ncontacts = [\"right_foot\"]")).err().unwrap();
+    assert!(e.to_string().contains("`contacts` applies to force_rate"), "{e}");
 }
 
 #[test]

@@ -138,3 +138,44 @@ fn talos_stands_native() {
 fn talos_stands_rapier() {
     stand(&talos(), "rapier", 0.02);
 }
+
+/// A `force_rate` task with `contacts` bounds only those contacts' forces: 3 rows per selected
+/// contact (its resultant along the contact frame's n, t₁, t₂), none on the first tick (no
+/// previous force yet), each row bounding its component to ± rate·dt around the last tick's.
+#[test]
+fn force_rate_bounds_only_the_named_contacts() {
+    let spec = |contacts: &str| {
+        HRP2C.replace("duration = 10.0", "duration = 0.01").replace(
+            "[[tasks]]\nname = \"limits\"",
+            &format!("[[tasks]]\nname = \"rate\"\ntype = \"force_rate\"\nlevel = 9\nmax_rate = 1000.0\n{contacts}\n[[tasks]]\nname = \"limits\""),
+        )
+    };
+    for (contacts, rows) in [("", 6), ("contacts = [\"left_foot\"]", 3), ("contacts = [\"right_foot\", \"left_foot\"]", 6)] {
+        let text = spec(contacts);
+        assert!(text.contains("type = \"force_rate\""), "the base scenario changed");
+        let sc = Scenario::from_str(&text, Path::new("rate.toml"), &root()).unwrap_or_else(|e| panic!("{e}"));
+        let mut s = Session::new(sc, SessionOptions::default()).unwrap();
+        assert!(s.step().unwrap());
+        let lvl = |s: &Session| s.controller().last_hierarchy().levels().iter().find(|l| l.name() == "priority 9").map(|l| l.rows()).unwrap();
+        assert_eq!(lvl(&s), 0, "{contacts}: rows on the first tick");
+        let prev: Vec<_> = s.controller().output().contacts.iter().map(|c| (c.name.clone(), c.force)).collect();
+        assert!(s.step().unwrap());
+        let h = s.controller().last_hierarchy();
+        let l = h.levels().iter().find(|l| l.name() == "priority 9").unwrap();
+        assert_eq!(l.rows(), rows, "{contacts}");
+        for i in 0..l.rows() {
+            assert!((l.hi()[i] - l.lo()[i] - 2.0).abs() < 1e-9, "{contacts}: row {i} [{}, {}]", l.lo()[i], l.hi()[i]);
+        }
+        // The hierarchy's bounds are in the decision variable (the formulation's maps shift
+        // them); their width is 2 · 1000 N/s · 1 ms, and the solved forces of the named contacts
+        // moved by at most 1 N along each axis (the level is feasible: standing still).
+        let named: Vec<&str> = if contacts.contains("left_foot") && !contacts.contains("right_foot") { vec!["left_foot"] } else { vec!["right_foot", "left_foot"] };
+        for c in &s.controller().output().contacts {
+            if named.contains(&c.name.as_str()) {
+                let f0 = prev.iter().find(|(n, _)| *n == c.name).unwrap().1;
+                let d = c.force - f0;
+                assert!(d.amax() <= 1.0 + 1e-9, "{contacts}: {} moved by {d:?}", c.name);
+            }
+        }
+    }
+}
