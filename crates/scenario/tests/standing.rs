@@ -150,7 +150,8 @@ fn force_rate_bounds_only_the_named_contacts() {
             &format!("[[tasks]]\nname = \"rate\"\ntype = \"force_rate\"\nlevel = 9\nmax_rate = 1000.0\n{contacts}\n[[tasks]]\nname = \"limits\""),
         )
     };
-    for (contacts, rows) in [("", 6), ("contacts = [\"left_foot\"]", 3), ("contacts = [\"right_foot\", \"left_foot\"]", 6)] {
+    for (contacts, named) in [("", &["right_foot", "left_foot"][..]), ("contacts = [\"left_foot\"]", &["left_foot"]), ("contacts = [\"right_foot\", \"left_foot\"]", &["right_foot", "left_foot"])] {
+        let rows = 3 * named.len();
         let text = spec(contacts);
         assert!(text.contains("type = \"force_rate\""), "the base scenario changed");
         let sc = Scenario::from_str(&text, Path::new("rate.toml"), &root()).unwrap_or_else(|e| panic!("{e}"));
@@ -169,7 +170,6 @@ fn force_rate_bounds_only_the_named_contacts() {
         // The hierarchy's bounds are in the decision variable (the formulation's maps shift
         // them); their width is 2 · 1000 N/s · 1 ms, and the solved forces of the named contacts
         // moved by at most 1 N along each axis (the level is feasible: standing still).
-        let named: Vec<&str> = if contacts.contains("left_foot") && !contacts.contains("right_foot") { vec!["left_foot"] } else { vec!["right_foot", "left_foot"] };
         for c in &s.controller().output().contacts {
             if named.contains(&c.name.as_str()) {
                 let f0 = prev.iter().find(|(n, _)| *n == c.name).unwrap().1;

@@ -6,7 +6,7 @@
 //! * [`ForceRate`]: each contact's resultant force within `r·dt` of the last tick's (force
 //!   continuity, an inequality).
 use crate::error::TaskError;
-use crate::task::{Space, Task, TaskContext, TaskRows};
+use crate::task::{ContactSlot, Space, Task, TaskContext, TaskRows};
 use nalgebra::Vector3;
 
 pub struct ForceRegularization {
@@ -33,7 +33,7 @@ impl Task for ForceRegularization {
     }
     fn compute(&mut self, ctx: &TaskContext<'_>, rows: &mut TaskRows) -> Result<(), TaskError> {
         let lay = ctx.contacts;
-        let selected = |s: &&crate::task::ContactSlot| self.contacts.is_empty() || self.contacts.contains(&s.name);
+        let selected = |s: &&ContactSlot| named(&self.contacts, s);
         let m: usize = lay.slots.iter().filter(selected).map(|s| 3 * s.num_points).sum();
         rows.reset(m, lay.nf);
         let mut i = 0;
@@ -122,6 +122,12 @@ impl Task for NormalForceShare {
     }
 }
 
+
+/// Whether a force task restricted to `names` (empty: all contacts) bounds the contact of `slot`.
+fn named(names: &[String], slot: &ContactSlot) -> bool {
+    names.is_empty() || names.contains(&slot.name)
+}
+
 /// Contact-force continuity: each contact's resultant force `F_c = Σ_k f_k` stays within
 /// `max_rate · dt` of the controller's previous tick, per axis of the contact frame (normal `n`,
 /// tangents `t₁`, `t₂`, world axes):
@@ -176,7 +182,7 @@ impl Task for ForceRate {
             rows.reset(0, lay.nf);
             return Ok(());
         }
-        let selected = |s: &&crate::task::ContactSlot| self.contacts.is_empty() || self.contacts.contains(&s.name);
+        let selected = |s: &&ContactSlot| named(&self.contacts, s);
         let m = 3 * lay.slots.iter().filter(selected).count();
         rows.reset(m, lay.nf);
         let step = self.max_rate * ctx.dt;
