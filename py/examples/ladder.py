@@ -267,7 +267,9 @@ def scenario() -> Dict[str, Any]:
         # solutions jumped between ticks (single-tick force spikes of up to 240 N/tick). With
         # 1e-2 on the CoM level too, the ticks where a contact enters or leaves the set jumped
         # instead (up to 38 N/tick); without damping on it, the spikes came back (63 N/tick).
-        "controller": {"formulation": "reduced", "level_damping": {"4": 0.003, "5": 0.01, "6": 0.01}},
+        # They pull towards the regularization's target, so each has one solution, warm or cold.
+        "controller": {"formulation": "reduced", "level_damping": {"4": 0.003, "5": 0.01, "6": 0.01},
+                       "damping_anchor": "reference"},
         "sim": {"backend": "native", "mode": "torque"},
         "contacts": contacts,
         "tasks": tasks,

@@ -147,11 +147,31 @@ pub struct Options {
     pub max_iterations: usize,
     /// Use the previous solve's active set and `x` as the starting guess. Default true.
     pub warm_start: bool,
+    /// What a damped level's `d²‖x − x₀‖²` pulls towards ([`DampingAnchor`]). Default
+    /// [`DampingAnchor::Start`].
+    pub damping_anchor: DampingAnchor,
+}
+
+/// The point `x₀` of a damped level's term `d²‖x − x₀‖²` (`Hierarchy::set_damping`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum DampingAnchor {
+    /// `x₀` = the iterate when the level's stage starts (SOTH's per-stage damping): the level
+    /// moves as little as it can from where the levels above left `x`. That point depends on
+    /// the path the solve took (a warm start reaches the higher levels' optimal set at a
+    /// different point than a cold one), so a damped level's solution, and every level below
+    /// it, can differ between a warm and a cold solve.
+    #[default]
+    Start,
+    /// `x₀` = the regularization reference `x_ref` (0 when unset): the level solves
+    /// `min ‖w_k‖² + d²‖x − x_ref‖²` over the optimal set of the levels above, a strictly
+    /// convex problem with one solution, the same warm or cold (Tikhonov regularization of
+    /// the level towards the final stage's target).
+    Reference,
 }
 
 impl Default for Options {
     fn default() -> Self {
-        Options { tol_rank: 1e-9, tol_feas: 1e-12, tol_mult: 1e-12, max_iterations: 0, warm_start: true }
+        Options { tol_rank: 1e-9, tol_feas: 1e-12, tol_mult: 1e-12, max_iterations: 0, warm_start: true, damping_anchor: DampingAnchor::Start }
     }
 }
 
@@ -598,7 +618,11 @@ impl ActiveSetSolver {
                     };
                 }
             }
-            self.x0.copy_from_slice(&self.sol.x);
+            match (self.opts.damping_anchor, &h.reg.x_ref) {
+                (DampingAnchor::Start, _) => self.x0.copy_from_slice(&self.sol.x),
+                (DampingAnchor::Reference, Some(r)) => self.x0.copy_from_slice(r),
+                (DampingAnchor::Reference, None) => self.x0.iter_mut().for_each(|v| *v = 0.0),
+            }
             let damping = if is_reg { 0.0 } else { h.levels[stage].damping };
             let mut tight_drops = 0usize;
             let tight_cap = if is_reg { 0 } else { h.levels[stage].m + 4 };

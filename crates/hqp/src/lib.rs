@@ -11,7 +11,7 @@ pub mod hierarchy;
 pub mod random;
 pub mod record;
 
-pub use active_set::{ActiveRow, ActiveSet, ActiveSetSolver, BoundSide, Options, Solution, Status};
+pub use active_set::{ActiveRow, ActiveSet, ActiveSetSolver, BoundSide, DampingAnchor, Options, Solution, Status};
 pub use cascade::CascadeOptions;
 pub use compare::{lexicographic_compare, slacks, LexOrdering};
 pub use error::HqpError;

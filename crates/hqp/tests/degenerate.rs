@@ -105,3 +105,56 @@ fn damping_matches_closed_form() {
     h.set_damping(0, 0.0).unwrap();
     assert!(solve(&h).unwrap().slack_norms[0] < 1e-12);
 }
+
+#[test]
+fn damping_towards_the_reference_matches_closed_form() {
+    // one equality level, full row rank, damping d towards x_ref:
+    // x = x_ref + Aᵀ(AAᵀ + d²I)⁻¹ (b − A x_ref), whatever the solve starts from
+    let mut h = Hierarchy::new(3);
+    h.push_level(faer::mat![[1.0, 2.0, 0.0], [0.0, 1.0, 1.0]].as_ref(), &[1.0, 2.0], &[1.0, 2.0], "t").unwrap();
+    let d: f64 = 0.5;
+    h.set_damping(0, d).unwrap();
+    let xr = [0.3, -0.2, 0.5];
+    h.set_regularization(Some(&xr), None).unwrap();
+    let r = [1.0 - (xr[0] + 2.0 * xr[1]), 2.0 - (xr[1] + xr[2])];
+    let (a11, a12, a22) = (5.0 + d * d, 2.0, 2.0 + d * d);
+    let det = a11 * a22 - a12 * a12;
+    let y = [(a22 * r[0] - a12 * r[1]) / det, (a11 * r[1] - a12 * r[0]) / det];
+    let want = [xr[0] + y[0], xr[1] + 2.0 * y[0] + y[1], xr[2] + y[1]];
+    let opts = Options { damping_anchor: DampingAnchor::Reference, ..Options::default() };
+    let mut s = ActiveSetSolver::new(&h, opts);
+    for start in [None, Some([4.0, -3.0, 7.0])] {
+        if let Some(x) = start {
+            s.set_warm_start(&ActiveSet::default(), Some(&x));
+        }
+        let x = s.solve(&h).unwrap().x.clone();
+        for j in 0..3 {
+            assert!((x[j] - want[j]).abs() < 1e-12, "start {start:?}: {x:?} vs {want:?}");
+        }
+    }
+}
+
+#[test]
+fn reference_anchored_damping_is_the_same_warm_or_cold() {
+    // level 0: x0 = 1; level 1 (damped): x1 + x2 = 3; level 2: x3 = 0. A cold solve reaches
+    // level 1 at (1, 0, 0, 0), one warm-started from (1, 5, 5, 5) at (1, 5, 5, 5): with the
+    // stage-start anchor the damped level ends at x1 + x2 = 6/(2 + d²) cold and at
+    // 10 − 14/(2 + d²) warm; anchored at x_ref = 0 both end at 6/(2 + d²).
+    let mut h = Hierarchy::new(4);
+    h.push_level(faer::mat![[1.0, 0.0, 0.0, 0.0]].as_ref(), &[1.0], &[1.0], "a").unwrap();
+    h.push_level(faer::mat![[0.0, 1.0, 1.0, 0.0]].as_ref(), &[3.0], &[3.0], "b").unwrap();
+    h.push_level(faer::mat![[0.0, 0.0, 0.0, 1.0]].as_ref(), &[0.0], &[0.0], "c").unwrap();
+    let d: f64 = 0.3;
+    h.set_damping(1, d).unwrap();
+    let level1 = |x: &[f64]| x[1] + x[2];
+    for (anchor, warm_value) in [(DampingAnchor::Start, 10.0 - 14.0 / (2.0 + d * d)), (DampingAnchor::Reference, 6.0 / (2.0 + d * d))] {
+        let opts = Options { damping_anchor: anchor, ..Options::default() };
+        let cold = ActiveSetSolver::new(&h, Options { warm_start: false, ..opts }).solve(&h).unwrap().x.clone();
+        assert!((level1(&cold) - 6.0 / (2.0 + d * d)).abs() < 1e-12, "{anchor:?} cold: {cold:?}");
+        let mut s = ActiveSetSolver::new(&h, opts);
+        s.set_warm_start(&ActiveSet::default(), Some(&[1.0, 5.0, 5.0, 5.0]));
+        let warm = s.solve(&h).unwrap().x.clone();
+        assert!((level1(&warm) - warm_value).abs() < 1e-12, "{anchor:?} warm: {warm:?}");
+        assert!(warm[3].abs() < 1e-12 && (warm[0] - 1.0).abs() < 1e-12, "{anchor:?} warm: {warm:?}");
+    }
+}

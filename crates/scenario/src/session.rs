@@ -9,7 +9,7 @@ use nalgebra::Vector3;
 use osid_capture as cap;
 use osid_rbd::{FrameKind, Model, Shape};
 use osid_sim::{EnvShape, RapierOptions, RapierSim, Scene, SimOptions, Simulator};
-use osid_tasks::{Controller, ControllerOptions, Formulation, SolveStatus, Task};
+use osid_tasks::{Controller, ControllerOptions, DampingAnchor, Formulation, SolveStatus, Task};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -281,6 +281,13 @@ impl Session {
                 }
                 *dst = x;
             }
+        }
+        if let Some(v) = &sc.spec.controller.damping_anchor {
+            copts.hqp.damping_anchor = match v.get_ref().as_str() {
+                "start" => DampingAnchor::Start,
+                "reference" => DampingAnchor::Reference,
+                a => return Err(sc.err_at(v, format!("damping_anchor: `{a}` is not one of `start`, `reference`"))),
+            };
         }
         let mut ctrl = Controller::new(amodel.clone(), copts);
         let ld = &sc.spec.controller.level_damping;

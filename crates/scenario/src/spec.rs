@@ -146,6 +146,11 @@ pub struct ControllerSpec {
     /// `osid_tasks::Controller::set_level_damping`): keys are task priorities, values d ≥ 0.
     #[serde(default = "no_damping")]
     pub level_damping: Spanned<BTreeMap<String, f64>>,
+    /// What a damped level is pulled towards (`osid_hqp::DampingAnchor`): `start` (default:
+    /// where the levels above left the solution) or `reference` (the final regularization's
+    /// target; the damped level's solution is then unique, the same warm or cold).
+    #[serde(default)]
+    pub damping_anchor: Option<Spanned<String>>,
     /// osid-hqp's feasibility and multiplier tolerances (`osid_hqp::Options::tol_feas`,
     /// `tol_mult`), finite and > 0; absent = the solver's defaults (1e-12 both).
     #[serde(default)]
@@ -156,7 +161,7 @@ pub struct ControllerSpec {
 
 impl Default for ControllerSpec {
     fn default() -> Self {
-        ControllerSpec { formulation: default_formulation(), level_damping: no_damping(), hqp_tol_feas: None, hqp_tol_mult: None }
+        ControllerSpec { formulation: default_formulation(), level_damping: no_damping(), damping_anchor: None, hqp_tol_feas: None, hqp_tol_mult: None }
     }
 }
 

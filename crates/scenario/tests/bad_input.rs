@@ -212,3 +212,14 @@ fn non_positive_solver_tolerance_names_the_line() {
     // A valid override loads.
     load(&format!("{BASE}[controller]\nhqp_tol_feas = 1e-10\nhqp_tol_mult = 1e-9\n")).unwrap();
 }
+
+#[test]
+fn unknown_damping_anchor_names_the_line() {
+    let text = format!("{BASE}[controller]\nlevel_damping = {{ 0 = 0.01 }}\ndamping_anchor = \"origin\"\n");
+    let e = load(&text).err().unwrap();
+    assert_eq!(line_of(&e), line_containing(&text, "damping_anchor"), "{e}");
+    assert!(e.to_string().contains("damping_anchor: `origin` is not one of `start`, `reference`"), "{e}");
+    for a in ["start", "reference"] {
+        load(&format!("{BASE}[controller]\nlevel_damping = {{ 0 = 0.01 }}\ndamping_anchor = \"{a}\"\n")).unwrap();
+    }
+}

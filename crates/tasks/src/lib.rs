@@ -29,6 +29,8 @@ pub use contact::{Contact, ContactGeometry, Friction, Ramp};
 pub use controller::{ContactForce, ControlOutput, Controller, ControllerOptions, SolveStatus, TaskReport, Timings};
 pub use error::TaskError;
 pub use formulation::Formulation;
+/// What a damped level is pulled towards; set through `ControllerOptions::hqp`.
+pub use osid_hqp::DampingAnchor;
 pub use reference::{Gains, Reference, Sample, Se3Sample, min_jerk};
 pub use task::{ContactLayout, Space, Task, TaskContext, TaskRows};
 
