@@ -43,11 +43,18 @@ fn main() {
         eprint!(" [{} rows, {} ineq, {} cols used, last {}, damping {:.1e}]", l.rows(), ineq, used.iter().filter(|&&u| u).count(), last, l.damping());
     }
     eprintln!();
-    let mut s = ActiveSetSolver::new(h0, Options::default());
+    // OSID_REPLAY_ANCHOR=reference: damped levels anchored at the reference (the scenario files'
+    // `damping_anchor = "reference"`).
+    let anchor = match std::env::var("OSID_REPLAY_ANCHOR").as_deref() {
+        Ok("reference") => osid_hqp::DampingAnchor::Reference,
+        _ => osid_hqp::DampingAnchor::Start,
+    };
+    let opts = Options { damping_anchor: anchor, ..Options::default() };
+    let mut s = ActiveSetSolver::new(h0, opts);
     // OSID_REPLAY_COLD=1: also solve every tick cold and report ticks where the warm solve is
     // lexicographically worse (first level whose slack norm exceeds the cold one's).
     let check_cold = std::env::var_os("OSID_REPLAY_COLD").is_some();
-    let mut cold = ActiveSetSolver::new(h0, Options { warm_start: false, ..Options::default() });
+    let mut cold = ActiveSetSolver::new(h0, Options { warm_start: false, ..opts });
     let mut worse = 0usize;
     let mut out: Vec<u8> = Vec::new();
     let mut t = Vec::with_capacity(hs.len());
@@ -58,6 +65,7 @@ fn main() {
         let t0 = Instant::now();
         let so = s.solve(h).unwrap();
         t.push(t0.elapsed().as_secs_f64() * 1e6);
+        if std::env::var_os("OSID_REPLAY_EACH").is_some() { eprintln!("record {k}: n {} {:.1} us {} it {:?}", h.n(), t[t.len() - 1], so.iterations, so.level_iterations); }
         if so.iterations > 100 || so.status != Status::Optimal {
             eprintln!("record {k}: {} iterations ({:?}), per stage {:?}", so.iterations, so.status, so.level_iterations);
         }

@@ -16,7 +16,7 @@
 use crate::compare::{dot, row_slack};
 use crate::kernels::norm;
 use crate::error::HqpError;
-use crate::hcod::{cholesky_solve, ConstraintQr, LevelCod};
+use crate::hcod::{cholesky_solve, fit, ConstraintQr, LevelCod};
 use crate::kernels;
 use crate::hierarchy::Hierarchy;
 
@@ -104,6 +104,34 @@ impl Solution {
     pub fn active_set(&self) -> ActiveSet {
         ActiveSet { levels: self.active.clone(), bounds: self.active_bounds.clone() }
     }
+    /// Re-initializes in place as [`shaped`](Self::shaped) would, reusing the allocations.
+    pub(crate) fn reshape(&mut self, h: &Hierarchy) {
+        let p = h.levels.len();
+        fit(&mut self.x, h.n, 0.0);
+        self.slacks.truncate(p);
+        self.multipliers.truncate(p);
+        self.active.truncate(p);
+        for (k, l) in h.levels.iter().enumerate() {
+            if k == self.slacks.len() {
+                self.slacks.push(Vec::new());
+                self.multipliers.push(Vec::new());
+                self.active.push(Vec::new());
+            }
+            fit(&mut self.slacks[k], l.m, 0.0);
+            fit(&mut self.multipliers[k], l.m, 0.0);
+            self.active[k].clear();
+            self.active[k].reserve(l.m);
+        }
+        fit(&mut self.slack_norms, p, 0.0);
+        self.active_bounds.clear();
+        let nb = if h.bounds.is_some() { h.n } else { 0 };
+        self.active_bounds.reserve(nb);
+        fit(&mut self.bound_multipliers, nb, 0.0);
+        self.iterations = 0;
+        fit(&mut self.level_iterations, p + 1, 0);
+        self.status = Status::Optimal;
+    }
+
     pub(crate) fn shaped(h: &Hierarchy) -> Self {
         let p = h.levels.len();
         Solution {
@@ -331,7 +359,8 @@ impl ActiveSetSolver {
     fn reshape(&mut self, h: &Hierarchy) {
         let n = h.n;
         self.n = n;
-        self.rows_per_level = h.levels.iter().map(|l| l.m).collect();
+        self.rows_per_level.clear();
+        self.rows_per_level.extend(h.levels.iter().map(|l| l.m));
         self.has_bounds = h.bounds.is_some();
         self.nb = if self.has_bounds { n } else { 0 };
         self.off.clear();
@@ -343,36 +372,44 @@ impl ActiveSetSolver {
         self.off.push(o);
         self.nrows = o;
         let nr = o;
-        self.st = vec![St::Pending; nr];
-        self.side_frozen = vec![NO_SIDE; nr];
-        self.ax = vec![0.0; nr];
-        self.rate = vec![0.0; nr];
-        self.anorm = vec![0.0; nr];
-        self.rsup = vec![0; nr];
-        self.axp = vec![0.0; nr];
-        self.target = vec![0.0; nr];
-        self.prev_side = vec![NO_SIDE; nr];
-        self.pinned = vec![false; nr];
-        self.pinned_list = Vec::with_capacity(nr);
-        self.prev_x = vec![0.0; n];
+        // Buffers are refitted, not reallocated (`fit`): a controller changes shape on the ticks
+        // where its contact set changes, and those ticks must not pay for fresh memory.
+        fit(&mut self.st, nr, St::Pending);
+        fit(&mut self.side_frozen, nr, NO_SIDE);
+        fit(&mut self.ax, nr, 0.0);
+        fit(&mut self.rate, nr, 0.0);
+        fit(&mut self.anorm, nr, 0.0);
+        fit(&mut self.rsup, nr, 0);
+        fit(&mut self.axp, nr, 0.0);
+        fit(&mut self.target, nr, 0.0);
+        fit(&mut self.prev_side, nr, NO_SIDE);
+        fit(&mut self.pinned, nr, false);
+        self.pinned_list.clear();
+        self.pinned_list.reserve(nr);
+        fit(&mut self.prev_x, n, 0.0);
         self.has_prev = false;
         let mmax = h.levels.iter().map(|l| l.m).max().unwrap_or(0);
-        self.cqr = ConstraintQr::new(n, mmax);
+        self.cqr.refit(n, mmax);
         self.cqr.wtol = self.opts.tol_rank;
-        self.cod = LevelCod::new(n, mmax);
-        self.wlist = Vec::with_capacity(mmax);
-        self.resid = vec![0.0; mmax.max(1)];
-        self.wfrozen = vec![false; mmax.max(1)];
-        self.y = vec![0.0; n.max(1)];
-        self.u = vec![0.0; n.max(1)];
-        self.e = vec![0.0; n.max(1)];
-        self.dx = vec![0.0; n];
-        self.g = vec![0.0; n];
-        self.mu = vec![0.0; n.max(1)];
-        self.x0 = vec![0.0; n];
-        self.unit = vec![0.0; n];
-        self.hbuf = if h.reg.weights.is_some() { vec![0.0; n * n] } else { Vec::new() };
-        self.sol = Solution::shaped(h);
+        self.cod.refit(n, mmax);
+        self.wlist.clear();
+        self.wlist.reserve(mmax);
+        fit(&mut self.resid, mmax.max(1), 0.0);
+        fit(&mut self.wfrozen, mmax.max(1), false);
+        fit(&mut self.y, n.max(1), 0.0);
+        fit(&mut self.u, n.max(1), 0.0);
+        fit(&mut self.e, n.max(1), 0.0);
+        fit(&mut self.dx, n, 0.0);
+        fit(&mut self.g, n, 0.0);
+        fit(&mut self.mu, n.max(1), 0.0);
+        fit(&mut self.x0, n, 0.0);
+        fit(&mut self.unit, n, 0.0);
+        if h.reg.weights.is_some() {
+            fit(&mut self.hbuf, n * n, 0.0);
+        } else {
+            self.hbuf.clear();
+        }
+        self.sol.reshape(h);
     }
 
     /// Forgets the previous active set and `x` (next solve is a cold start).

@@ -93,40 +93,87 @@ pub(crate) struct ConstraintQr {
     pub w_rebuilds: usize,
 }
 
+/// `v` becomes `len` copies of `x`. Its allocation is kept when large enough; otherwise it is
+/// replaced by one with room for `HEADROOM × len` (reserved, not written: the pages beyond `len`
+/// are touched only if a later shape needs them). A controller changes shape on the ticks where
+/// its contact set changes (the armchair: 42, 48, 54 then 60 variables, contact levels of 40 to
+/// 100 rows); with the room reserved at the first shape those ticks neither allocate nor copy.
+pub(crate) fn fit<T: Copy>(v: &mut Vec<T>, len: usize, x: T) {
+    if v.capacity() < len {
+        *v = Vec::with_capacity(HEADROOM * len);
+    }
+    v.clear();
+    v.resize(len, x);
+}
+const HEADROOM: usize = 4;
+
 impl ConstraintQr {
     pub fn new(n: usize, mmax: usize) -> Self {
-        let mb = mmax.min(n).max(1);
-        let mm = mmax.max(1);
         let mut s = Self {
-            n,
-            q: vec![0.0; n * n],
-            r: vec![0.0; n * n],
+            n: 0,
+            q: Vec::new(),
+            r: Vec::new(),
             rc: 0,
-            qs: n,
-            rows: Vec::with_capacity(n),
-            work: vec![0.0; n],
-            work2: vec![0.0; n],
-            work3: vec![0.0; n],
-            ybuf: vec![0.0; n * mb],
-            tbuf: vec![0.0; mb * mb],
-            wbuf: vec![0.0; n * mb],
-            wbuf2: vec![0.0; n * mb],
-            wp: vec![0.0; n * mm],
-            wid: vec![0; mm],
-            wnorm: vec![0.0; mm],
+            qs: 0,
+            rows: Vec::new(),
+            work: Vec::new(),
+            work2: Vec::new(),
+            work3: Vec::new(),
+            ybuf: Vec::new(),
+            tbuf: Vec::new(),
+            wbuf: Vec::new(),
+            wbuf2: Vec::new(),
+            wp: Vec::new(),
+            wid: Vec::new(),
+            wnorm: Vec::new(),
             wm: 0,
             wr: 0,
             wvalid: false,
             wplain: false,
             wtol: 1e-9,
-            wtmp: vec![0.0; n * mm],
-            widtmp: vec![0; mm],
-            wntmp: vec![0.0; mm],
+            wtmp: Vec::new(),
+            widtmp: Vec::new(),
+            wntmp: Vec::new(),
             w_updates: 0,
             w_rebuilds: 0,
         };
-        s.reset();
+        s.refit(n, mmax);
         s
+    }
+
+    /// Re-initializes for `n` variables and levels of at most `mmax` rows, as [`new`](Self::new)
+    /// would, reusing the buffers' allocations (see [`fit`]).
+    pub fn refit(&mut self, n: usize, mmax: usize) {
+        let mb = mmax.min(n).max(1);
+        let mm = mmax.max(1);
+        self.n = n;
+        fit(&mut self.q, n * n, 0.0);
+        fit(&mut self.r, n * n, 0.0);
+        self.rc = 0;
+        self.qs = n;
+        self.rows.clear();
+        self.rows.reserve(n);
+        fit(&mut self.work, n, 0.0);
+        fit(&mut self.work2, n, 0.0);
+        fit(&mut self.work3, n, 0.0);
+        fit(&mut self.ybuf, n * mb, 0.0);
+        fit(&mut self.tbuf, mb * mb, 0.0);
+        fit(&mut self.wbuf, n * mb, 0.0);
+        fit(&mut self.wbuf2, n * mb, 0.0);
+        fit(&mut self.wp, n * mm, 0.0);
+        fit(&mut self.wid, mm, 0);
+        fit(&mut self.wnorm, mm, 0.0);
+        self.wm = 0;
+        self.wr = 0;
+        self.wvalid = false;
+        self.wplain = false;
+        self.wtol = 1e-9;
+        fit(&mut self.wtmp, n * mm, 0.0);
+        fit(&mut self.widtmp, mm, 0);
+        fit(&mut self.wntmp, mm, 0.0);
+        self.w_updates = 0;
+        self.w_rebuilds = 0;
+        self.reset();
     }
 
     pub fn reset(&mut self) {
@@ -778,21 +825,43 @@ pub(crate) struct LevelCod {
 
 impl LevelCod {
     pub fn new(n: usize, mmax: usize) -> Self {
-        Self {
-            mt: vec![0.0; n * mmax.max(1)],
-            tau: vec![0.0; n.min(mmax).max(1)],
-            perm: vec![0; mmax.max(1)],
-            rnorm: vec![0.0; mmax.max(1)],
-            cn: vec![0.0; mmax.max(1)],
-            cn0: vec![0.0; mmax.max(1)],
+        let mut s = Self {
+            mt: Vec::new(),
+            tau: Vec::new(),
+            perm: Vec::new(),
+            rnorm: Vec::new(),
+            cn: Vec::new(),
+            cn0: Vec::new(),
             rank: 0,
             nz: 0,
             m: 0,
-            t: vec![0.0; (mmax + n).max(1) * n.max(1)],
-            trhs: vec![0.0; (mmax + n).max(1)],
-            idx: (0..(mmax + n).max(1)).collect(),
-            wv: vec![0.0; (mmax + n).max(1)],
-        }
+            t: Vec::new(),
+            trhs: Vec::new(),
+            idx: Vec::new(),
+            wv: Vec::new(),
+        };
+        s.refit(n, mmax);
+        s
+    }
+
+    /// Re-initializes as [`new`](Self::new) would, reusing the allocations ([`fit`]).
+    pub fn refit(&mut self, n: usize, mmax: usize) {
+        let mm = mmax.max(1);
+        let mn = (mmax + n).max(1);
+        fit(&mut self.mt, n * mm, 0.0);
+        fit(&mut self.tau, n.min(mmax).max(1), 0.0);
+        fit(&mut self.perm, mm, 0);
+        fit(&mut self.rnorm, mm, 0.0);
+        fit(&mut self.cn, mm, 0.0);
+        fit(&mut self.cn0, mm, 0.0);
+        self.rank = 0;
+        self.nz = 0;
+        self.m = 0;
+        fit(&mut self.t, mn * n.max(1), 0.0);
+        fit(&mut self.trhs, mn, 0.0);
+        fit(&mut self.idx, mn, 0);
+        self.idx.iter_mut().enumerate().for_each(|(i, v)| *v = i);
+        fit(&mut self.wv, mn, 0.0);
     }
 
     /// Factors the `nz × m` matrix stored in `mt`; rank decided by the relative

@@ -1,6 +1,7 @@
 //! The problem data: a strict hierarchy of linear levels `lo_k ≤ A_k x ≤ hi_k`
 //! (digest eq. 3.35) ordered lexicographically (eq. 3.36), optional hard bounds
 //! `lo ≤ x ≤ hi` above level 1 and a final regularization `min ‖x − x_ref‖²_W`.
+use crate::hcod::fit;
 use crate::error::HqpError;
 use faer::{MatMut, MatRef};
 
@@ -177,6 +178,31 @@ impl Hierarchy {
         Self::validate_level(self.n, k, &level)?;
         self.levels.push(level);
         Ok(k)
+    }
+
+    /// Re-shapes in place: `n` variables and one level of `rows[k]` zero rows with bounds
+    /// `[0, 0]`, named `name(k)`, per entry of `rows`; no hard bounds, no damping, the default
+    /// regularization. The same hierarchy as `Hierarchy::new(n)` followed by
+    /// [`push_level_row_major`](Self::push_level_row_major) of those levels, but the levels'
+    /// allocations are reused (with room to grow): a controller whose contact set changes
+    /// re-shapes its hierarchy on that tick and fills it through [`level_mut`](Self::level_mut).
+    pub fn reshape_zeroed(&mut self, n: usize, rows: &[usize], name: impl Fn(usize) -> String) {
+        self.n = n;
+        self.bounds = None;
+        self.reg = Regularization::default();
+        self.levels.truncate(rows.len());
+        for (k, &m) in rows.iter().enumerate() {
+            if k == self.levels.len() {
+                self.levels.push(Level { name: String::new(), m: 0, a: Vec::new(), lo: Vec::new(), hi: Vec::new(), damping: 0.0 });
+            }
+            let l = &mut self.levels[k];
+            l.name = name(k);
+            l.m = m;
+            fit(&mut l.a, m * n, 0.0);
+            fit(&mut l.lo, m, 0.0);
+            fit(&mut l.hi, m, 0.0);
+            l.damping = 0.0;
+        }
     }
 
     /// Removes all levels (keeps bounds and regularization).

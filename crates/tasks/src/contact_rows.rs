@@ -153,6 +153,25 @@ impl ContactRows {
                     self.lo[row0 + j] = 0.0;
                     self.hi[row0 + j] = 0.0;
                 }
+            } else if let (Friction::Pyramid { generators: g, .. }, true) = (contact.friction, maxn == 0.0 && per >= 3) {
+                // Zero cap (the first tick of a ramp in, the last of a ramp out): the point's
+                // force is zero. Written as the three equalities n·f = t₁·f = t₂·f = 0, not as
+                // the g facets meeting at the apex: at the apex every facet is active and any
+                // g of them span the same cone, so the active set swaps them at zero step
+                // length (degenerate pivots, two iterations each) without progress. The other
+                // facet rows are empty (free).
+                for a in 0..3 {
+                    self.af[(row0 + 1, 3 * k + a)] = t1[a];
+                    self.af[(row0 + 2, 3 * k + a)] = t2[a];
+                }
+                for j in 1..3 {
+                    self.lo[row0 + j] = 0.0;
+                    self.hi[row0 + j] = 0.0;
+                }
+                for j in 3..1 + g {
+                    self.lo[row0 + j] = f64::NEG_INFINITY;
+                    self.hi[row0 + j] = f64::INFINITY;
+                }
             } else if let Friction::Pyramid { generators: g, .. } = contact.friction {
                 for j in 0..g {
                     let facet = self.facets[j];

@@ -429,13 +429,9 @@ impl Controller {
             && self.hier.levels().iter().zip(&self.level_rows).all(|(l, &r)| l.rows() == r)
             && self.hier_prios == self.prios;
         if !same_shape {
-            let mut h = Hierarchy::new(n);
-            for (k, &rows) in self.level_rows.iter().enumerate() {
-                let name = if k == 0 { "contacts".to_string() } else { format!("priority {}", self.prios[k - 1]) };
-                let zeros = vec![0.0; rows];
-                h.push_level_row_major(rows, &vec![0.0; rows * n], &zeros, &zeros, &name)?;
-            }
-            self.hier = h;
+            // In place (the levels' buffers are reused): this tick is a contact or task change.
+            let prios = &self.prios;
+            self.hier.reshape_zeroed(n, &self.level_rows, |k| if k == 0 { "contacts".to_string() } else { format!("priority {}", prios[k - 1]) });
             self.hier_prios.clone_from(&self.prios);
         }
         {

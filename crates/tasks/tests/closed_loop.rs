@@ -293,3 +293,43 @@ fn force_rate_bounds_the_per_tick_change_of_the_contact_forces() {
     // The motion still gets there (the CoM, below the rate level, is only slowed down).
     assert!(e < 1e-3, "CoM error at 1 s: {e} m");
 }
+
+/// A contact entering on a ramp has a zero normal-force cap on its first tick. Its points'
+/// forces are then written as the equalities n·f = t₁·f = t₂·f = 0 (the other facet rows free),
+/// not as the pyramid's facets all meeting at the apex, which made the active set swap
+/// degenerate facets at zero step length. The next tick has the facets back.
+#[test]
+fn zero_cap_contact_rows_are_equalities() {
+    let m = hrp2c();
+    let q = hrp2c_standing(&m);
+    let v = vec![0.0; m.nv];
+    let mut ctrl = Controller::new(m.clone(), ControllerOptions { formulation: Formulation::Reduced, dt: 1e-3, ..Default::default() });
+    let pyramid = Friction::Pyramid { mu: 0.7, generators: 4 };
+    ctrl.add_contact(Contact::rectangle("right_foot", "r_sole", 0.24, 0.136).with_friction(pyramid), 0.0, 0.0).unwrap();
+    ctrl.push_task(Box::new(Posture::all("posture", &m, &q[7..].to_vec(), 10.0)), 1).unwrap();
+    ctrl.solve(&q, &v, 0.0).unwrap();
+    ctrl.add_contact(Contact::rectangle("left_foot", "l_sole", 0.24, 0.136).with_friction(pyramid), 0.5, 0.001).unwrap();
+    // Level 0: right foot rows first (4 points × (1 + 4 facets)), then the left foot's.
+    let per = 5;
+    let left_rows = |h: &osid_hqp::Hierarchy| {
+        let l = &h.levels()[0];
+        (4 * per..8 * per).map(|i| (l.lo()[i], l.hi()[i], l.row(i).iter().any(|x| *x != 0.0))).collect::<Vec<_>>()
+    };
+    let out = ctrl.solve(&q, &v, 0.001).unwrap().clone();
+    let left = out.contacts.iter().find(|c| c.name == "left_foot").unwrap();
+    assert_eq!(left.cap, Some(0.0));
+    assert!(left.forces.iter().all(|f| f.norm() < 1e-9), "{:?} slack {} status {:?}", left.forces, out.contact_slack, out.status);
+    let rows = left_rows(ctrl.last_hierarchy());
+    for k in 0..4 {
+        let p = &rows[per * k..per * (k + 1)];
+        // (bounds as placed on x: shifted by the force map's offset)
+        assert!(p[..3].iter().all(|&(lo, hi, nz)| lo == hi && nz), "point {k}: {p:?}");
+        assert!(p[3..].iter().all(|&(lo, hi, nz)| lo == f64::NEG_INFINITY && hi == f64::INFINITY && !nz), "point {k}: {p:?}");
+    }
+    ctrl.solve(&q, &v, 0.002).unwrap();
+    let rows = left_rows(ctrl.last_hierarchy());
+    for k in 0..4 {
+        let p = &rows[per * k..per * (k + 1)];
+        assert!(p[0].0 < p[0].1 && p[0].1.is_finite() && p[1..].iter().all(|&(lo, hi, nz)| lo.is_finite() && hi == f64::INFINITY && nz), "point {k}: {p:?}");
+    }
+}
