@@ -957,8 +957,8 @@ fn formulation_str(f: Formulation) -> &'static str {
 #[pymethods]
 impl PyController {
     #[new]
-    #[pyo3(signature = (model, formulation = "reduced", dt = 1e-3, rank_tol = 1e-10, infeasibility_tol = 1e-7))]
-    fn new(model: &PyModel, formulation: &str, dt: f64, rank_tol: f64, infeasibility_tol: f64) -> PyResult<Self> {
+    #[pyo3(signature = (model, formulation = "reduced", dt = 1e-3, rank_tol = 1e-10, infeasibility_tol = 1e-7, damping_anchor = "start"))]
+    fn new(model: &PyModel, formulation: &str, dt: f64, rank_tol: f64, infeasibility_tol: f64, damping_anchor: &str) -> PyResult<Self> {
         let formulation: Formulation = formulation.parse().map_err(err)?;
         if !(dt > 0.0 && dt.is_finite()) {
             return Err(err(format!("dt must be > 0, got {dt}")));
@@ -966,7 +966,12 @@ impl PyController {
         if !(rank_tol > 0.0 && rank_tol < 1.0 && infeasibility_tol > 0.0 && infeasibility_tol.is_finite()) {
             return Err(err("rank_tol must be in (0, 1) and infeasibility_tol > 0"));
         }
-        let opts = ControllerOptions { formulation, dt, rank_tol, infeasibility_tol, ..Default::default() };
+        let mut opts = ControllerOptions { formulation, dt, rank_tol, infeasibility_tol, ..Default::default() };
+        opts.hqp.damping_anchor = match damping_anchor {
+            "start" => osid_tasks::DampingAnchor::Start,
+            "reference" => osid_tasks::DampingAnchor::Reference,
+            a => return Err(err(format!("damping_anchor must be 'start' or 'reference', got '{a}'"))),
+        };
         Ok(PyController { ctrl: Mutex::new(Controller::new(model.inner.clone(), opts)), specs: HashMap::new() })
     }
 

@@ -434,6 +434,33 @@ def test_level_damping_and_limit_damping_ratio(model):
             tasks.JointPositionLimits("bad", damping_ratio=bad)
 
 
+def test_damping_anchor(model):
+    q = standing(model)
+    v = np.zeros(model.nv)
+    with pytest.raises(osid.OsidError, match="damping_anchor"):
+        osid.Controller(model, damping_anchor="origin")
+    results = {}
+    for anchor in ("start", "reference"):
+        ctrl = osid.Controller(model, formulation="reduced", dt=1e-3, damping_anchor=anchor)
+        ctrl.add_contact(osid.PlanarContact("right_foot", "r_sole", CORNERS))
+        ctrl.add_contact(osid.PlanarContact("left_foot", "l_sole", CORNERS))
+        target = placement(model, q, "r_wrist").copy()
+        target[0, 3] += 0.05
+        ctrl.push(tasks.SE3("hand", "r_wrist", target, kp=30.0), level=1)
+        ctrl.push(tasks.Posture("posture", target=q[7:], kp=10.0), level=2)
+        ctrl.set_level_damping(1, 0.5)
+        first = ctrl.solve(q, v, 0.0)
+        again = ctrl.solve(q, v, 0.0)  # warm-started from the first
+        results[anchor] = (first.slack_norms["hand"], again.slack_norms["hand"])
+        assert first.slack_norms["hand"] > 1e-4
+    # Anchored at the stage's start it depends on where the solve starts (here 0.364 cold, 0.088
+    # warm); anchored at the reference it has one solution: the warm re-solve agrees.
+    a, b = results["start"]
+    assert abs(a - b) > 1e-3
+    a, b = results["reference"]
+    assert abs(a - b) <= 1e-9 * max(1.0, a)
+
+
 @pytest.mark.parametrize("formulation", FORMULATIONS)
 def test_force_rate_bounds_the_change_between_ticks(model, formulation):
     """A step of the CoM target moves weight between the feet at once; a ForceRate level above

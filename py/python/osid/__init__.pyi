@@ -205,7 +205,11 @@ class Controller:
     """Inverse-dynamics stack-of-tasks controller (level 0 = dynamics and contacts)."""
     dt: float
     def __init__(self, model: Model, formulation: Formulation = "reduced", dt: float = 1e-3,
-                 rank_tol: float = 1e-10, infeasibility_tol: float = 1e-7) -> None: ...
+                 rank_tol: float = 1e-10, infeasibility_tol: float = 1e-7,
+                 damping_anchor: Literal["start", "reference"] = "start") -> None:
+        """`damping_anchor`: what a damped level (`set_level_damping`) is pulled towards: where
+        the levels above left the solution (`"start"`), or the final regularization's target
+        (`"reference"`: the damped level then has one solution, the same warm or cold)."""
     @property
     def model(self) -> Model: ...
     @property
