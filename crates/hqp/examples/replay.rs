@@ -8,8 +8,10 @@
 //! `out.bin`) the largest differences are printed. With `OSID_REPLAY_COLD=1` every tick is also
 //! solved cold (a second solver without warm start), and the ticks where the warm solve is
 //! lexicographically worse (the first level whose slack norm differs by more than
-//! 1e-6·max(1, cold) is larger warm) are listed, up to the first damped level (a damped level's
-//! solution depends on where its stage starts, so warm and cold differ there by design). For instruction counts:
+//! 1e-6·max(1, cold) is larger warm) are listed, up to the first damped level when the damping is anchored at the stage's start
+//! (such a level's solution depends on where its stage starts, so warm and cold differ there by
+//! design). `OSID_REPLAY_ANCHOR=reference` anchors it at the reference; `OSID_REPLAY_EACH=1`
+//! prints every record. For instruction counts:
 //! `valgrind --tool=callgrind --toggle-collect='*ActiveSetSolver*solve*' target/release/examples/replay SEQ.bin 400`.
 use osid_hqp::{ActiveSetSolver, Options, Status};
 use std::io::{Read, Write};
@@ -54,6 +56,8 @@ fn main() {
     // OSID_REPLAY_COLD=1: also solve every tick cold and report ticks where the warm solve is
     // lexicographically worse (first level whose slack norm exceeds the cold one's).
     let check_cold = std::env::var_os("OSID_REPLAY_COLD").is_some();
+    // OSID_REPLAY_EACH=1: every record's time, iterations and iterations per stage.
+    let each = std::env::var_os("OSID_REPLAY_EACH").is_some();
     let mut cold = ActiveSetSolver::new(h0, Options { warm_start: false, ..opts });
     let mut worse = 0usize;
     let mut out: Vec<u8> = Vec::new();
@@ -65,7 +69,9 @@ fn main() {
         let t0 = Instant::now();
         let so = s.solve(h).unwrap();
         t.push(t0.elapsed().as_secs_f64() * 1e6);
-        if std::env::var_os("OSID_REPLAY_EACH").is_some() { eprintln!("record {k}: n {} {:.1} us {} it {:?}", h.n(), t[t.len() - 1], so.iterations, so.level_iterations); }
+        if each {
+            eprintln!("record {k}: n {} {:.1} us {} it {:?}", h.n(), t[t.len() - 1], so.iterations, so.level_iterations);
+        }
         if so.iterations > 100 || so.status != Status::Optimal {
             eprintln!("record {k}: {} iterations ({:?}), per stage {:?}", so.iterations, so.status, so.level_iterations);
         }
@@ -74,10 +80,11 @@ fn main() {
             let (wn, wit) = (so.slack_norms.clone(), so.iterations);
             let c = cold.solve(h).unwrap();
             for (lv, (a, b)) in wn.iter().zip(&c.slack_norms).enumerate() {
-                // A damped level minimizes ‖A x − b‖² + d²‖x − x₀‖² from the x its stage starts
-                // at, which a warm and a cold solve reach differently: from it on the two
-                // solutions are not comparable.
-                if h.levels()[lv].damping() > 0.0 {
+                // A damped level anchored at its stage's start minimizes ‖A x − b‖² + d²‖x − x₀‖²
+                // from the x its stage starts at, which a warm and a cold solve reach
+                // differently: from it on the two solutions are not comparable. (Anchored at
+                // the reference it has one solution: the comparison goes on.)
+                if anchor == osid_hqp::DampingAnchor::Start && h.levels()[lv].damping() > 0.0 {
                     break;
                 }
                 let tol = 1e-6 * b.max(1.0);

@@ -104,7 +104,7 @@ impl Solution {
     pub fn active_set(&self) -> ActiveSet {
         ActiveSet { levels: self.active.clone(), bounds: self.active_bounds.clone() }
     }
-    /// Re-initializes in place as [`shaped`](Self::shaped) would, reusing the allocations.
+    /// Re-initializes in place for the shape of `h` (zeros, no active rows), reusing the allocations.
     pub(crate) fn reshape(&mut self, h: &Hierarchy) {
         let p = h.levels.len();
         fit(&mut self.x, h.n, 0.0);
@@ -133,19 +133,9 @@ impl Solution {
     }
 
     pub(crate) fn shaped(h: &Hierarchy) -> Self {
-        let p = h.levels.len();
-        Solution {
-            x: vec![0.0; h.n],
-            slacks: h.levels.iter().map(|l| vec![0.0; l.m]).collect(),
-            slack_norms: vec![0.0; p],
-            active: h.levels.iter().map(|l| Vec::with_capacity(l.m)).collect(),
-            active_bounds: Vec::with_capacity(if h.bounds.is_some() { h.n } else { 0 }),
-            multipliers: h.levels.iter().map(|l| vec![0.0; l.m]).collect(),
-            bound_multipliers: vec![0.0; if h.bounds.is_some() { h.n } else { 0 }],
-            iterations: 0,
-            level_iterations: vec![0; p + 1],
-            status: Status::Optimal,
-        }
+        let mut s = Solution::default();
+        s.reshape(h);
+        s
     }
 }
 

@@ -137,6 +137,7 @@ impl ContactRows {
         // A margin of 1e-7 N on the unilateral bound keeps every normal force ≥ 0 although the
         // solver accepts inactive rows within its relative feasibility tolerance.
         let minn = contact.min_normal.max(NORMAL_MARGIN.min(0.5 * maxn)).min(maxn);
+        let zero_cap = maxn == 0.0 && per >= 3 && matches!(contact.friction, Friction::Pyramid { .. });
         for k in 0..np {
             let row0 = per * k;
             for a in 0..3 {
@@ -144,17 +145,8 @@ impl ContactRows {
             }
             self.lo[row0] = minn;
             self.hi[row0] = maxn;
-            if contact.sliding {
-                for a in 0..3 {
-                    self.af[(row0 + 1, 3 * k + a)] = t1[a];
-                    self.af[(row0 + 2, 3 * k + a)] = t2[a];
-                }
-                for j in 1..3 {
-                    self.lo[row0 + j] = 0.0;
-                    self.hi[row0 + j] = 0.0;
-                }
-            } else if let (Friction::Pyramid { generators: g, .. }, true) = (contact.friction, maxn == 0.0 && per >= 3) {
-                // Zero cap (the first tick of a ramp in, the last of a ramp out): the point's
+            if contact.sliding || zero_cap {
+                // Sliding: no tangential force (t₁·f = t₂·f = 0). Zero cap (the first tick of a ramp in, the last of a ramp out): the point's
                 // force is zero. Written as the three equalities n·f = t₁·f = t₂·f = 0, not as
                 // the g facets meeting at the apex: at the apex every facet is active and any
                 // g of them span the same cone, so the active set swaps them at zero step
@@ -168,7 +160,7 @@ impl ContactRows {
                     self.lo[row0 + j] = 0.0;
                     self.hi[row0 + j] = 0.0;
                 }
-                for j in 3..1 + g {
+                for j in 3..per {
                     self.lo[row0 + j] = f64::NEG_INFINITY;
                     self.hi[row0 + j] = f64::INFINITY;
                 }
