@@ -51,7 +51,9 @@ fn main() {
         Ok("reference") => osid_hqp::DampingAnchor::Reference,
         _ => osid_hqp::DampingAnchor::Start,
     };
-    let opts = Options { damping_anchor: anchor, ..Options::default() };
+    // OSID_REPLAY_NO_WARM=1: every record solved cold by the main solver (its x is written out).
+    let warm_start = std::env::var_os("OSID_REPLAY_NO_WARM").is_none();
+    let opts = Options { damping_anchor: anchor, warm_start, ..Options::default() };
     let mut s = ActiveSetSolver::new(h0, opts);
     // OSID_REPLAY_COLD=1: also solve every tick cold and report ticks where the warm solve is
     // lexicographically worse (first level whose slack norm exceeds the cold one's).

@@ -495,6 +495,31 @@ impl ActiveSetSolver {
         Ok(&self.sol)
     }
 
+    /// Solves the hierarchy from the starting point `x_start` instead of the previous solution.
+    ///
+    /// For callers whose variables are coordinates in a basis that changes between calls (the
+    /// reduced formulation's `(u, ψ)` are coordinates in kernels recomputed each tick): the
+    /// previous solution, mapped into this call's coordinates, is a far better start than the
+    /// previous coordinates. The previous active set (which rows sat at which bound) is kept when
+    /// the shape is the same; after a change of shape only `x_start` is carried over. The solution
+    /// does not depend on the start, except at levels damped towards their stage's start
+    /// ([`DampingAnchor::Start`]), which then stay close to `x_start`.
+    ///
+    /// Same as [`solve`](Self::solve) when warm starts are off or `x_start` is not `n` finite
+    /// values.
+    pub fn solve_from(&mut self, h: &Hierarchy, x_start: &[f64]) -> Result<&Solution, HqpError> {
+        h.validate()?;
+        if !h.same_shape(self.n, &self.rows_per_level, self.has_bounds) || (h.reg.weights.is_some() && self.hbuf.len() != h.n * h.n) {
+            self.reshape(h);
+        }
+        if self.opts.warm_start && x_start.len() == self.n && x_start.iter().all(|v| v.is_finite()) {
+            self.prev_x.copy_from_slice(x_start);
+            self.has_prev = true;
+        }
+        self.run(h);
+        Ok(&self.sol)
+    }
+
     fn run(&mut self, h: &Hierarchy) {
         let n = self.n;
         let p = h.levels.len();

@@ -86,3 +86,77 @@ fn warm_start_does_not_recreate_regularization_cycle() {
     assert!(reg <= 60, "regularization stage: {reg} iterations in 50 warm solves");
     assert!(total <= 11 * 50, "{total} iterations in 50 warm solves");
 }
+
+/// `x ← H x` for the Householder reflection `H = I − 2 w wᵀ / ‖w‖²`.
+fn reflect(w: &[f64], x: &mut [f64]) {
+    let s = 2.0 * w.iter().zip(x.iter()).map(|(a, b)| a * b).sum::<f64>() / w.iter().map(|a| a * a).sum::<f64>();
+    for (xi, wi) in x.iter_mut().zip(w) {
+        *xi -= s * wi;
+    }
+}
+
+#[test]
+fn solve_from_a_mapped_start_survives_a_change_of_basis() {
+    // The reduced formulation's variables are coordinates in kernels recomputed every tick: from
+    // one solve to the next the basis turns. Here every row `a` becomes `a R` (`R` = three random
+    // Householder reflections, so `x' = Rᵀ x` and `min ‖x‖²` is unchanged), after a 1e-4
+    // perturbation. Stated: the plain warm start (the previous coordinates, a wrong point in the
+    // new basis), `solve_from` the previous solution mapped (`Rᵀ x`) and a cold solve give the
+    // same x (1e-8 relative) and slacks; the mapped start takes at most half the plain warm
+    // start's iterations in total and fewer than the cold solves; and `solve_from` a start of the
+    // wrong length is `solve`.
+    let (mut plain_total, mut mapped_total, mut cold_total) = (0usize, 0usize, 0usize);
+    for seed in 0..200u64 {
+        let mut r = rng(1000 + seed);
+        let mut h = controller_like(&mut r, true);
+        let n = h.n();
+        let opts = Options::default();
+        let mut plain = ActiveSetSolver::new(&h, opts);
+        let mut mapped = ActiveSetSolver::new(&h, opts);
+        let x_prev = plain.solve(&h).unwrap().x.clone();
+        mapped.solve(&h).unwrap();
+        perturb(&mut h, &mut r, 1e-4);
+        let ws: Vec<Vec<f64>> = (0..3).map(|_| (0..n).map(|_| osid_hqp::random::gauss(&mut r)).collect()).collect();
+        // rows a ← a R = ((a H₁) H₂) H₃ (H symmetric: a H = (H aᵀ)ᵀ); x' = Rᵀ x = H₃ H₂ H₁ x
+        for k in 0..h.num_levels() {
+            let m = h.levels()[k].rows();
+            let mut lm = h.level_mut(k).unwrap();
+            for i in 0..m {
+                let row = lm.row_mut(i);
+                for w in &ws {
+                    reflect(w, row);
+                }
+            }
+        }
+        let mut x_map = x_prev.clone();
+        for w in &ws {
+            reflect(w, &mut x_map);
+        }
+        let p = plain.solve(&h).unwrap().clone();
+        let q = mapped.solve_from(&h, &x_map).unwrap().clone();
+        let mut cold = ActiveSetSolver::new(&h, Options { warm_start: false, ..opts });
+        let c = cold.solve(&h).unwrap().clone();
+        for (label, s) in [("plain", &p), ("mapped", &q)] {
+            assert_eq!(s.status, Status::Optimal, "seed {seed} {label}");
+            let dx = norm(&s.x.iter().zip(&c.x).map(|(a, b)| a - b).collect::<Vec<_>>());
+            assert!(dx <= 1e-8 * (1.0 + norm(&c.x)), "seed {seed}: {label} x differs from cold by {dx}");
+            for k in 0..h.num_levels() {
+                assert!((s.slack_norms[k] - c.slack_norms[k]).abs() <= 1e-8 * (1.0 + c.slack_norms[k]), "seed {seed} {label} level {k}");
+            }
+        }
+        plain_total += p.iterations;
+        mapped_total += q.iterations;
+        cold_total += c.iterations;
+        // wrong length: the same as `solve` from the same state
+        let mut a = ActiveSetSolver::new(&h, opts);
+        let mut b = ActiveSetSolver::new(&h, opts);
+        a.solve(&h).unwrap();
+        b.solve(&h).unwrap();
+        let sa = a.solve(&h).unwrap().clone();
+        let sb = b.solve_from(&h, &x_map[1..]).unwrap();
+        assert!(sa.x == sb.x && sa.iterations == sb.iterations, "seed {seed}: solve_from with a short start differs from solve");
+    }
+    eprintln!("iterations after a change of basis: plain warm {plain_total}, mapped start {mapped_total}, cold {cold_total}");
+    assert!(2 * mapped_total <= plain_total, "mapped start {mapped_total} vs plain warm {plain_total}");
+    assert!(mapped_total < cold_total, "mapped start {mapped_total} vs cold {cold_total}");
+}
