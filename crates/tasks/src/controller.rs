@@ -25,6 +25,11 @@ pub struct ControllerOptions {
     pub rank_tol: f64,
     /// A level counts as infeasible when its slack norm exceeds this (scaled by 1 + ‖rhs‖).
     pub infeasibility_tol: f64,
+    /// Warm-start each solve from the last tick's `(q̈, τ, f)` mapped into this tick's variables
+    /// ([`Formulator::coordinates`](crate::formulation): the reduced variables are coordinates in
+    /// kernels recomputed each tick), the forces carried over by contact name, instead of from
+    /// the last tick's raw `x`. Default on; off reproduces the plain warm start.
+    pub map_warm_start: bool,
     pub hqp: osid_hqp::Options,
 }
 
@@ -35,6 +40,7 @@ impl Default for ControllerOptions {
             dt: 1e-3,
             rank_tol: 1e-10,
             infeasibility_tol: 1e-7,
+            map_warm_start: true,
             hqp: osid_hqp::Options::default(),
         }
     }
@@ -149,6 +155,11 @@ pub struct Controller {
     jf: DMatrix<f64>,
     b: DVector<f64>,
     x: Vec<f64>,
+    /// The warm start: last tick's forces in this tick's contact layout, and its coordinates.
+    f_prev: Vec<f64>,
+    warm_x: Vec<f64>,
+    /// `out` holds a solution (of some earlier tick).
+    solved: bool,
     nz: Vec<(usize, f64)>,
     rnz: RowNonzeros,
     prios: Vec<i32>,
@@ -180,6 +191,9 @@ impl Controller {
             jf: DMatrix::zeros(0, 0),
             b: DVector::zeros(0),
             x: vec![],
+            f_prev: vec![],
+            warm_x: vec![],
+            solved: false,
             nz: vec![],
             rnz: RowNonzeros::default(),
             prios: vec![],
@@ -559,7 +573,34 @@ impl Controller {
             Some(s) => s,
             None => self.solver.insert(ActiveSetSolver::new(&self.hier, self.options.hqp)),
         };
-        let sol = solver.solve(&self.hier)?;
+        let sol = if self.solved && self.options.map_warm_start {
+            // Last tick's forces by contact (a new contact starts at zero, a removed one is
+            // dropped), then (q̈, τ, f) → x in this tick's variables.
+            self.f_prev.clear();
+            self.f_prev.resize(nf, 0.0);
+            let mut off = 0;
+            for ce in &self.contacts {
+                let k3 = ce.rows.jf.nrows();
+                if let Some(cf) = self.out.contacts.iter().find(|c| c.name == ce.contact.name && 3 * c.forces.len() == k3) {
+                    for (k, fk) in cf.forces.iter().enumerate() {
+                        self.f_prev[off + 3 * k..off + 3 * k + 3].copy_from_slice(fk.as_slice());
+                    }
+                }
+                off += k3;
+            }
+            self.warm_x.resize(n, 0.0);
+            let inp = MapInputs { model: m, data: &self.data, c: &self.c, d: &self.d, jf: &self.jf, b: &self.b, rank_tol: self.options.rank_tol };
+            let ok = self.out.qdd.len() == nv && self.out.tau.len() == na;
+            if ok {
+                self.form.coordinates(&inp, self.out.qdd.as_slice(), self.out.tau.as_slice(), &self.f_prev, &mut self.warm_x)?;
+                solver.solve_from(&self.hier, &self.warm_x)?
+            } else {
+                solver.solve(&self.hier)?
+            }
+        } else {
+            solver.solve(&self.hier)?
+        };
+        self.solved = true;
         let t_solve = t_start.elapsed();
         // --- outputs
         self.x.clear();
@@ -697,6 +738,32 @@ impl Controller {
         let mut f = self.form.clone();
         let inp = MapInputs { model: &self.model, data: &self.data, c: &self.c, d: &self.d, jf: &self.jf, b: &self.b, rank_tol: self.options.rank_tol };
         f.dense_maps(&inp).unwrap_or_default()
+    }
+    /// The decision vector `x` of the last solve (in the formulation's variables).
+    pub fn last_x(&self) -> &[f64] {
+        &self.x
+    }
+    /// The coordinates `x` of a physical `(q̈, τ, f)` in the last solve's variables: the inverse
+    /// of the maps on their range (a least-squares projection off it), as the warm start uses
+    /// it (see [`ControllerOptions::map_warm_start`]). Allocates: for inspection and tests.
+    pub fn coordinates(&self, qdd: &[f64], tau: &[f64], f: &[f64]) -> Result<Vec<f64>, TaskError> {
+        let (nv, na, nf) = (self.model.nv, self.model.n_actuated(), self.jf.nrows());
+        for (what, got, expected) in [("q̈", qdd.len(), nv), ("τ", tau.len(), na), ("f", f.len(), nf)] {
+            if got != expected {
+                return Err(TaskError::WrongDimension { task: "coordinates".into(), what, expected, got });
+            }
+        }
+        if has_nan(qdd) || has_nan(tau) || has_nan(f) || [qdd, tau, f].iter().any(|v| v.iter().any(|x| x.is_infinite())) {
+            return Err(TaskError::NonFinite("coordinates: (q̈, τ, f)"));
+        }
+        if self.x.len() != self.form.n {
+            return Err(TaskError::InvalidTask { task: "coordinates".into(), reason: "no solve yet".into() });
+        }
+        let mut form = self.form.clone();
+        let inp = MapInputs { model: &self.model, data: &self.data, c: &self.c, d: &self.d, jf: &self.jf, b: &self.b, rank_tol: self.options.rank_tol };
+        let mut x = vec![0.0; form.n];
+        form.coordinates(&inp, qdd, tau, f, &mut x)?;
+        Ok(x)
     }
 }
 

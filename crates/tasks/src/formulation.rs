@@ -593,6 +593,53 @@ impl Formulator {
         Ok(())
     }
 
+    /// The coordinates `x` of a physical solution `(q̈, τ, f)` in this tick's variables: the
+    /// inverse of [`evaluate`](Self::evaluate) on its range, a least-squares projection off it.
+    ///
+    /// * full: `x = (q̈, τ, f)`;
+    /// * reduced (3.41–3.42): `u = Vᵀ B⁻¹ q̈` (`B⁻¹ q̈ = δ_c + V u` with `δ_c ⟂ ker G`) and
+    ///   `ψ = Kᵀ f` (`K = Q[:, 6..]` is orthogonal to `F_u` and `f₀`, both in `range A_fᵀ`);
+    /// * explicit force: `x = (Vᵀ B⁻¹ q̈, f)`.
+    ///
+    /// `V` and `K` come from QRs recomputed each tick, whose bases turn (and flip sign) as the
+    /// state moves although their spans change little: the previous tick's `x` is then a poor
+    /// warm start, its `(q̈, f)` mapped by this function a good one.
+    pub fn coordinates(&mut self, inp: &MapInputs<'_>, qdd: &[f64], tau: &[f64], f: &[f64], x: &mut [f64]) -> Result<(), TaskError> {
+        let (nv, na, nf, n, nu) = (self.nv, self.na, self.nf, self.n, self.nu);
+        debug_assert!(qdd.len() == nv && tau.len() == na && f.len() == nf && x.len() == n);
+        if self.kind == Formulation::Full {
+            x[..nv].copy_from_slice(qdd);
+            x[nv..nv + na].copy_from_slice(tau);
+            x[nv + na..].copy_from_slice(f);
+            return Ok(());
+        }
+        let mut y = std::mem::take(&mut self.col);
+        y.clear();
+        y.extend_from_slice(qdd);
+        osid_rbd::ltdl::b_inv_mul(inp.model, inp.data, &mut y)?;
+        let nz = self.z.len();
+        for (c, &j) in self.z.iter().enumerate() {
+            x[c] = y[j];
+        }
+        let nk = nu - nz;
+        x[nz..nu].fill(0.0);
+        for (i, &k) in self.s.iter().enumerate() {
+            axpy(y[k], &self.vs[i * nk..(i + 1) * nk], &mut x[nz..nu]);
+        }
+        self.col = y;
+        if self.kind == Formulation::ReducedExplicitForce {
+            x[nu..].copy_from_slice(f);
+        } else {
+            let mut g = std::mem::take(&mut self.col2);
+            g.clear();
+            g.extend_from_slice(f);
+            self.qr_f.qt_mul(&mut g);
+            x[nu..].copy_from_slice(&g[6..]);
+            self.col2 = g;
+        }
+        Ok(())
+    }
+
     /// The dense maps (allocates; for inspection and tests).
     pub fn dense_maps(&mut self, inp: &MapInputs<'_>) -> Result<Maps, TaskError> {
         self.ensure_torque_map(inp)?;

@@ -226,3 +226,54 @@ fn reach_stack_reduced_equals_full_qdd() {
 fn reach_stack_with_force_regularization_reduced_equals_full() {
     reach_compare(true);
 }
+
+#[test]
+fn coordinates_invert_the_maps_and_the_mapped_warm_start_changes_no_solution() {
+    // Along 400 ticks of the reach (with force regularization, so that (q̈, τ, f) is unique), in
+    // each formulation. Stated: `coordinates(q̈, τ, f)` of every solution returns its `x` (1e-10
+    // relative to 1 + |x|∞); a controller warm-started from the last tick's (q̈, τ, f) mapped into
+    // the new variables (the default) returns the same (q̈, τ, f) as one warm-started from the raw
+    // last `x` (1e-8 relative); and `coordinates` rejects a wrong length and NaN.
+    let m: Arc<Model> = hrp2c();
+    let q0 = reach_initial(&m);
+    for form in [Formulation::Reduced, Formulation::ReducedExplicitForce, Formulation::Full] {
+        let mk = |map| {
+            let mut c = Controller::new(m.clone(), ControllerOptions { formulation: form, map_warm_start: map, ..Default::default() });
+            reach_stack(&mut c, &m, &q0, true);
+            c
+        };
+        let (mut a, mut b) = (mk(true), mk(false));
+        let (mut q, mut v) = (q0.clone(), vec![0.0; m.nv]);
+        let dt = 1e-3;
+        let (mut worst_x, mut worst_out, mut it_a, mut it_b) = (0.0f64, 0.0f64, 0usize, 0usize);
+        for k in 0..400 {
+            let t = k as f64 * dt;
+            let oa = a.solve(&q, &v, t).unwrap().clone();
+            let ob = b.solve(&q, &v, t).unwrap();
+            it_a += oa.iterations;
+            it_b += ob.iterations;
+            for (x, y) in [(&oa.qdd, &ob.qdd), (&oa.tau, &ob.tau), (&oa.f, &ob.f)] {
+                worst_out = worst_out.max((x - y).amax() / (1.0 + y.amax()));
+            }
+            let x = a.coordinates(oa.qdd.as_slice(), oa.tau.as_slice(), oa.f.as_slice()).unwrap();
+            let x0 = a.last_x();
+            let scale = 1.0 + x0.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+            worst_x = worst_x.max(x.iter().zip(x0).fold(0.0f64, |s, (p, r)| s.max((p - r).abs())) / scale);
+            for i in 0..m.nv {
+                v[i] += oa.qdd[i] * dt;
+            }
+            let dq: Vec<f64> = v.iter().map(|x| x * dt).collect();
+            let mut q2 = vec![0.0; m.nq];
+            osid_rbd::integrate(&m, &q, &dq, &mut q2).unwrap();
+            q = q2;
+        }
+        eprintln!("{form:?}: coordinates round trip {worst_x:.1e}, mapped vs raw warm start {worst_out:.1e}; iterations {it_a} mapped, {it_b} raw");
+        assert!(worst_x <= 1e-10, "{form:?}: coordinates(q̈, τ, f) differs from x by {worst_x:.2e}");
+        assert!(worst_out <= 1e-8, "{form:?}: the mapped warm start changed the solution by {worst_out:.2e}");
+        let out = a.output().clone();
+        assert!(a.coordinates(&out.qdd.as_slice()[1..], out.tau.as_slice(), out.f.as_slice()).is_err());
+        let mut bad = out.f.clone();
+        bad[0] = f64::NAN;
+        assert!(a.coordinates(out.qdd.as_slice(), out.tau.as_slice(), bad.as_slice()).is_err());
+    }
+}
