@@ -414,7 +414,8 @@ impl PyGaze {
 }
 
 /// Joint position limits (inequality) from the URDF limits, with preview horizon `preview`
-/// seconds (`None` = 10 control periods) and the limits shrunk by `margin` on each side.
+/// seconds (`None` = 10 control periods), braking towards the limits shrunk by `margin` on each
+/// side (the one-period bound stays at the URDF limits: the margin absorbs tracking errors).
 /// `damping_ratio` ζ of the braking bound: 1 (default) is critically damped; 1/√2 is the
 /// thesis' (3.58), which overshoots onto the stiff one-period bound.
 #[pyclass(name = "JointPositionLimits", extends = PyTask, module = "osid.tasks")]

@@ -99,12 +99,16 @@ fn joint_beyond_its_limit_gets_feasible_bounded_rows() {
 
 #[test]
 fn joint_beyond_its_limit_returns_inside_without_an_infeasible_level() {
-    // Both joints start beyond their limits moving outwards, and a posture task keeps pushing them
-    // 0.5 rad further out. Stated bounds: the joints go no further out than at the start (the
-    // outward motion is stopped in one period), are back inside the (margin-shrunk) limits within
-    // 1.1 · √(2dΔt/q̇_max) + 3 T_s (the clipped return of the module doc, Δt the preview), stay
-    // inside afterwards (1e-9), the limits and contacts are never infeasible, and |q̈| stays
-    // within 1.05 · max(k(d + |q̇|Δt), q̇_max/Δt + |q̇|/T_s) of the initial state.
+    // Both joints start 5 mrad beyond their URDF limits moving outwards, and a posture task keeps
+    // pushing them 0.5 rad further out. Stated bounds: the joints go no further out than at the
+    // start (the outward motion is stopped in one period); they are back inside the URDF limits
+    // within 1.1 · √(2dΔt/q̇_max) + 3 T_s (the clipped return of the module doc, d the excess over
+    // the URDF limit, Δt the preview) and never beyond them again (1e-9); with a margin m, the
+    // critically damped preview then brings them inside the shrunk limits: entering the margin at
+    // an inward speed w > ω m (ω = √2/Δt), within 1.1 · m / (w − ω m) + 3 T_s of that, and they
+    // stay inside afterwards (1e-9); the limits and contacts are never infeasible, and |q̈| stays
+    // within 1.05 · max(k(d_m + |q̇|Δt), q̇_max/Δt + |q̇|/T_s) of the initial state (d_m the excess
+    // over the shrunk limit).
     let m = hrp2c();
     let (q0, v0, joints) = beyond_state(&m);
     for (preview, margin) in CONFIGS {
@@ -126,6 +130,9 @@ fn joint_beyond_its_limit_returns_inside_without_an_infeasible_level() {
         let n = (4.0 * dt / TS).ceil() as usize + 200;
         let mut back_at = [None::<f64>; 2];
         let mut worst_after = [f64::NEG_INFINITY; 2];
+        // back inside the URDF limit (time, inward speed) and the worst excess over it afterwards
+        let mut back_urdf = [None::<(f64, f64)>; 2];
+        let mut worst_after_urdf = [f64::NEG_INFINITY; 2];
         let mut max_excess = [0.0f64; 2];
         let mut max_acc = [0.0f64; 2];
         let mut infeasible_ticks = 0;
@@ -142,7 +149,14 @@ fn joint_beyond_its_limit_returns_inside_without_an_infeasible_level() {
             }
             step(&m, &mut q, &mut v, &out.qdd, TS);
             let t1 = t + TS;
-            for (j, &(iq, _, side)) in joints.iter().enumerate() {
+            for (j, &(iq, iv, side)) in joints.iter().enumerate() {
+                let lim_u = if side > 0.0 { m.upper_position_limit[iq] } else { m.lower_position_limit[iq] };
+                let excess_u = side * (q[iq] - lim_u);
+                match back_urdf[j] {
+                    None if excess_u <= 0.0 => back_urdf[j] = Some((t1, -side * v[iv])),
+                    Some(_) => worst_after_urdf[j] = worst_after_urdf[j].max(excess_u),
+                    None => {}
+                }
                 let lim = if side > 0.0 { m.upper_position_limit[iq] - margin } else { m.lower_position_limit[iq] + margin };
                 let excess = side * (q[iq] - lim);
                 max_excess[j] = max_excess[j].max(excess);
@@ -157,7 +171,19 @@ fn joint_beyond_its_limit_returns_inside_without_an_infeasible_level() {
             let lim = if side > 0.0 { m.upper_position_limit[iq] - margin } else { m.lower_position_limit[iq] + margin };
             let d0 = side * (q0[iq] - lim);
             let a_ret = m.velocity_limit[iv] / dt;
-            let bound_t = 1.1 * (2.0 * d0 / a_ret).sqrt() + 3.0 * TS;
+            let du = d0 - margin;
+            let bound_u = 1.1 * (2.0 * du / a_ret).sqrt() + 3.0 * TS;
+            let (tu, w) = back_urdf[j].unwrap_or_else(|| panic!("{preview:?}/{margin}: joint {iq} never came back inside its URDF limit"));
+            println!("{preview:?}/{margin}: joint {iq}: back inside the URDF limit at {tu} s (bound {bound_u:.4} s) at {w:.3} rad/s inwards, worst excess over it after {:.1e}", worst_after_urdf[j]);
+            assert!(tu <= bound_u, "{preview:?}/{margin}: joint {iq} back inside its URDF limit at {tu} s > {bound_u} s");
+            assert!(worst_after_urdf[j] <= 1e-9, "{preview:?}/{margin}: joint {iq} crossed its URDF limit again by {}", worst_after_urdf[j]);
+            let omega = std::f64::consts::SQRT_2 / dt;
+            let bound_t = if margin > 0.0 {
+                assert!(w > omega * margin, "{preview:?}/{margin}: joint {iq} entered the margin at {w} rad/s ≤ ω m = {}", omega * margin);
+                tu + 1.1 * margin / (w - omega * margin) + 3.0 * TS
+            } else {
+                bound_u
+            };
             let acc_bound = 1.05 * (k * (d0 + v0[iv].abs() * dt)).max(a_ret + v0[iv].abs() / TS);
             println!(
                 "{preview:?}/{margin}: joint {iq}: {:.1} mrad beyond, back inside at t = {:?} s (bound {bound_t:.4} s), further out by at most {:.2} mrad, |q̈| ≤ {:.2} rad/s² (bound {acc_bound:.2}), worst excess after {:.1e}",

@@ -39,7 +39,8 @@ class Gaze(Task):
                  image_target: Optional[ArrayLike] = None) -> None: ...
 
 class JointPositionLimits(Task):
-    """URDF position limits (inequality); preview horizon in s (None = 10 dt), margin shrinks the limits,
+    """URDF position limits (inequality); preview horizon in s (None = 10 dt); the preview brakes
+    towards the limits shrunk by margin (the one-period bound stays at the URDF limits);
     damping_ratio of the braking bound (1 = critically damped, 1/sqrt(2) = thesis (3.58))."""
     def __init__(self, name: str, preview: Optional[float] = None, margin: float = 0.0,
                  damping_ratio: float = 1.0) -> None: ...

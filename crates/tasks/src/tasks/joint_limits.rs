@@ -3,7 +3,15 @@
 //!
 //! Position, per joint, with the limits shrunk by the margin `m` (`q̄_min = q_min + m`,
 //! `q̄_max = q_max − m`; `m` is clamped to a quarter of the range), the preview
-//! `Δt = T_s/λ_s` (here `preview`, default `10 T_s`), `k = 2/Δt²` and `k_s = 1/T_s²`:
+//! `Δt = T_s/λ_s` (here `preview`, default `10 T_s`), `k = 2/Δt²` and `k_s = 1/T_s²`.
+//! The preview (braking) bound brakes towards the shrunk limits `q̄`; the one-period bound and
+//! the "beyond a limit" cases below are at the URDF limits `q_min`, `q_max` (with `m = 0` the two
+//! coincide). The margin is thus a buffer: a tracking error that carries a joint past `q̄` (a
+//! contact landing, the simulator's or the robot's torque tracking) meets the soft, critically
+//! damped preview bound, which brings it back smoothly, and not the one-period bound, whose
+//! stiffness `1/T_s²` would ask tens of rad/s² in one tick for a micro-radian crossing (measured
+//! in the armchair: a wrist 1 µrad past `q̄` at 0.05 rad/s, 49 rad/s² asked, 100 N force swings).
+//! The URDF limit keeps the one-period guarantee.
 //!
 //! * **the braking bound.** With a damping ratio ζ and `c = √2 ζ Δt`, the preview bound is
 //!   `k(q̄_min − q − c q̇) ≤ q̈ ≤ k(q̄_max − q − c q̇)`. With ζ = 1/√2 (`c = Δt`) this is (3.58)
@@ -16,20 +24,20 @@
 //!   force of the stack changes with it (measured on the ladder: 180–500 N in a tick).
 //!   The default ζ = 1 ([`JointPositionLimits::CRITICAL`]) brakes without overshoot, with the same stiffness and
 //!   more damping. The one-period bound is then only a safety net for tracking errors.
-//! * **inside** (`q̄_min − ε ≤ q ≤ q̄_max + ε`, `ε = 1e-9`): the preview bound
+//! * **inside** (`q_min − ε ≤ q ≤ q_max + ε`, `ε = 1e-9`): the preview bound
 //!   `k(q̄_min − q − c q̇) ≤ q̈ ≤ k(q̄_max − q − c q̇)` intersected with the exact one-period bound
-//!   `q + q̇ T_s + q̈ T_s² ∈ [q̄_min, q̄_max]` of semi-implicit Euler (so a limit is never crossed at
-//!   the next sample), i.e. `max(k(q̄_min − q − q̇Δt), k_s(q̄_min − q − q̇T_s)) ≤ q̈ ≤
-//!   min(k(q̄_max − q − q̇Δt), k_s(q̄_max − q − q̇T_s))`;
-//! * **beyond a limit** (e.g. `q > q̄_max + ε`, after a torque-tracking error in a simulator or on
-//!   the robot; excess `d = q − q̄_max`): the one-period bound alone would ask `k_s d + q̇/T_s`
+//!   `q + q̇ T_s + q̈ T_s² ∈ [q_min, q_max]` of semi-implicit Euler (so a URDF limit is never crossed
+//!   at the next sample), i.e. `max(k(q̄_min − q − c q̇), k_s(q_min − q − q̇T_s)) ≤ q̈ ≤
+//!   min(k(q̄_max − q − c q̇), k_s(q_max − q − q̇T_s))`;
+//! * **beyond a limit** (e.g. `q > q_max + ε`, after a torque-tracking error in a simulator or on
+//!   the robot; excess `d = q − q_max`): the one-period bound alone would ask `k_s d + q̇/T_s`
 //!   (thousands of rad/s² for a few mrad, below the other side's bound). It is clipped so that it
 //!   never asks more than `a_cap = q̇_max/Δt + max(q̇, 0)/T_s`: the deceleration that stops the
 //!   joint from its URDF velocity limit `q̇_max` within the preview (0 if the URDF has none), plus
 //!   the stop of its outward motion within one period (what the one-period bound asks of a joint
 //!   that reaches its limit at speed `q̇`); and the preview return `q + q̇Δt + ½q̈Δt² = q̄_max`
 //!   is kept:
-//!   `q̈ ≤ min(k(q̄_max − q − c q̇), max(k_s(q̄_max − q − q̇T_s), −a_cap))`.
+//!   `q̈ ≤ min(k(q̄_max − q − c q̇), max(k_s(q_max − q − q̇T_s), −a_cap))`.
 //!   So a small excess (a tracking error, `k_s d ≤ q̇_max/Δt`) is corrected within one period as
 //!   before, and a large one asks at most `max(a_cap, k(d + |q̇|Δt))`. With ideal tracking the
 //!   outward motion stops within one period (no further excursion) and the joint comes back at
@@ -38,11 +46,11 @@
 //!   its inside bound;
 //! * **if the two sides cross** (`lo > hi`: the joint moves so fast towards one limit, or is so
 //!   far beyond it, that the bound of that side is below the other side's preview bound, e.g.
-//!   `k_s(q̄_max − q − q̇T_s) < k(q̄_min − q − c q̇)`; with a 0.2 s preview at 1 kHz, for a joint
+//!   `k_s(q_max − q − q̇T_s) < k(q̄_min − q − c q̇)`; with a 0.2 s preview at 1 kHz, for a joint
 //!   reaching its limit faster than ≈ 0.05 rad/s per rad of range), the side the joint is beyond,
 //!   or else moving towards, keeps its bound and the other side keeps only its one-period bound
 //!   (its preview term constrains motion towards that far limit, which is not happening), e.g.
-//!   `k_s(q̄_min − q − q̇T_s) ≤ q̈ ≤ min(k(q̄_max − q − c q̇), k_s(q̄_max − q − q̇T_s))`; such a
+//!   `k_s(q_min − q − q̇T_s) ≤ q̈ ≤ min(k(q̄_max − q − c q̇), k_s(q_max − q − q̇T_s))`; such a
 //!   pair never crosses.
 //!   (This used to be an equality at the midpoint of the crossed bounds.)
 //!
@@ -92,6 +100,9 @@ const BEYOND_TOL: f64 = 1e-9;
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn position_bounds(q: f64, v: f64, lo: f64, hi: f64, vmax: f64, margin: f64, dt: f64, ts: f64, zeta: f64) -> (f64, f64) {
     let m = margin.max(0.0).min(0.25 * (hi - lo));
+    // The preview brakes towards the limits shrunk by the margin; the one-period bound and the
+    // "beyond" cases are at the URDF limits (the margin is the buffer between the two).
+    let (lo_u, hi_u) = (lo, hi);
     let (lo, hi) = (lo + m, hi - m);
     let k = 2.0 / (dt * dt);
     let ks = 1.0 / (ts * ts);
@@ -99,22 +110,22 @@ pub(crate) fn position_bounds(q: f64, v: f64, lo: f64, hi: f64, vmax: f64, margi
     // (3.58) exactly (not √2·(1/√2)·Δt, which rounds differently) for the thesis' ζ.
     let c = if zeta == JointPositionLimits::THESIS { dt } else { std::f64::consts::SQRT_2 * zeta * dt };
     // Preview (3.58) and one-period bounds of each side (±∞ for an infinite limit).
-    let side = |lim: f64| if lim.is_finite() { (k * (lim - q - v * c), ks * (lim - q - v * ts)) } else { (lim, lim) };
-    let (lo_p, lo_s) = side(lo);
-    let (hi_p, hi_s) = side(hi);
+    let side = |lim: f64, lim_u: f64| if lim.is_finite() { (k * (lim - q - v * c), ks * (lim_u - q - v * ts)) } else { (lim, lim) };
+    let (lo_p, lo_s) = side(lo, lo_u);
+    let (hi_p, hi_s) = side(hi, hi_u);
     // Beyond a limit: the one-period bound clipped to the demand a_cap = q̇_max/Δt + outward
     // q̇/T_s, and at least the preview return; inside: the intersection.
     let a_ret = if vmax.is_finite() && vmax > 0.0 { vmax / dt } else { 0.0 };
-    let l = if q < lo - BEYOND_TOL { lo_p.max(lo_s.min(a_ret + (-v).max(0.0) / ts)) } else { lo_p.max(lo_s) };
-    let h = if q > hi + BEYOND_TOL { hi_p.min(hi_s.max(-a_ret - v.max(0.0) / ts)) } else { hi_p.min(hi_s) };
+    let l = if q < lo_u - BEYOND_TOL { lo_p.max(lo_s.min(a_ret + (-v).max(0.0) / ts)) } else { lo_p.max(lo_s) };
+    let h = if q > hi_u + BEYOND_TOL { hi_p.min(hi_s.max(-a_ret - v.max(0.0) / ts)) } else { hi_p.min(hi_s) };
     if l <= h {
         return (l, h);
     }
     // The sides cross: the side the joint is beyond, or else moving towards, keeps its bound; the
     // other side drops its preview term (the `min`/`max` only matter for absurd velocities).
-    let upper = if q > hi + BEYOND_TOL {
+    let upper = if q > hi_u + BEYOND_TOL {
         true
-    } else if q < lo - BEYOND_TOL {
+    } else if q < lo_u - BEYOND_TOL {
         false
     } else {
         v > 0.0
@@ -129,7 +140,8 @@ pub struct JointPositionLimits {
     /// Damping ratio ζ of the braking bound (see the module doc): [`Self::CRITICAL`] (default)
     /// never overshoots a limit; [`Self::THESIS`] (1/√2) is (3.58) as written.
     pub damping_ratio: f64,
-    /// Limits shrunk by this margin (rad or m) on each side (at most a quarter of the range).
+    /// The preview brakes towards the limits shrunk by this margin (rad or m) on each side (at
+    /// most a quarter of the range); the one-period bound stays at the URDF limits (module doc).
     pub margin: f64,
     rows: Vec<(usize, usize, f64, f64)>,
 }
@@ -282,6 +294,41 @@ mod tests {
         // by at most 1 rad/s² per tick (measured 0.71, where braking starts; thesis form: 498).
         assert_eq!(one_c, 0);
         assert!(jump_c < 1.0, "jump with critical damping: {jump_c}");
+    }
+
+    #[test]
+    fn the_margin_absorbs_a_tracking_error_without_a_stiff_bound() {
+        // A joint braking towards its upper limit (it asks +50 rad/s² throughout) with an outward
+        // tracking error: it realizes the admitted acceleration plus 0.3 rad/s². The preview
+        // brakes it to the shrunk limit 0.99; the error carries it into the margin, towards the
+        // equilibrium hi − m + 0.3/k = 0.996 (k = 2/Δt² = 50). Stated bounds: the URDF limit 1.0 is
+        // never crossed, the joint does enter the margin (else the test shows nothing), and the
+        // admitted acceleration moves by less than 1 rad/s² per tick once braking started (the
+        // one-period bound at the shrunk limit, as before, asks tens of rad/s² in one tick when
+        // the joint crosses it).
+        let (lo, hi, margin, ts, dt) = (-1.0, 1.0, 0.01, 1e-3, 0.2);
+        let (mut q, mut v) = (0.9, 0.3);
+        let (mut over_urdf, mut into_margin, mut jump) = (f64::NEG_INFINITY, f64::NEG_INFINITY, 0.0f64);
+        let mut prev: Option<f64> = None;
+        for _ in 0..5000 {
+            let (l, h) = position_bounds(q, v, lo, hi, 3.0, margin, dt, ts, JointPositionLimits::CRITICAL);
+            assert!(l <= h);
+            let a = h.min(50.0);
+            if a < 50.0 {
+                if let Some(p) = prev {
+                    jump = jump.max((a - p).abs());
+                }
+                prev = Some(a);
+            }
+            v += (a + 0.3) * ts;
+            q += v * ts;
+            over_urdf = over_urdf.max(q - hi);
+            into_margin = into_margin.max(q - (hi - margin));
+        }
+        eprintln!("margin: over the URDF limit {over_urdf:.3e}, into the margin {into_margin:.3e}, jump {jump:.3}");
+        assert!(over_urdf < 0.0, "crossed the URDF limit by {over_urdf}");
+        assert!(into_margin > 1e-3, "the error did not carry the joint into the margin ({into_margin})");
+        assert!(jump < 1.0, "the admitted acceleration jumped by {jump} rad/s² in one tick");
     }
 
     #[test]
