@@ -170,6 +170,7 @@ FOREARM = 0.25  # elbow -> wrist
 HEAD_TOP_Z = 0.195  # neck pitch axis -> top of the head
 SEAT_XYZ = (-0.105, 0.0, -0.10)  # seat-contact patch centre (bottom of the pelvis), in BODY
 GRIP_PATCH = 0.05  # gripper contact patch side (m)
+PAD_T = 0.004  # gripper pad thickness (m): the palm's rear face is the pad, the patch's size
 WAIST_HEIGHT = ANKLE_H + SHANK + THIGH  # BODY origin above the sole plane, straight stance
 
 # Limits: (lower_deg, upper_deg, effort_Nm, velocity_rad_s). Right side; the left side mirrors
@@ -253,7 +254,12 @@ def right_arm_links():
         "LINK2": [cyl(0.045, 0.160, (0.0, 0.0, -0.140), 1.6, "z", "silver")],  # upper arm
         "LINK3": [cyl(0.040, 0.180, (0.0, 0.0, -0.120), 1.0, "z", "silver")],  # elbow + forearm
         "LINK4": [cyl(0.035, 0.050, (0.0, 0.0, 0.0), 0.5, "z", "dark")],  # wrist yaw
-        "LINK5": [box((0.070, 0.060, 0.140), (-0.005, 0.0, -0.090), 0.5, "dark", "palm")],  # hand
+        "LINK5": [  # hand: palm box + the gripper pad (its rear face == the patch plane)
+            box((0.070 - PAD_T, 0.060, 0.140), (-0.005 + PAD_T / 2, 0.0, -0.090), 0.47, "dark",
+                "palm"),
+            box((PAD_T, GRIP_PATCH, GRIP_PATCH), (-0.040 + PAD_T / 2, 0.0, -0.100), 0.03, "blue",
+                "pad"),
+        ],
         "LINK6": [box((0.020, 0.040, 0.100), (0.0, 0.0, -0.050), 0.15, "blue", "finger")],
     }
 

@@ -262,18 +262,27 @@
   </joint>
   <link name="LARM_LINK5">
     <inertial>
-      <origin xyz="-0.005 0 -0.09" rpy="0 0 0"/>
+      <origin xyz="-0.0051 0 -0.0906" rpy="0 0 0"/>
       <mass value="0.5"/>
-      <inertia ixx="0.000966666666667" ixy="0" ixz="0" iyy="0.00102083333333" iyz="0" izz="0.000354166666667"/>
+      <inertia ixx="0.000923986666667" ixy="0" ixz="-9.87e-06" iyy="0.000981931666667" iyz="0" izz="0.000352445"/>
     </inertial>
     <visual name="LARM_LINK5_palm">
-      <origin xyz="-0.005 0 -0.09" rpy="0 0 0"/>
-      <geometry><box size="0.07 0.06 0.14"/></geometry>
+      <origin xyz="-0.003 0 -0.09" rpy="0 0 0"/>
+      <geometry><box size="0.066 0.06 0.14"/></geometry>
       <material name="dark"/>
     </visual>
     <collision name="LARM_LINK5_palm">
-      <origin xyz="-0.005 0 -0.09" rpy="0 0 0"/>
-      <geometry><box size="0.07 0.06 0.14"/></geometry>
+      <origin xyz="-0.003 0 -0.09" rpy="0 0 0"/>
+      <geometry><box size="0.066 0.06 0.14"/></geometry>
+    </collision>
+    <visual name="LARM_LINK5_pad">
+      <origin xyz="-0.038 0 -0.1" rpy="0 0 0"/>
+      <geometry><box size="0.004 0.05 0.05"/></geometry>
+      <material name="blue"/>
+    </visual>
+    <collision name="LARM_LINK5_pad">
+      <origin xyz="-0.038 0 -0.1" rpy="0 0 0"/>
+      <geometry><box size="0.004 0.05 0.05"/></geometry>
     </collision>
   </link>
   <joint name="LARM_JOINT5" type="revolute">
@@ -459,18 +468,27 @@
   </joint>
   <link name="RARM_LINK5">
     <inertial>
-      <origin xyz="-0.005 0 -0.09" rpy="0 0 0"/>
+      <origin xyz="-0.0051 0 -0.0906" rpy="0 0 0"/>
       <mass value="0.5"/>
-      <inertia ixx="0.000966666666667" ixy="0" ixz="0" iyy="0.00102083333333" iyz="0" izz="0.000354166666667"/>
+      <inertia ixx="0.000923986666667" ixy="0" ixz="-9.87e-06" iyy="0.000981931666667" iyz="0" izz="0.000352445"/>
     </inertial>
     <visual name="RARM_LINK5_palm">
-      <origin xyz="-0.005 0 -0.09" rpy="0 0 0"/>
-      <geometry><box size="0.07 0.06 0.14"/></geometry>
+      <origin xyz="-0.003 0 -0.09" rpy="0 0 0"/>
+      <geometry><box size="0.066 0.06 0.14"/></geometry>
       <material name="dark"/>
     </visual>
     <collision name="RARM_LINK5_palm">
-      <origin xyz="-0.005 0 -0.09" rpy="0 0 0"/>
-      <geometry><box size="0.07 0.06 0.14"/></geometry>
+      <origin xyz="-0.003 0 -0.09" rpy="0 0 0"/>
+      <geometry><box size="0.066 0.06 0.14"/></geometry>
+    </collision>
+    <visual name="RARM_LINK5_pad">
+      <origin xyz="-0.038 0 -0.1" rpy="0 0 0"/>
+      <geometry><box size="0.004 0.05 0.05"/></geometry>
+      <material name="blue"/>
+    </visual>
+    <collision name="RARM_LINK5_pad">
+      <origin xyz="-0.038 0 -0.1" rpy="0 0 0"/>
+      <geometry><box size="0.004 0.05 0.05"/></geometry>
     </collision>
   </link>
   <joint name="RARM_JOINT5" type="revolute">

@@ -265,6 +265,31 @@ def test_frame_orientations(model):
         assert np.allclose(frame(model, data, f"{s}_gripper").rotation[:, 2], -ez)
 
 
+def test_gripper_pad_is_the_patch(model, geom):
+    # The palm's rear face is a pad the size of the controller's gripper patch: the hand's
+    # collision geometry reaches the patch plane exactly over the 5 x 5 cm patch, and the rest of
+    # the hand stays at least 3 mm behind it, so that the simulator's contact is the patch (a palm
+    # face larger than the patch landed on its far edge, outside the patch, and rocked).
+    data = placements(model, pin.neutral(model))
+    gdata = geom.createData()
+    pin.updateGeometryPlacements(model, data, geom, gdata)
+    for s in "rl":
+        g = frame(model, data, f"{s}_gripper")
+        parent = model.getFrameId(f"{s.upper()}ARM_LINK5")
+        shapes = []
+        for k, go in enumerate(geom.geometryObjects):
+            if go.parentFrame == parent:
+                # corners in the patch frame (z out of the patch)
+                shapes.append(np.array([g.actInv(gdata.oMg[k].act(c)) for c in corners_of(go)]))
+        assert len(shapes) == 2
+        tops = [loc[:, 2].max() for loc in shapes]
+        k = int(np.argmax(tops))
+        assert tops[k] == pytest.approx(0.0, abs=1e-12)
+        face = shapes[k][np.isclose(shapes[k][:, 2], 0.0, atol=1e-12)]
+        assert np.allclose(np.sort(np.abs(face[:, 0])), 0.025) and np.allclose(np.abs(face[:, 1]), 0.025)
+        assert max(t for i, t in enumerate(tops) if i != k) <= -0.003
+
+
 def test_waist_is_pelvis_bottom(model, geom):
     data = placements(model, pin.neutral(model))
     gdata = geom.createData()
