@@ -662,7 +662,11 @@ mod sparse_tests {
             pk.bt_mul_block(&mut blt, 3, 1, 2).unwrap();
             assert!((0..nv).all(|k| blt[k * 3] == 0.0 && (blt[k * 3 + 1] - bt[k]).abs() <= 1e-14 * (1.0 + bt[k].abs()) && (blt[k * 3 + 2] - 2.0 * bt[k]).abs() <= 1e-14 * (1.0 + bt[k].abs())));
             pk.b_mul_block(&mut blk, 3, 1, 2).unwrap();
-            assert!((0..nv).all(|k| blk[k * 3] == 0.0 && (blk[k * 3 + 1] - b[k]).abs() <= 1e-14 * (1.0 + b[k].abs()) && (blk[k * 3 + 2] - 2.0 * b[k]).abs() <= 1e-14 * (1.0 + b[k].abs())));
+            // Column 2 holds 2·x: doubling is exact in floating point and the block treats its
+            // columns alike, so it is exactly twice column 1 (comparing it with 2·b instead
+            // doubles the rounding difference of the two summation orders: 1.1e-14 relative
+            // on hrp2c's hands).
+            assert!((0..nv).all(|k| blk[k * 3] == 0.0 && (blk[k * 3 + 1] - b[k]).abs() <= 1e-14 * (1.0 + b[k].abs()) && blk[k * 3 + 2] == 2.0 * blk[k * 3 + 1]));
             let mut w = vec![0.0; 6 * nv];
             pk.b_inv_t_top_rows(6, &mut w).unwrap();
             let mut bi = x0.clone();
