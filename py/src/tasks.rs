@@ -958,8 +958,8 @@ fn formulation_str(f: Formulation) -> &'static str {
 #[pymethods]
 impl PyController {
     #[new]
-    #[pyo3(signature = (model, formulation = "reduced", dt = 1e-3, rank_tol = 1e-10, infeasibility_tol = 1e-7, damping_anchor = "start"))]
-    fn new(model: &PyModel, formulation: &str, dt: f64, rank_tol: f64, infeasibility_tol: f64, damping_anchor: &str) -> PyResult<Self> {
+    #[pyo3(signature = (model, formulation = "reduced", dt = 1e-3, rank_tol = 1e-10, infeasibility_tol = 1e-7, damping_anchor = "start", map_warm_start = true))]
+    fn new(model: &PyModel, formulation: &str, dt: f64, rank_tol: f64, infeasibility_tol: f64, damping_anchor: &str, map_warm_start: bool) -> PyResult<Self> {
         let formulation: Formulation = formulation.parse().map_err(err)?;
         if !(dt > 0.0 && dt.is_finite()) {
             return Err(err(format!("dt must be > 0, got {dt}")));
@@ -967,7 +967,7 @@ impl PyController {
         if !(rank_tol > 0.0 && rank_tol < 1.0 && infeasibility_tol > 0.0 && infeasibility_tol.is_finite()) {
             return Err(err("rank_tol must be in (0, 1) and infeasibility_tol > 0"));
         }
-        let mut opts = ControllerOptions { formulation, dt, rank_tol, infeasibility_tol, ..Default::default() };
+        let mut opts = ControllerOptions { formulation, dt, rank_tol, infeasibility_tol, map_warm_start, ..Default::default() };
         opts.hqp.damping_anchor = match damping_anchor {
             "start" => osid_tasks::DampingAnchor::Start,
             "reference" => osid_tasks::DampingAnchor::Reference,

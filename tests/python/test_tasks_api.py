@@ -462,6 +462,33 @@ def test_damping_anchor(model):
 
 
 @pytest.mark.parametrize("formulation", FORMULATIONS)
+def test_map_warm_start_changes_no_solution(model, formulation):
+    """The warm start mapped through (qdd, tau, f) and the raw one give the same solutions (1e-8)
+    along a closed-loop reach; a non-bool option is a TypeError."""
+    q = standing(model)
+    v = np.zeros(model.nv)
+    outs = []
+    for mapped in (True, False):
+        ctrl = osid.Controller(model, formulation=formulation, map_warm_start=mapped)
+        ctrl.add_contact(osid.PlanarContact("right_foot", "r_sole", CORNERS))
+        ctrl.add_contact(osid.PlanarContact("left_foot", "l_sole", CORNERS))
+        target = placement(model, q, "r_wrist").copy()
+        target[0, 3] += 0.05
+        ctrl.push(tasks.SE3("hand", "r_wrist", target, kp=30.0), level=1)
+        ctrl.push(tasks.Posture("posture", target=q[7:], kp=10.0), level=2)
+        qq, vv, run = q.copy(), v.copy(), []
+        for k in range(50):
+            out = ctrl.solve(qq, vv, k * 1e-3)
+            run.append(np.concatenate([out.qdd, out.tau, out.f]))
+            vv = vv + 1e-3 * out.qdd
+            qq = osid.integrate(model, qq, vv * 1e-3)
+        outs.append(np.array(run))
+    assert np.abs(outs[0] - outs[1]).max() <= 1e-8 * (1.0 + np.abs(outs[1]).max())
+    with pytest.raises(TypeError):
+        osid.Controller(model, map_warm_start="yes")
+
+
+@pytest.mark.parametrize("formulation", FORMULATIONS)
 def test_force_rate_bounds_the_change_between_ticks(model, formulation):
     """A step of the CoM target moves weight between the feet at once; a ForceRate level above
     the CoM lets each sole's resultant move by at most max_rate * dt per axis per tick."""

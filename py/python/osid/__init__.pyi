@@ -206,10 +206,13 @@ class Controller:
     dt: float
     def __init__(self, model: Model, formulation: Formulation = "reduced", dt: float = 1e-3,
                  rank_tol: float = 1e-10, infeasibility_tol: float = 1e-7,
-                 damping_anchor: Literal["start", "reference"] = "start") -> None:
+                 damping_anchor: Literal["start", "reference"] = "start",
+                 map_warm_start: bool = True) -> None:
         """`damping_anchor`: what a damped level (`set_level_damping`) is pulled towards: where
         the levels above left the solution (`"start"`), or the final regularization's target
-        (`"reference"`: the damped level then has one solution, the same warm or cold)."""
+        (`"reference"`: the damped level then has one solution, the same warm or cold).
+        `map_warm_start`: start each solve from the last tick's (qdd, tau, f) mapped into this
+        tick's variables (default), or from the last tick's raw decision vector."""
     @property
     def model(self) -> Model: ...
     @property
