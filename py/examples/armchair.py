@@ -127,7 +127,7 @@ def scenario() -> Dict[str, Any]:
                     "joints": {"RLEG_JOINT2": -0.2, "RLEG_JOINT3": 0.4, "RLEG_JOINT4": -0.2, "LLEG_JOINT2": -0.2,
                                "LLEG_JOINT3": 0.4, "LLEG_JOINT4": -0.2, "RARM_JOINT3": -0.5, "LARM_JOINT3": -0.5}},
         # The waist + CoM level damped (2e-2) towards the regularization's target, as the TOML.
-        "controller": {"formulation": "reduced", "level_damping": {"5": 0.02}, "damping_anchor": "reference"},
+        "controller": {"formulation": "reduced", "level_damping": {"5": 0.02}, "damping_anchor": "start"},
         "sim": {"backend": "native", "mode": "torque"},
         "contacts": contacts,
         "tasks": tasks,

@@ -152,3 +152,27 @@ fn hrp2c_sits_in_the_armchair_on_rapier() {
         assert!(s.max_slip[f] <= 0.01, "{f} slipped {} m\n{report}", s.max_slip[f]);
     }
 }
+
+/// The same scenario in the full formulation `x = (q̈, τ, f)`, gated by `OSID_LONG_TESTS=1` (about
+/// 6 s in release, several times that in debug). Every check passes: the waist + CoM level's
+/// damping is anchored at the stage's start, which is the same physical point in both
+/// formulations (the last tick's (q̈, τ, f), mapped into the variables and carried through the
+/// levels above). Anchored at the regularization's target
+/// `x = 0` it pulled the full formulation's torques and forces towards zero, and the robot fell
+/// at 2.9 s.
+#[test]
+fn hrp2c_sits_in_the_armchair_full_formulation() {
+    if std::env::var_os("OSID_LONG_TESTS").is_none() {
+        eprintln!("skipped: set OSID_LONG_TESTS=1 (about 6 s in release)");
+        return;
+    }
+    let s = run_file_with("scenarios/armchair.toml", SessionOptions { formulation: Some("full".into()), ..Default::default() });
+    let report = s.report();
+    eprintln!("{report}");
+    assert!(s.passed(), "{report}");
+    assert_eq!(s.steps_fired, s.steps_total, "{report}");
+    let (p, fz) = s.final_frames["waist"];
+    assert!((p[2] - 0.42).abs() <= 0.01 && fz >= 50.0, "waist at {p:?}, seat force {fz} N\n{report}");
+    let carrying = s.load_share.values().filter(|v| **v >= 0.05).count();
+    assert!(carrying >= 4, "{:?}\n{report}", s.load_share);
+}
