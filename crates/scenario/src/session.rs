@@ -289,6 +289,9 @@ impl Session {
                 a => return Err(sc.err_at(v, format!("damping_anchor: `{a}` is not one of `start`, `reference`"))),
             };
         }
+        if let Some(b) = sc.spec.controller.map_warm_start {
+            copts.map_warm_start = b;
+        }
         let mut ctrl = Controller::new(amodel.clone(), copts);
         let ld = &sc.spec.controller.level_damping;
         for (p, &d) in ld.get_ref() {

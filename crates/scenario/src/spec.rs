@@ -151,6 +151,11 @@ pub struct ControllerSpec {
     /// target; the damped level's solution is then unique, the same warm or cold).
     #[serde(default)]
     pub damping_anchor: Option<Spanned<String>>,
+    /// Warm-start each solve from the last tick's `(q̈, τ, f)` mapped into this tick's variables
+    /// (`osid_tasks::ControllerOptions::map_warm_start`; absent = true) or, `false`, from the
+    /// last tick's raw decision vector.
+    #[serde(default)]
+    pub map_warm_start: Option<bool>,
     /// osid-hqp's feasibility and multiplier tolerances (`osid_hqp::Options::tol_feas`,
     /// `tol_mult`), finite and > 0; absent = the solver's defaults (1e-12 both).
     #[serde(default)]
@@ -161,7 +166,7 @@ pub struct ControllerSpec {
 
 impl Default for ControllerSpec {
     fn default() -> Self {
-        ControllerSpec { formulation: default_formulation(), level_damping: no_damping(), damping_anchor: None, hqp_tol_feas: None, hqp_tol_mult: None }
+        ControllerSpec { formulation: default_formulation(), level_damping: no_damping(), damping_anchor: None, map_warm_start: None, hqp_tol_feas: None, hqp_tol_mult: None }
     }
 }
 

@@ -223,3 +223,15 @@ fn unknown_damping_anchor_names_the_line() {
         load(&format!("{BASE}[controller]\nlevel_damping = {{ 0 = 0.01 }}\ndamping_anchor = \"{a}\"\n")).unwrap();
     }
 }
+
+#[test]
+fn map_warm_start_is_a_bool() {
+    let text = format!("{BASE}[controller]\nmap_warm_start = \"yes\"\n");
+    let e = load(&text).err().unwrap();
+    assert_eq!(line_of(&e), line_containing(&text, "map_warm_start"), "{e}");
+    for (v, expect) in [("false", false), ("true", true)] {
+        let s = load(&format!("{BASE}[controller]\nmap_warm_start = {v}\n")).unwrap();
+        assert_eq!(s.controller().options.map_warm_start, expect);
+    }
+    assert!(load(BASE).unwrap().controller().options.map_warm_start);
+}
