@@ -434,6 +434,19 @@ def test_level_damping_and_limit_damping_ratio(model):
             tasks.JointPositionLimits("bad", damping_ratio=bad)
 
 
+def reach_5cm(model, q, **options):
+    """A controller on both soles with the right wrist 5 cm forward (level 1) over a posture at
+    `q` (level 2); `options` go to `osid.Controller`."""
+    ctrl = osid.Controller(model, **options)
+    ctrl.add_contact(osid.PlanarContact("right_foot", "r_sole", CORNERS))
+    ctrl.add_contact(osid.PlanarContact("left_foot", "l_sole", CORNERS))
+    target = placement(model, q, "r_wrist").copy()
+    target[0, 3] += 0.05
+    ctrl.push(tasks.SE3("hand", "r_wrist", target, kp=30.0), level=1)
+    ctrl.push(tasks.Posture("posture", target=q[7:], kp=10.0), level=2)
+    return ctrl
+
+
 def test_damping_anchor(model):
     q = standing(model)
     v = np.zeros(model.nv)
@@ -441,13 +454,7 @@ def test_damping_anchor(model):
         osid.Controller(model, damping_anchor="origin")
     results = {}
     for anchor in ("start", "reference"):
-        ctrl = osid.Controller(model, formulation="reduced", dt=1e-3, damping_anchor=anchor)
-        ctrl.add_contact(osid.PlanarContact("right_foot", "r_sole", CORNERS))
-        ctrl.add_contact(osid.PlanarContact("left_foot", "l_sole", CORNERS))
-        target = placement(model, q, "r_wrist").copy()
-        target[0, 3] += 0.05
-        ctrl.push(tasks.SE3("hand", "r_wrist", target, kp=30.0), level=1)
-        ctrl.push(tasks.Posture("posture", target=q[7:], kp=10.0), level=2)
+        ctrl = reach_5cm(model, q, formulation="reduced", dt=1e-3, damping_anchor=anchor)
         ctrl.set_level_damping(1, 0.5)
         first = ctrl.solve(q, v, 0.0)
         again = ctrl.solve(q, v, 0.0)  # warm-started from the first
@@ -469,13 +476,7 @@ def test_map_warm_start_changes_no_solution(model, formulation):
     v = np.zeros(model.nv)
     outs = []
     for mapped in (True, False):
-        ctrl = osid.Controller(model, formulation=formulation, map_warm_start=mapped)
-        ctrl.add_contact(osid.PlanarContact("right_foot", "r_sole", CORNERS))
-        ctrl.add_contact(osid.PlanarContact("left_foot", "l_sole", CORNERS))
-        target = placement(model, q, "r_wrist").copy()
-        target[0, 3] += 0.05
-        ctrl.push(tasks.SE3("hand", "r_wrist", target, kp=30.0), level=1)
-        ctrl.push(tasks.Posture("posture", target=q[7:], kp=10.0), level=2)
+        ctrl = reach_5cm(model, q, formulation=formulation, map_warm_start=mapped)
         qq, vv, run = q.copy(), v.copy(), []
         for k in range(50):
             out = ctrl.solve(qq, vv, k * 1e-3)

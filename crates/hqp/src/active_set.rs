@@ -487,12 +487,18 @@ impl ActiveSetSolver {
     /// Solves the hierarchy. Reallocates only if the shape (n, rows per level, bounds,
     /// presence of weights) differs from the previous call (then the warm start is lost).
     pub fn solve(&mut self, h: &Hierarchy) -> Result<&Solution, HqpError> {
+        self.prepare(h)?;
+        self.run(h);
+        Ok(&self.sol)
+    }
+
+    /// Validates `h` and refits the workspace if its shape differs from the last call's.
+    fn prepare(&mut self, h: &Hierarchy) -> Result<(), HqpError> {
         h.validate()?;
         if !h.same_shape(self.n, &self.rows_per_level, self.has_bounds) || (h.reg.weights.is_some() && self.hbuf.len() != h.n * h.n) {
             self.reshape(h);
         }
-        self.run(h);
-        Ok(&self.sol)
+        Ok(())
     }
 
     /// Solves the hierarchy from the starting point `x_start` instead of the previous solution.
@@ -508,10 +514,7 @@ impl ActiveSetSolver {
     /// Same as [`solve`](Self::solve) when warm starts are off or `x_start` is not `n` finite
     /// values.
     pub fn solve_from(&mut self, h: &Hierarchy, x_start: &[f64]) -> Result<&Solution, HqpError> {
-        h.validate()?;
-        if !h.same_shape(self.n, &self.rows_per_level, self.has_bounds) || (h.reg.weights.is_some() && self.hbuf.len() != h.n * h.n) {
-            self.reshape(h);
-        }
+        self.prepare(h)?;
         if self.opts.warm_start && x_start.len() == self.n && x_start.iter().all(|v| v.is_finite()) {
             self.prev_x.copy_from_slice(x_start);
             self.has_prev = true;

@@ -158,8 +158,6 @@ pub struct Controller {
     /// The warm start: last tick's forces in this tick's contact layout, and its coordinates.
     f_prev: Vec<f64>,
     warm_x: Vec<f64>,
-    /// `out` holds a solution (of some earlier tick).
-    solved: bool,
     nz: Vec<(usize, f64)>,
     rnz: RowNonzeros,
     prios: Vec<i32>,
@@ -193,7 +191,6 @@ impl Controller {
             x: vec![],
             f_prev: vec![],
             warm_x: vec![],
-            solved: false,
             nz: vec![],
             rnz: RowNonzeros::default(),
             prios: vec![],
@@ -573,7 +570,8 @@ impl Controller {
             Some(s) => s,
             None => self.solver.insert(ActiveSetSolver::new(&self.hier, self.options.hqp)),
         };
-        let sol = if self.solved && self.options.map_warm_start {
+        // `out` holds an earlier tick's solution once its q̈ is sized.
+        let sol = if self.options.map_warm_start && self.out.qdd.len() == nv {
             // Last tick's forces by contact (a new contact starts at zero, a removed one is
             // dropped), then (q̈, τ, f) → x in this tick's variables.
             self.f_prev.clear();
@@ -590,17 +588,11 @@ impl Controller {
             }
             self.warm_x.resize(n, 0.0);
             let inp = MapInputs { model: m, data: &self.data, c: &self.c, d: &self.d, jf: &self.jf, b: &self.b, rank_tol: self.options.rank_tol };
-            let ok = self.out.qdd.len() == nv && self.out.tau.len() == na;
-            if ok {
-                self.form.coordinates(&inp, self.out.qdd.as_slice(), self.out.tau.as_slice(), &self.f_prev, &mut self.warm_x)?;
-                solver.solve_from(&self.hier, &self.warm_x)?
-            } else {
-                solver.solve(&self.hier)?
-            }
+            self.form.coordinates(&inp, self.out.qdd.as_slice(), self.out.tau.as_slice(), &self.f_prev, &mut self.warm_x)?;
+            solver.solve_from(&self.hier, &self.warm_x)?
         } else {
             solver.solve(&self.hier)?
         };
-        self.solved = true;
         let t_solve = t_start.elapsed();
         // --- outputs
         self.x.clear();
@@ -753,7 +745,7 @@ impl Controller {
                 return Err(TaskError::WrongDimension { task: "coordinates".into(), what, expected, got });
             }
         }
-        if has_nan(qdd) || has_nan(tau) || has_nan(f) || [qdd, tau, f].iter().any(|v| v.iter().any(|x| x.is_infinite())) {
+        if ![qdd, tau, f].iter().all(|v| v.iter().all(|x| x.is_finite())) {
             return Err(TaskError::NonFinite("coordinates: (q̈, τ, f)"));
         }
         if self.x.len() != self.form.n {

@@ -9,17 +9,6 @@ use osid_tasks::tasks::*;
 use osid_tasks::*;
 use std::sync::Arc;
 
-/// Semi-implicit Euler on the configuration manifold: v += q̈ dt, q = q ⊕ v dt.
-fn step(m: &Model, q: &mut Vec<f64>, v: &mut Vec<f64>, qdd: &DVector<f64>, dt: f64) {
-    for i in 0..m.nv {
-        v[i] += qdd[i] * dt;
-    }
-    let dq: Vec<f64> = v.iter().map(|x| x * dt).collect();
-    let mut out = vec![0.0; m.nq];
-    osid_rbd::integrate(m, q, &dq, &mut out).unwrap();
-    *q = out;
-}
-
 fn com_of(m: &Model, q: &[f64]) -> Vector3<f64> {
     let mut d = m.create_data();
     osid_rbd::center_of_mass(m, &mut d, q, None, None).unwrap()

@@ -116,3 +116,14 @@ pub fn soles(ctrl: &mut Controller, lx: f64, ly: f64, friction: Friction) {
 pub fn v3(x: f64, y: f64, z: f64) -> Vector3<f64> {
     Vector3::new(x, y, z)
 }
+
+/// Semi-implicit Euler on the configuration manifold: v += q̈ dt, q = q ⊕ v dt.
+pub fn step(m: &Model, q: &mut Vec<f64>, v: &mut Vec<f64>, qdd: &DVector<f64>, dt: f64) {
+    for i in 0..m.nv {
+        v[i] += qdd[i] * dt;
+    }
+    let dq: Vec<f64> = v.iter().map(|x| x * dt).collect();
+    let mut out = vec![0.0; m.nq];
+    osid_rbd::integrate(m, q, &dq, &mut out).unwrap();
+    *q = out;
+}

@@ -194,13 +194,7 @@ fn reach_compare(force_reg: bool) {
                 assert!(dt_ <= 1e-6 && df <= 1e-6, "tick {k}: reduced vs full |Δτ| {dt_:.2e}, |Δf| {df:.2e} (relative)");
             }
         }
-        for i in 0..m.nv {
-            v[i] += a.qdd[i] * dt;
-        }
-        let dq: Vec<f64> = v.iter().map(|x| x * dt).collect();
-        let mut q2 = vec![0.0; m.nq];
-        osid_rbd::integrate(&m, &q, &dq, &mut q2).unwrap();
-        q = q2;
+        step(&m, &mut q, &mut v, &a.qdd, dt);
     }
     // The hand has moved: the comparison covered a real reach, not a standing pose.
     let mut d = m.create_data();
@@ -259,13 +253,7 @@ fn coordinates_invert_the_maps_and_the_mapped_warm_start_changes_no_solution() {
             let x0 = a.last_x();
             let scale = 1.0 + x0.iter().fold(0.0f64, |s, v| s.max(v.abs()));
             worst_x = worst_x.max(x.iter().zip(x0).fold(0.0f64, |s, (p, r)| s.max((p - r).abs())) / scale);
-            for i in 0..m.nv {
-                v[i] += oa.qdd[i] * dt;
-            }
-            let dq: Vec<f64> = v.iter().map(|x| x * dt).collect();
-            let mut q2 = vec![0.0; m.nq];
-            osid_rbd::integrate(&m, &q, &dq, &mut q2).unwrap();
-            q = q2;
+            step(&m, &mut q, &mut v, &oa.qdd, dt);
         }
         eprintln!("{form:?}: coordinates round trip {worst_x:.1e}, mapped vs raw warm start {worst_out:.1e}; iterations {it_a} mapped, {it_b} raw");
         assert!(worst_x <= 1e-10, "{form:?}: coordinates(q̈, τ, f) differs from x by {worst_x:.2e}");

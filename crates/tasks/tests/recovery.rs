@@ -3,21 +3,10 @@
 //! a gaze target behind the camera. Closed loop by kinematic integration, as in closed_loop.rs.
 mod common;
 use common::*;
-use nalgebra::{DVector, Vector2, Vector3};
+use nalgebra::{Vector2, Vector3};
 use osid_rbd::Model;
 use osid_tasks::tasks::*;
 use osid_tasks::*;
-
-/// Semi-implicit Euler on the configuration manifold: v += q̈ dt, q = q ⊕ v dt.
-fn step(m: &Model, q: &mut Vec<f64>, v: &mut Vec<f64>, qdd: &DVector<f64>, dt: f64) {
-    for i in 0..m.nv {
-        v[i] += qdd[i] * dt;
-    }
-    let dq: Vec<f64> = v.iter().map(|x| x * dt).collect();
-    let mut out = vec![0.0; m.nq];
-    osid_rbd::integrate(m, q, &dq, &mut out).unwrap();
-    *q = out;
-}
 
 fn infeasible_names(out: &ControlOutput) -> Vec<String> {
     match &out.status {
