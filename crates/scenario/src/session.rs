@@ -4,7 +4,7 @@
 use crate::build;
 use crate::error::ScenarioError;
 use crate::metrics;
-use crate::spec::{FinalFrameCheck, Scenario, StepSpec, TaskSpec};
+use crate::spec::{FinalFrameCheck, Scenario, StepSpec, TaskEntry};
 use nalgebra::Vector3;
 use osid_capture as cap;
 use osid_rbd::{FrameKind, Model, Shape};
@@ -303,12 +303,12 @@ impl Session {
             ctrl.add_contact(build::contact(&sc, &model, c)?, 0.0, 0.0)?;
         }
         for t in &sc.spec.tasks {
-            push(&sc, &model, &mut data, &mut ctrl, &q0, t, 0.0)?;
+            push(&sc, &model, &mut ctrl, &q0, t, 0.0)?;
         }
         // Check the frames named by later steps now, so a typo fails before the run starts.
         for st in &sc.spec.timeline {
             for t in &st.add_task {
-                build::task(&sc, &model, &mut data, &q0, t, 0.0)?;
+                build::task(&sc, &model, &q0, t, 0.0)?;
             }
             for tg in &st.set_target {
                 if let Some(f) = &tg.follow {
@@ -747,13 +747,7 @@ impl Session {
             self.event(cap::EventKind::TaskRemoved, r.get_ref(), "")?;
         }
         for t in &st.add_task {
-            push(&sc, &self.model.clone(), &mut self.data, &mut self.ctrl, &self.q.clone(), t, self.t)?;
-            if t.kind.get_ref() == "gaze"
-                && let (Some(p), Some(d)) = (t.point, t.duration)
-            {
-                let cam = t.frame.as_ref().map(|f| f.get_ref().clone()).unwrap_or_default();
-                self.start_gaze_line(t.name.get_ref(), &cam, Vector3::from(p), d)?;
-            }
+            push(&sc, &self.model.clone(), &mut self.ctrl, &self.q.clone(), t, self.t)?;
             self.event(cap::EventKind::TaskAdded, t.name.get_ref(), t.kind.get_ref())?;
         }
         for tg in &st.set_target {
@@ -1267,8 +1261,8 @@ fn norm(x: &[f64]) -> f64 {
     x.iter().map(|a| a * a).sum::<f64>().sqrt()
 }
 
-fn push(sc: &Scenario, model: &Model, data: &mut osid_rbd::Data, ctrl: &mut Controller, q: &[f64], t: &TaskSpec, now: f64) -> Result<(), ScenarioError> {
-    let task = build::task(sc, model, data, q, t, now)?;
+fn push(sc: &Scenario, model: &Model, ctrl: &mut Controller, q: &[f64], t: &TaskEntry, now: f64) -> Result<(), ScenarioError> {
+    let task = build::task(sc, model, q, t, now)?;
     ctrl.push_task(task, t.level).map_err(|e| sc.err_at(&t.name, format!("{e}")))
 }
 

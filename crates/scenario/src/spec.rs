@@ -72,8 +72,11 @@ pub struct ScenarioSpec {
     pub sim: SimSpec,
     #[serde(default)]
     pub contacts: Vec<ContactSpec>,
-    #[serde(default)]
-    pub tasks: Vec<TaskSpec>,
+    #[serde(default, rename = "tasks")]
+    pub tasks_raw: Vec<RawTask>,
+    /// The tasks (read from `tasks_raw` once the text is known).
+    #[serde(skip)]
+    pub tasks: Vec<TaskEntry>,
     #[serde(default)]
     pub timeline: Vec<StepSpec>,
     /// Success checks evaluated at the end of the run (see [`crate::RunSummary::checks`]).
@@ -243,60 +246,96 @@ fn default_ramp() -> f64 {
     0.1
 }
 
-/// One task. `type` selects the task; the other fields are its parameters (unused ones are an
-/// error, so a typo cannot be silently ignored).
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TaskSpec {
+/// One task: `name`, `type` and `level`, and the fields of its type
+/// ([`osid_tasks::TaskSpec`], the vocabulary the Python task classes and the Rust API share).
+/// A field the type does not have is an error naming its line, so a typo cannot be silently
+/// ignored.
+#[derive(Debug, Clone)]
+pub struct TaskEntry {
     pub name: Spanned<String>,
-    #[serde(rename = "type")]
+    /// The `type` name (one of [`osid_tasks::TASK_TYPES`]).
     pub kind: Spanned<String>,
     pub level: i32,
-    /// SE3, interpolation: the controlled frame. Gaze: the camera frame.
-    pub frame: Option<Spanned<String>>,
-    /// SE3/interpolation target position (world, m); for `com`, the CoM target.
-    pub position: Option<[f64; 3]>,
-    /// Target position relative to the frame's (or CoM's) initial position.
-    pub offset: Option<[f64; 3]>,
-    /// SE3 target orientation (roll, pitch, yaw, rad, world).
-    pub rpy: Option<[f64; 3]>,
-    /// Components: any of x y z rx ry rz (SE3) or x y z (CoM). Posture: the joints it holds, by
-    /// name or by prefix with a trailing `*` (e.g. `"LARM_*"`). Default: all.
-    pub mask: Option<Spanned<Vec<String>>>,
-    pub kp: Option<f64>,
-    pub kd: Option<f64>,
-    /// Gaze: a fixed world point to look at.
-    pub point: Option<[f64; 3]>,
-    /// Gaze: a frame to keep at the image centre.
-    pub follow: Option<Spanned<String>>,
-    /// Posture: target joint angles by name (others keep their initial value).
-    pub joints: Option<BTreeMap<String, Spanned<f64>>>,
-    /// Interpolation: duration (s) to reach the target. SE3: duration of a minimum-jerk path
-    /// (position line, orientation geodesic) from the frame's pose when the task is added to the
-    /// target. Gaze with `point`: the target point starts on the optical axis (at the distance
-    /// of `point`) and turns about the camera to `point` (minimum jerk), so the image error
-    /// starts at zero.
-    pub duration: Option<f64>,
-    /// Capture point: bounds of the box (x, y).
-    pub lo: Option<[f64; 2]>,
-    pub hi: Option<[f64; 2]>,
-    /// Regularization weight, torque/force tasks.
-    pub weight: Option<f64>,
-    /// Joint position limits: keep this far (rad or m) inside every limit, so that the small
-    /// overshoot of a torque-controlled plant (whose realized q̈ is not exactly the controller's)
-    /// does not cross the model's limits.
-    pub margin: Option<f64>,
-    /// Joint position limits: the preview horizon Δt (s) of the braking bound (3.58) (default 10
-    /// control periods); a longer preview brakes a joint earlier and more gently.
-    pub preview: Option<f64>,
-    /// Joint position limits: the damping ratio ζ of the braking bound (default 1, critically
-    /// damped; 0.7071 is (3.58) as written, which overshoots onto the one-period bound).
-    pub damping_ratio: Option<f64>,
-    /// Force rate: the largest change of a contact's resultant force, per axis of the contact
-    /// frame (N/s).
-    pub max_rate: Option<f64>,
-    /// Force rate: the contacts it bounds (names under `[[contacts]]`; default all active).
-    pub contacts: Option<Vec<Spanned<String>>>,
+    pub spec: osid_tasks::TaskSpec,
+    /// The whole table, to find a field's line.
+    pub span: std::ops::Range<usize>,
+}
+
+/// A task table as written (`[[tasks]]` or inline), read into a [`TaskEntry`] once the source
+/// text is known (so that errors can name the line of a field).
+pub type RawTask = Spanned<toml::Table>;
+
+impl TaskEntry {
+    /// Reads a task table; `text` is the scenario's source.
+    fn read(sc: &SourceFile, raw: &RawTask) -> Result<TaskEntry, ScenarioError> {
+        let span = table_extent(&sc.text, raw.span());
+        let at_key = |k: &str, m: String| sc.error_at(key_span(&sc.text, &span, k), m);
+        let mut t = raw.get_ref().clone();
+        let level = match t.remove("level") {
+            Some(toml::Value::Integer(l)) => i32::try_from(l).map_err(|_| at_key("level", format!("task level {l} is out of range")))?,
+            Some(other) => return Err(at_key("level", format!("task `level` must be an integer, got a {}", other.type_str()))),
+            None => return Err(sc.error_at(span, "a task needs `level`")),
+        };
+        let name = t.get("name").and_then(|v| v.as_str()).unwrap_or_default().to_string();
+        let kind = t.get("type").and_then(|v| v.as_str()).unwrap_or_default().to_string();
+        if kind.is_empty() {
+            return Err(sc.error_at(span, "a task needs `type`"));
+        }
+        let spec: osid_tasks::TaskSpec = toml::Value::Table(t).try_into().map_err(|e: toml::de::Error| {
+            let m = e.message().trim();
+            let (key, m) = match m.strip_prefix("unknown field `") {
+                Some(r) => (r.split('`').next().unwrap_or(""), format!("task `{name}` ({kind}): {m}")),
+                None if m.starts_with("unknown variant") => ("type", format!("unknown task type `{kind}` (expected one of: {})", TASK_TYPES.join(", "))),
+                None => ("type", format!("task `{name}` ({kind}): {m}")),
+            };
+            let (line, col) = sc.line_col(key_span(&sc.text, &span, key).start);
+            ScenarioError::Parse { file: sc.path.clone(), line, col, message: m }
+        })?;
+        Ok(TaskEntry { name: Spanned::new(key_span(&sc.text, &span, "name"), name), kind: Spanned::new(key_span(&sc.text, &span, "type"), kind), level, spec, span })
+    }
+}
+
+/// The text a table's span stands for: an inline table is its span; a `[[…]]` header's table
+/// runs to the next header (or the end).
+fn table_extent(text: &str, span: std::ops::Range<usize>) -> std::ops::Range<usize> {
+    if !text[span.clone()].starts_with("[[") {
+        return span;
+    }
+    let rest = &text[span.end..];
+    let mut off = 0;
+    for line in rest.split_inclusive('\n') {
+        if off > 0 && line.trim_start().starts_with('[') {
+            break;
+        }
+        off += line.len();
+    }
+    span.start..span.end + off
+}
+
+/// The span of the string value `"value"` inside `span` of `text`.
+pub(crate) fn value_span(text: &str, span: &std::ops::Range<usize>, value: &str) -> Option<std::ops::Range<usize>> {
+    let body = &text[span.start.min(text.len())..span.end.min(text.len())];
+    body.find(&format!("\"{value}\"")).map(|i| span.start + i..span.start + i + value.len() + 2)
+}
+
+/// The span of `key = ` inside `span` of `text` (a table written with `[[…]]` or inline), or
+/// `span` itself when the key is not found there.
+pub(crate) fn key_span(text: &str, span: &std::ops::Range<usize>, key: &str) -> std::ops::Range<usize> {
+    if key.is_empty() {
+        return span.clone();
+    }
+    let body = &text[span.start.min(text.len())..span.end.min(text.len())];
+    let mut from = 0;
+    while let Some(i) = body[from..].find(key) {
+        let at = from + i;
+        let before = body[..at].trim_end_matches([' ', '\t']).chars().last();
+        let after = body[at + key.len()..].trim_start_matches([' ', '\t']).chars().next();
+        if matches!(before, None | Some('\n' | '{' | ',')) && after == Some('=') {
+            return span.start + at..span.start + at + key.len();
+        }
+        from = at + key.len();
+    }
+    span.clone()
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -334,8 +373,10 @@ pub struct StepSpec {
     pub when: Option<Spanned<ConditionSpec>>,
     pub timeout: Option<f64>,
     pub phase: Option<String>,
-    #[serde(default)]
-    pub add_task: Vec<TaskSpec>,
+    #[serde(default, rename = "add_task")]
+    pub add_task_raw: Vec<RawTask>,
+    #[serde(skip)]
+    pub add_task: Vec<TaskEntry>,
     #[serde(default)]
     pub remove_task: Vec<Spanned<String>>,
     #[serde(default)]
@@ -460,7 +501,8 @@ impl Scenario {
             let (line, col) = e.span().map(|s| source.line_col(s.start)).unwrap_or((0, 0));
             ScenarioError::Parse { file: path.into(), line, col, message: e.message().trim().to_string() }
         })?;
-        let sc = Scenario { spec, source, dir: dir.into() };
+        let mut sc = Scenario { spec, source, dir: dir.into() };
+        sc.read_tasks()?;
         sc.validate()?;
         Ok(sc)
     }
@@ -648,97 +690,38 @@ impl Scenario {
         Ok(())
     }
 
-    fn validate_task(&self, t: &TaskSpec, contact_names: &[&str]) -> Result<(), ScenarioError> {
-        let k = t.kind.get_ref().as_str();
-        if !TASK_TYPES.contains(&k) {
-            return Err(self.err_at(&t.kind, format!("unknown task type `{k}` (expected one of: {})", TASK_TYPES.join(", "))));
-        }
-        let need_frame = matches!(k, "se3" | "interpolation" | "gaze");
-        if need_frame && t.frame.is_none() {
-            return Err(self.err_at(&t.kind, format!("a `{k}` task needs `frame`")));
-        }
-        // A posture's mask lists joints (checked against the model when the task is built).
-        if let Some(m) = t.mask.as_ref().filter(|_| k != "posture") {
-            let allowed: &[&str] = if k == "com" { &["x", "y", "z"] } else { &["x", "y", "z", "rx", "ry", "rz"] };
-            for c in m.get_ref() {
-                if !allowed.contains(&c.as_str()) {
-                    return Err(self.err_at(m, format!("unknown mask component `{c}` (expected {})", allowed.join(", "))));
-                }
+    fn validate_task(&self, t: &TaskEntry, contact_names: &[&str]) -> Result<(), ScenarioError> {
+        t.spec.validate().map_err(|e| self.task_error(t, e))?;
+        for c in t.spec.contacts() {
+            if !contact_names.contains(&c) {
+                let field = if matches!(t.spec, osid_tasks::TaskSpec::Cop(_) | osid_tasks::TaskSpec::NormalForce(_)) { "contact" } else { "contacts" };
+                let span = key_span(&self.source.text, &t.span, field);
+                return Err(self.source.error_at(span, format!("{}: unknown contact `{c}` (declare it under [[contacts]])", t.kind.get_ref())));
             }
         }
-        if k == "gaze" && t.point.is_none() && t.follow.is_none() {
-            return Err(self.err_at(&t.kind, "a gaze task needs `point` or `follow`"));
-        }
-        if let Some(d) = t.duration
-            && !(d.is_finite() && d > 0.0)
-        {
-            return Err(self.err_at(&t.kind, format!("`duration` must be a positive number of seconds, got {d}")));
-        }
-        if k == "gaze" && t.duration.is_some() && t.point.is_none() {
-            return Err(self.err_at(&t.kind, "a gaze `duration` moves a `point` target (not a `follow` frame)"));
-        }
-        if k == "interpolation" && t.duration.is_none_or(|d| !(d > 0.0)) {
-            return Err(self.err_at(&t.kind, "an interpolation task needs a positive `duration`"));
-        }
-        if let Some(m) = t.margin {
-            if k != "joint_position_limits" {
-                return Err(self.err_at(&t.kind, format!("`margin` applies to joint_position_limits, not to a `{k}` task")));
-            }
-            if !(m.is_finite() && m >= 0.0) {
-                return Err(self.err_at(&t.kind, format!("`margin` must be ≥ 0, got {m}")));
-            }
-        }
-        if let Some(p) = t.preview {
-            if k != "joint_position_limits" {
-                return Err(self.err_at(&t.kind, format!("`preview` applies to joint_position_limits, not to a `{k}` task")));
-            }
-            if !(p.is_finite() && p > 0.0) {
-                return Err(self.err_at(&t.kind, format!("`preview` must be a positive number of seconds, got {p}")));
-            }
-        }
-        if k == "force_rate" && t.max_rate.is_none_or(|r| !(r.is_finite() && r > 0.0)) {
-            return Err(self.err_at(&t.kind, "a force_rate task needs a positive `max_rate` (N/s)"));
-        }
-        if t.max_rate.is_some() && k != "force_rate" {
-            return Err(self.err_at(&t.kind, format!("`max_rate` applies to force_rate, not to a `{k}` task")));
-        }
-        if let Some(cs) = &t.contacts {
-            if k != "force_rate" {
-                return Err(self.err_at(&t.kind, format!("`contacts` applies to force_rate, not to a `{k}` task")));
-            }
-            for c in cs {
-                if !contact_names.contains(&c.get_ref().as_str()) {
-                    return Err(self.err_at(c, format!("force_rate: unknown contact `{}` (declare it under [[contacts]])", c.get_ref())));
-                }
-            }
-        }
-        if let Some(z) = t.damping_ratio {
-            if k != "joint_position_limits" {
-                return Err(self.err_at(&t.kind, format!("`damping_ratio` applies to joint_position_limits, not to a `{k}` task")));
-            }
-            if !(z.is_finite() && z > 0.0) {
-                return Err(self.err_at(&t.kind, format!("`damping_ratio` must be > 0, got {z}")));
-            }
-        }
-        if k == "capture_point" && (t.lo.is_none() || t.hi.is_none()) {
-            return Err(self.err_at(&t.kind, "a capture_point task needs `lo` and `hi`"));
+        Ok(())
+    }
+
+    /// A task's error at the line of the field it names (else at the task's `type`).
+    pub fn task_error(&self, t: &TaskEntry, e: osid_tasks::TaskError) -> ScenarioError {
+        let span = match &e {
+            osid_tasks::TaskError::InvalidField { field, .. } => key_span(&self.source.text, &t.span, field),
+            osid_tasks::TaskError::UnknownFrame(f) => value_span(&self.source.text, &t.span, f).unwrap_or(t.kind.span()),
+            _ => t.kind.span(),
+        };
+        self.source.error_at(span, format!("{e}"))
+    }
+
+    /// Reads the task tables (top level and timeline).
+    fn read_tasks(&mut self) -> Result<(), ScenarioError> {
+        let src = &self.source;
+        self.spec.tasks = self.spec.tasks_raw.iter().map(|r| TaskEntry::read(src, r)).collect::<Result<_, _>>()?;
+        for st in &mut self.spec.timeline {
+            st.add_task = st.add_task_raw.iter().map(|r| TaskEntry::read(src, r)).collect::<Result<_, _>>()?;
         }
         Ok(())
     }
 }
 
 /// Task types a scenario can name.
-pub const TASK_TYPES: &[&str] = &[
-    "se3",
-    "com",
-    "posture",
-    "gaze",
-    "joint_position_limits",
-    "joint_velocity_limits",
-    "torque_limits",
-    "torque_regularization",
-    "force_regularization",
-    "force_rate",
-    "interpolation",
-    "capture_point",
-];
+pub use osid_tasks::TASK_TYPES;

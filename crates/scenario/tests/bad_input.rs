@@ -103,15 +103,22 @@ fn bad_values() {
     let text = format!("{BASE}[initial]\njoints = {{ RARM_JOINT9 = 0.1 }}\n");
     let e = load(&text).err().unwrap();
     assert!(e.to_string().contains("unknown joint `RARM_JOINT9`"), "{e}");
-    // A force_rate task needs a positive max_rate, and only it takes one.
-    for (rate, needle) in [("", "positive `max_rate`"), ("max_rate = 0.0\n", "positive `max_rate`"), ("max_rate = -5.0\n", "positive `max_rate`")] {
+    // A force_rate task needs a positive max_rate (at the line of the type when it is missing,
+    // of the value otherwise), and only it takes one.
+    for (rate, needle, at) in [
+        ("", "missing field `max_rate`", "\"force_rate\""),
+        ("max_rate = 0.0\n", "field `max_rate`: must be a positive number", "max_rate"),
+        ("max_rate = -5.0\n", "field `max_rate`: must be a positive number", "max_rate"),
+    ] {
         let text = format!("{BASE}[[tasks]]\nname = \"rate\"\ntype = \"force_rate\"\nlevel = 1\n{rate}");
         let e = load(&text).err().unwrap_or_else(|| panic!("force_rate with `{rate}` accepted"));
-        assert_eq!(line_of(&e), line_containing(&text, "\"force_rate\""), "{e}");
+        assert_eq!(line_of(&e), line_containing(&text, at), "{e}");
         assert!(e.to_string().contains(needle), "{e}");
     }
-    let e = load(&BASE.replace("level = 0", "level = 0\nmax_rate = 100.0")).err().unwrap();
-    assert!(e.to_string().contains("`max_rate` applies to force_rate"), "{e}");
+    let text = BASE.replace("level = 0", "level = 0\nmax_rate = 100.0");
+    let e = load(&text).err().unwrap();
+    assert!(e.to_string().contains("unknown field `max_rate`"), "{e}");
+    assert_eq!(line_of(&e), line_containing(&text, "max_rate"), "{e}");
     let ok = format!("{BASE}[[tasks]]\nname = \"rate\"\ntype = \"force_rate\"\nlevel = 1\nmax_rate = 4000.0\n");
     load(&ok).unwrap();
     // Its `contacts` must be declared contacts, and only it takes them.
@@ -121,7 +128,7 @@ fn bad_values() {
     assert_eq!(line_of(&e), line_containing(&bad, "contacts = ["), "{e}");
     assert!(e.to_string().contains("force_rate: unknown contact `left_hand`"), "{e}");
     let e = load(&BASE.replace("level = 0", "level = 0\ncontacts = [\"right_foot\"]")).err().unwrap();
-    assert!(e.to_string().contains("`contacts` applies to force_rate"), "{e}");
+    assert!(e.to_string().contains("unknown field `contacts`"), "{e}");
 }
 
 #[test]

@@ -99,9 +99,9 @@ fn new_fields_report_their_line() {
     assert_error_at(&checks("[[checks.final_frame]]\nframe = \"waist\"\nz = 0.0\nbogus = 1"), "bogus", "unknown field `bogus`");
     // Task fields.
     let task = |body: &str| format!("{STAND}[[tasks]]\nname = \"extra\"\n{body}\n");
-    assert_error_at(&task("type = \"torque_regularization\"\nlevel = 3\nmargin = 0.1"), "torque_regularization", "`margin` applies to joint_position_limits");
-    assert_error_at(&task("type=\"joint_position_limits\"\nlevel = 3\npreview = 0.0"), "type=\"joint_position_limits\"", "`preview` must be a positive");
-    assert_error_at(&task("type = \"gaze\"\nlevel = 3\nframe = \"head_camera\"\nfollow = \"r_gripper\"\nduration = 1.0"), "type = \"gaze\"", "moves a `point` target");
+    assert_error_at(&task("type = \"torque_regularization\"\nlevel = 3\nmargin = 0.1"), "margin = 0.1", "unknown field `margin`");
+    assert_error_at(&task("type=\"joint_position_limits\"\nlevel = 3\npreview = 0.0"), "preview = 0.0", "field `preview`: must be a positive");
+    assert_error_at(&task("type = \"gaze\"\nlevel = 3\nframe = \"head_camera\"\nfollow = \"r_gripper\"\nduration = 1.0"), "duration = 1.0", "moves a `point` target");
     // A timeline `set_target` duration.
     let step = format!("{STAND}[[timeline]]\nat = 0.01\nset_target = [{{ task = \"com\", offset = [0.0, 0.0, -0.01], duration = -1.0 }}]\n");
     assert_error_at(&step, "duration = -1.0", "duration must be a positive");
@@ -184,21 +184,21 @@ fn min_jerk_pose_is_consistent() {
 /// A posture `mask` holds only the joints it names (exact names or `PREFIX*`); a pattern that
 /// matches no joint is an error at its line.
 #[test]
-fn posture_mask_selects_joints() {
+fn posture_joints_select_joints() {
     let text = format!(
-        "{STAND}[[tasks]]\nname = \"arms\"\ntype = \"posture\"\nlevel = 2\nmask = [\"LARM_*\", \"RARM_JOINT0\"]\n"
+        "{STAND}[[tasks]]\nname = \"arms\"\ntype = \"posture\"\nlevel = 2\njoints = [\"LARM_*\", \"RARM_JOINT0\"]\n"
     );
     let mut s = load(&text).unwrap();
     s.step().unwrap();
     let arms = s.controller().output().tasks.iter().find(|r| r.name == "arms").unwrap().error.len();
     assert_eq!(arms, 7 + 1, "7 left-arm joints and RARM_JOINT0");
-    let bad = format!("{STAND}[[tasks]]\nname = \"arms\"\ntype = \"posture\"\nlevel = 2\nmask = [\"LARM*\", \"NECK_*\"]\n");
+    let bad = format!("{STAND}[[tasks]]\nname = \"arms\"\ntype = \"posture\"\nlevel = 2\njoints = [\"LARM*\", \"NECK_*\"]\n");
     let e = match load(&bad) {
         Err(e) => e,
-        Ok(_) => panic!("a mask matching no joint must be rejected"),
+        Ok(_) => panic!("a pattern matching no joint must be rejected"),
     };
     assert!(e.to_string().contains("`NECK_*` matches no actuated joint"), "{e}");
-    assert_eq!(line_of(&e), line_containing(&bad, "NECK_*"));
+    assert_eq!(line_of(&e), line_containing(&bad, "NECK_*"), "{e}");
 }
 
 /// `max_force_jump` bounds each contact's per-tick change of total normal force, with a

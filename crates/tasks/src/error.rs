@@ -21,6 +21,8 @@ pub enum TaskError {
     DuplicateContact(String),
     #[error("task '{task}': {what} has length {got}, expected {expected}")]
     WrongDimension { task: String, what: &'static str, expected: usize, got: usize },
+    #[error("task '{task}', field `{field}`: {reason}")]
+    InvalidField { task: String, field: String, reason: String },
     #[error("task '{task}': {reason}")]
     InvalidTask { task: String, reason: String },
     #[error("contact '{contact}': {reason}")]

@@ -22,6 +22,7 @@ pub mod formulation;
 pub mod qr;
 pub mod reference;
 mod simd;
+pub mod spec;
 pub mod task;
 pub mod tasks;
 
@@ -32,6 +33,7 @@ pub use formulation::Formulation;
 /// What a damped level is pulled towards; set through `ControllerOptions::hqp`.
 pub use osid_hqp::DampingAnchor;
 pub use reference::{Gains, Reference, Sample, Se3Sample, min_jerk};
+pub use spec::{Start, TASK_TYPES, TaskSpec};
 pub use task::{ContactLayout, Space, Task, TaskContext, TaskRows};
 
 #[cfg(doctest)]

@@ -39,6 +39,9 @@ pub struct Gaze {
     /// When set, the target point is this frame's current world position (read each tick; its
     /// motion is not fed forward, so a moving frame is followed with a lag set by the gains).
     follow: Option<(String, usize)>,
+    /// When set, the target point turns from the optical axis (read each tick at the task's
+    /// time).
+    turn: Option<GazeTurn>,
     err: Vec<f64>,
     /// The last compute used the virtual target on the `θ_max` cone (target off the view).
     outside_view: bool,
@@ -55,6 +58,7 @@ impl Gaze {
             image_target: Vector2::zeros(),
             gains,
             follow: None,
+            turn: None,
             err: vec![0.0; 2],
             outside_view: false,
             j: DMatrix::zeros(0, 0),
@@ -72,6 +76,17 @@ impl Gaze {
     pub fn set_target_point(&mut self, p: Vector3<f64>) {
         self.target_point = p;
         self.follow = None;
+        self.turn = None;
+    }
+    /// The target point turns to a point along `turn` (and stays at its end).
+    pub fn with_turn(mut self, turn: GazeTurn) -> Self {
+        self.turn_to(turn);
+        self
+    }
+    pub fn turn_to(&mut self, turn: GazeTurn) {
+        self.follow = None;
+        self.target_point = turn.point(turn.t0);
+        self.turn = Some(turn);
     }
     /// Whether the last tick's target was more than `θ_max ≈ 84.3°` off the optical axis (or
     /// behind the camera, or at the camera centre), so that the rows were written for a virtual
@@ -121,6 +136,9 @@ impl Task for Gaze {
     fn compute(&mut self, ctx: &TaskContext<'_>, rows: &mut TaskRows) -> Result<(), TaskError> {
         let f = self.frame_id;
         let omc = osid_rbd::frame_placement(ctx.model, ctx.data, f);
+        if let Some(g) = &self.turn {
+            self.target_point = g.point(ctx.t);
+        }
         if let Some((_, id)) = self.follow {
             self.target_point = osid_rbd::frame_placement(ctx.model, ctx.data, id).translation;
         }
@@ -171,5 +189,46 @@ impl Task for Gaze {
     }
     fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
         Some(self)
+    }
+}
+
+/// A gaze target that starts on the camera's optical axis, at the distance of the final point,
+/// and turns about the camera's start position to that point along a minimum-jerk rotation
+/// (`p(s) = eye + exp(s w) a d`, `w` turning the axis `a` onto the point's direction), so that
+/// the image error starts at zero.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GazeTurn {
+    eye: Vector3<f64>,
+    axis: Vector3<f64>,
+    turn: Vector3<f64>,
+    dist: f64,
+    t0: f64,
+    duration: f64,
+}
+
+impl GazeTurn {
+    /// From the camera's placement at `t0` to the world point `to` over `duration` seconds.
+    pub fn new(camera: &osid_rbd::SE3, to: Vector3<f64>, t0: f64, duration: f64) -> GazeTurn {
+        let axis = camera.rotation.column(2).into_owned();
+        let rel = to - camera.translation;
+        let dist = rel.norm().max(0.05);
+        let dir = rel / dist;
+        // Rotation vector turning `axis` onto `dir` (an arbitrary perpendicular for opposite ones).
+        let c = axis.cross(&dir);
+        let ang = c.norm().atan2(axis.dot(&dir));
+        let turn = if c.norm() > 1e-9 {
+            c / c.norm() * ang
+        } else if ang > 1.0 {
+            let p = if axis.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+            p.cross(&axis).normalize() * ang
+        } else {
+            Vector3::zeros()
+        };
+        GazeTurn { eye: camera.translation, axis, turn, dist, t0, duration }
+    }
+    /// The target point at time `t`.
+    pub fn point(&self, t: f64) -> Vector3<f64> {
+        let (s, _, _) = crate::reference::min_jerk(t, self.t0, self.duration);
+        self.eye + osid_rbd::spatial::exp3(&(self.turn * s)) * self.axis * self.dist
     }
 }

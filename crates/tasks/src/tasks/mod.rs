@@ -1,4 +1,5 @@
-//! The task library (digest §D2.12). Each task is an equality or an inequality usable at any level.
+//! The task library (thesis §3.4). Each task is an equality or an inequality usable at any level.
+mod angular_momentum;
 mod capture_point;
 mod com;
 mod force;
@@ -9,10 +10,11 @@ mod posture;
 mod se3;
 mod torque;
 
+pub use angular_momentum::AngularMomentum;
 pub use capture_point::CapturePoint;
 pub use com::Com;
 pub use force::{CopTask, ForceRate, ForceRegularization, NormalForceShare};
-pub use gaze::Gaze;
+pub use gaze::{Gaze, GazeTurn};
 pub use interpolation::Interpolation;
 pub use joint_limits::{JointPositionLimits, JointVelocityLimits};
 pub use posture::Posture;
