@@ -192,8 +192,8 @@ def scenario() -> Dict[str, Any]:
         # 17.4 N/tick) and during the left foot's swing to rung 0 (18.1 N/tick).
         {"name": "force_rate", "type": "force_rate", "level": 2, "max_rate": 4000.0},
         {"name": "com", "type": "com", "level": 4, "kp": 20.0},
-        {"name": "upper_body", "type": "posture", "level": 4, "mask": ["CHEST_*", "HEAD_*"], "kp": 10.0},
-        {"name": "left_arm", "type": "posture", "level": 4, "mask": ["LARM_*"], "kp": 10.0},
+        {"name": "upper_body", "type": "posture", "level": 4, "joints": ["CHEST_*", "HEAD_*"], "kp": 10.0},
+        {"name": "left_arm", "type": "posture", "level": 4, "joints": ["LARM_*"], "kp": 10.0},
         {"name": "trunk", "type": "se3", "level": 5, "frame": "waist", "mask": ["rx", "ry", "rz"], "kp": 20.0},
         {"name": "posture", "type": "posture", "level": 6, "kp": 10.0},
         {"name": "forces", "type": "force_regularization", "level": 7},

@@ -4,15 +4,12 @@ use osid_hqp::{cascade, ActiveRow, ActiveSet, ActiveSetSolver, BoundSide, HqpErr
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyList;
+use crate::convert::vec1;
 
 pyo3::create_exception!(hqp, HqpError_, PyValueError, "Invalid hierarchy data (osid-hqp HqpError).");
 
 fn err(e: HqpError) -> PyErr {
     HqpError_::new_err(e.to_string())
-}
-
-fn vec1(a: &PyReadonlyArray1<'_, f64>) -> Vec<f64> {
-    a.as_array().iter().copied().collect()
 }
 
 /// A lexicographic hierarchy over `n` variables.
@@ -139,8 +136,8 @@ impl PyHierarchy {
     /// Final regularization `min ||x - x_ref||^2_W`, `W = diag(weights)`.
     #[pyo3(signature = (x_ref = None, weights = None))]
     fn set_regularization(&mut self, x_ref: Option<PyReadonlyArray1<'_, f64>>, weights: Option<PyReadonlyArray1<'_, f64>>) -> PyResult<()> {
-        let r = x_ref.map(|a| vec1(&a));
-        let w = weights.map(|a| vec1(&a));
+        let r = x_ref.map(|a| vec1(&a).into_owned());
+        let w = weights.map(|a| vec1(&a).into_owned());
         self.solver = None;
         self.h.set_regularization(r.as_deref(), w.as_deref()).map_err(err)
     }

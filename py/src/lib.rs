@@ -1,6 +1,9 @@
 //! pyo3 extension module `osid._osid`. The Python package `osid` re-exports it.
 use pyo3::prelude::*;
 
+mod contacts;
+mod controller;
+mod convert;
 mod hqp;
 mod rbd;
 mod session;
@@ -11,6 +14,8 @@ mod tasks;
 fn _osid(m: &Bound<'_, PyModule>) -> PyResult<()> {
     rbd::register(m)?;
     hqp::register(m)?;
+    contacts::register(m)?;
+    controller::register(m)?;
     tasks::register(m)?;
     session::register(m)?;
     sim::register(m)?;

@@ -1,33 +1,13 @@
 //! Python bindings of osid-rbd: `Model`, `Data` and free functions mirroring Pinocchio's names.
 use nalgebra::DMatrix;
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use osid_rbd as rbd;
 use osid_rbd::{Force, ReferenceFrame};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use rand::SeedableRng;
 
-pyo3::create_exception!(_osid, OsidError, pyo3::exceptions::PyValueError, "Error raised by osid (bad model file, bad input, unknown name, …).");
-
-pub(crate) fn err<E: std::fmt::Display>(e: E) -> PyErr {
-    OsidError::new_err(e.to_string())
-}
-
-/// A contiguous f64 view of a 1-D array, copying only if the array is not contiguous.
-pub(crate) fn vec1<'a>(a: &'a PyReadonlyArray1<'_, f64>) -> std::borrow::Cow<'a, [f64]> {
-    match a.as_slice() {
-        Ok(s) => std::borrow::Cow::Borrowed(s),
-        Err(_) => std::borrow::Cow::Owned(a.as_array().iter().copied().collect()),
-    }
-}
-
-pub(crate) fn mat_to_py<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArray2<f64>> {
-    let out = PyArray2::<f64>::zeros(py, [m.nrows(), m.ncols()], true);
-    // SAFETY: `out` was just created here (Fortran order, contiguous) and no other reference to
-    // it exists yet, so writing through a raw slice cannot alias.
-    unsafe { out.as_slice_mut() }.expect("fresh Fortran array is contiguous").copy_from_slice(m.as_slice());
-    out
-}
+use crate::convert::{OsidError, err, mat_to_py, vec1};
 
 fn se3_to_py<'py>(py: Python<'py>, x: &rbd::SE3) -> Bound<'py, PyArray2<f64>> {
     let h = x.to_homogeneous();

@@ -2,7 +2,7 @@
 //! controller, timeline) against the native simulator, rapier, or kinematic integration, with
 //! the MCAP log. The Python wrapper `osid.session` adds the tqdm progress bar and a TOML writer
 //! for scenarios built in code.
-use crate::rbd::err;
+use crate::convert::err;
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1};
 use osid_scenario::{RunSummary, Scenario, Session, SessionOptions};

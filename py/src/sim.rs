@@ -1,7 +1,8 @@
 //! Python bindings of osid-sim: `Simulator` (native contact simulator) with scenes from TOML
 //! files, torque / PD / kinematic inputs, contact sensing, and `rollout` (N steps without leaving
 //! Rust, under a constant input or a joint PD, with a progress callback).
-use crate::rbd::{PyModel, err};
+use crate::convert::{err, finite_vec1};
+use crate::rbd::PyModel;
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
 use osid_sim::{ControlMode, Scene, SimOptions, Simulator};
 use pyo3::prelude::*;
@@ -10,17 +11,6 @@ use pyo3::types::{PyDict, PyList};
 #[pyclass(name = "Simulator", module = "osid._osid", unsendable)]
 pub struct PySimulator {
     inner: Simulator,
-}
-
-fn vec_of(a: &PyReadonlyArray1<'_, f64>, what: &str, n: usize) -> PyResult<Vec<f64>> {
-    let v = a.as_slice().map_err(|e| err(format!("{what}: {e}")))?.to_vec();
-    if v.len() != n {
-        return Err(err(format!("{what} has length {}, expected {n}", v.len())));
-    }
-    if v.iter().any(|x| !x.is_finite()) {
-        return Err(err(format!("non-finite value in {what}")));
-    }
-    Ok(v)
 }
 
 #[pymethods]
@@ -62,7 +52,7 @@ impl PySimulator {
 
     fn set_state(&mut self, q: PyReadonlyArray1<'_, f64>, v: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
         let m = self.inner.model();
-        let (q, v) = (vec_of(&q, "q", m.nq)?, vec_of(&v, "v", m.nv)?);
+        let (q, v) = (finite_vec1(&q, "q", m.nq)?, finite_vec1(&v, "v", m.nv)?);
         self.inner.set_state(&q, &v).map_err(|e| err(e.to_string()))
     }
 
@@ -70,7 +60,7 @@ impl PySimulator {
     /// joint parts are used.
     fn set_pd_target(&mut self, q_ref: PyReadonlyArray1<'_, f64>, v_ref: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
         let m = self.inner.model();
-        let (q, v) = (vec_of(&q_ref, "q_ref", m.nq)?, vec_of(&v_ref, "v_ref", m.nv)?);
+        let (q, v) = (finite_vec1(&q_ref, "q_ref", m.nq)?, finite_vec1(&v_ref, "v_ref", m.nv)?);
         self.inner.set_pd_target(&q, &v).map_err(|e| err(e.to_string()))
     }
 
@@ -95,7 +85,7 @@ impl PySimulator {
     /// A wrong size, a non-finite input or a simulation that blows up raises OsidError (naming
     /// the step).
     fn step(&mut self, u: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
-        let u = vec_of(&u, "u", self.inner.n_actuated())?;
+        let u = finite_vec1(&u, "u", self.inner.n_actuated())?;
         self.inner.step(&u).map(|_| ()).map_err(|e| err(e.to_string()))
     }
 
@@ -156,7 +146,7 @@ impl PySimulator {
         let nff = model.nv - na;
         let qoff = model.nq - na;
         let uff = match u {
-            Some(a) => vec_of(&a, "u", na)?,
+            Some(a) => finite_vec1(&a, "u", na)?,
             None => vec![0.0; na],
         };
         let pd = match (kp, kd) {
@@ -165,7 +155,7 @@ impl PySimulator {
                     return Err(err(format!("kp and kd need {na} entries")));
                 }
                 let qr = match q_ref {
-                    Some(a) => vec_of(&a, "q_ref", na)?,
+                    Some(a) => finite_vec1(&a, "q_ref", na)?,
                     None => self.inner.q()[qoff..].to_vec(),
                 };
                 if model.nq - qoff != na {

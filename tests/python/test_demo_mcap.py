@@ -188,7 +188,7 @@ def test_plots_render(run, tmp_path):
 
 def test_bad_scenarios_raise_with_line(tmp_path):
     bad = open(SCENARIO).read().replace('type = "posture"', 'type = "postur"')
-    with pytest.raises(osid.OsidError, match=r"<scenario>:\d+: unknown task type `postur`"):
+    with pytest.raises(osid.OsidError, match=r"<scenario>:\d+(:\d+)?: unknown task type `postur`"):
         osid.Session(bad, base_dir=os.path.join(ROOT, "scenarios"))
     out = tmp_path / "exists.mcap"
     out.write_bytes(b"x")

@@ -45,14 +45,19 @@ def com_of(model, q):
     return osid.center_of_mass(model, model.create_data(), q)
 
 
+def se3(name, frame, T, **fields):
+    """An Se3 task towards the 4x4 placement T."""
+    return tasks.Se3(name, frame=frame, position=T[:3, 3], rotation=T[:3, :3], **fields)
+
+
 def make_controller(model, q, formulation, hand_kp=30.0, friction=None):
     ctrl = osid.Controller(model, formulation=formulation, dt=1e-3)
     ctrl.add_contact(osid.PlanarContact("right_foot", "r_sole", CORNERS, mu=friction))
     ctrl.add_contact(osid.PlanarContact("left_foot", "l_sole", CORNERS, mu=friction))
-    ctrl.push(tasks.Com("com", com_of(model, q) + [0.01, 0.0, -0.01], kp=50.0), level=1)
+    ctrl.push(tasks.Com("com", position=com_of(model, q) + [0.01, 0.0, -0.01], kp=50.0), level=1)
     target = placement(model, q, "r_wrist").copy()
     target[0, 3] += 0.05
-    ctrl.push(tasks.SE3("hand", "r_wrist", target, kp=hand_kp), level=2)
+    ctrl.push(se3("hand", "r_wrist", target, kp=hand_kp), level=2)
     ctrl.push(tasks.Posture("posture", target=q[7:], kp=10.0), level=3)
     ctrl.push(tasks.ForceRegularization("forces"), level=4)
     return ctrl
@@ -178,26 +183,27 @@ def test_set_target_set_level_remove(model):
     q = standing(model)
     ctrl = make_controller(model, q, "reduced")
     oMh = placement(model, q, "r_wrist")
-    ctrl.set_target("hand", oMh)  # the current placement: zero error
+    ctrl.set_target("hand", position=oMh[:3, 3], rotation=oMh[:3, :3])  # the current placement: zero error
     res = ctrl.solve(q, np.zeros(model.nv))
     np.testing.assert_allclose(res.errors["hand"], 0.0, atol=1e-12)
     assert ctrl.level("hand") == 2 and res.levels["hand"] == 2
     c = com_of(model, q)
-    ctrl.set_target("com", c + [0.0, 0.02, 0.0])
+    ctrl.set_target("com", position=c + [0.0, 0.02, 0.0])
     np.testing.assert_allclose(ctrl.solve(q, np.zeros(model.nv)).errors["com"], [0.0, -0.02, 0.0], atol=1e-12)
     target = q[7:].copy()
     target[0] += 0.1
-    ctrl.set_target("posture", target)
+    ctrl.set_target("posture", target=target)
     assert ctrl.solve(q, np.zeros(model.nv)).errors["posture"][0] == pytest.approx(-0.1)
     # A bad target keeps the old task.
-    with pytest.raises(osid.OsidError, match="length"):
-        ctrl.set_target("posture", target[:-1])
-    with pytest.raises(osid.OsidError, match="4x4"):
-        ctrl.set_target("hand", np.eye(3))
-    with pytest.raises(osid.OsidError, match="no target"):
-        ctrl.set_target("forces", 1.0)
+    with pytest.raises(osid.OsidError, match="has 29 values for 30 joints"):
+        ctrl.set_target("posture", target=target[:-1])
+    with pytest.raises(osid.OsidError, match="rotation"):
+        ctrl.set_target("hand", rotation=np.eye(3) * 2)
+    with pytest.raises(osid.OsidError, match="unknown field `target`"):
+        ctrl.set_target("forces", target=1.0)
     with pytest.raises(osid.OsidError, match="unknown task"):
-        ctrl.set_target("nope", c)
+        ctrl.set_target("nope", position=c)
+    assert ctrl.solve(q, np.zeros(model.nv)).errors["posture"][0] == pytest.approx(-0.1)
     assert ctrl.has_task("posture") and ctrl.level("posture") == 3
     ctrl.set_level("hand", 5)
     assert dict(ctrl.tasks)["hand"] == 5
@@ -210,7 +216,7 @@ def test_set_target_set_level_remove(model):
     with pytest.raises(osid.OsidError, match="unknown task"):
         ctrl.set_level("hand", 1)
     # The name is free again.
-    ctrl.push(tasks.SE3("hand", "r_wrist", oMh, kp=10.0, mask=[True] * 3 + [False] * 3), level=2)
+    ctrl.push(se3("hand", "r_wrist", oMh, kp=10.0, mask=["x", "y", "z"]), level=2)
     assert ctrl.solve(q, np.zeros(model.nv)).slacks["hand"].shape == (3,)
 
 
@@ -219,9 +225,9 @@ def test_gaze_set_target(model):
     ctrl = make_controller(model, q, "reduced")
     cam = placement(model, q, "head_camera")
     point = cam[:3, :3] @ [0.0, 0.0, 2.0] + cam[:3, 3]  # on the optical axis, 2 m ahead
-    ctrl.push(tasks.Gaze("gaze", "head_camera", point, kp=20.0), level=2)
+    ctrl.push(tasks.Gaze("gaze", frame="head_camera", point=point, kp=20.0), level=2)
     np.testing.assert_allclose(ctrl.solve(q, np.zeros(model.nv)).errors["gaze"], 0.0, atol=1e-12)
-    ctrl.set_target("gaze", cam[:3, :3] @ [0.2, 0.0, 2.0] + cam[:3, 3])
+    ctrl.set_target("gaze", point=cam[:3, :3] @ [0.2, 0.0, 2.0] + cam[:3, 3])
     np.testing.assert_allclose(ctrl.solve(q, np.zeros(model.nv)).errors["gaze"], [0.1, 0.0], atol=1e-12)
 
 
@@ -240,20 +246,19 @@ def test_every_task_kind(model, formulation):
         (tasks.JointPositionLimits("qlim", preview=0.02), 0),
         (tasks.JointVelocityLimits("vlim"), 0),
         (tasks.TorqueLimits("tlim"), 0),
-        (tasks.CapturePoint("cp", mid[:2] - [0.1, 0.2], mid[:2] + [0.1, 0.2]), 0),
-        (tasks.Com("com", c, kp=30.0, mask=[True, True, False]), 1),
-        (tasks.Interpolation("reach", "l_wrist", wrist[:3, 3] + [0.05, 0.0, 0.02], t_final=0.5), 2),
-        (tasks.SE3("waist", "root_joint", placement(model, q, "root_joint"), kp=10.0,
-                   mask=[False, False, True, True, True, False], local=True), 2),
+        (tasks.CapturePoint("cp", lo=mid[:2] - [0.1, 0.2], hi=mid[:2] + [0.1, 0.2]), 0),
+        (tasks.Com("com", position=c, kp=30.0, mask=["x", "y"]), 1),
+        (tasks.Interpolation("reach", frame="l_wrist", position=wrist[:3, 3] + [0.05, 0.0, 0.02], duration=0.5), 2),
+        (se3("waist", "root_joint", placement(model, q, "root_joint"), kp=10.0, mask=["z", "rx", "ry"], local=True), 2),
         (tasks.Posture("arm", joints=["RARM_JOINT0", "RARM_JOINT1"], target=[0.1, -0.1], kp=[5.0, 6.0], kv=1.0), 3),
-        (tasks.Cop("cop", "right_foot", rf[:3, 3]), 4),
-        (tasks.NormalForce("share", "left_foot", 0.5 * model.mass * G), 4),
+        (tasks.Cop("cop", contact="right_foot", target=rf[:3, 3]), 4),
+        (tasks.NormalForce("share", contact="left_foot", target=0.5 * model.mass * G), 4),
         (tasks.ForceRegularization("forces", contacts=["right_foot"]), 5),
         (tasks.TorqueRegularization("treg"), 6),
-        (tasks.Posture("posture", None, q[7:], 1.0), 7),
+        (tasks.Posture("posture", target=q[7:], kp=1.0), 7),
     ]:
         assert isinstance(task, tasks.Task) and not task.pushed
-        ctrl.push(task, level=level)
+        ctrl.push(task, level=level, q=q)
         assert task.pushed
     res = ctrl.solve(q, v, 0.0)
     # Only the least-squares tasks (force and torque regularization, postures) may be infeasible.
@@ -272,21 +277,29 @@ def test_every_task_kind(model, formulation):
     np.testing.assert_allclose(w[:3], fr.sum(0), atol=1e-9)
     # Polygon capture point on the support hull (counter-clockwise).
     hull = np.array([[mid[0] + 0.1, mid[1] - 0.2], [mid[0] + 0.1, mid[1] + 0.2], [mid[0] - 0.1, mid[1] + 0.2], [mid[0] - 0.1, mid[1] - 0.2]])
-    ctrl.push(tasks.CapturePoint.polygon("cp2", hull), level=0)
+    ctrl.push(tasks.CapturePoint("cp2", vertices=hull), level=0)
     res = ctrl.solve(q, v, 0.0)
     assert all(lvl >= 3 for lvl, _, _ in res.infeasible), res.infeasible
     assert res.slack_norms["cp2"] == 0.0
     with pytest.raises(osid.OsidError, match="counter-clockwise"):
-        tasks.CapturePoint.polygon("cw", hull[::-1])
-    # Gain / mask / shape validation at construction.
-    with pytest.raises(osid.OsidError):
-        tasks.Com("c", [0, 0], kp=1.0)
-    with pytest.raises(osid.OsidError):
-        tasks.SE3("s", "r_wrist", np.eye(4), kp=-1.0)
-    with pytest.raises(osid.OsidError, match="mask"):
-        tasks.SE3("s", "r_wrist", np.eye(4), kp=1.0, mask=[True] * 5)
-    with pytest.raises(osid.OsidError, match="mask"):
-        tasks.Com("c", [0, 0, 0], kp=1.0, mask=[False] * 3)
+        tasks.CapturePoint("cw", vertices=hull[::-1])
+    # Gain / mask / shape validation at construction, in the scenario files' words.
+    with pytest.raises(osid.OsidError, match="invalid length 2"):
+        tasks.Com("c", position=[0, 0], kp=1.0)
+    with pytest.raises(osid.OsidError, match="field `kp`"):
+        tasks.Se3("s", frame="r_wrist", kp=-1.0)
+    with pytest.raises(osid.OsidError, match="field `mask`: unknown component `w`"):
+        tasks.Se3("s", frame="r_wrist", kp=1.0, mask=["x", "w"])
+    with pytest.raises(osid.OsidError, match="field `mask`"):
+        tasks.Com("c", position=[0, 0, 0], kp=1.0, mask=[])
+    with pytest.raises(osid.OsidError, match="unknown field `kpp`, expected one of"):
+        tasks.Com("c", kpp=1.0)
+    with pytest.raises(osid.OsidError, match="missing field `frame`"):
+        tasks.Se3("s")
+    with pytest.raises(osid.OsidError, match="non-finite"):
+        tasks.Com("c", position=[0.0, np.nan, 0.0])
+    with pytest.raises(TypeError):
+        tasks.Com("c", [0.0, 0.0, 0.8])  # fields are keywords
 
 
 def test_contact_ramps(model):
@@ -332,7 +345,7 @@ def test_bad_input_raises_osid_error(model):
     v = np.zeros(model.nv)
     ctrl = make_controller(model, q, "reduced")
     # Unknown frame in an SE3 task: raised at push, the handle stays unpushed.
-    bad = tasks.SE3("bad", "no_such_frame", np.eye(4), kp=1.0)
+    bad = se3("bad", "no_such_frame", np.eye(4), kp=1.0)
     with pytest.raises(osid.OsidError, match="unknown frame 'no_such_frame'"):
         ctrl.push(bad, level=2)
     assert not bad.pushed and not ctrl.has_task("bad")
@@ -348,14 +361,17 @@ def test_bad_input_raises_osid_error(model):
     with pytest.raises(osid.OsidError):
         ctrl.solve(q, v, np.inf)
     # Wrong posture target length (all actuated joints).
-    with pytest.raises(osid.OsidError, match="target has length 29, expected 30"):
+    with pytest.raises(osid.OsidError, match="field `target`: has 29 values for 30 joints"):
         ctrl.push(tasks.Posture("p2", target=q[8:], kp=1.0), level=3)
-    with pytest.raises(osid.OsidError, match="kp has length 2, expected 30"):
+    with pytest.raises(osid.OsidError, match="field `kp`: has 2 values for 30 joints"):
         ctrl.push(tasks.Posture("p3", target=q[7:], kp=[1.0, 2.0]), level=3)
-    with pytest.raises(osid.OsidError, match="unknown joint"):
+    with pytest.raises(osid.OsidError, match="`NOPE` matches no actuated joint"):
         ctrl.push(tasks.Posture("p4", joints=["NOPE"], target=[0.0], kp=1.0), level=3)
-    with pytest.raises(osid.OsidError, match="length"):
-        tasks.Posture("p5", joints=["RARM_JOINT0"], target=[0.0, 1.0], kp=1.0)
+    with pytest.raises(osid.OsidError, match="has 2 values for 1 joints"):
+        ctrl.push(tasks.Posture("p5", joints=["RARM_JOINT0"], target=[0.0, 1.0], kp=1.0), level=3)
+    # A target relative to the start state needs it.
+    with pytest.raises(osid.OsidError, match="start state"):
+        ctrl.push(tasks.Se3("rel", frame="l_wrist", offset=[0.0, 0.0, 0.1]), level=3)
     # Unknown contact name.
     with pytest.raises(osid.OsidError, match="unknown contact 'nope'"):
         ctrl.remove_contact("nope")
@@ -387,7 +403,7 @@ def test_bad_input_raises_osid_error(model):
     with pytest.raises(osid.OsidError, match="ramp"):
         ctrl.remove_contact("right_foot", ramp=-1.0)
     # A force task on an absent contact fails at solve; the reduced formulation needs 3 points.
-    ctrl.push(tasks.NormalForce("nf", "absent", 10.0), level=5)
+    ctrl.push(tasks.NormalForce("nf", contact="absent", target=10.0), level=5)
     with pytest.raises(osid.OsidError, match="unknown contact 'absent'"):
         ctrl.solve(q, v, 0.0)
     one = osid.Controller(model, formulation="reduced")
@@ -406,7 +422,13 @@ def test_exports():
         assert name in osid.__all__ and getattr(osid, name).__doc__
     for name in tasks.__all__:
         cls = getattr(tasks, name)
-        assert cls.__module__ == "osid.tasks" and cls.__doc__, name
+        if name != "TASK_TYPES":
+            assert cls.__module__ == "osid.tasks" and cls.__doc__, name
+    # One class per task type, named after it, making tasks of that type.
+    assert len(tasks.TASK_TYPES) == len(tasks.__all__) - 2
+    for t in tasks.TASK_TYPES:
+        cls = getattr(tasks, "".join(p.capitalize() for p in t.split("_")))
+        assert issubclass(cls, tasks.Task)
     assert osid.tasks is tasks
 
 
@@ -442,7 +464,7 @@ def reach_5cm(model, q, **options):
     ctrl.add_contact(osid.PlanarContact("left_foot", "l_sole", CORNERS))
     target = placement(model, q, "r_wrist").copy()
     target[0, 3] += 0.05
-    ctrl.push(tasks.SE3("hand", "r_wrist", target, kp=30.0), level=1)
+    ctrl.push(se3("hand", "r_wrist", target, kp=30.0), level=1)
     ctrl.push(tasks.Posture("posture", target=q[7:], kp=10.0), level=2)
     return ctrl
 
@@ -500,11 +522,11 @@ def test_force_rate_bounds_the_change_between_ticks(model, formulation):
     def jumps(rate):
         ctrl = make_controller(model, q, formulation)
         if rate is not None:
-            ctrl.push(tasks.ForceRate("rate", rate), level=0)
-        ctrl.set_target("com", c)
+            ctrl.push(tasks.ForceRate("rate", max_rate=rate), level=0)
+        ctrl.set_target("com", position=c)
         before = ctrl.solve(q, v, 0.0)
         fz0 = {n: f.sum() for n, f in before.normal_forces.items()}
-        ctrl.set_target("com", c + [0.0, -0.03, 0.0])
+        ctrl.set_target("com", position=c + [0.0, -0.03, 0.0])
         res = ctrl.solve(q, v, 1e-3)
         check_solution(model, q, v, res, SOLES)
         return max(abs(res.normal_forces[n].sum() - fz0[n]) for n in fz0), res
@@ -516,4 +538,4 @@ def test_force_rate_bounds_the_change_between_ticks(model, formulation):
     assert res.levels["rate"] == 0
     for bad in (0.0, -1.0, float("nan"), float("inf")):
         with pytest.raises(ValueError, match="max_rate"):
-            tasks.ForceRate("rate", bad)
+            tasks.ForceRate("rate", max_rate=bad)

@@ -777,6 +777,19 @@ impl GazeSpec {
     }
 }
 
+/// The vertices turn counter-clockwise (positive area) with distinct consecutive vertices.
+fn counter_clockwise(task: &str, v: &[[f64; 2]]) -> Result<(), TaskError> {
+    let p: Vec<Vector2<f64>> = v.iter().map(|x| Vector2::from(*x)).collect();
+    let n = p.len();
+    let area2: f64 = (0..n).map(|i| p[i].perp(&p[(i + 1) % n])).sum();
+    let scale = p.iter().map(|x| (x - p[0]).norm()).fold(0.0, f64::max);
+    let distinct = (0..n).all(|i| (p[(i + 1) % n] - p[i]).norm() > 1e-12 * scale);
+    match area2 > 1e-12 * scale * scale && distinct {
+        true => Ok(()),
+        false => Err(invalid(task, "vertices", "must turn counter-clockwise, with distinct consecutive vertices")),
+    }
+}
+
 impl CapturePointSpec {
     fn validate(&self) -> Result<(), TaskError> {
         let n = &self.name;
@@ -788,7 +801,10 @@ impl CapturePointSpec {
                     return Err(invalid(n, "hi", format!("empty box lo = {lo:?}, hi = {hi:?}")));
                 }
             }
-            (None, None, Some(v)) if v.len() >= 3 => finite(n, "vertices", &v.iter().flatten().copied().collect::<Vec<_>>())?,
+            (None, None, Some(v)) if v.len() >= 3 => {
+                finite(n, "vertices", &v.iter().flatten().copied().collect::<Vec<_>>())?;
+                counter_clockwise(n, v)?;
+            }
             (None, None, Some(_)) => return Err(invalid(n, "vertices", "a polygon needs at least 3 vertices")),
             _ => return Err(invalid(n, "lo", "a capture_point task needs `lo` and `hi`, or `vertices`")),
         }

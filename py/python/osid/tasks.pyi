@@ -1,93 +1,91 @@
-"""Type stubs of osid.tasks (the task classes of osid.Controller)."""
-from typing import Optional, Sequence, Union
+"""Type stubs of osid.tasks (the task classes of osid.Controller).
 
-import numpy as np
+The fields are those of a scenario file's [[tasks]] table (see osid_tasks::TaskSpec); None means
+the default. A target left out, an offset or a duration is relative to the start state: push the
+task with q= (and t=).
+"""
+from typing import Any, Mapping, Optional, Sequence, Union
+
 import numpy.typing as npt
 
-Array = npt.NDArray[np.float64]
 ArrayLike = npt.ArrayLike
+Gain = Union[float, ArrayLike]
+
+TASK_TYPES: tuple[str, ...]
 
 class Task:
-    """Base class of the task handles; push one on a Controller (once)."""
+    """A task description: Task(type, name, **fields)."""
+    def __init__(self, type: str, name: str, **fields: Any) -> None: ...
+    @staticmethod
+    def from_toml(text: str) -> "Task": ...
+    def to_toml(self) -> str: ...
+    def fields(self) -> dict[str, Any]: ...
+    def with_fields(self, **fields: Any) -> "Task": ...
     @property
     def name(self) -> str: ...
     @property
-    def kind(self) -> str: ...
+    def type(self) -> str: ...
     @property
     def pushed(self) -> bool: ...
 
-class SE3(Task):
-    """SE(3) placement of a frame toward a 4x4 homogeneous target (world); kv defaults to 2*sqrt(kp);
-    mask selects [x, y, z, rx, ry, rz]; local=True expresses rows and mask in the frame's axes."""
-    def __init__(self, name: str, frame: str, target: ArrayLike, kp: float, kv: Optional[float] = None,
-                 mask: Optional[Sequence[bool]] = None, local: bool = False) -> None: ...
+class Se3(Task):
+    """SE(3) placement of `frame`; mask: any of x y z rx ry rz; kv defaults to 2*sqrt(kp)."""
+    def __init__(self, name: str, *, frame: str, position: Optional[ArrayLike] = None, offset: Optional[ArrayLike] = None,
+                 rpy: Optional[ArrayLike] = None, rotation: Optional[ArrayLike] = None, mask: Optional[Sequence[str]] = None,
+                 local: bool = False, kp: float = 10.0, kv: Optional[float] = None, duration: Optional[float] = None) -> None: ...
 
 class Com(Task):
-    """Centre of mass toward target (3,); mask selects x, y, z."""
-    def __init__(self, name: str, target: ArrayLike, kp: float, kv: Optional[float] = None,
-                 mask: Optional[Sequence[bool]] = None) -> None: ...
+    """Centre of mass; mask: any of x y z."""
+    def __init__(self, name: str, *, position: Optional[ArrayLike] = None, offset: Optional[ArrayLike] = None,
+                 mask: Optional[Sequence[str]] = None, kp: float = 20.0, kv: Optional[float] = None) -> None: ...
+
+class AngularMomentum(Task):
+    """Centroidal angular momentum towards target (world, kg m^2/s): dL* = -kp (L - target)."""
+    def __init__(self, name: str, *, target: ArrayLike = ..., mask: Optional[Sequence[str]] = None, kp: float = 10.0) -> None: ...
 
 class Posture(Task):
-    """Joint posture; joints=None means every actuated joint. target and kp are required;
-    kp / kv are scalars or one value per joint."""
-    def __init__(self, name: str, joints: Optional[Sequence[str]] = None, target: Optional[ArrayLike] = None,
-                 kp: Union[float, ArrayLike, None] = None, kv: Union[float, ArrayLike, None] = None) -> None: ...
+    """Actuated joints (names or PREFIX_*; None = all) towards target (a vector, or {joint: angle})."""
+    def __init__(self, name: str, *, joints: Optional[Sequence[str]] = None, target: Union[ArrayLike, Mapping[str, float], None] = None,
+                 kp: Gain = 10.0, kv: Optional[Gain] = None) -> None: ...
 
 class Gaze(Task):
-    """Bring a world point to image_target (normalized, default (0, 0)) of a pinhole camera frame."""
-    def __init__(self, name: str, camera_frame: str, point: ArrayLike, kp: float, kv: Optional[float] = None,
-                 image_target: Optional[ArrayLike] = None) -> None: ...
-
-class JointPositionLimits(Task):
-    """URDF position limits (inequality); preview horizon in s (None = 10 dt); the preview brakes
-    towards the limits shrunk by margin (the one-period bound stays at the URDF limits);
-    damping_ratio of the braking bound (1 = critically damped, 1/sqrt(2) = thesis (3.58))."""
-    def __init__(self, name: str, preview: Optional[float] = None, margin: float = 0.0,
-                 damping_ratio: float = 1.0) -> None: ...
-
-class JointVelocityLimits(Task):
-    """URDF velocity limits times scale (inequality), reached over horizon s (None = 5 dt)."""
-    def __init__(self, name: str, horizon: Optional[float] = None, scale: float = 1.0) -> None: ...
-
-class TorqueLimits(Task):
-    """|tau| <= scale * URDF effort limit (inequality)."""
-    def __init__(self, name: str, scale: float = 1.0) -> None: ...
+    """Camera `frame` looks at `point` (or keeps `follow` at the image centre)."""
+    def __init__(self, name: str, *, frame: str, point: Optional[ArrayLike] = None, follow: Optional[str] = None,
+                 image_target: Optional[ArrayLike] = None, kp: float = 10.0, kv: Optional[float] = None,
+                 duration: Optional[float] = None) -> None: ...
 
 class Interpolation(Task):
-    """Reach target (3,) with target_vel (default 0) at time t_final (frame origin, world)."""
-    def __init__(self, name: str, frame: str, target: ArrayLike, t_final: float,
-                 target_vel: Optional[ArrayLike] = None, threshold: float = 0.02) -> None: ...
+    """Frame origin reaches position (or start + offset) `duration` s after the start (thesis (3.65))."""
+    def __init__(self, name: str, *, frame: str, duration: float, position: Optional[ArrayLike] = None,
+                 offset: Optional[ArrayLike] = None, target_velocity: Optional[ArrayLike] = None, threshold: float = 0.02) -> None: ...
 
 class CapturePoint(Task):
-    """Capture point kept in the box [lo, hi] (world x-y); its reported error is the capture point."""
-    def __init__(self, name: str, lo: ArrayLike, hi: ArrayLike, preview: Optional[float] = None,
-                 gravity: float = 9.81) -> None: ...
-    @staticmethod
-    def polygon(name: str, vertices: ArrayLike, preview: Optional[float] = None,
-                gravity: float = 9.81) -> "CapturePoint":
-        """Convex polygon support region, counter-clockwise vertices (n, 2), n >= 3."""
-        ...
+    """Capture point in the box [lo, hi] or the convex polygon `vertices` (counter-clockwise)."""
+    def __init__(self, name: str, *, lo: Optional[ArrayLike] = None, hi: Optional[ArrayLike] = None,
+                 vertices: Optional[ArrayLike] = None, preview: Optional[float] = None, gravity: float = 9.81) -> None: ...
 
-class ForceRegularization(Task):
-    """Contact forces f = 0 in least squares, on the named contacts (None = all)."""
-    def __init__(self, name: str, contacts: Optional[Sequence[str]] = None) -> None: ...
+class JointPositionLimits(Task):
+    def __init__(self, name: str, *, margin: float = 0.0, preview: Optional[float] = None, damping_ratio: float = 1.0) -> None: ...
 
-class ForceRate(Task):
-    """Each contact's resultant force within max_rate * dt (N/s) of the previous tick's, per axis
-    of the contact frame (normal, tangents); a contact new in the set starts from 0. On the named
-    contacts (None = all). Raises ValueError unless max_rate is finite and > 0."""
-    def __init__(self, name: str, max_rate: float, contacts: Optional[Sequence[str]] = None) -> None: ...
+class JointVelocityLimits(Task):
+    def __init__(self, name: str, *, horizon: Optional[float] = None, scale: float = 1.0) -> None: ...
 
-class Cop(Task):
-    """Centre of pressure of a planar contact at the world point target (3,)."""
-    def __init__(self, name: str, contact: str, target: ArrayLike) -> None: ...
-
-class NormalForce(Task):
-    """Total normal force of a contact equal to target (N)."""
-    def __init__(self, name: str, contact: str, target: float) -> None: ...
+class TorqueLimits(Task):
+    def __init__(self, name: str, *, scale: float = 1.0) -> None: ...
 
 class TorqueRegularization(Task):
-    """tau = reference in least squares (None = zero)."""
-    def __init__(self, name: str, reference: Optional[ArrayLike] = None) -> None: ...
+    def __init__(self, name: str, *, reference: Optional[ArrayLike] = None) -> None: ...
+
+class ForceRegularization(Task):
+    def __init__(self, name: str, *, contacts: Sequence[str] = ...) -> None: ...
+
+class ForceRate(Task):
+    def __init__(self, name: str, *, max_rate: float, contacts: Sequence[str] = ...) -> None: ...
+
+class Cop(Task):
+    def __init__(self, name: str, *, contact: str, target: ArrayLike) -> None: ...
+
+class NormalForce(Task):
+    def __init__(self, name: str, *, contact: str, target: float) -> None: ...
 
 __all__: list[str]
