@@ -1,4 +1,4 @@
-"""hrp2c sits down in an armchair (thesis §4.1.1, digest D3.1.1), built in code.
+"""hrp2c sits down in an armchair (thesis §4.1.1), built in code.
 
 The same scenario as `scenarios/armchair.toml` (tests/python/test_examples.py checks that the
 two agree), computed from the chair's dimensions (crates/sim/scenes/armchair.toml): where the

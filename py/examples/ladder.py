@@ -1,4 +1,4 @@
-"""hrp2c climbs a ladder (thesis §4.1.2, digest D3.1.2), built in code.
+"""hrp2c climbs a ladder (thesis §4.1.2), built in code.
 
 The scenario and its ladder are computed here from a handful of geometric parameters (the
 ladder's pitch, the rung spacing and tread depth, where the robot stands, where a foot and a hand
@@ -278,7 +278,7 @@ def scenario() -> Dict[str, Any]:
     }
 
 
-HEADER = """# Thesis case study §4.1.2 (digest D3.1.2): a humanoid climbs a ladder by switching hand and foot
+HEADER = """# Thesis case study §4.1.2: a humanoid climbs a ladder by switching hand and foot
 # contacts, closed loop in the native simulator with torque control.
 #
 #   cargo run --release -p osid -- run scenarios/ladder.toml --out ladder.mcap --plots plots_ladder/ --force

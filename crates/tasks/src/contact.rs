@@ -1,4 +1,4 @@
-//! Contacts (digest §D2.1, §D2.11): points, planar patches (N points on one body), sliding
+//! Contacts (thesis §3.1.1, (3.3)–(3.8); the spatial reduction (3.46)–(3.49)): points, planar patches (N points on one body), sliding
 //! contacts, friction models, and force-continuous transitions.
 //!
 //! Forces are the **environment's reaction on the robot**, one 3-D force per contact point in world

@@ -2,7 +2,7 @@
 //!
 //! Each tick the [`Controller`] takes the state `(q, v)`, the contact set and a stack of
 //! prioritized tasks, and returns `q̈`, `τ` and the contact forces that satisfy the dynamics and
-//! the contact conditions exactly and the tasks lexicographically (digest §D2.7–§D2.12).
+//! the contact conditions exactly and the tasks lexicographically (thesis §3.3–§3.4).
 //!
 //! * [`contact`]: point, planar and sliding contacts, friction pyramids, force-continuous ramps.
 //! * [`formulation`]: the full `(q̈, τ, f)`, the reduced `(u, ψ)` and the explicit-force `(u, f)`

@@ -1,6 +1,6 @@
 //! Householder QR with column pivoting on a preallocated workspace: rank, an orthonormal basis of
 //! the kernel of `A` (from the QR of `Aᵀ`), and the minimum-norm solution of a consistent
-//! `A x = b`. Used for `V = ker(J_c B)` and `K = ker(S̄ J_fᵀ)` (digest §D2.10), allocation-free once
+//! `A x = b`. Used for `V = ker(J_c B)` and `K = ker(S̄ J_fᵀ)` (thesis §3.3.4), allocation-free once
 //! sized.
 use crate::simd::{axpy_lanes as axpy, dot_lanes as dot, multiversion};
 use nalgebra::{DMatrix, DVector};

@@ -4,7 +4,7 @@ use std::ops::Add;
 /// Spatial inertia of a rigid body (Pinocchio's `Inertia`): mass `m`, centre of mass `c` (the
 /// "lever", in the frame's coordinates) and rotational inertia `I_c` about the centre of mass.
 ///
-/// As a 6×6 matrix acting on `(v, ω)` (digest §D2.3, `N_i`, here linear first and about the frame
+/// As a 6×6 matrix acting on `(v, ω)` (thesis §3.1.3, `N_i` of (3.16), here linear first and about the frame
 /// origin): `Y = [m I, −m[c]×; m[c]×, I_c − m[c]×[c]×]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Inertia {

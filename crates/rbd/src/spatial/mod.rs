@@ -6,7 +6,7 @@
 //! * [`Motion`] — a twist / spatial velocity or acceleration `(v, ω)` expressed at a frame's origin.
 //! * [`Force`] — a wrench `(f, n)`, the moment `n` taken about the frame's origin.
 //! * [`Inertia`] — a rigid body's spatial inertia `(m, c, I_c)` (mass, centre of mass, rotational
-//!   inertia about the centre of mass), digest §D2.3 (`N_i`).
+//!   inertia about the centre of mass), thesis §3.1.3 (`N_i` of (3.16)).
 
 mod force;
 mod inertia;

@@ -1,7 +1,7 @@
 //! Exponential and logarithm maps of SO(3) and SE(3), quaternion helpers, roll–pitch–yaw.
 use super::{Mat3, Motion, SE3, Vec3};
 
-/// Skew-symmetric matrix `[a]×` with `[a]× b = a × b` (digest §D0).
+/// Skew-symmetric matrix `[a]×` with `[a]× b = a × b` (conventions: `MATH.md`).
 #[inline]
 pub fn skew(a: &Vec3) -> Mat3 {
     Mat3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
@@ -21,7 +21,7 @@ pub fn exp3(w: &Vec3) -> Mat3 {
     Mat3::identity() + k * a + k * k * b
 }
 
-/// `log(R)∨ ∈ ℝ³`, angle in `[0, π]` (digest §D2.12, placement task). Handles θ → 0 and θ → π.
+/// `log(R)∨ ∈ ℝ³`, angle in `[0, π]` (the placement task (3.51)). Handles θ → 0 and θ → π.
 pub fn log3(r: &Mat3) -> Vec3 {
     let tr = r.trace();
     let cos_t = ((tr - 1.0) * 0.5).clamp(-1.0, 1.0);

@@ -1,6 +1,6 @@
 //! SE(3) placement task (3.51) with a 6-axis selection mask (4.3).
 //!
-//! Error in world axes, `e = [p − p*; log(R R*ᵀ)∨]` (the sign the digest resolves for
+//! Error in world axes, `e = [p − p*; log(R R*ᵀ)∨]` (the sign of
 //! `e = s − s*`), `ė = [ṗ − ṗ*; ω − ω*]`, reference `ë* = ë_ref − k_p e − k_v ė`, and rows
 //! `J_LWA q̈ = ë* − J̇ q̇`. With [`Se3Frame::Local`] all six rows (and the mask) are expressed in the
 //! frame's own axes (premultiplied by `diag(Rᵀ, Rᵀ)`), e.g. "waist height and pitch only".
