@@ -25,6 +25,15 @@ fn points_array<'py>(py: Python<'py>, p: &[Vector3<f64>]) -> Bound<'py, PyArray2
     Array2::from_shape_fn((p.len(), 3), |(i, j)| p[i][j]).into_pyarray(py)
 }
 
+/// A dict `name → value` over `items`.
+fn by_name<'py, T, V: IntoPyObject<'py>>(py: Python<'py>, items: &[T], name: impl Fn(&T) -> &str, value: impl Fn(&T) -> V) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for it in items {
+        d.set_item(name(it), value(it))?;
+    }
+    Ok(d)
+}
+
 #[pymethods]
 impl PyControlResult {
     /// Joint accelerations q̈ (nv,).
@@ -45,40 +54,24 @@ impl PyControlResult {
     /// Contact name → (npoints, 3) point forces (world axes).
     #[getter]
     fn forces<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        for c in &self.out.contacts {
-            d.set_item(&c.name, points_array(py, &c.forces))?;
-        }
-        Ok(d)
+        by_name(py, &self.out.contacts, |c| &c.name, |c| points_array(py, &c.forces))
     }
     /// Contact name → (npoints, 3) world positions of its points.
     #[getter]
     fn points<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        for c in &self.out.contacts {
-            d.set_item(&c.name, points_array(py, &c.points))?;
-        }
-        Ok(d)
+        by_name(py, &self.out.contacts, |c| &c.name, |c| points_array(py, &c.points))
     }
     /// Contact name → (npoints,) normal force components.
     #[getter]
     fn normal_forces<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        for c in &self.out.contacts {
-            d.set_item(&c.name, PyArray1::from_slice(py, &c.normal_forces))?;
-        }
-        Ok(d)
+        by_name(py, &self.out.contacts, |c| &c.name, |c| PyArray1::from_slice(py, &c.normal_forces))
     }
     /// Contact name → (6,) resultant wrench (force, moment about the contact frame origin),
     /// world axes.
     #[getter]
     fn wrenches<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        for c in &self.out.contacts {
-            let w = [c.force.x, c.force.y, c.force.z, c.moment.x, c.moment.y, c.moment.z];
-            d.set_item(&c.name, PyArray1::from_slice(py, &w))?;
-        }
-        Ok(d)
+        let wrench = |c: &osid_tasks::ContactForce| [c.force.x, c.force.y, c.force.z, c.moment.x, c.moment.y, c.moment.z];
+        by_name(py, &self.out.contacts, |c| &c.name, |c| PyArray1::from_slice(py, &wrench(c)))
     }
     /// Contact name → current ramp cap on each point's normal force (`None`: no cap).
     #[getter]
@@ -88,11 +81,7 @@ impl PyControlResult {
     /// Task name → slack of its rows (`clip(A x, lo, hi) − A x`).
     #[getter]
     fn slacks<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        for t in &self.out.tasks {
-            d.set_item(&t.name, PyArray1::from_slice(py, &t.slack))?;
-        }
-        Ok(d)
+        by_name(py, &self.out.tasks, |t| &t.name, |t| PyArray1::from_slice(py, &t.slack))
     }
     /// Task name → norm of its slack.
     #[getter]
@@ -102,11 +91,7 @@ impl PyControlResult {
     /// Task name → task error after the solve (empty for limits and force tasks).
     #[getter]
     fn errors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        for t in &self.out.tasks {
-            d.set_item(&t.name, PyArray1::from_slice(py, &t.error))?;
-        }
-        Ok(d)
+        by_name(py, &self.out.tasks, |t| &t.name, |t| PyArray1::from_slice(py, &t.error))
     }
     /// Task name → its level.
     #[getter]

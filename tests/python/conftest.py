@@ -28,3 +28,23 @@ def erd_dir():
     if d is None:
         pytest.fail("example-robot-data is not installed in this environment (scripts/test installs it)")
     return d
+
+
+def hrp2c_standing(model):
+    """hrp2c with the knees bent (legs -0.3, 0.6, -0.3) and the soles on z = 0."""
+    import osid
+    q = osid.neutral(model)
+    for side in "RL":
+        for j, val in (("JOINT2", -0.3), ("JOINT3", 0.6), ("JOINT4", -0.3)):
+            q[model.idx_q[model.joint_id(f"{side}LEG_{j}")]] = val
+    data = model.create_data()
+    osid.forward_kinematics(model, data, q)
+    q[2] -= osid.frame_placement(model, data, "r_sole")[2, 3]
+    return q
+
+
+@pytest.fixture(scope="module")
+def hrp2c():
+    import osid
+    return osid.Model.from_urdf(os.path.join(ROOT, "robots", "hrp2c", "hrp2c.urdf"), package_dirs=[os.path.join(ROOT, "robots")])
+

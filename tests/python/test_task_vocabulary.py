@@ -2,16 +2,14 @@
 table (a scenario file's [[tasks]] entry), solves to the same result, and rejects the same
 mistakes with the same message. (The Rust test crates/tasks/tests/task_spec.rs shows that the
 TOML table builds the hierarchy rows of the Rust builders, bit for bit.)"""
-import os
 
 import numpy as np
 import pytest
 
 import osid
+from conftest import hrp2c_standing
 from osid import tasks
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-URDF = os.path.join(ROOT, "robots", "hrp2c", "hrp2c.urdf")
 
 # Per type: the fields, as Python keywords and as the TOML body of the same table.
 CASES = {
@@ -46,19 +44,11 @@ def class_of(type_name):
 
 
 @pytest.fixture(scope="module")
-def model():
-    return osid.Model.from_urdf(URDF, package_dirs=[os.path.join(ROOT, "robots")])
+def model(hrp2c):
+    return hrp2c
 
 
-def standing(model):
-    q = osid.neutral(model)
-    for side in "RL":
-        for j, val in (("JOINT2", -0.3), ("JOINT3", 0.6), ("JOINT4", -0.3)):
-            q[model.idx_q[model.joint_id(f"{side}LEG_{j}")]] = val
-    data = model.create_data()
-    osid.forward_kinematics(model, data, q)
-    q[2] -= osid.frame_placement(model, data, "r_sole")[2, 3]
-    return q
+standing = hrp2c_standing
 
 
 def solve_with(model, q, v, task):

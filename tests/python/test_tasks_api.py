@@ -3,16 +3,14 @@
 Every solve is checked with osid's own rigid-body functions: the dynamics residual
 M q̈ + b − Sᵀτ − Σ J_kᵀ f_k, the normal forces, and the vertical force balance m (g + c̈_z).
 """
-import os
 
 import numpy as np
 import pytest
 
 import osid
+from conftest import hrp2c_standing
 from osid import tasks
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-URDF = os.path.join(ROOT, "robots", "hrp2c", "hrp2c.urdf")
 LX, LY = 0.24, 0.136
 CORNERS = np.array([[LX / 2, LY / 2, 0.0], [-LX / 2, LY / 2, 0.0], [-LX / 2, -LY / 2, 0.0], [LX / 2, -LY / 2, 0.0]])
 FORMULATIONS = ["full", "reduced", "reduced_explicit"]
@@ -20,19 +18,11 @@ G = 9.81
 
 
 @pytest.fixture(scope="module")
-def model():
-    return osid.Model.from_urdf(URDF, package_dirs=[os.path.join(ROOT, "robots")])
+def model(hrp2c):
+    return hrp2c
 
 
-def standing(model):
-    q = osid.neutral(model)
-    for side in "RL":
-        for j, val in (("JOINT2", -0.3), ("JOINT3", 0.6), ("JOINT4", -0.3)):
-            q[model.idx_q[model.joint_id(f"{side}LEG_{j}")]] = val
-    data = model.create_data()
-    osid.forward_kinematics(model, data, q)
-    q[2] -= osid.frame_placement(model, data, "r_sole")[2, 3]
-    return q
+standing = hrp2c_standing
 
 
 def placement(model, q, frame):
