@@ -4,7 +4,7 @@
 use crate::contact::{Contact, ContactGeometry, Friction};
 use crate::task::ContactSlot;
 use nalgebra::{DMatrix, Vector3};
-use osid_rbd::{Data, Model, ReferenceFrame};
+use osid_rbd::{Data, Model, Motion, ReferenceFrame};
 
 /// Margin added to the lower bound of every normal force (N).
 pub const NORMAL_MARGIN: f64 = 1e-7;
@@ -39,11 +39,30 @@ pub struct ContactRows {
     facets: Vec<Vector3<f64>>,
 }
 
+/// The contact frame of this tick in world axes: its origin, the unit normal `n` and the tangents
+/// `(t₁, t₂)` completing it.
+struct Axes {
+    origin: Vector3<f64>,
+    n: Vector3<f64>,
+    t1: Vector3<f64>,
+    t2: Vector3<f64>,
+}
+
 impl ContactRows {
     /// Fills the rows of `contact` (frame `frame_id`), with the normal-force cap `cap`.
     /// Needs placements, velocities and bias accelerations in `data`. Allocation-free once sized.
     pub fn update(&mut self, model: &Model, data: &Data, contact: &Contact, frame_id: usize, cap: Option<f64>, offset: usize) {
-        let nv = model.nv;
+        let axes = self.frame_axes(model, data, contact, frame_id);
+        let (vel, acc) = self.frame_jacobian(model, data, frame_id);
+        self.point_jacobians();
+        self.motion_rows(contact, &axes, &vel, &acc);
+        self.friction_facets(contact, &axes);
+        self.force_rows(contact, &axes, cap);
+        self.write_slot(contact, &axes, offset);
+    }
+
+    /// The frame's axes and the contact points' offsets from its origin (world axes).
+    fn frame_axes(&mut self, model: &Model, data: &Data, contact: &Contact, frame_id: usize) -> Axes {
         let omf = osid_rbd::frame_placement(model, data, frame_id);
         let r = omf.rotation;
         let n = (r * contact.normal).normalize();
@@ -53,7 +72,13 @@ impl ContactRows {
             ContactGeometry::Point => self.offs.push(Vector3::zeros()),
             ContactGeometry::Planar { points } => self.offs.extend(points.iter().map(|p| r * p)),
         }
-        let np = self.offs.len();
+        Axes { origin: omf.translation, n, t1, t2 }
+    }
+
+    /// The frame's 6 × nv Jacobian (local-world-aligned), its support columns, and its velocity
+    /// and classical acceleration at `q̈ = 0`.
+    fn frame_jacobian(&mut self, model: &Model, data: &Data, frame_id: usize) -> (Motion, Motion) {
+        let nv = model.nv;
         self.cols.clear();
         for &j in &model.supports[model.frames[frame_id].parent_joint] {
             self.cols.extend(model.idx_v[j]..model.idx_v[j] + model.nvs[j]);
@@ -64,8 +89,13 @@ impl ContactRows {
         osid_rbd::frame_jacobian_into(model, data, frame_id, ReferenceFrame::LocalWorldAligned, self.j6.as_view_mut());
         let vel = osid_rbd::frame_velocity(model, data, frame_id, ReferenceFrame::LocalWorldAligned);
         let acc = osid_rbd::frame_classical_acceleration(model, data, frame_id, ReferenceFrame::LocalWorldAligned);
-        // Point Jacobians J_k = J_v − [p_k]× J_ω (LWA), on the support columns only.
-        resize(&mut self.jf, 3 * np, nv);
+        (vel, acc)
+    }
+
+    /// Point Jacobians `J_k = J_v − [p_k]× J_ω` (LWA), on the support columns only: `J_f`.
+    fn point_jacobians(&mut self) {
+        let np = self.offs.len();
+        resize(&mut self.jf, 3 * np, self.j6.ncols());
         for (k, p) in self.offs.iter().enumerate() {
             for &col in &self.cols {
                 let w = Vector3::new(self.j6[(3, col)], self.j6[(4, col)], self.j6[(5, col)]);
@@ -75,8 +105,14 @@ impl ContactRows {
                 }
             }
         }
-        // Exact classical acceleration of a body point at q̈ = 0: a_o + α × p + ω × (ω × p).
-        let point_drift = |p: &Vector3<f64>| acc.linear + acc.angular.cross(p) + vel.angular.cross(&vel.angular.cross(p));
+    }
+
+    /// The motion rows `C q̈ + d = 0` (3.3): for a sliding contact the normal translation and the
+    /// tangential rotations; for a planar contact of full rank the frame's six rows; otherwise
+    /// the point accelerations.
+    fn motion_rows(&mut self, contact: &Contact, axes: &Axes, vel: &Motion, acc: &Motion) {
+        let nv = self.j6.ncols();
+        let Axes { n, t1, t2, .. } = axes;
         let mc = contact.motion_rows();
         resize(&mut self.c, mc, nv);
         self.d.resize(mc, 0.0);
@@ -99,6 +135,8 @@ impl ContactRows {
             }
         } else {
             self.c.as_mut_slice().copy_from_slice(self.jf.as_slice());
+            // Exact classical acceleration of a body point at q̈ = 0: a_o + α × p + ω × (ω × p).
+            let point_drift = |p: &Vector3<f64>| acc.linear + acc.angular.cross(p) + vel.angular.cross(&vel.angular.cross(p));
             for (k, p) in self.offs.iter().enumerate() {
                 let dd = point_drift(p);
                 for a in 0..3 {
@@ -106,7 +144,12 @@ impl ContactRows {
                 }
             }
         }
-        // Friction facets (the same for every point of the contact): generator angles cached.
+    }
+
+    /// The friction pyramid's facet normals (the same for every point of the contact); the
+    /// generator angles are cached.
+    fn friction_facets(&mut self, contact: &Contact, axes: &Axes) {
+        let Axes { n, t1, t2, .. } = *axes;
         self.facets.clear();
         if let (false, Friction::Pyramid { mu, generators: g }) = (contact.sliding, contact.friction) {
             if self.trig.len() != g + 1 {
@@ -125,7 +168,12 @@ impl ContactRows {
                 self.facets.push(facet);
             }
         }
-        // Force rows.
+    }
+
+    /// The force rows `lo ≤ A f ≤ hi` on the contact's own forces: per point, unilaterality (3.4)
+    /// with the ramp cap `cap`, then the friction facets or the tangential equalities.
+    fn force_rows(&mut self, contact: &Contact, axes: &Axes, cap: Option<f64>) {
+        let np = self.offs.len();
         let per = contact.force_rows() / np;
         resize(&mut self.af, per * np, 3 * np);
         self.lo.resize(per * np, 0.0);
@@ -141,29 +189,12 @@ impl ContactRows {
         for k in 0..np {
             let row0 = per * k;
             for a in 0..3 {
-                self.af[(row0, 3 * k + a)] = n[a];
+                self.af[(row0, 3 * k + a)] = axes.n[a];
             }
             self.lo[row0] = minn;
             self.hi[row0] = maxn;
             if contact.sliding || zero_cap {
-                // Sliding: no tangential force (t₁·f = t₂·f = 0). Zero cap (the first tick of a ramp in, the last of a ramp out): the point's
-                // force is zero. Written as the three equalities n·f = t₁·f = t₂·f = 0, not as
-                // the g facets meeting at the apex: at the apex every facet is active and any
-                // g of them span the same cone, so the active set swaps them at zero step
-                // length (degenerate pivots, two iterations each) without progress. The other
-                // facet rows are empty (free).
-                for a in 0..3 {
-                    self.af[(row0 + 1, 3 * k + a)] = t1[a];
-                    self.af[(row0 + 2, 3 * k + a)] = t2[a];
-                }
-                for j in 1..3 {
-                    self.lo[row0 + j] = 0.0;
-                    self.hi[row0 + j] = 0.0;
-                }
-                for j in 3..per {
-                    self.lo[row0 + j] = f64::NEG_INFINITY;
-                    self.hi[row0 + j] = f64::INFINITY;
-                }
+                self.tangential_equalities(axes, k, row0, per);
             } else if let Friction::Pyramid { generators: g, .. } = contact.friction {
                 for j in 0..g {
                     let facet = self.facets[j];
@@ -175,17 +206,44 @@ impl ContactRows {
                 }
             }
         }
+    }
+
+    /// Point `k`'s rows after its normal row (from `row0`, `per` rows per point) as
+    /// `t₁·f = t₂·f = 0`, the others free.
+    ///
+    /// Sliding: no tangential force. Zero cap (the first tick of a ramp in, the last of a ramp
+    /// out): with `n·f = 0` the point's force is zero. Written as the three equalities, not as the
+    /// g facets meeting at the apex: at the apex every facet is active and any g of them span the
+    /// same cone, so the active set swaps them at zero step length (degenerate pivots, two
+    /// iterations each) without progress. The other facet rows are empty (free).
+    fn tangential_equalities(&mut self, axes: &Axes, k: usize, row0: usize, per: usize) {
+        for a in 0..3 {
+            self.af[(row0 + 1, 3 * k + a)] = axes.t1[a];
+            self.af[(row0 + 2, 3 * k + a)] = axes.t2[a];
+        }
+        for j in 1..3 {
+            self.lo[row0 + j] = 0.0;
+            self.hi[row0 + j] = 0.0;
+        }
+        for j in 3..per {
+            self.lo[row0 + j] = f64::NEG_INFINITY;
+            self.hi[row0 + j] = f64::INFINITY;
+        }
+    }
+
+    /// The contact's slot in the force layout handed to force tasks (storage reused).
+    fn write_slot(&mut self, contact: &Contact, axes: &Axes, offset: usize) {
         let slot = &mut self.slot;
         if slot.name != contact.name {
             slot.name.clone_from(&contact.name);
         }
         slot.offset = offset;
-        slot.num_points = np;
+        slot.num_points = self.offs.len();
         slot.points.clear();
-        slot.points.extend(self.offs.iter().map(|p| omf.translation + p));
-        slot.normal = n;
-        slot.t1 = t1;
-        slot.t2 = t2;
+        slot.points.extend(self.offs.iter().map(|p| axes.origin + p));
+        slot.normal = axes.n;
+        slot.t1 = axes.t1;
+        slot.t2 = axes.t2;
     }
 }
 

@@ -7,13 +7,13 @@
 use crate::contact::{Contact, Ramp};
 use crate::contact_rows::ContactRows;
 use crate::error::TaskError;
-use crate::formulation::{Formulation, Formulator, MapInputs, Maps};
+use crate::formulation::{set_bounds, Formulation, Formulator, MapInputs, Maps, RowMap};
 use crate::task::{ContactLayout, ContactSlot, Space, Task, TaskContext, TaskRows};
 use nalgebra::{DMatrix, DVector, Vector3};
-use osid_hqp::{ActiveSetSolver, Hierarchy};
+use osid_hqp::{ActiveRow, ActiveSetSolver, Hierarchy, Solution};
 use osid_rbd::{Data, Model};
 use std::sync::Arc;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 /// Controller settings.
 #[derive(Clone, Debug)]
@@ -132,6 +132,116 @@ pub struct ControlOutput {
     pub timings: Timings,
 }
 
+/// The stacked contact quantities and `b(q, v)`: what the maps and the top level are built from
+/// (filled by the rigid-body and contact phases of a tick).
+#[derive(Default)]
+struct Stacked {
+    /// Contact motion rows `C` and drifts `d` (`C q̈ + d = 0`), the force Jacobian `J_f`.
+    c: DMatrix<f64>,
+    d: DVector<f64>,
+    jf: DMatrix<f64>,
+    b: DVector<f64>,
+    /// The contacts' force layout, handed to the tasks.
+    layout: ContactLayout,
+}
+
+impl Stacked {
+    /// Stacks the contacts' rows (`mc` motion rows, `nf` forces in all, `nv` columns).
+    fn stack(&mut self, contacts: &[ContactEntry], mc: usize, nf: usize, nv: usize) {
+        if self.c.shape() != (mc, nv) {
+            self.c = DMatrix::zeros(mc, nv);
+        }
+        if self.d.len() != mc {
+            self.d = DVector::zeros(mc);
+        }
+        if self.jf.shape() != (nf, nv) {
+            self.jf = DMatrix::zeros(nf, nv);
+        }
+        self.layout.nf = nf;
+        self.layout.slots.truncate(contacts.len());
+        let (mut rc, mut rf) = (0, 0);
+        for (k, ce) in contacts.iter().enumerate() {
+            let r = &ce.rows;
+            copy_rows(&mut self.c, rc, &r.c);
+            self.d.as_mut_slice()[rc..rc + r.d.len()].copy_from_slice(&r.d);
+            copy_rows(&mut self.jf, rf, &r.jf);
+            rc += r.c.nrows();
+            rf += r.jf.nrows();
+            match self.layout.slots.get_mut(k) {
+                Some(slot) => copy_slot(slot, &r.slot),
+                None => self.layout.slots.push(r.slot.clone()),
+            }
+        }
+    }
+
+    fn inputs<'a>(&'a self, model: &'a Model, data: &'a Data, rank_tol: f64) -> MapInputs<'a> {
+        MapInputs { model, data, c: &self.c, d: &self.d, jf: &self.jf, b: &self.b, rank_tol }
+    }
+}
+
+/// The hierarchy handed to osid-hqp and the workspace of its assembly.
+struct Levels {
+    hier: Hierarchy,
+    /// The priorities the hierarchy's task levels were built for.
+    hier_prios: Vec<i32>,
+    /// This tick's distinct priorities and the row count of each level (top level first).
+    prios: Vec<i32>,
+    level_rows: Vec<usize>,
+    /// Per task level: its priority and its tasks as (task index, row offset, rows).
+    level_tasks: Vec<(i32, Vec<(usize, usize, usize)>)>,
+    /// The nonzeros of a force row and of the task rows.
+    nz: Vec<(usize, f64)>,
+    rnz: RowNonzeros,
+}
+
+/// The warm start: last tick's forces in this tick's contact layout, and its coordinates.
+#[derive(Default)]
+struct WarmStart {
+    f_prev: Vec<f64>,
+    x: Vec<f64>,
+}
+
+/// The phases of a tick that [`Timings`] names, in order.
+#[derive(Clone, Copy)]
+enum Phase {
+    Rbd,
+    Contacts,
+    Maps,
+    Tasks,
+    Assembly,
+    Solve,
+}
+
+/// One clock for a tick: the end of each phase, read off a single start instant.
+struct PhaseClock {
+    start: Instant,
+    ends: [Duration; 6],
+}
+
+impl PhaseClock {
+    fn start() -> PhaseClock {
+        PhaseClock { start: Instant::now(), ends: [Duration::ZERO; 6] }
+    }
+    fn end(&mut self, phase: Phase) {
+        self.ends[phase as usize] = self.start.elapsed();
+    }
+    /// The phases' durations; the total runs until now (decoding and reports included).
+    fn timings(&self) -> Timings {
+        let us = |d: Duration| d.as_secs_f64() * 1e6;
+        let [rbd, contacts, maps, tasks, assembly, solve] = self.ends;
+        Timings {
+            rbd_us: us(rbd),
+            contacts_us: us(contacts.saturating_sub(rbd)),
+            maps_us: us(maps.saturating_sub(contacts)),
+            tasks_us: us(tasks.saturating_sub(maps)),
+            assembly_us: us(assembly.saturating_sub(tasks)),
+            formulation_us: us(assembly.saturating_sub(rbd)),
+            solve_us: us(solve.saturating_sub(assembly)),
+            total_us: us(self.start.elapsed()),
+        }
+    }
+}
+
 /// The inverse-dynamics stack-of-tasks controller.
 ///
 /// A tick allocates nothing once the contact set and the stack are the same as in the previous
@@ -144,28 +254,14 @@ pub struct Controller {
     contacts: Vec<ContactEntry>,
     tasks: Vec<TaskEntry>,
     form: Formulator,
-    hier: Hierarchy,
-    /// The priorities the hierarchy's task levels were built for.
-    hier_prios: Vec<i32>,
+    stacked: Stacked,
+    levels: Levels,
     solver: Option<ActiveSetSolver>,
-    out: ControlOutput,
-    // workspace
-    c: DMatrix<f64>,
-    d: DVector<f64>,
-    jf: DMatrix<f64>,
-    b: DVector<f64>,
+    warm: WarmStart,
+    /// The decision vector of the last solve.
     x: Vec<f64>,
-    /// The warm start: last tick's forces in this tick's contact layout, and its coordinates.
-    f_prev: Vec<f64>,
-    warm_x: Vec<f64>,
-    nz: Vec<(usize, f64)>,
-    rnz: RowNonzeros,
-    prios: Vec<i32>,
-    level_rows: Vec<usize>,
-    layout: ContactLayout,
-    level_tasks: Vec<(i32, Vec<(usize, usize, usize)>)>, // priority, (task index, row offset, rows)
+    out: ControlOutput,
     infeasible_spare: Vec<(i32, Vec<String>, f64)>,
-    last_t: f64,
     /// Damped least squares per priority (see [`Controller::set_level_damping`]).
     level_damping: Vec<(i32, f64)>,
 }
@@ -180,25 +276,21 @@ impl Controller {
             contacts: vec![],
             tasks: vec![],
             form: Formulator::default(),
-            hier: Hierarchy::new(0),
-            hier_prios: vec![],
+            stacked: Stacked::default(),
+            levels: Levels {
+                hier: Hierarchy::new(0),
+                hier_prios: vec![],
+                prios: vec![],
+                level_rows: vec![],
+                level_tasks: vec![],
+                nz: vec![],
+                rnz: RowNonzeros::default(),
+            },
             solver: None,
-            out: ControlOutput::default(),
-            c: DMatrix::zeros(0, 0),
-            d: DVector::zeros(0),
-            jf: DMatrix::zeros(0, 0),
-            b: DVector::zeros(0),
+            warm: WarmStart::default(),
             x: vec![],
-            f_prev: vec![],
-            warm_x: vec![],
-            nz: vec![],
-            rnz: RowNonzeros::default(),
-            prios: vec![],
-            level_rows: vec![],
-            layout: ContactLayout::default(),
-            level_tasks: vec![],
+            out: ControlOutput::default(),
             infeasible_spare: vec![],
-            last_t: 0.0,
             level_damping: vec![],
         }
     }
@@ -232,7 +324,7 @@ impl Controller {
 
     /// The level damping of `priority` (0 when none was set).
     pub fn level_damping(&self, priority: i32) -> f64 {
-        self.level_damping.iter().find(|(p, _)| *p == priority).map_or(0.0, |(_, d)| *d)
+        damping_of(&self.level_damping, priority)
     }
 
     pub fn model(&self) -> &Arc<Model> {
@@ -327,274 +419,168 @@ impl Controller {
 
     // ---------------------------------------------------------------- solve
 
-    /// One control tick at state `(q, v)` and time `t`.
+    /// One control tick at state `(q, v)` and time `t`: rigid-body terms, contact rows, maps,
+    /// task rows, assembly of the hierarchy, solve, decoding and reports, timed by one clock.
     pub fn solve(&mut self, q: &[f64], v: &[f64], t: f64) -> Result<&ControlOutput, TaskError> {
-        let t_start = Instant::now();
-        let model = self.model.clone();
-        let m = &*model;
-        m.check_q(q)?;
-        m.check_v("v", v)?;
+        let mut clock = PhaseClock::start();
+        self.check_state(q, v, t)?;
+        // Finished removal ramps drop their contact.
+        self.contacts.retain(|c| !c.ramp.finished_removal(t));
+        self.rigid_body_terms(q, v)?;
+        clock.end(Phase::Rbd);
+        self.contact_rows(t);
+        clock.end(Phase::Contacts);
+        self.build_maps()?;
+        clock.end(Phase::Maps);
+        self.task_rows(q, v, t)?;
+        clock.end(Phase::Tasks);
+        self.assemble()?;
+        clock.end(Phase::Assembly);
+        // The solver holds its solution: it is taken out while the solution is decoded.
+        let mut solver = match self.solver.take() {
+            Some(s) => s,
+            None => ActiveSetSolver::new(&self.levels.hier, self.options.hqp),
+        };
+        let decoded = self.solve_levels(&mut solver).and_then(|sol| {
+            clock.end(Phase::Solve);
+            self.decode(sol, t)?;
+            self.report(sol);
+            Ok(())
+        });
+        self.solver = Some(solver);
+        decoded?;
+        self.out.timings = clock.timings();
+        Ok(&self.out)
+    }
+
+    fn check_state(&self, q: &[f64], v: &[f64], t: f64) -> Result<(), TaskError> {
+        self.model.check_q(q)?;
+        self.model.check_v("v", v)?;
         if !t.is_finite() {
             return Err(TaskError::NonFinite("t"));
         }
-        self.last_t = t;
-        // Finished removal ramps drop their contact.
-        self.contacts.retain(|c| !c.ramp.finished_removal(t));
-        let nv = m.nv;
-        let na = m.n_actuated();
-        let form = self.options.formulation;
-        // --- rigid-body quantities
-        // M, b, placements, velocities, bias accelerations, CoM drift and Jacobian: one pass.
+        Ok(())
+    }
+
+    /// `M`, `b`, placements, velocities, bias accelerations, CoM drift and Jacobian (one pass),
+    /// and for the reduced formulations the LTDL factors of `M⁻¹ = B Bᵀ`.
+    fn rigid_body_terms(&mut self, q: &[f64], v: &[f64]) -> Result<(), TaskError> {
+        let m = &*self.model;
         osid_rbd::compute_all_terms(m, &mut self.data, q, v)?;
-        if self.b.len() != nv {
-            self.b = DVector::zeros(nv);
+        let b = &mut self.stacked.b;
+        if b.len() != m.nv {
+            *b = DVector::zeros(m.nv);
         }
-        self.b.as_mut_slice().copy_from_slice(self.data.nle.as_slice());
-        if form != Formulation::Full {
+        b.as_mut_slice().copy_from_slice(self.data.nle.as_slice());
+        if self.options.formulation != Formulation::Full {
             osid_rbd::ltdl_factorize(m, &mut self.data)?;
         }
-        let t_rbd = t_start.elapsed();
-        // --- contacts
-        let mut mc = 0;
-        let mut nf = 0;
+        Ok(())
+    }
+
+    /// Each contact's rows for this state and ramp cap, stacked in contact order.
+    fn contact_rows(&mut self, t: f64) {
+        let m = &*self.model;
+        let (mut mc, mut nf) = (0, 0);
         for ce in self.contacts.iter_mut() {
             let cap = ce.ramp.cap(t);
             ce.rows.update(m, &self.data, &ce.contact, ce.frame_id, cap, nf);
             mc += ce.rows.c.nrows();
             nf += ce.rows.jf.nrows();
         }
-        if self.c.shape() != (mc, nv) {
-            self.c = DMatrix::zeros(mc, nv);
-        }
-        if self.d.len() != mc {
-            self.d = DVector::zeros(mc);
-        }
-        if self.jf.shape() != (nf, nv) {
-            self.jf = DMatrix::zeros(nf, nv);
-        }
-        self.layout.nf = nf;
-        self.layout.slots.truncate(self.contacts.len());
-        let (mut rc, mut rf) = (0, 0);
-        for (k, ce) in self.contacts.iter().enumerate() {
-            let r = &ce.rows;
-            copy_rows(&mut self.c, rc, &r.c);
-            self.d.as_mut_slice()[rc..rc + r.d.len()].copy_from_slice(&r.d);
-            copy_rows(&mut self.jf, rf, &r.jf);
-            rc += r.c.nrows();
-            rf += r.jf.nrows();
-            match self.layout.slots.get_mut(k) {
-                Some(slot) => copy_slot(slot, &r.slot),
-                None => self.layout.slots.push(r.slot.clone()),
-            }
-        }
-        let t_contacts = t_start.elapsed();
-        // --- maps x → (q̈, τ, f)
+        self.stacked.stack(&self.contacts, mc, nf, m.nv);
+    }
+
+    /// The formulation's maps `x → (q̈, τ, f)`; the dense torque map only when a task needs it.
+    fn build_maps(&mut self) -> Result<(), TaskError> {
+        let form = self.options.formulation;
         let needs_torque_map = form != Formulation::Full && self.tasks.iter().any(|t| t.task.space() == Space::Torque);
-        {
-            let inp = MapInputs { model: m, data: &self.data, c: &self.c, d: &self.d, jf: &self.jf, b: &self.b, rank_tol: self.options.rank_tol };
-            self.form.build(form, &inp)?;
-            if needs_torque_map {
-                self.form.ensure_torque_map(&inp)?;
+        let inp = self.stacked.inputs(&self.model, &self.data, self.options.rank_tol);
+        self.form.build(form, &inp)?;
+        if needs_torque_map {
+            self.form.ensure_torque_map(&inp)?;
+        }
+        Ok(())
+    }
+
+    /// Each task's rows over its own space, checked for shape and NaN bounds.
+    fn task_rows(&mut self, q: &[f64], v: &[f64], t: f64) -> Result<(), TaskError> {
+        let m = &*self.model;
+        let (nv, na, nf) = (m.nv, m.n_actuated(), self.stacked.jf.nrows());
+        let ctx = TaskContext { model: m, data: &self.data, q, v, t, dt: self.options.dt, contacts: &self.stacked.layout, previous: &self.out.contacts };
+        for te in self.tasks.iter_mut() {
+            te.task.compute(&ctx, &mut te.rows)?;
+            let cols = match te.task.space() {
+                Space::Motion => nv,
+                Space::Torque => na,
+                Space::Force => nf,
+            };
+            if te.rows.a.ncols() != cols {
+                return Err(TaskError::WrongDimension { task: te.task.name().into(), what: "task rows (columns)", expected: cols, got: te.rows.a.ncols() });
+            }
+            // (NaN in the rows' coefficients is caught by the assembly's nonzero scan.)
+            if has_nan(te.rows.lo.as_slice()) || has_nan(te.rows.hi.as_slice()) {
+                return Err(TaskError::NonFinite("task rows"));
             }
         }
-        let n = self.form.n;
-        let t_maps = t_start.elapsed();
-        // --- task rows
-        {
-            let ctx = TaskContext { model: m, data: &self.data, q, v, t, dt: self.options.dt, contacts: &self.layout, previous: &self.out.contacts };
-            for te in self.tasks.iter_mut() {
-                te.task.compute(&ctx, &mut te.rows)?;
-                let cols = match te.task.space() {
-                    Space::Motion => nv,
-                    Space::Torque => na,
-                    Space::Force => nf,
-                };
-                if te.rows.a.ncols() != cols {
-                    return Err(TaskError::WrongDimension { task: te.task.name().into(), what: "task rows (columns)", expected: cols, got: te.rows.a.ncols() });
-                }
-                // (NaN in the rows' coefficients is caught by the assembly's nonzero scan.)
-                if has_nan(te.rows.lo.as_slice()) || has_nan(te.rows.hi.as_slice()) {
-                    return Err(TaskError::NonFinite("task rows"));
-                }
-            }
+        Ok(())
+    }
+
+    /// The hierarchy: level 0 is the formulation's top level, then one level per priority, the
+    /// task rows through the maps. Same shape as the last tick: the levels are rewritten in place.
+    fn assemble(&mut self) -> Result<(), TaskError> {
+        let force_rows = self.contacts.iter().map(|c| c.rows.af.nrows()).sum::<usize>();
+        let m0 = self.form.top_level_rows(self.stacked.c.nrows(), force_rows);
+        let lv = &mut self.levels;
+        lv.shape(&self.tasks, self.form.n, m0);
+        let inp = self.stacked.inputs(&self.model, &self.data, self.options.rank_tol);
+        let mut top = lv.hier.level_mut(0)?;
+        let written = self.form.write_top_level(&inp, self.contacts.iter().map(|c| &c.rows), &mut lv.nz, &mut top);
+        debug_assert_eq!(written, m0);
+        lv.write_task_levels(&self.tasks, &self.form)?;
+        for (li, &p) in lv.prios.iter().enumerate() {
+            lv.hier.set_damping(li + 1, damping_of(&self.level_damping, p))?;
         }
-        let t_tasks = t_start.elapsed();
-        // --- hierarchy: level 0 = dynamics and contacts, then one level per priority. Same shape
-        // as the last tick: the levels are rewritten in place.
-        let m0 = match form {
-            Formulation::Full => nv + mc,
-            Formulation::ReducedExplicitForce => 6,
-            Formulation::Reduced => 0,
-        } + self.contacts.iter().map(|c| c.rows.af.nrows()).sum::<usize>();
-        self.prios.clear();
-        self.prios.extend(self.tasks.iter().map(|t| t.priority));
-        self.prios.sort_unstable();
-        self.prios.dedup();
-        self.level_rows.clear();
-        self.level_rows.push(m0);
-        for &p in &self.prios {
-            self.level_rows.push(self.tasks.iter().filter(|t| t.priority == p).map(|t| t.rows.rows()).sum());
-        }
-        let same_shape = self.hier.n() == n
-            && self.hier.num_levels() == self.level_rows.len()
-            && self.hier.levels().iter().zip(&self.level_rows).all(|(l, &r)| l.rows() == r)
-            && self.hier_prios == self.prios;
-        if !same_shape {
-            // In place (the levels' buffers are reused): this tick is a contact or task change.
-            let prios = &self.prios;
-            self.hier.reshape_zeroed(n, &self.level_rows, |k| if k == 0 { "contacts".to_string() } else { format!("priority {}", prios[k - 1]) });
-            self.hier_prios.clone_from(&self.prios);
-        }
-        {
-            let f = &self.form;
-            let nz = &mut self.nz;
-            let rnz = &mut self.rnz;
-            // Level 0.
-            let mut lvl = self.hier.level_mut(0)?;
-            let mut i = 0;
-            match form {
-                Formulation::Full => {
-                    // M q̈ − Sᵀτ − J_fᵀ f = −b
-                    for r in 0..nv {
-                        let row = lvl.row_mut(i);
-                        for (x, col) in row[..nv].iter_mut().zip(self.data.M.as_slice().chunks_exact(nv)) {
-                            *x = col[r];
-                        }
-                        row[nv..].fill(0.0);
-                        if r >= nv - na {
-                            row[nv + r - (nv - na)] = -1.0;
-                        }
-                        for (x, y) in row[nv + na..].iter_mut().zip(&self.jf.as_slice()[r * nf..(r + 1) * nf]) {
-                            *x = -y;
-                        }
-                        set_bounds(&mut lvl, i, -self.b[r], -self.b[r]);
-                        i += 1;
-                    }
-                    // C q̈ = −d
-                    for r in 0..mc {
-                        let row = lvl.row_mut(i);
-                        for (x, col) in row[..nv].iter_mut().zip(self.c.as_slice().chunks_exact(mc)) {
-                            *x = col[r];
-                        }
-                        row[nv..].fill(0.0);
-                        set_bounds(&mut lvl, i, -self.d[r], -self.d[r]);
-                        i += 1;
-                    }
-                }
-                Formulation::ReducedExplicitForce => {
-                    for r in 0..6 {
-                        lvl.row_mut(i).copy_from_slice(&f.ne_a[r * n..(r + 1) * n]);
-                        set_bounds(&mut lvl, i, f.ne_b[r], f.ne_b[r]);
-                        i += 1;
-                    }
-                }
-                Formulation::Reduced => {}
-            }
-            // Force rows: A_f,c f ∈ [lo, hi] with f = F x + f0.
-            let fmap = f.force_map();
-            let fscale = fmap.scale().max(1e-300);
-            let mut off = 0;
-            for ce in &self.contacts {
-                let r = &ce.rows;
-                let k3 = r.jf.nrows();
-                for ir in 0..r.af.nrows() {
-                    nz.clear();
-                    for c in 0..k3 {
-                        let w = r.af[(ir, c)];
-                        if w != 0.0 {
-                            nz.push((off + c, w));
-                        }
-                    }
-                    let row = lvl.row_mut(i);
-                    let (shift, n2) = fmap.write_row(nz, row);
-                    if n2.sqrt() <= 1e-10 * fscale {
-                        row.fill(0.0);
-                    }
-                    set_bounds(&mut lvl, i, r.lo[ir] - shift, r.hi[ir] - shift);
-                    i += 1;
-                }
-                off += k3;
-            }
-            debug_assert_eq!(i, m0);
-            // Task levels.
-            self.level_tasks.truncate(self.prios.len());
-            while self.level_tasks.len() < self.prios.len() {
-                self.level_tasks.push((0, Vec::new()));
-            }
-            for (li, &p) in self.prios.iter().enumerate() {
-                let mut lvl = self.hier.level_mut(li + 1)?;
-                let (lp, members) = &mut self.level_tasks[li];
-                *lp = p;
-                members.clear();
-                let mut i = 0;
-                for (ti, te) in self.tasks.iter().enumerate() {
-                    if te.priority != p {
-                        continue;
-                    }
-                    let map = match te.task.space() {
-                        Space::Motion => f.motion_map(),
-                        Space::Torque => f.torque_map(),
-                        Space::Force => f.force_map(),
-                    };
-                    let map_scale = map.scale().max(1e-300);
-                    members.push((ti, i, te.rows.rows()));
-                    let ra = &te.rows.a;
-                    let (rm, nc) = (ra.nrows(), ra.ncols());
-                    // Row r of A·map, skipping A's zeros (joint-space rows have a single one).
-                    if !rnz.scan(ra.as_slice(), rm, nc) {
-                        return Err(TaskError::NonFinite("task rows"));
-                    }
-                    for r in 0..rm {
-                        let (rnzr, rn2) = rnz.row(r);
-                        let row = lvl.row_mut(i);
-                        let (shift, n2) = map.write_row(rnzr, row);
-                        // A row that the map sends to (numerically) zero — e.g. a task direction
-                        // fixed by a contact, which the reduced variables cannot move — is exactly
-                        // zero: rounding noise must not become a constraint direction when frozen.
-                        if n2.sqrt() <= 1e-10 * rn2.sqrt() * map_scale {
-                            row.fill(0.0);
-                        }
-                        set_bounds(&mut lvl, i, te.rows.lo[r] - shift, te.rows.hi[r] - shift);
-                        i += 1;
-                    }
-                }
-            }
-        }
-        for (li, &p) in self.prios.iter().enumerate() {
-            let d = self.level_damping.iter().find(|(q, _)| *q == p).map_or(0.0, |(_, d)| *d);
-            self.hier.set_damping(li + 1, d)?;
-        }
-        let t_form = t_start.elapsed();
-        // --- solve
-        let solver = match &mut self.solver {
-            Some(s) => s,
-            None => self.solver.insert(ActiveSetSolver::new(&self.hier, self.options.hqp)),
-        };
+        Ok(())
+    }
+
+    /// Solves the hierarchy: warm-started from last tick's `(q̈, τ, f)` mapped into this tick's
+    /// variables (see [`ControllerOptions::map_warm_start`]), else from the solver's last `x`.
+    fn solve_levels<'s>(&mut self, solver: &'s mut ActiveSetSolver) -> Result<&'s Solution, TaskError> {
         // `out` holds an earlier tick's solution once its q̈ is sized.
-        let sol = if self.options.map_warm_start && self.out.qdd.len() == nv {
-            // Last tick's forces by contact (a new contact starts at zero, a removed one is
-            // dropped), then (q̈, τ, f) → x in this tick's variables.
-            self.f_prev.clear();
-            self.f_prev.resize(nf, 0.0);
-            let mut off = 0;
-            for ce in &self.contacts {
-                let k3 = ce.rows.jf.nrows();
-                if let Some(cf) = self.out.contacts.iter().find(|c| c.name == ce.contact.name && 3 * c.forces.len() == k3) {
-                    for (k, fk) in cf.forces.iter().enumerate() {
-                        self.f_prev[off + 3 * k..off + 3 * k + 3].copy_from_slice(fk.as_slice());
-                    }
-                }
-                off += k3;
-            }
-            self.warm_x.resize(n, 0.0);
-            let inp = MapInputs { model: m, data: &self.data, c: &self.c, d: &self.d, jf: &self.jf, b: &self.b, rank_tol: self.options.rank_tol };
-            self.form.coordinates(&inp, self.out.qdd.as_slice(), self.out.tau.as_slice(), &self.f_prev, &mut self.warm_x)?;
-            solver.solve_from(&self.hier, &self.warm_x)?
+        if self.options.map_warm_start && self.out.qdd.len() == self.model.nv {
+            self.map_warm_start()?;
+            Ok(solver.solve_from(&self.levels.hier, &self.warm.x)?)
         } else {
-            solver.solve(&self.hier)?
-        };
-        let t_solve = t_start.elapsed();
-        // --- outputs
+            Ok(solver.solve(&self.levels.hier)?)
+        }
+    }
+
+    /// Last tick's forces by contact (a new contact starts at zero, a removed one is dropped),
+    /// then `(q̈, τ, f) → x` in this tick's variables.
+    fn map_warm_start(&mut self) -> Result<(), TaskError> {
+        let w = &mut self.warm;
+        w.f_prev.clear();
+        w.f_prev.resize(self.stacked.jf.nrows(), 0.0);
+        let mut off = 0;
+        for ce in &self.contacts {
+            let k3 = ce.rows.jf.nrows();
+            if let Some(cf) = self.out.contacts.iter().find(|c| c.name == ce.contact.name && 3 * c.forces.len() == k3) {
+                for (k, fk) in cf.forces.iter().enumerate() {
+                    w.f_prev[off + 3 * k..off + 3 * k + 3].copy_from_slice(fk.as_slice());
+                }
+            }
+            off += k3;
+        }
+        w.x.resize(self.form.n, 0.0);
+        let inp = self.stacked.inputs(&self.model, &self.data, self.options.rank_tol);
+        self.form.coordinates(&inp, self.out.qdd.as_slice(), self.out.tau.as_slice(), &w.f_prev, &mut w.x)
+    }
+
+    /// The solution decoded by the formulation into `(q̈, τ, f)`, and each contact's forces.
+    fn decode(&mut self, sol: &Solution, t: f64) -> Result<(), TaskError> {
+        let m = &*self.model;
+        let (nv, na, nf) = (m.nv, m.n_actuated(), self.stacked.jf.nrows());
         self.x.clear();
         self.x.extend_from_slice(&sol.x);
         let out = &mut self.out;
@@ -603,81 +589,48 @@ impl Controller {
                 *vec = DVector::zeros(len);
             }
         }
-        {
-            let inp = MapInputs { model: m, data: &self.data, c: &self.c, d: &self.d, jf: &self.jf, b: &self.b, rank_tol: self.options.rank_tol };
-            self.form.evaluate(&inp, &self.x, out.qdd.as_mut_slice(), out.tau.as_mut_slice(), out.f.as_mut_slice())?;
-        }
+        let inp = self.stacked.inputs(m, &self.data, self.options.rank_tol);
+        self.form.evaluate(&inp, &self.x, out.qdd.as_mut_slice(), out.tau.as_mut_slice(), out.f.as_mut_slice())?;
         out.iterations = sol.iterations;
-        out.n_variables = n;
+        out.n_variables = self.form.n;
         out.contact_slack = sol.slack_norms[0];
         out.contacts.truncate(self.contacts.len());
         let mut off = 0;
         for (k, ce) in self.contacts.iter().enumerate() {
             if k == out.contacts.len() {
-                out.contacts.push(ContactForce {
-                    name: String::new(),
-                    points: vec![],
-                    forces: vec![],
-                    normal_forces: vec![],
-                    force: Vector3::zeros(),
-                    moment: Vector3::zeros(),
-                    cap: None,
-                });
+                out.contacts.push(ContactForce::empty());
             }
-            let cf = &mut out.contacts[k];
-            let s = &ce.rows.slot;
-            let np = s.num_points;
-            if cf.name != s.name {
-                cf.name.clone_from(&s.name);
-            }
-            let fv = out.f.as_slice();
-            cf.forces.clear();
-            cf.forces.extend((0..np).map(|k| Vector3::new(fv[off + 3 * k], fv[off + 3 * k + 1], fv[off + 3 * k + 2])));
             let origin = osid_rbd::frame_placement(m, &self.data, ce.frame_id).translation;
-            cf.force = cf.forces.iter().sum::<Vector3<f64>>();
-            cf.moment = s.points.iter().zip(&cf.forces).map(|(p, f)| (p - origin).cross(f)).sum::<Vector3<f64>>();
-            cf.normal_forces.clear();
-            cf.normal_forces.extend(cf.forces.iter().map(|f| f.dot(&s.normal)));
-            cf.points.clear();
-            cf.points.extend_from_slice(&s.points);
-            cf.cap = ce.ramp.cap(t);
-            off += 3 * np;
+            out.contacts[k].write(&ce.rows.slot, &out.f.as_slice()[off..], origin, ce.ramp.cap(t));
+            off += 3 * ce.rows.slot.num_points;
         }
-        // Reports and status, in place (the infeasible list reuses last tick's storage).
+        Ok(())
+    }
+
+    /// Per-task reports and the status, in place (the infeasible list reuses last tick's storage).
+    fn report(&mut self, sol: &Solution) {
+        let out = &mut self.out;
         let mut infeasible = match out.status.take() {
             Some(SolveStatus::Infeasible(v)) => v,
             _ => std::mem::take(&mut self.infeasible_spare),
         };
         let mut ninf = 0;
         let tol = self.options.infeasibility_tol;
-        let lvl0_scale = 1.0 + bound_scale(self.hier.level(0));
-        if sol.slack_norms[0] > tol * lvl0_scale {
+        let hier = &self.levels.hier;
+        if sol.slack_norms[0] > tol * (1.0 + bound_scale(hier.level(0))) {
             set_infeasible(&mut infeasible, &mut ninf, i32::MIN, self.contacts.iter().map(|c| c.contact.name.as_str()), sol.slack_norms[0]);
         }
         let mut ntask = 0;
-        for (li, (p, members)) in self.level_tasks.iter().enumerate() {
-            let slack = &sol.slacks[li + 1];
-            let scale = 1.0 + bound_scale(self.hier.level(li + 1));
+        for (li, (p, members)) in self.levels.level_tasks.iter().enumerate() {
             let first = ntask;
             for &(ti, r0, nr) in members {
-                let te = &self.tasks[ti];
                 if ntask == out.tasks.len() {
-                    out.tasks.push(TaskReport { name: String::new(), priority: 0, slack: vec![], slack_norm: 0.0, active_rows: 0, error: vec![] });
+                    out.tasks.push(TaskReport::empty());
                 }
-                let rep = &mut out.tasks[ntask];
+                out.tasks[ntask].write(&self.tasks[ti], *p, &sol.slacks[li + 1][r0..r0 + nr], &sol.active[li + 1], r0);
                 ntask += 1;
-                if rep.name != te.task.name() {
-                    rep.name.clear();
-                    rep.name.push_str(te.task.name());
-                }
-                rep.priority = *p;
-                rep.slack.clear();
-                rep.slack.extend_from_slice(&slack[r0..r0 + nr]);
-                rep.slack_norm = norm(&rep.slack);
-                rep.active_rows = sol.active[li + 1].iter().filter(|a| a.row >= r0 && a.row < r0 + nr).count();
-                rep.error.clear();
-                rep.error.extend_from_slice(te.task.error());
             }
+            let scale = 1.0 + bound_scale(hier.level(li + 1));
             let reps = &out.tasks[first..ntask];
             if reps.iter().any(|r| r.slack_norm > tol * scale) {
                 let names = reps.iter().filter(|r| r.slack_norm > tol * scale).map(|r| r.name.as_str());
@@ -695,41 +648,28 @@ impl Controller {
             infeasible.truncate(ninf);
             SolveStatus::Infeasible(infeasible)
         });
-        let total = t_start.elapsed();
-        out.timings = Timings {
-            rbd_us: t_rbd.as_secs_f64() * 1e6,
-            contacts_us: (t_contacts - t_rbd).as_secs_f64() * 1e6,
-            maps_us: (t_maps - t_contacts).as_secs_f64() * 1e6,
-            tasks_us: (t_tasks - t_maps).as_secs_f64() * 1e6,
-            assembly_us: (t_form - t_tasks).as_secs_f64() * 1e6,
-            formulation_us: (t_form - t_rbd).as_secs_f64() * 1e6,
-            solve_us: (t_solve - t_form).as_secs_f64() * 1e6,
-            total_us: total.as_secs_f64() * 1e6,
-        };
-        Ok(&self.out)
     }
 
     /// The stacked contact Jacobian `J_f` and `b` of the last solve (for residual checks).
     pub fn last_jf(&self) -> &DMatrix<f64> {
-        &self.jf
+        &self.stacked.jf
     }
     pub fn last_b(&self) -> &DVector<f64> {
-        &self.b
+        &self.stacked.b
     }
     /// Contact motion rows `C` and drifts `d` of the last solve (`C q̈ + d = 0`).
     pub fn last_contact_rows(&self) -> (&DMatrix<f64>, &DVector<f64>) {
-        (&self.c, &self.d)
+        (&self.stacked.c, &self.stacked.d)
     }
     /// The hierarchy of the last solve (e.g. to check it with the Clarabel cascade).
     pub fn last_hierarchy(&self) -> &Hierarchy {
-        &self.hier
+        &self.levels.hier
     }
     /// The dense maps `x → (q̈, τ, f)` of the last solve (formed on request, allocates: for
     /// inspection and tests; the controller works on their structured factors).
     pub fn last_maps(&self) -> Maps {
         let mut f = self.form.clone();
-        let inp = MapInputs { model: &self.model, data: &self.data, c: &self.c, d: &self.d, jf: &self.jf, b: &self.b, rank_tol: self.options.rank_tol };
-        f.dense_maps(&inp).unwrap_or_default()
+        f.dense_maps(&self.stacked.inputs(&self.model, &self.data, self.options.rank_tol)).unwrap_or_default()
     }
     /// The decision vector `x` of the last solve (in the formulation's variables).
     pub fn last_x(&self) -> &[f64] {
@@ -739,7 +679,7 @@ impl Controller {
     /// of the maps on their range (a least-squares projection off it), as the warm start uses
     /// it (see [`ControllerOptions::map_warm_start`]). Allocates: for inspection and tests.
     pub fn coordinates(&self, qdd: &[f64], tau: &[f64], f: &[f64]) -> Result<Vec<f64>, TaskError> {
-        let (nv, na, nf) = (self.model.nv, self.model.n_actuated(), self.jf.nrows());
+        let (nv, na, nf) = (self.model.nv, self.model.n_actuated(), self.stacked.jf.nrows());
         for (what, got, expected) in [("q̈", qdd.len(), nv), ("τ", tau.len(), na), ("f", f.len(), nf)] {
             if got != expected {
                 return Err(TaskError::WrongDimension { task: "coordinates".into(), what, expected, got });
@@ -752,10 +692,132 @@ impl Controller {
             return Err(TaskError::InvalidTask { task: "coordinates".into(), reason: "no solve yet".into() });
         }
         let mut form = self.form.clone();
-        let inp = MapInputs { model: &self.model, data: &self.data, c: &self.c, d: &self.d, jf: &self.jf, b: &self.b, rank_tol: self.options.rank_tol };
         let mut x = vec![0.0; form.n];
-        form.coordinates(&inp, qdd, tau, f, &mut x)?;
+        form.coordinates(&self.stacked.inputs(&self.model, &self.data, self.options.rank_tol), qdd, tau, f, &mut x)?;
         Ok(x)
+    }
+}
+
+impl Levels {
+    /// This tick's priorities and level sizes (`m0` rows at the top, `n` variables); the
+    /// hierarchy is reshaped (its buffers reused) only when they changed: a contact or task change.
+    fn shape(&mut self, tasks: &[TaskEntry], n: usize, m0: usize) {
+        self.prios.clear();
+        self.prios.extend(tasks.iter().map(|t| t.priority));
+        self.prios.sort_unstable();
+        self.prios.dedup();
+        self.level_rows.clear();
+        self.level_rows.push(m0);
+        for &p in &self.prios {
+            self.level_rows.push(tasks.iter().filter(|t| t.priority == p).map(|t| t.rows.rows()).sum());
+        }
+        let same_shape = self.hier.n() == n
+            && self.hier.num_levels() == self.level_rows.len()
+            && self.hier.levels().iter().zip(&self.level_rows).all(|(l, &r)| l.rows() == r)
+            && self.hier_prios == self.prios;
+        if !same_shape {
+            let prios = &self.prios;
+            self.hier.reshape_zeroed(n, &self.level_rows, |k| if k == 0 { "contacts".to_string() } else { format!("priority {}", prios[k - 1]) });
+            self.hier_prios.clone_from(&self.prios);
+        }
+    }
+
+    /// One level per priority: its tasks' rows, in stack order, through the formulation's maps.
+    fn write_task_levels(&mut self, tasks: &[TaskEntry], form: &Formulator) -> Result<(), TaskError> {
+        self.level_tasks.truncate(self.prios.len());
+        while self.level_tasks.len() < self.prios.len() {
+            self.level_tasks.push((0, Vec::new()));
+        }
+        for (li, &p) in self.prios.iter().enumerate() {
+            let mut lvl = self.hier.level_mut(li + 1)?;
+            let (lp, members) = &mut self.level_tasks[li];
+            *lp = p;
+            members.clear();
+            let mut i = 0;
+            for (ti, te) in tasks.iter().enumerate() {
+                if te.priority != p {
+                    continue;
+                }
+                members.push((ti, i, te.rows.rows()));
+                i = write_task_rows(&mut self.rnz, form.row_map(te.task.space()), &te.rows, &mut lvl, i)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A task's rows `lo ≤ A y ≤ hi` over its space `y = M x + y0` as rows `A M x ∈ [lo, hi] − A y0`
+/// of a level, from row `i` (skipping `A`'s zeros: joint-space rows have a single one). Returns
+/// the next row.
+fn write_task_rows(rnz: &mut RowNonzeros, map: RowMap<'_>, rows: &TaskRows, lvl: &mut osid_hqp::LevelMut<'_>, mut i: usize) -> Result<usize, TaskError> {
+    let map_scale = map.scale().max(1e-300);
+    let ra = &rows.a;
+    let (rm, nc) = (ra.nrows(), ra.ncols());
+    if !rnz.scan(ra.as_slice(), rm, nc) {
+        return Err(TaskError::NonFinite("task rows"));
+    }
+    for r in 0..rm {
+        let (rnzr, rn2) = rnz.row(r);
+        let row = lvl.row_mut(i);
+        let (shift, n2) = map.write_row(rnzr, row);
+        // A row that the map sends to (numerically) zero — e.g. a task direction fixed by a
+        // contact, which the reduced variables cannot move — is exactly zero: rounding noise
+        // must not become a constraint direction when frozen.
+        if n2.sqrt() <= 1e-10 * rn2.sqrt() * map_scale {
+            row.fill(0.0);
+        }
+        set_bounds(lvl, i, rows.lo[r] - shift, rows.hi[r] - shift);
+        i += 1;
+    }
+    Ok(i)
+}
+
+/// The damping of `priority` in a per-priority list (0 when absent).
+fn damping_of(list: &[(i32, f64)], priority: i32) -> f64 {
+    list.iter().find(|(p, _)| *p == priority).map_or(0.0, |(_, d)| *d)
+}
+
+impl ContactForce {
+    fn empty() -> ContactForce {
+        ContactForce { name: String::new(), points: vec![], forces: vec![], normal_forces: vec![], force: Vector3::zeros(), moment: Vector3::zeros(), cap: None }
+    }
+    /// This contact's forces from the stacked `f` (starting at its first component) and what
+    /// follows from them, about the frame origin `origin`, reusing the storage.
+    fn write(&mut self, slot: &ContactSlot, f: &[f64], origin: Vector3<f64>, cap: Option<f64>) {
+        if self.name != slot.name {
+            self.name.clone_from(&slot.name);
+        }
+        self.forces.clear();
+        self.forces.extend((0..slot.num_points).map(|k| Vector3::new(f[3 * k], f[3 * k + 1], f[3 * k + 2])));
+        self.force = self.forces.iter().sum::<Vector3<f64>>();
+        self.moment = slot.points.iter().zip(&self.forces).map(|(p, f)| (p - origin).cross(f)).sum::<Vector3<f64>>();
+        self.normal_forces.clear();
+        self.normal_forces.extend(self.forces.iter().map(|f| f.dot(&slot.normal)));
+        self.points.clear();
+        self.points.extend_from_slice(&slot.points);
+        self.cap = cap;
+    }
+}
+
+impl TaskReport {
+    fn empty() -> TaskReport {
+        TaskReport { name: String::new(), priority: 0, slack: vec![], slack_norm: 0.0, active_rows: 0, error: vec![] }
+    }
+    /// The report of task `te` at priority `p`: `slack` its rows' slack, `active` the active rows
+    /// of its level (its rows from `r0`), reusing the storage.
+    fn write(&mut self, te: &TaskEntry, p: i32, slack: &[f64], active: &[ActiveRow], r0: usize) {
+        if self.name != te.task.name() {
+            self.name.clear();
+            self.name.push_str(te.task.name());
+        }
+        let nr = slack.len();
+        self.priority = p;
+        self.slack.clear();
+        self.slack.extend_from_slice(slack);
+        self.slack_norm = norm(&self.slack);
+        self.active_rows = active.iter().filter(|a| a.row >= r0 && a.row < r0 + nr).count();
+        self.error.clear();
+        self.error.extend_from_slice(te.task.error());
     }
 }
 
@@ -840,12 +902,6 @@ fn has_nan(x: &[f64]) -> bool {
 
 fn norm(x: &[f64]) -> f64 {
     x.iter().map(|v| v * v).sum::<f64>().sqrt()
-}
-
-fn set_bounds(lvl: &mut osid_hqp::LevelMut<'_>, i: usize, lo: f64, hi: f64) {
-    let (l, h) = lvl.bounds_mut();
-    l[i] = lo;
-    h[i] = hi;
 }
 
 /// Largest finite bound magnitude of a level.

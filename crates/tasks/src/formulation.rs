@@ -3,7 +3,7 @@
 //!
 //! * [`Formulation::Full`] — `x = (q̈, τ, f)`. Top level (3.34): dynamics (3.23)
 //!   `M q̈ − Sᵀτ − J_fᵀ f = −b`, contact accelerations (3.3) `C q̈ = −d`, force rows (3.4).
-//! * [`Formulation::Reduced`] — Mansard's decoupled `x = (u, ψ)` (digest §D2.10), with
+//! * [`Formulation::Reduced`] — Mansard's decoupled `x = (u, ψ)` (the reduced formulation, (3.41)–(3.45)), with
 //!   `M⁻¹ = B Bᵀ` from rbd's LTDL (`B` **lower** triangular, so the first form of (3.41) is used):
 //!   ```text
 //!   G = C B,  V = ker G (QR of Gᵀ),  δ_c = −G⁺ d                    q̈ = B (δ_c + V u)   (3.42)
@@ -20,6 +20,15 @@
 //!
 //! A motion row `lo ≤ A q̈ ≤ hi` becomes `A B V u ∈ [lo, hi] − A B δ_c` in both reduced forms.
 //!
+//! ## What the controller asks of the formulation, each tick
+//!
+//! 1. `Formulator::build`: the maps `x → (q̈, τ, f)` from the tick's rigid-body terms and
+//!    contact rows;
+//! 2. `Formulator::write_top_level`: the top level of the hierarchy, which the formulation
+//!    owns (its dynamics and contact rows, then the contacts' force rows); the task levels are
+//!    the task rows sent through the maps (`Formulator::motion_map` and the others);
+//! 3. after the solve, `Formulator::evaluate`: `x` decoded into `(q̈, τ, f)`.
+//!
 //! ## Structure used (per tick, allocation-free once sized)
 //!
 //! * A contact row is a frame-Jacobian row: nonzero only on the frame's support joints (an
@@ -35,10 +44,13 @@
 //!   of the six reflectors over the row-major block, no explicit `nf × nf` `Q`.
 //! * `τ` is evaluated from `x` by (3.45) directly; the dense torque map `T` is formed only when a
 //!   torque task needs it.
+use crate::contact_rows::ContactRows;
 use crate::error::TaskError;
 use crate::qr::KernelQr;
+use crate::task::Space;
 use crate::simd::{axpy, axpy_lanes, dot, dot_lanes, multiversion};
 use nalgebra::{DMatrix, DVector};
+use osid_hqp::LevelMut;
 use osid_rbd::ltdl::LtdlPacked;
 
 /// Which decision vector the controller solves for.
@@ -174,6 +186,13 @@ fn amax(x: &[f64]) -> f64 {
     r
 }
 
+/// Row `i`'s bounds of a level: `lo ≤ a_i x ≤ hi`.
+pub(crate) fn set_bounds(lvl: &mut LevelMut<'_>, i: usize, lo: f64, hi: f64) {
+    let (l, h) = lvl.bounds_mut();
+    l[i] = lo;
+    h[i] = hi;
+}
+
 /// The per-tick structured factors of the maps and their workspace (allocation-free once the
 /// contact set is sized).
 #[derive(Clone, Debug)]
@@ -307,8 +326,17 @@ impl Formulator {
         self.build_forces(inp, kind == Formulation::ReducedExplicitForce)
     }
 
-    /// `V`, `δ_c`, `B V`, `B δ_c`, `S̄ B⁻ᵀ V`, `S̄ B⁻ᵀ δ_c`.
+    /// `V`, `δ_c`, `B V`, `B δ_c`, `S̄ B⁻ᵀ V`, `S̄ B⁻ᵀ δ_c` (3.42).
     fn build_motion(&mut self, inp: &MapInputs<'_>) -> Result<(), TaskError> {
+        self.contact_kernel(inp)?;
+        self.contact_particular(inp)?;
+        self.kernel_image()?;
+        self.newton_euler_motion()
+    }
+
+    /// `V = [E_Z, V_S] = ker G`, `G = C B`: the zero columns `Z` of `G`, then the kernel of the
+    /// `|S| × mc` block from a QR of `G_Sᵀ`.
+    fn contact_kernel(&mut self, inp: &MapInputs<'_>) -> Result<(), TaskError> {
         let nv = inp.model.nv;
         let mc = inp.c.nrows();
         // Gᵀ = Bᵀ Cᵀ as one block tree op on the row-major Cᵀ (= C's column-major storage).
@@ -336,9 +364,7 @@ impl Formulator {
         let rank = self.qr_g.rank();
         self.rank_g = rank;
         let nk = ns - rank;
-        let nz = self.z.len();
-        let nu = nz + nk;
-        self.nu = nu;
+        self.nu = self.z.len() + nk;
         // V_S = Q [0; I] (row-major |S| × nk).
         self.vs.clear();
         self.vs.resize(ns * nk, 0.0);
@@ -346,7 +372,14 @@ impl Formulator {
             self.vs[(rank + l) * nk + l] = 1.0;
         }
         self.qr_g.q_mul_rows(&mut self.vs, nk, &mut self.wbuf);
-        // δ_c = −G⁺ d (supported on S).
+        Ok(())
+    }
+
+    /// `δ_c = −G⁺ d` (supported on `S`) and `q0 = B δ_c`.
+    fn contact_particular(&mut self, inp: &MapInputs<'_>) -> Result<(), TaskError> {
+        let nv = inp.model.nv;
+        let mc = inp.c.nrows();
+        let ns = self.s.len();
         self.negd.clear();
         self.negd.extend(inp.d.iter().map(|x| -x));
         self.dcs.resize(ns, 0.0);
@@ -359,13 +392,19 @@ impl Formulator {
         for (i, &k) in self.s.iter().enumerate() {
             self.dc[k] = self.dcs[i];
         }
-        // q0 = B δ_c.
         self.q0.clear();
         self.q0.extend_from_slice(&self.dc);
         let start = self.q0.iter().position(|x| *x != 0.0).unwrap_or(nv);
         self.lp.b_mul_from(&mut self.q0, start)?;
-        // B V, row-major: a unit column e_j (j ∈ Z) maps to B e_j on the subtree of j; the V_S
-        // columns go through the tree as one block.
+        Ok(())
+    }
+
+    /// `B V`, row-major: a unit column `e_j` (`j ∈ Z`) maps to `B e_j` on the subtree of `j`; the
+    /// `V_S` columns go through the tree as one block.
+    fn kernel_image(&mut self) -> Result<(), TaskError> {
+        let (nv, nu) = (self.nv, self.nu);
+        let nz = self.z.len();
+        let nk = nu - nz;
         self.bv.clear();
         self.bv.resize(nv * nu, 0.0);
         self.col.resize(nv, 0.0);
@@ -382,7 +421,14 @@ impl Formulator {
         }
         self.lp.b_mul_block(&mut self.bv, nu, nz, nk)?;
         self.bv_scale = amax(&self.bv);
-        // S̄ B⁻ᵀ V and S̄ B⁻ᵀ δ_c from the first six rows W of B⁻ᵀ.
+        Ok(())
+    }
+
+    /// `S̄ B⁻ᵀ V` and `S̄ B⁻ᵀ δ_c` from the first six rows `W` of `B⁻ᵀ`.
+    fn newton_euler_motion(&mut self) -> Result<(), TaskError> {
+        let (nv, nu) = (self.nv, self.nu);
+        let nz = self.z.len();
+        let nk = nu - nz;
         self.w.resize(6 * nv, 0.0);
         self.lp.b_inv_t_top_rows(6, &mut self.w)?;
         self.p.resize(6 * nu, 0.0);
@@ -548,6 +594,15 @@ impl Formulator {
             Formulation::Reduced => RowMap::Dense { m: &self.fm, width: self.n, y0: &self.f0, scale: self.f_scale },
         }
     }
+    /// The map of a task space (call [`ensure_torque_map`](Self::ensure_torque_map) first for
+    /// torque rows in the reduced forms).
+    pub fn row_map(&self, space: Space) -> RowMap<'_> {
+        match space {
+            Space::Motion => self.motion_map(),
+            Space::Torque => self.torque_map(),
+            Space::Force => self.force_map(),
+        }
+    }
     /// Call [`ensure_torque_map`](Self::ensure_torque_map) first for the reduced forms.
     pub fn torque_map(&self) -> RowMap<'_> {
         match self.kind {
@@ -558,6 +613,104 @@ impl Formulator {
             }
         }
     }
+
+    // ------------------------------------------------------------------ the top level
+
+    /// Rows of the top level for `mc` contact motion rows and `force_rows` contact force rows.
+    pub fn top_level_rows(&self, mc: usize, force_rows: usize) -> usize {
+        (match self.kind {
+            Formulation::Full => self.nv + mc,
+            Formulation::ReducedExplicitForce => 6,
+            Formulation::Reduced => 0,
+        }) + force_rows
+    }
+
+    /// Writes the top level (level 0 of the hierarchy): the formulation's dynamics and contact
+    /// rows — (3.23) and (3.3) for the full formulation, the Newton–Euler rows (3.40) for the
+    /// explicit-force one, none for the reduced one (3.44), where they hold by construction —
+    /// then the force rows of `contacts`, in contact order. Returns the number of rows written.
+    pub fn write_top_level<'r>(&self, inp: &MapInputs<'_>, contacts: impl Iterator<Item = &'r ContactRows>, nz: &mut Vec<(usize, f64)>, lvl: &mut LevelMut<'_>) -> usize {
+        let i = match self.kind {
+            Formulation::Full => self.write_dynamics_rows(inp, lvl),
+            Formulation::ReducedExplicitForce => self.write_newton_euler_rows(lvl),
+            Formulation::Reduced => 0,
+        };
+        self.write_force_rows(contacts, nz, lvl, i)
+    }
+
+    /// Full formulation: the dynamics `M q̈ − Sᵀτ − J_fᵀ f = −b` (3.23) and the contact
+    /// accelerations `C q̈ = −d` (3.3), from row 0.
+    fn write_dynamics_rows(&self, inp: &MapInputs<'_>, lvl: &mut LevelMut<'_>) -> usize {
+        let (nv, na, nf) = (self.nv, self.na, self.nf);
+        let mc = inp.c.nrows();
+        let mut i = 0;
+        for r in 0..nv {
+            let row = lvl.row_mut(i);
+            for (x, col) in row[..nv].iter_mut().zip(inp.data.M.as_slice().chunks_exact(nv)) {
+                *x = col[r];
+            }
+            row[nv..].fill(0.0);
+            if r >= nv - na {
+                row[nv + r - (nv - na)] = -1.0;
+            }
+            for (x, y) in row[nv + na..].iter_mut().zip(&inp.jf.as_slice()[r * nf..(r + 1) * nf]) {
+                *x = -y;
+            }
+            set_bounds(lvl, i, -inp.b[r], -inp.b[r]);
+            i += 1;
+        }
+        for r in 0..mc {
+            let row = lvl.row_mut(i);
+            for (x, col) in row[..nv].iter_mut().zip(inp.c.as_slice().chunks_exact(mc)) {
+                *x = col[r];
+            }
+            row[nv..].fill(0.0);
+            set_bounds(lvl, i, -inp.d[r], -inp.d[r]);
+            i += 1;
+        }
+        i
+    }
+
+    /// Explicit-force formulation: the Newton–Euler rows (3.40), from row 0.
+    fn write_newton_euler_rows(&self, lvl: &mut LevelMut<'_>) -> usize {
+        let n = self.n;
+        for r in 0..6 {
+            lvl.row_mut(r).copy_from_slice(&self.ne_a[r * n..(r + 1) * n]);
+            set_bounds(lvl, r, self.ne_b[r], self.ne_b[r]);
+        }
+        6
+    }
+
+    /// The contacts' force rows `A_f,c f ∈ [lo, hi]` (3.4) with `f = F x + f0`, from row `i`; a
+    /// row the force map sends to (numerically) zero is exactly zero. Returns the next row.
+    fn write_force_rows<'r>(&self, contacts: impl Iterator<Item = &'r ContactRows>, nz: &mut Vec<(usize, f64)>, lvl: &mut LevelMut<'_>, mut i: usize) -> usize {
+        let fmap = self.force_map();
+        let fscale = fmap.scale().max(1e-300);
+        let mut off = 0;
+        for r in contacts {
+            let k3 = r.jf.nrows();
+            for ir in 0..r.af.nrows() {
+                nz.clear();
+                for c in 0..k3 {
+                    let w = r.af[(ir, c)];
+                    if w != 0.0 {
+                        nz.push((off + c, w));
+                    }
+                }
+                let row = lvl.row_mut(i);
+                let (shift, n2) = fmap.write_row(nz, row);
+                if n2.sqrt() <= 1e-10 * fscale {
+                    row.fill(0.0);
+                }
+                set_bounds(lvl, i, r.lo[ir] - shift, r.hi[ir] - shift);
+                i += 1;
+            }
+            off += k3;
+        }
+        i
+    }
+
+    // ------------------------------------------------------------------ decoding
 
     /// `q̈`, `τ`, `f` at the solution `x`.
     pub fn evaluate(&mut self, inp: &MapInputs<'_>, x: &[f64], qdd: &mut [f64], tau: &mut [f64], f: &mut [f64]) -> Result<(), TaskError> {
