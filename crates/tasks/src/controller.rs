@@ -4,13 +4,26 @@
 //! [`Formulation`]; then one level per distinct task priority (lower number = higher priority),
 //! the tasks of a priority stacked; the solver's final regularization `min ‖x‖²` resolves what
 //! is left (end the stack with a posture / force-regularization task to make it explicit).
+//!
+//! A tick ([`Controller::solve`]) runs as phases, timed by one clock into [`Timings`]: the
+//! rigid-body terms; each contact's rows, stacked (module `stacked`); the formulation's maps
+//! `x → (q̈, τ, f)`; the task rows; the assembly of the hierarchy (module `levels`), whose top level
+//! the formulation writes (full (3.34), reduced (3.44), explicit force (3.40)); the solve; the
+//! decoding of `x` by the formulation; the reports (module `report`).
+mod levels;
+mod report;
+mod stacked;
+
 use crate::contact::{Contact, Ramp};
 use crate::contact_rows::ContactRows;
 use crate::error::TaskError;
-use crate::formulation::{set_bounds, Formulation, Formulator, MapInputs, Maps, RowMap};
-use crate::task::{ContactLayout, ContactSlot, Space, Task, TaskContext, TaskRows};
+use crate::formulation::{Formulation, Formulator, Maps};
+use crate::task::{Space, Task, TaskContext, TaskRows};
+use levels::{Levels, Member};
 use nalgebra::{DMatrix, DVector, Vector3};
-use osid_hqp::{ActiveRow, ActiveSetSolver, Hierarchy, Solution};
+use osid_hqp::{ActiveSetSolver, Hierarchy, Solution};
+use report::{bound_scale, set_infeasible};
+use stacked::Stacked;
 use osid_rbd::{Data, Model};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -132,68 +145,6 @@ pub struct ControlOutput {
     pub timings: Timings,
 }
 
-/// The stacked contact quantities and `b(q, v)`: what the maps and the top level are built from
-/// (filled by the rigid-body and contact phases of a tick).
-#[derive(Default)]
-struct Stacked {
-    /// Contact motion rows `C` and drifts `d` (`C q̈ + d = 0`), the force Jacobian `J_f`.
-    c: DMatrix<f64>,
-    d: DVector<f64>,
-    jf: DMatrix<f64>,
-    b: DVector<f64>,
-    /// The contacts' force layout, handed to the tasks.
-    layout: ContactLayout,
-}
-
-impl Stacked {
-    /// Stacks the contacts' rows (`mc` motion rows, `nf` forces in all, `nv` columns).
-    fn stack(&mut self, contacts: &[ContactEntry], mc: usize, nf: usize, nv: usize) {
-        if self.c.shape() != (mc, nv) {
-            self.c = DMatrix::zeros(mc, nv);
-        }
-        if self.d.len() != mc {
-            self.d = DVector::zeros(mc);
-        }
-        if self.jf.shape() != (nf, nv) {
-            self.jf = DMatrix::zeros(nf, nv);
-        }
-        self.layout.nf = nf;
-        self.layout.slots.truncate(contacts.len());
-        let (mut rc, mut rf) = (0, 0);
-        for (k, ce) in contacts.iter().enumerate() {
-            let r = &ce.rows;
-            copy_rows(&mut self.c, rc, &r.c);
-            self.d.as_mut_slice()[rc..rc + r.d.len()].copy_from_slice(&r.d);
-            copy_rows(&mut self.jf, rf, &r.jf);
-            rc += r.c.nrows();
-            rf += r.jf.nrows();
-            match self.layout.slots.get_mut(k) {
-                Some(slot) => copy_slot(slot, &r.slot),
-                None => self.layout.slots.push(r.slot.clone()),
-            }
-        }
-    }
-
-    fn inputs<'a>(&'a self, model: &'a Model, data: &'a Data, rank_tol: f64) -> MapInputs<'a> {
-        MapInputs { model, data, c: &self.c, d: &self.d, jf: &self.jf, b: &self.b, rank_tol }
-    }
-}
-
-/// The hierarchy handed to osid-hqp and the workspace of its assembly.
-struct Levels {
-    hier: Hierarchy,
-    /// The priorities the hierarchy's task levels were built for.
-    hier_prios: Vec<i32>,
-    /// This tick's distinct priorities and the row count of each level (top level first).
-    prios: Vec<i32>,
-    level_rows: Vec<usize>,
-    /// Per task level: its priority and its tasks as (task index, row offset, rows).
-    level_tasks: Vec<(i32, Vec<(usize, usize, usize)>)>,
-    /// The nonzeros of a force row and of the task rows.
-    nz: Vec<(usize, f64)>,
-    rnz: RowNonzeros,
-}
-
 /// The warm start: last tick's forces in this tick's contact layout, and its coordinates.
 #[derive(Default)]
 struct WarmStart {
@@ -277,15 +228,7 @@ impl Controller {
             tasks: vec![],
             form: Formulator::default(),
             stacked: Stacked::default(),
-            levels: Levels {
-                hier: Hierarchy::new(0),
-                hier_prios: vec![],
-                prios: vec![],
-                level_rows: vec![],
-                level_tasks: vec![],
-                nz: vec![],
-                rnz: RowNonzeros::default(),
-            },
+            levels: Levels::new(),
             solver: None,
             warm: WarmStart::default(),
             x: vec![],
@@ -621,13 +564,13 @@ impl Controller {
             set_infeasible(&mut infeasible, &mut ninf, i32::MIN, self.contacts.iter().map(|c| c.contact.name.as_str()), sol.slack_norms[0]);
         }
         let mut ntask = 0;
-        for (li, (p, members)) in self.levels.level_tasks.iter().enumerate() {
+        for (li, (p, members)) in self.levels.prios.iter().zip(&self.levels.members).enumerate() {
             let first = ntask;
-            for &(ti, r0, nr) in members {
+            for &Member { task, row0, rows } in members {
                 if ntask == out.tasks.len() {
                     out.tasks.push(TaskReport::empty());
                 }
-                out.tasks[ntask].write(&self.tasks[ti], *p, &sol.slacks[li + 1][r0..r0 + nr], &sol.active[li + 1], r0);
+                out.tasks[ntask].write(&self.tasks[task], *p, &sol.slacks[li + 1][row0..row0 + rows], &sol.active[li + 1], row0);
                 ntask += 1;
             }
             let scale = 1.0 + bound_scale(hier.level(li + 1));
@@ -698,251 +641,12 @@ impl Controller {
     }
 }
 
-impl Levels {
-    /// This tick's priorities and level sizes (`m0` rows at the top, `n` variables); the
-    /// hierarchy is reshaped (its buffers reused) only when they changed: a contact or task change.
-    fn shape(&mut self, tasks: &[TaskEntry], n: usize, m0: usize) {
-        self.prios.clear();
-        self.prios.extend(tasks.iter().map(|t| t.priority));
-        self.prios.sort_unstable();
-        self.prios.dedup();
-        self.level_rows.clear();
-        self.level_rows.push(m0);
-        for &p in &self.prios {
-            self.level_rows.push(tasks.iter().filter(|t| t.priority == p).map(|t| t.rows.rows()).sum());
-        }
-        let same_shape = self.hier.n() == n
-            && self.hier.num_levels() == self.level_rows.len()
-            && self.hier.levels().iter().zip(&self.level_rows).all(|(l, &r)| l.rows() == r)
-            && self.hier_prios == self.prios;
-        if !same_shape {
-            let prios = &self.prios;
-            self.hier.reshape_zeroed(n, &self.level_rows, |k| if k == 0 { "contacts".to_string() } else { format!("priority {}", prios[k - 1]) });
-            self.hier_prios.clone_from(&self.prios);
-        }
-    }
-
-    /// One level per priority: its tasks' rows, in stack order, through the formulation's maps.
-    fn write_task_levels(&mut self, tasks: &[TaskEntry], form: &Formulator) -> Result<(), TaskError> {
-        self.level_tasks.truncate(self.prios.len());
-        while self.level_tasks.len() < self.prios.len() {
-            self.level_tasks.push((0, Vec::new()));
-        }
-        for (li, &p) in self.prios.iter().enumerate() {
-            let mut lvl = self.hier.level_mut(li + 1)?;
-            let (lp, members) = &mut self.level_tasks[li];
-            *lp = p;
-            members.clear();
-            let mut i = 0;
-            for (ti, te) in tasks.iter().enumerate() {
-                if te.priority != p {
-                    continue;
-                }
-                members.push((ti, i, te.rows.rows()));
-                i = write_task_rows(&mut self.rnz, form.row_map(te.task.space()), &te.rows, &mut lvl, i)?;
-            }
-        }
-        Ok(())
-    }
-}
-
-/// A task's rows `lo ≤ A y ≤ hi` over its space `y = M x + y0` as rows `A M x ∈ [lo, hi] − A y0`
-/// of a level, from row `i` (skipping `A`'s zeros: joint-space rows have a single one). Returns
-/// the next row.
-fn write_task_rows(rnz: &mut RowNonzeros, map: RowMap<'_>, rows: &TaskRows, lvl: &mut osid_hqp::LevelMut<'_>, mut i: usize) -> Result<usize, TaskError> {
-    let map_scale = map.scale().max(1e-300);
-    let ra = &rows.a;
-    let (rm, nc) = (ra.nrows(), ra.ncols());
-    if !rnz.scan(ra.as_slice(), rm, nc) {
-        return Err(TaskError::NonFinite("task rows"));
-    }
-    for r in 0..rm {
-        let (rnzr, rn2) = rnz.row(r);
-        let row = lvl.row_mut(i);
-        let (shift, n2) = map.write_row(rnzr, row);
-        // A row that the map sends to (numerically) zero — e.g. a task direction fixed by a
-        // contact, which the reduced variables cannot move — is exactly zero: rounding noise
-        // must not become a constraint direction when frozen.
-        if n2.sqrt() <= 1e-10 * rn2.sqrt() * map_scale {
-            row.fill(0.0);
-        }
-        set_bounds(lvl, i, rows.lo[r] - shift, rows.hi[r] - shift);
-        i += 1;
-    }
-    Ok(i)
-}
-
 /// The damping of `priority` in a per-priority list (0 when absent).
 fn damping_of(list: &[(i32, f64)], priority: i32) -> f64 {
     list.iter().find(|(p, _)| *p == priority).map_or(0.0, |(_, d)| *d)
-}
-
-impl ContactForce {
-    fn empty() -> ContactForce {
-        ContactForce { name: String::new(), points: vec![], forces: vec![], normal_forces: vec![], force: Vector3::zeros(), moment: Vector3::zeros(), cap: None }
-    }
-    /// This contact's forces from the stacked `f` (starting at its first component) and what
-    /// follows from them, about the frame origin `origin`, reusing the storage.
-    fn write(&mut self, slot: &ContactSlot, f: &[f64], origin: Vector3<f64>, cap: Option<f64>) {
-        if self.name != slot.name {
-            self.name.clone_from(&slot.name);
-        }
-        self.forces.clear();
-        self.forces.extend((0..slot.num_points).map(|k| Vector3::new(f[3 * k], f[3 * k + 1], f[3 * k + 2])));
-        self.force = self.forces.iter().sum::<Vector3<f64>>();
-        self.moment = slot.points.iter().zip(&self.forces).map(|(p, f)| (p - origin).cross(f)).sum::<Vector3<f64>>();
-        self.normal_forces.clear();
-        self.normal_forces.extend(self.forces.iter().map(|f| f.dot(&slot.normal)));
-        self.points.clear();
-        self.points.extend_from_slice(&slot.points);
-        self.cap = cap;
-    }
-}
-
-impl TaskReport {
-    fn empty() -> TaskReport {
-        TaskReport { name: String::new(), priority: 0, slack: vec![], slack_norm: 0.0, active_rows: 0, error: vec![] }
-    }
-    /// The report of task `te` at priority `p`: `slack` its rows' slack, `active` the active rows
-    /// of its level (its rows from `r0`), reusing the storage.
-    fn write(&mut self, te: &TaskEntry, p: i32, slack: &[f64], active: &[ActiveRow], r0: usize) {
-        if self.name != te.task.name() {
-            self.name.clear();
-            self.name.push_str(te.task.name());
-        }
-        let nr = slack.len();
-        self.priority = p;
-        self.slack.clear();
-        self.slack.extend_from_slice(slack);
-        self.slack_norm = norm(&self.slack);
-        self.active_rows = active.iter().filter(|a| a.row >= r0 && a.row < r0 + nr).count();
-        self.error.clear();
-        self.error.extend_from_slice(te.task.error());
-    }
-}
-
-/// Rows `r0 .. r0 + src.nrows()` of `dst` ← `src` (same number of columns), column by column.
-fn copy_rows(dst: &mut DMatrix<f64>, r0: usize, src: &DMatrix<f64>) {
-    let (m, k) = (dst.nrows(), src.nrows());
-    if k == 0 {
-        return;
-    }
-    for (d, s) in dst.as_mut_slice().chunks_exact_mut(m).zip(src.as_slice().chunks_exact(k)) {
-        d[r0..r0 + k].copy_from_slice(s);
-    }
-}
-
-/// The nonzeros of each row of a column-major `rm × nc` matrix, found in one contiguous pass
-/// over its storage (the row-by-row scan strides through every column): row `r`'s entries
-/// `(column, value)`, in column order, are `buf[r·nc .. r·nc + len[r]]`; `n2[r]` is their
-/// squared norm.
-#[derive(Default)]
-struct RowNonzeros {
-    buf: Vec<(usize, f64)>,
-    len: Vec<usize>,
-    n2: Vec<f64>,
-    nc: usize,
-}
-
-impl RowNonzeros {
-    /// Scans `a`; false when it holds a NaN (which compares unequal to zero, so it is seen).
-    fn scan(&mut self, a: &[f64], rm: usize, nc: usize) -> bool {
-        debug_assert_eq!(a.len(), rm * nc);
-        if self.buf.len() < rm * nc {
-            self.buf.resize(rm * nc, (0, 0.0));
-        }
-        self.len.clear();
-        self.len.resize(rm, 0);
-        self.n2.clear();
-        self.n2.resize(rm, 0.0);
-        self.nc = nc;
-        let mut nan = false;
-        for (c, col) in a.chunks_exact(rm.max(1)).enumerate().take(nc) {
-            // Eight entries at a time: a bit mask of the nonzeros (a vector compare), then only
-            // the set bits are visited, so a joint-space row's column of zeros costs little.
-            let mut chunks = col.chunks_exact(8);
-            let mut r0 = 0;
-            for ch in &mut chunks {
-                let mut mask = 0u32;
-                for (k, w) in ch.iter().enumerate() {
-                    mask |= ((*w != 0.0) as u32) << k;
-                }
-                while mask != 0 {
-                    let r = r0 + mask.trailing_zeros() as usize;
-                    mask &= mask - 1;
-                    nan |= self.push(r, c, col[r]);
-                }
-                r0 += 8;
-            }
-            for (k, &w) in chunks.remainder().iter().enumerate() {
-                if w != 0.0 {
-                    nan |= self.push(r0 + k, c, w);
-                }
-            }
-        }
-        !nan
-    }
-    /// Appends `(c, w)` to row `r`; true when `w` is NaN.
-    #[inline(always)]
-    fn push(&mut self, r: usize, c: usize, w: f64) -> bool {
-        let l = self.len[r];
-        self.buf[r * self.nc + l] = (c, w);
-        self.len[r] = l + 1;
-        self.n2[r] += w * w;
-        w.is_nan()
-    }
-    fn row(&self, r: usize) -> (&[(usize, f64)], f64) {
-        (&self.buf[r * self.nc..r * self.nc + self.len[r]], self.n2[r])
-    }
 }
 
 fn has_nan(x: &[f64]) -> bool {
     x.iter().fold(false, |a, v| a | v.is_nan())
 }
 
-fn norm(x: &[f64]) -> f64 {
-    x.iter().map(|v| v * v).sum::<f64>().sqrt()
-}
-
-/// Largest finite bound magnitude of a level.
-fn bound_scale(l: &osid_hqp::Level) -> f64 {
-    l.lo().iter().chain(l.hi()).filter(|v| v.is_finite()).fold(0.0f64, |a, b| a.max(b.abs()))
-}
-
-/// `dst ← src` reusing `dst`'s storage.
-fn copy_slot(dst: &mut ContactSlot, src: &ContactSlot) {
-    if dst.name != src.name {
-        dst.name.clone_from(&src.name);
-    }
-    dst.offset = src.offset;
-    dst.num_points = src.num_points;
-    dst.points.clear();
-    dst.points.extend_from_slice(&src.points);
-    dst.normal = src.normal;
-    dst.t1 = src.t1;
-    dst.t2 = src.t2;
-}
-
-/// Writes entry `*count` of an infeasibility list in place (reusing its strings) and bumps `count`.
-fn set_infeasible<'a>(list: &mut Vec<(i32, Vec<String>, f64)>, count: &mut usize, priority: i32, names: impl Iterator<Item = &'a str>, slack: f64) {
-    if *count == list.len() {
-        list.push((priority, Vec::new(), slack));
-    }
-    let e = &mut list[*count];
-    *count += 1;
-    e.0 = priority;
-    e.2 = slack;
-    let mut k = 0;
-    for nm in names {
-        match e.1.get_mut(k) {
-            Some(s) if s == nm => {}
-            Some(s) => {
-                s.clear();
-                s.push_str(nm);
-            }
-            None => e.1.push(nm.to_string()),
-        }
-        k += 1;
-    }
-    e.1.truncate(k);
-}
