@@ -3,8 +3,8 @@
 //!
 //! * [`Formulation::Full`] — `x = (q̈, τ, f)`. Top level (3.34): dynamics (3.23)
 //!   `M q̈ − Sᵀτ − J_fᵀ f = −b`, contact accelerations (3.3) `C q̈ = −d`, force rows (3.4).
-//! * [`Formulation::Reduced`] — Mansard's decoupled `x = (u, ψ)` (the reduced formulation, (3.41)–(3.45)), with
-//!   `M⁻¹ = B Bᵀ` from rbd's LTDL (`B` **lower** triangular, so the first form of (3.41) is used):
+//! * [`Formulation::Reduced`] — Mansard's decoupled `x = (u, ψ)`, (3.41)–(3.45), with `M⁻¹ = B Bᵀ`
+//!   from rbd's LTDL (`B` **lower** triangular, so the first form of (3.41) is used):
 //!   ```text
 //!   G = C B,  V = ker G (QR of Gᵀ),  δ_c = −G⁺ d                    q̈ = B (δ_c + V u)   (3.42)
 //!   A_f = S̄ J_fᵀ (6 × nf),  K = ker A_f
@@ -47,8 +47,8 @@
 use crate::contact_rows::ContactRows;
 use crate::error::TaskError;
 use crate::qr::KernelQr;
-use crate::task::Space;
 use crate::simd::{axpy, axpy_lanes, dot, dot_lanes, multiversion};
+use crate::task::Space;
 use nalgebra::{DMatrix, DVector};
 use osid_hqp::LevelMut;
 use osid_rbd::ltdl::LtdlPacked;
