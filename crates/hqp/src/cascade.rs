@@ -2,8 +2,8 @@
 //!
 //! Stage `k` solves, over `(x, w_k)`,
 //! `min ‖w_k‖²  s.t.  lo_k ≤ A_k x + w_k ≤ hi_k`, hard bounds, and for every higher
-//! level `j < k` each row held within a band `β` around its optimal slack (digest eq.
-//! 3.35 with the higher slacks fixed; holding them exactly makes the interior-point
+//! level `j < k` each row held within a band `β` around its optimal slack ((3.35)
+//! with the higher slacks fixed; holding them exactly makes the interior-point
 //! method infeasible). The band is on the worsening side only, so the cascade can never
 //! beat the exact optimum of a held level:
 //! * violated below (`w* > 0`): `lo − w* − β ≤ a x ≤ lo − w*`;

@@ -1,5 +1,5 @@
 //! Lexicographic comparison of two candidate solutions on the slack each implies,
-//! `w = clip(A x, lo, hi) − A x`, level by level (the order of digest eq. 3.36).
+//! `w = clip(A x, lo, hi) − A x`, level by level (the lexicographic order (3.36)).
 use crate::hierarchy::Hierarchy;
 
 /// Result of [`lexicographic_compare`].

@@ -1,5 +1,5 @@
 //! The problem data: a strict hierarchy of linear levels `lo_k ≤ A_k x ≤ hi_k`
-//! (digest eq. 3.35) ordered lexicographically (eq. 3.36), optional hard bounds
+//! (3.35) ordered lexicographically (3.36), optional hard bounds
 //! `lo ≤ x ≤ hi` above level 1 and a final regularization `min ‖x − x_ref‖²_W`.
 use crate::hcod::fit;
 use crate::error::HqpError;
