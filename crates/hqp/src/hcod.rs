@@ -249,10 +249,7 @@ impl ConstraintQr {
         if len == 1 {
             return x0;
         }
-        // H = I − τ v vᵀ, v = [1; x[1:]/(x0 − β)], τ = (β − x0)/β
-        let beta = if x0 >= 0.0 { -xn } else { xn };
-        let tau = (beta - x0) / beta;
-        let inv = 1.0 / (x0 - beta);
+        let (beta, tau, inv) = householder(x0, xn);
         let v = &mut self.work2[..len];
         v[0] = 1.0;
         for l in 1..len {
@@ -519,8 +516,15 @@ impl ConstraintQr {
         cod.factor(nz, m, self.wtol);
         let k = cod.rank;
         self.apply_reflectors(cod, k);
-        // P in pivot order; Z rows from the factored columns (reflectors below the
-        // diagonal of the pivot columns are zeros of R)
+        self.permute_to_pivot_order(cod, m, k, nz);
+        self.wr = k;
+    }
+
+    /// After the rebuild's QR (`m` working rows, rank `k`, `Z` part of `nz` rows): `P` in
+    /// pivot order, its `Z` rows from the factored columns (reflectors below the diagonal of
+    /// the pivot columns are zeros of `R`), ids and norms permuted along.
+    fn permute_to_pivot_order(&mut self, cod: &LevelCod, m: usize, k: usize, nz: usize) {
+        let (n, rc, qs) = (self.n, self.rc, self.qs);
         // (only the Q₁ rows [0, rc) of P are permuted through the scratch)
         for c in 0..m {
             self.wtmp[c * n..c * n + rc].copy_from_slice(&self.wp[c * n..c * n + rc]);
@@ -545,7 +549,6 @@ impl ConstraintQr {
             self.wid[j] = self.widtmp[src];
             self.wnorm[j] = self.wntmp[src];
         }
-        self.wr = k;
     }
 
     /// `Z ← Z H₀⋯H_{k−1}` with the first `k` reflectors of `cod` (factored for the
@@ -875,69 +878,74 @@ impl LevelCod {
             self.cn[j] = norm(&self.mt[j * nz..j * nz + nz]);
             self.cn0[j] = self.cn[j];
         }
-        let kmax = nz.min(m);
         let mut rank = 0;
-        for j in 0..kmax {
-            // relative pivoting
-            let mut best = j;
-            let mut bestv = -1.0;
-            for l in j..m {
-                let rn = self.rnorm[l];
-                let v = if rn > 0.0 { self.cn[l] / rn } else { 0.0 };
-                if v > bestv {
-                    bestv = v;
-                    best = l;
-                }
-            }
+        for j in 0..nz.min(m) {
+            let (best, bestv) = self.pivot(j, m);
             if !(bestv > tol) {
                 break;
             }
             if best != j {
-                for i in 0..nz {
-                    self.mt.swap(j * nz + i, best * nz + i);
-                }
-                self.perm.swap(j, best);
-                self.rnorm.swap(j, best);
-                self.cn.swap(j, best);
-                self.cn0.swap(j, best);
+                self.swap_columns(j, best);
             }
             let col = &mut self.mt[j * nz..j * nz + nz];
-            let xn = norm(&col[j..]);
-            if xn == 0.0 {
-                break;
-            }
-            let x0 = col[j];
-            let beta = if x0 >= 0.0 { -xn } else { xn };
-            let tau = (beta - x0) / beta;
-            let inv = 1.0 / (x0 - beta);
-            for v in col[j + 1..].iter_mut() {
-                *v *= inv;
-            }
-            col[j] = beta;
+            let Some(tau) = make_reflector(&mut col[j..]) else { break };
             self.tau[j] = tau;
             let (head, tail) = self.mt.split_at_mut((j + 1) * nz);
             let vcol = &head[j * nz..];
             // the reflector on all remaining columns at once (four per pass)
             reflect_cols(&vcol[j + 1..nz], tau, tail, nz, j, m - j - 1, &self.idx, &mut self.wv);
-            for l in 0..(m - j - 1) {
-                let c = &mut tail[l * nz..(l + 1) * nz];
-                // downdate the remaining column norm (LAPACK xLAQP2 style), recompute
-                // when cancellation makes the downdate inaccurate
-                let old = self.cn[j + 1 + l];
-                let t = if old > 0.0 { c[j].abs() / old } else { 0.0 };
-                let f = (1.0 - t * t).max(0.0);
-                let o0 = self.cn0[j + 1 + l];
-                if old == 0.0 || f * (old / o0) * (old / o0) <= 1e-4 {
-                    let v = norm(&c[j + 1..nz]);
-                    self.cn[j + 1 + l] = v;
-                    self.cn0[j + 1 + l] = v;
-                } else {
-                    self.cn[j + 1 + l] = old * f.sqrt();
-                }
-            }
+            self.downdate_norms(j, m);
             rank += 1;
         }
         self.rank = rank;
+    }
+
+    /// Relative pivoting: the column of `[j, m)` with the largest remaining norm relative to
+    /// its row norm, and that ratio.
+    fn pivot(&self, j: usize, m: usize) -> (usize, f64) {
+        let mut best = j;
+        let mut bestv = -1.0;
+        for l in j..m {
+            let rn = self.rnorm[l];
+            let v = if rn > 0.0 { self.cn[l] / rn } else { 0.0 };
+            if v > bestv {
+                bestv = v;
+                best = l;
+            }
+        }
+        (best, bestv)
+    }
+
+    /// Columns `j` and `best` trade places (with their permutation entries and norms).
+    fn swap_columns(&mut self, j: usize, best: usize) {
+        let nz = self.nz;
+        for i in 0..nz {
+            self.mt.swap(j * nz + i, best * nz + i);
+        }
+        self.perm.swap(j, best);
+        self.rnorm.swap(j, best);
+        self.cn.swap(j, best);
+        self.cn0.swap(j, best);
+    }
+
+    /// Remaining norms of the columns after `j` once reflector `j` is applied: downdated
+    /// (LAPACK xLAQP2 style), recomputed when cancellation makes the downdate inaccurate.
+    fn downdate_norms(&mut self, j: usize, m: usize) {
+        let nz = self.nz;
+        for l in j + 1..m {
+            let c = &self.mt[l * nz..(l + 1) * nz];
+            let old = self.cn[l];
+            let t = if old > 0.0 { c[j].abs() / old } else { 0.0 };
+            let f = (1.0 - t * t).max(0.0);
+            let o0 = self.cn0[l];
+            if old == 0.0 || f * (old / o0) * (old / o0) <= 1e-4 {
+                let v = norm(&c[j + 1..nz]);
+                self.cn[l] = v;
+                self.cn0[l] = v;
+            } else {
+                self.cn[l] = old * f.sqrt();
+            }
+        }
     }
 
     /// `u ← V u` (`V = H_0 ⋯ H_{r−1}`), `u` of length `nz`.
@@ -1009,6 +1017,28 @@ impl LevelCod {
             return;
         }
         let mm = if damping > 0.0 { m + r } else { m };
+        self.stack_damped(mt, nz, m, r, mm, damping);
+        let rhs = &mut self.trhs[..mm];
+        for i in 0..m {
+            rhs[i] = sp(i);
+        }
+        for i in m..mm {
+            rhs[i] = damping * e1[i - m];
+        }
+        self.triangularize_stacked(m, r, mm, damping > 0.0);
+        let (t, rhs) = (&self.t[..mm * r], &self.trhs[..mm]);
+        for j in (0..r).rev() {
+            let mut acc = rhs[j];
+            for l in j + 1..r {
+                acc -= t[l * mm + j] * y[l];
+            }
+            let d = t[j * mm + j];
+            y[j] = if d != 0.0 { acc / d } else { 0.0 };
+        }
+    }
+
+    /// `t ← [T; d I]` (`mm × r`, column-major; the `d I` block only when damped, `mm = m + r`).
+    fn stack_damped(&mut self, mt: &[f64], nz: usize, m: usize, r: usize, mm: usize, damping: f64) {
         let t = &mut self.t[..mm * r];
         for j in 0..r {
             let tc = &mut t[j * mm..(j + 1) * mm];
@@ -1019,49 +1049,54 @@ impl LevelCod {
                 tc[i] = if i - m == j { damping } else { 0.0 };
             }
         }
-        let rhs = &mut self.trhs[..mm];
-        for i in 0..m {
-            rhs[i] = sp(i);
-        }
-        for i in m..mm {
-            rhs[i] = damping * e1[i - m];
-        }
-        // Householder QR of t (mm × r), applied to rhs. Structure of [T; d I]: before
-        // step j, column j is nonzero only in rows [j, m) (T lower trapezoidal) and
-        // [m, m + j] (fill of the earlier reflections in the damping block, plus its own
-        // d at m + j), so reflector j spans rows [j, hi) with hi = m + j + 1 (m when
-        // undamped) and leaves rows [hi, mm) of every column untouched.
+    }
+
+    /// Householder QR of `t` (`mm × r`), applied to `trhs`. Structure of `[T; d I]`: before
+    /// step `j`, column `j` is nonzero only in rows `[j, m)` (`T` lower trapezoidal) and
+    /// `[m, m + j]` (fill of the earlier reflections in the damping block, plus its own `d` at
+    /// `m + j`), so reflector `j` spans rows `[j, hi)` with `hi = m + j + 1` (`m` when
+    /// undamped) and leaves rows `[hi, mm)` of every column untouched.
+    fn triangularize_stacked(&mut self, m: usize, r: usize, mm: usize, damped: bool) {
+        let (t, rhs) = (&mut self.t[..mm * r], &mut self.trhs[..mm]);
         for j in 0..r {
-            let hi = if damping > 0.0 { m + j + 1 } else { m };
+            let hi = if damped { m + j + 1 } else { m };
             let (head, tail) = t.split_at_mut((j + 1) * mm);
             let col = &mut head[j * mm..];
-            let xn = norm(&col[j..hi]);
-            if xn == 0.0 {
-                continue;
-            }
-            let x0 = col[j];
-            let beta = if x0 >= 0.0 { -xn } else { xn };
-            let tau = (beta - x0) / beta;
-            let inv = 1.0 / (x0 - beta);
-            for v in col[j + 1..hi].iter_mut() {
-                *v *= inv;
-            }
-            col[j] = beta;
+            let Some(tau) = make_reflector(&mut col[j..hi]) else { continue };
             let v = &col[j + 1..hi];
             reflect_cols(v, tau, tail, mm, j, r - j - 1, &self.idx, &mut self.wv);
             let sacc = tau * (rhs[j] + kernels::dot(v, &rhs[j + 1..hi]));
             rhs[j] -= sacc;
             kernels::axpy(-sacc, v, &mut rhs[j + 1..hi]);
         }
-        for j in (0..r).rev() {
-            let mut acc = rhs[j];
-            for l in j + 1..r {
-                acc -= t[l * mm + j] * y[l];
-            }
-            let d = t[j * mm + j];
-            y[j] = if d != 0.0 { acc / d } else { 0.0 };
-        }
     }
+}
+
+/// `β`, `τ` and the scale `1/(x₀ − β)` of the reflector `H = I − τ v vᵀ`,
+/// `v = [1; x[1:]/(x₀ − β)]`, `τ = (β − x₀)/β`, that maps `x` (first entry `x₀`, norm `xn`)
+/// to `β e₀`.
+#[inline]
+fn householder(x0: f64, xn: f64) -> (f64, f64, f64) {
+    let beta = if x0 >= 0.0 { -xn } else { xn };
+    let tau = (beta - x0) / beta;
+    let inv = 1.0 / (x0 - beta);
+    (beta, tau, inv)
+}
+
+/// Replaces `x` by the reflector that maps it to `β e₀`, stored LAPACK style (`β` in `x[0]`,
+/// `v[1:]` below it), and returns `τ`; `None` (nothing changed) when `x = 0`.
+#[inline]
+fn make_reflector(x: &mut [f64]) -> Option<f64> {
+    let xn = norm(x);
+    if xn == 0.0 {
+        return None;
+    }
+    let (beta, tau, inv) = householder(x[0], xn);
+    for v in x[1..].iter_mut() {
+        *v *= inv;
+    }
+    x[0] = beta;
+    Some(tau)
 }
 
 /// Applies the Householder reflector `I − τ u uᵀ`, `u = [1; v]` on rows
