@@ -272,7 +272,7 @@ impl ActiveSetSolver {
         self.cycling.refit(total);
         let mmax = h.levels.iter().map(|l| l.m).max().unwrap_or(0);
         self.factors.constraints.refit(n, mmax);
-        self.factors.constraints.wtol = self.opts.tol_rank;
+        self.factors.constraints.tol_rank = self.opts.tol_rank;
         self.factors.level.refit(n, mmax);
         crate::hcod::fit(&mut self.step.dx, n, 0.0);
         self.scratch.refit(h, mmax);
@@ -449,7 +449,7 @@ impl ActiveSetSolver {
         if stage.owns(&self.layout, gr) {
             rows.status[gr] = RowStatus::Working(side);
             let qr = &mut self.factors.constraints;
-            if qr.wvalid {
+            if qr.w_current {
                 qr.w_add(h.levels[stage.index].row(gr - self.layout.level_start[stage.index]), rows.norm[gr], gr);
             }
         } else if self.factors.add_row(h, &self.layout, rows.norm[gr], gr) {

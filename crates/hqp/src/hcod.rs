@@ -30,7 +30,7 @@
 //!   promoted to a pivot (Householder of `Z_F`). The decomposition is **recomputed**
 //!   (`w_rebuild`: `Qᵀ A_Wᵀ` and a column-pivoted Householder QR of its `Z` part,
 //!   applied to `Z`) when a level starts (and, as a fallback, whenever an update left
-//!   `wvalid` false; no update does so at present). When the level is frozen with full rank its
+//!   `w_current` false; no update does so at present). When the level is frozen with full rank its
 //!   rows enter `C` without any further transformation: `Z_W` is already their part of
 //!   the basis and the new columns of `R` are the columns of `P`.
 //! * [`LevelCod`]: the column-pivoted Householder QR used by the rebuild, and the
@@ -44,20 +44,21 @@ use faer::linalg::matmul::matmul;
 const WY_MIN_N: usize = 48;
 use faer::{Accum, MatMut, MatRef, Par};
 
-/// `Cᵀ = Q[:, :rc] R`, `Z = Q[:, rc:] = [Z_W | Z_F]`, `P = Qᵀ A_Wᵀ`.
+/// `Cᵀ = Q[:, :c_rank] R`, `Z = Q[:, c_rank:] = [Z_W | Z_F]`, `P = Qᵀ A_Wᵀ`.
 #[derive(Debug, Clone)]
 pub(crate) struct ConstraintQr {
     pub n: usize,
     /// `n × n` column-major.
     pub q: Vec<f64>,
-    /// `n × n` column-major, upper triangular in the leading `rc × rc` block.
+    /// `n × n` column-major, upper triangular in the leading `c_rank × c_rank` block.
     pub r: Vec<f64>,
-    pub rc: usize,
+    /// Number of rows of `C` (all linearly independent: its rank).
+    pub c_rank: usize,
     /// Active dimension `s`: `Q = diag(Q₁₁, I)` with `Q₁₁` of size `s × s` (every row
     /// that entered `C` or `P` so far is zero beyond its first `s` entries, the rows of
     /// `P` from `s` on are zero). Only that block is transformed; it grows when a row
     /// with a later nonzero arrives (column block structure of the levels).
-    pub qs: usize,
+    pub active_dim: usize,
     /// Global row id of each column of `Cᵀ`.
     pub rows: Vec<usize>,
     work: Vec<f64>,
@@ -68,22 +69,23 @@ pub(crate) struct ConstraintQr {
     tbuf: Vec<f64>,
     wbuf: Vec<f64>,
     wbuf2: Vec<f64>,
-    /// `P = Qᵀ A_Wᵀ` (`n × mmax`, column-major): pivots in columns `[0, wr)`, dependent
-    /// working rows in `[wr, wm)`.
-    pub wp: Vec<f64>,
+    /// `P = Qᵀ A_Wᵀ` (`n × mmax`, column-major): pivots in columns `[0, w_pivots)`, dependent
+    /// working rows in `[w_pivots, w_rows)`.
+    pub w_proj: Vec<f64>,
     /// global row id of each column of `P`
-    pub wid: Vec<usize>,
+    pub w_ids: Vec<usize>,
     /// `‖a‖` of each column of `P`
-    pub wnorm: Vec<f64>,
-    /// number of working rows / pivots
-    pub wm: usize,
-    pub wr: usize,
+    pub w_norms: Vec<f64>,
+    /// Number of working rows (columns of `P`).
+    pub w_rows: usize,
+    /// Number of pivots among them (`r_W`, the size of the triangle `R_W`).
+    pub w_pivots: usize,
     /// `P` and `Z_W` describe the current working set (false: rebuild before use)
-    pub wvalid: bool,
-    /// plain mode: `P` kept current, no triangle (`wr = 0`, no promotion)
-    pub wplain: bool,
-    /// relative rank tolerance of the working rows
-    pub wtol: f64,
+    pub w_current: bool,
+    /// plain mode: `P` kept current, no triangle (`w_pivots = 0`, no promotion)
+    pub w_plain_mode: bool,
+    /// Relative rank tolerance of `C` and of the working rows (`Options::tol_rank`).
+    pub tol_rank: f64,
     /// scratch for the rebuild's permutation (`n × mmax`)
     wtmp: Vec<f64>,
     widtmp: Vec<usize>,
@@ -113,8 +115,8 @@ impl ConstraintQr {
             n: 0,
             q: Vec::new(),
             r: Vec::new(),
-            rc: 0,
-            qs: 0,
+            c_rank: 0,
+            active_dim: 0,
             rows: Vec::new(),
             work: Vec::new(),
             work2: Vec::new(),
@@ -123,14 +125,14 @@ impl ConstraintQr {
             tbuf: Vec::new(),
             wbuf: Vec::new(),
             wbuf2: Vec::new(),
-            wp: Vec::new(),
-            wid: Vec::new(),
-            wnorm: Vec::new(),
-            wm: 0,
-            wr: 0,
-            wvalid: false,
-            wplain: false,
-            wtol: 1e-9,
+            w_proj: Vec::new(),
+            w_ids: Vec::new(),
+            w_norms: Vec::new(),
+            w_rows: 0,
+            w_pivots: 0,
+            w_current: false,
+            w_plain_mode: false,
+            tol_rank: 1e-9,
             wtmp: Vec::new(),
             widtmp: Vec::new(),
             wntmp: Vec::new(),
@@ -149,8 +151,8 @@ impl ConstraintQr {
         self.n = n;
         fit(&mut self.q, n * n, 0.0);
         fit(&mut self.r, n * n, 0.0);
-        self.rc = 0;
-        self.qs = n;
+        self.c_rank = 0;
+        self.active_dim = n;
         self.rows.clear();
         self.rows.reserve(n);
         fit(&mut self.work, n, 0.0);
@@ -160,14 +162,14 @@ impl ConstraintQr {
         fit(&mut self.tbuf, mb * mb, 0.0);
         fit(&mut self.wbuf, n * mb, 0.0);
         fit(&mut self.wbuf2, n * mb, 0.0);
-        fit(&mut self.wp, n * mm, 0.0);
-        fit(&mut self.wid, mm, 0);
-        fit(&mut self.wnorm, mm, 0.0);
-        self.wm = 0;
-        self.wr = 0;
-        self.wvalid = false;
-        self.wplain = false;
-        self.wtol = 1e-9;
+        fit(&mut self.w_proj, n * mm, 0.0);
+        fit(&mut self.w_ids, mm, 0);
+        fit(&mut self.w_norms, mm, 0.0);
+        self.w_rows = 0;
+        self.w_pivots = 0;
+        self.w_current = false;
+        self.w_plain_mode = false;
+        self.tol_rank = 1e-9;
         fit(&mut self.wtmp, n * mm, 0.0);
         fit(&mut self.widtmp, mm, 0);
         fit(&mut self.wntmp, mm, 0.0);
@@ -178,36 +180,36 @@ impl ConstraintQr {
 
     pub fn reset(&mut self) {
         let n = self.n;
-        // only the leading `qs × qs` block differs from the identity
-        let qs = self.qs;
+        // only the leading `active_dim × active_dim` block differs from the identity
+        let qs = self.active_dim;
         for j in 0..qs {
             let col = &mut self.q[j * n..j * n + qs];
             col.iter_mut().for_each(|v| *v = 0.0);
             col[j] = 1.0;
         }
-        self.qs = 0;
-        self.rc = 0;
+        self.active_dim = 0;
+        self.c_rank = 0;
         self.rows.clear();
         self.w_clear();
     }
 
     /// Forgets the working rows (`Z_W` becomes part of `Z_F`; `Q` is unchanged).
     pub fn w_clear(&mut self) {
-        self.wm = 0;
-        self.wr = 0;
-        self.wvalid = false;
-        self.wplain = false;
+        self.w_rows = 0;
+        self.w_pivots = 0;
+        self.w_current = false;
+        self.w_plain_mode = false;
     }
 
     #[inline]
     pub fn nz(&self) -> usize {
-        self.n - self.rc
+        self.n - self.c_rank
     }
 
     /// `Z` as a column-major slice (`n × nz`).
     #[inline]
     pub fn z(&self) -> &[f64] {
-        &self.q[self.rc * self.n..]
+        &self.q[self.c_rank * self.n..]
     }
 
     #[inline]
@@ -219,8 +221,8 @@ impl ConstraintQr {
     /// already are the identity's, the new rows of `P` zero).
     #[inline]
     pub fn grow(&mut self, s: usize) {
-        if s > self.qs {
-            self.qs = s.min(self.n);
+        if s > self.active_dim {
+            self.active_dim = s.min(self.n);
         }
     }
 
@@ -229,21 +231,21 @@ impl ConstraintQr {
     fn qt_into_work(&mut self, a: &[f64]) {
         let n = self.n;
         self.grow(kernels::support(a));
-        let qs = self.qs;
+        let qs = self.active_dim;
         kernels::gemv_t(&self.q, n, qs, &a[..qs], &mut self.work[..qs]);
         self.work[qs..n].iter_mut().for_each(|t| *t = 0.0);
     }
 
     /// Householder reflector `H` with `H x = β e₀` for `x = work[f..n]` (`‖x‖ = xn`):
     /// `Q[:, f..] ← Q[:, f..] H` and `P[f.., c] ← H P[f.., c]` for the dependent columns
-    /// `c ∈ [wr, wm)` (the pivots are zero in those rows). Leaves `work[f..] = β e₀` and
+    /// `c ∈ [w_pivots, w_rows)` (the pivots are zero in those rows). Leaves `work[f..] = β e₀` and
     /// returns `β`.
     fn reflect_tail(&mut self, f: usize, xn: f64) -> f64 {
         let n = self.n;
-        // `work` is zero from `qs` on: the reflector acts on Z columns `[f, qs)`, whose
-        // rows from `qs` on are zero
+        // `work` is zero from `active_dim` on: the reflector acts on Z columns `[f, active_dim)`, whose
+        // rows from `active_dim` on are zero
         self.grow(f + 1);
-        let qs = self.qs;
+        let qs = self.active_dim;
         let len = qs - f;
         let x0 = self.work[f];
         if len == 1 {
@@ -255,8 +257,8 @@ impl ConstraintQr {
         for l in 1..len {
             v[l] = self.work[f + l] * inv;
         }
-        for c in self.wr..self.wm {
-            let col = &mut self.wp[c * n + f..c * n + qs];
+        for c in self.w_pivots..self.w_rows {
+            let col = &mut self.w_proj[c * n + f..c * n + qs];
             let s = tau * kernels::dot(v, col);
             kernels::axpy(-s, v, col);
         }
@@ -271,35 +273,35 @@ impl ConstraintQr {
         beta
     }
 
-    /// Restores the upper-triangular `R_W` (rows `rc + j` of `P`) from upper Hessenberg
-    /// form on the columns `j ∈ [from, to)`: one Givens rotation of rows `(rc + j, rc + j + 1)`
+    /// Restores the upper-triangular `R_W` (rows `c_rank + j` of `P`) from upper Hessenberg
+    /// form on the columns `j ∈ [from, to)`: one Givens rotation of rows `(c_rank + j, c_rank + j + 1)`
     /// per subdiagonal entry (applied to `Q` and `P` by [`rot_pair`](Self::rot_pair)).
     fn retriangulate(&mut self, from: usize, to: usize) {
-        let (n, rc) = (self.n, self.rc);
+        let (n, rc) = (self.n, self.c_rank);
         for j in from..to {
-            let x = self.wp[j * n + rc + j];
-            let y = self.wp[j * n + rc + j + 1];
+            let x = self.w_proj[j * n + rc + j];
+            let y = self.w_proj[j * n + rc + j + 1];
             if y == 0.0 {
                 continue;
             }
             let h = fast_hypot(x, y);
             self.rot_pair(rc + j, x / h, y / h, j, false);
-            self.wp[j * n + rc + j + 1] = 0.0;
+            self.w_proj[j * n + rc + j + 1] = 0.0;
         }
     }
 
     /// Plane rotation of `Q` columns `(i, i+1)` and, identically, of rows `(i, i+1)` of
-    /// `P` for the columns `[c0, wm)` (and of `work` when `with_work`):
+    /// `P` for the columns `[c0, w_rows)` (and of `work` when `with_work`):
     /// `(u, v) ← (c u + s v, −s u + c v)`.
     fn rot_pair(&mut self, i: usize, c: f64, s: f64, c0: usize, with_work: bool) {
         let n = self.n;
         self.grow(i + 2);
-        let qs = self.qs;
-        for col in c0..self.wm {
-            let a = self.wp[col * n + i];
-            let b = self.wp[col * n + i + 1];
-            self.wp[col * n + i] = c * a + s * b;
-            self.wp[col * n + i + 1] = -s * a + c * b;
+        let qs = self.active_dim;
+        for col in c0..self.w_rows {
+            let a = self.w_proj[col * n + i];
+            let b = self.w_proj[col * n + i + 1];
+            self.w_proj[col * n + i] = c * a + s * b;
+            self.w_proj[col * n + i + 1] = -s * a + c * b;
         }
         if with_work {
             let a = self.work[i];
@@ -320,11 +322,11 @@ impl ConstraintQr {
     /// of `Zᵀa` into its first entry, then Givens rotations of rows `(j, j+1)`,
     /// `j = r_W − 1, …, 0`, gather it into entry 0; the triangle becomes upper
     /// Hessenberg, and dropping its first row (which now belongs to `Q₁`) leaves it
-    /// upper triangular again. A pivot whose diagonal fell to `≤ wtol · ‖a_j‖` is
+    /// upper triangular again. A pivot whose diagonal fell to `≤ tol_rank · ‖a_j‖` is
     /// demoted to a dependent row ([`demote`](Self::demote)).
     pub fn try_add(&mut self, a: &[f64], anorm: f64, tol: f64, id: usize) -> bool {
         let n = self.n;
-        let rc = self.rc;
+        let rc = self.c_rank;
         if rc >= n {
             return false;
         }
@@ -336,11 +338,11 @@ impl ConstraintQr {
     /// `i` of `Q`, no product.
     pub fn try_add_unit(&mut self, i: usize, tol: f64, id: usize) -> bool {
         let n = self.n;
-        if self.rc >= n {
+        if self.c_rank >= n {
             return false;
         }
         self.grow(i + 1);
-        let qs = self.qs;
+        let qs = self.active_dim;
         for j in 0..qs {
             self.work[j] = self.q[j * n + i];
         }
@@ -352,15 +354,15 @@ impl ConstraintQr {
     /// mode, see [`w_plain`](Self::w_plain)): `P[:, c]` already is `Qᵀ a`, no product.
     pub fn try_add_working(&mut self, c: usize, tol: f64) -> bool {
         let n = self.n;
-        debug_assert!(self.wplain && c < self.wm);
-        if self.rc >= n {
+        debug_assert!(self.w_plain_mode && c < self.w_rows);
+        if self.c_rank >= n {
             return false;
         }
-        self.work.copy_from_slice(&self.wp[c * n..(c + 1) * n]);
-        let (anorm, id) = (self.wnorm[c], self.wid[c]);
+        self.work.copy_from_slice(&self.w_proj[c * n..(c + 1) * n]);
+        let (anorm, id) = (self.w_norms[c], self.w_ids[c]);
         // the row leaves P (plain mode keeps no order): later reflections skip it
-        self.swap_cols(c, self.wm - 1);
-        self.wm -= 1;
+        self.swap_cols(c, self.w_rows - 1);
+        self.w_rows -= 1;
         self.add_from_work(anorm, tol, id)
     }
 
@@ -368,24 +370,24 @@ impl ConstraintQr {
     /// current by every later update, so that the rows can enter `C` one by one with
     /// [`try_add_working`](Self::try_add_working) (freeze of a rank-deficient level).
     pub fn w_plain(&mut self) {
-        debug_assert!(self.wvalid);
-        self.wr = 0;
-        self.wplain = true;
+        debug_assert!(self.w_current);
+        self.w_pivots = 0;
+        self.w_plain_mode = true;
     }
 
     /// Second half of [`try_add`](Self::try_add), `work = Qᵀ a`.
     fn add_from_work(&mut self, anorm: f64, tol: f64, id: usize) -> bool {
         let n = self.n;
-        let rc = self.rc;
+        let rc = self.c_rank;
         let tn = norm(&self.work[rc..n]);
         if !(tn > tol * anorm) || !tn.is_finite() {
             return false;
         }
-        let wr = if self.wm > 0 && self.wvalid { self.wr } else { 0 };
-        if self.wm > 0 && !self.wvalid {
+        let wr = if self.w_rows > 0 && self.w_current { self.w_pivots } else { 0 };
+        if self.w_rows > 0 && !self.w_current {
             // stale working rows: nothing to keep
-            self.wm = 0;
-            self.wr = 0;
+            self.w_rows = 0;
+            self.w_pivots = 0;
         }
         let f = rc + wr;
         if f < n {
@@ -394,7 +396,7 @@ impl ConstraintQr {
                 self.reflect_tail(f, fnorm);
             }
         }
-        // highest row (relative to rc) that may be nonzero in work
+        // highest row (relative to c_rank) that may be nonzero in work
         let top = if f < n { wr } else { wr - 1 };
         for j in (0..top).rev() {
             let (x, y) = (self.work[rc + j], self.work[rc + j + 1]);
@@ -413,20 +415,20 @@ impl ConstraintQr {
             *t = 0.0;
         }
         self.rows.push(id);
-        self.rc += 1;
-        if self.wm > 0 && !self.wplain {
+        self.c_rank += 1;
+        if self.w_rows > 0 && !self.w_plain_mode {
             // pivots whose diagonal fell to the tolerance became dependent on C
-            let rc = self.rc;
+            let rc = self.c_rank;
             let mut c = 0;
-            while c < self.wr {
-                let d = if rc + c < n { self.wp[c * n + rc + c] } else { 0.0 };
-                if !(d.abs() > self.wtol * self.wnorm[c]) || !d.is_finite() {
+            while c < self.w_pivots {
+                let d = if rc + c < n { self.w_proj[c * n + rc + c] } else { 0.0 };
+                if !(d.abs() > self.tol_rank * self.w_norms[c]) || !d.is_finite() {
                     self.demote(c);
                 } else {
                     c += 1;
                 }
             }
-            if self.wvalid {
+            if self.w_current {
                 self.w_updates += 1;
             }
         }
@@ -439,19 +441,19 @@ impl ConstraintQr {
     /// component stays `≤ |R_W[c, c]|` (only its diagonal entry is rotated out of `Z_W`).
     fn demote(&mut self, c: usize) {
         let n = self.n;
-        let rc = self.rc;
-        let m = self.wm;
-        self.wtmp[..n].copy_from_slice(&self.wp[c * n..(c + 1) * n]);
-        let (id, an) = (self.wid[c], self.wnorm[c]);
-        self.wp.copy_within((c + 1) * n..m * n, c * n);
-        self.wid.copy_within(c + 1..m, c);
-        self.wnorm.copy_within(c + 1..m, c);
-        self.wp[(m - 1) * n..m * n].copy_from_slice(&self.wtmp[..n]);
-        self.wid[m - 1] = id;
-        self.wnorm[m - 1] = an;
-        self.wr -= 1;
+        let rc = self.c_rank;
+        let m = self.w_rows;
+        self.wtmp[..n].copy_from_slice(&self.w_proj[c * n..(c + 1) * n]);
+        let (id, an) = (self.w_ids[c], self.w_norms[c]);
+        self.w_proj.copy_within((c + 1) * n..m * n, c * n);
+        self.w_ids.copy_within(c + 1..m, c);
+        self.w_norms.copy_within(c + 1..m, c);
+        self.w_proj[(m - 1) * n..m * n].copy_from_slice(&self.wtmp[..n]);
+        self.w_ids[m - 1] = id;
+        self.w_norms[m - 1] = an;
+        self.w_pivots -= 1;
         // (with no free direction left, the Hessenberg has no row below the last pivot)
-        self.retriangulate(c, self.wr.min((n - rc).saturating_sub(1)));
+        self.retriangulate(c, self.w_pivots.min((n - rc).saturating_sub(1)));
     }
 
     /// The pivot working rows enter `C` at once: `Z_W` already spans their part of
@@ -460,78 +462,78 @@ impl ConstraintQr {
     /// forgotten (their `Z_F` component is within the rank tolerance).
     pub fn absorb_working(&mut self) {
         let n = self.n;
-        let rc = self.rc;
-        let m = self.wr;
-        debug_assert!(self.wvalid && !self.wplain);
+        let rc = self.c_rank;
+        let m = self.w_pivots;
+        debug_assert!(self.w_current && !self.w_plain_mode);
         for j in 0..m {
             let rcol = &mut self.r[(rc + j) * n..(rc + j + 1) * n];
-            rcol[..rc + j + 1].copy_from_slice(&self.wp[j * n..j * n + rc + j + 1]);
+            rcol[..rc + j + 1].copy_from_slice(&self.w_proj[j * n..j * n + rc + j + 1]);
             for t in rcol[rc + j + 1..].iter_mut() {
                 *t = 0.0;
             }
-            self.rows.push(self.wid[j]);
+            self.rows.push(self.w_ids[j]);
         }
-        self.rc += m;
+        self.c_rank += m;
         self.w_clear();
     }
 
     /// Recomputes the working rows' decomposition from scratch: `P = Qᵀ A_Wᵀ` for the
     /// `m = idx.len()` rows `rows[idx[c]·n ..][..n]` (e.g. a row-major level; ids and
-    /// norms already in `wid`, `wnorm`), a column-pivoted Householder QR of `Zᵀ A_Wᵀ` (`cod`, relative rank
-    /// threshold `wtol`), then `Z ← Z H₀⋯H_{k−1}` with its reflectors (compact WY with
+    /// norms already in `w_ids`, `w_norms`), a column-pivoted Householder QR of `Zᵀ A_Wᵀ` (`cod`, relative rank
+    /// threshold `tol_rank`), then `Z ← Z H₀⋯H_{k−1}` with its reflectors (compact WY with
     /// faer matmuls for `n ≥ 48`) and `P` permuted to pivot order.
     pub fn w_rebuild(&mut self, rows: &[f64], idx: &[usize], cod: &mut LevelCod) {
         let n = self.n;
         let m = idx.len();
-        let rc = self.rc;
+        let rc = self.c_rank;
         let nz = n - rc;
-        self.wm = m;
-        self.wr = 0;
-        self.wvalid = true;
+        self.w_rows = m;
+        self.w_pivots = 0;
+        self.w_current = true;
         self.w_rebuilds += 1;
         if m == 0 {
             return;
         }
         // only the active block of Q (grown to the rows' support) is multiplied; the
-        // rows of P from qs on are zero
+        // rows of P from active_dim on are zero
         let sup = idx.iter().map(|&i| kernels::support(&rows[i * n..(i + 1) * n])).max().unwrap_or(0);
         self.grow(sup);
-        let qs = self.qs;
-        kernels::gemm_tn(&self.q, n, qs, rows, n, idx, qs, &mut self.wp, n);
+        let qs = self.active_dim;
+        kernels::gemm_tn(&self.q, n, qs, rows, n, idx, qs, &mut self.w_proj, n);
         for c in 0..m {
-            self.wp[c * n + qs..(c + 1) * n].iter_mut().for_each(|t| *t = 0.0);
+            self.w_proj[c * n + qs..(c + 1) * n].iter_mut().for_each(|t| *t = 0.0);
         }
         if nz == 0 {
             return;
         }
-        // the level's QR only needs the Z rows [rc, qs) of P (the others are zero)
+        // the level's QR only needs the Z rows [c_rank, active_dim) of P (the others are zero)
         let nz = qs.saturating_sub(rc);
         if nz == 0 {
             return;
         }
         for c in 0..m {
-            cod.mt[c * nz..(c + 1) * nz].copy_from_slice(&self.wp[c * n + rc..c * n + qs]);
-            cod.rnorm[c] = self.wnorm[c];
+            cod.mt[c * nz..(c + 1) * nz].copy_from_slice(&self.w_proj[c * n + rc..c * n + qs]);
+            cod.rnorm[c] = self.w_norms[c];
         }
-        cod.factor(nz, m, self.wtol);
+        cod.factor(nz, m, self.tol_rank);
         let k = cod.rank;
         self.apply_reflectors(cod, k);
         self.permute_to_pivot_order(cod, m, k, nz);
-        self.wr = k;
+        self.w_pivots = k;
     }
 
     /// After the rebuild's QR (`m` working rows, rank `k`, `Z` part of `nz` rows): `P` in
     /// pivot order, its `Z` rows from the factored columns (reflectors below the diagonal of
     /// the pivot columns are zeros of `R`), ids and norms permuted along.
     fn permute_to_pivot_order(&mut self, cod: &LevelCod, m: usize, k: usize, nz: usize) {
-        let (n, rc, qs) = (self.n, self.rc, self.qs);
-        // (only the Q₁ rows [0, rc) of P are permuted through the scratch)
+        let (n, rc, qs) = (self.n, self.c_rank, self.active_dim);
+        // (only the Q₁ rows [0, c_rank) of P are permuted through the scratch)
         for c in 0..m {
-            self.wtmp[c * n..c * n + rc].copy_from_slice(&self.wp[c * n..c * n + rc]);
+            self.wtmp[c * n..c * n + rc].copy_from_slice(&self.w_proj[c * n..c * n + rc]);
         }
         for j in 0..m {
             let src = cod.perm[j];
-            let dst = &mut self.wp[j * n..(j + 1) * n];
+            let dst = &mut self.w_proj[j * n..(j + 1) * n];
             dst[..rc].copy_from_slice(&self.wtmp[src * n..src * n + rc]);
             if j < k {
                 dst[rc..rc + j + 1].copy_from_slice(&cod.mt[j * nz..j * nz + j + 1]);
@@ -542,21 +544,21 @@ impl ConstraintQr {
             }
         }
         // ids and norms follow the permutation
-        self.widtmp[..m].copy_from_slice(&self.wid[..m]);
-        self.wntmp[..m].copy_from_slice(&self.wnorm[..m]);
+        self.widtmp[..m].copy_from_slice(&self.w_ids[..m]);
+        self.wntmp[..m].copy_from_slice(&self.w_norms[..m]);
         for j in 0..m {
             let src = cod.perm[j];
-            self.wid[j] = self.widtmp[src];
-            self.wnorm[j] = self.wntmp[src];
+            self.w_ids[j] = self.widtmp[src];
+            self.w_norms[j] = self.wntmp[src];
         }
     }
 
     /// `Z ← Z H₀⋯H_{k−1}` with the first `k` reflectors of `cod` (factored for the
-    /// current `Z`'s active block: columns `[rc, qs)`, rows `[0, qs)`).
+    /// current `Z`'s active block: columns `[c_rank, active_dim)`, rows `[0, active_dim)`).
     fn apply_reflectors(&mut self, cod: &LevelCod, m: usize) {
         let n = self.n;
-        let rc = self.rc;
-        let qs = self.qs;
+        let rc = self.c_rank;
+        let qs = self.active_dim;
         let nz = qs - rc;
         if m >= 3 && qs >= WY_MIN_N {
             // compact WY: H₀⋯H_{m−1} = I − Y T Yᵀ;  Z ← Z − (Z Y) T Yᵀ  (faer matmuls)
@@ -613,28 +615,28 @@ impl ConstraintQr {
         }
     }
 
-    /// Row `a` (norm `anorm`, id `id`) enters the working set: `P[:, wm] = Qᵀ a`; if its
-    /// `Z_F` component exceeds `wtol · anorm` it becomes a pivot (one reflection of
+    /// Row `a` (norm `anorm`, id `id`) enters the working set: `P[:, w_rows] = Qᵀ a`; if its
+    /// `Z_F` component exceeds `tol_rank · anorm` it becomes a pivot (one reflection of
     /// `Z_F`, the new triangle column is `[Z_Wᵀ a; β]`), otherwise it is dependent.
     pub fn w_add(&mut self, a: &[f64], anorm: f64, id: usize) {
-        debug_assert!(self.wvalid);
+        debug_assert!(self.w_current);
         let n = self.n;
-        let rc = self.rc;
-        let m = self.wm;
+        let rc = self.c_rank;
+        let m = self.w_rows;
         self.qt_into_work(a);
-        let f = rc + self.wr;
+        let f = rc + self.w_pivots;
         let fnorm = if f < n { norm(&self.work[f..n]) } else { 0.0 };
-        let pivot = fnorm > self.wtol * anorm && fnorm.is_finite();
+        let pivot = fnorm > self.tol_rank * anorm && fnorm.is_finite();
         if pivot {
             self.reflect_tail(f, fnorm);
         }
-        self.wp[m * n..(m + 1) * n].copy_from_slice(&self.work[..n]);
-        self.wid[m] = id;
-        self.wnorm[m] = anorm;
-        self.wm += 1;
+        self.w_proj[m * n..(m + 1) * n].copy_from_slice(&self.work[..n]);
+        self.w_ids[m] = id;
+        self.w_norms[m] = anorm;
+        self.w_rows += 1;
         if pivot {
-            self.swap_cols(self.wr, m);
-            self.wr += 1;
+            self.swap_cols(self.w_pivots, m);
+            self.w_pivots += 1;
         }
         self.w_updates += 1;
     }
@@ -645,15 +647,15 @@ impl ConstraintQr {
         }
         let n = self.n;
         let (lo, hi) = (a.min(b), a.max(b));
-        let (x, y) = self.wp.split_at_mut(hi * n);
+        let (x, y) = self.w_proj.split_at_mut(hi * n);
         x[lo * n..(lo + 1) * n].swap_with_slice(&mut y[..n]);
-        self.wid.swap(a, b);
-        self.wnorm.swap(a, b);
+        self.w_ids.swap(a, b);
+        self.w_norms.swap(a, b);
     }
 
     /// Column of `P` holding row `id`.
     pub fn w_col(&self, id: usize) -> Option<usize> {
-        self.wid[..self.wm].iter().position(|&v| v == id)
+        self.w_ids[..self.w_rows].iter().position(|&v| v == id)
     }
 
     /// Working row in column `c` leaves `W`. A dependent row is simply dropped; a pivot's
@@ -662,52 +664,52 @@ impl ConstraintQr {
     /// it (the last `Z_W` column joins `Z_F`). Dependent rows that gained a component
     /// in `Z_F` are then promoted.
     pub fn w_remove(&mut self, c: usize) {
-        debug_assert!(self.wvalid && c < self.wm);
+        debug_assert!(self.w_current && c < self.w_rows);
         let n = self.n;
-        let m = self.wm;
-        if c >= self.wr {
+        let m = self.w_rows;
+        if c >= self.w_pivots {
             if c != m - 1 {
                 self.swap_cols(c, m - 1);
             }
-            self.wm -= 1;
+            self.w_rows -= 1;
             self.w_updates += 1;
             return;
         }
         // shift columns c+1..m left by one
-        self.wp.copy_within((c + 1) * n..m * n, c * n);
-        self.wid.copy_within(c + 1..m, c);
-        self.wnorm.copy_within(c + 1..m, c);
-        self.wm -= 1;
-        self.wr -= 1;
-        self.retriangulate(c, self.wr);
+        self.w_proj.copy_within((c + 1) * n..m * n, c * n);
+        self.w_ids.copy_within(c + 1..m, c);
+        self.w_norms.copy_within(c + 1..m, c);
+        self.w_rows -= 1;
+        self.w_pivots -= 1;
+        self.retriangulate(c, self.w_pivots);
         self.promote();
         self.w_updates += 1;
     }
 
-    /// Dependent working rows whose `Z_F` component exceeds `wtol · ‖a‖` become pivots.
+    /// Dependent working rows whose `Z_F` component exceeds `tol_rank · ‖a‖` become pivots.
     fn promote(&mut self) {
         let n = self.n;
         loop {
-            let f = self.rc + self.wr;
-            if f >= n || self.wr >= self.wm {
+            let f = self.c_rank + self.w_pivots;
+            if f >= n || self.w_pivots >= self.w_rows {
                 return;
             }
             let mut best = None;
-            let mut best_v = self.wtol;
-            for c in self.wr..self.wm {
-                let v = norm(&self.wp[c * n + f..(c + 1) * n]) / self.wnorm[c];
+            let mut best_v = self.tol_rank;
+            for c in self.w_pivots..self.w_rows {
+                let v = norm(&self.w_proj[c * n + f..(c + 1) * n]) / self.w_norms[c];
                 if v > best_v {
                     best_v = v;
                     best = Some(c);
                 }
             }
             let Some(c) = best else { return };
-            let fnorm = best_v * self.wnorm[c];
-            self.work[f..n].copy_from_slice(&self.wp[c * n + f..(c + 1) * n]);
+            let fnorm = best_v * self.w_norms[c];
+            self.work[f..n].copy_from_slice(&self.w_proj[c * n + f..(c + 1) * n]);
             self.reflect_tail(f, fnorm);
-            self.wp[c * n + f..(c + 1) * n].copy_from_slice(&self.work[f..n]);
-            self.swap_cols(self.wr, c);
-            self.wr += 1;
+            self.w_proj[c * n + f..(c + 1) * n].copy_from_slice(&self.work[f..n]);
+            self.swap_cols(self.w_pivots, c);
+            self.w_pivots += 1;
         }
     }
 
@@ -717,11 +719,11 @@ impl ConstraintQr {
     /// Givens rotations of `Z` rows `(j, j+1)`, `j = 0, …, r_W − 1`.
     pub fn remove(&mut self, pos: usize) {
         let n = self.n;
-        let rc = self.rc;
+        let rc = self.c_rank;
         debug_assert!(pos < rc);
-        if self.wm > 0 && !self.wvalid {
-            self.wm = 0;
-            self.wr = 0;
+        if self.w_rows > 0 && !self.w_current {
+            self.w_rows = 0;
+            self.w_pivots = 0;
         }
         for j in pos..rc - 1 {
             let (dst, src) = self.r.split_at_mut((j + 1) * n);
@@ -745,10 +747,10 @@ impl ConstraintQr {
             self.rot_pair(j, c, s, 0, false);
         }
         self.rows.remove(pos);
-        self.rc -= 1;
-        if self.wm > 0 {
-            self.retriangulate(0, self.wr);
-            if !self.wplain {
+        self.c_rank -= 1;
+        if self.w_rows > 0 {
+            self.retriangulate(0, self.w_pivots);
+            if !self.w_plain_mode {
                 self.promote();
                 self.w_updates += 1;
             }
@@ -758,7 +760,7 @@ impl ConstraintQr {
     /// After a failed [`try_add`](Self::try_add) of a dependent row `a` (`work` = `Qᵀa`):
     /// its coefficients in the rows of `C`, `μ = R⁻¹ (Q₁ᵀ a)`.
     pub fn coefficients_of_last(&self, mu: &mut [f64]) {
-        let rc = self.rc;
+        let rc = self.c_rank;
         mu[..rc].copy_from_slice(&self.work[..rc]);
         self.back_substitute(mu);
     }
@@ -766,7 +768,7 @@ impl ConstraintQr {
     /// `μ ← R⁻¹ μ` (column-oriented: each step is an axpy over a contiguous column of `R`).
     fn back_substitute(&self, mu: &mut [f64]) {
         let n = self.n;
-        let rc = self.rc;
+        let rc = self.c_rank;
         for j in (0..rc).rev() {
             let d = self.r[j * n + j];
             let v = if d != 0.0 { mu[j] / d } else { 0.0 };
@@ -780,22 +782,22 @@ impl ConstraintQr {
     /// Solves `Cᵀ μ = g` in the least-squares sense (`μ = R⁻¹ Q₁ᵀ g`).
     pub fn multipliers(&self, g: &[f64], mu: &mut [f64]) {
         let n = self.n;
-        let rc = self.rc;
-        // the columns of Q₁ are zero from qs on
-        kernels::gemv_t(&self.q, n, rc, &g[..self.qs], mu);
+        let rc = self.c_rank;
+        // the columns of Q₁ are zero from active_dim on
+        kernels::gemv_t(&self.q, n, rc, &g[..self.active_dim], mu);
         self.back_substitute(mu);
     }
 
     /// Multipliers of `C` for the gradient `g = A_Wᵀ s` of the working rows (`s` in
-    /// column order of `P`) without forming `g`: `Q₁ᵀ g = P₁ s` (`rc × m` instead of
-    /// `n × m` for `g` and `n × rc` for `Q₁ᵀ g`), then `μ = R⁻¹ Q₁ᵀ g`.
+    /// column order of `P`) without forming `g`: `Q₁ᵀ g = P₁ s` (`c_rank × m` instead of
+    /// `n × m` for `g` and `n × c_rank` for `Q₁ᵀ g`), then `μ = R⁻¹ Q₁ᵀ g`.
     pub fn multipliers_from_working(&self, s: &[f64], mu: &mut [f64]) {
         let n = self.n;
-        let rc = self.rc;
+        let rc = self.c_rank;
         mu[..rc].iter_mut().for_each(|v| *v = 0.0);
-        for c in 0..self.wm {
+        for c in 0..self.w_rows {
             if s[c] != 0.0 {
-                kernels::axpy(s[c], &self.wp[c * n..c * n + rc], &mut mu[..rc]);
+                kernels::axpy(s[c], &self.w_proj[c * n..c * n + rc], &mut mu[..rc]);
             }
         }
         self.back_substitute(mu);
@@ -986,7 +988,7 @@ impl LevelCod {
         self.perm = perm;
     }
 
-    /// The same on the working rows' triangle read in place from `P` (`a = &P[rc..]`,
+    /// The same on the working rows' triangle read in place from `P` (`a = &P[c_rank..]`,
     /// leading dimension `n`; `m` rows, the first `r` pivots), no permutation.
     pub fn solve_working(&mut self, a: &[f64], ld: usize, m: usize, r: usize, s: &[f64], damping: f64, e1: &[f64], y: &mut [f64]) {
         self.solve_tri(a, ld, m, r, None, s, damping, e1, y);
@@ -1191,7 +1193,7 @@ mod tests {
 
     thread_local! {
         /// When set, random rows are zero beyond a random support (column block
-        /// structure: exercises the active dimension `qs`).
+        /// structure: exercises the active dimension `active_dim`).
         static SPARSE_COLS: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
     }
 
@@ -1248,7 +1250,7 @@ mod tests {
             }
             cod.rnorm[c] = norm(a);
         }
-        cod.factor(nz, m, cqr.wtol);
+        cod.factor(nz, m, cqr.tol_rank);
         let r = cod.rank;
         let mut e = vec![0.0; nz];
         for j in 0..nz {
@@ -1280,13 +1282,13 @@ mod tests {
     fn updated_step(cqr: &ConstraintQr, s_by_id: &dyn Fn(usize) -> f64, d: f64, v: &[f64]) -> Vec<f64> {
         let n = cqr.n;
         let nz = cqr.nz();
-        let (m, r) = (cqr.wm, cqr.wr);
+        let (m, r) = (cqr.w_rows, cqr.w_pivots);
         let mut cod = LevelCod::new(n, m.max(1));
-        let s: Vec<f64> = (0..m).map(|c| s_by_id(cqr.wid[c])).collect();
+        let s: Vec<f64> = (0..m).map(|c| s_by_id(cqr.w_ids[c])).collect();
         let z = cqr.z();
         let e: Vec<f64> = (0..nz).map(|j| dot_s(&z[j * n..(j + 1) * n], v)).collect();
         let mut y = vec![0.0; r.max(1)];
-        cod.solve_working(&cqr.wp[cqr.rc..], n, m, r, &s, d, &e[..r], &mut y[..r]);
+        cod.solve_working(&cqr.w_proj[cqr.c_rank..], n, m, r, &s, d, &e[..r], &mut y[..r]);
         let mut u = vec![0.0; nz];
         u[..r].copy_from_slice(&y[..r]);
         if d > 0.0 {
@@ -1303,7 +1305,7 @@ mod tests {
 
     fn check(cqr: &ConstraintQr, crow: &[Vec<f64>], wrows: &[(usize, Vec<f64>)], rng: &mut ChaCha8Rng, st: &mut Stats) {
         let n = cqr.n;
-        let rc = cqr.rc;
+        let rc = cqr.c_rank;
         // Q orthonormal
         for a in 0..n {
             for b in 0..n {
@@ -1312,7 +1314,7 @@ mod tests {
             }
         }
         // Q = diag(Q₁₁, I) beyond the active dimension, P zero there
-        let qs = cqr.qs;
+        let qs = cqr.active_dim;
         for j in 0..n {
             for i in 0..n {
                 if i >= qs || j >= qs {
@@ -1320,8 +1322,8 @@ mod tests {
                 }
             }
         }
-        for c in 0..cqr.wm {
-            assert!(cqr.wp[c * n + qs..(c + 1) * n].iter().all(|v| *v == 0.0), "P nonzero beyond qs");
+        for c in 0..cqr.w_rows {
+            assert!(cqr.w_proj[c * n + qs..(c + 1) * n].iter().all(|v| *v == 0.0), "P nonzero beyond qs");
         }
         // Cᵀ = Q₁ R
         assert_eq!(crow.len(), rc);
@@ -1336,25 +1338,25 @@ mod tests {
             }
         }
         // P = Qᵀ A_Wᵀ and the triangle structure
-        assert_eq!(cqr.wm, wrows.len());
+        assert_eq!(cqr.w_rows, wrows.len());
         let mut ordered = Vec::new();
-        for c in 0..cqr.wm {
-            let (id, a) = wrows.iter().find(|(id, _)| *id == cqr.wid[c]).expect("id");
+        for c in 0..cqr.w_rows {
+            let (id, a) = wrows.iter().find(|(id, _)| *id == cqr.w_ids[c]).expect("id");
             let an = norm(a);
-            assert!((cqr.wnorm[c] - an).abs() <= 1e-14 * an);
+            assert!((cqr.w_norms[c] - an).abs() <= 1e-14 * an);
             for j in 0..n {
                 let fresh = dot_s(cqr.qcol(j), a);
-                let err = (cqr.wp[c * n + j] - fresh).abs() / an;
+                let err = (cqr.w_proj[c * n + j] - fresh).abs() / an;
                 st.max_p_err = st.max_p_err.max(err);
             }
-            if c < cqr.wr {
-                assert!(cqr.wp[c * n + rc + c].abs() > cqr.wtol * an, "pivot diagonal");
+            if c < cqr.w_pivots {
+                assert!(cqr.w_proj[c * n + rc + c].abs() > cqr.tol_rank * an, "pivot diagonal");
                 for j in rc + c + 1..n {
-                    assert_eq!(cqr.wp[c * n + j], 0.0, "triangle");
+                    assert_eq!(cqr.w_proj[c * n + j], 0.0, "triangle");
                 }
             } else {
-                let f = norm(&cqr.wp[c * n + rc + cqr.wr..(c + 1) * n]);
-                assert!(f <= cqr.wtol * an * (1.0 + 1e-6), "dependent row with a free component {:e}", f / an);
+                let f = norm(&cqr.w_proj[c * n + rc + cqr.w_pivots..(c + 1) * n]);
+                assert!(f <= cqr.tol_rank * an * (1.0 + 1e-6), "dependent row with a free component {:e}", f / an);
             }
             ordered.push((*id, a.clone()));
         }
@@ -1366,7 +1368,7 @@ mod tests {
         let v: Vec<f64> = (0..n).map(|_| gauss(rng)).collect();
         for d in [0.0, 0.3] {
             let (fresh, rank) = fresh_step(cqr, &rows, &resid, d, &v);
-            assert_eq!(rank, cqr.wr, "rank of the updated decomposition differs from a fresh one");
+            assert_eq!(rank, cqr.w_pivots, "rank of the updated decomposition differs from a fresh one");
             let upd = updated_step(cqr, &s_by_id, d, &v);
             let scale = norm(&fresh).max(1e-300);
             let err = fresh.iter().zip(&upd).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / scale;
@@ -1428,7 +1430,7 @@ mod tests {
 
     /// Random sequences of working-set and constraint changes: the updated level
     /// decomposition equals a fresh recompute to a tight tolerance, with the same rank
-    /// (rank tolerance `wtol = 1e-9` relative; dependent rows are exact combinations, so
+    /// (rank tolerance `tol_rank = 1e-9` relative; dependent rows are exact combinations, so
     /// the rank is unambiguous), and the update (not the fallback) is the normal path.
     #[test]
     fn updated_level_decomposition_matches_recompute() {
@@ -1469,8 +1471,8 @@ mod tests {
                 let mut buf = vec![0.0; n * wrows.len().max(1)];
                 for (c, (id, a)) in wrows.iter().enumerate() {
                     buf[c * n..(c + 1) * n].copy_from_slice(a);
-                    cqr.wid[c] = *id;
-                    cqr.wnorm[c] = norm(a);
+                    cqr.w_ids[c] = *id;
+                    cqr.w_norms[c] = norm(a);
                 }
                 let idx: Vec<usize> = (0..wrows.len()).collect();
                 cqr.w_rebuild(&buf, &idx, cod);
@@ -1523,7 +1525,7 @@ mod tests {
                 if cqr.w_updates > before {
                     st.updates += 1;
                 }
-                if !cqr.wvalid {
+                if !cqr.w_current {
                     st.fallbacks += 1;
                     rebuild(&mut cqr, &mut cod, &wrows);
                 }

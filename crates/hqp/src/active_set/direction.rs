@@ -27,15 +27,15 @@ impl ActiveSetSolver {
     fn level_step(&mut self, h: &Hierarchy, k: usize, damping: f64) {
         let n = self.layout.n;
         let nz = self.factors.constraints.nz();
-        if !self.factors.constraints.wvalid {
+        if !self.factors.constraints.w_current {
             self.rebuild_working(h, k);
         }
         let l = &h.levels[k];
         let (qr, s) = (&self.factors.constraints, &mut self.scratch);
-        let m = qr.wm;
-        let r = qr.wr;
+        let m = qr.w_rows;
+        let r = qr.w_pivots;
         for c in 0..m {
-            let gr = qr.wid[c];
+            let gr = qr.w_ids[c];
             let i = gr - self.layout.level_start[k];
             let b = match self.rows.status[gr] {
                 RowStatus::Working(BoundSide::Upper) => l.hi[i],
@@ -54,15 +54,15 @@ impl ActiveSetSolver {
             }
             kernels::gemv_t(qr.z(), n, nz, &s.gradient, &mut s.damping_target[..nz]);
         }
-        let rc = qr.rc;
-        self.factors.level.solve_working(&qr.wp[rc..], n, m, r, &s.residual[..m], damping, &s.damping_target[..r], &mut s.working_coords[..r]);
+        let rc = qr.c_rank;
+        self.factors.level.solve_working(&qr.w_proj[rc..], n, m, r, &s.residual[..m], damping, &s.damping_target[..r], &mut s.working_coords[..r]);
         s.coords[..r].copy_from_slice(&s.working_coords[..r]);
         if damping > 0.0 {
             s.coords[r..nz].copy_from_slice(&s.damping_target[r..nz]);
             self.step.from_z(qr, &s.coords[..nz], n);
         } else {
-            // Z_W lies in the active block of Q: Δx is zero from qs on
-            self.step.from_z(qr, &s.coords[..r], qr.qs);
+            // Z_W lies in the active block of Q: Δx is zero from active_dim on
+            self.step.from_z(qr, &s.coords[..r], qr.active_dim);
         }
     }
 
@@ -75,8 +75,8 @@ impl ActiveSetSolver {
         for i in 0..l.m {
             let gr = self.layout.level_start[k] + i;
             if let RowStatus::Working(_) = self.rows.status[gr] {
-                qr.wid[list.len()] = gr;
-                qr.wnorm[list.len()] = self.rows.norm[gr];
+                qr.w_ids[list.len()] = gr;
+                qr.w_norms[list.len()] = self.rows.norm[gr];
                 list.push(i);
             }
         }
@@ -105,9 +105,9 @@ impl ActiveSetSolver {
             // H = Zᵀ W Z
             let hb = &mut s.reduced_hessian[..nz * nz];
             for a in 0..nz {
-                let za = qr.qcol(qr.rc + a);
+                let za = qr.qcol(qr.c_rank + a);
                 for b in a..nz {
-                    let zb = qr.qcol(qr.rc + b);
+                    let zb = qr.qcol(qr.c_rank + b);
                     let mut sum = 0.0;
                     for i in 0..n {
                         sum += za[i] * w[i] * zb[i];

@@ -27,7 +27,7 @@ impl ActiveSetSolver {
         }
         self.sol.bound_multipliers.iter_mut().for_each(|v| *v = 0.0);
         let qr = &self.factors.constraints;
-        for pos in 0..qr.rc {
+        for pos in 0..qr.c_rank {
             let gr = qr.rows[pos];
             match self.layout.locate(gr) {
                 None => self.sol.bound_multipliers[gr] = mu[pos],

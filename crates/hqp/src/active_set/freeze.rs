@@ -19,8 +19,8 @@ impl ActiveSetSolver {
         let start = self.layout.level_start[k];
         let working = (0..h.levels[k].m).filter(|&i| matches!(self.rows.status[start + i], RowStatus::Working(_))).count();
         let qr = &self.factors.constraints;
-        debug_assert!(!qr.wvalid || qr.wm == working);
-        let current = qr.wvalid && qr.wm == working;
+        debug_assert!(!qr.w_current || qr.w_rows == working);
+        let current = qr.w_current && qr.w_rows == working;
         if current && working > 0 && self.freeze_at_once(h, k) {
             return;
         }
@@ -51,9 +51,9 @@ impl ActiveSetSolver {
     fn freeze_at_once(&mut self, h: &Hierarchy, k: usize) -> bool {
         let start = self.layout.level_start[k];
         let xn = norm(&self.sol.x);
-        let (m, r) = (self.factors.constraints.wm, self.factors.constraints.wr);
+        let (m, r) = (self.factors.constraints.w_rows, self.factors.constraints.w_pivots);
         for c in 0..m {
-            let gr = self.factors.constraints.wid[c];
+            let gr = self.factors.constraints.w_ids[c];
             let RowStatus::Working(side) = self.rows.status[gr] else { unreachable!() };
             self.scratch.frozen[c] = self.freezes(h, k, gr - start, gr, side, xn);
         }
@@ -66,7 +66,7 @@ impl ActiveSetSolver {
         let (qr, s, rows) = (&mut self.factors.constraints, &mut self.scratch, &mut self.rows);
         s.row_list.clear();
         for c in 0..m {
-            let gr = qr.wid[c];
+            let gr = qr.w_ids[c];
             let RowStatus::Working(side) = rows.status[gr] else { unreachable!() };
             rows.frozen_side[gr] = Some(side);
             rows.status[gr] = match (s.frozen[c], c < r) {
@@ -142,9 +142,9 @@ impl ActiveSetSolver {
     /// every warm start because a lower level re-activates the inequality (it sits
     /// exactly at its bound). Cold solves are unchanged. Returns whether the row
     /// entered `C`. Called right after `try_add` failed (`Qᵀa` is in the decomposition's
-    /// work buffer when `rc < n`).
+    /// work buffer when `c_rank < n`).
     fn swap_into_c(&mut self, h: &Hierarchy, k: usize, i: usize) -> bool {
-        if !self.warm.in_use || self.factors.constraints.rc == 0 {
+        if !self.warm.in_use || self.factors.constraints.c_rank == 0 {
             return false;
         }
         let gr = self.layout.level_start[k] + i;
@@ -175,7 +175,7 @@ impl ActiveSetSolver {
         // coefficients of a in the rows of C: μ = R⁻¹ (Q₁ᵀ a)
         let qr = &self.factors.constraints;
         let mu = &mut self.scratch.multipliers;
-        if qr.rc < self.layout.n {
+        if qr.c_rank < self.layout.n {
             qr.coefficients_of_last(mu);
         } else {
             // `try_add` returns before computing `Qᵀa` when C is already full
@@ -183,7 +183,7 @@ impl ActiveSetSolver {
         }
         let mut best: Option<usize> = None;
         let mut best_v = 1e-3 * an;
-        for pos in 0..qr.rc {
+        for pos in 0..qr.c_rank {
             let r = qr.rows[pos];
             if self.newly_hard(r) {
                 let v = self.scratch.multipliers[pos].abs() * self.rows.norm[r];

@@ -14,7 +14,7 @@ impl ActiveSetSolver {
         if !qr.rows.iter().any(|&gr| matches!(self.rows.status[gr], RowStatus::Hard(_))) {
             return false;
         }
-        let gscale = if !stage.is_reg && stage.damping == 0.0 && qr.wvalid && !qr.wplain {
+        let gscale = if !stage.is_reg && stage.damping == 0.0 && qr.w_current && !qr.w_plain_mode {
             self.working_multipliers(h, stage.index)
         } else {
             let s = self.gradient(h, stage.index, stage.damping);
@@ -39,7 +39,7 @@ impl ActiveSetSolver {
         let qr = &self.factors.constraints;
         let mut worst: Option<usize> = None;
         let mut worst_v = -thr;
-        for pos in 0..qr.rc {
+        for pos in 0..qr.c_rank {
             let gr = qr.rows[pos];
             let sgn = match self.rows.status[gr] {
                 RowStatus::Hard(_) if self.cycling.pinned[gr] => continue,
@@ -68,8 +68,8 @@ impl ActiveSetSolver {
         let xn = norm(&self.sol.x);
         let (qr, s, rows) = (&self.factors.constraints, &mut self.scratch, &self.rows);
         let mut scale = 0.0;
-        for c in 0..qr.wm {
-            let gr = qr.wid[c];
+        for c in 0..qr.w_rows {
+            let gr = qr.w_ids[c];
             let i = gr - self.layout.level_start[k];
             let b = match rows.status[gr] {
                 RowStatus::Working(BoundSide::Upper) => l.hi[i],

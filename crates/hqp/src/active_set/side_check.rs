@@ -63,7 +63,7 @@ pub(super) fn release_wrong_side(h: &Hierarchy, layout: &Layout, rows: &mut Rows
             }
             _ => {}
         }
-        if rows.status[gr] == RowStatus::Inactive && qr.wvalid {
+        if rows.status[gr] == RowStatus::Inactive && qr.w_current {
             if let Some(c) = qr.w_col(gr) {
                 qr.w_remove(c);
             }

@@ -18,7 +18,7 @@ impl ActiveSetSolver {
             x.iter_mut().for_each(|v| *v = 0.0);
         }
         self.factors.constraints.reset();
-        self.factors.constraints.wtol = self.opts.tol_rank;
+        self.factors.constraints.tol_rank = self.opts.tol_rank;
         self.rows.status.iter_mut().for_each(|s| *s = RowStatus::Pending);
         if let Some((lo, hi)) = &h.bounds {
             for i in 0..self.layout.n {

@@ -182,10 +182,10 @@ pub(super) struct Factorization {
 }
 
 impl Factorization {
-    /// Row `gr` enters `C` unless it depends on `C` within half the rank tolerance (`wtol`, the
-    /// solve's `Options::tol_rank`); returns whether it entered.
+    /// Row `gr` enters `C` unless it depends on `C` within half the rank tolerance
+    /// (`ConstraintQr::tol_rank`, the solve's `Options::tol_rank`); returns whether it entered.
     pub fn add_row(&mut self, h: &Hierarchy, layout: &Layout, row_norm: f64, gr: usize) -> bool {
-        let tol = 0.5 * self.constraints.wtol;
+        let tol = 0.5 * self.constraints.tol_rank;
         match layout.locate(gr) {
             None => self.constraints.try_add_unit(gr, tol, gr),
             Some((k, i)) => self.constraints.try_add(h.levels[k].row(i), row_norm, tol, gr),
@@ -197,7 +197,7 @@ impl Factorization {
     pub fn add_working_row(&mut self, h: &Hierarchy, layout: &Layout, row_norm: f64, gr: usize, reuse: bool) -> bool {
         if reuse {
             if let Some(c) = self.constraints.w_col(gr) {
-                return self.constraints.try_add_working(c, 0.5 * self.constraints.wtol);
+                return self.constraints.try_add_working(c, 0.5 * self.constraints.tol_rank);
             }
         }
         self.add_row(h, layout, row_norm, gr)
