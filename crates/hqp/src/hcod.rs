@@ -72,19 +72,18 @@ pub(crate) struct ConstraintQr {
     /// `P = Qᵀ A_Wᵀ` (`n × mmax`, column-major): pivots in columns `[0, w_pivots)`, dependent
     /// working rows in `[w_pivots, w_rows)`.
     pub w_proj: Vec<f64>,
+    /// number of working rows / pivots
+    pub w_rows: usize,
+    pub w_pivots: usize,
     /// global row id of each column of `P`
     pub w_ids: Vec<usize>,
-    /// `‖a‖` of each column of `P`
-    pub w_norms: Vec<f64>,
-    /// Number of working rows (columns of `P`).
-    pub w_rows: usize,
-    /// Number of pivots among them (`r_W`, the size of the triangle `R_W`).
-    pub w_pivots: usize,
     /// `P` and `Z_W` describe the current working set (false: rebuild before use)
     pub w_current: bool,
+    /// `‖a‖` of each column of `P`
+    pub w_norms: Vec<f64>,
     /// plain mode: `P` kept current, no triangle (`w_pivots = 0`, no promotion)
     pub w_plain_mode: bool,
-    /// Relative rank tolerance of `C` and of the working rows (`Options::tol_rank`).
+    /// relative rank tolerance of the working rows
     pub tol_rank: f64,
     /// scratch for the rebuild's permutation (`n × mmax`)
     wtmp: Vec<f64>,

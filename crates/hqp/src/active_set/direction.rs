@@ -59,10 +59,10 @@ impl ActiveSetSolver {
         s.coords[..r].copy_from_slice(&s.working_coords[..r]);
         if damping > 0.0 {
             s.coords[r..nz].copy_from_slice(&s.damping_target[r..nz]);
-            self.step.from_z(qr, &s.coords[..nz], n);
+            self.step.set_in_z(qr, &s.coords[..nz], n);
         } else {
             // Z_W lies in the active block of Q: Δx is zero from active_dim on
-            self.step.from_z(qr, &s.coords[..r], qr.active_dim);
+            self.step.set_in_z(qr, &s.coords[..r], qr.active_dim);
         }
     }
 
@@ -120,6 +120,6 @@ impl ActiveSetSolver {
                 s.coords[..nz].iter_mut().for_each(|v| *v = 0.0);
             }
         }
-        self.step.from_z(qr, &s.coords[..nz], n);
+        self.step.set_in_z(qr, &s.coords[..nz], n);
     }
 }

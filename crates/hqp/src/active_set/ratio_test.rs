@@ -50,6 +50,7 @@ fn reach_bound(v: f64, lo: f64, hi: f64, rt: f64, thr: f64) -> Option<(f64, Boun
 
 /// Rates and ratio test of the step `Δx` (norm `dxn`, relative rate threshold `tol_rank`),
 /// then the step `x += α Δx`; returns `α` and the blocking row.
+#[allow(clippy::too_many_arguments)]
 pub(super) fn step(h: &Hierarchy, layout: &Layout, rows: &mut Rows, step: &Step, x: &mut [f64], stage: &Stage, dxn: f64, tol_rank: f64) -> Blocking {
     let mut block = Blocking { alpha: 1.0, row: None };
     if dxn > 0.0 {

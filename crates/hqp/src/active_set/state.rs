@@ -218,7 +218,7 @@ impl Step {
     }
 
     /// `Δx = Z[:, :k] u` (`k = coords.len()`) on the rows `[0, rows)`, the others zero.
-    pub fn from_z(&mut self, qr: &ConstraintQr, coords: &[f64], rows: usize) {
+    pub fn set_in_z(&mut self, qr: &ConstraintQr, coords: &[f64], rows: usize) {
         kernels::gemv_n(qr.z(), qr.n, coords, &mut self.dx[..rows]);
         self.support = rows;
     }
