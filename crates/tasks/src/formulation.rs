@@ -3,7 +3,7 @@
 //!
 //! * [`Formulation::Full`] — `x = (q̈, τ, f)`. Top level (3.34): dynamics (3.23)
 //!   `M q̈ − Sᵀτ − J_fᵀ f = −b`, contact accelerations (3.3) `C q̈ = −d`, force rows (3.4).
-//! * [`Formulation::Reduced`] — Mansard's decoupled `x = (u, ψ)`, (3.41)–(3.45), with `M⁻¹ = B Bᵀ`
+//! * [`Formulation::Reduced`] — Mansard's decoupled `x = (u, ψ)` (§3.3.4, (3.38)–(3.45)), with `M⁻¹ = B Bᵀ`
 //!   from rbd's LTDL (`B` **lower** triangular, so the first form of (3.41) is used):
 //!   ```text
 //!   G = C B,  V = ker G (QR of Gᵀ),  δ_c = −G⁺ d                    q̈ = B (δ_c + V u)   (3.42)
