@@ -2,9 +2,11 @@
 pub mod build;
 pub mod error;
 pub mod metrics;
+pub mod plant;
 pub mod session;
 pub mod spec;
 
 pub use error::ScenarioError;
-pub use session::{CheckResult, History, Plant, Progress, RunSummary, Session, SessionOptions};
+pub use plant::{Command, ExternalPlant, Plant, SensedContact};
+pub use session::{CheckResult, History, Progress, RunSummary, Session, SessionOptions};
 pub use spec::{Scenario, ScenarioSpec, TASK_TYPES};

@@ -4,6 +4,7 @@
 use crate::build;
 use crate::error::ScenarioError;
 use crate::metrics;
+use crate::plant::{Command, ExternalPlant, KinematicPlant, NativePlant, Plant, RapierPlant};
 use crate::spec::{FinalFrameCheck, Scenario, StepSpec, TaskSpec};
 use nalgebra::Vector3;
 use osid_capture as cap;
@@ -13,16 +14,6 @@ use osid_tasks::{Controller, ControllerOptions, DampingAnchor, Formulation, Solv
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::Arc;
-
-/// How the controller's output drives the robot.
-pub enum Plant {
-    /// Torques through the native simulator.
-    Native(Box<Simulator>),
-    /// Torques through the rapier backend (the independent engine).
-    Rapier(Box<RapierSim>),
-    /// Double integration of the controller's q̈ (no physics; contacts hold by construction).
-    Kinematic { q: Vec<f64>, v: Vec<f64> },
-}
 
 /// Options of a run that are not part of the scenario file.
 #[derive(Clone, Debug, Default)]
@@ -193,7 +184,10 @@ pub struct Session {
     pub scenario: Scenario,
     model: Arc<Model>,
     ctrl: Controller,
-    plant: Plant,
+    plant: Box<dyn Plant>,
+    /// A tick whose command the plant took but whose outcome is still to be observed (a plant
+    /// the caller advances: observed once its next state is pushed).
+    pending: bool,
     recorder: Option<cap::Recorder>,
     data: osid_rbd::Data,
     dt: f64,
@@ -258,6 +252,17 @@ struct GazeLine {
 
 impl Session {
     pub fn new(scenario: Scenario, options: SessionOptions) -> Result<Session, ScenarioError> {
+        Session::build(scenario, options, None)
+    }
+
+    /// A session driving `plant` instead of the one the scenario (or `options`) names, e.g. an
+    /// [`ExternalPlant`] or another simulator behind the [`Plant`] trait. The plant must start at
+    /// the scenario's initial state ([`build::initial_q`], zero velocity).
+    pub fn with_plant(scenario: Scenario, options: SessionOptions, plant: Box<dyn Plant>) -> Result<Session, ScenarioError> {
+        Session::build(scenario, options, Some(plant))
+    }
+
+    fn build(scenario: Scenario, options: SessionOptions, plant: Option<Box<dyn Plant>>) -> Result<Session, ScenarioError> {
         let sc = scenario;
         let model = build::load_model(&sc)?;
         let scene = build::load_scene(&sc)?;
@@ -321,23 +326,10 @@ impl Session {
                 build::frame_id(&sc, &model, f)?;
             }
         }
-        let backend = options.backend.clone().unwrap_or_else(|| sc.spec.sim.backend.get_ref().clone());
-        let mode = options.mode.clone().unwrap_or_else(|| sc.spec.sim.mode.get_ref().clone());
         let v0 = vec![0.0; model.nv];
-        let plant = match (mode.as_str(), backend.as_str()) {
-            ("kinematic", _) => Plant::Kinematic { q: q0.clone(), v: v0.clone() },
-            ("torque", "native") => {
-                let mut sim = Simulator::new(model.clone(), &scene, SimOptions { dt, substeps: sc.spec.sim.substeps.max(1), ..Default::default() })?;
-                sim.set_state(&q0, &v0)?;
-                Plant::Native(Box::new(sim))
-            }
-            ("torque", "rapier") => {
-                let mut sim =
-                    RapierSim::new(model.clone(), &scene, RapierOptions { dt, substeps: sc.spec.sim.substeps.max(1), ..Default::default() })?;
-                sim.set_state(&q0, &v0)?;
-                Plant::Rapier(Box::new(sim))
-            }
-            (m, b) => return Err(ScenarioError::Other(format!("unsupported plant: mode `{m}`, backend `{b}`"))),
+        let plant = match plant {
+            Some(p) => p,
+            None => make_plant(&sc, &options, &model, &scene, &q0)?,
         };
         let body_frames: Vec<usize> =
             model.frames.iter().enumerate().filter(|(_, f)| f.kind == FrameKind::Body).map(|(k, _)| k).collect();
@@ -411,6 +403,7 @@ impl Session {
             model: amodel,
             ctrl,
             plant,
+            pending: false,
             recorder,
             data,
             dt,
@@ -474,8 +467,16 @@ impl Session {
     pub fn controller_mut(&mut self) -> &mut Controller {
         &mut self.ctrl
     }
-    pub fn plant(&self) -> &Plant {
-        &self.plant
+    pub fn plant(&self) -> &dyn Plant {
+        self.plant.as_ref()
+    }
+    /// The plant as its concrete type, e.g. `plant_mut::<ExternalPlant>()` to push its state.
+    pub fn plant_mut<P: Plant>(&mut self) -> Option<&mut P> {
+        self.plant.as_any_mut().downcast_mut::<P>()
+    }
+    /// The external plant, if the session drives one.
+    pub fn external(&mut self) -> Option<&mut ExternalPlant> {
+        self.plant_mut::<ExternalPlant>()
     }
     pub fn time(&self) -> f64 {
         self.t
@@ -517,7 +518,13 @@ impl Session {
     }
 
     /// One control tick. Returns `Ok(false)` once the run has ended.
+    ///
+    /// With a plant the caller advances ([`Plant::advances`] false, e.g. an [`ExternalPlant`]),
+    /// push the measured state first; the command is then in the plant, and the tick is
+    /// observed (checks, log) on the next call (or at [`Session::finish`]), once its outcome has
+    /// been pushed.
     pub fn step(&mut self) -> Result<bool, ScenarioError> {
+        self.observe_pending()?;
         if self.tick >= self.ticks() {
             self.ended = true;
         }
@@ -542,65 +549,48 @@ impl Session {
         self.tau.copy_from_slice(out.tau.as_slice());
         let total_us = out.timings.total_us;
         self.timings.push(total_us);
-        // Apply.
-        let res = match &mut self.plant {
-            Plant::Native(sim) => sim.step(&self.tau).map(|_| ()),
-            Plant::Rapier(sim) => sim.step(&self.tau),
-            Plant::Kinematic { q, v } => {
-                // Semi-implicit: v⁺ = v + h q̈, q⁺ = q ⊕ h v⁺.
-                for (vi, a) in v.iter_mut().zip(out.qdd.iter()) {
-                    *vi += self.dt * a;
-                }
-                let hv: Vec<f64> = v.iter().map(|x| x * self.dt).collect();
-                let q0 = q.clone();
-                osid_rbd::integrate(&self.model, &q0, &hv, q).map_err(osid_sim::SimError::from)
-            }
-        };
+        let res = self.plant.step(Command { tau: &self.tau, qdd: out.qdd.as_slice() });
         if let Err(e) = res {
             let msg = format!("simulation failed at t = {t:.3} s (tick {}): {e}", self.tick);
             self.fail(msg.clone())?;
             return Err(ScenarioError::Other(msg));
         }
-        self.observe()?;
-        self.tick += 1;
-        self.t = self.tick as f64 * self.dt;
+        if self.plant.advances() {
+            self.end_tick()?;
+        } else {
+            self.pending = true;
+        }
         Ok(!self.ended)
     }
 
-    fn read_state(&mut self) {
-        match &self.plant {
-            Plant::Native(sim) => {
-                self.q.copy_from_slice(sim.q());
-                self.v.copy_from_slice(sim.v());
-            }
-            Plant::Rapier(sim) => {
-                self.q.copy_from_slice(sim.q());
-                self.v.copy_from_slice(sim.v());
-            }
-            Plant::Kinematic { q, v } => {
-                self.q.copy_from_slice(q);
-                self.v.copy_from_slice(v);
-            }
+    /// Observes the tick whose outcome is now known and moves the clock on.
+    fn end_tick(&mut self) -> Result<(), ScenarioError> {
+        self.observe()?;
+        self.tick += 1;
+        self.t = self.tick as f64 * self.dt;
+        Ok(())
+    }
+
+    fn observe_pending(&mut self) -> Result<(), ScenarioError> {
+        if std::mem::take(&mut self.pending) {
+            self.end_tick()?;
         }
+        Ok(())
+    }
+
+    fn read_state(&mut self) {
+        self.q.copy_from_slice(self.plant.q());
+        self.v.copy_from_slice(self.plant.v());
         self.refresh_touching();
     }
 
-    /// Contacts by robot joint: the simulator's, or in kinematic mode the controller's own
-    /// (which hold exactly by construction).
+    /// Contacts by robot joint: the plant's, or for a plant that senses none (kinematic) the
+    /// controller's own (which hold exactly by construction).
     fn refresh_touching(&mut self) {
         self.touching.clear();
-        match &self.plant {
-            Plant::Native(sim) => {
-                for c in sim.contacts() {
-                    self.touching.push((c.joint, c.force.z));
-                }
-            }
-            Plant::Rapier(sim) => {
-                for c in sim.contacts() {
-                    self.touching.push((c.joint, c.force.z));
-                }
-            }
-            Plant::Kinematic { .. } => {
+        match self.plant.contacts() {
+            Some(cs) => self.touching.extend(cs.iter().map(|c| (c.joint, c.force.z))),
+            None => {
                 for c in &self.ctrl.output().contacts {
                     if let Some(spec) = self.scenario.spec.contacts.iter().find(|s| s.name.get_ref() == &c.name)
                         && let Ok(f) = self.model.frame_id(spec.frame.get_ref())
@@ -1019,19 +1009,8 @@ impl Session {
         if let Some(rec) = &mut self.recorder {
             let mut fr = rec.frame();
             fill_frame(&mut fr, &model, cdata, out, &self.q, &self.v, &self.tau, &self.actuated, &self.body_frames, self.t, self.mass);
-            // Simulator contacts.
-            match &self.plant {
-                Plant::Native(sim) => {
-                    for c in sim.contacts() {
-                        fr.push_sim_contact(&model.names[c.joint], c.point.into(), c.normal.into(), c.force.into());
-                    }
-                }
-                Plant::Rapier(sim) => {
-                    for c in sim.contacts() {
-                        fr.push_sim_contact(&model.names[c.joint], c.point.into(), c.normal.into(), c.force.into());
-                    }
-                }
-                Plant::Kinematic { .. } => {}
+            for c in self.plant.contacts().unwrap_or(&[]) {
+                fr.push_sim_contact(&model.names[c.joint], c.point.into(), c.normal.into(), c.force.into());
             }
             fr.zmp = metrics::zmp(&fr.sim_contacts).or_else(|| metrics::zmp_from_controller(&out.contacts));
             if !rec.submit(fr)? {
@@ -1068,18 +1047,8 @@ impl Session {
                 None => acc.push((j, f)),
             }
         };
-        match &self.plant {
-            Plant::Native(sim) => {
-                for c in sim.contacts() {
-                    add(c.joint, c.force, &self.declared_joints, &mut self.body_force);
-                }
-            }
-            Plant::Rapier(sim) => {
-                for c in sim.contacts() {
-                    add(c.joint, c.force, &self.declared_joints, &mut self.body_force);
-                }
-            }
-            Plant::Kinematic { .. } => {}
+        for c in self.plant.contacts().unwrap_or(&[]) {
+            add(c.joint, c.force, &self.declared_joints, &mut self.body_force);
         }
         for (j, f) in &self.body_force {
             let n = f.norm();
@@ -1093,6 +1062,7 @@ impl Session {
 
     /// Ends the run: final checks, closes the log.
     pub fn finish(mut self) -> Result<RunSummary, ScenarioError> {
+        self.observe_pending()?;
         let out = self.ctrl.output().clone();
         for r in &out.tasks {
             if !r.error.is_empty() {
@@ -1457,4 +1427,28 @@ fn infeasible_tasks(out: &osid_tasks::ControlOutput) -> Vec<(String, i32, f64)> 
         }
         _ => vec![],
     }
+}
+
+/// The plant the scenario's `[sim]` (or the options' overrides) names, at the initial state.
+fn make_plant(sc: &Scenario, options: &SessionOptions, model: &Model, scene: &Scene, q0: &[f64]) -> Result<Box<dyn Plant>, ScenarioError> {
+    let dt = *sc.spec.dt.get_ref();
+    let substeps = sc.spec.sim.substeps.max(1);
+    let backend = options.backend.clone().unwrap_or_else(|| sc.spec.sim.backend.get_ref().clone());
+    let mode = options.mode.clone().unwrap_or_else(|| sc.spec.sim.mode.get_ref().clone());
+    let v0 = vec![0.0; model.nv];
+    Ok(match (mode.as_str(), backend.as_str()) {
+        (_, "external") => Box::new(ExternalPlant::new(q0, &v0, model.n_actuated())),
+        ("kinematic", _) => Box::new(KinematicPlant::new(Arc::new(model.clone()), dt, q0, &v0)),
+        ("torque", "native") => {
+            let mut sim = Simulator::new(model.clone(), scene, SimOptions { dt, substeps, ..Default::default() })?;
+            sim.set_state(q0, &v0)?;
+            Box::new(NativePlant::new(sim))
+        }
+        ("torque", "rapier") => {
+            let mut sim = RapierSim::new(model.clone(), scene, RapierOptions { dt, substeps, ..Default::default() })?;
+            sim.set_state(q0, &v0)?;
+            Box::new(RapierPlant::new(sim))
+        }
+        (m, b) => return Err(ScenarioError::Other(format!("unsupported plant: mode `{m}`, backend `{b}`"))),
+    })
 }

@@ -1,0 +1,93 @@
+//! A plant outside the session (a real robot, another simulator): each tick the caller pushes
+//! the measured state (and, if it senses them, the contacts), calls `Session::step`, and applies
+//! the command the session recorded here ([`ExternalPlant::tau`], [`ExternalPlant::qdd`]).
+use super::{Command, Plant, PlantError, SensedContact};
+use crate::error::ScenarioError;
+use std::any::Any;
+
+pub struct ExternalPlant {
+    t: f64,
+    q: Vec<f64>,
+    v: Vec<f64>,
+    contacts: Vec<SensedContact>,
+    /// Whether the caller has pushed contacts (else the session takes the controller's).
+    senses_contacts: bool,
+    tau: Vec<f64>,
+    qdd: Vec<f64>,
+}
+
+impl ExternalPlant {
+    /// A plant at `(q, v)` at time 0, commanding `n_actuated` torques.
+    pub fn new(q: &[f64], v: &[f64], n_actuated: usize) -> ExternalPlant {
+        ExternalPlant {
+            t: 0.0,
+            q: q.to_vec(),
+            v: v.to_vec(),
+            contacts: Vec::with_capacity(64),
+            senses_contacts: false,
+            tau: vec![0.0; n_actuated],
+            qdd: vec![0.0; v.len()],
+        }
+    }
+
+    /// The measured state at time `t`; `q` and `v` must have the model's sizes.
+    pub fn push_state(&mut self, t: f64, q: &[f64], v: &[f64]) -> Result<(), ScenarioError> {
+        if q.len() != self.q.len() || v.len() != self.v.len() {
+            return Err(ScenarioError::Other(format!(
+                "external plant: state of size (nq {}, nv {}), expected ({}, {})",
+                q.len(),
+                v.len(),
+                self.q.len(),
+                self.v.len()
+            )));
+        }
+        self.t = t;
+        self.q.copy_from_slice(q);
+        self.v.copy_from_slice(v);
+        Ok(())
+    }
+
+    /// The contacts sensed with the pushed state (replaces the previous ones).
+    pub fn push_contacts(&mut self, contacts: impl IntoIterator<Item = SensedContact>) {
+        self.contacts.clear();
+        self.contacts.extend(contacts);
+        self.senses_contacts = true;
+    }
+
+    /// The last tick's command: torques on the actuated joints, accelerations q̈.
+    pub fn tau(&self) -> &[f64] {
+        &self.tau
+    }
+    pub fn qdd(&self) -> &[f64] {
+        &self.qdd
+    }
+}
+
+impl Plant for ExternalPlant {
+    fn time(&self) -> f64 {
+        self.t
+    }
+    fn q(&self) -> &[f64] {
+        &self.q
+    }
+    fn v(&self) -> &[f64] {
+        &self.v
+    }
+    fn contacts(&self) -> Option<&[SensedContact]> {
+        self.senses_contacts.then_some(&self.contacts[..])
+    }
+    fn step(&mut self, command: Command<'_>) -> Result<(), PlantError> {
+        self.tau.copy_from_slice(command.tau);
+        self.qdd.copy_from_slice(command.qdd);
+        Ok(())
+    }
+    fn advances(&self) -> bool {
+        false
+    }
+    fn as_any(&self) -> &dyn Any {
+        self
+    }
+    fn as_any_mut(&mut self) -> &mut dyn Any {
+        self
+    }
+}

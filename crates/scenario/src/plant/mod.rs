@@ -1,0 +1,65 @@
+//! The plant a session drives: what it senses each tick (time, state `(q, v)`, contacts) and
+//! how it takes the controller's command (torques τ, or accelerations q̈ to integrate).
+//!
+//! Four plants: the native simulator ([`NativePlant`]), rapier ([`RapierPlant`]), the
+//! kinematic double integrator ([`KinematicPlant`]), and an [`ExternalPlant`] whose state the
+//! caller pushes each tick (a real robot, another simulator) and which only records the command
+//! for the caller to apply.
+mod external;
+mod kinematic;
+mod native;
+mod rapier;
+mod simulator;
+
+pub use external::ExternalPlant;
+pub use kinematic::KinematicPlant;
+pub use native::NativePlant;
+pub use rapier::RapierPlant;
+pub use simulator::{Engine, SimPlant};
+
+use nalgebra::Vector3;
+use std::any::Any;
+
+/// One contact the plant senses: the robot body (joint) it acts on, the world point and normal
+/// (environment → robot), and the force on the robot (world, N).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SensedContact {
+    pub joint: usize,
+    pub point: Vector3<f64>,
+    pub normal: Vector3<f64>,
+    pub force: Vector3<f64>,
+}
+
+/// The command of one tick: the controller's torques on the actuated joints and its
+/// accelerations q̈ (all `nv` velocity coordinates). A torque plant applies `tau`, a kinematic
+/// one integrates `qdd`.
+#[derive(Clone, Copy, Debug)]
+pub struct Command<'a> {
+    pub tau: &'a [f64],
+    pub qdd: &'a [f64],
+}
+
+/// Why a plant could not take a step.
+pub type PlantError = Box<dyn std::error::Error + Send + Sync>;
+
+/// What a session needs from the system it controls.
+pub trait Plant: Any {
+    /// The plant's own clock (s).
+    fn time(&self) -> f64;
+    /// Configuration `q` (`nq`) and velocity `v` (`nv`) of the current state.
+    fn q(&self) -> &[f64];
+    fn v(&self) -> &[f64];
+    /// The contacts sensed on the last step, or `None` for a plant that senses none (the
+    /// kinematic integrator: its contacts are the controller's, which hold by construction).
+    fn contacts(&self) -> Option<&[SensedContact]>;
+    /// Takes the tick's command.
+    fn step(&mut self, command: Command<'_>) -> Result<(), PlantError>;
+    /// `true` when [`Plant::step`] advances the state at once (the simulators); `false` when it
+    /// only records the command and the caller pushes the outcome before the next tick (the
+    /// session then observes a tick once its outcome has been pushed).
+    fn advances(&self) -> bool {
+        true
+    }
+    fn as_any(&self) -> &dyn Any;
+    fn as_any_mut(&mut self) -> &mut dyn Any;
+}
