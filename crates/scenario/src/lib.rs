@@ -1,5 +1,6 @@
 #![doc = include_str!("../README.md")]
 pub mod build;
+pub mod checks;
 pub mod error;
 pub mod metrics;
 pub mod plant;

@@ -17,8 +17,13 @@ pub use native::NativePlant;
 pub use rapier::RapierPlant;
 pub use simulator::{Engine, SimPlant};
 
+use crate::error::ScenarioError;
+use crate::spec::Scenario;
 use nalgebra::Vector3;
+use osid_rbd::Model;
+use osid_sim::{RapierOptions, RapierSim, Scene, SimOptions, Simulator};
 use std::any::Any;
+use std::sync::Arc;
 
 /// One contact the plant senses: the robot body (joint) it acts on, the world point and normal
 /// (environment → robot), and the force on the robot (world, N).
@@ -62,4 +67,28 @@ pub trait Plant: Any {
     }
     fn as_any(&self) -> &dyn Any;
     fn as_any_mut(&mut self) -> &mut dyn Any;
+}
+
+/// The plant the scenario's `[sim]` names (or the overrides `backend`, `mode`), at `(q0, 0)`.
+pub fn make(sc: &Scenario, backend: Option<&str>, mode: Option<&str>, model: &Model, scene: &Scene, q0: &[f64]) -> Result<Box<dyn Plant>, ScenarioError> {
+    let dt = *sc.spec.dt.get_ref();
+    let substeps = sc.spec.sim.substeps.max(1);
+    let backend = backend.unwrap_or(sc.spec.sim.backend.get_ref());
+    let mode = mode.unwrap_or(sc.spec.sim.mode.get_ref());
+    let v0 = vec![0.0; model.nv];
+    Ok(match (mode, backend) {
+        (_, "external") => Box::new(ExternalPlant::new(q0, &v0, model.n_actuated())),
+        ("kinematic", _) => Box::new(KinematicPlant::new(Arc::new(model.clone()), dt, q0, &v0)),
+        ("torque", "native") => {
+            let mut sim = Simulator::new(model.clone(), scene, SimOptions { dt, substeps, ..Default::default() })?;
+            sim.set_state(q0, &v0)?;
+            Box::new(NativePlant::new(sim))
+        }
+        ("torque", "rapier") => {
+            let mut sim = RapierSim::new(model.clone(), scene, RapierOptions { dt, substeps, ..Default::default() })?;
+            sim.set_state(q0, &v0)?;
+            Box::new(RapierPlant::new(sim))
+        }
+        (m, b) => return Err(ScenarioError::Other(format!("unsupported plant: mode `{m}`, backend `{b}`"))),
+    })
 }

@@ -1,0 +1,97 @@
+//! The scenario's `[checks]`, each a [`Monitor`]: built from its spec entry, it observes every
+//! tick through a read-only [`TickView`] and, at the end, writes its measure into the
+//! [`RunSummary`] and appends its [`CheckResult`]s. Some monitors always run (their measure is
+//! part of every report: base height, joint limits, contact forces) and check only when their
+//! limit is set.
+mod always_in_contact;
+mod base_height;
+mod com_in_support;
+mod final_frame;
+mod final_task_error;
+mod force_jump;
+mod joint_limits;
+mod load_sharing;
+mod normal_force;
+mod slip;
+mod timeline;
+mod unplanned_force;
+
+use crate::error::ScenarioError;
+use crate::plant::SensedContact;
+use crate::session::RunSummary;
+use crate::spec::Scenario;
+use osid_rbd::{Data, Model};
+use osid_tasks::ControlOutput;
+
+/// Vertical contact force by robot joint (body): the plant's sensed contacts, or the
+/// controller's for a plant that senses none.
+#[derive(Clone, Debug, Default)]
+pub struct Touching(pub Vec<(usize, f64)>);
+
+impl Touching {
+    /// Total vertical force on the body of `frame` (N).
+    pub fn frame_fz(&self, model: &Model, frame: usize) -> f64 {
+        let j = model.frames[frame].parent_joint;
+        self.0.iter().filter(|(jj, _)| *jj == j).map(|(_, f)| f).sum()
+    }
+}
+
+/// What a monitor sees of one tick, after the plant took its command.
+pub struct TickView<'a> {
+    pub tick: usize,
+    pub t: f64,
+    pub model: &'a Model,
+    /// The state the controller saw, and its output.
+    pub q: &'a [f64],
+    pub v: &'a [f64],
+    pub out: &'a ControlOutput,
+    /// The controller's workspace (kinematics at `q`).
+    pub data: &'a Data,
+    pub touching: &'a Touching,
+    /// The plant's contacts (empty for a plant that senses none).
+    pub sensed: &'a [SensedContact],
+}
+
+/// What a monitor sees at the end of the run.
+pub struct RunEnd<'a> {
+    pub model: &'a Model,
+    pub q: &'a [f64],
+    /// The last solve's output.
+    pub out: &'a ControlOutput,
+    pub touching: &'a Touching,
+}
+
+/// One end-of-run check of a scenario.
+pub trait Monitor {
+    fn observe(&mut self, _tick: &TickView<'_>) {}
+    /// Writes the monitor's measure into `summary` and appends its check results.
+    fn report(&mut self, end: &RunEnd<'_>, summary: &mut RunSummary) -> Result<(), ScenarioError>;
+}
+
+/// The monitors of `sc`'s `[checks]` (and the measures every run reports), in report order.
+/// `data` is a workspace for the initial kinematics at `q0`.
+pub fn monitors(sc: &Scenario, model: &Model, data: &mut Data, q0: &[f64], dt: f64) -> Result<Vec<Box<dyn Monitor>>, ScenarioError> {
+    let c = &sc.spec.checks;
+    let slip = slip::Slip::new(c, model, data, q0)?;
+    let always = always_in_contact::AlwaysInContact::new(c, model)?;
+    let final_frame = final_frame::FinalFrame::new(sc, model)?;
+    let sharing = load_sharing::LoadSharing::new(sc, model, dt)?;
+    let unplanned = unplanned_force::UnplannedForce::new(sc, model)?;
+    let mut m: Vec<Box<dyn Monitor>> = vec![
+        Box::new(final_task_error::FinalTaskError::new(c)),
+        Box::new(base_height::BaseHeight::new(c)),
+    ];
+    m.extend(always.map(|x| Box::new(x) as Box<dyn Monitor>));
+    m.extend(slip.map(|x| Box::new(x) as Box<dyn Monitor>));
+    if c.timeline_completed {
+        m.push(Box::new(timeline::TimelineCompleted));
+    }
+    m.push(Box::new(joint_limits::JointLimits::new(c, model)));
+    m.extend(final_frame.map(|x| Box::new(x) as Box<dyn Monitor>));
+    m.extend(sharing.map(|x| Box::new(x) as Box<dyn Monitor>));
+    m.push(Box::new(unplanned));
+    m.push(Box::new(force_jump::ForceJump::new(c)));
+    m.extend(com_in_support::ComInSupport::new(c).map(|x| Box::new(x) as Box<dyn Monitor>));
+    m.push(Box::new(normal_force::NormalForce::default()));
+    Ok(m)
+}
