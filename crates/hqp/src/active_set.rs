@@ -170,8 +170,10 @@ pub struct Options {
     pub damping_anchor: DampingAnchor,
 }
 
-/// The point `x₀` of a damped level's term `d²‖x − x₀‖²` (`Hierarchy::set_damping`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// The point `x₀` of a damped level's term `d²‖x − x₀‖²` (`Hierarchy::set_damping`); serde,
+/// [`std::str::FromStr`] and [`std::fmt::Display`]: `start`, `reference`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum DampingAnchor {
     /// `x₀` = the iterate when the level's stage starts (SOTH's per-stage damping): the level
     /// moves as little as it can from where the levels above left `x`. That point depends on
@@ -185,6 +187,26 @@ pub enum DampingAnchor {
     /// convex problem with one solution, the same warm or cold (Tikhonov regularization of
     /// the level towards the final stage's target).
     Reference,
+}
+
+impl std::fmt::Display for DampingAnchor {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            DampingAnchor::Start => "start",
+            DampingAnchor::Reference => "reference",
+        })
+    }
+}
+
+impl std::str::FromStr for DampingAnchor {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "start" => Ok(DampingAnchor::Start),
+            "reference" => Ok(DampingAnchor::Reference),
+            _ => Err(format!("`{s}` is not one of `start`, `reference`")),
+        }
+    }
 }
 
 impl Default for Options {

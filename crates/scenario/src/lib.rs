@@ -1,12 +1,14 @@
 #![doc = include_str!("../README.md")]
 pub mod build;
 pub mod checks;
+pub mod choice;
 pub mod error;
 pub mod metrics;
 pub mod plant;
 pub mod session;
 pub mod spec;
 
+pub use choice::{Backend, Mode};
 pub use error::ScenarioError;
 pub use plant::{Command, ExternalPlant, Plant, SensedContact};
 pub use session::{CheckResult, History, Progress, RunSummary, Session, SessionOptions};

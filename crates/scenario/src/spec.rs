@@ -46,6 +46,7 @@
 //! end), `com_in_support` (the CoM over the support polygon on every tick) and
 //! `max_unplanned_force` (no collision of a body that is not a declared contact's). Their names
 //! and values are checked with line numbers like every other field.
+use crate::choice::{self, Backend, DampingAnchor, Formulation, Mode};
 use crate::error::{ScenarioError, SourceFile};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -140,8 +141,8 @@ impl Default for InitialSpec {
 #[serde(deny_unknown_fields)]
 pub struct ControllerSpec {
     /// `reduced` (default), `full` or `reduced_explicit_force`.
-    #[serde(default = "default_formulation")]
-    pub formulation: Spanned<String>,
+    #[serde(default = "default_formulation", deserialize_with = "choice::spanned")]
+    pub formulation: Spanned<Formulation>,
     /// Damped least squares per priority, `{ "3" = 0.01 }` (see
     /// `osid_tasks::Controller::set_level_damping`): keys are task priorities, values d ≥ 0.
     #[serde(default = "no_damping")]
@@ -149,8 +150,8 @@ pub struct ControllerSpec {
     /// What a damped level is pulled towards (`osid_hqp::DampingAnchor`): `start` (default:
     /// where the levels above left the solution) or `reference` (the final regularization's
     /// target; the damped level's solution is then unique, the same warm or cold).
-    #[serde(default)]
-    pub damping_anchor: Option<Spanned<String>>,
+    #[serde(default, deserialize_with = "choice::spanned_opt")]
+    pub damping_anchor: Option<Spanned<DampingAnchor>>,
     /// Warm-start each solve from the last tick's `(q̈, τ, f)` mapped into this tick's variables
     /// (`osid_tasks::ControllerOptions::map_warm_start`; absent = true) or, `false`, from the
     /// last tick's raw decision vector.
@@ -174,20 +175,20 @@ fn no_damping() -> Spanned<BTreeMap<String, f64>> {
     Spanned::new(0..0, BTreeMap::new())
 }
 
-fn default_formulation() -> Spanned<String> {
-    Spanned::new(0..0, "reduced".into())
+fn default_formulation() -> Spanned<Formulation> {
+    Spanned::new(0..0, Formulation::Reduced)
 }
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SimSpec {
-    /// `native` (default) or `rapier`.
-    #[serde(default = "default_backend")]
-    pub backend: Spanned<String>,
+    /// `native` (default), `rapier` or `external` (a plant the caller pushes the state of).
+    #[serde(default = "default_backend", deserialize_with = "choice::spanned")]
+    pub backend: Spanned<Backend>,
     /// `torque` (default: torques through the simulator) or `kinematic` (double integration of
     /// the controller's q̈, no physics, the way HRP-2 was driven).
-    #[serde(default = "default_mode")]
-    pub mode: Spanned<String>,
+    #[serde(default = "default_mode", deserialize_with = "choice::spanned")]
+    pub mode: Spanned<Mode>,
     /// Simulator steps per control period (both backends; default 1).
     #[serde(default = "one")]
     pub substeps: usize,
@@ -199,11 +200,11 @@ impl Default for SimSpec {
     }
 }
 
-fn default_backend() -> Spanned<String> {
-    Spanned::new(0..0, "native".into())
+fn default_backend() -> Spanned<Backend> {
+    Spanned::new(0..0, Backend::Native)
 }
-fn default_mode() -> Spanned<String> {
-    Spanned::new(0..0, "torque".into())
+fn default_mode() -> Spanned<Mode> {
+    Spanned::new(0..0, Mode::Torque)
 }
 fn one() -> usize {
     1
@@ -491,21 +492,6 @@ impl Scenario {
         let dt = *s.dt.get_ref();
         if !(dt.is_finite() && dt > 0.0 && dt <= 0.05) {
             return Err(self.err_at(&s.dt, format!("dt must be in (0, 0.05] s, got {dt}")));
-        }
-        let f = s.controller.formulation.get_ref().as_str();
-        if !["reduced", "full", "reduced_explicit_force"].contains(&f) {
-            return Err(self.err_at(
-                &s.controller.formulation,
-                format!("unknown formulation `{f}` (expected reduced, full or reduced_explicit_force)"),
-            ));
-        }
-        let b = s.sim.backend.get_ref().as_str();
-        if !["native", "rapier"].contains(&b) {
-            return Err(self.err_at(&s.sim.backend, format!("unknown backend `{b}` (expected native or rapier)")));
-        }
-        let m = s.sim.mode.get_ref().as_str();
-        if !["torque", "kinematic"].contains(&m) {
-            return Err(self.err_at(&s.sim.mode, format!("unknown mode `{m}` (expected torque or kinematic)")));
         }
         let mut contact_names: Vec<&str> = vec![];
         for c in &s.contacts {

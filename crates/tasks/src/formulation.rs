@@ -41,13 +41,25 @@ use crate::simd::{axpy, axpy_lanes, dot, dot_lanes, multiversion};
 use nalgebra::{DMatrix, DVector};
 use osid_rbd::ltdl::LtdlPacked;
 
-/// Which decision vector the controller solves for.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+/// Which decision vector the controller solves for (serde and [`std::fmt::Display`]: `full`,
+/// `reduced`, `reduced_explicit_force`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Formulation {
     Full,
     #[default]
     Reduced,
     ReducedExplicitForce,
+}
+
+impl std::fmt::Display for Formulation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Formulation::Full => "full",
+            Formulation::Reduced => "reduced",
+            Formulation::ReducedExplicitForce => "reduced_explicit_force",
+        })
+    }
 }
 
 impl std::str::FromStr for Formulation {

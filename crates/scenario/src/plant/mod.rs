@@ -17,6 +17,8 @@ pub use native::NativePlant;
 pub use rapier::RapierPlant;
 pub use simulator::{Engine, SimPlant};
 
+use crate::SessionOptions;
+use crate::choice::{self, Backend, Mode};
 use crate::error::ScenarioError;
 use crate::spec::Scenario;
 use nalgebra::Vector3;
@@ -69,26 +71,25 @@ pub trait Plant: Any {
     fn as_any_mut(&mut self) -> &mut dyn Any;
 }
 
-/// The plant the scenario's `[sim]` names (or the overrides `backend`, `mode`), at `(q0, 0)`.
-pub fn make(sc: &Scenario, backend: Option<&str>, mode: Option<&str>, model: &Model, scene: &Scene, q0: &[f64]) -> Result<Box<dyn Plant>, ScenarioError> {
+/// The plant the scenario's `[sim]` names (or the options' overrides), at `(q0, 0)`.
+pub fn make(sc: &Scenario, options: &SessionOptions, model: &Model, scene: &Scene, q0: &[f64]) -> Result<Box<dyn Plant>, ScenarioError> {
     let dt = *sc.spec.dt.get_ref();
     let substeps = sc.spec.sim.substeps.max(1);
-    let backend = backend.unwrap_or(sc.spec.sim.backend.get_ref());
-    let mode = mode.unwrap_or(sc.spec.sim.mode.get_ref());
+    let backend = choice::overridden(options.backend.as_deref(), &sc.spec.sim.backend)?;
+    let mode = choice::overridden(options.mode.as_deref(), &sc.spec.sim.mode)?;
     let v0 = vec![0.0; model.nv];
     Ok(match (mode, backend) {
-        (_, "external") => Box::new(ExternalPlant::new(q0, &v0, model.n_actuated())),
-        ("kinematic", _) => Box::new(KinematicPlant::new(Arc::new(model.clone()), dt, q0, &v0)),
-        ("torque", "native") => {
+        (_, Backend::External) => Box::new(ExternalPlant::new(q0, &v0, model.n_actuated())),
+        (Mode::Kinematic, _) => Box::new(KinematicPlant::new(Arc::new(model.clone()), dt, q0, &v0)),
+        (Mode::Torque, Backend::Native) => {
             let mut sim = Simulator::new(model.clone(), scene, SimOptions { dt, substeps, ..Default::default() })?;
             sim.set_state(q0, &v0)?;
             Box::new(NativePlant::new(sim))
         }
-        ("torque", "rapier") => {
+        (Mode::Torque, Backend::Rapier) => {
             let mut sim = RapierSim::new(model.clone(), scene, RapierOptions { dt, substeps, ..Default::default() })?;
             sim.set_state(q0, &v0)?;
             Box::new(RapierPlant::new(sim))
         }
-        (m, b) => return Err(ScenarioError::Other(format!("unsupported plant: mode `{m}`, backend `{b}`"))),
     })
 }

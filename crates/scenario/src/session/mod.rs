@@ -10,13 +10,14 @@ pub use log::layout;
 pub use summary::{CheckResult, History, Progress, RunSummary};
 
 use crate::build;
+use crate::choice;
 use crate::checks::{self, Monitor, RunEnd, TickView, Touching};
 use crate::error::ScenarioError;
 use crate::plant::{Command, ExternalPlant, Plant};
 use crate::spec::{Scenario, TaskSpec};
 use osid_capture as cap;
 use osid_rbd::{FrameKind, Model};
-use osid_tasks::{Controller, ControllerOptions, DampingAnchor, Formulation, SolveStatus};
+use osid_tasks::{Controller, ControllerOptions, SolveStatus};
 use std::path::PathBuf;
 use std::sync::Arc;
 use timeline::GazeLine;
@@ -28,12 +29,13 @@ pub struct SessionOptions {
     pub out: Option<PathBuf>,
     /// Overwrite an existing output file.
     pub force: bool,
-    /// Override the scenario's backend (`native`, `rapier`) or mode (`torque`, `kinematic`).
+    /// Override the scenario's backend (`native`, `rapier`, `external`) or mode (`torque`,
+    /// `kinematic`); parsed by [`crate::choice`], an unknown name is an error.
     pub backend: Option<String>,
     pub mode: Option<String>,
     /// Override the duration (s), e.g. for CI-sized runs.
     pub duration: Option<f64>,
-    /// Override the formulation.
+    /// Override the formulation (`reduced`, `full`, `reduced_explicit_force`).
     pub formulation: Option<String>,
     /// Keep per-tick arrays in memory ([`Session::history`]).
     pub keep_history: bool,
@@ -104,7 +106,7 @@ impl Session {
         check_timeline_frames(&sc, &model, &mut data, &q0)?;
         let plant = match plant {
             Some(p) => p,
-            None => crate::plant::make(&sc, options.backend.as_deref(), options.mode.as_deref(), &model, &scene, &q0)?,
+            None => crate::plant::make(&sc, &options, &model, &scene, &q0)?,
         };
         let body_frames: Vec<usize> =
             model.frames.iter().enumerate().filter(|(_, f)| f.kind == FrameKind::Body).map(|(k, _)| k).collect();
@@ -485,13 +487,7 @@ fn push(sc: &Scenario, model: &Model, data: &mut osid_rbd::Data, ctrl: &mut Cont
 /// and tasks (built at `q0`).
 fn controller(sc: &Scenario, options: &SessionOptions, model: &Arc<Model>, data: &mut osid_rbd::Data, q0: &[f64]) -> Result<Controller, ScenarioError> {
     let dt = *sc.spec.dt.get_ref();
-    let formulation = options.formulation.clone().unwrap_or_else(|| sc.spec.controller.formulation.get_ref().clone());
-    let formulation = match formulation.as_str() {
-        "full" => Formulation::Full,
-        "reduced_explicit_force" => Formulation::ReducedExplicitForce,
-        "reduced" => Formulation::Reduced,
-        f => return Err(ScenarioError::Other(format!("unknown formulation `{f}`"))),
-    };
+    let formulation = choice::overridden(options.formulation.as_deref(), &sc.spec.controller.formulation)?;
     let mut copts = ControllerOptions { formulation, dt, ..Default::default() };
     for (spec, what, dst) in [(&sc.spec.controller.hqp_tol_feas, "hqp_tol_feas", &mut copts.hqp.tol_feas), (&sc.spec.controller.hqp_tol_mult, "hqp_tol_mult", &mut copts.hqp.tol_mult)] {
         if let Some(v) = spec {
@@ -503,11 +499,7 @@ fn controller(sc: &Scenario, options: &SessionOptions, model: &Arc<Model>, data:
         }
     }
     if let Some(v) = &sc.spec.controller.damping_anchor {
-        copts.hqp.damping_anchor = match v.get_ref().as_str() {
-            "start" => DampingAnchor::Start,
-            "reference" => DampingAnchor::Reference,
-            a => return Err(sc.err_at(v, format!("damping_anchor: `{a}` is not one of `start`, `reference`"))),
-        };
+        copts.hqp.damping_anchor = *v.get_ref();
     }
     if let Some(b) = sc.spec.controller.map_warm_start {
         copts.map_warm_start = b;
