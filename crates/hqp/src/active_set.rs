@@ -189,23 +189,23 @@ pub enum DampingAnchor {
     Reference,
 }
 
+impl DampingAnchor {
+    /// Each anchor with its name (serde, [`std::str::FromStr`], [`std::fmt::Display`]).
+    pub const NAMES: [(DampingAnchor, &'static str); 2] = [(DampingAnchor::Start, "start"), (DampingAnchor::Reference, "reference")];
+}
+
 impl std::fmt::Display for DampingAnchor {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            DampingAnchor::Start => "start",
-            DampingAnchor::Reference => "reference",
-        })
+        let (_, name) = DampingAnchor::NAMES.iter().find(|(a, _)| a == self).unwrap_or(&DampingAnchor::NAMES[0]);
+        f.write_str(name)
     }
 }
 
 impl std::str::FromStr for DampingAnchor {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "start" => Ok(DampingAnchor::Start),
-            "reference" => Ok(DampingAnchor::Reference),
-            _ => Err(format!("`{s}` is not one of `start`, `reference`")),
-        }
+        let found = DampingAnchor::NAMES.iter().find(|(_, n)| *n == s);
+        found.map(|(a, _)| *a).ok_or_else(|| format!("`{s}` is not one of `start`, `reference`"))
     }
 }
 

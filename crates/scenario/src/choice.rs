@@ -39,21 +39,19 @@ pub trait Choice: Copy + DeserializeOwned + Serialize {
     const NAMES: &'static [&'static str];
 }
 
-impl Choice for Formulation {
-    const FIELD: &'static str = "formulation";
-    const NAMES: &'static [&'static str] = &["reduced", "full", "reduced_explicit_force"];
+macro_rules! choice {
+    ($($t:ty: $field:literal = [$($name:literal),*];)*) => {$(
+        impl Choice for $t {
+            const FIELD: &'static str = $field;
+            const NAMES: &'static [&'static str] = &[$($name),*];
+        }
+    )*};
 }
-impl Choice for DampingAnchor {
-    const FIELD: &'static str = "damping_anchor";
-    const NAMES: &'static [&'static str] = &["start", "reference"];
-}
-impl Choice for Backend {
-    const FIELD: &'static str = "backend";
-    const NAMES: &'static [&'static str] = &["native", "rapier", "external"];
-}
-impl Choice for Mode {
-    const FIELD: &'static str = "mode";
-    const NAMES: &'static [&'static str] = &["torque", "kinematic"];
+choice! {
+    Formulation: "formulation" = ["reduced", "full", "reduced_explicit_force"];
+    DampingAnchor: "damping_anchor" = ["start", "reference"];
+    Backend: "backend" = ["native", "rapier", "external"];
+    Mode: "mode" = ["torque", "kinematic"];
 }
 
 /// `name` as a value of `T`, or the message "`field`: `name` is not one of `a`, `b`".

@@ -10,6 +10,6 @@ pub mod spec;
 
 pub use choice::{Backend, Mode};
 pub use error::ScenarioError;
-pub use plant::{Command, ExternalPlant, Plant, SensedContact};
+pub use plant::{Command, ExternalPlant, Plant, SensedContact, State};
 pub use session::{CheckResult, History, Progress, RunSummary, Session, SessionOptions};
 pub use spec::{Scenario, ScenarioSpec, TASK_TYPES};

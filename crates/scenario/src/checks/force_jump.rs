@@ -1,9 +1,9 @@
 //! `max_force_jump`: no contact's total normal force (controller, Σ over its points) changes by
 //! more than this in one tick, through every contact switch (a contact added by the timeline
 //! starts from zero, one removed drops to zero). The largest jump is reported on every run.
-use super::{Monitor, RunEnd, TickView};
+use super::{Monitor, Peak, RunEnd, TickView};
 use crate::error::ScenarioError;
-use crate::session::{CheckResult, RunSummary};
+use crate::session::RunSummary;
 use crate::spec::ChecksSpec;
 use std::collections::BTreeMap;
 
@@ -12,22 +12,6 @@ pub struct ForceJump {
     last: BTreeMap<String, f64>,
     peak: Peak,
     limit: Option<f64>,
-}
-
-/// The largest jump so far, on which contact and when.
-#[derive(Default)]
-struct Peak {
-    max: f64,
-    at: Option<(String, f64)>,
-}
-
-impl Peak {
-    fn raise(&mut self, name: &str, jump: f64, t: f64) {
-        if jump > self.max {
-            self.max = jump;
-            self.at = Some((name.to_string(), t));
-        }
-    }
 }
 
 impl ForceJump {
@@ -63,18 +47,9 @@ impl Monitor for ForceJump {
         self.last.retain(|n, _| k.out.contacts.iter().any(|c| &c.name == n));
     }
     fn report(&mut self, _: &RunEnd<'_>, s: &mut RunSummary) -> Result<(), ScenarioError> {
-        s.max_force_jump = self.peak.max;
-        s.force_jump_at = self.peak.at.clone();
-        if let Some(lim) = self.limit {
-            s.checks.push(CheckResult {
-                name: "no contact force jump".into(),
-                passed: s.max_force_jump <= lim,
-                detail: match &s.force_jump_at {
-                    Some((n, t)) => format!("max {:.2} N/tick on {n} at t = {t:.3} s (≤ {lim} N)", s.max_force_jump),
-                    None => format!("none (≤ {lim} N)"),
-                },
-            });
-        }
+        let what = |n: &str, t: f64, max: f64| format!("max {max:.2} N/tick on {n} at t = {t:.3} s");
+        let check = self.peak.report(&mut s.max_force_jump, &mut s.force_jump_at, self.limit, "no contact force jump", what);
+        s.checks.extend(check);
         Ok(())
     }
 }

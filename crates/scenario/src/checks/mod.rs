@@ -18,7 +18,7 @@ mod unplanned_force;
 
 use crate::error::ScenarioError;
 use crate::plant::SensedContact;
-use crate::session::RunSummary;
+use crate::session::{CheckResult, RunSummary};
 use crate::spec::Scenario;
 use osid_rbd::{Data, Model};
 use osid_tasks::ControlOutput;
@@ -33,6 +33,35 @@ impl Touching {
     pub fn frame_fz(&self, model: &Model, frame: usize) -> f64 {
         let j = model.frames[frame].parent_joint;
         self.0.iter().filter(|(jj, _)| *jj == j).map(|(_, f)| f).sum()
+    }
+}
+
+/// The largest value of a measure so far, with what it was on and when.
+#[derive(Default)]
+pub(crate) struct Peak {
+    pub max: f64,
+    pub at: Option<(String, f64)>,
+}
+
+impl Peak {
+    pub fn raise(&mut self, name: &str, value: f64, t: f64) {
+        if value > self.max {
+            self.max = value;
+            self.at = Some((name.to_string(), t));
+        }
+    }
+
+    /// Writes the peak into a summary's `(max, at)` and, with a `limit` (N), returns the check
+    /// `name`, `what(on, t, max)` describing the peak.
+    pub fn report(&self, max: &mut f64, at: &mut Option<(String, f64)>, limit: Option<f64>, name: &str, what: impl Fn(&str, f64, f64) -> String) -> Option<CheckResult> {
+        *max = self.max;
+        at.clone_from(&self.at);
+        let limit = limit?;
+        let detail = match &self.at {
+            Some((n, t)) => format!("{} (≤ {limit} N)", what(n, *t, self.max)),
+            None => format!("none (≤ {limit} N)"),
+        };
+        Some(CheckResult { name: name.into(), passed: self.max <= limit, detail })
     }
 }
 

@@ -1,10 +1,10 @@
 //! `max_unplanned_force`: no body other than a declared contact's body (any of `[[contacts]]`,
 //! active or not) takes more than this force (sensed, norm of the sum over the body's contact
 //! points). The largest such force is reported on every run.
-use super::{Monitor, RunEnd, TickView};
+use super::{Monitor, Peak, RunEnd, TickView};
 use crate::build;
 use crate::error::ScenarioError;
-use crate::session::{CheckResult, RunSummary};
+use crate::session::RunSummary;
 use crate::spec::Scenario;
 use nalgebra::Vector3;
 use osid_rbd::Model;
@@ -14,9 +14,8 @@ pub struct UnplannedForce {
     declared: Vec<usize>,
     /// Reused per-body force sums of a tick.
     body_force: Vec<(usize, Vector3<f64>)>,
-    max: f64,
-    /// Body (joint name) and time of the largest force.
-    at: Option<(String, f64)>,
+    /// The largest force, on which body (joint name) and when.
+    peak: Peak,
     limit: Option<f64>,
 }
 
@@ -30,7 +29,7 @@ impl UnplannedForce {
             }
         }
         let limit = sc.spec.checks.max_unplanned_force.as_ref().map(|f| *f.get_ref());
-        Ok(UnplannedForce { declared, body_force: Vec::with_capacity(16), max: 0.0, at: None, limit })
+        Ok(UnplannedForce { declared, body_force: Vec::with_capacity(16), peak: Peak::default(), limit })
     }
 }
 
@@ -46,25 +45,13 @@ impl Monitor for UnplannedForce {
         for (j, f) in &self.body_force {
             let n = f.norm();
             let n = if n.is_finite() { n } else { f64::INFINITY };
-            if n > self.max {
-                self.max = n;
-                self.at = Some((k.model.names[*j].clone(), k.t));
-            }
+            self.peak.raise(&k.model.names[*j], n, k.t);
         }
     }
     fn report(&mut self, _: &RunEnd<'_>, s: &mut RunSummary) -> Result<(), ScenarioError> {
-        s.max_unplanned_force = self.max;
-        s.unplanned_contact = self.at.clone();
-        if let Some(lim) = self.limit {
-            s.checks.push(CheckResult {
-                name: "no unplanned contact".into(),
-                passed: s.max_unplanned_force <= lim,
-                detail: match &s.unplanned_contact {
-                    Some((b, t)) => format!("max {:.1} N on {b} at t = {t:.3} s (≤ {lim} N)", s.max_unplanned_force),
-                    None => format!("none (≤ {lim} N)"),
-                },
-            });
-        }
+        let what = |b: &str, t: f64, max: f64| format!("max {max:.1} N on {b} at t = {t:.3} s");
+        let check = self.peak.report(&mut s.max_unplanned_force, &mut s.unplanned_contact, self.limit, "no unplanned contact", what);
+        s.checks.extend(check);
         Ok(())
     }
 }

@@ -1,9 +1,8 @@
 //! A plant outside the session (a real robot, another simulator): each tick the caller pushes
 //! the measured state (and, if it senses them, the contacts), calls `Session::step`, and applies
 //! the command the session recorded here ([`ExternalPlant::tau`], [`ExternalPlant::qdd`]).
-use super::{Command, Plant, PlantError, SensedContact};
+use super::{Command, Plant, PlantError, SensedContact, State};
 use crate::error::ScenarioError;
-use std::any::Any;
 
 pub struct ExternalPlant {
     t: f64,
@@ -64,14 +63,8 @@ impl ExternalPlant {
 }
 
 impl Plant for ExternalPlant {
-    fn time(&self) -> f64 {
-        self.t
-    }
-    fn q(&self) -> &[f64] {
-        &self.q
-    }
-    fn v(&self) -> &[f64] {
-        &self.v
+    fn state(&self) -> State<'_> {
+        State { t: self.t, q: &self.q, v: &self.v }
     }
     fn contacts(&self) -> Option<&[SensedContact]> {
         self.senses_contacts.then_some(&self.contacts[..])
@@ -83,11 +76,5 @@ impl Plant for ExternalPlant {
     }
     fn advances(&self) -> bool {
         false
-    }
-    fn as_any(&self) -> &dyn Any {
-        self
-    }
-    fn as_any_mut(&mut self) -> &mut dyn Any {
-        self
     }
 }

@@ -1,8 +1,7 @@
 //! Double integration of the controller's q̈ (no physics; the contacts hold by construction),
 //! semi-implicit Euler: `v⁺ = v + h q̈`, `q⁺ = q ⊕ h v⁺`.
-use super::{Command, Plant, PlantError, SensedContact};
+use super::{Command, Plant, PlantError, SensedContact, State};
 use osid_rbd::Model;
-use std::any::Any;
 use std::sync::Arc;
 
 pub struct KinematicPlant {
@@ -23,14 +22,8 @@ impl KinematicPlant {
 }
 
 impl Plant for KinematicPlant {
-    fn time(&self) -> f64 {
-        self.t
-    }
-    fn q(&self) -> &[f64] {
-        &self.q
-    }
-    fn v(&self) -> &[f64] {
-        &self.v
+    fn state(&self) -> State<'_> {
+        State { t: self.t, q: &self.q, v: &self.v }
     }
     fn contacts(&self) -> Option<&[SensedContact]> {
         None
@@ -46,11 +39,5 @@ impl Plant for KinematicPlant {
         osid_rbd::integrate(&self.model, &self.q_prev, &self.hv, &mut self.q).map_err(osid_sim::SimError::from)?;
         self.t += self.dt;
         Ok(())
-    }
-    fn as_any(&self) -> &dyn Any {
-        self
-    }
-    fn as_any_mut(&mut self) -> &mut dyn Any {
-        self
     }
 }

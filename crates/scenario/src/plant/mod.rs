@@ -17,6 +17,7 @@ pub use native::NativePlant;
 pub use rapier::RapierPlant;
 pub use simulator::{Engine, SimPlant};
 
+
 use crate::SessionOptions;
 use crate::choice::{self, Backend, Mode};
 use crate::error::ScenarioError;
@@ -46,16 +47,21 @@ pub struct Command<'a> {
     pub qdd: &'a [f64],
 }
 
+/// A plant's state: its own clock (s), configuration `q` (`nq`) and velocity `v` (`nv`).
+#[derive(Clone, Copy, Debug)]
+pub struct State<'a> {
+    pub t: f64,
+    pub q: &'a [f64],
+    pub v: &'a [f64],
+}
+
 /// Why a plant could not take a step.
 pub type PlantError = Box<dyn std::error::Error + Send + Sync>;
 
 /// What a session needs from the system it controls.
-pub trait Plant: Any {
-    /// The plant's own clock (s).
-    fn time(&self) -> f64;
-    /// Configuration `q` (`nq`) and velocity `v` (`nv`) of the current state.
-    fn q(&self) -> &[f64];
-    fn v(&self) -> &[f64];
+pub trait Plant: AsAny {
+    /// The current state.
+    fn state(&self) -> State<'_>;
     /// The contacts sensed on the last step, or `None` for a plant that senses none (the
     /// kinematic integrator: its contacts are the controller's, which hold by construction).
     fn contacts(&self) -> Option<&[SensedContact]>;
@@ -67,8 +73,21 @@ pub trait Plant: Any {
     fn advances(&self) -> bool {
         true
     }
+}
+
+/// Downcasts of a plant to its concrete type (implemented for every plant).
+pub trait AsAny {
     fn as_any(&self) -> &dyn Any;
     fn as_any_mut(&mut self) -> &mut dyn Any;
+}
+
+impl<T: Any> AsAny for T {
+    fn as_any(&self) -> &dyn Any {
+        self
+    }
+    fn as_any_mut(&mut self) -> &mut dyn Any {
+        self
+    }
 }
 
 /// The plant the scenario's `[sim]` names (or the options' overrides), at `(q0, 0)`.

@@ -1,7 +1,6 @@
 //! A physics engine as a torque plant: each step applies τ for one control period and reads
 //! back the contacts it resolved.
-use super::{Command, Plant, PlantError, SensedContact};
-use std::any::Any;
+use super::{Command, Plant, PlantError, SensedContact, State};
 
 /// What [`SimPlant`] needs from an engine (implemented in `native.rs` and `rapier.rs`).
 pub trait Engine: 'static {
@@ -35,14 +34,8 @@ impl<E: Engine> SimPlant<E> {
 }
 
 impl<E: Engine> Plant for SimPlant<E> {
-    fn time(&self) -> f64 {
-        self.sim.time()
-    }
-    fn q(&self) -> &[f64] {
-        self.sim.q()
-    }
-    fn v(&self) -> &[f64] {
-        self.sim.v()
+    fn state(&self) -> State<'_> {
+        State { t: self.sim.time(), q: self.sim.q(), v: self.sim.v() }
     }
     fn contacts(&self) -> Option<&[SensedContact]> {
         Some(&self.contacts)
@@ -52,10 +45,30 @@ impl<E: Engine> Plant for SimPlant<E> {
         self.sense();
         Ok(())
     }
-    fn as_any(&self) -> &dyn Any {
-        self
-    }
-    fn as_any_mut(&mut self) -> &mut dyn Any {
-        self
-    }
 }
+
+/// Implements [`Engine`] for a simulator type with osid-sim's interface (`time`, `q`, `v`,
+/// `step(τ)`, `contacts()` with `joint`, `point`, `normal`, `force`).
+macro_rules! engine {
+    ($t:ty) => {
+        impl $crate::plant::Engine for $t {
+            fn time(&self) -> f64 {
+                <$t>::time(self)
+            }
+            fn q(&self) -> &[f64] {
+                <$t>::q(self)
+            }
+            fn v(&self) -> &[f64] {
+                <$t>::v(self)
+            }
+            fn apply(&mut self, tau: &[f64]) -> Result<(), $crate::plant::PlantError> {
+                self.step(tau)?;
+                Ok(())
+            }
+            fn contacts_into(&self, out: &mut Vec<$crate::plant::SensedContact>) {
+                out.extend(self.contacts().iter().map(|c| $crate::plant::SensedContact { joint: c.joint, point: c.point, normal: c.normal, force: c.force }));
+            }
+        }
+    };
+}
+pub(crate) use engine;

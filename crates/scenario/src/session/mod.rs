@@ -171,8 +171,8 @@ impl Session {
         self.plant.as_ref()
     }
     /// The plant as its concrete type, e.g. `plant_mut::<ExternalPlant>()` to push its state.
-    pub fn plant_mut<P: Plant>(&mut self) -> Option<&mut P> {
-        self.plant.as_any_mut().downcast_mut::<P>()
+    pub fn plant_mut<P: Plant + 'static>(&mut self) -> Option<&mut P> {
+        self.plant.as_mut().as_any_mut().downcast_mut::<P>()
     }
     /// The external plant, if the session drives one.
     pub fn external(&mut self) -> Option<&mut ExternalPlant> {
@@ -279,8 +279,9 @@ impl Session {
     }
 
     fn read_state(&mut self) {
-        self.q.copy_from_slice(self.plant.q());
-        self.v.copy_from_slice(self.plant.v());
+        let state = self.plant.state();
+        self.q.copy_from_slice(state.q);
+        self.v.copy_from_slice(state.v);
         self.refresh_touching();
     }
 
