@@ -235,3 +235,24 @@ fn map_warm_start_is_a_bool() {
     }
     assert!(load(BASE).unwrap().controller().options.map_warm_start);
 }
+
+#[test]
+fn choices_have_one_spelling_and_a_bad_one_names_the_line() {
+    for (section, field, bad, expected) in [
+        ("controller", "formulation", "reduced_explicit", "formulation: `reduced_explicit` is not one of `reduced`, `full`, `reduced_explicit_force`"),
+        ("sim", "backend", "mujoco", "backend: `mujoco` is not one of `native`, `rapier`, `external`"),
+        ("sim", "mode", "position", "mode: `position` is not one of `torque`, `kinematic`"),
+    ] {
+        let text = format!("{BASE}[{section}]\n{field} = \"{bad}\"\n");
+        let e = load(&text).err().unwrap();
+        assert_eq!(line_of(&e), line_containing(&text, bad), "{e}");
+        assert!(e.to_string().contains(expected), "{e}");
+    }
+    for f in ["reduced", "full", "reduced_explicit_force"] {
+        load(&format!("{BASE}[controller]\nformulation = \"{f}\"\n")).unwrap();
+    }
+    // The session options' overrides take the same names.
+    let opts = SessionOptions { backend: Some("mujoco".into()), ..Default::default() };
+    let e = Session::new(parse(BASE).unwrap(), opts).err().unwrap();
+    assert!(e.to_string().contains("backend: `mujoco` is not one of"), "{e}");
+}
