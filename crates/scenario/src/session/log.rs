@@ -54,19 +54,7 @@ pub(super) fn fill_frame(
         fr.push_task(&r.name, r.priority, &r.error, r.slack_norm, r.active_rows);
         active += r.active_rows;
     }
-    // Levels: tasks sorted by priority in the report; one record per distinct priority.
-    let mut k = 0;
-    while k < out.tasks.len() {
-        let p = out.tasks[k].priority;
-        let mut e = k;
-        let mut s2 = 0.0;
-        while e < out.tasks.len() && out.tasks[e].priority == p {
-            s2 += out.tasks[e].slack_norm * out.tasks[e].slack_norm;
-            e += 1;
-        }
-        fr.push_level(p, s2.sqrt(), out.tasks[k..e].iter().map(|t| t.name.as_str()));
-        k = e;
-    }
+    push_levels(fr, out);
     fr.set_status(match &out.status {
         Some(SolveStatus::Optimal) => "optimal",
         Some(SolveStatus::Infeasible(_)) => "infeasible",
@@ -93,70 +81,10 @@ pub fn pose(m: &osid_rbd::SE3) -> cap::Pose {
 
 /// The static description of a run for the log: joints, links, geometry, environment.
 pub fn layout(sc: &Scenario, model: &Model, scene: &Scene, body_frames: &[usize], dt: f64) -> cap::RunLayout {
-    let mut joints = vec![];
-    for j in 1..model.njoints {
-        if (model.has_free_flyer && j == 1) || model.nvs[j] != 1 {
-            continue;
-        }
-        let iq = model.idx_q[j];
-        let iv = model.idx_v[j];
-        let cont = model.nqs[j] == 2;
-        joints.push(cap::JointLimits {
-            name: model.names[j].clone(),
-            lower: if cont { -std::f64::consts::PI } else { model.lower_position_limit[iq] },
-            upper: if cont { std::f64::consts::PI } else { model.upper_position_limit[iq] },
-            velocity: model.velocity_limit[iv],
-            effort: model.effort_limit[iv],
-        });
-    }
+    let joints = joint_limits(model);
     let links: Vec<String> = body_frames.iter().map(|&f| model.frames[f].name.clone()).collect();
-    let mut robot_geometry = vec![];
-    let has_collision = model.geometries.iter().any(|g| g.role == osid_rbd::GeometryRole::Collision);
-    for g in &model.geometries {
-        if has_collision && g.role != osid_rbd::GeometryRole::Collision {
-            continue;
-        }
-        let Ok(lf) = model.frame_id(&g.link) else { continue };
-        let link_m_geom = model.frames[lf].placement.inverse() * g.placement;
-        let shape = match &g.shape {
-            Shape::Box { size } => cap::Shape::Box { size: (*size).into() },
-            Shape::Sphere { radius } => cap::Shape::Sphere { radius: *radius },
-            Shape::Cylinder { radius, length } => cap::Shape::Cylinder { radius: *radius, length: *length },
-            Shape::Capsule { radius, length } => cap::Shape::Capsule { radius: *radius, length: *length },
-            Shape::Mesh { uri, path, scale } => {
-                let url = path.as_ref().map(|p| format!("file://{}", p.display())).unwrap_or_else(|| uri.clone());
-                cap::Shape::Mesh { url, scale: (*scale).into() }
-            }
-        };
-        let c = g.rgba.unwrap_or([0.7, 0.7, 0.75, 1.0]);
-        robot_geometry.push(cap::Geometry {
-            frame: g.link.clone(),
-            name: g.name.clone(),
-            shape,
-            pose: pose(&link_m_geom),
-            color: [c[0] as f32, c[1] as f32, c[2] as f32, c[3] as f32],
-        });
-    }
-    let mut environment = vec![];
-    for o in &scene.objects {
-        let (shape, pose_) = match &o.shape {
-            EnvShape::Plane { normal, offset } => {
-                let z = Vector3::z();
-                let n = normal.normalize();
-                let rot = nalgebra::Rotation3::rotation_between(&z, &n).unwrap_or_else(nalgebra::Rotation3::identity);
-                (cap::Shape::Plane { half_extent: 3.0 }, osid_rbd::SE3::new(rot.into_inner(), n * *offset))
-            }
-            EnvShape::Box { size } => (cap::Shape::Box { size: (*size).into() }, o.pose),
-            EnvShape::Sphere { radius } => (cap::Shape::Sphere { radius: *radius }, o.pose),
-            EnvShape::Heightfield { heights, size } => (metrics::heightfield_triangles(heights, *size), o.pose),
-            EnvShape::TriMesh { vertices, triangles } => (
-                cap::Shape::Triangles { vertices: vertices.iter().map(|v| (*v).into()).collect(), triangles: triangles.clone() },
-                o.pose,
-            ),
-            EnvShape::Convex { points } => (metrics::convex_triangles(points), o.pose),
-        };
-        environment.push(cap::Geometry { frame: "world".into(), name: o.name.clone(), shape, pose: pose(&pose_), color: [0.55, 0.45, 0.35, 1.0] });
-    }
+    let robot_geometry = robot_geometry(model);
+    let environment = environment(scene);
     cap::RunLayout {
         robot: model.name.clone(),
         scene: scene.name.clone(),
@@ -184,3 +112,97 @@ pub fn layout(sc: &Scenario, model: &Model, scene: &Scene, body_frames: &[usize]
     }
 }
 
+/// The actuated one-coordinate joints with their limits (±π for a continuous joint).
+fn joint_limits(model: &Model) -> Vec<cap::JointLimits> {
+    let mut joints = vec![];
+    for j in 1..model.njoints {
+        if (model.has_free_flyer && j == 1) || model.nvs[j] != 1 {
+            continue;
+        }
+        let iq = model.idx_q[j];
+        let iv = model.idx_v[j];
+        let cont = model.nqs[j] == 2;
+        joints.push(cap::JointLimits {
+            name: model.names[j].clone(),
+            lower: if cont { -std::f64::consts::PI } else { model.lower_position_limit[iq] },
+            upper: if cont { std::f64::consts::PI } else { model.upper_position_limit[iq] },
+            velocity: model.velocity_limit[iv],
+            effort: model.effort_limit[iv],
+        });
+    }
+    joints
+}
+
+/// The robot's collision geometry (its visual geometry if it has none), in link frames.
+fn robot_geometry(model: &Model) -> Vec<cap::Geometry> {
+    let mut robot_geometry = vec![];
+    let has_collision = model.geometries.iter().any(|g| g.role == osid_rbd::GeometryRole::Collision);
+    for g in &model.geometries {
+        if has_collision && g.role != osid_rbd::GeometryRole::Collision {
+            continue;
+        }
+        let Ok(lf) = model.frame_id(&g.link) else { continue };
+        let link_m_geom = model.frames[lf].placement.inverse() * g.placement;
+        let shape = match &g.shape {
+            Shape::Box { size } => cap::Shape::Box { size: (*size).into() },
+            Shape::Sphere { radius } => cap::Shape::Sphere { radius: *radius },
+            Shape::Cylinder { radius, length } => cap::Shape::Cylinder { radius: *radius, length: *length },
+            Shape::Capsule { radius, length } => cap::Shape::Capsule { radius: *radius, length: *length },
+            Shape::Mesh { uri, path, scale } => {
+                let url = path.as_ref().map(|p| format!("file://{}", p.display())).unwrap_or_else(|| uri.clone());
+                cap::Shape::Mesh { url, scale: (*scale).into() }
+            }
+        };
+        let c = g.rgba.unwrap_or([0.7, 0.7, 0.75, 1.0]);
+        robot_geometry.push(cap::Geometry {
+            frame: g.link.clone(),
+            name: g.name.clone(),
+            shape,
+            pose: pose(&link_m_geom),
+            color: [c[0] as f32, c[1] as f32, c[2] as f32, c[3] as f32],
+        });
+    }
+    robot_geometry
+}
+
+/// The scene's objects as world geometry.
+fn environment(scene: &Scene) -> Vec<cap::Geometry> {
+    let mut environment = vec![];
+    for o in &scene.objects {
+        let (shape, pose_) = match &o.shape {
+            EnvShape::Plane { normal, offset } => {
+                let z = Vector3::z();
+                let n = normal.normalize();
+                let rot = nalgebra::Rotation3::rotation_between(&z, &n).unwrap_or_else(nalgebra::Rotation3::identity);
+                (cap::Shape::Plane { half_extent: 3.0 }, osid_rbd::SE3::new(rot.into_inner(), n * *offset))
+            }
+            EnvShape::Box { size } => (cap::Shape::Box { size: (*size).into() }, o.pose),
+            EnvShape::Sphere { radius } => (cap::Shape::Sphere { radius: *radius }, o.pose),
+            EnvShape::Heightfield { heights, size } => (metrics::heightfield_triangles(heights, *size), o.pose),
+            EnvShape::TriMesh { vertices, triangles } => (
+                cap::Shape::Triangles { vertices: vertices.iter().map(|v| (*v).into()).collect(), triangles: triangles.clone() },
+                o.pose,
+            ),
+            EnvShape::Convex { points } => (metrics::convex_triangles(points), o.pose),
+        };
+        environment.push(cap::Geometry { frame: "world".into(), name: o.name.clone(), shape, pose: pose(&pose_), color: [0.55, 0.45, 0.35, 1.0] });
+    }
+    environment
+}
+
+/// One level record per distinct priority (the report's tasks are sorted by priority), with
+/// the level's slack norm.
+fn push_levels(fr: &mut cap::TickFrame, out: &osid_tasks::ControlOutput) {
+    let mut k = 0;
+    while k < out.tasks.len() {
+        let p = out.tasks[k].priority;
+        let mut e = k;
+        let mut s2 = 0.0;
+        while e < out.tasks.len() && out.tasks[e].priority == p {
+            s2 += out.tasks[e].slack_norm * out.tasks[e].slack_norm;
+            e += 1;
+        }
+        fr.push_level(p, s2.sqrt(), out.tasks[k..e].iter().map(|t| t.name.as_str()));
+        k = e;
+    }
+}
