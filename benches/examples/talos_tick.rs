@@ -21,7 +21,7 @@
 //!
 //! ```sh
 //! OSID_ERD_DIR=<site-packages>/cmeel.prefix/share/example-robot-data/robots \
-//!   cargo run --release -p osid-benches --example talos_tick -- [--ticks 2000] [--warmup 1000] [--form reduced|full|reduced_explicit|all] [--record SEQ.bin]
+//!   cargo run --release -p osid-benches --example talos_tick -- [--ticks 2000] [--warmup 1000] [--form reduced|full|reduced_explicit_force|all] [--record SEQ.bin]
 //! ```
 //! `--record SEQ.bin` writes every measured tick's hierarchy (of the first formulation run) in
 //! the format of `crates/hqp/examples/replay.rs`, which replays it through a warm solver.
@@ -215,11 +215,7 @@ fn main() {
     )
     .unwrap();
     for (k, form) in forms.iter().enumerate() {
-        let tag = match form {
-            Formulation::Reduced => "reduced",
-            Formulation::Full => "full",
-            Formulation::ReducedExplicitForce => "reduced_explicit",
-        };
+        let tag = form.to_string();
         let mut seq = Vec::new();
         let rec = if k == 0 && record_path.is_some() { Some(&mut seq) } else { None };
         let r = run(&m, &q0, *form, warmup, ticks, hand0.translation.y, rec);

@@ -153,7 +153,7 @@ impl PyControlResult {
 /// Inverse-dynamics stack-of-tasks controller on `model`.
 ///
 /// `formulation`: "reduced" (Mansard's (u, ψ); needs ≥ 3 non-collinear contact points),
-/// "full" ((q̈, τ, f)) or "reduced_explicit" ((u, f)). `dt`: control period (s), used by the
+/// "full" ((q̈, τ, f)) or "reduced_explicit_force" ((u, f)). `dt`: control period (s), used by the
 /// limit previews and the contact ramps. Level 0 of the hierarchy holds the dynamics and the
 /// contact conditions; tasks are stacked by `level` (lower = higher priority; any number of
 /// tasks per level). Sign convention: `M q̈ + b = Sᵀτ + Σ J_kᵀ f_k`, normal forces ≥ 0.
@@ -206,14 +206,6 @@ fn check_ramp(ramp: f64, t: f64) -> PyResult<()> {
     Ok(())
 }
 
-fn formulation_str(f: Formulation) -> &'static str {
-    match f {
-        Formulation::Full => "full",
-        Formulation::Reduced => "reduced",
-        Formulation::ReducedExplicitForce => "reduced_explicit",
-    }
-}
-
 #[pymethods]
 impl PyController {
     #[new]
@@ -227,11 +219,7 @@ impl PyController {
             return Err(err("rank_tol must be in (0, 1) and infeasibility_tol > 0"));
         }
         let mut opts = ControllerOptions { formulation, dt, rank_tol, infeasibility_tol, map_warm_start, ..Default::default() };
-        opts.hqp.damping_anchor = match damping_anchor {
-            "start" => osid_tasks::DampingAnchor::Start,
-            "reference" => osid_tasks::DampingAnchor::Reference,
-            a => return Err(err(format!("damping_anchor must be 'start' or 'reference', got '{a}'"))),
-        };
+        opts.hqp.damping_anchor = damping_anchor.parse().map_err(|e| err(format!("damping_anchor: {e}")))?;
         Ok(PyController { ctrl: Mutex::new(Controller::new(model.inner.clone(), opts)), specs: HashMap::new() })
     }
 
@@ -240,10 +228,10 @@ impl PyController {
     fn model(&mut self) -> PyModel {
         PyModel { inner: self.c().model().clone() }
     }
-    /// "full", "reduced" or "reduced_explicit".
+    /// "full", "reduced" or "reduced_explicit_force".
     #[getter]
-    fn formulation(&mut self) -> &'static str {
-        formulation_str(self.c().options.formulation)
+    fn formulation(&mut self) -> String {
+        self.c().options.formulation.to_string()
     }
     /// Control period (s).
     #[getter]

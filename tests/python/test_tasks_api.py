@@ -13,7 +13,7 @@ from osid import tasks
 
 LX, LY = 0.24, 0.136
 CORNERS = np.array([[LX / 2, LY / 2, 0.0], [-LX / 2, LY / 2, 0.0], [-LX / 2, -LY / 2, 0.0], [LX / 2, -LY / 2, 0.0]])
-FORMULATIONS = ["full", "reduced", "reduced_explicit"]
+FORMULATIONS = ["full", "reduced", "reduced_explicit_force"]
 G = 9.81
 
 
@@ -140,11 +140,11 @@ def test_formulations_agree(model):
     v = 0.2 * np.random.default_rng(5).uniform(-1, 1, model.nv)
     res = {f: make_controller(model, q, f).solve(q, v, 0.0) for f in FORMULATIONS}
     full = res["full"]
-    for f in ("reduced", "reduced_explicit"):
+    for f in ("reduced", "reduced_explicit_force"):
         np.testing.assert_allclose(res[f].qdd, full.qdd, atol=1e-6)
         np.testing.assert_allclose(res[f].tau, full.tau, atol=1e-6 * (1 + np.abs(full.tau).max()))
         np.testing.assert_allclose(res[f].f, full.f, atol=1e-6 * (1 + np.abs(full.f).max()))
-    assert res["full"].n_variables > res["reduced_explicit"].n_variables > res["reduced"].n_variables
+    assert res["full"].n_variables > res["reduced_explicit_force"].n_variables > res["reduced"].n_variables
 
 
 @pytest.mark.parametrize("formulation", FORMULATIONS)
@@ -318,7 +318,7 @@ def test_contact_ramps(model):
     assert ctrl.solve(q, v, 0.3 + 1e-9).caps["left_foot"] is None
     assert ctrl.has_contact("left_foot")
     # A point contact on the hand (explicit-force formulation tolerates any contact set).
-    ctrl2 = osid.Controller(model, formulation="reduced_explicit")
+    ctrl2 = osid.Controller(model, formulation="reduced_explicit_force")
     ctrl2.add_contact(osid.PointContact("rf", "r_sole", mu=1.0, generators=8))
     ctrl2.push(tasks.Posture("posture", target=q[7:], kp=10.0), level=1)
     res = ctrl2.solve(q, v)

@@ -173,8 +173,10 @@ pub struct Options {
     pub damping_anchor: DampingAnchor,
 }
 
-/// The point `x₀` of a damped level's term `d²‖x − x₀‖²` (`Hierarchy::set_damping`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// The point `x₀` of a damped level's term `d²‖x − x₀‖²` (`Hierarchy::set_damping`); serde,
+/// [`std::str::FromStr`] and [`std::fmt::Display`]: `start`, `reference`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum DampingAnchor {
     /// `x₀` = the iterate when the level's stage starts (SOTH's per-stage damping): the level
     /// moves as little as it can from where the levels above left `x`. That point depends on
@@ -188,6 +190,26 @@ pub enum DampingAnchor {
     /// convex problem with one solution, the same warm or cold (Tikhonov regularization of
     /// the level towards the final stage's target).
     Reference,
+}
+
+impl DampingAnchor {
+    /// Each anchor with its name (serde, [`std::str::FromStr`], [`std::fmt::Display`]).
+    pub const NAMES: [(DampingAnchor, &'static str); 2] = [(DampingAnchor::Start, "start"), (DampingAnchor::Reference, "reference")];
+}
+
+impl std::fmt::Display for DampingAnchor {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (_, name) = DampingAnchor::NAMES.iter().find(|(a, _)| a == self).unwrap_or(&DampingAnchor::NAMES[0]);
+        f.write_str(name)
+    }
+}
+
+impl std::str::FromStr for DampingAnchor {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let found = DampingAnchor::NAMES.iter().find(|(_, n)| *n == s);
+        found.map(|(a, _)| *a).ok_or_else(|| format!("`{s}` is not one of `start`, `reference`"))
+    }
 }
 
 impl Default for Options {

@@ -114,7 +114,7 @@ def apply_b(model: Model, data: Data, op: Literal["B", "Bt", "Binv", "BinvT", "M
 
 # ---------------------------------------------------------------- controller (osid-tasks)
 
-Formulation = Literal["reduced", "full", "reduced_explicit"]
+Formulation = Literal["reduced", "full", "reduced_explicit_force"]
 
 class Contact:
     """Immutable contact description (base of PlanarContact / PointContact)."""
