@@ -5,7 +5,9 @@
 use crate::convert::err;
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1};
-use osid_scenario::{RunSummary, Scenario, Session, SessionOptions};
+use nalgebra::Vector3;
+use numpy::PyReadonlyArray1;
+use osid_scenario::{ExternalPlant, RunSummary, Scenario, SensedContact, Session, SessionOptions};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use std::path::{Path, PathBuf};
@@ -81,7 +83,9 @@ impl PySession {
     ///
     /// `scenario` is a path to a scenario TOML file, or the TOML text itself (relative paths in
     /// it resolve against `base_dir`, default the working directory). `out` writes the MCAP log
-    /// (an existing file is an error unless `force`). `backend` ("native", "rapier"), `mode`
+    /// (an existing file is an error unless `force`). `backend` ("native", "rapier", or
+    /// "external": the caller drives the plant with `push_state`, `push_contacts`, `step` and
+    /// `command`), `mode`
     /// ("torque", "kinematic"), `duration` (s) and `formulation` override the file. Raises
     /// OsidError with file:line on a bad scenario.
     #[new]
@@ -176,6 +180,35 @@ impl PySession {
         Ok(done)
     }
 
+    /// External plant: the state measured at time `t` (pushed before each `step`).
+    fn push_state(&mut self, t: f64, q: PyReadonlyArray1<'_, f64>, v: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
+        let (q, v) = (crate::convert::vec1(&q).into_owned(), crate::convert::vec1(&v).into_owned());
+        if !t.is_finite() || q.iter().chain(&v).any(|x| !x.is_finite()) {
+            return Err(err("external plant: non-finite value in the state"));
+        }
+        external(&mut self.inner)?.push_state(t, &q, &v).map_err(err)
+    }
+
+    /// External plant: the contacts sensed with the pushed state, dicts with `body` (or
+    /// `joint`), `point`, `normal` and `force` (world axes; `osid.Simulator.contacts()` gives
+    /// them). Without a call, the monitors take the controller's contacts.
+    fn push_contacts(&mut self, contacts: &Bound<'_, PyList>) -> PyResult<()> {
+        let model = self.inner.as_ref().ok_or_else(|| err("the session has finished"))?.model().clone();
+        let sensed = contacts
+            .iter()
+            .map(|c| c.cast::<PyDict>().map_err(|_| err("a contact is a dict")).and_then(|d| sensed_contact(&model, &d)))
+            .collect::<PyResult<Vec<_>>>()?;
+        external(&mut self.inner)?.push_contacts(sensed);
+        Ok(())
+    }
+
+    /// External plant: the last tick's command, `(tau, qdd)` (actuated torques, accelerations).
+    #[getter]
+    fn command<'py>(&mut self, py: Python<'py>) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+        let p = external(&mut self.inner)?;
+        Ok((PyArray1::from_slice(py, p.tau()), PyArray1::from_slice(py, p.qdd())))
+    }
+
     /// Ends the run: evaluates the checks, closes the log, returns the summary as a dict
     /// (`passed`, `report`, `failure`, `checks`, `final_task_error`, timings, …).
     fn finish<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
@@ -218,6 +251,35 @@ impl PySession {
         d.set_item("contact_fz", cf)?;
         Ok(d)
     }
+}
+
+/// The session's external plant (`backend="external"`).
+fn external(s: &mut Option<Session>) -> PyResult<&mut ExternalPlant> {
+    let s = s.as_mut().ok_or_else(|| err("the session has finished"))?;
+    s.external().ok_or_else(|| err("the session has no external plant (create it with backend=\"external\")"))
+}
+
+/// One sensed contact from a dict with `body` (a link or frame name) or `joint` (an index), and
+/// `point`, `normal`, `force` (world, 3 each): the form of `osid.Simulator.contacts()`.
+fn sensed_contact(model: &osid_rbd::Model, d: &Bound<'_, PyDict>) -> PyResult<SensedContact> {
+    let get = |k: &str| d.get_item(k).ok().flatten();
+    let joint = match (get("joint"), get("body")) {
+        (Some(j), _) => j.extract::<usize>().map_err(|_| err("contact `joint`: expected an index"))?,
+        (None, Some(b)) => {
+            let name: String = b.extract().map_err(|_| err("contact `body`: expected a name"))?;
+            let f = model.frame_id(&name).map_err(|_| err(format!("contact: unknown body `{name}`")))?;
+            model.frames[f].parent_joint
+        }
+        (None, None) => return Err(err("a contact needs `body` or `joint`")),
+    };
+    if joint >= model.njoints {
+        return Err(err(format!("contact: joint {joint} out of range (the model has {})", model.njoints)));
+    }
+    let v3 = |k: &str| -> PyResult<Vector3<f64>> {
+        let x = get(k).ok_or_else(|| err(format!("a contact needs `{k}`")))?;
+        crate::convert::vec3(&x, &format!("contact `{k}`"))
+    };
+    Ok(SensedContact { joint, point: v3("point")?, normal: v3("normal")?, force: v3("force")? })
 }
 
 fn s_tick_done(s: &Session) -> bool {

@@ -23,6 +23,13 @@ class Session:
     def step(self) -> bool: ...
     def advance(self, n: Optional[int] = None,
                 progress: Optional[Callable[[int, int, float], None]] = None) -> int: ...
+    def push_state(self, t: float, q: Array, v: Array) -> None:
+        """backend="external": the measured state at time t, before each step()."""
+    def push_contacts(self, contacts: list[Dict[str, Any]]) -> None:
+        """backend="external": sensed contacts (body or joint, point, normal, force)."""
+    @property
+    def command(self) -> tuple[Array, Array]:
+        """backend="external": the last tick's (tau, qdd)."""
     def finish(self) -> Dict[str, Any]: ...
     def history(self) -> Dict[str, Any]: ...
 
