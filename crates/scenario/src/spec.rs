@@ -289,7 +289,11 @@ impl TaskEntry {
                 None if m.starts_with("unknown variant") => ("type", format!("unknown task type `{kind}` (expected one of: {})", TASK_TYPES.join(", "))),
                 None => ("type", format!("task `{name}` ({kind}): {m}")),
             };
-            let (line, col) = sc.line_col(key_span(&sc.text, &span, key).start);
+            let at = key_span(&sc.text, &span, key);
+            if key == "type" {
+                return sc.error_at(at, m); // a semantic error, as an unknown frame is
+            }
+            let (line, col) = sc.line_col(at.start);
             ScenarioError::Parse { file: sc.path.clone(), line, col, message: m }
         })?;
         Ok(TaskEntry { name: Spanned::new(key_span(&sc.text, &span, "name"), name), kind: Spanned::new(key_span(&sc.text, &span, "type"), kind), level, spec, span })

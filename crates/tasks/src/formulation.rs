@@ -64,25 +64,22 @@ pub enum Formulation {
     ReducedExplicitForce,
 }
 
+/// The serde name (`full`, `reduced`, `reduced_explicit_force`): the one place the spellings live.
 impl std::fmt::Display for Formulation {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            Formulation::Full => "full",
-            Formulation::Reduced => "reduced",
-            Formulation::ReducedExplicitForce => "reduced_explicit_force",
-        })
+        serde::Serialize::serialize(self, f)
     }
 }
 
 impl std::str::FromStr for Formulation {
     type Err = TaskError;
     fn from_str(s: &str) -> Result<Self, TaskError> {
-        match s {
-            "full" => Ok(Formulation::Full),
-            "reduced" => Ok(Formulation::Reduced),
-            "reduced_explicit_force" => Ok(Formulation::ReducedExplicitForce),
-            _ => Err(TaskError::InvalidTask { task: "formulation".into(), reason: format!("unknown formulation '{s}' (full, reduced, reduced_explicit_force)") }),
-        }
+        use serde::de::IntoDeserializer;
+        let de: serde::de::value::StrDeserializer<'_, serde::de::value::Error> = s.into_deserializer();
+        serde::Deserialize::deserialize(de).map_err(|_| TaskError::InvalidTask {
+            task: "formulation".into(),
+            reason: format!("unknown formulation '{s}' (full, reduced, reduced_explicit_force)"),
+        })
     }
 }
 
