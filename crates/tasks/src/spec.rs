@@ -170,14 +170,14 @@ pub struct GazeSpec {
     /// The camera frame.
     pub frame: String,
     pub point: Option<[f64; 3]>,
+    /// With `point`: the target starts on the optical axis and turns to `point` (minimum jerk).
+    pub duration: Option<f64>,
     pub follow: Option<String>,
     /// Where the point should appear (normalized image coordinates); omitted: the centre.
     pub image_target: Option<[f64; 2]>,
     #[serde(default = "default_kp")]
     pub kp: f64,
     pub kv: Option<f64>,
-    /// With `point`: the target starts on the optical axis and turns to `point` (minimum jerk).
-    pub duration: Option<f64>,
 }
 
 /// A frame's position by the interpolation of (3.65), reaching `position` `duration` s after

@@ -108,24 +108,10 @@ fn cases(m: &Arc<Model>, q0: &[f64]) -> Vec<(&'static str, String, Box<dyn Task>
         ),
         (
             "gaze",
-            r#"type = "gaze"
-               frame = "head_camera"
-               point = [0.8, 0.3, 0.7]
-               kp = 10.0
-               duration = 2.0"#
-                .into(),
+            "type = \"gaze\"\nframe = \"head_camera\"\npoint = [0.8, 0.3, 0.7]\nkp = 10.0\nduration = 2.0".into(),
             Box::new(tk::Gaze::new("t", "head_camera", gaze_to, Gains::critical(10.0)).with_turn(tk::GazeTurn::new(&cam, gaze_to, T0, 2.0))),
         ),
-        (
-            "interpolation",
-            r#"type = "interpolation"
-               frame = "l_gripper"
-               offset = [0.05, 0.0, 0.02]
-               duration = 0.5
-               threshold = 0.01"#
-                .into(),
-            Box::new(interp),
-        ),
+        ("interpolation", "type = \"interpolation\"\nframe = \"l_gripper\"\noffset = [0.05, 0.0, 0.02]\nduration = 0.5\nthreshold = 0.01".into(), Box::new(interp)),
         ("capture_point", "type = \"capture_point\"\nlo = [-0.1, -0.15]\nhi = [0.12, 0.15]\npreview = 0.02".into(), Box::new(cp)),
         (
             "joint_position_limits",
