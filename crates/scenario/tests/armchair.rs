@@ -129,17 +129,13 @@ fn out_of_reach_armrest_reports_the_hand_task_by_name() {
     assert!(s.t_end < 5.0 && s.steps_fired < s.steps_total, "t_end {} s, {}/{} steps\n{report}", s.t_end, s.steps_fired, s.steps_total);
 }
 
-/// The same scenario on the independent engine (rapier), gated by `OSID_LONG_TESTS=1` (about
-/// 50 s on 2 cores; CI's budget is spent): every check of the scenario passes there too, the
+/// The same scenario on the independent engine (rapier), run in CI (about 85 s on 2 cores, the
+/// README's claim): every check of the scenario passes there too, the
 /// feet's slip within 1 cm included. That needs rapier's friction in its biased pass
 /// (`RapierOptions::friction_in_bias_pass`, our default): with rapier's own default the feet slid
 /// 16.6 / 17.3 mm while the controller asked them for under 1 N of tangential force on 280 N.
 #[test]
 fn hrp2c_sits_in_the_armchair_on_rapier() {
-    if std::env::var_os("OSID_LONG_TESTS").is_none() {
-        eprintln!("skipped: set OSID_LONG_TESTS=1 (about 70 s)");
-        return;
-    }
     let s = run_file_with("scenarios/armchair.toml", SessionOptions { backend: Some("rapier".into()), ..Default::default() });
     let report = s.report();
     eprintln!("{report}");
@@ -153,8 +149,8 @@ fn hrp2c_sits_in_the_armchair_on_rapier() {
     }
 }
 
-/// The same scenario in the full formulation `x = (q̈, τ, f)`, gated by `OSID_LONG_TESTS=1` (about
-/// 6 s in release, several times that in debug). Every check passes: the waist + CoM level's
+/// The same scenario in the full formulation `x = (q̈, τ, f)`, run in CI (about 6 s in release,
+/// under a minute in the test profile). Every check passes: the waist + CoM level's
 /// damping is anchored at the stage's start, which is the same physical point in both
 /// formulations (the last tick's (q̈, τ, f), mapped into the variables and carried through the
 /// levels above). Anchored at the regularization's target
@@ -162,10 +158,6 @@ fn hrp2c_sits_in_the_armchair_on_rapier() {
 /// at 2.9 s.
 #[test]
 fn hrp2c_sits_in_the_armchair_full_formulation() {
-    if std::env::var_os("OSID_LONG_TESTS").is_none() {
-        eprintln!("skipped: set OSID_LONG_TESTS=1 (about 6 s in release)");
-        return;
-    }
     let s = run_file_with("scenarios/armchair.toml", SessionOptions { formulation: Some("full".into()), ..Default::default() });
     let report = s.report();
     eprintln!("{report}");
