@@ -69,7 +69,7 @@ fn hrp2c_stands_rapier() {
     let mut pd = Pd::new(&model, &q0);
     let mut tau = vec![0.0; sim.n_actuated()];
     let mut sum_fn = 0.0;
-    let steps = if long_tests() { 10_000 } else { 10_000 };
+    let steps = 10_000;
     for k in 0..steps + 1000 {
         pd.torque(&sim.q().to_vec(), &sim.v().to_vec(), &mut tau);
         sim.step(&tau).unwrap();

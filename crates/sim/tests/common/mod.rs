@@ -6,10 +6,6 @@ pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
-pub fn long_tests() -> bool {
-    std::env::var("OSID_LONG_TESTS").map(|v| v == "1").unwrap_or(false)
-}
-
 /// A free-floating uniform box of full sizes `s` and mass `m`.
 pub fn box_urdf(s: [f64; 3], m: f64) -> String {
     let (ix, iy, iz) = (
