@@ -1,0 +1,36 @@
+//! The MPC solve of one period: cold (a fresh solver), warm (steady walking, the shifted warm
+//! start) and Clarabel on the same QP (one interior-point solve, and the hierarchical cascade).
+use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
+use osid_hqp::{cascade, ActiveSetSolver, Options};
+use osid_walking::WarmStart;
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+/// A walker in steady straight walking (4 s at 0.2 m/s), at a period boundary.
+fn steady_walker() -> osid_walking::Walker {
+    let mut w = common::standing_walker();
+    w.set_command(common::cmd(0.2, 0.0, 0.0)).unwrap();
+    for _ in 0..43 {
+        w.tick(0.1).unwrap();
+    }
+    w
+}
+
+fn bench(c: &mut Criterion) {
+    let w = steady_walker();
+    let mut g = c.benchmark_group("walking_mpc");
+    // one period of the walker: the hierarchy update, the warm-started solve, the plan
+    g.bench_function("warm_period", |b| b.iter_batched_ref(|| w.clone(), |w| w.tick(0.1).map(|r| r.com[0]), BatchSize::SmallInput));
+    let mut cold = w.clone();
+    cold.set_warm_start(WarmStart::Cold);
+    g.bench_function("cold_period", |b| b.iter_batched_ref(|| cold.clone(), |w| w.tick(0.1).map(|r| r.com[0]), BatchSize::SmallInput));
+    let h = w.mpc().hierarchy().clone();
+    g.bench_function("fresh_solver", |b| b.iter(|| ActiveSetSolver::new(&h, Options::default()).solve(&h).map(|s| s.iterations)));
+    g.bench_function("clarabel_qp", |b| b.iter(|| common::clarabel_qp(&h, 1e-8)));
+    g.bench_function("clarabel_cascade", |b| b.iter(|| cascade::solve(&h, &Default::default()).map(|s| s.iterations)));
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

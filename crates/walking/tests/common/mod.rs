@@ -1,0 +1,88 @@
+//! Shared by the tests and the bench: scripted walks and Clarabel on the MPC's QP.
+#![allow(dead_code)]
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use osid_hqp::Hierarchy;
+use osid_walking::{Footstep, Side, VelocityCommand, Walker, WalkingParams};
+
+pub fn feet() -> (Footstep, Footstep) {
+    (Footstep { side: Side::Left, x: 0.0, y: 0.1, yaw: 0.0 }, Footstep { side: Side::Right, x: 0.0, y: -0.1, yaw: 0.0 })
+}
+
+pub fn standing_walker() -> Walker {
+    let (l, r) = feet();
+    Walker::new(WalkingParams::default(), l, r, [0.0, 0.0]).unwrap()
+}
+
+pub fn cmd(vx: f64, vy: f64, wz: f64) -> VelocityCommand {
+    VelocityCommand { vx, vy, wz }
+}
+
+/// The test walk: straight at 0.2 m/s, turning at 0.3 rad/s, straight again, then stop
+/// (times in MPC periods of 0.1 s).
+pub fn scripted_command(period: usize) -> VelocityCommand {
+    match period {
+        0..30 => cmd(0.2, 0.0, 0.0),
+        30..70 => cmd(0.2, 0.0, 0.3),
+        70..85 => cmd(0.2, 0.0, 0.0),
+        _ => cmd(0.0, 0.0, 0.0),
+    }
+}
+
+/// Clarabel on the MPC's QP as one problem: level 1's `min ½‖A₁x − b₁‖²` subject to level
+/// 0's rows, plus `½‖x_F − x_ref,F‖²` on the variables no level-1 row touches (the footsteps
+/// the regularization fixes). Returns `None` unless Clarabel reports `Solved`.
+pub fn clarabel_qp(h: &Hierarchy, tol: f64) -> Option<Vec<f64>> {
+    let n = h.n();
+    let (l0, l1) = (h.level(0), h.level(1));
+    let mut p = vec![0.0; n * n];
+    let mut q = vec![0.0; n];
+    for i in 0..l1.rows() {
+        let (a, b) = (l1.row(i), l1.lo()[i]);
+        for r in 0..n {
+            if a[r] == 0.0 {
+                continue;
+            }
+            q[r] -= a[r] * b;
+            for c in 0..n {
+                p[r * n + c] += a[r] * a[c];
+            }
+        }
+    }
+    let x_ref = h.regularization().x_ref.clone().unwrap_or(vec![0.0; n]);
+    for c in 0..n {
+        if (0..l1.rows()).all(|i| l1.row(i)[c] == 0.0) {
+            p[c * n + c] += 1.0;
+            q[c] -= x_ref[c];
+        }
+    }
+    let mut rows: Vec<Vec<f64>> = Vec::new();
+    let mut b = Vec::new();
+    let mut eq = Vec::new();
+    let mut eqb = Vec::new();
+    for i in 0..l0.rows() {
+        let (a, lo, hi) = (l0.row(i), l0.lo()[i], l0.hi()[i]);
+        if lo == hi {
+            eq.push(a.to_vec());
+            eqb.push(lo);
+            continue;
+        }
+        if hi.is_finite() {
+            rows.push(a.to_vec());
+            b.push(hi);
+        }
+        if lo.is_finite() {
+            rows.push(a.iter().map(|v| -v).collect());
+            b.push(-lo);
+        }
+    }
+    let all: Vec<Vec<f64>> = eq.iter().chain(rows.iter()).cloned().collect();
+    let bb: Vec<f64> = eqb.iter().chain(b.iter()).cloned().collect();
+    let pm = CscMatrix::from(&(0..n).map(|r| (0..n).map(|c| if c >= r { p[r * n + c] } else { 0.0 }).collect::<Vec<_>>()).collect::<Vec<_>>());
+    let am = CscMatrix::from(&all);
+    let cones = [SupportedConeT::ZeroConeT(eq.len()), SupportedConeT::NonnegativeConeT(rows.len())];
+    let settings = DefaultSettingsBuilder::default().verbose(false).tol_gap_abs(tol).tol_gap_rel(tol).tol_feas(tol).max_iter(200).build().ok()?;
+    let mut s = DefaultSolver::new(&pm, &q, &am, &bb, &cones, settings).ok()?;
+    s.solve();
+    (s.solution.status == SolverStatus::Solved).then(|| s.solution.x.clone())
+}
