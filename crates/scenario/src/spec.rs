@@ -80,6 +80,9 @@ pub struct ScenarioSpec {
     pub tasks: Vec<TaskEntry>,
     #[serde(default)]
     pub timeline: Vec<StepSpec>,
+    /// Walking: the pattern generator and the walking stack ([`crate::walk::WalkingSpec`]).
+    #[serde(default)]
+    pub walking: Option<Spanned<crate::walk::WalkingSpec>>,
     /// Success checks evaluated at the end of the run (see [`crate::RunSummary::checks`]).
     #[serde(default)]
     pub checks: ChecksSpec,
@@ -431,6 +434,33 @@ pub struct ChecksSpec {
     /// No contact's total normal force (controller, Σ over its points) changes by more than this
     /// in one tick (N), through every contact switch: e.g. 0.01·m·g, the tasks issue's bound.
     pub max_force_jump: Option<Spanned<f64>>,
+    /// Walking: at least this many steps landed.
+    pub min_steps: Option<usize>,
+    /// Walking: no stance sole moves more than this (m, horizontal) between its landing and its
+    /// next lift-off (the plant's state).
+    pub max_stance_slip: Option<f64>,
+    /// Walking: the walker ended standing in double support.
+    #[serde(default)]
+    pub walking_stopped: bool,
+    /// Walking: the ZMP of the plant's contact forces inside the support polygon (the hull of
+    /// the soles carrying force) by `margin` on at least `min_fraction` of the ticks.
+    pub zmp_in_support: Option<Spanned<ZmpSupportCheck>>,
+    /// Walking: the two legs' collision shapes never closer than this (m).
+    pub min_leg_distance: Option<Spanned<f64>>,
+}
+
+/// `zmp_in_support = { min_fraction = 0.99, margin = 0.0 }`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ZmpSupportCheck {
+    #[serde(default = "d_fraction")]
+    pub min_fraction: f64,
+    #[serde(default)]
+    pub margin: f64,
+}
+
+fn d_fraction() -> f64 {
+    0.99
 }
 
 /// A frame's final placement: its height within `tol` of `z`, optionally its (x, y) inside a

@@ -10,11 +10,13 @@ mod final_frame;
 mod final_task_error;
 mod force_jump;
 mod joint_limits;
+mod leg_distance;
 mod load_sharing;
 mod normal_force;
 mod slip;
 mod timeline;
 mod unplanned_force;
+mod zmp_in_support;
 
 use crate::error::ScenarioError;
 use crate::plant::SensedContact;
@@ -122,5 +124,7 @@ pub fn monitors(sc: &Scenario, model: &Model, data: &mut Data, q0: &[f64], dt: f
     m.push(Box::new(force_jump::ForceJump::new(c)));
     m.extend(com_in_support::ComInSupport::new(c).map(|x| Box::new(x) as Box<dyn Monitor>));
     m.push(Box::new(normal_force::NormalForce::default()));
+    m.extend(zmp_in_support::ZmpInSupport::new(sc, model)?.map(|x| Box::new(x) as Box<dyn Monitor>));
+    m.extend(leg_distance::LegDistance::new(sc, model)?.map(|x| Box::new(x) as Box<dyn Monitor>));
     Ok(m)
 }

@@ -5,6 +5,7 @@
 mod log;
 mod summary;
 mod timeline;
+mod walk;
 
 pub use log::layout;
 pub use summary::{CheckResult, History, Progress, RunSummary};
@@ -76,6 +77,8 @@ pub struct Session {
     touching: Touching,
     /// Per actuated joint: −1 at its lower limit, +1 at its upper, 0 inside (for `limit` events).
     at_limit: Vec<i8>,
+    /// The walking stack of a `[walking]` scenario.
+    walking: Option<crate::walk::WalkingStack>,
 }
 
 impl Session {
@@ -92,14 +95,16 @@ impl Session {
 
     /// Model, controller with the initial contacts and tasks, plant, monitors, log.
     fn build(sc: Scenario, options: SessionOptions, plant: Option<Box<dyn Plant>>) -> Result<Session, ScenarioError> {
-        let model = build::load_model(&sc)?;
+        let mut model = build::load_model(&sc)?;
+        crate::walk::add_corner_frames(&sc, &mut model)?;
         let scene = build::load_scene(&sc)?;
         let q0 = build::initial_q(&sc, &model)?;
         let dt = *sc.spec.dt.get_ref();
         let duration = options.duration.unwrap_or(*sc.spec.duration.get_ref());
         let amodel = Arc::new(model.clone());
         let mut data = model.create_data();
-        let ctrl = controller(&sc, &options, &amodel, &q0)?;
+        let mut ctrl = controller(&sc, &options, &amodel, &q0)?;
+        let walking = walk::stack(&sc, &model, &mut data, &q0, &mut ctrl)?;
         check_timeline_frames(&sc, &model, &q0)?;
         let plant = match plant {
             Some(p) => p,
@@ -149,6 +154,7 @@ impl Session {
             history: if options.keep_history { Some(History::default()) } else { None },
             ended: false,
             touching: Touching(Vec::with_capacity(64)),
+            walking,
         };
         s.event(cap::EventKind::Phase, "start", &format!("scenario {}", s.summary.scenario))?;
         Ok(s)
@@ -229,6 +235,7 @@ impl Session {
         }
         self.read_state();
         self.timeline()?;
+        self.walk()?;
         if self.ended {
             return Ok(false);
         }
@@ -431,6 +438,7 @@ impl Session {
         self.observe_pending()?;
         self.final_forces();
         self.timing_stats();
+        self.walking_checks();
         let end = RunEnd { model: &self.model, q: &self.q, out: self.ctrl.output(), touching: &self.touching };
         for m in &mut self.monitors {
             m.report(&end, &mut self.summary)?;

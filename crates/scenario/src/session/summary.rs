@@ -79,6 +79,14 @@ pub struct RunSummary {
     pub unplanned_contact: Option<(String, f64)>,
     pub log: Option<cap::RecordStats>,
     pub dropped_frames: u64,
+    /// With `[walking]`: steps, landings by case, slip, velocity tracking, stop.
+    pub walking: Option<crate::walk::WalkingReport>,
+    /// With `zmp_in_support`: the fraction of ticks with the plant's ZMP inside the support
+    /// polygon by the margin, and the smallest margin (m, negative = outside).
+    pub zmp_inside_fraction: Option<f64>,
+    pub min_zmp_margin: Option<f64>,
+    /// With `min_leg_distance`: the smallest distance between the legs' collision shapes (m) and when.
+    pub min_leg_distance: Option<(f64, f64)>,
 }
 
 impl RunSummary {
@@ -126,6 +134,11 @@ impl RunSummary {
             match self.com_left_support_at {
                 Some(t) => s += &format!(", left the support polygon at t = {t:.3} s\n"),
                 None => s += "\n",
+            }
+        }
+        if let Some(w) = &self.walking {
+            for l in w.lines() {
+                s += &format!("  {l}\n");
             }
         }
         for c in &self.checks {

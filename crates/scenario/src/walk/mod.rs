@@ -1,0 +1,620 @@
+//! The walking stack (§4.4.2): the pattern generator (`osid-walking`) gives the CoM, the
+//! heading and the footprints; every tick this module sets the CoM task's x-y reference and the
+//! waist's height, tilt and heading, moves the swing foot by the two-stage interpolation tasks,
+//! unloads a foot over the double support before it lifts (force ramp), adds its contact when
+//! it lands, and — compliant landing (§4.4.1) — stops a foot that touches early, driving its far
+//! corners down with z-only tasks while it touches with one or two points.
+pub mod landing;
+pub mod spec;
+pub mod swing;
+mod report;
+
+pub use report::{LandingRecord, WalkingReport};
+pub use spec::{CommandSpec, WalkingSpec};
+
+use crate::build;
+use crate::error::ScenarioError;
+use crate::plant::SensedContact;
+use crate::spec::{ContactSpec, Scenario};
+use landing::Case;
+use nalgebra::{Rotation3, Vector3};
+use osid_capture::EventKind;
+use osid_rbd::{Model, SE3};
+use osid_tasks::tasks::{Com, Interpolation, Se3};
+use osid_tasks::{Contact, ContactGeometry, Controller, Gains, Reference, Se3Sample};
+use osid_walking::{Event, Footstep, Side, VelocityCommand, Walker};
+
+/// Sensed points closer than this on the sole count as one (m).
+const POINT_TOL: f64 = 0.005;
+/// A landing that has not found the ground this long after its planned time fails (s).
+const LATE_LANDING: f64 = 0.3;
+/// A foot within this height of its footprint at the landing time has landed (m).
+const LANDED_HEIGHT: f64 = 0.003;
+
+/// One foot: its contact, sole frame, body and corners.
+struct Foot {
+    side: Side,
+    contact: Contact,
+    ramp: f64,
+    frame_id: usize,
+    joint: usize,
+    size: [f64; 2],
+    corners: [[f64; 2]; 4],
+    corner_frames: [String; 4],
+}
+
+/// What a foot is doing.
+#[derive(Clone, Debug)]
+enum FootState {
+    /// Its contact is in the controller.
+    Support,
+    /// Its contact's force bound is ramping down before lift-off.
+    Unloading,
+    /// In the air, on the swing tasks.
+    Swing { step: swing::Step, index: usize },
+    /// Touched early with one or two points: its contact holds those, z tasks drive `corners`
+    /// down (§4.4.1).
+    Landing { step: swing::Step, index: usize, case: Case, points: Vec<[f64; 2]>, corners: Vec<usize> },
+}
+
+/// The walking stack of a session.
+pub struct WalkingStack {
+    walker: Walker,
+    spec: WalkingSpec,
+    feet: [Foot; 2],
+    state: [FootState; 2],
+    com_task: String,
+    waist: Option<(String, SE3)>,
+    ground_z: f64,
+    com_z: f64,
+    next_command: usize,
+    command: VelocityCommand,
+    steps: usize,
+    report: WalkingReport,
+    /// Events of the tick for the session's log: (kind, name, detail).
+    events: Vec<(EventKind, String, String)>,
+    /// A failure that ends the run (no ground under a footprint, an obstacle above the step).
+    failure: Option<String>,
+    scratch: Vec<[f64; 2]>,
+    /// Kinematics at the measured state (the soles, the corners).
+    data: osid_rbd::Data,
+    last_heading: f64,
+}
+
+/// What the stack reads each tick.
+pub struct TickInput<'a> {
+    pub t: f64,
+    pub dt: f64,
+    pub model: &'a Model,
+    /// The measured configuration.
+    pub q: &'a [f64],
+    /// The plant's contacts, `None` for a plant that senses none (then feet land on time).
+    pub sensed: Option<&'a [SensedContact]>,
+    /// The measured CoM (x, y).
+    pub com: [f64; 2],
+}
+
+fn index(s: Side) -> usize {
+    match s {
+        Side::Left => 0,
+        Side::Right => 1,
+    }
+}
+
+fn side_name(s: Side) -> &'static str {
+    match s {
+        Side::Left => "left",
+        Side::Right => "right",
+    }
+}
+
+fn yaw_of(m: &SE3) -> f64 {
+    m.rotation[(1, 0)].atan2(m.rotation[(0, 0)])
+}
+
+fn rz(yaw: f64) -> nalgebra::Matrix3<f64> {
+    Rotation3::from_axis_angle(&Vector3::z_axis(), yaw).into_inner()
+}
+
+/// The name of a corner frame the stack adds to the model: `<contact>_corner<k>`.
+pub fn corner_frame(contact: &str, k: usize) -> String {
+    format!("{contact}_corner{k}")
+}
+
+fn foot_spec<'a>(sc: &'a Scenario, name: &toml::Spanned<String>) -> Result<&'a ContactSpec, ScenarioError> {
+    let c = sc.spec.contacts.iter().find(|c| c.name.get_ref() == name.get_ref());
+    let c = c.ok_or_else(|| sc.err_at(name, format!("walking: unknown contact `{}` (declare it under [[contacts]])", name.get_ref())))?;
+    if c.shape.get_ref() != "rectangle" {
+        return Err(sc.err_at(name, format!("walking: the foot contact `{}` must be a rectangle (its size is the sole)", name.get_ref())));
+    }
+    Ok(c)
+}
+
+/// Adds the sole corners of the walking feet to the model as frames, for the landing's z tasks.
+pub fn add_corner_frames(sc: &Scenario, model: &mut Model) -> Result<(), ScenarioError> {
+    let Some(w) = &sc.spec.walking else { return Ok(()) };
+    for name in [&w.get_ref().left, &w.get_ref().right] {
+        let c = foot_spec(sc, name)?;
+        let f = build::frame_id(sc, model, &c.frame)?;
+        let (joint, placement) = (model.frames[f].parent_joint, model.frames[f].placement);
+        let size = c.size.unwrap_or([0.0, 0.0]);
+        for (k, e) in landing::corners(size[0], size[1]).iter().enumerate() {
+            let p = placement * SE3::new(nalgebra::Matrix3::identity(), Vector3::new(e[0], e[1], 0.0));
+            model.add_frame(&corner_frame(name.get_ref(), k), joint, p)?;
+        }
+    }
+    Ok(())
+}
+
+impl WalkingStack {
+    /// The stack of `sc`'s `[walking]` at the initial state (its kinematics in `data`): the
+    /// walker starts standing on the feet where they are, with the CoM where it is.
+    pub fn new(sc: &Scenario, model: &Model, data: &osid_rbd::Data, com: Vector3<f64>) -> Result<Option<WalkingStack>, ScenarioError> {
+        let Some(ws) = &sc.spec.walking else { return Ok(None) };
+        let spec = ws.get_ref().clone();
+        spec.validate(*sc.spec.duration.get_ref()).map_err(|m| sc.err_at(ws, m))?;
+        let feet = [Self::foot(sc, model, &spec.left, Side::Left)?, Self::foot(sc, model, &spec.right, Side::Right)?];
+        let place = |f: &Foot| osid_rbd::frame_placement(model, data, f.frame_id);
+        let (ml, mr) = (place(&feet[0]), place(&feet[1]));
+        let step = |m: &SE3, side| Footstep { side, x: m.translation.x, y: m.translation.y, yaw: yaw_of(m) };
+        let (left, right) = (step(&ml, Side::Left), step(&mr, Side::Right));
+        let width = (ml.translation - mr.translation).xy().norm();
+        let params = spec.params(feet[0].size, com.z, width);
+        let walker = Walker::new(params, left, right, [com.x, com.y]).map_err(|e| sc.err_at(ws, format!("walking: {e}")))?;
+        let waist = match &spec.waist {
+            Some(n) => Some((n.get_ref().clone(), SE3::identity())),
+            None => None,
+        };
+        let stack = WalkingStack {
+            walker,
+            com_task: spec.com.get_ref().clone(),
+            waist,
+            ground_z: 0.5 * (ml.translation.z + mr.translation.z),
+            com_z: com.z,
+            feet,
+            state: [FootState::Support, FootState::Support],
+            next_command: 0,
+            command: VelocityCommand::default(),
+            steps: 0,
+            report: WalkingReport::default(),
+            events: Vec::with_capacity(16),
+            failure: None,
+            scratch: Vec::with_capacity(32),
+            data: model.create_data(),
+            last_heading: 0.0,
+            spec,
+        };
+        Ok(Some(stack))
+    }
+
+    fn foot(sc: &Scenario, model: &Model, name: &toml::Spanned<String>, side: Side) -> Result<Foot, ScenarioError> {
+        let c = foot_spec(sc, name)?;
+        let frame_id = build::frame_id(sc, model, &c.frame)?;
+        let size = c.size.unwrap_or([0.0, 0.0]);
+        Ok(Foot {
+            side,
+            contact: build::contact(sc, model, c)?,
+            ramp: c.ramp,
+            frame_id,
+            joint: model.frames[frame_id].parent_joint,
+            size,
+            corners: landing::corners(size[0], size[1]),
+            corner_frames: std::array::from_fn(|k| corner_frame(name.get_ref(), k)),
+        })
+    }
+
+    /// Checks the tasks the stack drives exist (after the controller was built).
+    pub fn check(&mut self, sc: &Scenario, ctrl: &mut Controller) -> Result<(), ScenarioError> {
+        let spec = self.spec.clone();
+        let com = ctrl.task_mut(&self.com_task).map_err(|e| sc.err_at(&spec.com, format!("walking.com: {e}")))?;
+        if com.as_any_mut().and_then(|a| a.downcast_mut::<Com>()).is_none() {
+            return Err(sc.err_at(&spec.com, format!("walking.com: task `{}` is not a com task", self.com_task)));
+        }
+        if let (Some((name, target)), Some(n)) = (&mut self.waist, &spec.waist) {
+            let t = ctrl.task_mut(name).map_err(|e| sc.err_at(n, format!("walking.waist: {e}")))?;
+            let se3 = t.as_any_mut().and_then(|a| a.downcast_mut::<Se3>());
+            let se3 = se3.ok_or_else(|| sc.err_at(n, format!("walking.waist: task `{name}` is not an se3 task")))?;
+            *target = se3.target();
+        }
+        Ok(())
+    }
+
+    pub fn walker(&self) -> &Walker {
+        &self.walker
+    }
+    pub fn report(&self) -> &WalkingReport {
+        &self.report
+    }
+    pub fn failure(&self) -> Option<&str> {
+        self.failure.as_deref()
+    }
+    /// The events of the last tick, for the log.
+    pub fn drain_events(&mut self) -> std::vec::Drain<'_, (EventKind, String, String)> {
+        self.events.drain(..)
+    }
+
+    /// One tick before the controller's solve: the command, the walker's reference at `t`, the
+    /// CoM and waist references, lift-offs and landings.
+    pub fn tick(&mut self, ctrl: &mut Controller, inp: &TickInput<'_>) -> Result<(), ScenarioError> {
+        self.apply_commands(inp.t)?;
+        osid_rbd::forward_kinematics(inp.model, &mut self.data, inp.q)?;
+        if inp.t > 0.0 {
+            self.walker.tick(inp.dt).map_err(|e| ScenarioError::Other(format!("walking pattern generator at t = {:.3} s: {e}", inp.t)))?;
+        }
+        let r = *self.walker.reference();
+        let rate = if inp.t > 0.0 { swing::wrap(r.heading - self.last_heading) / inp.dt } else { 0.0 };
+        self.last_heading = r.heading;
+        self.track(ctrl, &r, rate)?;
+        self.gait_events(ctrl, inp)?;
+        self.prepare_lift(ctrl, &r, inp.t)?;
+        for k in 0..2 {
+            self.update_foot(ctrl, k, inp)?;
+        }
+        let soles: [(bool, [f64; 2]); 2] = std::array::from_fn(|k| {
+            let m = osid_rbd::frame_placement(inp.model, &self.data, self.feet[k].frame_id);
+            (matches!(self.state[k], FootState::Support), [m.translation.x, m.translation.y])
+        });
+        self.report.observe(inp.t, inp.dt, inp.com, r.heading, self.command, soles);
+        Ok(())
+    }
+
+    /// The velocity-command timeline; a command beyond the step limits is clipped, with a warning.
+    fn apply_commands(&mut self, t: f64) -> Result<(), ScenarioError> {
+        while let Some(c) = self.spec.commands.get(self.next_command).copied() {
+            if t + 1e-12 < c.at {
+                break;
+            }
+            self.next_command += 1;
+            let cmd = VelocityCommand { vx: c.vx, vy: c.vy, wz: c.wz };
+            let clip = self.walker.set_command(cmd).map_err(|e| ScenarioError::Other(format!("walking command at {} s: {e}", c.at)))?;
+            self.command = cmd;
+            let detail = format!("vx {:.3} m/s, vy {:.3} m/s, wz {:.3} rad/s", c.vx, c.vy, c.wz);
+            self.events.push((EventKind::Phase, "walking command".into(), detail));
+            if let Some(cl) = clip {
+                self.command = cl.applied;
+                self.report.clipped += 1;
+                let a = cl.applied;
+                let detail = format!("command clipped to the step limits: vx {:.3} m/s, vy {:.3} m/s, wz {:.3} rad/s", a.vx, a.vy, a.wz);
+                self.events.push((EventKind::Warning, "walking command".into(), detail));
+            }
+        }
+        Ok(())
+    }
+
+    /// CoM x-y from the WPG (z held), waist height and tilt held, its yaw the heading.
+    fn track(&mut self, ctrl: &mut Controller, r: &osid_walking::Reference, heading_rate: f64) -> Result<(), ScenarioError> {
+        let com = ctrl.task_mut(&self.com_task)?;
+        if let Some(c) = com.as_any_mut().and_then(|a| a.downcast_mut::<Com>())
+            && let Reference::Constant(s) = &mut c.reference
+        {
+            let (p, v, a) = (r.com, r.com_vel, r.com_acc);
+            for (dst, x) in [(&mut s.pos, [p[0], p[1], self.com_z]), (&mut s.vel, [v[0], v[1], 0.0]), (&mut s.acc, [a[0], a[1], 0.0])] {
+                dst.as_mut_slice().copy_from_slice(&x);
+            }
+        }
+        if let Some((name, target)) = &self.waist {
+            let goal = SE3::new(rz(r.heading) * target.rotation, target.translation);
+            let t = ctrl.task_mut(name)?;
+            if let Some(se3) = t.as_any_mut().and_then(|a| a.downcast_mut::<Se3>()) {
+                let w = heading_rate;
+                se3.reference = Reference::Constant(Se3Sample {
+                    pos: goal,
+                    vel: osid_rbd::Motion::new(Vector3::zeros(), Vector3::new(0.0, 0.0, w)),
+                    acc: osid_rbd::Motion::zero(),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Lift-offs start the swing; the walker's landings are where a foot that has not touched
+    /// yet keeps descending (or, for a plant that senses nothing, lands on time).
+    fn gait_events(&mut self, ctrl: &mut Controller, inp: &TickInput<'_>) -> Result<(), ScenarioError> {
+        let mut lifts: [Option<(Side, f64)>; 2] = [None, None];
+        let mut stopped = None;
+        for ev in self.walker.drain_events() {
+            match ev {
+                Event::Lift { side, t } => lifts[index(side)] = Some((side, t)),
+                Event::Stopped { t } => stopped = Some(t),
+                Event::Land { .. } => {}
+            }
+        }
+        if let Some(t) = stopped {
+            self.report.stopped_at = Some(t);
+            self.events.push((EventKind::Phase, "walking stopped".into(), format!("standing in double support at {t:.3} s")));
+        }
+        for (side, _) in lifts.into_iter().flatten() {
+            self.lift(ctrl, side, inp)?;
+        }
+        Ok(())
+    }
+
+    /// Starts unloading the foot that lifts next, over the rest of the double support.
+    fn prepare_lift(&mut self, ctrl: &mut Controller, r: &osid_walking::Reference, t: f64) -> Result<(), ScenarioError> {
+        let Some(sw) = r.swing else { return Ok(()) };
+        let k = index(sw.side);
+        if !matches!(self.state[k], FootState::Support) || t >= sw.t_lift {
+            return Ok(());
+        }
+        let ramp = self.walker.params().double_support.max(1e-3);
+        if t + 1e-9 >= sw.t_lift - ramp {
+            let name = self.feet[k].contact.name.clone();
+            ctrl.remove_contact(&name, (sw.t_lift - t).max(1e-3), t)?;
+            self.state[k] = FootState::Unloading;
+            self.events.push((EventKind::ContactRemoved, name, format!("unloading until lift-off at {:.3} s", sw.t_lift)));
+        }
+        Ok(())
+    }
+
+    /// Lift-off: the contact goes (if its ramp has not removed it yet), the swing tasks come.
+    fn lift(&mut self, ctrl: &mut Controller, side: Side, inp: &TickInput<'_>) -> Result<(), ScenarioError> {
+        let k = index(side);
+        let name = self.feet[k].contact.name.clone();
+        if ctrl.has_contact(&name) {
+            ctrl.remove_contact(&name, 0.0, inp.t)?;
+        }
+        let Some(sw) = self.walker.reference().swing.filter(|s| s.side == side) else {
+            return Err(ScenarioError::Other(format!("walking: {} foot lifted without a planned step", side_name(side))));
+        };
+        let m = osid_rbd::frame_placement(inp.model, &self.data, self.feet[k].frame_id);
+        let step = swing::Step {
+            from: m.translation,
+            to: Vector3::new(sw.to.x, sw.to.y, self.ground_z),
+            yaw_from: yaw_of(&m),
+            yaw_to: sw.to.yaw,
+            t_lift: inp.t,
+            t_land: sw.t_land,
+            height: self.spec.step_height,
+        };
+        self.steps += 1;
+        self.add_swing_tasks(ctrl, k, &step, inp.t)?;
+        self.state[k] = FootState::Swing { step, index: self.steps };
+        self.events.push((EventKind::Phase, format!("step {}", self.steps), format!("{} foot lifts, lands at {:.3} s", side_name(side), sw.t_land)));
+        Ok(())
+    }
+
+    fn swing_names(&self, k: usize) -> (String, String) {
+        let n = side_name(self.feet[k].side);
+        (format!("{n}_swing"), format!("{n}_swing_orientation"))
+    }
+
+    fn add_swing_tasks(&mut self, ctrl: &mut Controller, k: usize, step: &swing::Step, t: f64) -> Result<(), ScenarioError> {
+        let (pos, rot) = self.swing_names(k);
+        let frame = ctrl.model().frames[self.feet[k].frame_id].name.clone();
+        let tg = step.target(t);
+        let mut it = Interpolation::new(&pos, &frame, tg.position, tg.t_final);
+        it.target_vel = tg.velocity;
+        let orient = Se3::new(&rot, &frame, SE3::identity(), Gains::critical(self.spec.swing_kp))
+            .with_mask([false, false, false, true, true, true])
+            .with_reference(step.orientation());
+        let level = self.spec.swing_level;
+        ctrl.push_task(Box::new(it), level)?;
+        ctrl.push_task(Box::new(orient), level)?;
+        self.events.push((EventKind::TaskAdded, pos, "interpolation".into()));
+        Ok(())
+    }
+
+    fn remove_swing_tasks(&mut self, ctrl: &mut Controller, k: usize) -> Result<(), ScenarioError> {
+        let (pos, rot) = self.swing_names(k);
+        for n in [pos, rot] {
+            if ctrl.task_mut(&n).is_ok() {
+                ctrl.remove_task(&n)?;
+                self.events.push((EventKind::TaskRemoved, n, String::new()));
+            }
+        }
+        Ok(())
+    }
+
+    /// The swing and landing feet: stage switch, touch detection, compliance.
+    fn update_foot(&mut self, ctrl: &mut Controller, k: usize, inp: &TickInput<'_>) -> Result<(), ScenarioError> {
+        match self.state[k].clone() {
+            FootState::Swing { step, index } => self.update_swing(ctrl, k, step, index, inp),
+            FootState::Landing { step, index, case, points, corners } => self.update_landing(ctrl, k, (step, index, case), points, corners, inp),
+            _ => Ok(()),
+        }
+    }
+
+    /// The sensed contact points on foot `k`'s body, in its sole's x-y coordinates, with the
+    /// sole's world placement. `None` without sensing.
+    fn touch_points(&mut self, k: usize, inp: &TickInput<'_>) -> (SE3, Option<f64>) {
+        let m = osid_rbd::frame_placement(inp.model, &self.data, self.feet[k].frame_id);
+        self.scratch.clear();
+        let Some(sensed) = inp.sensed else { return (m, None) };
+        let mut total = 0.0;
+        for c in sensed.iter().filter(|c| c.joint == self.feet[k].joint) {
+            let fz = c.force.dot(&c.normal).max(0.0);
+            total += fz;
+            if fz > 0.2 {
+                let p = m.rotation.transpose() * (c.point - m.translation);
+                self.scratch.push([p.x, p.y]);
+            }
+        }
+        (m, Some(total))
+    }
+
+    fn update_swing(&mut self, ctrl: &mut Controller, k: usize, step: swing::Step, index: usize, inp: &TickInput<'_>) -> Result<(), ScenarioError> {
+        let (m, force) = self.touch_points(k, inp);
+        // A touch counts in the descent (the second stage): at lift-off the sole still feels the
+        // ground it leaves.
+        let touched = inp.t >= step.t_mid() && force.is_some_and(|f| f >= self.spec.touch_force);
+        let height = m.translation.z - step.to.z;
+        let on_time = inp.t + 0.02 >= step.t_land;
+        if touched && height > self.spec.step_height - 0.005 {
+            return self.fail(format!(
+                "step {index} ({} foot): touched an obstacle {:.3} m above its footprint at t = {:.3} s, higher than the step height {} m",
+                side_name(self.feet[k].side), height, inp.t, self.spec.step_height
+            ));
+        }
+        let planned = (on_time && (force.is_none() || height.abs() < LANDED_HEIGHT)) || (touched && on_time);
+        if planned || (touched && !self.spec.compliance && on_time) {
+            return self.land(ctrl, k, index, Case::Flat, None, m, inp.t);
+        }
+        if touched && self.near_ground(k, &m) {
+            return self.land(ctrl, k, index, Case::Flat, None, m, inp.t);
+        }
+        if touched && self.spec.compliance {
+            return self.touch_early(ctrl, k, step, index, m, inp.t);
+        }
+        if inp.t > step.t_land + LATE_LANDING {
+            return self.fail(format!(
+                "step {index} ({} foot): no ground under the footprint ({:.3}, {:.3}) {LATE_LANDING} s after the landing time; the sole is {:.3} m from it",
+                side_name(self.feet[k].side), step.to.x, step.to.y, height
+            ));
+        }
+        self.steer_swing(ctrl, k, &step, inp.t)
+    }
+
+    /// Whether every corner of sole `k` (placement `m`) is within [`LANDED_HEIGHT`] of the flat
+    /// ground the footprints are planned on: a touch there is a flat landing, whichever corner
+    /// the plant felt first.
+    fn near_ground(&self, k: usize, m: &SE3) -> bool {
+        self.feet[k].corners.iter().all(|e| (m.act_point(&Vector3::new(e[0], e[1], 0.0)).z - self.ground_z).abs() < 2.0 * LANDED_HEIGHT)
+    }
+
+    /// The interpolation target of the current stage; past the landing time, on down.
+    fn steer_swing(&mut self, ctrl: &mut Controller, k: usize, step: &swing::Step, t: f64) -> Result<(), ScenarioError> {
+        let (pos, _) = self.swing_names(k);
+        let mut tg = step.target(t);
+        if t + 0.02 >= step.t_land {
+            tg.position.z = step.to.z - 0.05;
+            tg.t_final = step.t_land + LATE_LANDING + 0.1;
+        }
+        let task = ctrl.task_mut(&pos)?;
+        if let Some(it) = task.as_any_mut().and_then(|a| a.downcast_mut::<Interpolation>()) {
+            it.target = tg.position;
+            it.target_vel = tg.velocity;
+            it.t_final = tg.t_final;
+        }
+        Ok(())
+    }
+
+    /// An early touch (§4.4.1): three or more points, the foot stops on a planar contact; one or
+    /// two, it holds those points and drives its far corners down.
+    fn touch_early(&mut self, ctrl: &mut Controller, k: usize, step: swing::Step, index: usize, m: SE3, t: f64) -> Result<(), ScenarioError> {
+        let hull = landing::hull(&self.scratch, POINT_TOL);
+        let Some(case) = landing::case(&hull) else { return Ok(()) };
+        if case == Case::Flat {
+            return self.land(ctrl, k, index, Case::Flat, Some(&hull), m, t);
+        }
+        self.remove_swing_tasks(ctrl, k)?;
+        let e = self.feet[k].corners;
+        let corners = if case == Case::OnePoint { landing::far_corners_one(hull[0], &e) } else { landing::far_corners_two(hull[0], hull[1], &e, POINT_TOL) };
+        self.set_partial_contact(ctrl, k, &hull, self.feet[k].ramp.min(0.05), t)?;
+        for &c in &corners {
+            self.add_corner_task(ctrl, k, c)?;
+        }
+        self.report.first_touch(index, side_name(self.feet[k].side), case, t, m.translation, self.ground_z);
+        self.events.push((EventKind::Phase, format!("step {index} touches"), format!("{} foot, {}", side_name(self.feet[k].side), case.name())));
+        self.state[k] = FootState::Landing { step, index, case, points: hull, corners };
+        Ok(())
+    }
+
+    /// The foot's contact holding only `points` (sole coordinates).
+    fn set_partial_contact(&mut self, ctrl: &mut Controller, k: usize, points: &[[f64; 2]], ramp: f64, t: f64) -> Result<(), ScenarioError> {
+        let mut c = self.feet[k].contact.clone();
+        c.geometry = ContactGeometry::Planar { points: points.iter().map(|p| Vector3::new(p[0], p[1], 0.0)).collect() };
+        if ctrl.has_contact(&c.name) {
+            ctrl.remove_contact(&c.name, 0.0, t)?;
+        }
+        self.events.push((EventKind::ContactAdded, c.name.clone(), format!("{} points", points.len())));
+        ctrl.add_contact(c, ramp, t)?;
+        Ok(())
+    }
+
+    fn corner_task_name(&self, k: usize, c: usize) -> String {
+        format!("{}_corner{c}_down", side_name(self.feet[k].side))
+    }
+
+    /// A z-only task driving corner `c` to just below the ground.
+    fn add_corner_task(&mut self, ctrl: &mut Controller, k: usize, c: usize) -> Result<(), ScenarioError> {
+        let name = self.corner_task_name(k, c);
+        let target = SE3::new(nalgebra::Matrix3::identity(), Vector3::new(0.0, 0.0, self.ground_z - 0.01));
+        let task = Se3::new(&name, &self.feet[k].corner_frames[c], target, Gains::critical(100.0)).with_mask([false, false, true, false, false, false]);
+        ctrl.push_task(Box::new(task), self.spec.swing_level)?;
+        self.events.push((EventKind::TaskAdded, name, "landing corner".into()));
+        Ok(())
+    }
+
+    /// A landing foot with one or two points: each new point enters the contact and removes the
+    /// task of the corner closest to it; three or more points, or no corner task left, and the
+    /// sole is down.
+    fn update_landing(
+        &mut self,
+        ctrl: &mut Controller,
+        k: usize,
+        (step, index, case): (swing::Step, usize, Case),
+        mut points: Vec<[f64; 2]>,
+        mut corners: Vec<usize>,
+        inp: &TickInput<'_>,
+    ) -> Result<(), ScenarioError> {
+        let (m, _) = self.touch_points(k, inp);
+        self.scratch.extend_from_slice(&points);
+        let hull = landing::hull(&self.scratch, POINT_TOL);
+        let late = inp.t > step.t_land + LATE_LANDING;
+        if hull.len() > points.len() {
+            for p in hull.iter().filter(|p| !points.iter().any(|q| (q[0] - p[0]).hypot(q[1] - p[1]) < POINT_TOL)) {
+                landing::drop_closest(&mut corners, *p, &self.feet[k].corners);
+            }
+            points = hull;
+            self.remove_corner_tasks_except(ctrl, k, &corners)?;
+            if points.len() < 3 && !corners.is_empty() {
+                self.set_partial_contact(ctrl, k, &points, 0.0, inp.t)?;
+            }
+        }
+        if points.len() >= 3 || corners.is_empty() || late {
+            self.remove_corner_tasks_except(ctrl, k, &[])?;
+            return self.land(ctrl, k, index, case, Some(&points), m, inp.t);
+        }
+        self.state[k] = FootState::Landing { step, index, case, points, corners };
+        Ok(())
+    }
+
+    fn remove_corner_tasks_except(&mut self, ctrl: &mut Controller, k: usize, keep: &[usize]) -> Result<(), ScenarioError> {
+        for c in 0..4 {
+            let name = self.corner_task_name(k, c);
+            if !keep.contains(&c) && ctrl.task_mut(&name).is_ok() {
+                ctrl.remove_task(&name)?;
+                self.events.push((EventKind::TaskRemoved, name, String::new()));
+            }
+        }
+        Ok(())
+    }
+
+    /// The sole is down: the contact on the whole sole (or, when the sensed points cover less
+    /// than 70 % of it, on their hull), the walker told where the foot is.
+    #[allow(clippy::too_many_arguments)]
+    fn land(&mut self, ctrl: &mut Controller, k: usize, index: usize, case: Case, hull: Option<&[[f64; 2]]>, m: SE3, t: f64) -> Result<(), ScenarioError> {
+        self.remove_swing_tasks(ctrl, k)?;
+        let foot = &self.feet[k];
+        let partial = hull.filter(|h| landing::coverage(h, foot.size[0], foot.size[1]) < 0.7 && h.len() >= 3);
+        let first = !matches!(self.state[k], FootState::Landing { .. });
+        let ramp = if first { foot.ramp.min(self.walker.params().double_support.max(0.02)) } else { 0.0 };
+        match partial {
+            Some(h) => self.set_partial_contact(ctrl, k, h, ramp, t)?,
+            None => {
+                let c = self.feet[k].contact.clone();
+                if ctrl.has_contact(&c.name) {
+                    ctrl.remove_contact(&c.name, 0.0, t)?;
+                }
+                self.events.push((EventKind::ContactAdded, c.name.clone(), format!("sole, ramp {ramp} s")));
+                ctrl.add_contact(c, ramp, t)?;
+            }
+        }
+        let side = self.feet[k].side;
+        if first {
+            self.report.first_touch(index, side_name(side), case, t, m.translation, self.ground_z);
+        }
+        self.report.landed(index, t, m.translation);
+        self.walker.set_footprint(side, Footstep { side, x: m.translation.x, y: m.translation.y, yaw: yaw_of(&m) });
+        self.state[k] = FootState::Support;
+        self.events.push((EventKind::Phase, format!("step {index} landed"), format!("{} foot, {}", side_name(side), case.name())));
+        Ok(())
+    }
+
+    fn fail(&mut self, msg: String) -> Result<(), ScenarioError> {
+        if self.failure.is_none() {
+            self.failure = Some(msg);
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,97 @@
+//! The swing foot (§4.4.2): interpolation tasks (3.65) in two stages, first to a point above
+//! the middle of the step at the step height, then to the footprint; the sole's orientation
+//! follows a minimum-jerk yaw from the lift-off footprint's to the landing footprint's, flat.
+use nalgebra::{Rotation3, Vector3};
+use osid_rbd::{Motion, SE3};
+use osid_tasks::reference::{Reference, Se3Sample, min_jerk};
+use std::sync::Arc;
+
+/// One step of the swing foot, in world coordinates (sole frame origin).
+#[derive(Clone, Copy, Debug)]
+pub struct Step {
+    pub from: Vector3<f64>,
+    pub to: Vector3<f64>,
+    pub yaw_from: f64,
+    pub yaw_to: f64,
+    pub t_lift: f64,
+    pub t_land: f64,
+    /// Apex height above the higher footprint.
+    pub height: f64,
+}
+
+/// The target of the interpolation task: position, velocity and hard time (3.62)–(3.65).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Target {
+    pub position: Vector3<f64>,
+    pub velocity: Vector3<f64>,
+    pub t_final: f64,
+}
+
+impl Step {
+    pub fn t_mid(&self) -> f64 {
+        0.5 * (self.t_lift + self.t_land)
+    }
+
+    /// Stage 1 before the middle of the single support: above the midway point at the step
+    /// height, passing with the step's horizontal speed (the peak of a minimum-jerk profile,
+    /// 1.875× its mean); stage 2: the footprint, at rest, at the landing time.
+    pub fn target(&self, t: f64) -> Target {
+        if t < self.t_mid() {
+            let mut mid = 0.5 * (self.from + self.to);
+            mid.z = self.from.z.max(self.to.z) + self.height;
+            let mut v = (self.to - self.from) * (1.875 / (self.t_land - self.t_lift).max(1e-3));
+            v.z = 0.0;
+            Target { position: mid, velocity: v, t_final: self.t_mid() }
+        } else {
+            Target { position: self.to, velocity: Vector3::zeros(), t_final: self.t_land }
+        }
+    }
+
+    /// The sole's orientation reference: flat, yaw by a minimum-jerk profile over the swing.
+    pub fn orientation(&self) -> Reference<Se3Sample> {
+        let (y0, dy, t0, d) = (self.yaw_from, wrap(self.yaw_to - self.yaw_from), self.t_lift, self.t_land - self.t_lift);
+        Reference::Function(Arc::new(move |t| {
+            let (s, ds, dds) = min_jerk(t, t0, d);
+            let rot = Rotation3::from_axis_angle(&Vector3::z_axis(), y0 + dy * s).into_inner();
+            Se3Sample {
+                pos: SE3::new(rot, Vector3::zeros()),
+                vel: Motion::new(Vector3::zeros(), Vector3::new(0.0, 0.0, dy * ds)),
+                acc: Motion::new(Vector3::zeros(), Vector3::new(0.0, 0.0, dy * dds)),
+            }
+        }))
+    }
+}
+
+/// An angle in (−π, π].
+pub fn wrap(a: f64) -> f64 {
+    let t = std::f64::consts::TAU;
+    let r = a.rem_euclid(t);
+    if r > std::f64::consts::PI { r - t } else { r }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn two_stages_meet_above_the_middle() {
+        let s = Step {
+            from: Vector3::new(0.0, 0.1, 0.01),
+            to: Vector3::new(0.2, 0.1, 0.03),
+            yaw_from: 0.0,
+            yaw_to: 0.2,
+            t_lift: 1.0,
+            t_land: 1.7,
+            height: 0.05,
+        };
+        let a = s.target(1.1);
+        assert!((a.position - Vector3::new(0.1, 0.1, 0.08)).norm() < 1e-12);
+        assert!((a.t_final - 1.35).abs() < 1e-12 && a.velocity.z == 0.0 && a.velocity.x > 0.0);
+        let b = s.target(1.4);
+        assert_eq!(b.position, s.to);
+        assert_eq!(b.velocity, Vector3::zeros());
+        let o = s.orientation().sample(1.7);
+        assert!((o.pos.rotation[(1, 0)] - 0.2f64.sin()).abs() < 1e-12);
+        assert!((wrap(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
+    }
+}
