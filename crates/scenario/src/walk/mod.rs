@@ -79,6 +79,8 @@ pub struct WalkingStack {
     /// Kinematics at the measured state (the soles, the corners).
     data: osid_rbd::Data,
     last_heading: f64,
+    /// Height of a contact on the side of something the swing foot hit this tick.
+    side_hit: Option<f64>,
 }
 
 /// What the stack reads each tick.
@@ -182,6 +184,7 @@ impl WalkingStack {
             scratch: Vec::with_capacity(32),
             data: model.create_data(),
             last_heading: 0.0,
+            side_hit: None,
             spec,
         };
         Ok(Some(stack))
@@ -421,8 +424,16 @@ impl WalkingStack {
         self.scratch.clear();
         let Some(sensed) = inp.sensed else { return (m, None) };
         let mut total = 0.0;
+        self.side_hit = None;
         for c in sensed.iter().filter(|c| c.joint == self.feet[k].joint) {
             let fz = c.force.dot(&c.normal).max(0.0);
+            if c.normal.z < 0.7 {
+                // Not the sole on a surface it can stand on: the side of something.
+                if fz > self.spec.touch_force {
+                    self.side_hit = Some(c.point.z);
+                }
+                continue;
+            }
             total += fz;
             if fz > 0.2 {
                 let p = m.rotation.transpose() * (c.point - m.translation);
@@ -439,9 +450,15 @@ impl WalkingStack {
         let touched = inp.t >= step.t_mid() && force.is_some_and(|f| f >= self.spec.touch_force);
         let height = m.translation.z - step.to.z;
         let on_time = inp.t + 0.02 >= step.t_land;
+        if let Some(z) = self.side_hit {
+            return self.fail(format!(
+                "step {index} ({} foot): hit the side of an obstacle {:.3} m above the ground at t = {:.3} s: taller than the step height {} m",
+                side_name(self.feet[k].side), z - self.ground_z, inp.t, self.spec.step_height
+            ));
+        }
         if touched && height > self.spec.step_height - 0.005 {
             return self.fail(format!(
-                "step {index} ({} foot): touched an obstacle {:.3} m above its footprint at t = {:.3} s, higher than the step height {} m",
+                "step {index} ({} foot): touched an obstacle {:.3} m above its footprint at t = {:.3} s: taller than the step height {} m",
                 side_name(self.feet[k].side), height, inp.t, self.spec.step_height
             ));
         }
