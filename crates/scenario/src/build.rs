@@ -9,15 +9,15 @@ use osid_tasks::{Contact, Friction, Start, Task};
 
 pub fn load_model(sc: &Scenario) -> Result<Model, ScenarioError> {
     let r = &sc.spec.robot;
-    let urdf = sc.resolve(r.urdf.get_ref());
+    let (urdf, default_package) = urdf_path(sc)?;
     if !urdf.exists() {
         return Err(sc.err_at(&r.urdf, format!("URDF file not found: {}", urdf.display())));
     }
     let mut package_dirs: Vec<_> = r.package_dirs.iter().map(|d| sc.resolve(d)).collect();
     if package_dirs.is_empty()
-        && let Some(gp) = urdf.parent().and_then(|p| p.parent())
+        && let Some(gp) = default_package
     {
-        package_dirs.push(gp.to_path_buf());
+        package_dirs.push(gp);
     }
     let opts = UrdfOptions { free_flyer: r.free_flyer, package_dirs, allow_massless_bodies: r.allow_massless, ..Default::default() };
     let model = Model::from_urdf_file(&urdf, &opts).map_err(|e| sc.err_at(&r.urdf, format!("{e}")))?;
@@ -30,6 +30,39 @@ pub fn load_model(sc: &Scenario) -> Result<Model, ScenarioError> {
         return Ok(model.with_armature(&a)?);
     }
     Ok(model)
+}
+
+/// The prefix of a URDF taken from example-robot-data's `robots/` directory, e.g.
+/// `example-robot-data:talos_data/robots/talos_reduced.urdf`.
+pub const ROBOT_DATA_PREFIX: &str = "example-robot-data:";
+
+/// The URDF file of the scenario's robot and the default package directory (the URDF's
+/// grandparent; for example-robot-data its `share/` directory, where `package://` URIs resolve).
+/// example-robot-data is found through `OSID_EXAMPLE_ROBOT_DATA` (its `robots/` directory), else
+/// in a `.venv` of the scenario's directory or one above it (the one `scripts/test` installs it
+/// into), else in `$VIRTUAL_ENV`.
+pub fn urdf_path(sc: &Scenario) -> Result<(std::path::PathBuf, Option<std::path::PathBuf>), ScenarioError> {
+    let r = &sc.spec.robot;
+    let Some(rel) = r.urdf.get_ref().strip_prefix(ROBOT_DATA_PREFIX) else {
+        let urdf = sc.resolve(r.urdf.get_ref());
+        let gp = urdf.parent().and_then(|p| p.parent()).map(|p| p.to_path_buf());
+        return Ok((urdf, gp));
+    };
+    let robots = robot_data_dir(&sc.dir).ok_or_else(|| {
+        sc.err_at(&r.urdf, "example-robot-data not found: set OSID_EXAMPLE_ROBOT_DATA to its robots/ directory, or `pip install example-robot-data` into .venv (scripts/test does)")
+    })?;
+    Ok((robots.join(rel), robots.parent().and_then(|p| p.parent()).map(|p| p.to_path_buf())))
+}
+
+fn robot_data_dir(start: &std::path::Path) -> Option<std::path::PathBuf> {
+    if let Some(d) = std::env::var_os("OSID_EXAMPLE_ROBOT_DATA") {
+        return Some(d.into());
+    }
+    let in_venv = |venv: std::path::PathBuf| -> Option<std::path::PathBuf> {
+        std::fs::read_dir(venv.join("lib")).ok()?.flatten().map(|e| e.path().join("site-packages/cmeel.prefix/share/example-robot-data/robots")).find(|p| p.is_dir())
+    };
+    let abs = std::fs::canonicalize(start).unwrap_or_else(|_| start.to_path_buf());
+    abs.ancestors().find_map(|d| in_venv(d.join(".venv"))).or_else(|| in_venv(std::env::var_os("VIRTUAL_ENV")?.into()))
 }
 
 pub fn load_scene(sc: &Scenario) -> Result<Scene, ScenarioError> {

@@ -179,3 +179,19 @@ fn force_rate_bounds_only_the_named_contacts() {
         }
     }
 }
+
+/// `urdf = "example-robot-data:<path under robots/>"` finds the robot in the repository's .venv
+/// (where scripts/test installs example-robot-data); a wrong path is an error naming the file.
+#[test]
+fn a_robot_is_found_by_its_example_robot_data_name() {
+    let text = talos().replacen(&format!("urdf = \"{}\"", erd().join("talos_data/robots/talos_reduced.urdf").display()), "urdf = \"example-robot-data:talos_data/robots/talos_reduced.urdf\"", 1);
+    let text: String = text.lines().filter(|l| !l.starts_with("package_dirs")).collect::<Vec<_>>().join("\n");
+    assert!(text.contains("example-robot-data:"));
+    let sc = Scenario::from_str(&text, Path::new("standing.toml"), &root()).unwrap();
+    let s = Session::new(sc, SessionOptions::default()).unwrap();
+    assert_eq!(s.model().nv, 38);
+    let bad = text.replace("talos_reduced.urdf", "talos_nope.urdf");
+    let sc = Scenario::from_str(&bad, Path::new("standing.toml"), &root()).unwrap();
+    let e = Session::new(sc, SessionOptions::default()).err().expect("an error").to_string();
+    assert!(e.contains("talos_nope.urdf") && e.contains("not found"), "{e}");
+}

@@ -1,4 +1,4 @@
-//! Walking (§4.4): `scenarios/walk.toml` in the native simulator, torque control — hrp2c walks
+//! Walking (§4.4): `scenarios/walk.toml` in the native simulator and in rapier, torque control — hrp2c walks
 //! 2 m forward, turns left by more than 90° and stops in double support, judged on the plant
 //! (the ZMP of the simulator's contact forces, the soles' slip from the simulated state, the
 //! legs' distance from their collision shapes). Bad input: a command beyond the step limits is
@@ -26,6 +26,14 @@ fn hrp2c_walks_turns_and_stops_on_the_native_simulator() {
     assert!(s.min_leg_distance.unwrap().0 >= 0.005, "{report}");
     // Forward 2 m or more before the turn: the CoM path is longer than that.
     assert!(w.distance >= 2.0, "{report}");
+}
+
+#[test]
+fn hrp2c_walks_turns_and_stops_on_rapier() {
+    let s = run_file_with("scenarios/walk.toml", SessionOptions { backend: Some("rapier".into()), ..Default::default() });
+    assert!(s.passed(), "{}", s.report());
+    let w = s.walking.as_ref().unwrap();
+    assert!(w.steps() >= 20 && w.heading.to_degrees() >= 90.0 && w.stopped_at.is_some(), "{}", s.report());
 }
 
 fn walk_text(duration: f64, commands: &str, scene: &str) -> String {

@@ -37,6 +37,7 @@
 //! size_min = [0.02, 0.02, 0.005]
 //! size_max = [0.10, 0.10, 0.03]
 //! max_yaw = 3.14
+//! max_tilt = 0.1                # optional roll and pitch (rad); the top stays at the sampled height
 //! ```
 //!
 //! Unknown shape types, missing fields and missing mesh files are typed [`SimError`]s.
@@ -136,6 +137,10 @@ struct RawRandomBoxes {
     size_max: [f64; 3],
     #[serde(default)]
     max_yaw: f64,
+    /// Largest roll and pitch (rad): a tilted box is sunk into the ground so that its highest
+    /// point stays at its sampled height.
+    #[serde(default)]
+    max_tilt: f64,
     friction: Option<f64>,
 }
 
@@ -203,13 +208,18 @@ impl Scene {
                 let x = g.x[0] + (g.x[1] - g.x[0]) * rng.random::<f64>();
                 let y = g.y[0] + (g.y[1] - g.y[0]) * rng.random::<f64>();
                 let yaw = g.max_yaw * (2.0 * rng.random::<f64>() - 1.0);
+                let (roll, pitch) = if g.max_tilt > 0.0 {
+                    (g.max_tilt * (2.0 * rng.random::<f64>() - 1.0), g.max_tilt * (2.0 * rng.random::<f64>() - 1.0))
+                } else {
+                    (0.0, 0.0)
+                };
+                let rotation = *Rotation3::from_euler_angles(roll, pitch, yaw).matrix();
+                // The centre's height that puts the highest corner at the sampled height.
+                let reach: f64 = (0..3).map(|i| rotation[(2, i)].abs() * 0.5 * s[i]).sum();
                 objects.push(EnvObject {
                     name: format!("{base}_{i}"),
                     shape: EnvShape::Box { size: v3(s) },
-                    pose: SE3 {
-                        rotation: *Rotation3::from_euler_angles(0.0, 0.0, yaw).matrix(),
-                        translation: Vector3::new(x, y, 0.5 * s[2]),
-                    },
+                    pose: SE3 { rotation, translation: Vector3::new(x, y, s[2] - reach) },
                     friction: mu,
                 });
             }

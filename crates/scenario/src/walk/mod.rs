@@ -450,7 +450,9 @@ impl WalkingStack {
         let touched = inp.t >= step.t_mid() && force.is_some_and(|f| f >= self.spec.touch_force);
         let height = m.translation.z - step.to.z;
         let on_time = inp.t + 0.02 >= step.t_land;
-        if let Some(z) = self.side_hit {
+        // The side of something at half the step height or above blocks the swing; lower, the
+        // sole brushes a stone's side on its way down and goes on.
+        if let Some(z) = self.side_hit.filter(|z| z - self.ground_z >= 0.5 * self.spec.step_height) {
             return self.fail(format!(
                 "step {index} ({} foot): hit the side of an obstacle {:.3} m above the ground at t = {:.3} s: taller than the step height {} m",
                 side_name(self.feet[k].side), z - self.ground_z, inp.t, self.spec.step_height
