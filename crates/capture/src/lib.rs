@@ -26,6 +26,7 @@ pub use reader::{LogReader, RawMessage, TopicInfo};
 pub use recorder::Recorder;
 pub use run_writer::{RecordStats, RunWriter, topics};
 pub use types::{
+    WalkingFrame,
     ContactRecord, Event, EventKind, Geometry, JointLimits, LevelRecord, Pose, RecorderOptions,
     RunLayout, Shape, SimContactRecord, TaskRecord, TickFrame, Timings,
 };

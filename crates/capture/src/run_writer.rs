@@ -37,6 +37,8 @@ pub mod topics {
     pub const CONTROLLER: &str = "/controller";
     /// Contact forces (JSON `osid.Contacts`), every tick.
     pub const CONTACTS: &str = "/contacts";
+    /// The walking pattern generator's plan (JSON `osid.Walking`), every tick of a walking run.
+    pub const WALKING: &str = "/walking";
     /// Events (JSON `osid.Event`).
     pub const EVENTS: &str = "/events";
     /// Events for Foxglove's Log panel (`foxglove.Log`).
@@ -69,6 +71,7 @@ struct Channels {
     markers: ChannelId,
     controller: ChannelId,
     contacts: ChannelId,
+    walking: ChannelId,
     events: ChannelId,
     log: ChannelId,
 }
@@ -80,6 +83,7 @@ const COM_COLOR: [f32; 4] = [0.0, 0.8, 0.0, 1.0];
 const CP_COLOR: [f32; 4] = [0.9, 0.0, 0.0, 1.0];
 const ZMP_COLOR: [f32; 4] = [0.0, 0.3, 1.0, 1.0];
 const POLYGON_COLOR: [f32; 4] = [0.0, 0.75, 0.85, 1.0];
+const FOOTSTEP_COLOR: [f32; 4] = [1.0, 0.85, 0.0, 1.0];
 
 /// The synchronous encoder of a run: what the [`Recorder`](crate::Recorder)'s writer thread
 /// runs, usable directly by offline tools that do not want a thread.
@@ -173,6 +177,7 @@ impl<W: Write> RunWriter<W> {
                 schemas::CONTROLLER,
             )?,
             contacts: log.add_json_channel(topics::CONTACTS, "osid.Contacts", schemas::CONTACTS)?,
+            walking: log.add_json_channel(topics::WALKING, "osid.Walking", schemas::WALKING)?,
             events: log.add_json_channel(topics::EVENTS, "osid.Event", schemas::EVENT)?,
             log: log.add_encoded_channel::<fx::Log>(topics::LOG)?,
         };
@@ -360,6 +365,13 @@ impl<W: Write> RunWriter<W> {
         };
         self.log.write_json(self.ch.contacts, t, &c)?;
 
+        // /walking
+        if f.walking.active {
+            let w = &f.walking;
+            let m = WalkingMsg { t, phase: &w.phase, com_ref: w.com_ref, zmp_ref: w.zmp_ref, footsteps: &w.footsteps, zmp_preview: &w.zmp_preview, swing_ref: w.swing_ref, swing: w.swing, foot_size: w.foot_size };
+            self.log.write_json(self.ch.walking, t, &m)?;
+        }
+
         self.ticks += 1;
         Ok(())
     }
@@ -430,6 +442,34 @@ impl<W: Write> RunWriter<W> {
             }
         } else if let Some(line) = e.lines.pop() {
             self.spare_line = line;
+        }
+        self.fill_walking_markers(f, stamp);
+    }
+
+    /// The planned footprints (line loops) and the ZMP preview (small spheres), on a second
+    /// entity of `/scene/markers` that exists once the run walks.
+    fn fill_walking_markers(&mut self, f: &TickFrame, stamp: fx::Timestamp) {
+        let w = &f.walking;
+        if !w.active {
+            return;
+        }
+        if self.markers.entities.len() < 2 {
+            self.markers.entities.push(fx::SceneEntity { frame_id: "world".into(), id: "walking".into(), ..Default::default() });
+        }
+        let template = self.spare_line.clone();
+        let e = &mut self.markers.entities[1];
+        e.timestamp = Some(stamp);
+        e.spheres.clear();
+        e.spheres.extend(w.zmp_preview.iter().map(|z| scene::sphere([z[0], z[1], 0.0], 0.015, ZMP_COLOR)));
+        e.lines.truncate(w.footprints.len());
+        while e.lines.len() < w.footprints.len() {
+            let mut l = template.clone();
+            l.color = Some(scene::color(FOOTSTEP_COLOR));
+            e.lines.push(l);
+        }
+        for (l, corners) in e.lines.iter_mut().zip(&w.footprints) {
+            l.points.clear();
+            l.points.extend(corners.iter().map(|&p| scene::point3(p)));
         }
     }
 
@@ -517,6 +557,19 @@ struct JointStateMsg<'a> {
     position: &'a [f64],
     velocity: &'a [f64],
     effort: &'a [f64],
+}
+
+#[derive(Serialize)]
+struct WalkingMsg<'a> {
+    t: f64,
+    phase: &'a str,
+    com_ref: [f64; 2],
+    zmp_ref: [f64; 2],
+    footsteps: &'a [[f64; 4]],
+    zmp_preview: &'a [[f64; 2]],
+    swing_ref: Option<[f64; 3]>,
+    swing: Option<[f64; 3]>,
+    foot_size: [f64; 2],
 }
 
 #[derive(Serialize)]

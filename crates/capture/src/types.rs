@@ -352,7 +352,38 @@ pub struct TickFrame {
     pub contact_slack: f64,
     /// Timings of the tick.
     pub timings: Timings,
+    /// The walking pattern generator's plan, when the run walks (`/walking`).
+    pub walking: WalkingFrame,
     spares: Spares,
+}
+
+/// What a walking run plans at a tick: the references the stack tracks, the planned
+/// footsteps (with their soles' corners, for the 3D view) and the ZMP preview over the MPC's
+/// horizon. `active` is false for a run that does not walk (nothing is written).
+#[derive(Debug, Clone, Default)]
+pub struct WalkingFrame {
+    /// The run walks: `/walking` and the plan's markers are written.
+    pub active: bool,
+    /// `standing`, `double` or `single`.
+    pub phase: String,
+    /// The CoM and ZMP the pattern generator plans for this tick (m, world x-y).
+    pub com_ref: [f64; 2],
+    /// The planned ZMP.
+    pub zmp_ref: [f64; 2],
+    /// The feet where they stand (planned) and the planned future footsteps:
+    /// `[side (+1 left, −1 right), x, y, yaw]`, and each one's sole corners (world).
+    pub footsteps: Vec<[f64; 4]>,
+    /// The soles' corners of `footsteps`.
+    pub footprints: Vec<[[f64; 3]; 4]>,
+    /// The ZMP preview at the MPC's samples (m, world x-y).
+    pub zmp_preview: Vec<[f64; 2]>,
+    /// The swing sole's planned position on flat ground (the two interpolation stages tracked
+    /// exactly), when a foot swings, and where it is (measured).
+    pub swing_ref: Option<[f64; 3]>,
+    /// The swing sole's measured position.
+    pub swing: Option<[f64; 3]>,
+    /// The sole's length and width (m).
+    pub foot_size: [f64; 2],
 }
 
 fn reuse_string(pool: &mut Vec<String>, s: &str) -> String {
@@ -384,6 +415,14 @@ impl TickFrame {
         self.cp = [0.0; 3];
         self.zmp = None;
         self.support_polygon.clear();
+        let w = &mut self.walking;
+        w.active = false;
+        w.phase.clear();
+        w.footsteps.clear();
+        w.footprints.clear();
+        w.zmp_preview.clear();
+        w.swing_ref = None;
+        w.swing = None;
         // Records go to the spares in reverse order, so that refilling the frame the same way
         // pops each record (and its string / vector capacities) back into the same slot.
         let sp = &mut self.spares;

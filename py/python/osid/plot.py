@@ -38,9 +38,9 @@ G = 9.81
 BUDGET_US = 4500.0  # the thesis' control period budget (4.5 ms)
 FIGSIZE = (10.0, 5.0)
 MAX_PROMINENT = 6  # joints drawn prominently when there are many
-FIGURES = ("joints", "forces", "com", "timing")
+FIGURES = ("joints", "forces", "com", "timing", "walking", "swing")
 
-__all__ = ["render", "main", "plot_joints", "plot_forces", "plot_com", "plot_timing", "FIGURES"]
+__all__ = ["render", "main", "plot_joints", "plot_forces", "plot_com", "plot_timing", "plot_walking", "plot_swing", "FIGURES"]
 
 
 # ------------------------------------------------------------------------------- helpers
@@ -314,6 +314,81 @@ def plot_com(log: "capture.Log") -> Optional[Figure]:
     return fig
 
 
+# ------------------------------------------------------------------------------- walking
+def _footprints(walk: List[tuple]) -> List[np.ndarray]:
+    """The distinct footprints the feet stood on (the first two footsteps of each tick)."""
+    seen: List[tuple] = []
+    out = []
+    for _, m in walk:
+        l, w = m.get("foot_size", [0.0, 0.0])
+        for side, x, y, yaw in m.get("footsteps", [])[:2]:
+            key = (round(x, 3), round(y, 3), round(yaw, 2))
+            if key in seen:
+                continue
+            seen.append(key)
+            c, s = np.cos(yaw), np.sin(yaw)
+            pts = [(x + c * a - s * b, y + s * a + c * b) for a, b in
+                   ((l / 2, w / 2), (-l / 2, w / 2), (-l / 2, -w / 2), (l / 2, -w / 2), (l / 2, w / 2))]
+            out.append(np.array(pts))
+    return out
+
+
+def plot_walking(log: "capture.Log") -> Optional[Figure]:
+    """Top view of a walk: the footprints the feet stood on, the CoM and the ZMP, planned by the
+    pattern generator (dashed) and measured (the CoM of the state, the ZMP of the simulator's
+    contact forces)."""
+    walk = log.json("/walking")
+    if not walk:
+        return None
+    fig = _figure()
+    ax = fig.add_subplot()
+    for k, p in enumerate(_footprints(walk)):
+        ax.fill(p[:, 0], p[:, 1], color="0.6", alpha=0.15, lw=0)
+        ax.plot(p[:, 0], p[:, 1], color="0.35", lw=0.9, label="footprints" if k == 0 else None)
+    cr = np.array([m["com_ref"] for _, m in walk])
+    zr = np.array([m["zmp_ref"] for _, m in walk])
+    _, com = log.series("/state", "com")
+    zmp = np.array([m["zmp"][:2] for _, m in log.json("/state") if m.get("zmp")])
+    if len(zmp):
+        ax.plot(zmp[:, 0], zmp[:, 1], color="tab:blue", lw=0.6, alpha=0.6, label="ZMP (simulator)")
+    ax.plot(zr[:, 0], zr[:, 1], "--", color="navy", lw=1.0, label="ZMP (planned)")
+    if com.ndim == 2 and len(com):
+        ax.plot(com[:, 0], com[:, 1], color="k", lw=1.6, label="CoM (measured)")
+    ax.plot(cr[:, 0], cr[:, 1], "--", color="tab:green", lw=1.2, label="CoM (planned)")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    fig.suptitle(_title(log, "walking: footprints, CoM and ZMP"), fontsize=11)
+    ax.grid(alpha=0.3)
+    _legend(ax, len(ax.get_legend_handles_labels()[1]))
+    fig.tight_layout()
+    return fig
+
+
+def plot_swing(log: "capture.Log") -> Optional[Figure]:
+    """Side view of the swing feet: the height of the swinging sole against its planned profile
+    (the two interpolation stages tracked exactly), as in the thesis's Fig. 4.34."""
+    walk = [(t, m) for t, m in log.json("/walking") if m.get("swing") is not None]
+    if not walk:
+        return None
+    t = np.array([tt for tt, _ in walk])
+    z = np.array([m["swing"][2] for _, m in walk])
+    zr = np.array([m["swing_ref"][2] for _, m in walk])
+    gap = np.concatenate([[False], np.diff(t) > 0.0015])  # a new step starts
+    z[gap], zr[gap] = np.nan, np.nan
+    fig = _figure()
+    ax = fig.add_subplot()
+    ax.plot(t, zr, "--", color="tab:green", lw=1.2, label="planned")
+    ax.plot(t, z, color="k", lw=1.2, label="measured")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("swing sole height [m]")
+    fig.suptitle(_title(log, "walking: swing feet"), fontsize=11)
+    ax.grid(alpha=0.3)
+    _legend(ax, len(ax.get_legend_handles_labels()[1]))
+    fig.tight_layout()
+    return fig
+
+
 # ------------------------------------------------------------------------------- timing
 def plot_timing(log: "capture.Log") -> Optional[Figure]:
     """Compute time per tick (total, solve, formulation, rbd) against the 4.5 ms budget."""
@@ -363,7 +438,8 @@ def plot_timing(log: "capture.Log") -> Optional[Figure]:
 
 # ------------------------------------------------------------------------------- driver
 PLOTTERS: Dict[str, Callable[["capture.Log"], Optional[Figure]]] = {
-    "joints": plot_joints, "forces": plot_forces, "com": plot_com, "timing": plot_timing}
+    "joints": plot_joints, "forces": plot_forces, "com": plot_com, "timing": plot_timing,
+    "walking": plot_walking, "swing": plot_swing}
 
 
 def render(log: "capture.Log", out_dir: str, only: Optional[Sequence[str]] = None, dpi: int = 100

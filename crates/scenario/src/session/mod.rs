@@ -379,6 +379,9 @@ impl Session {
             fr.push_sim_contact(&model.names[c.joint], c.point.into(), c.normal.into(), c.force.into());
         }
         fr.zmp = crate::metrics::zmp(&fr.sim_contacts).or_else(|| crate::metrics::zmp_from_controller(&out.contacts));
+        if let Some(w) = &self.walking {
+            w.fill_log(model, &mut fr.walking, self.t);
+        }
         if !rec.submit(fr)? {
             self.summary.dropped_frames += 1;
         }

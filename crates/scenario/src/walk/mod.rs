@@ -222,6 +222,37 @@ impl WalkingStack {
         Ok(())
     }
 
+    /// The plan of this tick for the log (`/walking`): references, footsteps with their soles,
+    /// the ZMP preview, the swing sole's planned position.
+    pub fn fill_log(&self, model: &Model, w: &mut osid_capture::WalkingFrame, t: f64) {
+        let r = self.walker.reference();
+        w.active = true;
+        w.phase.push_str(match r.phase {
+            osid_walking::Phase::Standing => "standing",
+            osid_walking::Phase::Double => "double",
+            osid_walking::Phase::Single { .. } => "single",
+        });
+        w.com_ref = r.com;
+        w.zmp_ref = r.zmp;
+        let size = self.feet[0].size;
+        for f in [r.left, r.right].iter().chain(self.walker.plan().footsteps.iter()) {
+            let sign = if f.side == Side::Left { 1.0 } else { -1.0 };
+            w.footsteps.push([sign, f.x, f.y, f.yaw]);
+            let (c, s) = (f.yaw.cos(), f.yaw.sin());
+            w.footprints.push(landing::corners(size[0], size[1]).map(|e| [f.x + c * e[0] - s * e[1], f.y + s * e[0] + c * e[1], self.ground_z]));
+        }
+        w.zmp_preview.extend_from_slice(&self.walker.plan().zmp);
+        w.foot_size = size;
+        for (k, s) in self.state.iter().enumerate() {
+            if let FootState::Swing { step, .. } | FootState::Landing { step, .. } = s {
+                let p = step.planned(t);
+                let m = osid_rbd::frame_placement(model, &self.data, self.feet[k].frame_id);
+                w.swing_ref = Some([p.x, p.y, p.z]);
+                w.swing = Some([m.translation.x, m.translation.y, m.translation.z]);
+            }
+        }
+    }
+
     pub fn walker(&self) -> &Walker {
         &self.walker
     }

@@ -47,6 +47,21 @@ impl Step {
         }
     }
 
+    /// The sole's position if both stages were tracked exactly (the cubic each interpolation
+    /// task (3.65) follows from its start to its target), for the log and the figures.
+    pub fn planned(&self, t: f64) -> Vector3<f64> {
+        let s1 = self.target(self.t_lift);
+        let (p0, v0, p1, v1, t0, t1) = if t < self.t_mid() {
+            (self.from, Vector3::zeros(), s1.position, s1.velocity, self.t_lift, self.t_mid())
+        } else {
+            (s1.position, s1.velocity, self.to, Vector3::zeros(), self.t_mid(), self.t_land)
+        };
+        let d = (t1 - t0).max(1e-9);
+        let s = ((t - t0) / d).clamp(0.0, 1.0);
+        let (s2, s3) = (s * s, s * s * s);
+        p0 * (2.0 * s3 - 3.0 * s2 + 1.0) + v0 * (d * (s3 - 2.0 * s2 + s)) + p1 * (-2.0 * s3 + 3.0 * s2) + v1 * (d * (s3 - s2))
+    }
+
     /// The sole's orientation reference: flat, yaw by a minimum-jerk profile over the swing.
     pub fn orientation(&self) -> Reference<Se3Sample> {
         let (y0, dy, t0, d) = (self.yaw_from, wrap(self.yaw_to - self.yaw_from), self.t_lift, self.t_land - self.t_lift);
@@ -90,6 +105,8 @@ mod tests {
         let b = s.target(1.4);
         assert_eq!(b.position, s.to);
         assert_eq!(b.velocity, Vector3::zeros());
+        assert!((s.planned(1.0) - s.from).norm() < 1e-12 && (s.planned(1.7) - s.to).norm() < 1e-12);
+        assert!((s.planned(1.35) - a.position).norm() < 1e-12);
         let o = s.orientation().sample(1.7);
         assert!((o.pos.rotation[(1, 0)] - 0.2f64.sin()).abs() < 1e-12);
         assert!((wrap(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
