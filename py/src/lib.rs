@@ -9,6 +9,7 @@ mod rbd;
 mod session;
 mod sim;
 mod tasks;
+mod walking;
 
 #[pymodule]
 fn _osid(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -19,5 +20,6 @@ fn _osid(m: &Bound<'_, PyModule>) -> PyResult<()> {
     tasks::register(m)?;
     session::register(m)?;
     sim::register(m)?;
+    walking::register(m)?;
     Ok(())
 }

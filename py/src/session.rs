@@ -42,6 +42,7 @@ fn summary_dict<'py>(py: Python<'py>, s: &RunSummary) -> PyResult<Bound<'py, PyD
     d.set_item("max_slip", s.max_slip.clone())?;
     d.set_item("final_contact_fz", s.final_contact_fz.clone())?;
     d.set_item("dropped_frames", s.dropped_frames)?;
+    d.set_item("walking", crate::walking::summary_walking(py, s)?)?;
     let inf = PyList::empty(py);
     for (n, p, sl) in &s.infeasible {
         inf.append((n, *p, *sl))?;

@@ -16,6 +16,7 @@ from ._osid import (  # noqa: F401
     PlanarContact,
     PointContact,
     Simulator,
+    Walker,
     aba,
     apply_b,
     center_of_mass,

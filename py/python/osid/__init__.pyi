@@ -265,3 +265,41 @@ class Simulator:
     def rollout(self, n: int, u: Optional[Array] = None, *, kp: Optional[Sequence[float]] = None,
                 kd: Optional[Sequence[float]] = None, q_ref: Optional[Array] = None,
                 gravity_compensation: bool = False, progress: Optional[object] = None) -> int: ...
+
+
+Side = Literal["left", "right"]
+Foot = Tuple[float, float, float]
+
+class Walker:
+    """The walking pattern generator alone (Herdt's velocity-driven MPC, Appendix B, §4.4):
+    footprints (x, y, yaw), CoM state and velocity command in; the reference of each tick, the
+    MPC's plan and the gait events out. ``params`` are the fields of osid_walking::WalkingParams
+    (the names of a scenario's [walking] section); every bad input (unknown keyword, a value
+    out of its domain, NaN, inf) raises OsidError."""
+    def __init__(self, left: Sequence[float], right: Sequence[float], com: Optional[Sequence[float]] = None, *,
+                 com_height: float = 0.8, gravity: float = 9.81, mpc_period: float = 0.1, horizon: int = 16,
+                 single_support: float = 0.7, double_support: float = 0.1, initial_double_support: float = 0.8,
+                 foot_length: float = 0.24, foot_width: float = 0.14, zmp_margin: float = 0.01,
+                 step_max_forward: float = 0.3, step_max_backward: float = 0.15, step_min_width: float = 0.16,
+                 step_max_width: float = 0.3, step_nominal_width: float = 0.2, step_max_yaw: float = 0.3,
+                 weight_jerk: float = 1e-5, weight_velocity: float = 1.0, weight_zmp: float = 0.1) -> None: ...
+    def set_command(self, vx: float = 0.0, vy: float = 0.0, wz: float = 0.0) -> Optional[Dict[str, Dict[str, float]]]:
+        """Heading-frame command from the next MPC period (all zero stops); None, or
+        {"requested": {vx, vy, wz}, "applied": {vx, vy, wz}} when the step limits clipped it."""
+    def tick(self, dt: float) -> Dict[str, Any]:
+        """Advances by dt (dividing the MPC period); the reference at the new time."""
+    @property
+    def reference(self) -> Dict[str, Any]:
+        """t, com, com_vel, com_acc, zmp (x, y), phase ("standing" | "double" | "single"),
+        stance (Side or None), left, right (x, y, yaw), swing (None or {side, from, to, t_lift,
+        t_land}), heading."""
+    @property
+    def plan(self) -> Dict[str, Any]:
+        """footsteps [(side, x, y, yaw)], zmp and com (N×2 arrays), iterations, solve_us."""
+    def events(self) -> List[Dict[str, Any]]:
+        """Drains the events: {kind: "lift" | "land" | "stopped", side, t, at}."""
+    def set_footprint(self, side: Side, x: float, y: float, yaw: float) -> None: ...
+    def reset_com(self, com: Sequence[float], vel: Optional[Sequence[float]] = None,
+                  acc: Optional[Sequence[float]] = None) -> None: ...
+    @property
+    def params(self) -> Dict[str, float]: ...
