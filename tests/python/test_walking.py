@@ -204,3 +204,24 @@ def test_walk_scenario_summary_has_the_walking_report():
     d, t = wk["min_leg_distance"]
     assert d > 0.0 and 0.0 <= t <= 4.0
     assert [l["side"] for l in wk["landings"]][:2] == ["right", "left"]
+
+
+def test_walk_log_has_the_plan_and_the_walking_figures(tmp_path):
+    """The walking run's log carries /walking (the plan) and osid.plot draws its top view and
+    the swing feet's heights against their planned profile."""
+    from osid import capture, plot
+
+    out = str(tmp_path / "walk.mcap")
+    res = osid.run_scenario(str(ROOT / "scenarios" / "walk.toml"), duration=3.0, out=out, progress=False)
+    assert res["failure"] is None, res["report"]
+    log = capture.Log(out)
+    walk = log.json("/walking")
+    assert len(walk) == 3000
+    phases = {m["phase"] for _, m in walk}
+    assert {"double", "single"} <= phases
+    swings = [m for _, m in walk if m["swing"] is not None]
+    assert swings and all(len(m["swing_ref"]) == 3 for m in swings)
+    # the swing sole follows its planned profile within 1 cm
+    assert max(abs(m["swing"][2] - m["swing_ref"][2]) for m in swings) < 0.01
+    written = plot.render(log, str(tmp_path / "plots"), only=["walking", "swing"])
+    assert set(written) == {"walking", "swing"}

@@ -26,6 +26,10 @@ fn hrp2c_walks_turns_and_stops_on_the_native_simulator() {
     assert!(s.min_leg_distance.unwrap().0 >= 0.005, "{report}");
     // Forward 2 m or more before the turn: the CoM path is longer than that.
     assert!(w.distance >= 2.0, "{report}");
+    // The measured margins the README quotes, with room: slip 0.5 mm, ZMP 19 mm inside,
+    // velocity error 0.036 m/s, heading 103°.
+    assert!(w.max_stance_slip <= 0.002 && s.min_zmp_margin.unwrap() >= 0.01, "{report}");
+    assert!(w.velocity_error_mean <= 0.06 && w.heading.to_degrees() >= 100.0 && w.distance >= 3.0, "{report}");
 }
 
 #[test]
