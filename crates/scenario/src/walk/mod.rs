@@ -28,6 +28,8 @@ use osid_walking::{Event, Footstep, Side, VelocityCommand, Walker};
 const POINT_TOL: f64 = 0.005;
 /// A landing that has not found the ground this long after its planned time fails (s).
 const LATE_LANDING: f64 = 0.3;
+/// The swing stops following the re-planned footstep this long before landing (s).
+const FREEZE: f64 = 0.1;
 /// A foot within this height of its footprint at the landing time has landed (m).
 const LANDED_HEIGHT: f64 = 0.003;
 
@@ -420,7 +422,7 @@ impl WalkingStack {
         it.target_vel = tg.velocity;
         let orient = Se3::new(&rot, &frame, SE3::identity(), Gains::critical(self.spec.swing_kp))
             .with_mask([false, false, false, true, true, true])
-            .with_reference(step.orientation());
+            .with_reference(step.orientation(t));
         let level = self.spec.swing_level;
         ctrl.push_task(Box::new(it), level)?;
         ctrl.push_task(Box::new(orient), level)?;
@@ -442,7 +444,11 @@ impl WalkingStack {
     /// The swing and landing feet: stage switch, touch detection, compliance.
     fn update_foot(&mut self, ctrl: &mut Controller, k: usize, inp: &TickInput<'_>) -> Result<(), ScenarioError> {
         match self.state[k].clone() {
-            FootState::Swing { step, index } => self.update_swing(ctrl, k, step, index, inp),
+            FootState::Swing { mut step, index } => {
+                self.replan_swing(k, &mut step, inp.t);
+                self.state[k] = FootState::Swing { step, index };
+                self.update_swing(ctrl, k, step, index, inp)
+            }
             FootState::Landing { step, index, case, points, corners } => self.update_landing(ctrl, k, (step, index, case), points, corners, inp),
             _ => Ok(()),
         }
@@ -521,6 +527,18 @@ impl WalkingStack {
         self.feet[k].corners.iter().all(|e| (m.act_point(&Vector3::new(e[0], e[1], 0.0)).z - self.ground_z).abs() < 2.0 * LANDED_HEIGHT)
     }
 
+    /// The pattern generator re-optimizes the footstep in progress every period: the swing
+    /// follows it until [`FREEZE`] before the landing.
+    fn replan_swing(&self, k: usize, step: &mut swing::Step, t: f64) {
+        if let Some(sw) = self.walker.reference().swing.filter(|s| s.side == self.feet[k].side)
+            && t + FREEZE < step.t_land
+        {
+            step.to.x = sw.to.x;
+            step.to.y = sw.to.y;
+            step.yaw_to = sw.to.yaw;
+        }
+    }
+
     /// The interpolation target of the current stage; past the landing time, on down.
     fn steer_swing(&mut self, ctrl: &mut Controller, k: usize, step: &swing::Step, t: f64) -> Result<(), ScenarioError> {
         let (pos, _) = self.swing_names(k);
@@ -534,6 +552,10 @@ impl WalkingStack {
             it.target = tg.position;
             it.target_vel = tg.velocity;
             it.t_final = tg.t_final;
+        }
+        let (_, rot) = self.swing_names(k);
+        if let Some(se3) = ctrl.task_mut(&rot)?.as_any_mut().and_then(|a| a.downcast_mut::<Se3>()) {
+            se3.reference = step.orientation(t);
         }
         Ok(())
     }

@@ -4,7 +4,6 @@
 use nalgebra::{Rotation3, Vector3};
 use osid_rbd::{Motion, SE3};
 use osid_tasks::reference::{Reference, Se3Sample, min_jerk};
-use std::sync::Arc;
 
 /// One step of the swing foot, in world coordinates (sole frame origin).
 #[derive(Clone, Copy, Debug)]
@@ -62,18 +61,18 @@ impl Step {
         p0 * (2.0 * s3 - 3.0 * s2 + 1.0) + v0 * (d * (s3 - 2.0 * s2 + s)) + p1 * (-2.0 * s3 + 3.0 * s2) + v1 * (d * (s3 - s2))
     }
 
-    /// The sole's orientation reference: flat, yaw by a minimum-jerk profile over the swing.
-    pub fn orientation(&self) -> Reference<Se3Sample> {
+    /// The sole's orientation at `t`: flat, yaw by a minimum-jerk profile over the swing (a
+    /// constant reference the stack sets every tick, so that a re-planned landing yaw is followed
+    /// without allocating).
+    pub fn orientation(&self, t: f64) -> Reference<Se3Sample> {
         let (y0, dy, t0, d) = (self.yaw_from, wrap(self.yaw_to - self.yaw_from), self.t_lift, self.t_land - self.t_lift);
-        Reference::Function(Arc::new(move |t| {
-            let (s, ds, dds) = min_jerk(t, t0, d);
-            let rot = Rotation3::from_axis_angle(&Vector3::z_axis(), y0 + dy * s).into_inner();
-            Se3Sample {
-                pos: SE3::new(rot, Vector3::zeros()),
-                vel: Motion::new(Vector3::zeros(), Vector3::new(0.0, 0.0, dy * ds)),
-                acc: Motion::new(Vector3::zeros(), Vector3::new(0.0, 0.0, dy * dds)),
-            }
-        }))
+        let (s, ds, dds) = min_jerk(t, t0, d);
+        let rot = Rotation3::from_axis_angle(&Vector3::z_axis(), y0 + dy * s).into_inner();
+        Reference::Constant(Se3Sample {
+            pos: SE3::new(rot, Vector3::zeros()),
+            vel: Motion::new(Vector3::zeros(), Vector3::new(0.0, 0.0, dy * ds)),
+            acc: Motion::new(Vector3::zeros(), Vector3::new(0.0, 0.0, dy * dds)),
+        })
     }
 }
 
@@ -107,7 +106,7 @@ mod tests {
         assert_eq!(b.velocity, Vector3::zeros());
         assert!((s.planned(1.0) - s.from).norm() < 1e-12 && (s.planned(1.7) - s.to).norm() < 1e-12);
         assert!((s.planned(1.35) - a.position).norm() < 1e-12);
-        let o = s.orientation().sample(1.7);
+        let o = s.orientation(1.7).sample(1.7);
         assert!((o.pos.rotation[(1, 0)] - 0.2f64.sin()).abs() < 1e-12);
         assert!((wrap(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
     }
