@@ -27,7 +27,7 @@ fn bench(c: &mut Criterion) {
     g.bench_function("cold_period", |b| b.iter_batched_ref(|| cold.clone(), |w| w.tick(0.1).map(|r| r.com[0]), BatchSize::SmallInput));
     let h = w.mpc().hierarchy().clone();
     g.bench_function("fresh_solver", |b| b.iter(|| ActiveSetSolver::new(&h, Options::default()).solve(&h).map(|s| s.iterations)));
-    g.bench_function("clarabel_qp", |b| b.iter(|| common::clarabel_qp(&h, 1e-8)));
+    g.bench_function("clarabel_qp", |b| b.iter(|| common::clarabel_qp(&h, 1e-8).map(|c| c.x)));
     g.bench_function("clarabel_cascade", |b| b.iter(|| cascade::solve(&h, &Default::default()).map(|s| s.iterations)));
     g.finish();
 }

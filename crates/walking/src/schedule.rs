@@ -189,7 +189,9 @@ impl Situation<'_> {
         let period = t.period;
         let (mut prev, mut prev_yaw, mut side) = (Foot::Fixed(stance.position()), stance.yaw, step.swing);
         let mut prev_pos = stance.position();
-        let horizon_end = self.k + t.horizon as u64;
+        // a footstep landing at the last sample `k + N` has no sample of stance in this preview: it
+        // would be fixed by the regularization alone, so it is left out (a free slot)
+        let horizon_end = self.k + t.horizon as u64 - 1;
         for j in 0..hz.slots.len() {
             let land = step.land + j as u64 * t.step();
             let mid_stance = (land as f64 - self.k as f64) * period + t.step() as f64 * period / 2.0;

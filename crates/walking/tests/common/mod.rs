@@ -22,9 +22,9 @@ pub fn cmd(vx: f64, vy: f64, wz: f64) -> VelocityCommand {
 /// (times in MPC periods of 0.1 s).
 pub fn scripted_command(period: usize) -> VelocityCommand {
     match period {
-        0..30 => cmd(0.2, 0.0, 0.0),
-        30..70 => cmd(0.2, 0.0, 0.3),
-        70..85 => cmd(0.2, 0.0, 0.0),
+        0..40 => cmd(0.2, 0.0, 0.0),
+        40..80 => cmd(0.2, 0.0, 0.3),
+        80..92 => cmd(0.2, 0.0, 0.0),
         _ => cmd(0.0, 0.0, 0.0),
     }
 }
@@ -32,7 +32,7 @@ pub fn scripted_command(period: usize) -> VelocityCommand {
 /// Clarabel on the MPC's QP as one problem: level 1's `min ½‖A₁x − b₁‖²` subject to level
 /// 0's rows, plus `½‖x_F − x_ref,F‖²` on the variables no level-1 row touches (the footsteps
 /// the regularization fixes). Returns `None` unless Clarabel reports `Solved`.
-pub fn clarabel_qp(h: &Hierarchy, tol: f64) -> Option<Vec<f64>> {
+pub fn clarabel_qp(h: &Hierarchy, tol: f64) -> Option<ClarabelQp> {
     let n = h.n();
     let (l0, l1) = (h.level(0), h.level(1));
     let mut p = vec![0.0; n * n];
@@ -81,8 +81,66 @@ pub fn clarabel_qp(h: &Hierarchy, tol: f64) -> Option<Vec<f64>> {
     let pm = CscMatrix::from(&(0..n).map(|r| (0..n).map(|c| if c >= r { p[r * n + c] } else { 0.0 }).collect::<Vec<_>>()).collect::<Vec<_>>());
     let am = CscMatrix::from(&all);
     let cones = [SupportedConeT::ZeroConeT(eq.len()), SupportedConeT::NonnegativeConeT(rows.len())];
-    let settings = DefaultSettingsBuilder::default().verbose(false).tol_gap_abs(tol).tol_gap_rel(tol).tol_feas(tol).max_iter(200).build().ok()?;
+    let settings = DefaultSettingsBuilder::default().verbose(false).tol_gap_abs(tol).tol_gap_rel(tol).tol_feas(tol).max_iter(200).static_regularization_constant(1e-14).static_regularization_proportional(f64::EPSILON * f64::EPSILON).build().ok()?;
     let mut s = DefaultSolver::new(&pm, &q, &am, &bb, &cones, settings).ok()?;
     s.solve();
-    (s.solution.status == SolverStatus::Solved).then(|| s.solution.x.clone())
+    if s.solution.status != SolverStatus::Solved {
+        return None;
+    }
+    let z = &s.solution.z;
+    let mut active: Vec<usize> = (0..all.len()).filter(|&i| i < eq.len() || z[i] > 1e-7).collect();
+    // polish: solve the KKT system of the active set; add violated rows, drop wrong-signed
+    // multipliers, until the KKT conditions hold (a certificate of the exact optimum)
+    for _ in 0..20 {
+        let (x, lambda) = polish(n, &p, &q, &all, &bb, &active);
+        let worst = (0..all.len()).filter(|i| !active.contains(i)).map(|i| (i, dot(&all[i], &x) - bb[i])).fold((0, 1e-10), |a, b| if b.1 > a.1 { b } else { a });
+        let wrong = active.iter().zip(&lambda).filter(|(i, _)| **i >= eq.len()).map(|(i, l)| (*i, *l)).fold((0, -1e-10), |a, b| if b.1 < a.1 { b } else { a });
+        if worst.1 > 1e-10 {
+            active.push(worst.0);
+        } else if wrong.1 < -1e-10 {
+            active.retain(|&i| i != wrong.0);
+        } else {
+            return Some(ClarabelQp { x: s.solution.x.clone(), polished: x });
+        }
+    }
+    None
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Clarabel's solution, and the same polished: starting from Clarabel's active set (its
+/// equalities and the inequalities with a multiplier > 1e-7), the KKT system solved directly and
+/// the set corrected until primal (1e-10) and dual feasibility hold — interior-point solutions
+/// are accurate to about `√(gap / λ_min)` in `x`, here up to 1e-4 on the last jerks.
+pub struct ClarabelQp {
+    pub x: Vec<f64>,
+    pub polished: Vec<f64>,
+}
+
+/// The KKT system `P x + q + A_Wᵀ λ = 0`, `A_W x = b_W`: `(x, λ)`.
+fn polish(n: usize, p: &[f64], q: &[f64], rows: &[Vec<f64>], b: &[f64], active: &[usize]) -> (Vec<f64>, Vec<f64>) {
+    use osid_hqp::faer::{prelude::*, Mat};
+    let k = n + active.len();
+    let mut kkt = Mat::<f64>::zeros(k, k);
+    let mut rhs = Mat::<f64>::zeros(k, 1);
+    for r in 0..n {
+        for c in 0..n {
+            kkt[(r, c)] = p[r * n + c];
+        }
+        rhs[(r, 0)] = -q[r];
+    }
+    for (a, &i) in active.iter().enumerate() {
+        for c in 0..n {
+            kkt[(n + a, c)] = rows[i][c];
+            kkt[(c, n + a)] = rows[i][c];
+        }
+        rhs[(n + a, 0)] = b[i];
+    }
+    let sol = kkt.col_piv_qr().solve_lstsq(&rhs);
+    let res = &kkt * &sol - &rhs;
+    let rn = (0..k).map(|i| res[(i, 0)].abs()).fold(0.0, f64::max);
+    assert!(rn < 1e-9, "KKT residual {rn:.3e} with {} active rows", active.len());
+    ((0..n).map(|i| sol[(i, 0)]).collect(), (n..k).map(|i| sol[(i, 0)]).collect())
 }
