@@ -23,7 +23,7 @@ use crate::types::Side;
 use osid_hqp::{ActiveRow, ActiveSet, ActiveSetSolver, Hierarchy, Options, Status};
 use std::ops::Range;
 
-/// How each period's solve starts.
+/// How each period's solve starts (measured in `tests/warm_start.rs`, see the README).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum WarmStart {
     /// From scratch (a fresh active set and `x = 0`).
@@ -31,7 +31,8 @@ pub enum WarmStart {
     /// The solver's own warm start: the last solution and active set, unshifted.
     Unshifted,
     /// The last solution and active set shifted by one sample (and by one footstep after a
-    /// landing), so that each variable and row means what it meant in the last period.
+    /// landing), so that each variable and row means what it meant in the last period (the
+    /// default: the fewest iterations, and the lowest maximum, measured).
     #[default]
     Shifted,
 }
@@ -55,7 +56,11 @@ pub struct Mpc {
     warm: ActiveSet,
     solved: bool,
     iterations: usize,
+    fallbacks: usize,
 }
+
+/// Level-0 slack norm above which a warm-started solve is repeated cold.
+const LEVEL0_TOL: f64 = 1e-9;
 
 #[derive(Debug, Clone, Copy)]
 struct Reach {
@@ -118,6 +123,7 @@ impl Mpc {
             warm,
             solved: false,
             iterations: 0,
+            fallbacks: 0,
         };
         mpc.write_constant_rows();
         mpc
@@ -160,9 +166,18 @@ impl Mpc {
     pub fn solution(&self) -> &[f64] {
         &self.x
     }
+    /// The active-set solver's last solution (active sets, multipliers, iterations per stage).
+    pub fn hqp_solution(&self) -> &osid_hqp::Solution {
+        self.solver.solution()
+    }
     /// Active-set iterations of the last solve.
     pub fn iterations(&self) -> usize {
         self.iterations
+    }
+    /// Warm-started solves that ended with a level-0 slack and were repeated cold (since
+    /// construction).
+    pub fn fallbacks(&self) -> usize {
+        self.fallbacks
     }
     /// How the solves start (default [`WarmStart::Shifted`]).
     pub fn warm_start(&self) -> WarmStart {
@@ -198,25 +213,43 @@ impl Mpc {
         self.write_reach_constraints(hz)?;
         self.write_objective(hz)?;
         self.write_regularization(hz)?;
-        let sol = match (self.mode, self.solved) {
-            (WarmStart::Shifted, true) => {
-                self.shift_warm_start(hz);
-                self.solver.set_warm_start(&self.warm, Some(&self.x_start));
-                self.solver.solve(&self.h)?
-            }
-            (WarmStart::Cold, _) | (_, false) => {
-                self.solver.reset_warm_start();
-                self.solver.solve(&self.h)?
-            }
-            (WarmStart::Unshifted, true) => self.solver.solve(&self.h)?,
-        };
+        if self.solved && self.mode == WarmStart::Shifted {
+            self.shift_warm_start(hz);
+        }
+        let warm = self.solved && self.mode != WarmStart::Cold;
+        let mut iterations = self.solve_once(warm)?;
+        if warm && self.solver.solution().slack_norms[Self::CONSTRAINTS] > LEVEL0_TOL {
+            // level 0 is always feasible (every sample's ZMP is set by the jerk before it and
+            // every polygon and reach box is non-empty), so a slack means the warm start went
+            // wrong: solve again from scratch (seen only on a diverging walk, with level-1
+            // residuals of 1e5 and more; never in the tests' walks)
+            self.fallbacks += 1;
+            iterations += self.solve_once(false)?;
+        }
+        let sol = self.solver.solution();
         if sol.status != Status::Optimal {
             return Err(WalkingError::Solver(format!("{:?} after {} iterations", sol.status, sol.iterations)));
         }
         self.x.copy_from_slice(&sol.x);
-        self.iterations = sol.iterations;
+        self.iterations = iterations;
         self.solved = true;
         Ok(())
+    }
+
+    /// One solve, warm-started per [`WarmStart`] or cold; its iterations.
+    fn solve_once(&mut self, warm: bool) -> Result<usize, WalkingError> {
+        let sol = match (warm, self.mode) {
+            (true, WarmStart::Shifted) => {
+                self.solver.set_warm_start(&self.warm, Some(&self.x_start));
+                self.solver.solve(&self.h)?
+            }
+            (true, _) => self.solver.solve(&self.h)?,
+            (false, _) => {
+                self.solver.reset_warm_start();
+                self.solver.solve(&self.h)?
+            }
+        };
+        Ok(sol.iterations)
     }
 
     /// Level 0, the ZMP rows of every sample: a rotated rectangle as two two-sided rows, a hull

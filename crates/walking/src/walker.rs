@@ -36,6 +36,11 @@ pub struct Walker {
     events: Vec<Event>,
 }
 
+/// The share of the step limits a command may use: the footsteps keep a margin to catch up
+/// with the CoM. With the whole reach the open-loop walk diverges (defaults, 0.375 m/s: the
+/// level-1 residual grows to 1e20 in 15 s); at 96 % it still walks.
+pub const TRANSLATION_MARGIN: f64 = 0.9;
+
 fn side_index(side: Side) -> usize {
     match side {
         Side::Left => 0,
@@ -111,15 +116,16 @@ impl Walker {
     }
 
     /// The largest command the step limits allow over a step of `ds + ss`: forward
-    /// `step_max_forward`, backward `step_max_backward`, sideways half the width range, and
-    /// `step_max_yaw` of turn per step.
+    /// `step_max_forward`, backward `step_max_backward`, sideways half the width range (each
+    /// times [`TRANSLATION_MARGIN`]), and `step_max_yaw` of turn per step.
     fn clip(&self, c: VelocityCommand) -> VelocityCommand {
         let p = &self.params;
         let stride = self.timing.step() as f64 * self.timing.period;
-        let vy = (p.step_max_width - p.step_min_width) / (2.0 * stride);
+        let reach = TRANSLATION_MARGIN / stride;
+        let vy = reach * (p.step_max_width - p.step_min_width) / 2.0;
         let wz = p.step_max_yaw / stride;
         VelocityCommand {
-            vx: c.vx.clamp(-p.step_max_backward / stride, p.step_max_forward / stride),
+            vx: c.vx.clamp(-p.step_max_backward * reach, p.step_max_forward * reach),
             vy: c.vy.clamp(-vy, vy),
             wz: c.wz.clamp(-wz, wz),
         }

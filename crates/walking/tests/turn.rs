@@ -1,0 +1,67 @@
+//! A turn really turns: 0.3 rad/s for 8 s, in place and while walking, turns the feet by more
+//! than 90° (∫wz = 2.4 rad), with every plan's ZMP and reach rows satisfied.
+mod common;
+use common::*;
+use osid_walking::{Event, Phase, Reference};
+
+fn max_violation(w: &osid_walking::Walker) -> f64 {
+    let (h, x) = (w.mpc().hierarchy(), w.mpc().solution());
+    let l = h.level(0);
+    (0..l.rows())
+        .map(|i| {
+            let v: f64 = l.row(i).iter().zip(x).map(|(a, b)| a * b).sum();
+            (l.lo()[i] - v).max(v - l.hi()[i]).max(0.0)
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Turns at `wz` with forward speed `vx` for `periods` MPC periods, then stops; returns the
+/// final reference and the landings.
+fn turn(vx: f64, wz: f64, periods: usize) -> (Reference, usize) {
+    let mut w = standing_walker();
+    let mut landings = 0;
+    let mut worst: f64 = 0.0;
+    for period in 0..periods + 30 {
+        let c = if period < periods { cmd(vx, 0.0, wz) } else { cmd(0.0, 0.0, 0.0) };
+        w.set_command(c).unwrap();
+        w.tick(0.1).unwrap();
+        worst = worst.max(max_violation(&w));
+        landings += w.drain_events().filter(|e| matches!(e, Event::Land { .. })).count();
+    }
+    assert!(worst < 1e-9, "level-0 violation {worst:.3e}");
+    (*w.reference(), landings)
+}
+
+#[test]
+fn turning_in_place_turns_by_more_than_90_degrees() {
+    let (r, landings) = turn(0.0, 0.3, 80);
+    println!("in place: heading {:.3}, feet {:.3} {:.3}, {landings} landings", r.heading, r.left.yaw, r.right.yaw);
+    assert_eq!(r.phase, Phase::Standing);
+    assert!(r.left.yaw >= std::f64::consts::FRAC_PI_2 && r.right.yaw >= std::f64::consts::FRAC_PI_2);
+    // the feet lead the integrated heading by up to a step's turn when the stop comes mid-turn
+    assert!((r.left.yaw - 2.4).abs() < 0.15 && (r.left.yaw - r.right.yaw).abs() < 1e-12);
+}
+
+#[test]
+fn turning_while_walking_turns_right_too() {
+    let (r, _) = turn(0.15, -0.3, 80);
+    println!("walking: heading {:.3}, feet {:.3} {:.3}", r.heading, r.left.yaw, r.right.yaw);
+    assert!(r.left.yaw <= -std::f64::consts::FRAC_PI_2 && r.right.yaw <= -std::f64::consts::FRAC_PI_2);
+    assert!((r.right.yaw + 2.4).abs() < 0.15);
+}
+
+/// Sideways walking moves sideways, but tracks only about 40 % of the lateral command with the
+/// default weights (see the README's limits): 0.0875 m/s (clipped) gives about 0.035 m/s.
+#[test]
+fn sideways_walking_moves_left() {
+    let mut w = standing_walker();
+    w.set_command(cmd(0.0, 0.1, 0.0)).unwrap();
+    for _ in 0..80 {
+        w.tick(0.1).unwrap();
+        assert!(max_violation(&w) < 1e-9);
+    }
+    let r = *w.reference();
+    println!("sideways: CoM {:?}, feet y {:.3} {:.3}", r.com, r.left.y, r.right.y);
+    assert!(r.com[1] > 0.2, "moved {:.3} m left in 8 s", r.com[1]);
+    assert!(r.left.y > r.right.y + 0.15);
+}
