@@ -50,11 +50,11 @@ impl Polygon {
         p[..n].sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
         let mut h = [[0.0; 2]; 2 * MAX_EDGES];
         let mut k = 0usize;
-        for i in 0..n {
-            while k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 1e-15 {
+        for &q in &p[..n] {
+            while k >= 2 && cross(h[k - 2], h[k - 1], q) <= 1e-15 {
                 k -= 1;
             }
-            h[k] = p[i];
+            h[k] = q;
             k += 1;
         }
         let lower = k + 1;

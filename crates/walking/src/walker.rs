@@ -205,9 +205,8 @@ impl Walker {
     /// The period boundary: the CoM at its end, the gait events, the new plan.
     fn next_period(&mut self) -> Result<(), WalkingError> {
         let (j, period) = (self.jerk(), self.timing.period);
-        for axis in 0..2 {
-            self.seg[axis] = integrate(self.seg[axis], j[axis], period - self.seg_tau);
-        }
+        let dt = period - self.seg_tau;
+        self.seg = [0, 1].map(|axis| integrate(self.seg[axis], j[axis], dt));
         (self.k, self.tau, self.seg_tau) = (self.k + 1, 0.0, 0.0);
         self.heading += self.plan_cmd.wz * period;
         self.horizon.shift_slots = false;
@@ -219,16 +218,16 @@ impl Walker {
     /// decision, a lift-off.
     fn advance_gait(&mut self) {
         let t = self.k as f64 * self.timing.period;
-        if let Gait::Walking(step) = self.gait {
-            if self.k == step.land {
-                let at = self.planned_target(&step);
-                self.feet[side_index(step.swing)] = at;
-                self.events.push(Event::Land { side: step.swing, at, t });
-                self.horizon.shift_slots = true;
-                self.gait = if step.stop { Gait::Standing } else { Gait::Walking(step.next(&self.timing)) };
-                if step.stop {
-                    self.events.push(Event::Stopped { t });
-                }
+        if let Gait::Walking(step) = self.gait
+            && self.k == step.land
+        {
+            let at = self.planned_target(&step);
+            self.feet[side_index(step.swing)] = at;
+            self.events.push(Event::Land { side: step.swing, at, t });
+            self.horizon.shift_slots = true;
+            self.gait = if step.stop { Gait::Standing } else { Gait::Walking(step.next(&self.timing)) };
+            if step.stop {
+                self.events.push(Event::Stopped { t });
             }
         }
         let zero = self.cmd.is_zero();
@@ -244,10 +243,10 @@ impl Walker {
             }
             Gait::Standing => {}
         }
-        if let Gait::Walking(step) = self.gait {
-            if self.k == step.lift {
-                self.events.push(Event::Lift { side: step.swing, t });
-            }
+        if let Gait::Walking(step) = self.gait
+            && self.k == step.lift
+        {
+            self.events.push(Event::Lift { side: step.swing, t });
         }
     }
 

@@ -3,8 +3,10 @@ mod common;
 use common::*;
 use osid_walking::{Footstep, Side, VelocityCommand, Walker, WalkingError, WalkingParams};
 
+type Setter = fn(&mut WalkingParams, f64);
+
 /// Every float field of the parameters, with a setter.
-fn fields() -> Vec<(&'static str, fn(&mut WalkingParams, f64))> {
+fn fields() -> Vec<(&'static str, Setter)> {
     vec![
         ("com_height", |p, v| p.com_height = v),
         ("gravity", |p, v| p.gravity = v),
@@ -44,7 +46,7 @@ fn nan_inf_and_negative_parameters_are_invalid() {
 
 #[test]
 fn durations_must_be_multiples_of_the_period() {
-    for (name, set) in [("single_support", (|p, v| p.single_support = v) as fn(&mut WalkingParams, f64)), ("double_support", |p, v| p.double_support = v), ("initial_double_support", |p, v| p.initial_double_support = v)] {
+    for (name, set) in [("single_support", (|p, v| p.single_support = v) as Setter), ("double_support", |p, v| p.double_support = v), ("initial_double_support", |p, v| p.initial_double_support = v)] {
         let mut p = WalkingParams::default();
         set(&mut p, 0.25);
         match p.validate() {
@@ -119,12 +121,7 @@ fn commands_beyond_the_step_limits_are_clipped() {
     let v = 0.9 * p.step_max_forward / 0.8;
     assert!((r.com[0] - (r.left.x + r.right.x) / 2.0).abs() < 0.3, "the CoM stays with the feet");
     assert!((r.com[0] - v * 15.0).abs() < 0.5, "{:?} after 15 s at {v} m/s", r.com);
-    let (h, x) = (w.mpc().hierarchy(), w.mpc().solution());
-    let l = h.level(0);
-    for i in 0..l.rows() {
-        let v: f64 = l.row(i).iter().zip(x).map(|(a, b)| a * b).sum();
-        assert!(v >= l.lo()[i] - 1e-9 && v <= l.hi()[i] + 1e-9, "row {i}: {} <= {v} <= {}", l.lo()[i], l.hi()[i]);
-    }
+    assert!(level0_violation(&w) < 1e-9);
 }
 
 #[test]

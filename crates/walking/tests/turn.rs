@@ -4,17 +4,6 @@ mod common;
 use common::*;
 use osid_walking::{Event, Phase, Reference};
 
-fn max_violation(w: &osid_walking::Walker) -> f64 {
-    let (h, x) = (w.mpc().hierarchy(), w.mpc().solution());
-    let l = h.level(0);
-    (0..l.rows())
-        .map(|i| {
-            let v: f64 = l.row(i).iter().zip(x).map(|(a, b)| a * b).sum();
-            (l.lo()[i] - v).max(v - l.hi()[i]).max(0.0)
-        })
-        .fold(0.0, f64::max)
-}
-
 /// Turns at `wz` with forward speed `vx` for `periods` MPC periods, then stops; returns the
 /// final reference and the landings.
 fn turn(vx: f64, wz: f64, periods: usize) -> (Reference, usize) {
@@ -25,7 +14,7 @@ fn turn(vx: f64, wz: f64, periods: usize) -> (Reference, usize) {
         let c = if period < periods { cmd(vx, 0.0, wz) } else { cmd(0.0, 0.0, 0.0) };
         w.set_command(c).unwrap();
         w.tick(0.1).unwrap();
-        worst = worst.max(max_violation(&w));
+        worst = worst.max(level0_violation(&w));
         landings += w.drain_events().filter(|e| matches!(e, Event::Land { .. })).count();
     }
     assert!(worst < 1e-9, "level-0 violation {worst:.3e}");
@@ -58,7 +47,7 @@ fn sideways_walking_moves_left() {
     w.set_command(cmd(0.0, 0.1, 0.0)).unwrap();
     for _ in 0..80 {
         w.tick(0.1).unwrap();
-        assert!(max_violation(&w) < 1e-9);
+        assert!(level0_violation(&w) < 1e-9);
     }
     let r = *w.reference();
     println!("sideways: CoM {:?}, feet y {:.3} {:.3}", r.com, r.left.y, r.right.y);

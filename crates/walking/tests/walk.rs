@@ -22,19 +22,9 @@ struct Walk {
     walker: Walker,
 }
 
-fn max_violation(h: &osid_hqp::Hierarchy, x: &[f64]) -> f64 {
-    let l = h.level(0);
-    (0..l.rows())
-        .map(|i| {
-            let v: f64 = l.row(i).iter().zip(x).map(|(a, b)| a * b).sum();
-            (l.lo()[i] - v).max(v - l.hi()[i]).max(0.0)
-        })
-        .fold(0.0, f64::max)
-}
-
 fn check_solve(w: &Walker, walk: &mut Walk) {
     let (h, x) = (w.mpc().hierarchy(), w.mpc().solution());
-    walk.max_constraint_violation = walk.max_constraint_violation.max(max_violation(h, x));
+    walk.max_constraint_violation = walk.max_constraint_violation.max(level0_violation(w));
     let c = clarabel_qp(h, 1e-10).expect("Clarabel solves the MPC's QP");
     let d = x.iter().zip(&c.polished).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
     walk.max_clarabel_diff = walk.max_clarabel_diff.max(d);

@@ -29,6 +29,19 @@ pub fn scripted_command(period: usize) -> VelocityCommand {
     }
 }
 
+/// The largest violation of a level-0 row (ZMP polygon, reachability) by the walker's last
+/// solution.
+pub fn level0_violation(w: &Walker) -> f64 {
+    let (h, x) = (w.mpc().hierarchy(), w.mpc().solution());
+    let l = h.level(0);
+    (0..l.rows())
+        .map(|i| {
+            let v: f64 = l.row(i).iter().zip(x).map(|(a, b)| a * b).sum();
+            (l.lo()[i] - v).max(v - l.hi()[i]).max(0.0)
+        })
+        .fold(0.0, f64::max)
+}
+
 /// Clarabel on the MPC's QP as one problem: level 1's `min ½‖A₁x − b₁‖²` subject to level
 /// 0's rows, plus `½‖x_F − x_ref,F‖²` on the variables no level-1 row touches (the footsteps
 /// the regularization fixes). Returns `None` unless Clarabel reports `Solved`.
