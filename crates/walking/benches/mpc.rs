@@ -1,8 +1,9 @@
-//! The MPC solve of one period: cold (a fresh solver), warm (steady walking, the shifted warm
-//! start) and Clarabel on the same QP (one interior-point solve, and the hierarchical cascade).
+//! The MPC solve of one period: warm (steady walking, the default shifted warm start; and the
+//! factored objective, warm unshifted), cold (the warm start reset; a fresh solver) and Clarabel on
+//! the same QP (one interior-point solve, and osid-hqp's hierarchical cascade).
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use osid_hqp::{cascade, ActiveSetSolver, Options};
-use osid_walking::WarmStart;
+use osid_walking::{ObjectiveForm, WarmStart};
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -22,12 +23,21 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("walking_mpc");
     // one period of the walker: the hierarchy update, the warm-started solve, the plan
     g.bench_function("warm_period", |b| b.iter_batched_ref(|| w.clone(), |w| w.tick(0.1).map(|r| r.com[0]), BatchSize::SmallInput));
+    let mut factored = w.clone();
+    factored.set_objective_form(ObjectiveForm::Factored).unwrap();
+    factored.set_warm_start(WarmStart::Unshifted);
+    for _ in 0..3 {
+        factored.tick(0.1).unwrap(); // warm up the rebuilt solver
+    }
+    g.bench_function("warm_period_factored", |b| b.iter_batched_ref(|| factored.clone(), |w| w.tick(0.1).map(|r| r.com[0]), BatchSize::SmallInput));
     let mut cold = w.clone();
     cold.set_warm_start(WarmStart::Cold);
     g.bench_function("cold_period", |b| b.iter_batched_ref(|| cold.clone(), |w| w.tick(0.1).map(|r| r.com[0]), BatchSize::SmallInput));
     let h = w.mpc().hierarchy().clone();
     g.bench_function("fresh_solver", |b| b.iter(|| ActiveSetSolver::new(&h, Options::default()).solve(&h).map(|s| s.iterations)));
-    g.bench_function("clarabel_qp", |b| b.iter(|| common::clarabel_qp(&h, 1e-8).map(|c| c.x)));
+    // Clarabel's setup and interior-point solve of the same QP (its data built outside the loop)
+    let qp = common::qp_of(&h);
+    g.bench_function("clarabel_qp", |b| b.iter(|| common::clarabel_solve(&qp, 1e-8).map(|s| s.0[0])));
     g.bench_function("clarabel_cascade", |b| b.iter(|| cascade::solve(&h, &Default::default()).map(|s| s.iterations)));
     g.finish();
 }

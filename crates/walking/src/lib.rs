@@ -4,6 +4,7 @@
 pub mod error;
 pub mod lip;
 pub mod mpc;
+pub mod objective;
 pub mod params;
 pub mod polygon;
 mod schedule;
@@ -11,7 +12,7 @@ pub mod types;
 pub mod walker;
 
 pub use error::WalkingError;
-pub use mpc::{Mpc, WarmStart};
+pub use mpc::{Mpc, ObjectiveForm, WarmStart};
 pub use params::WalkingParams;
 pub use polygon::Polygon;
 pub use types::{Clip, Event, Footstep, Phase, Plan, Reference, Side, Swing, VelocityCommand};

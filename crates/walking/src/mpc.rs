@@ -16,12 +16,26 @@
 //! so the solver's workspace, and its warm start, persist over the whole walk.
 use crate::error::WalkingError;
 use crate::lip::Predictions;
+use crate::objective::FactoredCost;
 use crate::params::{Timing, WalkingParams};
 use crate::polygon::MAX_EDGES;
 use crate::schedule::{Foot, Horizon, SlotUse, Support};
 use crate::types::Side;
 use osid_hqp::{ActiveRow, ActiveSet, ActiveSetSolver, Hierarchy, Options, Status};
 use std::ops::Range;
+
+/// How level 1 holds Herdt's cost.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ObjectiveForm {
+    /// The `6N` rows `√α I`, `√β (velocity)`, `√γ (ZMP)`, per axis (the default).
+    #[default]
+    Stacked,
+    /// Their Cholesky factor: `2(N + M)` upper-triangular rows with the same minimizer
+    /// ([`crate::objective`]); fewer rows for the solver's level-1 stage. Not the default: with
+    /// [`WarmStart::Shifted`] osid-hqp ended one solve of the test walk at a non-optimal level 1
+    /// (`tests/hqp_warm_start.rs`, ignored).
+    Factored,
+}
 
 /// How each period's solve starts (measured in `tests/warm_start.rs`, see the README).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -50,6 +64,8 @@ pub struct Mpc {
     h: Hierarchy,
     solver: ActiveSetSolver,
     mode: WarmStart,
+    form: ObjectiveForm,
+    factored: FactoredCost,
     x: Vec<f64>,
     x_start: Vec<f64>,
     x_ref: Vec<f64>,
@@ -97,26 +113,34 @@ impl Mpc {
     /// Rows of level 0 per sample (the most edges of a support polygon).
     pub const ZMP_ROWS_PER_SAMPLE: usize = MAX_EDGES;
 
-    pub(crate) fn new(p: &WalkingParams, t: &Timing) -> Mpc {
+    pub(crate) fn new(p: &WalkingParams, t: &Timing, form: ObjectiveForm) -> Mpc {
         let n = t.horizon;
         let m = t.max_footsteps();
         let nv = 2 * n + 2 * m;
+        let objective_rows = match form {
+            ObjectiveForm::Stacked => 6 * n,
+            ObjectiveForm::Factored => 2 * (n + m),
+        };
+        let rows = [n * MAX_EDGES + 2 * m, objective_rows];
         let mut h = Hierarchy::new(nv);
-        h.reshape_zeroed(nv, &[n * MAX_EDGES + 2 * m, 6 * n], |k| ["constraints", "objective"][k].to_string());
+        h.reshape_zeroed(nv, &rows, |k| ["constraints", "objective"][k].to_string());
         let _ = h.set_regularization(Some(&vec![0.0; nv]), None);
         let solver = ActiveSetSolver::new(&h, Options::default());
-        let rows = [n * MAX_EDGES + 2 * m, 6 * n];
+        let pred = Predictions::new(n, t.period, p.com_height / p.gravity);
+        let weights = [p.weight_jerk, p.weight_velocity, p.weight_zmp];
         let warm = ActiveSet { levels: rows.iter().map(|&r| Vec::with_capacity(r)).collect(), bounds: Vec::new() };
         let mut mpc = Mpc {
             n,
             m,
-            pred: Predictions::new(n, t.period, p.com_height / p.gravity),
+            factored: FactoredCost::new(&pred, m, weights),
+            pred,
             half: [p.foot_length / 2.0 - p.zmp_margin, p.foot_width / 2.0 - p.zmp_margin],
             reach: Reach { forward: p.step_max_forward, backward: p.step_max_backward, min_width: p.step_min_width, max_width: p.step_max_width },
             sqrt_w: [p.weight_jerk.sqrt(), p.weight_velocity.sqrt(), p.weight_zmp.sqrt()],
             h,
             solver,
             mode: WarmStart::default(),
+            form,
             x: vec![0.0; nv],
             x_start: vec![0.0; nv],
             x_ref: vec![0.0; nv],
@@ -125,7 +149,9 @@ impl Mpc {
             iterations: 0,
             fallbacks: 0,
         };
-        mpc.write_constant_rows();
+        if form == ObjectiveForm::Stacked {
+            mpc.write_constant_rows();
+        }
         mpc
     }
 
@@ -178,6 +204,10 @@ impl Mpc {
     /// construction).
     pub fn fallbacks(&self) -> usize {
         self.fallbacks
+    }
+    /// How level 1 holds the cost.
+    pub fn objective_form(&self) -> ObjectiveForm {
+        self.form
     }
     /// How the solves start (default [`WarmStart::Shifted`]).
     pub fn warm_start(&self) -> WarmStart {
@@ -339,9 +369,21 @@ impl Mpc {
         Ok(())
     }
 
-    /// Level 1: the targets of the velocity rows and the ZMP rows (with their footstep
-    /// columns, `U_c X^{fc} + U X^f` of Appendix B).
+    /// Level 1 in the chosen [`ObjectiveForm`].
     fn write_objective(&mut self, hz: &Horizon) -> Result<(), WalkingError> {
+        match self.form {
+            ObjectiveForm::Stacked => self.write_stacked_objective(hz),
+            ObjectiveForm::Factored => {
+                let mut l = self.h.level_mut(Self::OBJECTIVE)?;
+                self.factored.write(&mut l, hz, &self.pred);
+                Ok(())
+            }
+        }
+    }
+
+    /// Level 1 stacked: the targets of the velocity rows and the ZMP rows (with their footstep
+    /// columns, `U_c X^{fc} + U X^f` of Appendix B).
+    fn write_stacked_objective(&mut self, hz: &Horizon) -> Result<(), WalkingError> {
         let (n, m, [_, wv, wz]) = (self.n, self.m, self.sqrt_w);
         let wz = wz * hz.zmp_gain;
         let mut l = self.h.level_mut(Self::OBJECTIVE)?;

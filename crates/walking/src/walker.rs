@@ -3,7 +3,7 @@
 //! and one MPC solve per period (§4.4: the WPG gives the CoM, the ZMP and the footprints).
 use crate::error::WalkingError;
 use crate::lip::{integrate, zmp};
-use crate::mpc::{Mpc, WarmStart};
+use crate::mpc::{Mpc, ObjectiveForm, WarmStart};
 use crate::params::{Timing, WalkingParams};
 use crate::schedule::{foot, stop_target, Gait, Horizon, Situation, SlotUse, Step};
 use crate::types::{Clip, Event, Footstep, Phase, Plan, Reference, Side, Swing, VelocityCommand};
@@ -63,7 +63,7 @@ impl Walker {
         if !finite2(com) {
             return Err(WalkingError::NonFinite { what: "initial CoM".into() });
         }
-        let mpc = Mpc::new(&params, &timing);
+        let mpc = Mpc::new(&params, &timing, ObjectiveForm::default());
         let (n, m) = (mpc.samples(), mpc.max_footsteps());
         let feet = [Footstep { side: Side::Left, ..left }, Footstep { side: Side::Right, ..right }];
         let reference = Reference {
@@ -182,6 +182,22 @@ impl Walker {
     /// How each period's solve starts (for measurements; default [`WarmStart::Shifted`]).
     pub fn set_warm_start(&mut self, mode: WarmStart) {
         self.mpc.set_warm_start(mode);
+    }
+
+    /// How level 1 of the QP holds the cost (default [`ObjectiveForm::Stacked`]); a change
+    /// rebuilds the QP and its solver (the warm start is lost) and replans at the current
+    /// period start's state.
+    pub fn set_objective_form(&mut self, form: ObjectiveForm) -> Result<(), WalkingError> {
+        if form != self.mpc.objective_form() {
+            let mode = self.mpc.warm_start();
+            self.mpc = Mpc::new(&self.params, &self.timing, form);
+            self.mpc.set_warm_start(mode);
+            let (seg, seg_tau) = (self.seg, self.seg_tau);
+            self.replan()?;
+            (self.seg, self.seg_tau) = (seg, seg_tau);
+            self.update_reference();
+        }
+        Ok(())
     }
 
     /// Replaces the CoM state at the current time (measured-state feedback); the next plans

@@ -37,8 +37,11 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn ticks_do_not_allocate() {
-    for mode in [osid_walking::WarmStart::Unshifted, osid_walking::WarmStart::Shifted, osid_walking::WarmStart::Cold] {
+    use osid_walking::{ObjectiveForm, WarmStart};
+    let setups = [(ObjectiveForm::Stacked, WarmStart::Shifted), (ObjectiveForm::Stacked, WarmStart::Unshifted), (ObjectiveForm::Stacked, WarmStart::Cold), (ObjectiveForm::Factored, WarmStart::Unshifted)];
+    for (form, mode) in setups {
         let mut w = standing_walker();
+        w.set_objective_form(form).unwrap();
         w.set_warm_start(mode);
         let mut events = 0;
         for period in 0..115 {
@@ -49,7 +52,7 @@ fn ticks_do_not_allocate() {
                 events += w.drain_events().count();
             }
             COUNTING.with(|c| c.set(false));
-            assert_eq!(ALLOCS.load(Ordering::Relaxed), 0, "{mode:?}: period {period} allocated");
+            assert_eq!(ALLOCS.load(Ordering::Relaxed), 0, "{form:?}, {mode:?}: period {period} allocated");
         }
         assert!(events > 20);
     }

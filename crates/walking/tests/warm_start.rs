@@ -2,7 +2,7 @@
 //! walk and at the clipped top speed: the same plans, fewer iterations warm.
 mod common;
 use common::*;
-use osid_walking::{VelocityCommand, WarmStart};
+use osid_walking::{ObjectiveForm, VelocityCommand, WarmStart};
 
 struct Run {
     total: usize,
@@ -13,8 +13,9 @@ struct Run {
     max_vs_fresh: f64,
 }
 
-fn run(mode: WarmStart, command: impl Fn(usize) -> VelocityCommand, periods: usize) -> Run {
+fn run(form: ObjectiveForm, mode: WarmStart, command: impl Fn(usize) -> VelocityCommand, periods: usize) -> Run {
     let mut w = standing_walker();
+    w.set_objective_form(form).unwrap();
     w.set_warm_start(mode);
     let mut r = Run { total: 0, max: 0, solves: 0, fallbacks: 0, max_vs_fresh: 0.0 };
     for period in 0..periods {
@@ -32,7 +33,7 @@ fn run(mode: WarmStart, command: impl Fn(usize) -> VelocityCommand, periods: usi
 }
 
 fn compare(name: &str, command: impl Fn(usize) -> VelocityCommand + Copy, periods: usize) -> [Run; 3] {
-    let runs = [WarmStart::Cold, WarmStart::Unshifted, WarmStart::Shifted].map(|m| run(m, command, periods));
+    let runs = [WarmStart::Cold, WarmStart::Unshifted, WarmStart::Shifted].map(|m| run(ObjectiveForm::Stacked, m, command, periods));
     for (m, r) in ["cold", "unshifted", "shifted"].iter().zip(&runs) {
         println!("{name}, {m}: {} iterations over {} solves (mean {:.1}, max {}), {} cold fallbacks, max |x − x_fresh| {:.1e}", r.total, r.solves, r.total as f64 / r.solves as f64, r.max, r.fallbacks, r.max_vs_fresh);
         assert!(r.max_vs_fresh < 1e-8, "{name}, {m}: the solve and a fresh solver's differ by {:.3e}", r.max_vs_fresh);
@@ -46,4 +47,31 @@ fn warm_starts_take_fewer_iterations_than_cold_solves() {
     assert!(shifted.total < cold.total && unshifted.total < cold.total);
     let [cold, unshifted, shifted] = compare("top speed", |_| cmd(2.0, 0.0, 0.0), 60);
     assert!(shifted.total < cold.total && unshifted.total < cold.total);
+}
+
+/// The factored objective: the same plans as a fresh solver's, cold and warm unshifted (the
+/// shifted warm start meets an osid-hqp issue, `tests/hqp_warm_start.rs`).
+#[test]
+fn the_factored_objective_gives_the_same_plans() {
+    for mode in [WarmStart::Cold, WarmStart::Unshifted] {
+        let r = run(ObjectiveForm::Factored, mode, scripted_command, 115);
+        println!("factored, {mode:?}: {} iterations over {} solves (mean {:.1}, max {}), max |x − x_fresh| {:.1e}", r.total, r.solves, r.total as f64 / r.solves as f64, r.max, r.max_vs_fresh);
+        assert!(r.max_vs_fresh < 1e-8);
+    }
+    // the same minimizer as the stacked rows, period by period along the walk
+    let mut stacked = standing_walker();
+    let mut factored = standing_walker();
+    factored.set_objective_form(ObjectiveForm::Factored).unwrap();
+    factored.set_warm_start(WarmStart::Unshifted);
+    let mut worst: f64 = 0.0;
+    for period in 0..115 {
+        for w in [&mut stacked, &mut factored] {
+            w.set_command(scripted_command(period)).unwrap();
+            w.tick(0.1).unwrap();
+        }
+        let (a, b) = (stacked.mpc().solution(), factored.mpc().solution());
+        worst = a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(worst, f64::max);
+    }
+    println!("stacked vs factored plans: max |Δx| {worst:.1e}");
+    assert!(worst < 1e-8, "the same minimizer");
 }

@@ -42,20 +42,30 @@ pub fn level0_violation(w: &Walker) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Clarabel on the MPC's QP as one problem: level 1's `min ½‖A₁x − b₁‖²` subject to level
+/// The MPC's QP as one problem for Clarabel: level 1's `min ½‖A₁x − b₁‖²` subject to level
 /// 0's rows, plus `½‖x_F − x_ref,F‖²` on the variables no level-1 row touches (the footsteps
-/// the regularization fixes). Returns `None` unless Clarabel reports `Solved`.
-pub fn clarabel_qp(h: &Hierarchy, tol: f64) -> Option<ClarabelQp> {
+/// the regularization fixes). Dense `P` (row-major) and rows `A x ≤ b`, the first `eq` of them
+/// equalities.
+pub struct Qp {
+    pub n: usize,
+    pub p: Vec<f64>,
+    pub q: Vec<f64>,
+    pub rows: Vec<Vec<f64>>,
+    pub b: Vec<f64>,
+    pub eq: usize,
+}
+
+pub fn qp_of(h: &Hierarchy) -> Qp {
     let n = h.n();
     let (l0, l1) = (h.level(0), h.level(1));
     let mut p = vec![0.0; n * n];
     let mut q = vec![0.0; n];
     for i in 0..l1.rows() {
         let (a, b) = (l1.row(i), l1.lo()[i]);
-        for r in 0..n {
-            if a[r] == 0.0 {
-                continue;
-            }
+        if !b.is_finite() {
+            continue; // a free row
+        }
+        for r in (0..n).filter(|&r| a[r] != 0.0) {
             q[r] -= a[r] * b;
             for c in 0..n {
                 p[r * n + c] += a[r] * a[c];
@@ -63,57 +73,61 @@ pub fn clarabel_qp(h: &Hierarchy, tol: f64) -> Option<ClarabelQp> {
         }
     }
     let x_ref = h.regularization().x_ref.clone().unwrap_or(vec![0.0; n]);
-    for c in 0..n {
-        if (0..l1.rows()).all(|i| l1.row(i)[c] == 0.0) {
-            p[c * n + c] += 1.0;
-            q[c] -= x_ref[c];
-        }
+    for c in (0..n).filter(|&c| (0..l1.rows()).all(|i| l1.row(i)[c] == 0.0)) {
+        p[c * n + c] += 1.0;
+        q[c] -= x_ref[c];
     }
-    let mut rows: Vec<Vec<f64>> = Vec::new();
-    let mut b = Vec::new();
-    let mut eq = Vec::new();
-    let mut eqb = Vec::new();
+    let (mut rows, mut b) = (Vec::new(), Vec::new());
+    for i in (0..l0.rows()).filter(|&i| l0.lo()[i] == l0.hi()[i]) {
+        rows.push(l0.row(i).to_vec());
+        b.push(l0.lo()[i]);
+    }
+    let eq = rows.len();
     for i in 0..l0.rows() {
         let (a, lo, hi) = (l0.row(i), l0.lo()[i], l0.hi()[i]);
-        if lo == hi {
-            eq.push(a.to_vec());
-            eqb.push(lo);
-            continue;
-        }
-        if hi.is_finite() {
+        if lo != hi && hi.is_finite() {
             rows.push(a.to_vec());
             b.push(hi);
         }
-        if lo.is_finite() {
+        if lo != hi && lo.is_finite() {
             rows.push(a.iter().map(|v| -v).collect());
             b.push(-lo);
         }
     }
-    let all: Vec<Vec<f64>> = eq.iter().chain(rows.iter()).cloned().collect();
-    let bb: Vec<f64> = eqb.iter().chain(b.iter()).cloned().collect();
-    let pm = CscMatrix::from(&(0..n).map(|r| (0..n).map(|c| if c >= r { p[r * n + c] } else { 0.0 }).collect::<Vec<_>>()).collect::<Vec<_>>());
-    let am = CscMatrix::from(&all);
-    let cones = [SupportedConeT::ZeroConeT(eq.len()), SupportedConeT::NonnegativeConeT(rows.len())];
+    Qp { n, p, q, rows, b, eq }
+}
+
+/// Clarabel's setup and solve of `qp` (tolerance `tol`, static regularization at 1e-14): its
+/// primal and dual solutions, `None` unless `Solved`.
+pub fn clarabel_solve(qp: &Qp, tol: f64) -> Option<(Vec<f64>, Vec<f64>)> {
+    let n = qp.n;
+    let pm = CscMatrix::from(&(0..n).map(|r| (0..n).map(|c| if c >= r { qp.p[r * n + c] } else { 0.0 }).collect::<Vec<_>>()).collect::<Vec<_>>());
+    let am = CscMatrix::from(&qp.rows);
+    let cones = [SupportedConeT::ZeroConeT(qp.eq), SupportedConeT::NonnegativeConeT(qp.rows.len() - qp.eq)];
     let settings = DefaultSettingsBuilder::default().verbose(false).tol_gap_abs(tol).tol_gap_rel(tol).tol_feas(tol).max_iter(200).static_regularization_constant(1e-14).static_regularization_proportional(f64::EPSILON * f64::EPSILON).build().ok()?;
-    let mut s = DefaultSolver::new(&pm, &q, &am, &bb, &cones, settings).ok()?;
+    let mut s = DefaultSolver::new(&pm, &qp.q, &am, &qp.b, &cones, settings).ok()?;
     s.solve();
-    if s.solution.status != SolverStatus::Solved {
-        return None;
-    }
-    let z = &s.solution.z;
-    let mut active: Vec<usize> = (0..all.len()).filter(|&i| i < eq.len() || z[i] > 1e-7).collect();
+    (s.solution.status == SolverStatus::Solved).then(|| (s.solution.x.clone(), s.solution.z.clone()))
+}
+
+/// Clarabel on the MPC's QP ([`qp_of`]), its solution polished to a KKT-certified optimum.
+pub fn clarabel_qp(h: &Hierarchy, tol: f64) -> Option<ClarabelQp> {
+    let qp = qp_of(h);
+    let (x0, z) = clarabel_solve(&qp, tol)?;
+    let (n, all, bb, eq) = (qp.n, &qp.rows, &qp.b, qp.eq);
+    let mut active: Vec<usize> = (0..all.len()).filter(|&i| i < eq || z[i] > 1e-7).collect();
     // polish: solve the KKT system of the active set; add violated rows, drop wrong-signed
     // multipliers, until the KKT conditions hold (a certificate of the exact optimum)
     for _ in 0..20 {
-        let (x, lambda) = polish(n, &p, &q, &all, &bb, &active);
+        let (x, lambda) = polish(n, &qp.p, &qp.q, all, bb, &active);
         let worst = (0..all.len()).filter(|i| !active.contains(i)).map(|i| (i, dot(&all[i], &x) - bb[i])).fold((0, 1e-10), |a, b| if b.1 > a.1 { b } else { a });
-        let wrong = active.iter().zip(&lambda).filter(|(i, _)| **i >= eq.len()).map(|(i, l)| (*i, *l)).fold((0, -1e-10), |a, b| if b.1 < a.1 { b } else { a });
+        let wrong = active.iter().zip(&lambda).filter(|(i, _)| **i >= eq).map(|(i, l)| (*i, *l)).fold((0, -1e-10), |a, b| if b.1 < a.1 { b } else { a });
         if worst.1 > 1e-10 {
             active.push(worst.0);
         } else if wrong.1 < -1e-10 {
             active.retain(|&i| i != wrong.0);
         } else {
-            return Some(ClarabelQp { x: s.solution.x.clone(), polished: x });
+            return Some(ClarabelQp { x: x0, polished: x });
         }
     }
     None
