@@ -54,3 +54,35 @@ fn sideways_walking_moves_left() {
     assert!(r.com[1] > 0.2, "moved {:.3} m left in 8 s", r.com[1]);
     assert!(r.left.y > r.right.y + 0.15);
 }
+
+/// Backwards, a stop cancelled during its step, a stop to standing, and walking again.
+#[test]
+fn backwards_stop_and_restart() {
+    let mut w = standing_walker();
+    let mut events = Vec::new();
+    let script = |p: usize| match p {
+        0..40 => cmd(-0.1, 0.0, 0.0),
+        40..43 => cmd(0.0, 0.0, 0.0), // a stop, cancelled before its step lands
+        43..60 => cmd(-0.1, 0.0, 0.0),
+        60..90 => cmd(0.0, 0.0, 0.0),
+        _ => cmd(0.15, 0.0, 0.0),
+    };
+    for period in 0..130 {
+        w.set_command(script(period)).unwrap();
+        w.tick(0.1).unwrap();
+        assert!(level0_violation(&w) < 1e-9);
+        events.extend(w.drain_events());
+        if period == 50 {
+            assert_ne!(w.reference().phase, Phase::Standing, "the cancelled stop kept walking");
+            assert!(w.reference().com[0] < -0.3, "walked backwards: {:?}", w.reference().com);
+        }
+        if period == 89 {
+            assert_eq!(w.reference().phase, Phase::Standing);
+        }
+    }
+    let stops = events.iter().filter(|e| matches!(e, Event::Stopped { .. })).count();
+    assert_eq!(stops, 1, "{events:?}");
+    let r = w.reference();
+    assert_ne!(r.phase, Phase::Standing);
+    assert!(r.com_vel[0] > 0.05, "walking forwards again: {:?}", r.com_vel);
+}
