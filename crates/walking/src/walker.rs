@@ -3,7 +3,7 @@
 //! and one MPC solve per period (§4.4: the WPG gives the CoM, the ZMP and the footprints).
 use crate::error::WalkingError;
 use crate::lip::{integrate, zmp};
-use crate::mpc::{Mpc, WarmStart};
+use crate::mpc::{Mpc, ObjectiveForm, WarmStart};
 use crate::params::{Timing, WalkingParams};
 use crate::schedule::{foot, stop_target, Gait, Horizon, Situation, SlotUse, Step};
 use crate::types::{Clip, Event, Footstep, Phase, Plan, Reference, Side, Swing, VelocityCommand};
@@ -36,6 +36,11 @@ pub struct Walker {
     events: Vec<Event>,
 }
 
+/// The share of the step limits a command may use: the footsteps keep a margin to catch up
+/// with the CoM. With the whole reach the open-loop walk diverges (defaults, 0.375 m/s: the
+/// level-1 residual grows to 1e20 in 15 s); at 96 % it still walks.
+pub const TRANSLATION_MARGIN: f64 = 0.9;
+
 fn side_index(side: Side) -> usize {
     match side {
         Side::Left => 0,
@@ -58,7 +63,7 @@ impl Walker {
         if !finite2(com) {
             return Err(WalkingError::NonFinite { what: "initial CoM".into() });
         }
-        let mpc = Mpc::new(&params, &timing);
+        let mpc = Mpc::new(&params, &timing, ObjectiveForm::default());
         let (n, m) = (mpc.samples(), mpc.max_footsteps());
         let feet = [Footstep { side: Side::Left, ..left }, Footstep { side: Side::Right, ..right }];
         let reference = Reference {
@@ -111,15 +116,16 @@ impl Walker {
     }
 
     /// The largest command the step limits allow over a step of `ds + ss`: forward
-    /// `step_max_forward`, backward `step_max_backward`, sideways half the width range, and
-    /// `step_max_yaw` of turn per step.
+    /// `step_max_forward`, backward `step_max_backward`, sideways half the width range (each
+    /// times [`TRANSLATION_MARGIN`]), and `step_max_yaw` of turn per step.
     fn clip(&self, c: VelocityCommand) -> VelocityCommand {
         let p = &self.params;
         let stride = self.timing.step() as f64 * self.timing.period;
-        let vy = (p.step_max_width - p.step_min_width) / (2.0 * stride);
+        let reach = TRANSLATION_MARGIN / stride;
+        let vy = reach * (p.step_max_width - p.step_min_width) / 2.0;
         let wz = p.step_max_yaw / stride;
         VelocityCommand {
-            vx: c.vx.clamp(-p.step_max_backward / stride, p.step_max_forward / stride),
+            vx: c.vx.clamp(-p.step_max_backward * reach, p.step_max_forward * reach),
             vy: c.vy.clamp(-vy, vy),
             wz: c.wz.clamp(-wz, wz),
         }
@@ -178,6 +184,22 @@ impl Walker {
         self.mpc.set_warm_start(mode);
     }
 
+    /// How level 1 of the QP holds the cost (default [`ObjectiveForm::Stacked`]); a change
+    /// rebuilds the QP and its solver (the warm start is lost) and replans at the current
+    /// period start's state.
+    pub fn set_objective_form(&mut self, form: ObjectiveForm) -> Result<(), WalkingError> {
+        if form != self.mpc.objective_form() {
+            let mode = self.mpc.warm_start();
+            self.mpc = Mpc::new(&self.params, &self.timing, form);
+            self.mpc.set_warm_start(mode);
+            let (seg, seg_tau) = (self.seg, self.seg_tau);
+            self.replan()?;
+            (self.seg, self.seg_tau) = (seg, seg_tau);
+            self.update_reference();
+        }
+        Ok(())
+    }
+
     /// Replaces the CoM state at the current time (measured-state feedback); the next plans
     /// start from it.
     pub fn reset_com(&mut self, com: [f64; 2], vel: [f64; 2], acc: [f64; 2]) -> Result<(), WalkingError> {
@@ -199,9 +221,8 @@ impl Walker {
     /// The period boundary: the CoM at its end, the gait events, the new plan.
     fn next_period(&mut self) -> Result<(), WalkingError> {
         let (j, period) = (self.jerk(), self.timing.period);
-        for axis in 0..2 {
-            self.seg[axis] = integrate(self.seg[axis], j[axis], period - self.seg_tau);
-        }
+        let dt = period - self.seg_tau;
+        self.seg = [0, 1].map(|axis| integrate(self.seg[axis], j[axis], dt));
         (self.k, self.tau, self.seg_tau) = (self.k + 1, 0.0, 0.0);
         self.heading += self.plan_cmd.wz * period;
         self.horizon.shift_slots = false;
@@ -213,16 +234,16 @@ impl Walker {
     /// decision, a lift-off.
     fn advance_gait(&mut self) {
         let t = self.k as f64 * self.timing.period;
-        if let Gait::Walking(step) = self.gait {
-            if self.k == step.land {
-                let at = self.planned_target(&step);
-                self.feet[side_index(step.swing)] = at;
-                self.events.push(Event::Land { side: step.swing, at, t });
-                self.horizon.shift_slots = true;
-                self.gait = if step.stop { Gait::Standing } else { Gait::Walking(step.next(&self.timing)) };
-                if step.stop {
-                    self.events.push(Event::Stopped { t });
-                }
+        if let Gait::Walking(step) = self.gait
+            && self.k == step.land
+        {
+            let at = self.planned_target(&step);
+            self.feet[side_index(step.swing)] = at;
+            self.events.push(Event::Land { side: step.swing, at, t });
+            self.horizon.shift_slots = true;
+            self.gait = if step.stop { Gait::Standing } else { Gait::Walking(step.next(&self.timing)) };
+            if step.stop {
+                self.events.push(Event::Stopped { t });
             }
         }
         let zero = self.cmd.is_zero();
@@ -238,10 +259,10 @@ impl Walker {
             }
             Gait::Standing => {}
         }
-        if let Gait::Walking(step) = self.gait {
-            if self.k == step.lift {
-                self.events.push(Event::Lift { side: step.swing, t });
-            }
+        if let Gait::Walking(step) = self.gait
+            && self.k == step.lift
+        {
+            self.events.push(Event::Lift { side: step.swing, t });
         }
     }
 
