@@ -1,7 +1,7 @@
 //! Walking (§4.4): `scenarios/walk.toml` in the native simulator and in rapier, torque control — hrp2c walks
 //! 2 m forward, turns left by more than 90° and stops in double support, judged on the plant
 //! (the ZMP of the simulator's contact forces, the soles' slip from the simulated state, the
-//! legs' distance from their collision shapes). Bad input: a command beyond the step limits is
+//! legs' distance from their collision shapes); TALOS walks 1.5 m and stops with the same stack. Bad input: a command beyond the step limits is
 //! clipped with a warning and the robot walks on; an obstacle taller than the step height ends
 //! the run with a report naming the step.
 mod common;
@@ -38,6 +38,16 @@ fn hrp2c_walks_turns_and_stops_on_rapier() {
     assert!(s.passed(), "{}", s.report());
     let w = s.walking.as_ref().unwrap();
     assert!(w.steps() >= 20 && w.heading.to_degrees() >= 90.0 && w.stopped_at.is_some(), "{}", s.report());
+}
+
+/// TALOS (example-robot-data) walks with the same stack from its scenario file alone.
+#[test]
+fn talos_walks_and_stops_on_the_native_simulator() {
+    let s = run_file("scenarios/walk_talos.toml");
+    assert!(s.passed(), "{}", s.report());
+    let w = s.walking.as_ref().unwrap();
+    assert!(w.steps() >= 10 && w.stopped_at.is_some() && w.distance >= 1.5, "{}", s.report());
+    assert!(w.max_stance_slip <= 0.002 && s.zmp_inside_fraction.unwrap() >= 0.99, "{}", s.report());
 }
 
 fn walk_text(duration: f64, commands: &str, scene: &str) -> String {

@@ -250,7 +250,15 @@ impl Walker {
         match &mut self.gait {
             Gait::Standing if !zero => self.gait = Gait::Walking(Step::first(self.k, &self.timing, self.first_swing())),
             Gait::Walking(step) => {
-                step.stop = zero;
+                // A stop turns the step into the stop step only before its lift-off: a foot in
+                // the air lands where it was going (pinning its footstep beside the stance foot
+                // mid-swing sent TALOS's foot back over its apex), and the stop takes the next
+                // step. A new command cancels a stop at any time.
+                if !zero {
+                    step.stop = false;
+                } else if self.k <= step.lift {
+                    step.stop = true;
+                }
                 let step = *step;
                 if zero && self.k <= step.lift && self.already_parallel(&step) {
                     self.gait = Gait::Standing;

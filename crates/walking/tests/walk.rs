@@ -1,4 +1,4 @@
-//! The 10 s test walk (0.2 m/s straight, a 0.3 rad/s turn, straight, stop): every solve
+//! The 12.5 s test walk (0.2 m/s straight, a 0.3 rad/s turn, straight, stop): every solve
 //! against Clarabel, the ZMP in its polygons, reachability, alternation, heading, velocity
 //! tracking, and the stop.
 mod common;
@@ -8,7 +8,7 @@ use osid_walking::{Event, Footstep, Phase, Reference, Side, Walker};
 
 const DT: f64 = 0.005;
 const TICKS_PER_PERIOD: usize = 20;
-const PERIODS: usize = 115;
+const PERIODS: usize = 125;
 
 /// Everything the walk produced, for the checks.
 struct Walk {
