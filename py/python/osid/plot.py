@@ -71,6 +71,15 @@ def _us(x: float) -> str:
     return f"{x / 1000:.2f} ms" if x >= 1000 else f"{x:.0f} µs"
 
 
+def _finish(fig: Figure, ax, log: "capture.Log", what: str) -> Figure:
+    """Title, grid, legend and layout of a one-axes figure."""
+    fig.suptitle(_title(log, what), fontsize=11)
+    ax.grid(alpha=0.3)
+    _legend(ax, len(ax.get_legend_handles_labels()[1]))
+    fig.tight_layout()
+    return fig
+
+
 def _event_lines(ax, events: List[dict], kinds: Sequence[str], label: str) -> float:
     """Grey vertical lines at the events of ``kinds``, ``+name`` (…_added) or ``−name`` written at
     the top of the axes (events of the same tick share one label; names are left out past 40
@@ -248,11 +257,7 @@ def plot_forces(log: "capture.Log") -> Optional[Figure]:
     ax.set_ylim(ymin, ymax + (ymax - ymin) * frac / (1 - frac))  # room for the event names
     ax.set_xlabel("time [s]")
     ax.set_ylabel("vertical force f$_z$ [N]")
-    fig.suptitle(_title(log, "vertical contact forces"), fontsize=11)
-    ax.grid(alpha=0.3)
-    _legend(ax, len(ax.get_legend_handles_labels()[1]))
-    fig.tight_layout()
-    return fig
+    return _finish(fig, ax, log, "vertical contact forces")
 
 
 # ------------------------------------------------------------------------------- CoM / CP
@@ -307,11 +312,7 @@ def plot_com(log: "capture.Log") -> Optional[Figure]:
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    fig.suptitle(_title(log, "CoM and capture point on the ground"), fontsize=11)
-    ax.grid(alpha=0.3)
-    _legend(ax, len(ax.get_legend_handles_labels()[1]))
-    fig.tight_layout()
-    return fig
+    return _finish(fig, ax, log, "CoM and capture point on the ground")
 
 
 # ------------------------------------------------------------------------------- walking
@@ -358,11 +359,7 @@ def plot_walking(log: "capture.Log") -> Optional[Figure]:
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    fig.suptitle(_title(log, "walking: footprints, CoM and ZMP"), fontsize=11)
-    ax.grid(alpha=0.3)
-    _legend(ax, len(ax.get_legend_handles_labels()[1]))
-    fig.tight_layout()
-    return fig
+    return _finish(fig, ax, log, "walking: footprints, CoM and ZMP")
 
 
 def plot_swing(log: "capture.Log") -> Optional[Figure]:
@@ -382,11 +379,7 @@ def plot_swing(log: "capture.Log") -> Optional[Figure]:
     ax.plot(t, z, color="k", lw=1.2, label="measured")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("swing sole height [m]")
-    fig.suptitle(_title(log, "walking: swing feet"), fontsize=11)
-    ax.grid(alpha=0.3)
-    _legend(ax, len(ax.get_legend_handles_labels()[1]))
-    fig.tight_layout()
-    return fig
+    return _finish(fig, ax, log, "walking: swing feet")
 
 
 # ------------------------------------------------------------------------------- timing
