@@ -332,7 +332,9 @@ def _check_pngs(out, names=plot.FIGURES):
 def test_plot_main_writes_four_pngs(run, cut, tmp_path):
     out = str(tmp_path / "fig")
     assert plot.main([run, "--out", out]) == 0
-    _check_pngs(out)
+    _check_pngs(out, ["joints", "forces", "com", "timing"])
+    # a run that does not walk has no walking figures
+    assert not any(os.path.exists(os.path.join(out, f"{n}.png")) for n in ("walking", "swing"))
     out2 = str(tmp_path / "fig_cut")
     assert plot.main([cut, "--out", out2, "--only", "timing,com"]) == 0
     _check_pngs(out2, ["timing", "com"])
