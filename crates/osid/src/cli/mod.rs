@@ -10,7 +10,8 @@ const USAGE: &str = "usage:
            [--mode torque|kinematic] [--formulation reduced|full|reduced_explicit_force] [--duration S]
       Run a scenario closed loop in the simulator, log every tick to MCAP (Foxglove), check it.
   osid plot run.mcap [--out DIR]
-      Render joints.png, forces.png, com.png and timing.png from a run log (matplotlib).";
+      Render joints.png, forces.png, com.png and timing.png (and walking.png, swing.png for a
+      walking run) from a run log (matplotlib).";
 
 /// Runs the command line; returns the process exit code.
 pub fn run(args: &[String]) -> Result<i32, String> {

@@ -1,5 +1,5 @@
 //! `osid plot run.mcap [--out DIR]`: renders the thesis-style figures (joints.png, forces.png,
-//! com.png, timing.png) with matplotlib. The plotting code is osid's Python reader and plotter
+//! com.png, timing.png; walking.png and swing.png for a walking run) with matplotlib. The plotting code is osid's Python reader and plotter
 //! (py/python/osid/{capture,plot}.py), embedded in the binary and run by a Python interpreter:
 //! `$OSID_PYTHON`, else the nearest `.venv/bin/python` above the working directory, else
 //! `python3`. It needs `mcap`, `mcap-protobuf-support`, `numpy` and `matplotlib`.
