@@ -620,22 +620,34 @@ impl WalkingStack {
         inp: &TickInput<'_>,
     ) -> Result<(), ScenarioError> {
         let (m, _) = self.touch_points(k, inp);
+        // What touches now, and everything that touched since the first touch.
+        let current = landing::hull(&self.scratch, POINT_TOL);
         self.scratch.extend_from_slice(&points);
-        let hull = landing::hull(&self.scratch, POINT_TOL);
+        let union = landing::hull(&self.scratch, POINT_TOL);
         let late = inp.t > step.t_land + LATE_LANDING;
-        if hull.len() > points.len() {
-            for p in hull.iter().filter(|p| !points.iter().any(|q| (q[0] - p[0]).hypot(q[1] - p[1]) < POINT_TOL)) {
+        if union.len() > points.len() {
+            for p in union.iter().filter(|p| !points.iter().any(|q| (q[0] - p[0]).hypot(q[1] - p[1]) < POINT_TOL)) {
                 landing::drop_closest(&mut corners, *p, &self.feet[k].corners);
             }
-            points = hull;
+            points = union;
             self.remove_corner_tasks_except(ctrl, k, &corners)?;
-            if points.len() < 3 && !corners.is_empty() {
+            if points.len() < 3 {
                 self.set_partial_contact(ctrl, k, &points, 0.0, inp.t)?;
             }
         }
-        if points.len() >= 3 || corners.is_empty() || late {
+        // The sole is down when three or more points touch at once: the contact is on them.
+        if current.len() >= 3 || late {
             self.remove_corner_tasks_except(ctrl, k, &[])?;
-            return self.land(ctrl, k, index, case, Some(&points), m, inp.t);
+            let support = if current.len() >= 3 { current } else { points.clone() };
+            return self.land(ctrl, k, index, case, Some(&support), m, inp.t);
+        }
+        // Out of corner tasks before the sole is down: drive the far corners of what touches now.
+        if corners.is_empty() && !current.is_empty() {
+            let e = self.feet[k].corners;
+            corners = if current.len() == 1 { landing::far_corners_one(current[0], &e) } else { landing::far_corners_two(current[0], current[1], &e, POINT_TOL) };
+            for &c in &corners {
+                self.add_corner_task(ctrl, k, c)?;
+            }
         }
         self.state[k] = FootState::Landing { step, index, case, points, corners };
         Ok(())
@@ -658,7 +670,7 @@ impl WalkingStack {
     fn land(&mut self, ctrl: &mut Controller, k: usize, index: usize, case: Case, hull: Option<&[[f64; 2]]>, m: SE3, t: f64) -> Result<(), ScenarioError> {
         self.remove_swing_tasks(ctrl, k)?;
         let foot = &self.feet[k];
-        let partial = hull.filter(|h| landing::coverage(h, foot.size[0], foot.size[1]) < 0.7 && h.len() >= 3);
+        let partial = hull.filter(|h| h.len() < 3 || landing::coverage(h, foot.size[0], foot.size[1]) < 0.7);
         let first = !matches!(self.state[k], FootState::Landing { .. });
         let ramp = if first { foot.ramp.min(self.walker.params().double_support.max(0.02)) } else { 0.0 };
         match partial {
