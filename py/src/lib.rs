@@ -5,6 +5,7 @@ mod contacts;
 mod controller;
 mod convert;
 mod hqp;
+mod plant_spec;
 mod rbd;
 mod session;
 mod sim;

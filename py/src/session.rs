@@ -35,6 +35,10 @@ fn summary_dict<'py>(py: Python<'py>, s: &RunSummary) -> PyResult<Bound<'py, PyD
     d.set_item("min_base_height", s.min_base_height)?;
     d.set_item("min_normal_force", s.min_normal_force)?;
     d.set_item("max_force_jump", s.max_force_jump)?;
+    d.set_item("max_contact_transient", s.max_contact_transient)?;
+    d.set_item("contact_transient_at", s.contact_transient_at.clone())?;
+    d.set_item("max_contact_sensed_peak", s.max_contact_sensed_peak)?;
+    d.set_item("min_sensed_normal_force", s.min_sensed_normal_force)?;
     d.set_item("max_limit_violation", s.max_limit_violation)?;
     d.set_item("max_iterations", s.max_iterations)?;
     d.set_item("iteration_limit_ticks", s.iteration_limit_ticks)?;
@@ -207,6 +211,15 @@ impl PySession {
     fn command<'py>(&mut self, py: Python<'py>) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
         let p = external(&mut self.inner)?;
         Ok((PyArray1::from_slice(py, p.tau()), PyArray1::from_slice(py, p.qdd())))
+    }
+
+    /// What another simulator needs to build this scenario's plant: `urdf`, `package_dirs`,
+    /// `free_flyer`, `armature`, `dt`, `substeps`, `duration` and `scene` (`name`, `objects`:
+    /// dicts with `name`, `type`, `friction`, `position`, `rotation` and the shape's fields, as
+    /// osid-sim parsed them). The MuJoCo plant (`osid.mujoco`) is built from it.
+    fn plant_spec<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = self.inner.as_ref().ok_or_else(|| err("the session has finished"))?;
+        crate::plant_spec::plant_spec(py, &s.scenario)
     }
 
     /// Ends the run: evaluates the checks, closes the log, returns the summary as a dict

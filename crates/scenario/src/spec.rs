@@ -431,6 +431,9 @@ pub struct ChecksSpec {
     /// No contact's total normal force (controller, Σ over its points) changes by more than this
     /// in one tick (N), through every contact switch: e.g. 0.01·m·g, the tasks issue's bound.
     pub max_force_jump: Option<Spanned<f64>>,
+    /// When the timeline adds a contact, the plant's normal force on its body stays within this
+    /// (N) of the controller's during the next second: a soft landing, no impact.
+    pub max_contact_transient: Option<Spanned<f64>>,
 }
 
 /// A frame's final placement: its height within `tol` of `z`, optionally its (x, y) inside a

@@ -11,6 +11,7 @@ keys are those of the scenario file format (crates/scenario/src/spec.rs).
 """
 from __future__ import annotations
 
+import contextlib
 import math
 from typing import Any, Callable, Mapping, Optional
 
@@ -33,34 +34,51 @@ def run_scenario(
     ``progress=True`` shows a tqdm bar (when tqdm is installed); a callable receives
     ``(tick, ticks, t)`` about 100 times. Other keyword options go to :class:`Session`
     (``backend``, ``mode``, ``duration``, ``formulation``, ``base_dir``).
+
+    ``backend="mujoco"`` steps the plant in MuJoCo (``osid.mujoco``, the extra ``osid[mujoco]``;
+    ImportError naming ``mujoco`` without it) through the session's external plant: the same
+    timeline, checks and log. ``mujoco_options`` (an ``osid.mujoco.MujocoOptions``) tunes it.
     """
+    if options.get("backend") == "mujoco":
+        from . import mujoco as mj
+
+        options.pop("backend")
+        mj_options = options.pop("mujoco_options", None)
+        s, plant = mj.session_with_mujoco(scenario, out=out, force=force, options=mj_options, **options)
+        with _progress(s.ticks, progress) as cb:
+            return mj.run_to_end(s, plant, cb)
+    options.pop("mujoco_options", None)
     s = Session(scenario, out=out, force=force, **options)
-    bar = None
-    cb = None
-    if callable(progress):
-        cb = progress
-    elif progress:
-        try:
-            from tqdm import tqdm
-
-            bar = tqdm(total=s.ticks, unit="tick", desc="osid", leave=False)
-            last = [0]
-
-            def cb(tick: int, ticks: int, t: float) -> None:
-                bar.update(tick - last[0])
-                last[0] = tick
-                bar.set_postfix(t=f"{t:.2f} s")
-
-        except ImportError:  # pragma: no cover - tqdm is optional
-            cb = None
-    try:
+    with _progress(s.ticks, progress) as cb:
         s.advance(progress=cb)
-    finally:
-        if bar is not None:
-            bar.close()
     res = s.finish()
     res["history"] = s.history()
     return res
+
+
+@contextlib.contextmanager
+def _progress(ticks: int, progress: bool | Callable[[int, int, float], None]):
+    """The progress callback of a run: the caller's, a tqdm bar's, or None."""
+    if callable(progress) or not progress:
+        yield progress or None
+        return
+    try:
+        from tqdm import tqdm
+    except ImportError:  # pragma: no cover - tqdm is optional
+        yield None
+        return
+    bar = tqdm(total=ticks, unit="tick", desc="osid", leave=False)
+    last = [0]
+
+    def cb(tick: int, ticks: int, t: float) -> None:
+        bar.update(tick - last[0])
+        last[0] = tick
+        bar.set_postfix(t=f"{t:.2f} s")
+
+    try:
+        yield cb
+    finally:
+        bar.close()
 
 
 def _toml_value(v: Any) -> str:

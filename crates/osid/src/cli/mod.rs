@@ -9,6 +9,7 @@ const USAGE: &str = "usage:
   osid run <scenario.toml> --out run.mcap [--plots DIR] [--force] [--backend native|rapier]
            [--mode torque|kinematic] [--formulation reduced|full|reduced_explicit_force] [--duration S]
       Run a scenario closed loop in the simulator, log every tick to MCAP (Foxglove), check it.
+      (MuJoCo: `python -m osid run <scenario.toml> --backend mujoco`.)
   osid plot run.mcap [--out DIR]
       Render joints.png, forces.png, com.png and timing.png from a run log (matplotlib).";
 

@@ -6,6 +6,11 @@ use osid_scenario::{Scenario, Session, SessionOptions};
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
 
+/// The MuJoCo plant lives in the Python package (the `mujoco` bindings): this command only says
+/// where.
+const MUJOCO: &str = "--backend mujoco: the MuJoCo plant runs from Python (osid.mujoco, the `mujoco` package): \
+                      `python -m osid run SCENARIO --backend mujoco [--out run.mcap]` (pip install 'osid[mujoco]')";
+
 pub fn run(args: &[String]) -> Result<i32, String> {
     let mut scenario: Option<PathBuf> = None;
     let mut opts = SessionOptions::default();
@@ -18,7 +23,13 @@ pub fn run(args: &[String]) -> Result<i32, String> {
             "--out" | "-o" => opts.out = Some(val("--out")?.into()),
             "--plots" => plots = Some(val("--plots")?.into()),
             "--force" | "-f" => opts.force = true,
-            "--backend" => opts.backend = Some(val("--backend")?),
+            "--backend" => {
+                let b = val("--backend")?;
+                if b == "mujoco" {
+                    return Err(MUJOCO.into());
+                }
+                opts.backend = Some(b)
+            }
             "--mode" => opts.mode = Some(val("--mode")?),
             "--formulation" => opts.formulation = Some(val("--formulation")?),
             "--duration" => {

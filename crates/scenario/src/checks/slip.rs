@@ -1,5 +1,7 @@
 //! `max_slip` over `slip_frames`: the horizontal displacement of each frame from its initial
-//! position, largest over the run (reported whenever `slip_frames` is set).
+//! position, largest over the run (reported whenever `slip_frames` is set). The positions are the
+//! plant's: the kinematics of the state the plant measured (simulator, external plant) that the
+//! controller saw this tick, not of a state the controller predicted.
 use super::{Monitor, RunEnd, TickView};
 use crate::error::ScenarioError;
 use crate::session::{CheckResult, RunSummary};

@@ -52,6 +52,14 @@ pub struct RunSummary {
     /// contact and when.
     pub max_force_jump: f64,
     pub force_jump_at: Option<(String, f64)>,
+    /// The plant's normal force on an added contact's body above the controller's, largest over
+    /// the second after each addition (N), which contact and when; and the largest sensed normal
+    /// force on such a body in those windows (N). Zero for a plant that senses no contacts.
+    pub max_contact_transient: f64,
+    pub contact_transient_at: Option<(String, f64)>,
+    pub max_contact_sensed_peak: f64,
+    /// Smallest normal force the plant sensed (N; `None` for a plant that senses no contacts).
+    pub min_sensed_normal_force: Option<f64>,
     /// Largest joint-limit violation (rad, 0 = none).
     pub max_limit_violation: f64,
     /// The HQP solver's active-set iterations: the most in one tick, and the ticks that ended
@@ -96,6 +104,9 @@ impl RunSummary {
             "  min base height {:.4} m, min normal force {:.3} N, max force jump {:.2} N/tick, max limit violation {:.2e} rad\n",
             self.min_base_height, self.min_normal_force, self.max_force_jump, self.max_limit_violation
         );
+        if let Some((n, t)) = &self.contact_transient_at {
+            s += &format!("  contact addition: plant {:.1} N above the controller on {n} at t = {t:.3} s (peak sensed {:.1} N)\n", self.max_contact_transient, self.max_contact_sensed_peak);
+        }
         s += &format!("  solver: max {} iterations in a tick, {} ticks at the iteration cap\n", self.max_iterations, self.iteration_limit_ticks);
         for (k, v) in &self.final_task_error {
             s += &format!("  task {k}: final error {v:.3e}\n");

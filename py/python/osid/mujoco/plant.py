@@ -1,0 +1,159 @@
+"""A scenario's plant stepped by MuJoCo, in osid's conventions.
+
+State (``state``, ``set_state``): osid's ``q = [p, quat(x, y, z, w), joints]`` and ``v = [v, ω]``
+of the base in the base frame (Pinocchio's), against MuJoCo's free joint ``qpos = [p, quat(w, x,
+y, z)]`` and ``qvel = [ṗ, ω]`` with ṗ in the world frame and ω in the body frame: the linear part
+turns by the base rotation R (``ṗ = R v``), the angular part is the same vector. Revolute joints
+are matched by name (the two tools order them differently in general).
+
+Contacts (``contacts``): each MuJoCo contact as the session's sensed contacts, one per robot body
+it acts on: the body's osid joint, the world point, the normal from the environment to the robot
+and the force on the robot (world, N), from ``mj_contactForce`` in the contact frame (whose
+normal points from geom1 to geom2; the force is geom1's push on geom2). A self-collision gives
+two, opposite.
+"""
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+
+from .._osid import Model, OsidError, neutral
+from . import _mujoco
+from .model import MujocoOptions, build_spec, exclude_self_pairs
+
+mujoco = _mujoco.module()
+
+
+def _rotation_xyzw(quat: np.ndarray) -> np.ndarray:
+    """The rotation matrix of a unit quaternion (x, y, z, w)."""
+    x, y, z, w = quat / np.linalg.norm(quat)
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+class JointMap:
+    """Where each osid coordinate lives in MuJoCo's qpos / qvel / ctrl (by joint name)."""
+
+    def __init__(self, osid_model: Model, m) -> None:
+        names, idx_q, idx_v = osid_model.names, osid_model.idx_q, osid_model.idx_v
+        self.nq, self.nv = osid_model.nq, osid_model.nv
+        free = [j for j in range(m.njnt) if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE]
+        if len(free) != 1 or m.jnt_qposadr[free[0]] != 0:
+            raise OsidError("MuJoCo plant: expected one free joint, the root's")
+        qo, vo, qm, vm = [], [], [], []
+        for j in range(2, osid_model.njoints):
+            jid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, names[j])
+            if jid < 0:
+                raise OsidError(f"MuJoCo plant: joint `{names[j]}` missing from the MuJoCo model")
+            qo.append(idx_q[j]), vo.append(idx_v[j]), qm.append(m.jnt_qposadr[jid]), vm.append(m.jnt_dofadr[jid])
+        self.q_osid, self.v_osid = np.array(qo), np.array(vo)
+        self.q_mj, self.v_mj = np.array(qm), np.array(vm)
+        # ctrl[k] drives the joint its actuator targets: tau index = idx_v - 6.
+        v_of_dof = dict(zip(vm, vo))
+        self.ctrl_tau = np.array([v_of_dof[m.jnt_dofadr[m.actuator_trnid[k, 0]]] - 6 for k in range(m.nu)])
+
+    def qpos(self, q: np.ndarray) -> np.ndarray:
+        out = np.zeros(max(self.q_mj.max() + 1, 7))
+        out[:3] = q[:3]
+        out[3], out[4:7] = q[6], q[3:6]
+        out[self.q_mj] = q[self.q_osid]
+        return out
+
+    def q(self, qpos: np.ndarray) -> np.ndarray:
+        q = np.zeros(self.nq)
+        q[:3] = qpos[:3]
+        q[3:6], q[6] = qpos[4:7], qpos[3]
+        q[self.q_osid] = qpos[self.q_mj]
+        return q
+
+    def qvel(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        out = np.zeros(max(self.v_mj.max() + 1, 6))
+        out[:3] = _rotation_xyzw(q[3:7]) @ v[:3]
+        out[3:6] = v[3:6]
+        out[self.v_mj] = v[self.v_osid]
+        return out
+
+    def v(self, q: np.ndarray, qvel: np.ndarray) -> np.ndarray:
+        v = np.zeros(self.nv)
+        v[:3] = _rotation_xyzw(q[3:7]).T @ qvel[:3]
+        v[3:6] = qvel[3:6]
+        v[self.v_osid] = qvel[self.v_mj]
+        return v
+
+
+class MujocoPlant:
+    """MuJoCo stepping a scenario's plant (``Session.plant_spec()``) from ``q0`` at rest.
+
+    ``step(tau)`` holds the actuated torques (osid order) for one control period (``substeps``
+    MuJoCo steps); ``state()`` and ``contacts()`` read back in osid's conventions."""
+
+    def __init__(self, plant: dict, q0: np.ndarray, options: MujocoOptions | None = None,
+                 reference: Sequence[np.ndarray] = ()) -> None:
+        self.options = options or MujocoOptions()
+        self.osid_model = Model.from_urdf(plant["urdf"], free_flyer=True, package_dirs=plant["package_dirs"] or None)
+        spec = build_spec(plant, self.options)
+        self.map = JointMap(self.osid_model, spec.compile())
+        self.excluded: list = []
+        if self.options.self_collision:
+            refs = [np.asarray(q0, dtype=float), neutral(self.osid_model), *reference]
+            self.excluded = exclude_self_pairs(spec, refs, lambda m, q: self.map.qpos(q)[: m.nq], self.options.self_collision_hops)
+        self.model = spec.compile()
+        self.data = mujoco.MjData(self.model)
+        self.substeps = max(1, round(plant["dt"] / self.model.opt.timestep))
+        self._body_joint = self._body_joints()
+        self.set_state(q0, np.zeros(self.osid_model.nv))
+
+    def _body_joints(self) -> np.ndarray:
+        """osid joint index of each MuJoCo body (−1 for the world)."""
+        frames = self.osid_model.frame_names
+        out = np.full(self.model.nbody, -1)
+        for b in range(1, self.model.nbody):
+            name = self.model.body(b).name
+            if name not in frames:
+                raise OsidError(f"MuJoCo plant: body `{name}` is no frame of the osid model")
+            out[b] = self.osid_model.frame_parent(name)
+        return out
+
+    def set_state(self, q: np.ndarray, v: np.ndarray) -> None:
+        self.data.qpos[:] = self.map.qpos(np.asarray(q, dtype=float))
+        self.data.qvel[:] = self.map.qvel(np.asarray(q, dtype=float), np.asarray(v, dtype=float))
+        mujoco.mj_forward(self.model, self.data)
+
+    @property
+    def time(self) -> float:
+        return float(self.data.time)
+
+    def state(self) -> tuple[np.ndarray, np.ndarray]:
+        q = self.map.q(self.data.qpos)
+        return q, self.map.v(q, self.data.qvel)
+
+    def step(self, tau: np.ndarray) -> None:
+        self.data.ctrl[:] = np.asarray(tau)[self.map.ctrl_tau]
+        for _ in range(self.substeps):
+            mujoco.mj_step(self.model, self.data)
+        if not np.all(np.isfinite(self.data.qpos)):
+            raise OsidError(f"MuJoCo plant: the state diverged at t = {self.time:.3f} s")
+
+    def contacts(self) -> list[dict]:
+        """The sensed contacts (see the module doc), as dicts for ``Session.push_contacts``."""
+        m, d = self.model, self.data
+        out = []
+        f6 = np.zeros(6)
+        for i in range(d.ncon):
+            c = d.contact[i]
+            if c.efc_address < 0:
+                continue
+            mujoco.mj_contactForce(m, d, i, f6)
+            frame = c.frame.reshape(3, 3)
+            force = frame.T @ f6[:3]
+            n = frame[0]
+            point = c.pos.copy()
+            for geom, sign in ((c.geom2, 1.0), (c.geom1, -1.0)):
+                j = self._body_joint[m.geom_bodyid[geom]]
+                if j >= 0:
+                    out.append({"joint": int(j), "point": point, "normal": sign * n, "force": sign * force})
+        return out
