@@ -1,5 +1,5 @@
 //! The dedicated active-set solver against the Clarabel cascade on random
-//! rank-coupled hierarchies (≥ 2,000 in the normal suite; more with OSID_LONG_TESTS=1).
+//! rank-coupled hierarchies (2,650 in the normal suite; 21,000 with OSID_LONG_TESTS=1).
 //!
 //! Checks, per hierarchy (tolerances in `common/mod.rs`):
 //! * status `Optimal`;
@@ -61,6 +61,16 @@ fn oracle_usable_where_clarabel_failed() {
         check_against_cascade_with(&h, &format!("seed {seed}"), &mut st, &o);
         assert_eq!(st.slack_checked, 1, "seed {seed}: {st:?}");
     }
+}
+
+/// The first seeds of the long sweep's two families, on every run: CI checks 600 of its 20,000
+/// hierarchies of 5–40 variables and 50 of its 1,000 of 40–120 (with the 2,000 above, 2,650
+/// hierarchies in all).
+#[test]
+fn long_sweep_slice() {
+    let o = osid_hqp::CascadeOptions::robust();
+    run(1_000_000..1_000_600, (5, 40), (1, 8), 0.2, 0.1, &o);
+    run(2_000_000..2_000_050, (40, 120), (1, 8), 0.2, 0.6, &o);
 }
 
 #[test]

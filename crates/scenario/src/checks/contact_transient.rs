@@ -1,70 +1,98 @@
 //! `max_contact_transient`: when the timeline adds a contact, the plant's normal force on the
 //! contact's body (sensed, Σ f·n over the body's contact points) stays within this much (N) of
-//! the controller's normal force on that body (Σ over its active contacts' points) during the
-//! [`WINDOW`] after the addition. A soft landing keeps the two together (the controller's force
-//! ramps, the plant's follows); an impact shows as a sensed peak far above the ramp. The largest
-//! excess, the peak sensed force and where they occurred are reported on every run whose plant
-//! senses contacts.
+//! the controller's normal force on that body (Σ over its active contacts' points), from
+//! [`LOOKBACK`] before the addition (the touchdown that a `when = { contact }` step waits for
+//! comes a tick or more before the contact is added) to [`WINDOW`] after it. A soft landing keeps
+//! the two together (the controller's force ramps, the plant's follows); an impact shows as a
+//! sensed peak far above the ramp. The largest excess, the peak sensed force and where they
+//! occurred are reported on every run whose plant senses contacts.
 use super::{Monitor, Peak, RunEnd, TickView};
 use crate::build;
 use crate::error::ScenarioError;
 use crate::session::RunSummary;
 use crate::spec::Scenario;
 use osid_rbd::Model;
+use std::collections::VecDeque;
 
 /// Seconds after a contact's addition over which its transient is measured.
 pub const WINDOW: f64 = 1.0;
+/// Seconds before the addition included in the measure.
+pub const LOOKBACK: f64 = 0.1;
+
+/// One declared contact's state.
+struct Tracked {
+    name: String,
+    /// The joint of the contact frame's body.
+    joint: usize,
+    active: bool,
+    /// Time of the last addition, while in its window.
+    added: Option<f64>,
+    /// The last [`LOOKBACK`] s of (t, sensed, sensed − planned) on the body.
+    recent: VecDeque<(f64, f64, f64)>,
+}
 
 pub struct ContactTransient {
-    /// (contact name, body joint) of every declared contact.
-    bodies: Vec<(String, usize)>,
-    /// Contacts active on the last tick.
-    active: Vec<String>,
-    /// Contacts in their window: (name, body joint, time added).
-    open: Vec<(String, usize, f64)>,
+    tracked: Vec<Tracked>,
     excess: Peak,
     sensed: Peak,
     limit: Option<f64>,
 }
 
 impl ContactTransient {
-    pub fn new(sc: &Scenario, model: &Model) -> Result<ContactTransient, ScenarioError> {
-        let mut bodies = vec![];
+    pub fn new(sc: &Scenario, model: &Model, dt: f64) -> Result<ContactTransient, ScenarioError> {
+        let cap = (LOOKBACK / dt).ceil() as usize + 2;
+        let mut tracked = vec![];
         for c in &sc.spec.contacts {
-            bodies.push((c.name.get_ref().clone(), model.frames[build::frame_id(sc, model, &c.frame)?].parent_joint));
+            let joint = model.frames[build::frame_id(sc, model, &c.frame)?].parent_joint;
+            tracked.push(Tracked { name: c.name.get_ref().clone(), joint, active: false, added: None, recent: VecDeque::with_capacity(cap) });
         }
         let limit = sc.spec.checks.max_contact_transient.as_ref().map(|f| *f.get_ref());
-        Ok(ContactTransient { bodies, active: vec![], open: vec![], excess: Peak::default(), sensed: Peak::default(), limit })
-    }
-
-    /// Opens a window for each contact that appeared on this tick (not the initial ones).
-    fn open_added(&mut self, k: &TickView<'_>) {
-        for c in &k.out.contacts {
-            let added = k.tick > 0 && !self.active.contains(&c.name);
-            if let Some((_, j)) = self.bodies.iter().find(|(n, _)| *n == c.name).filter(|_| added) {
-                self.open.push((c.name.clone(), *j, k.t));
-            }
-        }
-        self.active.clear();
-        self.active.extend(k.out.contacts.iter().map(|c| c.name.clone()));
+        Ok(ContactTransient { tracked, excess: Peak::default(), sensed: Peak::default(), limit })
     }
 
     /// The controller's total normal force on the body of `joint` (N).
     fn planned(&self, k: &TickView<'_>, joint: usize) -> f64 {
-        let on_body = |name: &str| self.bodies.iter().any(|(n, j)| n == name && *j == joint);
+        let on_body = |name: &str| self.tracked.iter().any(|c| c.name == name && c.joint == joint);
         k.out.contacts.iter().filter(|c| on_body(&c.name)).flat_map(|c| c.normal_forces.iter()).sum()
+    }
+
+    /// Raises the peaks with contact `i`'s recent samples (its touchdown before the addition).
+    fn raise_recent(&mut self, i: usize) {
+        let c = &self.tracked[i];
+        for &(t, sensed, excess) in &c.recent {
+            self.sensed.raise(&c.name, sensed, t);
+            self.excess.raise(&c.name, excess, t);
+        }
     }
 }
 
 impl Monitor for ContactTransient {
     fn observe(&mut self, k: &TickView<'_>) {
-        self.open_added(k);
-        self.open.retain(|(_, _, t0)| k.t - t0 <= WINDOW);
-        for i in 0..self.open.len() {
-            let (name, joint) = (self.open[i].0.clone(), self.open[i].1);
+        for i in 0..self.tracked.len() {
+            let joint = self.tracked[i].joint;
             let sensed: f64 = k.sensed.iter().filter(|c| c.joint == joint).map(|c| c.force.dot(&c.normal)).sum();
-            self.sensed.raise(&name, sensed, k.t);
-            self.excess.raise(&name, sensed - self.planned(k, joint), k.t);
+            let excess = sensed - self.planned(k, joint);
+            let active = k.out.contacts.iter().any(|c| c.name == self.tracked[i].name);
+            let c = &mut self.tracked[i];
+            let added = active && !c.active && k.tick > 0;
+            c.active = active;
+            if c.recent.len() == c.recent.capacity() {
+                c.recent.pop_front();
+            }
+            c.recent.push_back((k.t, sensed, excess));
+            while c.recent.front().is_some_and(|(t, _, _)| k.t - t > LOOKBACK) {
+                c.recent.pop_front();
+            }
+            if added {
+                c.added = Some(k.t);
+                self.raise_recent(i);
+            }
+            let c = &mut self.tracked[i];
+            c.added = c.added.filter(|t0| k.t - t0 <= WINDOW);
+            if c.added.is_some() {
+                self.sensed.raise(&c.name, sensed, k.t);
+                self.excess.raise(&c.name, excess, k.t);
+            }
         }
     }
     fn report(&mut self, _: &RunEnd<'_>, s: &mut RunSummary) -> Result<(), ScenarioError> {

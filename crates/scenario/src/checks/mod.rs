@@ -121,7 +121,7 @@ pub fn monitors(sc: &Scenario, model: &Model, data: &mut Data, q0: &[f64], dt: f
     m.extend(sharing.map(|x| Box::new(x) as Box<dyn Monitor>));
     m.push(Box::new(unplanned));
     m.push(Box::new(force_jump::ForceJump::new(c)));
-    m.push(Box::new(contact_transient::ContactTransient::new(sc, model)?));
+    m.push(Box::new(contact_transient::ContactTransient::new(sc, model, dt)?));
     m.extend(com_in_support::ComInSupport::new(c).map(|x| Box::new(x) as Box<dyn Monitor>));
     m.push(Box::new(normal_force::NormalForce::default()));
     Ok(m)

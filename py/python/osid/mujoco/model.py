@@ -60,23 +60,24 @@ class MujocoOptions:
     self_collision_hops: int = 3
 
 
+def _resolve_mesh(uri: str, urdf_dir: str, package_dirs: Sequence[str]) -> str:
+    """The file of a mesh URI, by osid-rbd's rule (crates/rbd/src/urdf.rs): ``package://pkg/rel``
+    as ``root/pkg/rel`` or, for a root that is the package, ``root/rel``; ``file://`` and
+    relative paths against the URDF's directory."""
+    if uri.startswith("package://"):
+        pkg, _, rel = uri[len("package://"):].partition("/")
+        for root in package_dirs:
+            for cand in (os.path.join(root, pkg, rel), os.path.join(root, rel) if os.path.basename(os.path.normpath(root)) == pkg else None):
+                if cand and os.path.exists(cand):
+                    return os.path.abspath(cand)
+        raise OsidError(f"MuJoCo plant: mesh `{uri}` not found in the package directories {list(package_dirs)}")
+    path = uri[len("file://"):] if uri.startswith("file://") else uri
+    return path if os.path.isabs(path) else os.path.abspath(os.path.join(urdf_dir, path))
+
+
 def _resolve_mesh_paths(text: str, urdf_dir: str, package_dirs: Sequence[str]) -> str:
-    """The URDF text with every mesh ``filename`` an absolute path (``package://pkg/x`` searched
-    in the package directories, a relative path against the URDF's directory)."""
-
-    def resolve(m: re.Match) -> str:
-        name = m.group(1)
-        if name.startswith("package://"):
-            rel = name[len("package://"):]
-            for d in package_dirs:
-                if os.path.exists(os.path.join(d, rel)):
-                    return f'filename="{os.path.abspath(os.path.join(d, rel))}"'
-            raise OsidError(f"MuJoCo plant: mesh `{name}` not found in the package directories {list(package_dirs)}")
-        if not os.path.isabs(name):
-            name = os.path.abspath(os.path.join(urdf_dir, name))
-        return f'filename="{name}"'
-
-    return re.sub(r'filename="([^"]*)"', resolve, text)
+    """The URDF text with every mesh ``filename`` an absolute path (``_resolve_mesh``)."""
+    return re.sub(r'filename="([^"]*)"', lambda m: f'filename="{_resolve_mesh(m.group(1), urdf_dir, package_dirs)}"', text)
 
 
 def robot_spec(urdf: str, package_dirs: Sequence[str] = (), armature: float = 0.0):

@@ -1,0 +1,48 @@
+"""``python -m osid run SCENARIO [--backend native|rapier|mujoco] [--out run.mcap] [--force]
+[--duration S] [--formulation F] [--mode M] [--quiet]``: a scenario closed loop with the summary
+printed and exit code 1 when a check failed, as the Rust CLI's ``osid run``, with MuJoCo as a
+backend too (``osid.run_scenario``). ``python -m osid engine-table`` prints the README's table
+of scenarios × engines (``osid.engine_table``)."""
+from __future__ import annotations
+
+import argparse
+import sys
+
+
+def _run(args: argparse.Namespace) -> int:
+    from . import OsidError, run_scenario
+
+    options = {k: v for k, v in (("duration", args.duration), ("formulation", args.formulation), ("mode", args.mode)) if v is not None}
+    try:
+        res = run_scenario(args.scenario, backend=args.backend, out=args.out, force=args.force, progress=not args.quiet, **options)
+    except (OsidError, ImportError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    print(res["report"], end="")
+    return 0 if res["passed"] else 1
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m osid")
+    sub = ap.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("run", help="run a scenario closed loop")
+    r.add_argument("scenario")
+    r.add_argument("--backend", default=None, help="native, rapier or mujoco (default: the scenario's)")
+    r.add_argument("--out", "-o", default=None)
+    r.add_argument("--force", "-f", action="store_true")
+    r.add_argument("--duration", type=float, default=None)
+    r.add_argument("--formulation", default=None)
+    r.add_argument("--mode", default=None)
+    r.add_argument("--quiet", "-q", action="store_true")
+    t = sub.add_parser("engine-table", help="run every committed scenario in every engine; print the table")
+    t.add_argument("--markdown", action="store_true", help="only the table")
+    args = ap.parse_args(argv)
+    if args.command == "run":
+        return _run(args)
+    from .engine_table import main as table
+
+    return table(markdown_only=args.markdown)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,148 @@
+"""The MuJoCo plant (osid.mujoco, mujoco==4.0.0 from requirements-test.txt).
+
+Oracle: the converted MjModel's mass matrix, generalized gravity, total mass and CoM at random
+configurations equal osid-rbd's once MuJoCo's coordinates are mapped to osid's (qvel = T v, T
+turning the base's linear velocity from the base frame to the world and permuting the joints):
+M_osid = Tᵀ M_mj T to 1e-9 relative. That checks the frames, the inertias, the joint axes and
+order, and the quaternion order and velocity conventions of the conversion. Then closed loops:
+reach and the armchair pass every check in MuJoCo; bad input raises errors naming it."""
+import os
+import subprocess
+import sys
+import sysconfig
+
+import numpy as np
+import pytest
+
+import osid
+
+import mujoco  # noqa: E402  (requirements-test.txt pins it: no skip)
+from osid.mujoco import MujocoPlant, build_spec  # noqa: E402
+from osid.mujoco.plant import JointMap  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+SC = os.path.join(ROOT, "scenarios")
+HRP2C = os.path.join(ROOT, "robots", "hrp2c", "hrp2c.urdf")
+SHARE = os.path.join(sysconfig.get_paths()["purelib"], "cmeel.prefix", "share")
+TALOS = os.path.join(SHARE, "example-robot-data", "robots", "talos_data", "robots", "talos_reduced.urdf")
+
+
+def plant_dict(urdf, package_dirs, scene=None):
+    return {"urdf": urdf, "package_dirs": package_dirs, "free_flyer": True, "armature": 0.0, "dt": 1e-3,
+            "substeps": 1, "duration": 1.0, "scene": scene or {"name": "empty", "objects": []}}
+
+
+def random_q(model, rng):
+    q = osid.neutral(model)
+    q[:3] = rng.uniform(-1, 1, 3)
+    quat = rng.normal(size=4)
+    q[3:7] = quat / np.linalg.norm(quat)
+    lo, hi = model.lower_position_limit[7:], model.upper_position_limit[7:]
+    q[7:] = lo + (hi - lo) * rng.uniform(size=len(lo))
+    return q
+
+
+def velocity_map(jm, q):
+    """T with qvel = T v at q (the map is linear in v)."""
+    return np.column_stack([jm.qvel(q, e) for e in np.eye(jm.nv)])
+
+
+@pytest.mark.parametrize("name", ["hrp2c", "talos"])
+def test_mass_matrix_gravity_and_com_agree_with_rbd(name):
+    urdf, osid_dirs, mj_dirs = (HRP2C, [os.path.join(ROOT, "robots")], [os.path.join(ROOT, "robots")]) if name == "hrp2c" \
+        else (TALOS, [os.path.join(SHARE, "example-robot-data", "robots")], [SHARE])
+    model = osid.Model.from_urdf(urdf, free_flyer=True, package_dirs=osid_dirs)
+    data = model.create_data()
+    m = build_spec(plant_dict(urdf, mj_dirs), osid.mujoco.MujocoOptions()).compile()
+    d = mujoco.MjData(m)
+    jm = JointMap(model, m)
+    rng = np.random.default_rng(7)
+    M_mj = np.zeros((m.nv, m.nv))
+    assert m.body_subtreemass[0] == pytest.approx(model.mass, rel=1e-12)
+    for _ in range(5):
+        q = random_q(model, rng)
+        d.qpos[:] = jm.qpos(q)
+        d.qvel[:] = 0.0
+        mujoco.mj_forward(m, d)
+        mujoco.mj_fullM(m, d, M_mj)
+        T = velocity_map(jm, q)
+        M = osid.crba(model, data, q)
+        assert np.abs(T.T @ M_mj @ T - M).max() <= 1e-9 * np.abs(M).max()
+        g = osid.gravity(model, data, q)
+        assert np.abs(T.T @ d.qfrc_bias - g).max() <= 1e-9 * np.abs(g).max()
+        assert np.abs(d.subtree_com[0] - osid.center_of_mass(model, data, q)).max() <= 1e-12
+
+
+def test_state_round_trips_through_mujoco(hrp2c):
+    s = osid.Session(os.path.join(SC, "reach.toml"), backend="external", duration=0.01)
+    p = MujocoPlant(s.plant_spec(), s.q)
+    rng = np.random.default_rng(3)
+    q, v = random_q(hrp2c, rng), rng.normal(size=hrp2c.nv)
+    p.set_state(q, v)
+    q2, v2 = p.state()
+    sign = 1.0 if q2[6] * q[6] > 0 else -1.0
+    assert np.abs(q2[:3] - q[:3]).max() < 1e-12 and np.abs(sign * q2[3:7] - q[3:7]).max() < 1e-12
+    assert np.abs(q2[7:] - q[7:]).max() < 1e-12 and np.abs(v2 - v).max() < 1e-12
+
+
+def test_standing_contacts_carry_the_weight_upwards(hrp2c):
+    s = osid.Session(os.path.join(SC, "reach.toml"), backend="external", duration=0.3)
+    p = MujocoPlant(s.plant_spec(), s.q)
+    osid.mujoco.advance(s, p)
+    cs = p.contacts()
+    assert len(cs) == 8 and all(c["normal"][2] > 0.999 and c["force"][2] > 0 for c in cs)
+    total = sum(c["force"] for c in cs)
+    assert total[2] == pytest.approx(hrp2c.mass * 9.81, rel=1e-3) and np.abs(total[:2]).max() < 1e-2
+
+
+def checks_failed(res):
+    return [f"{c['name']}: {c['detail']}" for c in res["checks"] if not c["passed"]]
+
+
+def test_reach_passes_every_check_in_mujoco():
+    res = osid.run_scenario(os.path.join(SC, "reach.toml"), backend="mujoco", progress=False)
+    assert res["passed"], res["report"]
+    assert res["min_sensed_normal_force"] is not None and res["max_slip"]["r_sole"] < 1e-3
+
+
+def test_armchair_passes_every_check_in_mujoco(tmp_path):
+    out = tmp_path / "armchair.mcap"
+    res = osid.run_scenario(os.path.join(SC, "armchair.toml"), backend="mujoco", out=str(out), progress=False)
+    assert res["passed"], res["report"]
+    assert res["log"]["ticks"] == res["ticks"] and out.stat().st_size > 0
+
+
+def write_scene(tmp_path, objects):
+    scene = tmp_path / "scene.toml"
+    scene.write_text('name = "odd"\n' + "".join(f"\n[[object]]\n{o}\n" for o in objects))
+    text = open(os.path.join(SC, "reach.toml")).read().replace("../crates/sim/scenes/flat.toml", str(scene))
+    return text.replace("../robots/", os.path.join(ROOT, "robots") + "/")
+
+
+def test_a_scene_object_mujoco_cannot_represent_is_named(tmp_path):
+    tri = 'name = "ramp"\ntype = "trimesh"\nvertices = [[0,0,0],[1,0,0],[0,1,0.2]]\ntriangles = [[0,1,2]]'
+    text = write_scene(tmp_path, ['name = "ground"\ntype = "plane"', tri])
+    with pytest.raises(osid.OsidError, match="scene object `ramp` \\(trimesh\\) cannot be represented"):
+        osid.run_scenario(text, backend="mujoco", progress=False)
+
+
+def test_mode_kinematic_is_refused():
+    with pytest.raises(osid.OsidError, match="mode `kinematic`"):
+        osid.run_scenario(os.path.join(SC, "reach.toml"), backend="mujoco", mode="kinematic", progress=False)
+
+
+def test_a_missing_mujoco_package_is_named():
+    code = ("import sys; sys.modules['mujoco'] = None\n"
+            "import osid\n"
+            "try:\n    osid.run_scenario('scenarios/reach.toml', backend='mujoco', progress=False)\n"
+            "except ImportError as e:\n    print(e)\n")
+    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True).stdout
+    assert "needs the `mujoco` package" in out and "osid[mujoco]" in out
+
+
+def test_the_command_line_runs_mujoco(tmp_path):
+    out = tmp_path / "run.mcap"
+    r = subprocess.run([sys.executable, "-m", "osid", "run", os.path.join(SC, "reach.toml"), "--backend", "mujoco",
+                        "--duration", "0.5", "--out", str(out), "--quiet"], cwd=ROOT, capture_output=True, text=True)
+    assert "reach: 500 ticks" in r.stdout, r.stdout + r.stderr
+    assert out.exists()
