@@ -82,7 +82,7 @@ def scenario() -> Dict[str, Any]:
         {"name": "joint_limits", "type": "joint_position_limits", "level": 0, "margin": 0.01, "preview": 0.2},
         {"name": "velocity_limits", "type": "joint_velocity_limits", "level": 1},
         {"name": "balance", "type": "capture_point", "level": 2, **balance_box()},
-        {"name": "waist", "type": "se3", "level": 5, "frame": "waist", "mask": ["z", "ry"], "kp": 20.0},
+        {"name": "waist", "type": "se3", "level": 5, "frame": "waist", "mask": ["z", "ry", "rz"], "kp": 20.0},
         {"name": "com", "type": "com", "level": 5, "mask": ["x", "y"], "kp": 20.0},
         {"name": "posture", "type": "posture", "level": 6, "kp": 10.0},
     ]
@@ -97,10 +97,11 @@ def scenario() -> Dict[str, Any]:
     tl.append({"after": 2.0, "phase": "look right", "set_target": [{"task": "gaze", "point": GAZE_RIGHT, "duration": 3.0}]})
     hand_reach(tl, "right", {"after": 0.3, "phase": "pre-grasp right"}, look_centre=True)
     tl.append({"phase": "right armrest contact", "remove_task": ["hand"], "add_contact": ["right_hand"]})
-    # The waist goes to 1.5 cm below the seat top, the CoM back over the seat with it.
+    # The waist goes to 1.5 cm below the seat top over 6 s (it touches at 2.9 cm/s over 3 s: a
+    # 1,316 N impact in the native simulator), the CoM back over the seat with it.
     tl.append({"after": 0.6, "phase": "lower the waist", "set_target": [
-        {"task": "waist", "position": [0.0, 0.0, r(SEAT_TOP - 0.015)], "duration": 3.0},
-        {"task": "com", "position": [-0.10, 0.0, 0.0], "duration": 3.0}]})
+        {"task": "waist", "position": [0.0, 0.0, r(SEAT_TOP - 0.015)], "duration": 6.0},
+        {"task": "com", "position": [-0.08, 0.0, 0.0], "duration": 3.0}]})
     tl.append({"when": {"contact": "waist", "min_force": 5.0}, "timeout": 5.0, "phase": "seat touched", "add_contact": ["seat"],
                "remove_task": ["waist"]})
     tl.append({"after": 1.5, "phase": "seated", "stop": True})
@@ -113,6 +114,7 @@ def scenario() -> Dict[str, Any]:
         "load_sharing": {"min_contacts": 4, "min_share": 0.05, "window": 0.2},
         "com_in_support": {},
         "max_unplanned_force": 20.0,
+        "max_contact_transient": 300.0,
         "final_frame": [{"frame": "waist", "z": SEAT_TOP, "tol": 0.01, "xy_lo": [-0.48, -0.15], "xy_hi": [-0.12, 0.15],
                          "min_force": 50.0}],
     }
