@@ -1,11 +1,11 @@
 //! From a [`Scenario`] to the objects of a run: the model, the scene, the initial state, contacts
 //! and tasks. Unknown frames and joints are reported at the line that names them.
 use crate::error::ScenarioError;
-use crate::spec::{ContactSpec, Scenario, TaskEntry};
+use crate::spec::{ContactSpec, FeedbackSpec, Scenario, TaskEntry};
 use nalgebra::{Rotation3, Vector3};
 use osid_rbd::{Model, UrdfOptions};
 use osid_sim::Scene;
-use osid_tasks::{Contact, Friction, Start, Task};
+use osid_tasks::{Contact, Friction, MotionFeedback, Start, Task};
 
 pub fn load_model(sc: &Scenario) -> Result<Model, ScenarioError> {
     let r = &sc.spec.robot;
@@ -132,6 +132,13 @@ pub fn contact(sc: &Scenario, model: &Model, c: &ContactSpec) -> Result<Contact,
             return Err(sc.err_at(&c.name, "friction needs mu > 0 and generators ≥ 3"));
         }
         ct = ct.with_friction(Friction::Pyramid { mu, generators: c.generators });
+    }
+    if let Some(fb) = &sc.spec.controller.contact_feedback {
+        let FeedbackSpec { kp, kd } = *fb.get_ref();
+        if !(kp.is_finite() && kd.is_finite() && kp >= 0.0 && kd >= 0.0) {
+            return Err(sc.err_at(fb, "contact_feedback: kp and kd must be finite and ≥ 0"));
+        }
+        ct = ct.with_motion_feedback(Some(MotionFeedback { kp, kd }));
     }
     Ok(ct)
 }

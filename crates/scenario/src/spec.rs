@@ -166,11 +166,24 @@ pub struct ControllerSpec {
     pub hqp_tol_feas: Option<Spanned<f64>>,
     #[serde(default)]
     pub hqp_tol_mult: Option<Spanned<f64>>,
+    /// Contact-motion feedback on every contact (`osid_tasks::MotionFeedback`): the contact rows
+    /// ask `−kp e − kd ė` of the contact frame's drift `e` from where it was added, as TSID's
+    /// contact tasks. Absent (the default) = off, the rigid-contact rows.
+    #[serde(default)]
+    pub contact_feedback: Option<Spanned<FeedbackSpec>>,
+}
+
+/// `{ kp, kd }` of `[controller] contact_feedback` (1/s², 1/s).
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FeedbackSpec {
+    pub kp: f64,
+    pub kd: f64,
 }
 
 impl Default for ControllerSpec {
     fn default() -> Self {
-        ControllerSpec { formulation: default_formulation(), level_damping: no_damping(), damping_anchor: None, map_warm_start: None, hqp_tol_feas: None, hqp_tol_mult: None }
+        ControllerSpec { formulation: default_formulation(), level_damping: no_damping(), damping_anchor: None, map_warm_start: None, hqp_tol_feas: None, hqp_tol_mult: None, contact_feedback: None }
     }
 }
 

@@ -222,3 +222,22 @@ fn force_jump_check_names_the_contact() {
     let c = s.checks.iter().find(|c| c.name == "no contact force jump").unwrap();
     assert!(c.passed, "{}", c.detail);
 }
+
+/// `max_contact_transient` compares the plant's sensed normal force on an added contact's body
+/// with the controller's: a foot removed from the controller's contacts while it still stands on
+/// the floor carries its share of the weight in the simulator and none in the plan, so adding it
+/// back shows that excess (from the look-back before the addition), named; a run that adds no
+/// contact has none.
+#[test]
+fn contact_transient_compares_the_plant_with_the_plan() {
+    let text = format!("{STAND}[checks]\nmax_contact_transient = 50.0\n[[timeline]]\nat = 0.02\nremove_contact = [\"left_foot\"]\n[[timeline]]\nat = 0.05\nadd_contact = [\"left_foot\"]\n")
+        .replace("duration = 0.1\n", "duration = 0.08\n");
+    let s = run(&text);
+    let c = s.checks.iter().find(|c| c.name == "soft contact additions").expect("check present");
+    assert!(!c.passed && c.detail.contains("on left_foot"), "{}", c.detail);
+    assert!(s.max_contact_transient > 50.0 && s.max_contact_sensed_peak >= s.max_contact_transient, "{}", s.report());
+    let s = run(&format!("{STAND}[checks]\nmax_contact_transient = 50.0\n"));
+    let c = s.checks.iter().find(|c| c.name == "soft contact additions").unwrap();
+    assert!(c.passed && s.contact_transient_at.is_none(), "{}", c.detail);
+    assert!(s.min_sensed_normal_force.is_some_and(|f| f >= 0.0), "{:?}", s.min_sensed_normal_force);
+}

@@ -15,6 +15,13 @@
 //! * sliding contact (thesis §4.2): only the normal translation and the two tilts,
 //!   `C = [nᵀ J_v; t₁ᵀ J_ω; t₂ᵀ J_ω]`, and frictionless tangential forces (`t·f = 0`).
 //!
+//! Contact-motion feedback (optional, [`MotionFeedback`], off by default): the motion rows ask
+//! `C q̈ + d = −K_p e − K_d C q̇` instead of `C q̈ + d = 0`, `e` the drift of the contact frame
+//! (points) from where it was when the contact was added, as TSID's contact tasks do (a PD on
+//! the contact's position and velocity inside its acceleration constraint). A rigid plant keeps
+//! `e = 0` and the rows are the plain ones; a soft or creeping one (MuJoCo's contacts, rapier's
+//! multibody feet) is pulled back.
+//!
 //! Friction: `Unbounded` tangential forces (the thesis's high-friction model), or a linearized cone
 //! with `g` generators `v_j = μ (cos 2πj/g t₁ + sin 2πj/g t₂) + n` (3.7), written as its `g` facet
 //! inequalities `(v_j × v_{j+1}) · f ≥ 0` (the same polyhedral cone as `f = V λ, λ ≥ 0` (3.8)
@@ -40,6 +47,13 @@ pub enum ContactGeometry {
     Planar { points: Vec<Vector3<f64>> },
 }
 
+/// The PD of the contact-motion feedback: desired contact acceleration `−kp e − kd ė` (1/s², 1/s).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MotionFeedback {
+    pub kp: f64,
+    pub kd: f64,
+}
+
 /// A contact description (what the user adds to a controller).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Contact {
@@ -54,6 +68,8 @@ pub struct Contact {
     pub max_normal: f64,
     /// Only the normal translation and the two tilts are constrained.
     pub sliding: bool,
+    /// Contact-motion feedback on the constrained directions (`None`: the plain rows).
+    pub motion_feedback: Option<MotionFeedback>,
 }
 
 impl Contact {
@@ -68,6 +84,7 @@ impl Contact {
             min_normal: 0.0,
             max_normal: f64::INFINITY,
             sliding: false,
+            motion_feedback: None,
         }
     }
     /// A planar contact through `points` (frame coordinates), normal `+z` of the frame.
@@ -79,6 +96,10 @@ impl Contact {
         let (a, b) = (lx / 2.0, ly / 2.0);
         let pts = vec![Vector3::new(a, b, 0.0), Vector3::new(-a, b, 0.0), Vector3::new(-a, -b, 0.0), Vector3::new(a, -b, 0.0)];
         Contact::planar(name, frame, pts)
+    }
+    pub fn with_motion_feedback(mut self, feedback: Option<MotionFeedback>) -> Self {
+        self.motion_feedback = feedback;
+        self
     }
     pub fn with_friction(mut self, f: Friction) -> Self {
         self.friction = f;
@@ -171,6 +192,11 @@ impl Contact {
             if !(mu > 0.0 && mu.is_finite()) || generators < 3 {
                 return bad("friction pyramid needs mu > 0 and at least 3 generators");
             }
+        }
+        if let Some(MotionFeedback { kp, kd }) = self.motion_feedback
+            && !(kp.is_finite() && kd.is_finite() && kp >= 0.0 && kd >= 0.0)
+        {
+            return bad("motion feedback gains must be finite and >= 0");
         }
         if self.min_normal.is_nan() || self.max_normal.is_nan() || self.min_normal < 0.0 || self.min_normal > self.max_normal {
             return bad("normal force bounds must satisfy 0 <= min <= max");

@@ -1,9 +1,9 @@
 //! Per-tick contact quantities: motion-constraint rows `C q̈ = −d` (3.3), the force Jacobian
 //! `J_f` (point Jacobians, 3 rows per point) and the force-constraint rows on the contact's own
 //! forces: unilaterality (3.4) with the ramp cap, friction facets or the sliding equalities.
-use crate::contact::{Contact, ContactGeometry, Friction};
+use crate::contact::{Contact, ContactGeometry, Friction, MotionFeedback};
 use crate::task::ContactSlot;
-use nalgebra::{DMatrix, Vector3};
+use nalgebra::{DMatrix, Matrix3, Vector3};
 use osid_rbd::{Data, Model, Motion, ReferenceFrame};
 
 /// Margin added to the lower bound of every normal force (N).
@@ -37,12 +37,16 @@ pub struct ContactRows {
     /// `(cos, sin)` of the pyramid's generator angles and this tick's facet normals.
     trig: Vec<(f64, f64)>,
     facets: Vec<Vector3<f64>>,
+    /// The frame's placement at the contact's first update (its addition): the reference of the
+    /// contact-motion feedback.
+    anchor: Option<(Vector3<f64>, Matrix3<f64>)>,
 }
 
 /// The contact frame of this tick in world axes: its origin, the unit normal `n` and the tangents
 /// `(t₁, t₂)` completing it.
 struct Axes {
     origin: Vector3<f64>,
+    rotation: Matrix3<f64>,
     n: Vector3<f64>,
     t1: Vector3<f64>,
     t2: Vector3<f64>,
@@ -56,6 +60,9 @@ impl ContactRows {
         let (vel, acc) = self.frame_jacobian(model, data, frame_id);
         self.point_jacobians();
         self.motion_rows(contact, &axes, &vel, &acc);
+        if let Some(fb) = contact.motion_feedback {
+            self.motion_feedback(contact, &axes, &vel, fb);
+        }
         self.friction_facets(contact, &axes);
         self.force_rows(contact, &axes, cap);
         self.write_slot(contact, &axes, offset);
@@ -72,7 +79,7 @@ impl ContactRows {
             ContactGeometry::Point => self.offs.push(Vector3::zeros()),
             ContactGeometry::Planar { points } => self.offs.extend(points.iter().map(|p| r * p)),
         }
-        Axes { origin: omf.translation, n, t1, t2 }
+        Axes { origin: omf.translation, rotation: r, n, t1, t2 }
     }
 
     /// The frame's 6 × nv Jacobian (local-world-aligned), its support columns, and its velocity
@@ -141,6 +148,36 @@ impl ContactRows {
                 let dd = point_drift(p);
                 for a in 0..3 {
                     self.d[3 * k + a] = dd[a];
+                }
+            }
+        }
+    }
+
+    /// Contact-motion feedback: adds `K_p e + K_d C q̇` to `d`, `e` the drift of the rows' points
+    /// (or of the frame: its position and rotation vector `log(R R₀ᵀ)`, world axes) from the
+    /// anchor placement `(p₀, R₀)` of the contact's first update.
+    fn motion_feedback(&mut self, contact: &Contact, axes: &Axes, vel: &Motion, fb: MotionFeedback) {
+        let (p0, r0) = *self.anchor.get_or_insert((axes.origin, axes.rotation));
+        let MotionFeedback { kp, kd } = fb;
+        let dp = axes.origin - p0;
+        let rot = osid_rbd::spatial::log3(&(axes.rotation * r0.transpose()));
+        if contact.sliding {
+            self.d[0] += axes.n.dot(&(kp * dp + kd * vel.linear));
+            self.d[1] += axes.t1.dot(&(kp * rot + kd * vel.angular));
+            self.d[2] += axes.t2.dot(&(kp * rot + kd * vel.angular));
+        } else if self.d.len() == 6 && matches!(contact.geometry, ContactGeometry::Planar { .. }) {
+            for a in 0..3 {
+                self.d[a] += kp * dp[a] + kd * vel.linear[a];
+                self.d[3 + a] += kp * rot[a] + kd * vel.angular[a];
+            }
+        } else {
+            // A point's drift: its position now less where the anchor placement puts it.
+            let back = r0 * axes.rotation.transpose();
+            for (k, p) in self.offs.iter().enumerate() {
+                let e = dp + p - back * p;
+                let v = vel.linear + vel.angular.cross(p);
+                for a in 0..3 {
+                    self.d[3 * k + a] += kp * e[a] + kd * v[a];
                 }
             }
         }

@@ -26,7 +26,7 @@ pub mod spec;
 pub mod task;
 pub mod tasks;
 
-pub use contact::{Contact, ContactGeometry, Friction, Ramp};
+pub use contact::{Contact, ContactGeometry, Friction, MotionFeedback, Ramp};
 pub use controller::{ContactForce, ControlOutput, Controller, ControllerOptions, SolveStatus, TaskReport, Timings};
 pub use error::TaskError;
 pub use formulation::Formulation;
