@@ -79,7 +79,7 @@ def scenario() -> Dict[str, Any]:
     contacts.append({"name": "seat", "frame": "waist", "shape": "rectangle", "size": [0.09, 0.20], "normal": [0.0, 0.0, -1.0],
                      "mu": 0.7, "active": False, "ramp": 0.5})
     tasks = [
-        {"name": "joint_limits", "type": "joint_position_limits", "level": 0, "margin": 0.01, "preview": 0.2},
+        {"name": "joint_limits", "type": "joint_position_limits", "level": 0, "margin": 0.02, "preview": 0.2},
         {"name": "velocity_limits", "type": "joint_velocity_limits", "level": 1},
         {"name": "balance", "type": "capture_point", "level": 2, **balance_box()},
         {"name": "waist", "type": "se3", "level": 5, "frame": "waist", "mask": ["z", "ry", "rz"], "kp": 20.0},

@@ -224,18 +224,19 @@ fn force_jump_check_names_the_contact() {
 }
 
 /// `max_contact_transient` compares the plant's sensed normal force on an added contact's body
-/// with the controller's: a foot removed from the controller's contacts while it still stands on
-/// the floor carries its share of the weight in the simulator and none in the plan, so adding it
-/// back shows that excess (from the look-back before the addition), named; a run that adds no
-/// contact has none.
+/// with the controller's: a foot removed from the controller's contacts (ramped to zero, still on
+/// the floor) and added back follows the controller's ramp within a few newtons in the rigid
+/// native simulator, which a 1 N bound catches, naming the contact; a run that adds no contact
+/// has no transient.
 #[test]
 fn contact_transient_compares_the_plant_with_the_plan() {
-    let text = format!("{STAND}[checks]\nmax_contact_transient = 50.0\n[[timeline]]\nat = 0.02\nremove_contact = [\"left_foot\"]\n[[timeline]]\nat = 0.05\nadd_contact = [\"left_foot\"]\n")
-        .replace("duration = 0.1\n", "duration = 0.08\n");
+    // The removal ramps the foot's force down over its 0.1 s ramp; it is added back after that.
+    let text = format!("{STAND}[checks]\nmax_contact_transient = 1.0\n[[timeline]]\nat = 0.02\nremove_contact = [\"left_foot\"]\n[[timeline]]\nat = 0.15\nadd_contact = [\"left_foot\"]\n")
+        .replace("duration = 0.1\n", "duration = 0.2\n");
     let s = run(&text);
     let c = s.checks.iter().find(|c| c.name == "soft contact additions").expect("check present");
     assert!(!c.passed && c.detail.contains("on left_foot"), "{}", c.detail);
-    assert!(s.max_contact_transient > 50.0 && s.max_contact_sensed_peak >= s.max_contact_transient, "{}", s.report());
+    assert!((1.0..50.0).contains(&s.max_contact_transient) && s.max_contact_sensed_peak >= s.max_contact_transient, "{}", s.report());
     let s = run(&format!("{STAND}[checks]\nmax_contact_transient = 50.0\n"));
     let c = s.checks.iter().find(|c| c.name == "soft contact additions").unwrap();
     assert!(c.passed && s.contact_transient_at.is_none(), "{}", c.detail);
