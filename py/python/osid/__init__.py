@@ -3,8 +3,10 @@
 Rigid-body dynamics (Pinocchio's conventions: q = [p, quat(x,y,z,w), joints], v = [v, ω] in the
 base frame, spatial vectors linear first), the hierarchical QP solver (`osid.hqp`) and the
 inverse-dynamics controller (`Controller`, `PlanarContact`, `PointContact`; tasks in `osid.tasks`),
-closed-loop runs of scenario files (`Session`, `run_scenario`, `scenario_toml`) and the MCAP
-run-log reader and figures (`osid.capture`, `osid.plot`).
+closed-loop runs of scenario files (`Session`, `run_scenario`, `scenario_toml`; in MuJoCo with
+`backend="mujoco"`, `osid.mujoco`, the extra `osid[mujoco]`) and the MCAP run-log reader and
+figures (`osid.capture`, `osid.plot`). `python -m osid run SCENARIO [--backend mujoco]` and
+`python -m osid engine-table` from the command line.
 """
 from ._osid import (  # noqa: F401
     Contact,

@@ -44,13 +44,17 @@ COLLIDE_SCENE = 2
 class MujocoOptions:
     """The MuJoCo side of the plant. Contact softness: ``solref = (timeconst, dampratio)`` and
     ``solimp`` as MuJoCo's ``geom`` attributes (MuJoCo's defaults are (0.02, 1) and
-    (0.9, 0.95, 0.001, 0.5, 2)); ``timestep`` defaults to the scenario's dt / substeps."""
+    (0.9, 0.95, 0.001, 0.5, 2)); ``timestep`` defaults to the scenario's dt / substeps; the
+    others are MuJoCo's ``option`` fields."""
 
     solref: Sequence[float] = (0.005, 1.0)
     solimp: Sequence[float] = (0.95, 0.99, 0.001, 0.5, 2.0)
     integrator: str = "implicitfast"
     cone: str = "elliptic"
-    impratio: float = 1.0
+    #: Frictional over normal constraint impedance: 10 makes MuJoCo's soft friction creep less
+    #: (feet and hands held by friction: the armchair's feet slid 3.7 mm with 1, 0.4 mm with 10;
+    #: the ladder's climb got from step 29 to 47 of 58).
+    impratio: float = 10.0
     iterations: int = 100
     tolerance: float = 1e-10
     noslip_iterations: int = 0
