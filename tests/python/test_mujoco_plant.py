@@ -146,3 +146,21 @@ def test_the_command_line_runs_mujoco(tmp_path):
                         "--duration", "0.5", "--out", str(out), "--quiet"], cwd=ROOT, capture_output=True, text=True)
     assert "reach: 500 ticks" in r.stdout, r.stdout + r.stderr
     assert out.exists()
+
+
+def test_a_heightfield_keeps_its_heights_and_orientation():
+    """heights[iy][ix] (rows along +y, first row at −y) as osid-sim reads them: the MuJoCo
+    surface at the grid's corners is the corner heights."""
+    from osid.mujoco.model import MujocoOptions, add_scene
+
+    spec = mujoco.MjSpec()
+    h = np.array([[0.1 * ix + 0.01 * iy for ix in range(4)] for iy in range(3)])
+    add_scene(spec, {"objects": [{"name": "hf", "type": "heightfield", "friction": 0.8, "position": np.zeros(3),
+                                  "rotation": np.eye(3), "heights": h, "size": [3.0, 2.0]}]}, MujocoOptions())
+    m = spec.compile()
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    geom = np.zeros(1, dtype=np.int32)
+    for (x, y), z in {(-1.5, -1.0): h[0, 0], (1.5, -1.0): h[0, 3], (-1.5, 1.0): h[2, 0], (1.5, 1.0): h[2, 3]}.items():
+        top = 5.0 - mujoco.mj_ray(m, d, np.array([0.999 * x, 0.999 * y, 5.0]), np.array([0.0, 0.0, -1.0]), None, 1, -1, geom)
+        assert abs(top - z) < 2e-3, (x, y, top, z)

@@ -44,3 +44,12 @@ fn plot_of_a_missing_file_is_an_error() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("no such file"));
 }
+
+/// The MuJoCo plant runs from Python: `--backend mujoco` says where, before any run.
+#[test]
+fn run_with_mujoco_points_at_python() {
+    let o = osid().args(["run", root().join("scenarios/reach.toml").to_str().unwrap(), "--backend", "mujoco"]).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("python -m osid run SCENARIO --backend mujoco"), "{err}");
+}

@@ -41,6 +41,7 @@ class JointMap:
     def __init__(self, osid_model: Model, m) -> None:
         names, idx_q, idx_v = osid_model.names, osid_model.idx_q, osid_model.idx_v
         self.nq, self.nv = osid_model.nq, osid_model.nv
+        self.nq_mj, self.nv_mj = m.nq, m.nv
         free = [j for j in range(m.njnt) if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE]
         if len(free) != 1 or m.jnt_qposadr[free[0]] != 0:
             raise OsidError("MuJoCo plant: expected one free joint, the root's")
@@ -57,7 +58,7 @@ class JointMap:
         self.ctrl_tau = np.array([v_of_dof[m.jnt_dofadr[m.actuator_trnid[k, 0]]] - 6 for k in range(m.nu)])
 
     def qpos(self, q: np.ndarray) -> np.ndarray:
-        out = np.zeros(max(self.q_mj.max() + 1, 7))
+        out = np.zeros(self.nq_mj)
         out[:3] = q[:3]
         out[3], out[4:7] = q[6], q[3:6]
         out[self.q_mj] = q[self.q_osid]
@@ -71,7 +72,7 @@ class JointMap:
         return q
 
     def qvel(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        out = np.zeros(max(self.v_mj.max() + 1, 6))
+        out = np.zeros(self.nv_mj)
         out[:3] = _rotation_xyzw(q[3:7]) @ v[:3]
         out[3:6] = v[3:6]
         out[self.v_mj] = v[self.v_osid]
@@ -100,7 +101,7 @@ class MujocoPlant:
         self.excluded: list = []
         if self.options.self_collision:
             refs = [np.asarray(q0, dtype=float), neutral(self.osid_model), *reference]
-            self.excluded = exclude_self_pairs(spec, refs, lambda m, q: self.map.qpos(q)[: m.nq], self.options.self_collision_hops)
+            self.excluded = exclude_self_pairs(spec, refs, lambda m, q: self.map.qpos(q), self.options.self_collision_hops)
         self.model = spec.compile()
         self.data = mujoco.MjData(self.model)
         self.substeps = max(1, round(plant["dt"] / self.model.opt.timestep))
