@@ -140,8 +140,10 @@ fn hrp2c_sits_in_the_armchair_on_rapier() {
     let report = s.report();
     eprintln!("{report}");
     // Every check but the soft landing: rapier's sensed seat force spikes for one tick about
-    // 0.7 s after the touchdown (0.8 to 2 kN, with no approach speed; native and MuJoCo stay
-    // within 300 N of the controller's ramp), a known gap the README's engine table shows.
+    // 0.7 s after the touchdown (0.8 to 2 kN, with no approach speed: its manifold holds the seat
+    // block on one point, then a second one appears already penetrating and its correction
+    // impulse lifts the block for 3 ticks; native and MuJoCo stay within 300 N of the
+    // controller's ramp), a known gap the README's engine table shows.
     let landing = check(&s, "soft contact additions");
     assert!(s.failure.is_none() && s.checks.iter().all(|c| c.passed || c.name == landing.name), "{report}");
     for name in ["did not fall", "timeline completed", "joint limits respected", "waist at the end", "weight shared at the end", "no unplanned contact", "normal forces ≥ 0", "slip of r_sole", "slip of l_sole"] {
