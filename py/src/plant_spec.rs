@@ -14,8 +14,14 @@ use pyo3::types::{PyDict, PyList};
 pub fn plant_spec<'py>(py: Python<'py>, sc: &Scenario) -> PyResult<Bound<'py, PyDict>> {
     let r = &sc.spec.robot;
     let d = PyDict::new(py);
-    d.set_item("urdf", sc.resolve(r.urdf.get_ref()))?;
-    let dirs: Vec<_> = r.package_dirs.iter().map(|p| sc.resolve(p)).collect();
+    // The URDF as the session loads it (an example-robot-data name resolved), and the package
+    // directories it used (the default one when the scenario names none).
+    let (urdf, default_package) = build::urdf_path(sc).map_err(|e| err(e.to_string()))?;
+    d.set_item("urdf", urdf)?;
+    let mut dirs: Vec<_> = r.package_dirs.iter().map(|p| sc.resolve(p)).collect();
+    if dirs.is_empty() {
+        dirs.extend(default_package);
+    }
     d.set_item("package_dirs", dirs)?;
     d.set_item("free_flyer", r.free_flyer)?;
     d.set_item("armature", r.armature)?;

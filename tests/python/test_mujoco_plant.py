@@ -105,6 +105,17 @@ def test_reach_passes_every_check_in_mujoco():
     assert res["min_sensed_normal_force"] is not None and res["max_slip"]["r_sole"] < 1e-3
 
 
+def test_hrp2c_and_talos_walk_in_mujoco():
+    """The walking scenarios pass every check in MuJoCo: hrp2c's 22 steps with the 103° turn and
+    the stop, TALOS's 13 steps and stop (the contacts the stack lands on are MuJoCo's)."""
+    for name, steps in (("walk.toml", 20), ("walk_talos.toml", 10)):
+        res = osid.run_scenario(os.path.join(SC, name), backend="mujoco", progress=False)
+        assert res["passed"], res["report"]
+        wk = res["walking"]
+        assert wk["steps"] >= steps and wk["stopped_at"] is not None, res["report"]
+        assert wk["max_stance_slip"] < 0.002 and wk["zmp_inside_fraction"] >= 0.99, res["report"]
+
+
 def test_armchair_passes_every_check_in_mujoco(tmp_path):
     out = tmp_path / "armchair.mcap"
     res = osid.run_scenario(os.path.join(SC, "armchair.toml"), backend="mujoco", out=str(out), progress=False)
