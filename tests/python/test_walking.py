@@ -133,7 +133,9 @@ def test_a_clipped_command_returns_the_clip():
     p = w.params
     stride = p["single_support"] + p["double_support"]
     assert clip["requested"] == {"vx": 2.0, "vy": 0.0, "wz": 0.1}
-    assert clip["applied"]["vx"] == pytest.approx(p["step_max_forward"] / stride)
+    # clipped to 90 % of the step limit per stride (the walker's translation margin: at 100 %
+    # the open-loop walk diverges)
+    assert clip["applied"]["vx"] == pytest.approx(0.9 * p["step_max_forward"] / stride)
     assert clip["applied"]["wz"] == 0.1
 
 
