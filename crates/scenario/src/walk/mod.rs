@@ -443,14 +443,19 @@ impl WalkingStack {
 
     /// The swing and landing feet: stage switch, touch detection, compliance.
     fn update_foot(&mut self, ctrl: &mut Controller, k: usize, inp: &TickInput<'_>) -> Result<(), ScenarioError> {
-        match self.state[k].clone() {
+        // Taken, not cloned (a landing's point and corner lists would be copied every tick):
+        // every branch puts the foot's state back.
+        match std::mem::replace(&mut self.state[k], FootState::Support) {
             FootState::Swing { mut step, index } => {
                 self.replan_swing(k, &mut step, inp.t);
                 self.state[k] = FootState::Swing { step, index };
                 self.update_swing(ctrl, k, step, index, inp)
             }
             FootState::Landing { step, index, case, points, corners } => self.update_landing(ctrl, k, (step, index, case), points, corners, inp),
-            _ => Ok(()),
+            other => {
+                self.state[k] = other;
+                Ok(())
+            }
         }
     }
 
@@ -503,10 +508,10 @@ impl WalkingStack {
         }
         let planned = (on_time && (force.is_none() || height.abs() < LANDED_HEIGHT)) || (touched && on_time);
         if planned || (touched && !self.spec.compliance && on_time) {
-            return self.land(ctrl, k, index, Case::Flat, None, m, inp.t);
+            return self.land(ctrl, k, index, (Case::Flat, true), None, m, inp.t);
         }
         if touched && self.near_ground(k, &m) {
-            return self.land(ctrl, k, index, Case::Flat, None, m, inp.t);
+            return self.land(ctrl, k, index, (Case::Flat, true), None, m, inp.t);
         }
         if touched && self.spec.compliance {
             return self.touch_early(ctrl, k, step, index, m, inp.t);
@@ -566,7 +571,7 @@ impl WalkingStack {
         let hull = landing::hull(&self.scratch, POINT_TOL);
         let Some(case) = landing::case(&hull) else { return Ok(()) };
         if case == Case::Flat {
-            return self.land(ctrl, k, index, Case::Flat, Some(&hull), m, t);
+            return self.land(ctrl, k, index, (Case::Flat, true), Some(&hull), m, t);
         }
         self.remove_swing_tasks(ctrl, k)?;
         let e = self.feet[k].corners;
@@ -639,7 +644,7 @@ impl WalkingStack {
         if current.len() >= 3 || late {
             self.remove_corner_tasks_except(ctrl, k, &[])?;
             let support = if current.len() >= 3 { current } else { points.clone() };
-            return self.land(ctrl, k, index, case, Some(&support), m, inp.t);
+            return self.land(ctrl, k, index, (case, false), Some(&support), m, inp.t);
         }
         // Out of corner tasks before the sole is down: drive the far corners of what touches now.
         if corners.is_empty() && !current.is_empty() {
@@ -667,11 +672,11 @@ impl WalkingStack {
     /// The sole is down: the contact on the whole sole (or, when the sensed points cover less
     /// than 70 % of it, on their hull), the walker told where the foot is.
     #[allow(clippy::too_many_arguments)]
-    fn land(&mut self, ctrl: &mut Controller, k: usize, index: usize, case: Case, hull: Option<&[[f64; 2]]>, m: SE3, t: f64) -> Result<(), ScenarioError> {
+    /// `first`: the sole touches for the first time (not the end of a compliant landing).
+    fn land(&mut self, ctrl: &mut Controller, k: usize, index: usize, (case, first): (Case, bool), hull: Option<&[[f64; 2]]>, m: SE3, t: f64) -> Result<(), ScenarioError> {
         self.remove_swing_tasks(ctrl, k)?;
         let foot = &self.feet[k];
         let partial = hull.filter(|h| h.len() < 3 || landing::coverage(h, foot.size[0], foot.size[1]) < 0.7);
-        let first = !matches!(self.state[k], FootState::Landing { .. });
         let ramp = if first { foot.ramp.min(self.walker.params().double_support.max(0.02)) } else { 0.0 };
         match partial {
             Some(h) => self.set_partial_contact(ctrl, k, h, ramp, t)?,
