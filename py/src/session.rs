@@ -84,17 +84,18 @@ fn rows_array<'py>(py: Python<'py>, rows: &[Vec<f64>]) -> Bound<'py, numpy::PyAr
 #[pymethods]
 impl PySession {
     /// `Session(scenario, *, out=None, force=False, backend=None, mode=None, duration=None,
-    /// formulation=None, keep_history=True, base_dir=None)`.
+    /// formulation=None, keep_history=True, base_dir=None, seed=None)`.
     ///
     /// `scenario` is a path to a scenario TOML file, or the TOML text itself (relative paths in
     /// it resolve against `base_dir`, default the working directory). `out` writes the MCAP log
     /// (an existing file is an error unless `force`). `backend` ("native", "rapier", or
     /// "external": the caller drives the plant with `push_state`, `push_contacts`, `step` and
     /// `command`), `mode`
-    /// ("torque", "kinematic"), `duration` (s) and `formulation` override the file. Raises
+    /// ("torque", "kinematic"), `duration` (s) and `formulation` override the file; `seed`
+    /// reseeds the scene's random generators (`[scene] seed`). Raises
     /// OsidError with file:line on a bad scenario.
     #[new]
-    #[pyo3(signature = (scenario, *, out=None, force=false, backend=None, mode=None, duration=None, formulation=None, keep_history=true, base_dir=None))]
+    #[pyo3(signature = (scenario, *, out=None, force=false, backend=None, mode=None, duration=None, formulation=None, keep_history=true, base_dir=None, seed=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         scenario: &str,
@@ -106,6 +107,7 @@ impl PySession {
         formulation: Option<String>,
         keep_history: bool,
         base_dir: Option<PathBuf>,
+        seed: Option<u64>,
     ) -> PyResult<PySession> {
         let looks_like_path = !scenario.contains('\n') && (scenario.ends_with(".toml") || Path::new(scenario).exists());
         let sc = if looks_like_path {
@@ -120,7 +122,7 @@ impl PySession {
         {
             return Err(err(format!("duration must be a positive number of seconds, got {d}")));
         }
-        let opts = SessionOptions { out, force, backend, mode, duration, formulation, keep_history };
+        let opts = SessionOptions { out, force, backend, mode, duration, formulation, keep_history, seed };
         let s = Session::new(sc, opts).map_err(|e| err(e.to_string()))?;
         Ok(PySession { inner: Some(s), summary: None, history: None })
     }

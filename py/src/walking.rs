@@ -274,6 +274,7 @@ pub(crate) fn summary_walking<'py>(py: Python<'py>, s: &RunSummary) -> PyResult<
     d.set_item("flat", w.flat)?;
     d.set_item("two_points", w.two_points)?;
     d.set_item("one_point", w.one_point)?;
+    d.set_item("holds", w.holds)?;
     d.set_item("on_obstacle", w.on_obstacle)?;
     d.set_item("clipped", w.clipped)?;
     d.set_item("max_stance_slip", w.max_stance_slip)?;

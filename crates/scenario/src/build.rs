@@ -72,7 +72,7 @@ pub fn load_scene(sc: &Scenario) -> Result<Scene, ScenarioError> {
             if !p.exists() {
                 return Err(sc.err_at(f, format!("scene file not found: {}", p.display())));
             }
-            Scene::from_file(&p).map_err(|e| sc.err_at(f, format!("{e}")))
+            Scene::from_file_seeded(&p, sc.spec.scene.seed).map_err(|e| sc.err_at(f, format!("{e}")))
         }
         None => Ok(Scene::flat(sc.spec.scene.mu.unwrap_or(0.8))),
     }

@@ -9,6 +9,7 @@
 //! urdf = "../robots/hrp2c/hrp2c.urdf" # relative to this file
 //! [scene]
 //! file = "../crates/sim/scenes/flat.toml"
+//! seed = 3                             # optional: reseeds the scene's random generators
 //! [initial]
 //! base_position = [0.0, 0.0, 0.705]
 //! joints = { RARM_JOINT3 = -0.3 }     # rad, by joint name; others 0
@@ -120,6 +121,9 @@ pub struct SceneSpec {
     pub file: Option<Spanned<String>>,
     /// A flat floor with this friction when no file is given (default 0.8).
     pub mu: Option<f64>,
+    /// Reseeds the scene file's random generators (generator `k` draws from `seed + k`): one
+    /// scenario, many seeded layouts.
+    pub seed: Option<u64>,
 }
 
 #[derive(Debug, Clone, Deserialize)]

@@ -183,7 +183,28 @@ impl Scene {
 
     /// Parses a TOML scene; relative mesh paths resolve against `base_dir` (or the current dir).
     pub fn from_toml_str(text: &str, base_dir: Option<&Path>) -> Result<Scene> {
-        let raw: RawScene = toml::from_str(text).map_err(|e| SimError::SceneSyntax(e.to_string()))?;
+        Scene::from_toml_str_seeded(text, base_dir, None)
+    }
+
+    /// [`Scene::from_file`] with every random generator reseeded: generator `k` (random boxes,
+    /// then random heightfields, in file order) draws from `seed + k` instead of its own seed.
+    pub fn from_file_seeded(path: impl AsRef<Path>, seed: Option<u64>) -> Result<Scene> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| SimError::Io { path: path.display().to_string(), reason: e.to_string() })?;
+        Scene::from_toml_str_seeded(&text, path.parent(), seed)
+    }
+
+    /// [`Scene::from_toml_str`] with the generators reseeded as in [`Scene::from_file_seeded`].
+    pub fn from_toml_str_seeded(text: &str, base_dir: Option<&Path>, seed: Option<u64>) -> Result<Scene> {
+        let mut raw: RawScene = toml::from_str(text).map_err(|e| SimError::SceneSyntax(e.to_string()))?;
+        if let Some(s) = seed {
+            let boxes = raw.random_boxes.iter_mut().map(|g| &mut g.seed);
+            let fields = raw.object.iter_mut().filter_map(|o| o.random.as_mut().map(|r| &mut r.seed));
+            for (k, dst) in boxes.chain(fields).enumerate() {
+                *dst = s.wrapping_add(k as u64);
+            }
+        }
         let default_mu = raw.friction.unwrap_or(0.8);
         check_mu("scene", default_mu)?;
         let mut objects = Vec::new();

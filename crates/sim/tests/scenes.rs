@@ -120,3 +120,19 @@ fn box_rests_on_heightfield_trimesh_and_box() {
         assert!((fz - 9.81).abs() < 1e-3);
     }
 }
+
+/// `seed` reseeds every generator: the same seed draws the same layout, another seed another,
+/// and no seed the file's own; the drawn stones keep the file's ranges.
+#[test]
+fn a_seed_redraws_the_random_boxes() {
+    let p = scene_path("rough_walk.toml");
+    let tops = |s: &Scene| s.objects.iter().filter(|o| o.name.starts_with("stone")).map(|o| (o.pose.translation.x, top(o))).collect::<Vec<_>>();
+    let own = tops(&Scene::from_file(&p).unwrap());
+    let one = tops(&Scene::from_file_seeded(&p, Some(1)).unwrap());
+    let two = tops(&Scene::from_file_seeded(&p, Some(2)).unwrap());
+    assert_eq!(own, one, "the file's seed is 1");
+    assert_ne!(one, two);
+    assert_eq!(two, tops(&Scene::from_file_seeded(&p, Some(2)).unwrap()));
+    assert_eq!(two.len(), 20);
+    assert!(two.iter().all(|(x, h)| (0.35..=2.2).contains(x) && (0.01 - 1e-9..=0.04 + 1e-9).contains(h)), "{two:?}");
+}

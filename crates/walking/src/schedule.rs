@@ -51,7 +51,8 @@ pub(crate) enum Foot {
 pub(crate) enum Support {
     /// One sole's rectangle (rotated by `yaw`); the ZMP is pulled to its centre.
     Foot { foot: Foot, yaw: f64 },
-    /// The hull `hulls[poly]` of both (fixed) soles; the ZMP is pulled to `zref`.
+    /// The polygon `hulls[poly]`: both (fixed) soles' hull, or a stance sole's partial support;
+    /// the ZMP is pulled to `zref`.
     Hull { poly: usize, zref: [f64; 2] },
 }
 
@@ -80,8 +81,8 @@ pub(crate) struct Horizon {
     pub slot_yaw: Vec<f64>,
     /// Nominal placements: the pinned value, or the regularization target.
     pub slot_guess: Vec<[f64; 2]>,
-    /// `[the current feet, the stance and the stop step]`.
-    pub hulls: [Polygon; 2],
+    /// `[the current feet, the stance and the stop step, the stance sole's partial support]`.
+    pub hulls: [Polygon; 3],
     /// A footstep landed since the last solve (the slots moved by one).
     pub shift_slots: bool,
     /// Factor on `√γ` of the ZMP rows: [`STANDING_ZMP_GAIN`] while standing, else 1.
@@ -103,7 +104,7 @@ impl Horizon {
             slot_side: vec![Side::Left; m],
             slot_yaw: vec![0.0; m],
             slot_guess: vec![[0.0; 2]; m],
-            hulls: [Polygon::default(); 2],
+            hulls: [Polygon::default(); 3],
             shift_slots: false,
             zmp_gain: 1.0,
         }
@@ -146,6 +147,42 @@ pub(crate) struct Situation<'a> {
     pub feet: [Footstep; 2],
     pub heading: f64,
     pub cmd: VelocityCommand,
+    /// Where a sole stands on part of itself only (`[left, right]`, world, shrunk by the
+    /// margin): its support replaces the rectangle while it is the stance.
+    pub partial: [Option<Partial>; 2],
+    /// The swing foot touched down before its landing sample: its footstep is where it is.
+    pub touched: bool,
+}
+
+/// A sole's partial support: the hull of its contact points and their centroid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Partial {
+    pub polygon: Polygon,
+    pub centroid: [f64; 2],
+}
+
+impl Partial {
+    /// The support of a sole at `at` on `points` (sole coordinates), each moved toward their
+    /// centroid by `margin` (at most halfway); `None` for fewer than 3 points or more than
+    /// [`crate::polygon::MAX_EDGES`].
+    pub fn new(at: &Footstep, points: &[[f64; 2]], margin: f64) -> Option<Partial> {
+        if points.len() < 3 || points.len() > crate::polygon::MAX_EDGES || points.iter().flatten().any(|x| !x.is_finite()) {
+            return None;
+        }
+        let n = points.len() as f64;
+        let c = points.iter().fold([0.0; 2], |a, p| [a[0] + p[0] / n, a[1] + p[1] / n]);
+        let mut world = [[0.0; 2]; crate::polygon::MAX_EDGES];
+        for (w, p) in world.iter_mut().zip(points) {
+            let (dx, dy) = (p[0] - c[0], p[1] - c[1]);
+            let d = dx.hypot(dy);
+            let keep = if d > 0.0 { (1.0 - margin / d).max(0.5) } else { 0.0 };
+            let r = rotate(at.yaw, [c[0] + keep * dx, c[1] + keep * dy]);
+            *w = [at.x + r[0], at.y + r[1]];
+        }
+        let rc = rotate(at.yaw, c);
+        let polygon = Polygon::hull(&world[..points.len()]);
+        (polygon.edges().len() >= 3).then_some(Partial { polygon, centroid: [at.x + rc[0], at.y + rc[1]] })
+    }
 }
 
 pub(crate) fn foot(feet: &[Footstep; 2], side: Side) -> &Footstep {
@@ -200,7 +237,14 @@ impl Situation<'_> {
             let stride = t.step() as f64 * period;
             let d = rotate(prev_yaw, [self.cmd.vx * stride, side.sign() * p.step_nominal_width + self.cmd.vy * stride]);
             let guess = [prev_pos[0] + d[0], prev_pos[1] + d[1]];
+            let (yaw, guess) = if self.touched && j == 0 {
+                let at = foot(&self.feet, step.swing);
+                (at.yaw, at.position())
+            } else {
+                (yaw, guess)
+            };
             hz.slots[j] = match (step.stop, j) {
+                (_, 0) if self.touched => SlotUse::Pinned,
                 (true, 0) => SlotUse::Pinned,
                 (true, _) => SlotUse::Free,
                 _ if land <= horizon_end => SlotUse::Reach { prev, prev_yaw, side },
@@ -210,7 +254,7 @@ impl Situation<'_> {
             (prev, prev_yaw, prev_pos, side) = (Foot::Slot(j), yaw, guess, side.other());
         }
         if step.stop {
-            let target = stop_target(p, &stance, step.swing);
+            let target = if self.touched { *foot(&self.feet, step.swing) } else { stop_target(p, &stance, step.swing) };
             hz.slot_guess[0] = target.position();
             hz.hulls[1] = feet_hull(p, &stance, &target);
         }
@@ -219,6 +263,13 @@ impl Situation<'_> {
     /// The support of every sample `k + 1 + i`: phases are half-open `(start, end]`.
     fn fill_supports(&self, step: &Step, hz: &mut Horizon) {
         let stance = *foot(&self.feet, step.swing.other());
+        let partial = self.partial[match step.swing.other() {
+            Side::Left => 0,
+            Side::Right => 1,
+        }];
+        if let Some(p) = partial {
+            hz.hulls[2] = p.polygon;
+        }
         let stop_mid = [(stance.x + hz.slot_guess[0][0]) / 2.0, (stance.y + hz.slot_guess[0][1]) / 2.0];
         let period = self.timing.step();
         for (i, s) in hz.support.iter_mut().enumerate() {
@@ -226,6 +277,8 @@ impl Situation<'_> {
             *s = if t <= step.land {
                 if step.first && t < step.lift {
                     Support::Hull { poly: 0, zref: stance.position() }
+                } else if let Some(p) = partial {
+                    Support::Hull { poly: 2, zref: p.centroid }
                 } else {
                     Support::Foot { foot: Foot::Fixed(stance.position()), yaw: stance.yaw }
                 }

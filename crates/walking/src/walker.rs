@@ -5,7 +5,7 @@ use crate::error::WalkingError;
 use crate::lip::{integrate, zmp};
 use crate::mpc::{Mpc, ObjectiveForm, WarmStart};
 use crate::params::{Timing, WalkingParams};
-use crate::schedule::{foot, stop_target, Gait, Horizon, Situation, SlotUse, Step};
+use crate::schedule::{foot, stop_target, Gait, Horizon, Partial, Situation, SlotUse, Step};
 use crate::types::{Clip, Event, Footstep, Phase, Plan, Reference, Side, Swing, VelocityCommand};
 
 /// The walking pattern generator. Starts [`Phase::Standing`] at `t = 0`; a non-zero
@@ -16,6 +16,10 @@ pub struct Walker {
     timing: Timing,
     /// Footprints `[left, right]`.
     feet: [Footstep; 2],
+    /// A footprint standing on part of its sole (`[left, right]`).
+    partial: [Option<Partial>; 2],
+    /// The swing foot's footprint was set (it touched down early): its landing keeps it.
+    touched: bool,
     gait: Gait,
     /// The command for the next replan.
     cmd: VelocityCommand,
@@ -83,6 +87,8 @@ impl Walker {
             params,
             timing,
             feet,
+            partial: [None; 2],
+            touched: false,
             gait: Gait::Standing,
             cmd: VelocityCommand::default(),
             plan_cmd: VelocityCommand::default(),
@@ -168,7 +174,38 @@ impl Walker {
     pub fn set_footprint(&mut self, side: Side, at: Footstep) {
         if at.is_finite() {
             self.feet[side_index(side)] = Footstep { side, ..at };
+            self.partial[side_index(side)] = None;
+            if let Gait::Walking(step) = self.gait
+                && step.swing == side
+                && self.k >= step.lift
+            {
+                self.touched = true;
+            }
             self.update_reference();
+        }
+    }
+    /// A foot that stands on part of its sole only (the hull of `points`, sole coordinates,
+    /// e.g. across an obstacle's edge, §4.4.1): while it supports, the ZMP stays in that hull
+    /// (shrunk by the ZMP margin) instead of the sole's rectangle. Fewer than 3 points, or
+    /// more than 8, or a degenerate hull: the whole sole, as [`Walker::set_footprint`].
+    pub fn set_partial_footprint(&mut self, side: Side, at: Footstep, points: &[[f64; 2]]) {
+        self.set_footprint(side, at);
+        if at.is_finite() {
+            self.partial[side_index(side)] = Partial::new(&self.feet[side_index(side)], points, self.params.zmp_margin);
+        }
+    }
+    /// Holds the double support one more MPC period: the next lift-off, and every step after
+    /// it, come one period later (e.g. while the foot that just landed is still finding the
+    /// ground, §4.4.1). Only before the lift-off's period: returns whether it held.
+    pub fn hold(&mut self) -> bool {
+        match &mut self.gait {
+            Gait::Walking(step) if self.k < step.lift => {
+                step.lift += 1;
+                step.land += 1;
+                self.update_reference();
+                true
+            }
+            _ => false,
         }
     }
     /// The MPC (its last QP and solution).
@@ -237,8 +274,11 @@ impl Walker {
         if let Gait::Walking(step) = self.gait
             && self.k == step.land
         {
-            let at = self.planned_target(&step);
-            self.feet[side_index(step.swing)] = at;
+            let at = if self.touched { self.feet[side_index(step.swing)] } else { self.planned_target(&step) };
+            if !self.touched {
+                (self.feet[side_index(step.swing)], self.partial[side_index(step.swing)]) = (at, None);
+            }
+            self.touched = false;
             self.events.push(Event::Land { side: step.swing, at, t });
             self.horizon.shift_slots = true;
             self.gait = if step.stop { Gait::Standing } else { Gait::Walking(step.next(&self.timing)) };
@@ -305,7 +345,7 @@ impl Walker {
     /// One MPC solve at the current period start, and the plan it gives.
     fn replan(&mut self) -> Result<(), WalkingError> {
         self.plan_cmd = self.cmd;
-        let situation = Situation { params: &self.params, timing: &self.timing, k: self.k, gait: self.gait, feet: self.feet, heading: self.heading, cmd: self.cmd };
+        let situation = Situation { params: &self.params, timing: &self.timing, k: self.k, gait: self.gait, feet: self.feet, heading: self.heading, cmd: self.cmd, partial: self.partial, touched: self.touched };
         situation.fill(&mut self.horizon);
         self.horizon.state = self.seg;
         let start = std::time::Instant::now();

@@ -33,7 +33,8 @@ def run_scenario(
 
     ``progress=True`` shows a tqdm bar (when tqdm is installed); a callable receives
     ``(tick, ticks, t)`` about 100 times. Other keyword options go to :class:`Session`
-    (``backend``, ``mode``, ``duration``, ``formulation``, ``base_dir``).
+    (``backend``, ``mode``, ``duration``, ``formulation``, ``base_dir``, ``seed``: reseeds the
+    scene's random generators).
 
     ``backend="mujoco"`` steps the plant in MuJoCo (``osid.mujoco``, the extra ``osid[mujoco]``;
     ImportError naming ``mujoco`` without it) through the session's external plant: the same

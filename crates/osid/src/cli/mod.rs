@@ -7,7 +7,7 @@ const USAGE: &str = "usage:
   osid info <model.urdf> [--fixed-base] [--package-dir DIR]...
       Print the model (joints, limits, bodies, masses, frames) and run a dynamics self-check.
   osid run <scenario.toml> --out run.mcap [--plots DIR] [--force] [--backend native|rapier]
-           [--mode torque|kinematic] [--formulation reduced|full|reduced_explicit_force] [--duration S]
+           [--mode torque|kinematic] [--formulation reduced|full|reduced_explicit_force] [--duration S] [--seed N]
       Run a scenario closed loop in the simulator, log every tick to MCAP (Foxglove), check it.
       (MuJoCo: `python -m osid run <scenario.toml> --backend mujoco`.)
   osid plot run.mcap [--out DIR]

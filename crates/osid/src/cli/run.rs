@@ -1,5 +1,5 @@
 //! `osid run <scenario.toml> --out run.mcap [--plots DIR] [--force] [--backend native|rapier]
-//! [--mode torque|kinematic] [--formulation reduced|full|reduced_explicit_force] [--duration S]
+//! [--mode torque|kinematic] [--formulation reduced|full|reduced_explicit_force] [--duration S] [--seed N]
 //! [--quiet]`: runs a scenario closed loop, logs every tick to MCAP, prints the run summary and
 //! exits 0 when every check passed, 1 when the run failed or a check failed.
 use osid_scenario::{Scenario, Session, SessionOptions};
@@ -35,6 +35,10 @@ pub fn run(args: &[String]) -> Result<i32, String> {
             "--duration" => {
                 let d = val("--duration")?;
                 opts.duration = Some(d.parse::<f64>().ok().filter(|x| *x > 0.0).ok_or(format!("--duration: not a positive number: {d}"))?);
+            }
+            "--seed" => {
+                let d = val("--seed")?;
+                opts.seed = Some(d.parse::<u64>().map_err(|_| format!("--seed: not a non-negative integer: {d}"))?);
             }
             "--quiet" | "-q" => quiet = true,
             s if s.starts_with('-') => return Err(format!("run: unknown option {s}")),

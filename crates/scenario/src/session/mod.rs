@@ -39,6 +39,8 @@ pub struct SessionOptions {
     pub formulation: Option<String>,
     /// Keep per-tick arrays in memory ([`Session::history`]).
     pub keep_history: bool,
+    /// Override `[scene] seed` (reseeds the scene's random generators).
+    pub seed: Option<u64>,
 }
 
 /// A closed-loop run.
@@ -94,7 +96,10 @@ impl Session {
     }
 
     /// Model, controller with the initial contacts and tasks, plant, monitors, log.
-    fn build(sc: Scenario, options: SessionOptions, plant: Option<Box<dyn Plant>>) -> Result<Session, ScenarioError> {
+    fn build(mut sc: Scenario, options: SessionOptions, plant: Option<Box<dyn Plant>>) -> Result<Session, ScenarioError> {
+        if options.seed.is_some() {
+            sc.spec.scene.seed = options.seed;
+        }
         let mut model = build::load_model(&sc)?;
         crate::walk::add_corner_frames(&sc, &mut model)?;
         let scene = build::load_scene(&sc)?;

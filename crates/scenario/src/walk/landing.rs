@@ -73,14 +73,102 @@ fn merge_close(mut h: Vec<[f64; 2]>, tol: f64) -> Vec<[f64; 2]> {
     h
 }
 
-/// The case of a contact area with these hull vertices (`None` for no point).
-pub fn case(hull: &[[f64; 2]]) -> Option<Case> {
-    match hull.len() {
-        0 => None,
-        1 => Some(Case::OnePoint),
-        2 => Some(Case::TwoPoints),
-        _ => Some(Case::Flat),
+/// Contact points spread less than this count as one point (m).
+pub const POINT_SPAN: f64 = 0.03;
+/// A contact area thinner than this across is an edge (m): the foot can rotate about it.
+pub const LINE_THICKNESS: f64 = 0.02;
+/// A planar contact area covering less of the sole than this holds the foot on an edge (the
+/// hull's side nearest the sole's centre) and the far corners go on down.
+pub const MIN_COVERAGE: f64 = 0.25;
+
+/// What a contact area supports, for the landing: the sensed points' hull reduced to the
+/// contact the foot can stand on or rotate about.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Support {
+    /// One point (the hull's centroid).
+    Point([f64; 2]),
+    /// An edge: the foot rotates about the line through the two points.
+    Edge([f64; 2], [f64; 2]),
+    /// A planar contact on the hull's vertices.
+    Planar(Vec<[f64; 2]>),
+}
+
+impl Support {
+    /// The case of Fig. 4.28 this support is.
+    pub fn case(&self) -> Case {
+        match self {
+            Support::Point(_) => Case::OnePoint,
+            Support::Edge(..) => Case::TwoPoints,
+            Support::Planar(_) => Case::Flat,
+        }
     }
+    /// Its contact points.
+    pub fn points(&self) -> Vec<[f64; 2]> {
+        match self {
+            Support::Point(p) => vec![*p],
+            Support::Edge(a, b) => vec![*a, *b],
+            Support::Planar(h) => h.clone(),
+        }
+    }
+    /// The corners the z-only tasks drive down: (4.7) for a point, (4.8)–(4.9) for an edge,
+    /// none for a planar contact.
+    pub fn far_corners(&self, e: &[[f64; 2]; 4], tol: f64) -> Vec<usize> {
+        match self {
+            Support::Point(p) => far_corners_one(*p, e),
+            Support::Edge(a, b) => far_corners_two(*a, *b, e, tol),
+            Support::Planar(_) => Vec::new(),
+        }
+    }
+    /// Whether `other` holds the foot differently (a point moved by more than `tol`).
+    pub fn differs(&self, other: &Support, tol: f64) -> bool {
+        let (a, b) = (self.points(), other.points());
+        a.len() != b.len() || a.iter().any(|p| !b.iter().any(|q| dist(*p, *q) < tol))
+    }
+}
+
+/// The support of a contact area with hull vertices `h` on a `length × width` sole: a point
+/// when it spans less than [`POINT_SPAN`]; an edge when it is thinner than
+/// [`LINE_THICKNESS`] (the two points farthest apart), or when it covers less than
+/// [`MIN_COVERAGE`] of the sole (its side nearest the sole's centre: a sole resting on an
+/// obstacle's corner strip rotates about the obstacle's edge); else planar. `None` for no point.
+pub fn support(h: &[[f64; 2]], length: f64, width: f64) -> Option<Support> {
+    h.first()?;
+    let pairs = (0..h.len()).flat_map(|i| (i + 1..h.len()).map(move |j| (i, j)));
+    let (i, j) = pairs.max_by(|a, b| dist(h[a.0], h[a.1]).total_cmp(&dist(h[b.0], h[b.1]))).unwrap_or((0, 0));
+    if dist(h[i], h[j]) < POINT_SPAN {
+        let n = h.len() as f64;
+        return Some(Support::Point(h.iter().fold([0.0; 2], |a, p| [a[0] + p[0] / n, a[1] + p[1] / n])));
+    }
+    if h.len() < 3 || thickness(h) < LINE_THICKNESS {
+        return Some(Support::Edge(h[i], h[j]));
+    }
+    if coverage(h, length, width) < MIN_COVERAGE {
+        let (a, b) = inner_edge(h);
+        return Some(Support::Edge(a, b));
+    }
+    Some(Support::Planar(h.to_vec()))
+}
+
+/// Distance from `p` to the line through `a` and `b`.
+fn line_distance(a: [f64; 2], b: [f64; 2], p: [f64; 2]) -> f64 {
+    cross(a, b, p).abs() / dist(a, b).max(1e-12)
+}
+
+/// The hull's width: the least, over its edges, of the farthest vertex from the edge's line.
+fn thickness(h: &[[f64; 2]]) -> f64 {
+    let n = h.len();
+    (0..n).map(|i| h.iter().map(|&p| line_distance(h[i], h[(i + 1) % n], p)).fold(0.0, f64::max)).fold(f64::INFINITY, f64::min)
+}
+
+/// The hull edge facing the sole's centre: of the edges with the centre on their outer side
+/// (the hull is counter-clockwise), the one farthest from it; the longest edge when the centre
+/// is inside.
+fn inner_edge(h: &[[f64; 2]]) -> ([f64; 2], [f64; 2]) {
+    let n = h.len();
+    let edges = (0..n).map(|i| (h[i], h[(i + 1) % n]));
+    let outside = |e: &([f64; 2], [f64; 2])| -cross(e.0, e.1, [0.0; 2]) / dist(e.0, e.1).max(1e-12);
+    let facing = edges.clone().filter(|e| outside(e) > 0.0).max_by(|x, y| outside(x).total_cmp(&outside(y)));
+    facing.or_else(|| edges.max_by(|x, y| dist(x.0, x.1).total_cmp(&dist(y.0, y.1)))).unwrap_or((h[0], h[0]))
 }
 
 /// Area of the triangle (c, a, b), (4.7).
@@ -135,14 +223,6 @@ pub fn far_corners_two(c1: [f64; 2], c2: [f64; 2], e: &[[f64; 2]; 4], tol: f64) 
     if area(&pos) >= area(&neg) { pos } else { neg }
 }
 
-/// The corner tasks to keep once a new contact point `p` appears: the corner closest to it is
-/// removed (its side of the sole is down).
-pub fn drop_closest(tasks: &mut Vec<usize>, p: [f64; 2], e: &[[f64; 2]; 4]) {
-    if let Some(k) = (0..tasks.len()).min_by(|&a, &b| dist(e[tasks[a]], p).total_cmp(&dist(e[tasks[b]], p))) {
-        tasks.remove(k);
-    }
-}
-
 /// The area of a hull as a fraction of the rectangle's.
 pub fn coverage(hull: &[[f64; 2]], length: f64, width: f64) -> f64 {
     if hull.len() < 3 { 0.0 } else { polygon_area(hull) / (length * width) }
@@ -156,10 +236,10 @@ mod tests {
 
     #[test]
     fn hull_counts_vertices_not_points() {
-        assert_eq!(case(&hull(&[], 1e-4)), None);
-        assert_eq!(case(&hull(&[[0.1, 0.0], [0.10001, 0.0]], 1e-3)), Some(Case::OnePoint));
+        assert!(hull(&[], 1e-4).is_empty());
+        assert_eq!(hull(&[[0.1, 0.0], [0.10001, 0.0]], 1e-3).len(), 1);
         // three points on one edge: an edge contact
-        assert_eq!(case(&hull(&[[0.1, -0.05], [0.1, 0.0], [0.1, 0.05]], 1e-4)), Some(Case::TwoPoints));
+        assert_eq!(hull(&[[0.1, -0.05], [0.1, 0.0], [0.1, 0.05]], 1e-4).len(), 2);
         let sq = hull(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.5, 0.5]], 1e-9);
         assert_eq!(sq.len(), 4);
         assert!((polygon_area(&sq) - 1.0).abs() < 1e-12);
@@ -192,9 +272,21 @@ mod tests {
     }
 
     #[test]
-    fn a_new_point_removes_the_closest_corner_task() {
-        let mut t = vec![2, 3];
-        drop_closest(&mut t, [0.1, -0.06], &E);
-        assert_eq!(t, vec![2]);
+    fn supports_reduce_the_sensed_hull() {
+        let h = |p: &[[f64; 2]]| hull(p, 1e-4);
+        // a cluster: a point
+        assert!(matches!(support(&h(&[[0.1, 0.0], [0.11, 0.01], [0.1, 0.02]]), 0.24, 0.136), Some(Support::Point(_))));
+        // a thin strip across the toe: an edge along it
+        let strip = h(&[[0.10, -0.06], [0.11, -0.06], [0.11, 0.06], [0.10, 0.06]]);
+        let Some(Support::Edge(a, b)) = support(&strip, 0.24, 0.136) else { panic!() };
+        assert!((a[1] - b[1]).abs() > 0.1);
+        // a 4 cm strip across the toe (12 % of the sole): the edge nearest the centre, x = 0.08
+        let strip = h(&[[0.08, -0.068], [0.12, -0.068], [0.12, 0.068], [0.08, 0.068]]);
+        let Some(Support::Edge(a, b)) = support(&strip, 0.24, 0.136) else { panic!() };
+        assert!((a[0] - 0.08).abs() < 1e-12 && (b[0] - 0.08).abs() < 1e-12, "{a:?} {b:?}");
+        // the front half: planar
+        let half = h(&[[0.0, -0.068], [0.12, -0.068], [0.12, 0.068], [0.0, 0.068]]);
+        assert_eq!(support(&half, 0.24, 0.136).map(|s| s.case()), Some(Case::Flat));
+        assert_eq!(support(&[], 0.24, 0.136), None);
     }
 }

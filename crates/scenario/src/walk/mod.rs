@@ -16,7 +16,7 @@ use crate::build;
 use crate::error::ScenarioError;
 use crate::plant::SensedContact;
 use crate::spec::{ContactSpec, Scenario};
-use landing::Case;
+use landing::{Case, Support};
 use nalgebra::{Rotation3, Vector3};
 use osid_capture::EventKind;
 use osid_rbd::{Model, SE3};
@@ -26,10 +26,16 @@ use osid_walking::{Event, Footstep, Side, VelocityCommand, Walker};
 
 /// Sensed points closer than this on the sole count as one (m).
 const POINT_TOL: f64 = 0.005;
+/// A landing foot's held support changes when a point of it moves more than this (m).
+const HOLD_TOL: f64 = 0.01;
 /// A landing that has not found the ground this long after its planned time fails (s).
 const LATE_LANDING: f64 = 0.3;
 /// The swing stops following the re-planned footstep this long before landing (s).
 const FREEZE: f64 = 0.1;
+/// A sole down this long before its planned landing, or less, lands on the plan (s).
+const ON_TIME: f64 = 0.03;
+/// The shortest unloading of a foot before its lift-off (s).
+const MIN_UNLOAD: f64 = 0.05;
 /// A foot within this height of its footprint at the landing time has landed (m).
 const LANDED_HEIGHT: f64 = 0.003;
 
@@ -54,9 +60,9 @@ enum FootState {
     Unloading,
     /// In the air, on the swing tasks.
     Swing { step: swing::Step, index: usize },
-    /// Touched early with one or two points: its contact holds those, z tasks drive `corners`
+    /// Touched early on a point or an edge: its contact holds `held`, z tasks drive `corners`
     /// down (§4.4.1).
-    Landing { step: swing::Step, index: usize, case: Case, points: Vec<[f64; 2]>, corners: Vec<usize> },
+    Landing { step: swing::Step, index: usize, case: Case, held: Support, corners: Vec<usize> },
 }
 
 /// The walking stack of a session.
@@ -282,10 +288,10 @@ impl WalkingStack {
         self.last_heading = r.heading;
         self.track(ctrl, &r, rate)?;
         self.gait_events(ctrl, inp)?;
-        self.prepare_lift(ctrl, &r, inp.t)?;
         for k in 0..2 {
             self.update_foot(ctrl, k, inp)?;
         }
+        self.prepare_lift(ctrl, inp.t)?;
         let soles: [(bool, [f64; 2]); 2] = std::array::from_fn(|k| {
             let m = osid_rbd::frame_placement(inp.model, &self.data, self.feet[k].frame_id);
             (matches!(self.state[k], FootState::Support), [m.translation.x, m.translation.y])
@@ -365,11 +371,20 @@ impl WalkingStack {
         Ok(())
     }
 
-    /// Starts unloading the foot that lifts next, over the rest of the double support.
-    fn prepare_lift(&mut self, ctrl: &mut Controller, r: &osid_walking::Reference, t: f64) -> Result<(), ScenarioError> {
-        let Some(sw) = r.swing else { return Ok(()) };
+    /// Starts unloading the foot that lifts next, over the rest of the double support, once the
+    /// other foot is down. A foot still landing [`MIN_UNLOAD`] before the lift-off holds the
+    /// double support one more period (§4.4.1: the next step waits for a stable polygon).
+    fn prepare_lift(&mut self, ctrl: &mut Controller, t: f64) -> Result<(), ScenarioError> {
+        let Some(sw) = self.walker.reference().swing else { return Ok(()) };
         let k = index(sw.side);
         if !matches!(self.state[k], FootState::Support) || t >= sw.t_lift {
+            return Ok(());
+        }
+        if !matches!(self.state[1 - k], FootState::Support) {
+            if t + 1e-9 >= sw.t_lift - MIN_UNLOAD && self.walker.hold() {
+                self.report.holds += 1;
+                self.events.push((EventKind::Phase, "double support held".into(), format!("{} foot still landing", side_name(self.feet[1 - k].side))));
+            }
             return Ok(());
         }
         let ramp = self.walker.params().double_support.max(1e-3);
@@ -451,7 +466,7 @@ impl WalkingStack {
                 self.state[k] = FootState::Swing { step, index };
                 self.update_swing(ctrl, k, step, index, inp)
             }
-            FootState::Landing { step, index, case, points, corners } => self.update_landing(ctrl, k, (step, index, case), points, corners, inp),
+            FootState::Landing { step, index, case, held, corners } => self.update_landing(ctrl, k, (step, index, case), held, corners, inp),
             other => {
                 self.state[k] = other;
                 Ok(())
@@ -477,10 +492,13 @@ impl WalkingStack {
                 continue;
             }
             total += fz;
-            if fz > 0.2 {
-                let p = m.rotation.transpose() * (c.point - m.translation);
-                self.scratch.push([p.x, p.y]);
-            }
+            let p = m.rotation.transpose() * (c.point - m.translation);
+            self.scratch.push([p.x, p.y]);
+        }
+        // Every point of a loaded sole's contact area counts (the plant may carry the load on a
+        // few of them); an unloaded sole touches nowhere.
+        if total < self.spec.touch_force {
+            self.scratch.clear();
         }
         (m, Some(total))
     }
@@ -565,25 +583,36 @@ impl WalkingStack {
         Ok(())
     }
 
-    /// An early touch (§4.4.1): three or more points, the foot stops on a planar contact; one or
-    /// two, it holds those points and drives its far corners down.
+    /// An early touch (§4.4.1): on a planar support the foot stops; on a point or an edge it
+    /// holds that and drives its far corners down.
     fn touch_early(&mut self, ctrl: &mut Controller, k: usize, step: swing::Step, index: usize, m: SE3, t: f64) -> Result<(), ScenarioError> {
         let hull = landing::hull(&self.scratch, POINT_TOL);
-        let Some(case) = landing::case(&hull) else { return Ok(()) };
-        if case == Case::Flat {
-            return self.land(ctrl, k, index, (Case::Flat, true), Some(&hull), m, t);
+        let size = self.feet[k].size;
+        let Some(held) = landing::support(&hull, size[0], size[1]) else { return Ok(()) };
+        if let Support::Planar(h) = &held {
+            return self.land(ctrl, k, index, (Case::Flat, true), Some(h), m, t);
         }
         self.remove_swing_tasks(ctrl, k)?;
-        let e = self.feet[k].corners;
-        let corners = if case == Case::OnePoint { landing::far_corners_one(hull[0], &e) } else { landing::far_corners_two(hull[0], hull[1], &e, POINT_TOL) };
-        self.set_partial_contact(ctrl, k, &hull, self.feet[k].ramp.min(0.05), t)?;
-        for &c in &corners {
-            self.add_corner_task(ctrl, k, c)?;
-        }
+        let case = held.case();
+        let corners = self.hold_support(ctrl, k, &held, self.feet[k].ramp.min(0.05), t)?;
         self.report.first_touch(index, side_name(self.feet[k].side), case, t, m.translation, self.ground_z);
         self.events.push((EventKind::Phase, format!("step {index} touches"), format!("{} foot, {}", side_name(self.feet[k].side), case.name())));
-        self.state[k] = FootState::Landing { step, index, case, points: hull, corners };
+        self.state[k] = FootState::Landing { step, index, case, held, corners };
         Ok(())
+    }
+
+    /// The foot's contact on `held` (ramped in over `ramp`), z tasks on its far corners (4.7)–(4.9)
+    /// replacing the previous ones.
+    fn hold_support(&mut self, ctrl: &mut Controller, k: usize, held: &Support, ramp: f64, t: f64) -> Result<Vec<usize>, ScenarioError> {
+        let corners = held.far_corners(&self.feet[k].corners, POINT_TOL);
+        self.set_partial_contact(ctrl, k, &held.points(), ramp, t)?;
+        self.remove_corner_tasks_except(ctrl, k, &corners)?;
+        for &c in &corners {
+            if ctrl.task_mut(&self.corner_task_name(k, c)).is_err() {
+                self.add_corner_task(ctrl, k, c)?;
+            }
+        }
+        Ok(corners)
     }
 
     /// The foot's contact holding only `points` (sole coordinates).
@@ -612,50 +641,33 @@ impl WalkingStack {
         Ok(())
     }
 
-    /// A landing foot with one or two points: each new point enters the contact and removes the
-    /// task of the corner closest to it; three or more points, or no corner task left, and the
-    /// sole is down.
-    fn update_landing(
-        &mut self,
-        ctrl: &mut Controller,
-        k: usize,
-        (step, index, case): (swing::Step, usize, Case),
-        mut points: Vec<[f64; 2]>,
-        mut corners: Vec<usize>,
-        inp: &TickInput<'_>,
-    ) -> Result<(), ScenarioError> {
+    /// A landing foot on a point or an edge: when what touches now holds the foot differently
+    /// (a new point, a longer edge) it becomes the contact and its far corners get the tasks;
+    /// a planar support and the sole is down. Past [`LATE_LANDING`], the foot lands on what it
+    /// holds (best effort).
+    fn update_landing(&mut self, ctrl: &mut Controller, k: usize, (step, index, case): (swing::Step, usize, Case), held: Support, corners: Vec<usize>, inp: &TickInput<'_>) -> Result<(), ScenarioError> {
         let (m, _) = self.touch_points(k, inp);
-        // What touches now, and everything that touched since the first touch.
-        let current = landing::hull(&self.scratch, POINT_TOL);
-        self.scratch.extend_from_slice(&points);
-        let union = landing::hull(&self.scratch, POINT_TOL);
-        let late = inp.t > step.t_land + LATE_LANDING;
-        if union.len() > points.len() {
-            for p in union.iter().filter(|p| !points.iter().any(|q| (q[0] - p[0]).hypot(q[1] - p[1]) < POINT_TOL)) {
-                landing::drop_closest(&mut corners, *p, &self.feet[k].corners);
+        let size = self.feet[k].size;
+        let now = landing::support(&landing::hull(&self.scratch, POINT_TOL), size[0], size[1]);
+        match now {
+            Some(Support::Planar(h)) => {
+                self.remove_corner_tasks_except(ctrl, k, &[])?;
+                self.land(ctrl, k, index, (case, false), Some(&h), m, inp.t)
             }
-            points = union;
-            self.remove_corner_tasks_except(ctrl, k, &corners)?;
-            if points.len() < 3 {
-                self.set_partial_contact(ctrl, k, &points, 0.0, inp.t)?;
+            _ if inp.t > step.t_land + LATE_LANDING => {
+                self.remove_corner_tasks_except(ctrl, k, &[])?;
+                self.land(ctrl, k, index, (case, false), Some(&held.points()), m, inp.t)
             }
-        }
-        // The sole is down when three or more points touch at once: the contact is on them.
-        if current.len() >= 3 || late {
-            self.remove_corner_tasks_except(ctrl, k, &[])?;
-            let support = if current.len() >= 3 { current } else { points.clone() };
-            return self.land(ctrl, k, index, (case, false), Some(&support), m, inp.t);
-        }
-        // Out of corner tasks before the sole is down: drive the far corners of what touches now.
-        if corners.is_empty() && !current.is_empty() {
-            let e = self.feet[k].corners;
-            corners = if current.len() == 1 { landing::far_corners_one(current[0], &e) } else { landing::far_corners_two(current[0], current[1], &e, POINT_TOL) };
-            for &c in &corners {
-                self.add_corner_task(ctrl, k, c)?;
+            Some(s) if s.differs(&held, HOLD_TOL) => {
+                let corners = self.hold_support(ctrl, k, &s, 0.0, inp.t)?;
+                self.state[k] = FootState::Landing { step, index, case, held: s, corners };
+                Ok(())
+            }
+            _ => {
+                self.state[k] = FootState::Landing { step, index, case, held, corners };
+                Ok(())
             }
         }
-        self.state[k] = FootState::Landing { step, index, case, points, corners };
-        Ok(())
     }
 
     fn remove_corner_tasks_except(&mut self, ctrl: &mut Controller, k: usize, keep: &[usize]) -> Result<(), ScenarioError> {
@@ -694,7 +706,17 @@ impl WalkingStack {
             self.report.first_touch(index, side_name(side), case, t, m.translation, self.ground_z);
         }
         self.report.landed(index, t, m.translation);
-        self.walker.set_footprint(side, Footstep { side, x: m.translation.x, y: m.translation.y, yaw: yaw_of(&m) });
+        // A sole down on its whole area within ON_TIME of the walker's landing lands on the plan
+        // (it is there within the swing's tracking error); one down earlier (on an obstacle) or
+        // later, or on part of itself, is where the plant put it.
+        let due = self.walker.reference().swing.filter(|s| s.side == side).map(|s| s.t_land - t);
+        let on_plan = first && partial.is_none() && due.is_some_and(|d| (0.0..=ON_TIME).contains(&d));
+        let at = Footstep { side, x: m.translation.x, y: m.translation.y, yaw: yaw_of(&m) };
+        match partial {
+            _ if on_plan => {}
+            Some(h) => self.walker.set_partial_footprint(side, at, h),
+            None => self.walker.set_footprint(side, at),
+        }
         self.state[k] = FootState::Support;
         self.events.push((EventKind::Phase, format!("step {index} landed"), format!("{} foot, {}", side_name(side), case.name())));
         Ok(())

@@ -26,6 +26,8 @@ pub struct WalkingReport {
     pub on_obstacle: usize,
     /// Velocity commands clipped to the step limits.
     pub clipped: usize,
+    /// MPC periods of double support added while a landing foot was still finding the ground.
+    pub holds: usize,
     /// Largest horizontal displacement of a stance sole from where it landed (m).
     pub max_stance_slip: f64,
     /// Per step of steady walking (from the third step after a command change): the CoM's mean
@@ -121,6 +123,9 @@ impl WalkingReport {
                 self.velocity_steps, self.velocity_error_mean, self.velocity_error_max, self.max_stance_slip, self.clipped
             ),
         ];
+        if self.holds > 0 {
+            v.push(format!("walking: double support held {} period(s) for a landing foot", self.holds));
+        }
         if let Some(t) = self.stopped_at {
             v.push(format!("walking: stopped in double support at {t:.3} s"));
         }
