@@ -130,23 +130,20 @@ fn out_of_reach_armrest_reports_the_hand_task_by_name() {
 }
 
 /// The same scenario on the independent engine (rapier), run in CI (about 85 s on 2 cores, the
-/// README's claim): every check of the scenario but the soft landing passes there too, the
-/// feet's slip within 1 cm included. That needs rapier's friction in its biased pass
+/// README's claim): every check of the scenario passes there too, the feet's slip within 1 cm
+/// and the soft landing included. The slip needs rapier's friction in its biased pass
 /// (`RapierOptions::friction_in_bias_pass`, our default): with rapier's own default the feet slid
 /// 16.6 / 17.3 mm while the controller asked them for under 1 N of tangential force on 280 N.
+/// The landing needs the descent to level the pelvis roll (`waist_roll`): left free, rapier
+/// brought the seat block down rolled 1.4° onto one corner, and the block's roll onto its face
+/// struck the seat with a one-tick 2 kN spike (217 N above the controller's ramp now, ≤ 300 N).
 #[test]
 fn hrp2c_sits_in_the_armchair_on_rapier() {
     let s = run_file_with("scenarios/armchair.toml", SessionOptions { backend: Some("rapier".into()), ..Default::default() });
     let report = s.report();
     eprintln!("{report}");
-    // Every check but the soft landing: rapier's sensed seat force spikes for one tick about
-    // 0.7 s after the touchdown (0.8 to 2 kN, with no approach speed: its manifold holds the seat
-    // block on one point, then a second one appears already penetrating and its correction
-    // impulse lifts the block for 3 ticks; native and MuJoCo stay within 300 N of the
-    // controller's ramp), a known gap the README's engine table shows.
-    let landing = check(&s, "soft contact additions");
-    assert!(s.failure.is_none() && s.checks.iter().all(|c| c.passed || c.name == landing.name), "{report}");
-    for name in ["did not fall", "timeline completed", "joint limits respected", "waist at the end", "weight shared at the end", "no unplanned contact", "normal forces ≥ 0", "slip of r_sole", "slip of l_sole"] {
+    assert!(s.passed() && s.failure.is_none(), "{report}");
+    for name in ["did not fall", "timeline completed", "joint limits respected", "waist at the end", "weight shared at the end", "no unplanned contact", "normal forces ≥ 0", "slip of r_sole", "slip of l_sole", "soft contact additions"] {
         let c = check(&s, name);
         assert!(c.passed, "{name}: {}\n{report}", c.detail);
     }
