@@ -97,13 +97,17 @@ def scenario() -> Dict[str, Any]:
     tl.append({"after": 2.0, "phase": "look right", "set_target": [{"task": "gaze", "point": GAZE_RIGHT, "duration": 3.0}]})
     hand_reach(tl, "right", {"after": 0.3, "phase": "pre-grasp right"}, look_centre=True)
     tl.append({"phase": "right armrest contact", "remove_task": ["hand"], "add_contact": ["right_hand"]})
-    # The waist goes to 1.5 cm below the seat top over 6 s (it touches at 2.9 cm/s over 3 s: a
-    # 1,316 N impact in the native simulator), the CoM back over the seat with it.
+    # The waist goes to 5 mm below the seat top over 6 s (it touches at 0.74 cm/s; at 2.9 cm/s over
+    # 3 s: a 1,316 N impact in the native simulator), the CoM back over the seat with it, and the
+    # pelvis roll is levelled so that the seat block lands on its face (rolled 1.4° on rapier it
+    # landed on a corner, then struck the seat with its far one: 2 kN).
     tl.append({"after": 0.6, "phase": "lower the waist", "set_target": [
-        {"task": "waist", "position": [0.0, 0.0, r(SEAT_TOP - 0.015)], "duration": 6.0},
-        {"task": "com", "position": [-0.08, 0.0, 0.0], "duration": 3.0}]})
+        {"task": "waist", "position": [0.0, 0.0, r(SEAT_TOP - 0.005)], "duration": 6.0},
+        {"task": "com", "position": [-0.08, 0.0, 0.0], "duration": 3.0}],
+        "add_task": [{"name": "waist_roll", "type": "se3", "level": 5, "frame": "waist", "mask": ["rx"], "rpy": DOWN,
+                      "kp": 20.0, "duration": 3.0}]})
     tl.append({"when": {"contact": "waist", "min_force": 5.0}, "timeout": 5.0, "phase": "seat touched", "add_contact": ["seat"],
-               "remove_task": ["waist"]})
+               "remove_task": ["waist", "waist_roll"]})
     tl.append({"after": 1.5, "phase": "seated", "stop": True})
     checks = {
         "min_base_height": 0.40,
