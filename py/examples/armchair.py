@@ -99,7 +99,7 @@ def scenario() -> Dict[str, Any]:
     tl.append({"phase": "right armrest contact", "remove_task": ["hand"], "add_contact": ["right_hand"]})
     # The waist goes to 5 mm below the seat top over 6 s (it touches at 0.74 cm/s; at 2.9 cm/s over
     # 3 s: a 1,316 N impact in the native simulator), the CoM back over the seat with it, and the
-    # pelvis roll is levelled so that the seat block lands on its face (rolled 1.4° on rapier it
+    # pelvis roll is levelled so that the seat block lands on its face (rolled 1.3–1.4° on rapier it
     # landed on a corner, then struck the seat with its far one: 2 kN).
     tl.append({"after": 0.6, "phase": "lower the waist", "set_target": [
         {"task": "waist", "position": [0.0, 0.0, r(SEAT_TOP - 0.005)], "duration": 6.0},

@@ -135,7 +135,7 @@ fn out_of_reach_armrest_reports_the_hand_task_by_name() {
 /// (`RapierOptions::friction_in_bias_pass`, our default): with rapier's own default the feet slid
 /// 16.6 / 17.3 mm while the controller asked them for under 1 N of tangential force on 280 N.
 /// The landing needs the descent to level the pelvis roll (`waist_roll`): left free, rapier
-/// brought the seat block down rolled 1.4° onto one corner, and the block's roll onto its face
+/// brought the seat block down rolled 1.3–1.4° onto one corner, and the block's roll onto its face
 /// struck the seat with a one-tick 2 kN spike (224 N above the controller's ramp now, ≤ 300 N).
 #[test]
 fn hrp2c_sits_in_the_armchair_on_rapier() {
