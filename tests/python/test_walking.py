@@ -227,3 +227,20 @@ def test_walk_log_has_the_plan_and_the_walking_figures(tmp_path):
     assert max(abs(m["swing"][2] - m["swing_ref"][2]) for m in swings) < 0.01
     written = plot.render(log, str(tmp_path / "plots"), only=["walking", "swing"])
     assert set(written) == {"walking", "swing"}
+
+
+def test_a_seed_redraws_the_rough_scene():
+    """`Session(seed=)` reseeds the scene's random generators: the stones another plant is
+    built from (`plant_spec`) follow the seed; the file's own seed (1) is the default; a
+    negative seed is a TypeError/OverflowError, not a silent wrap."""
+    path = str(ROOT / "scenarios" / "walk_rough.toml")
+
+    def stones(**kw):
+        objs = osid.Session(path, keep_history=False, **kw).plant_spec()["scene"]["objects"]
+        return [tuple(np.round(o["position"], 9)) for o in objs if o["name"].startswith("stone")]
+
+    own, one, two = stones(), stones(seed=1), stones(seed=2)
+    assert own == one and one != two and len(two) == 20
+    assert stones(seed=2) == two
+    with pytest.raises((OverflowError, TypeError)):
+        osid.Session(path, seed=-1)
