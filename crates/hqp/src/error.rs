@@ -65,4 +65,20 @@ pub enum HqpError {
         /// Clarabel status, as text.
         status: String,
     },
+    /// The hierarchy is not of the shape a dedicated solver takes
+    /// ([`crate::dual::DualActiveSet`]).
+    #[error("unsupported hierarchy: {what}")]
+    Unsupported {
+        /// What the solver expected.
+        what: &'static str,
+    },
+    /// A dedicated solver that holds a level as hard constraints found it infeasible
+    /// ([`crate::dual::DualActiveSet`]: level 0).
+    #[error("level {level} is infeasible (row {row} cannot be satisfied with the rows held)")]
+    Infeasible {
+        /// Level index.
+        level: usize,
+        /// The row that could not enter.
+        row: usize,
+    },
 }

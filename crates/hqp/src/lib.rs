@@ -4,6 +4,7 @@
 pub mod active_set;
 pub mod cascade;
 pub mod compare;
+pub mod dual;
 pub mod error;
 mod hcod;
 mod kernels;
@@ -13,6 +14,7 @@ pub mod record;
 
 pub use active_set::{ActiveRow, ActiveSet, ActiveSetSolver, BoundSide, DampingAnchor, Options, Solution, Status};
 pub use cascade::CascadeOptions;
+pub use dual::DualActiveSet;
 pub use compare::{lexicographic_compare, slacks, LexOrdering};
 pub use error::HqpError;
 pub use hierarchy::{Hierarchy, Level, LevelMut, Regularization};

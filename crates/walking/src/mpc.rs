@@ -21,19 +21,20 @@ use crate::params::{Timing, WalkingParams};
 use crate::polygon::MAX_EDGES;
 use crate::schedule::{Foot, Horizon, SlotUse, Support};
 use crate::types::Side;
-use osid_hqp::{ActiveRow, ActiveSet, ActiveSetSolver, Hierarchy, Options, Status};
+use osid_hqp::{ActiveRow, ActiveSet, ActiveSetSolver, DualActiveSet, Hierarchy, Options, Status};
 use std::ops::Range;
 
-/// How level 1 holds Herdt's cost.
+/// How level 1 holds Herdt's cost, and which osid-hqp solver takes the QP.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum ObjectiveForm {
-    /// The `6N` rows `√α I`, `√β (velocity)`, `√γ (ZMP)`, per axis (the default).
-    #[default]
+    /// The `6N` rows `√α I`, `√β (velocity)`, `√γ (ZMP)`, per axis, solved by the lexicographic
+    /// active-set solver ([`ActiveSetSolver`]).
     Stacked,
     /// Their Cholesky factor: `2(N + M)` upper-triangular rows with the same minimizer
-    /// ([`crate::objective`]); fewer rows for the solver's level-1 stage. Not the default: with
-    /// [`WarmStart::Shifted`] osid-hqp ended one solve of the test walk at a non-optimal level 1
-    /// (`tests/hqp_warm_start.rs`, ignored).
+    /// ([`crate::objective`]), solved by osid-hqp's dual active-set path ([`DualActiveSet`],
+    /// Goldfarb–Idnani on that factor), warm-started from the last active set; the active-set
+    /// solver takes over (cold) if the dual path fails. The default.
+    #[default]
     Factored,
 }
 
@@ -63,6 +64,9 @@ pub struct Mpc {
     sqrt_w: [f64; 3],
     h: Hierarchy,
     solver: ActiveSetSolver,
+    dual: DualActiveSet,
+    /// The last solve was the dual path's.
+    dual_used: bool,
     mode: WarmStart,
     form: ObjectiveForm,
     factored: FactoredCost,
@@ -126,6 +130,7 @@ impl Mpc {
         h.reshape_zeroed(nv, &rows, |k| ["constraints", "objective"][k].to_string());
         let _ = h.set_regularization(Some(&vec![0.0; nv]), None);
         let solver = ActiveSetSolver::new(&h, Options::default());
+        let dual = DualActiveSet::new(&h, Options::default());
         let pred = Predictions::new(n, t.period, p.com_height / p.gravity);
         let weights = [p.weight_jerk, p.weight_velocity, p.weight_zmp];
         let warm = ActiveSet { levels: rows.iter().map(|&r| Vec::with_capacity(r)).collect(), bounds: Vec::new() };
@@ -139,6 +144,8 @@ impl Mpc {
             sqrt_w: [p.weight_jerk.sqrt(), p.weight_velocity.sqrt(), p.weight_zmp.sqrt()],
             h,
             solver,
+            dual,
+            dual_used: false,
             mode: WarmStart::default(),
             form,
             x: vec![0.0; nv],
@@ -194,7 +201,7 @@ impl Mpc {
     }
     /// The active-set solver's last solution (active sets, multipliers, iterations per stage).
     pub fn hqp_solution(&self) -> &osid_hqp::Solution {
-        self.solver.solution()
+        if self.dual_used { self.dual.solution() } else { self.solver.solution() }
     }
     /// Active-set iterations of the last solve.
     pub fn iterations(&self) -> usize {
@@ -248,7 +255,7 @@ impl Mpc {
         }
         let warm = self.solved && self.mode != WarmStart::Cold;
         let mut iterations = self.solve_once(warm)?;
-        if warm && self.solver.solution().slack_norms[Self::CONSTRAINTS] > LEVEL0_TOL {
+        if warm && self.hqp_solution().slack_norms[Self::CONSTRAINTS] > LEVEL0_TOL {
             // level 0 is always feasible (every sample's ZMP is set by the jerk before it and
             // every polygon and reach box is non-empty), so a slack means the warm start went
             // wrong: solve again from scratch (seen only on a diverging walk, with level-1
@@ -256,7 +263,7 @@ impl Mpc {
             self.fallbacks += 1;
             iterations += self.solve_once(false)?;
         }
-        let sol = self.solver.solution();
+        let sol = if self.dual_used { self.dual.solution() } else { self.solver.solution() };
         if sol.status != Status::Optimal {
             return Err(WalkingError::Solver(format!("{:?} after {} iterations", sol.status, sol.iterations)));
         }
@@ -268,6 +275,34 @@ impl Mpc {
 
     /// One solve, warm-started per [`WarmStart`] or cold; its iterations.
     fn solve_once(&mut self, warm: bool) -> Result<usize, WalkingError> {
+        if self.form == ObjectiveForm::Factored {
+            match self.solve_dual(warm) {
+                Some(iterations) => return Ok(iterations),
+                None => {
+                    self.fallbacks += 1;
+                    return self.solve_active_set(false);
+                }
+            }
+        }
+        self.solve_active_set(warm)
+    }
+
+    /// The dual path's solve ([`ObjectiveForm::Factored`]); `None` if it failed (level 0
+    /// infeasible, or not optimal).
+    fn solve_dual(&mut self, warm: bool) -> Option<usize> {
+        match (warm, self.mode) {
+            (true, WarmStart::Shifted) => self.dual.set_warm_start(&self.warm),
+            (true, _) => {}
+            (false, _) => self.dual.reset_warm_start(),
+        }
+        self.dual_used = true;
+        let sol = self.dual.solve(&self.h).ok()?;
+        (sol.status == Status::Optimal).then_some(sol.iterations)
+    }
+
+    /// The active-set solver's solve.
+    fn solve_active_set(&mut self, warm: bool) -> Result<usize, WalkingError> {
+        self.dual_used = false;
         let sol = match (warm, self.mode) {
             (true, WarmStart::Shifted) => {
                 self.solver.set_warm_start(&self.warm, Some(&self.x_start));
@@ -439,7 +474,7 @@ impl Mpc {
                 self.x_start[base + j] = if j + shift < m { self.x[base + j + shift] } else { hz.slot_guess[j][axis] };
             }
         }
-        let active = &self.solver.solution().active;
+        let active = if self.dual_used { &self.dual.solution().active } else { &self.solver.solution().active };
         let zmp_rows = n * MAX_EDGES;
         let slot_shift = if hz.shift_slots { 2 } else { 0 };
         let w0 = &mut self.warm.levels[0];

@@ -184,9 +184,9 @@ impl Walker {
         self.mpc.set_warm_start(mode);
     }
 
-    /// How level 1 of the QP holds the cost (default [`ObjectiveForm::Stacked`]); a change
-    /// rebuilds the QP and its solver (the warm start is lost) and replans at the current
-    /// period start's state.
+    /// How level 1 of the QP holds the cost, and so which solver takes it (default
+    /// [`ObjectiveForm::Factored`]); a change rebuilds the QP and its solver (the warm start is
+    /// lost) and replans at the current period start's state.
     pub fn set_objective_form(&mut self, form: ObjectiveForm) -> Result<(), WalkingError> {
         if form != self.mpc.objective_form() {
             let mode = self.mpc.warm_start();

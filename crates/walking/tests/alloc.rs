@@ -38,7 +38,7 @@ static GLOBAL: Counting = Counting;
 #[test]
 fn ticks_do_not_allocate() {
     use osid_walking::{ObjectiveForm, WarmStart};
-    let setups = [(ObjectiveForm::Stacked, WarmStart::Shifted), (ObjectiveForm::Stacked, WarmStart::Unshifted), (ObjectiveForm::Stacked, WarmStart::Cold), (ObjectiveForm::Factored, WarmStart::Unshifted)];
+    let setups = [(ObjectiveForm::Stacked, WarmStart::Shifted), (ObjectiveForm::Stacked, WarmStart::Unshifted), (ObjectiveForm::Stacked, WarmStart::Cold), (ObjectiveForm::Factored, WarmStart::Shifted), (ObjectiveForm::Factored, WarmStart::Unshifted), (ObjectiveForm::Factored, WarmStart::Cold)];
     for (form, mode) in setups {
         let mut w = standing_walker();
         w.set_objective_form(form).unwrap();

@@ -49,14 +49,16 @@ fn warm_starts_take_fewer_iterations_than_cold_solves() {
     assert!(shifted.total < cold.total && unshifted.total < cold.total);
 }
 
-/// The factored objective: the same plans as a fresh solver's, cold and warm unshifted (the
-/// shifted warm start meets an osid-hqp issue, `tests/hqp_warm_start.rs`).
+/// The factored objective, solved by osid-hqp's dual path: the same plans as a fresh
+/// active-set solver's, cold and warm (unshifted, shifted), with no fallback to the active-set
+/// solver.
 #[test]
 fn the_factored_objective_gives_the_same_plans() {
-    for mode in [WarmStart::Cold, WarmStart::Unshifted] {
+    for mode in [WarmStart::Cold, WarmStart::Unshifted, WarmStart::Shifted] {
         let r = run(ObjectiveForm::Factored, mode, scripted_command, 115);
-        println!("factored, {mode:?}: {} iterations over {} solves (mean {:.1}, max {}), max |x − x_fresh| {:.1e}", r.total, r.solves, r.total as f64 / r.solves as f64, r.max, r.max_vs_fresh);
+        println!("factored (dual), {mode:?}: {} iterations over {} solves (mean {:.1}, max {}), {} fallbacks, max |x − x_fresh| {:.1e}", r.total, r.solves, r.total as f64 / r.solves as f64, r.max, r.fallbacks, r.max_vs_fresh);
         assert!(r.max_vs_fresh < 1e-8);
+        assert_eq!(r.fallbacks, 0);
     }
     // the same minimizer as the stacked rows, period by period along the walk
     let mut stacked = standing_walker();

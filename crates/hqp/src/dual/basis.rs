@@ -1,0 +1,113 @@
+//! The dual method's factorization and its updates: `J = R⁻¹ Q` (columns in `x`-space, so
+//! that `J Jᵀ` is the inverse Hessian `(RᵀR)⁻¹`) and the upper triangular `R_A` with
+//! `Jᵀ N_A = [R_A; 0]` for the `q` active normals. The first `q` columns of `J` span the
+//! active normals' part, the others `J₂` the directions that keep the active rows: the primal
+//! step of a normal `n` is `z = J₂ J₂ᵀ n`, its dual step `r = R_A⁻¹ J₁ᵀ n`. A row enters with
+//! `n − q − 1` Givens rotations of `J` (zeroing `J₂ᵀ n` below its first entry), and leaves with
+//! a Givens sweep that restores the triangle of `R_A` (columns of `J` rotated alike).
+use super::Act;
+use crate::hcod::fit;
+use crate::kernels;
+
+#[derive(Debug, Clone, Default)]
+pub(super) struct Basis {
+    n: usize,
+    /// `J`, column-major `n × n`.
+    j: Vec<f64>,
+    /// `R_A`, column-major `n × n` (column `c` holds rows `0..=c`).
+    ra: Vec<f64>,
+    active: Vec<Act>,
+    u: Vec<f64>,
+}
+
+/// `(c, s, h)` with `c a + s b = h`, `−s a + c b = 0`.
+fn givens(a: f64, b: f64) -> (f64, f64, f64) {
+    let h = a.hypot(b);
+    if h == 0.0 { (1.0, 0.0, 0.0) } else { (a / h, b / h, h) }
+}
+
+impl Basis {
+    pub fn refit(&mut self, n: usize) {
+        self.n = n;
+        fit(&mut self.j, n * n, 0.0);
+        fit(&mut self.ra, n * n, 0.0);
+        self.active.clear();
+        self.active.reserve(n);
+        self.u.clear();
+        self.u.reserve(n);
+    }
+
+    /// `J = inverse` (the objective's `R⁻¹`, column-major), no active row.
+    pub fn reset(&mut self, inverse: &[f64]) {
+        self.j.copy_from_slice(inverse);
+        self.active.clear();
+        self.u.clear();
+    }
+
+    pub fn active(&self) -> &[Act] {
+        &self.active
+    }
+
+    pub fn multipliers(&self) -> &[f64] {
+        &self.u
+    }
+
+    /// `u += alpha r` over the active rows.
+    pub fn add_to_multipliers(&mut self, alpha: f64, r: &[f64]) {
+        self.u.iter_mut().zip(r).for_each(|(u, r)| *u += alpha * r);
+    }
+
+    /// `d = Jᵀ n_p`, `z = J₂ d₂`, `r = R_A⁻¹ d₁` (`r` beyond `q` is left alone).
+    pub fn directions(&self, np: &[f64], d: &mut [f64], z: &mut [f64], r: &mut [f64]) {
+        let (n, q) = (self.n, self.active.len());
+        kernels::gemv_t(&self.j, n, n, np, d);
+        kernels::gemv_n(&self.j[q * n..], n, &d[q..], z);
+        for i in (0..q).rev() {
+            let mut s = d[i];
+            for c in i + 1..q {
+                s -= self.ra[c * n + i] * r[c];
+            }
+            r[i] = s / self.ra[i * n + i];
+        }
+    }
+
+    /// The row `act` with `d = Jᵀ n` enters with multiplier `u`: rotations of `J`'s columns
+    /// `q..n` fold `d₂` into its first entry, which closes column `q` of `R_A`.
+    pub fn add(&mut self, d: &mut [f64], act: Act, u: f64) {
+        let (n, q) = (self.n, self.active.len());
+        for c in (q + 1..n).rev() {
+            if d[c] == 0.0 {
+                continue;
+            }
+            let (cs, sn, h) = givens(d[c - 1], d[c]);
+            (d[c - 1], d[c]) = (h, 0.0);
+            let (left, right) = self.j.split_at_mut(c * n);
+            kernels::rot(cs, sn, &mut left[(c - 1) * n..], &mut right[..n]);
+        }
+        self.ra[q * n..q * n + q + 1].copy_from_slice(&d[..=q]);
+        self.active.push(act);
+        self.u.push(u);
+    }
+
+    /// The active row at position `k` leaves: its column of `R_A` is deleted and the Givens
+    /// sweep over the rows `k..q` restores the triangle (the same rotations on `J`).
+    pub fn remove(&mut self, k: usize) {
+        let (n, q) = (self.n, self.active.len());
+        for c in k..q - 1 {
+            self.ra.copy_within((c + 1) * n..(c + 1) * n + c + 2, c * n);
+        }
+        for c in k..q - 1 {
+            let (cs, sn, h) = givens(self.ra[c * n + c], self.ra[c * n + c + 1]);
+            (self.ra[c * n + c], self.ra[c * n + c + 1]) = (h, 0.0);
+            for col in c + 1..q - 1 {
+                let (a, b) = (self.ra[col * n + c], self.ra[col * n + c + 1]);
+                self.ra[col * n + c] = cs * a + sn * b;
+                self.ra[col * n + c + 1] = -sn * a + cs * b;
+            }
+            let (left, right) = self.j.split_at_mut((c + 1) * n);
+            kernels::rot(cs, sn, &mut left[c * n..], &mut right[..n]);
+        }
+        self.active.remove(k);
+        self.u.remove(k);
+    }
+}

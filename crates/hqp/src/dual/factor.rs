@@ -1,0 +1,133 @@
+//! The objective of the dual path: level 1's rows as the triangular factor `R` of
+//! `½‖R x − y‖²` (found by its column permutation; a free row takes the regularization's
+//! `√w_c (x_c − x_ref,c)` on a column level 1 leaves untouched), its inverse `J₀ = R⁻¹` in
+//! `x`-space and the unconstrained minimizer `R⁻¹ y`.
+use crate::error::HqpError;
+use crate::hcod::fit;
+use crate::hierarchy::Hierarchy;
+use crate::kernels;
+
+#[derive(Debug, Clone, Default)]
+pub(super) struct Objective {
+    n: usize,
+    /// `perm[i]`: the column of row `i`'s diagonal.
+    perm: Vec<usize>,
+    assigned: Vec<bool>,
+    /// `R` with its columns permuted (upper triangular), row-major.
+    rp: Vec<f64>,
+    y: Vec<f64>,
+    /// `R⁻¹` in `x`-space (row `perm[i]` of `J₀` is row `i` of `rp⁻¹`), column-major.
+    inv: Vec<f64>,
+    col: Vec<f64>,
+}
+
+const UNSUPPORTED: HqpError = HqpError::Unsupported { what: "level 1 is not a triangular least-squares factor (square, equality or free rows, upper triangular up to a column permutation)" };
+
+impl Objective {
+    pub fn refit(&mut self, n: usize) {
+        self.n = n;
+        fit(&mut self.perm, n, 0);
+        fit(&mut self.assigned, n, false);
+        fit(&mut self.rp, n * n, 0.0);
+        fit(&mut self.y, n, 0.0);
+        fit(&mut self.inv, n * n, 0.0);
+        fit(&mut self.col, n, 0.0);
+    }
+
+    /// `R⁻¹` (column-major, `x`-space).
+    pub fn inverse(&self) -> &[f64] {
+        &self.inv
+    }
+
+    /// Reads `R` and `y` from level 1 of `h` (and the regularization for free rows), then
+    /// inverts `R`.
+    pub fn factor(&mut self, h: &Hierarchy) -> Result<(), HqpError> {
+        if h.levels[1].m != self.n {
+            return Err(UNSUPPORTED);
+        }
+        self.permutation(h)?;
+        self.permuted_rows(h);
+        self.invert();
+        Ok(())
+    }
+
+    /// The diagonal column of each row, from the last row up: the one nonzero column of the
+    /// row that no later row took. Free rows take the untouched columns, in order.
+    fn permutation(&mut self, h: &Hierarchy) -> Result<(), HqpError> {
+        let (n, l) = (self.n, &h.levels[1]);
+        self.assigned.iter_mut().for_each(|a| *a = false);
+        for i in (0..n).rev() {
+            if free(l.lo[i], l.hi[i]) {
+                continue;
+            }
+            if l.lo[i] != l.hi[i] {
+                return Err(UNSUPPORTED);
+            }
+            let row = l.row(i);
+            let mut diag = None;
+            for c in (0..n).filter(|&c| row[c] != 0.0 && !self.assigned[c]) {
+                if diag.replace(c).is_some() {
+                    return Err(UNSUPPORTED);
+                }
+            }
+            let c = diag.ok_or(UNSUPPORTED)?;
+            self.perm[i] = c;
+            self.assigned[c] = true;
+        }
+        let mut next = 0;
+        for i in (0..n).filter(|&i| free(l.lo[i], l.hi[i])) {
+            while self.assigned[next] {
+                next += 1;
+            }
+            self.perm[i] = next;
+            self.assigned[next] = true;
+        }
+        Ok(())
+    }
+
+    /// `rp[i][k] = A₁[i][perm[k]]` and `y_i = b_i`; a free row `√w_c` on its diagonal with
+    /// `y_i = √w_c x_ref,c`.
+    fn permuted_rows(&mut self, h: &Hierarchy) {
+        let (n, l) = (self.n, &h.levels[1]);
+        for i in 0..n {
+            let out = &mut self.rp[i * n..(i + 1) * n];
+            if free(l.lo[i], l.hi[i]) {
+                let c = self.perm[i];
+                let w = h.reg.weights.as_ref().map_or(1.0, |w| w[c]).sqrt();
+                out.iter_mut().for_each(|v| *v = 0.0);
+                out[i] = w;
+                self.y[i] = w * h.reg.x_ref.as_ref().map_or(0.0, |r| r[c]);
+            } else {
+                let row = l.row(i);
+                out.iter_mut().zip(&self.perm).for_each(|(v, &c)| *v = row[c]);
+                self.y[i] = l.lo[i];
+            }
+        }
+    }
+
+    /// `J₀ = R⁻¹` column by column (back substitution in the permuted coordinates).
+    fn invert(&mut self) {
+        let n = self.n;
+        self.inv.iter_mut().for_each(|v| *v = 0.0);
+        for c in 0..n {
+            let v = &mut self.col;
+            v[c] = 1.0 / self.rp[c * n + c];
+            for i in (0..c).rev() {
+                let s = kernels::dot(&self.rp[i * n + i + 1..i * n + c + 1], &v[i + 1..=c]);
+                v[i] = -s / self.rp[i * n + i];
+            }
+            for i in 0..=c {
+                self.inv[c * n + self.perm[i]] = v[i];
+            }
+        }
+    }
+
+    /// The unconstrained minimizer `x = R⁻¹ y`.
+    pub fn minimizer(&self, x: &mut [f64]) {
+        kernels::gemv_n(&self.inv, self.n, &self.y, x);
+    }
+}
+
+fn free(lo: f64, hi: f64) -> bool {
+    lo == f64::NEG_INFINITY && hi == f64::INFINITY
+}
