@@ -459,6 +459,12 @@ impl ActiveSetSolver {
         if self.release_wrong_signed(h, stage) {
             return Next::Iterate;
         }
+        if !stage.is_reg && self.updated_step_not_stationary(h, stage) {
+            // the updated decomposition gave a step that stops short of the level's optimum:
+            // rebuild it (the next step) and go on
+            self.factors.constraints.w_current = false;
+            return Next::Iterate;
+        }
         Next::StageOptimal
     }
 

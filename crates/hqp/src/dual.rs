@@ -52,9 +52,6 @@ pub struct DualActiveSet {
     m1: usize,
     obj: factor::Objective,
     basis: basis::Basis,
-    /// Level-0 row norms and supports (one past the last nonzero).
-    row_norm: Vec<f64>,
-    support: Vec<usize>,
     /// Whether each level-0 row is active.
     is_active: Vec<bool>,
     x: Vec<f64>,
@@ -92,8 +89,6 @@ impl DualActiveSet {
             m1: 0,
             obj: factor::Objective::default(),
             basis: basis::Basis::default(),
-            row_norm: Vec::new(),
-            support: Vec::new(),
             is_active: Vec::new(),
             x: Vec::new(),
             np: Vec::new(),
@@ -116,8 +111,6 @@ impl DualActiveSet {
         self.m1 = h.levels.get(1).map_or(0, |l| l.m);
         self.obj.refit(n);
         self.basis.refit(n);
-        fit(&mut self.row_norm, self.m0, 0.0);
-        fit(&mut self.support, self.m0, 0);
         fit(&mut self.is_active, self.m0, false);
         for v in [&mut self.x, &mut self.np, &mut self.d, &mut self.z, &mut self.r] {
             fit(v, n, 0.0);
@@ -167,7 +160,6 @@ impl DualActiveSet {
         }
         self.obj.factor(h)?;
         self.obj.minimizer(&mut self.x);
-        self.measure(h);
         self.basis.reset(self.obj.inverse());
         self.is_active.iter_mut().for_each(|a| *a = false);
         self.iterations = 0;
@@ -180,14 +172,9 @@ impl DualActiveSet {
         Ok(&self.sol)
     }
 
-    /// Norms and supports of the level-0 rows.
-    fn measure(&mut self, h: &Hierarchy) {
-        let l = &h.levels[0];
-        for i in 0..self.m0 {
-            let a = l.row(i);
-            self.row_norm[i] = norm(a);
-            self.support[i] = kernels::support(a);
-        }
+    /// Row `i` of level 0 is not zero.
+    fn nonzero(h: &Hierarchy, i: usize) -> bool {
+        h.levels[0].row(i).iter().any(|&v| v != 0.0)
     }
 
     /// `n_p` of row `act` (`a` at a lower bound or an equality, `−a` at an upper bound) and its
@@ -212,7 +199,7 @@ impl DualActiveSet {
     fn add_equalities(&mut self, h: &Hierarchy) {
         for i in 0..self.m0 {
             let l = &h.levels[0];
-            if l.lo[i] == l.hi[i] && self.row_norm[i] > 0.0 {
+            if l.lo[i] == l.hi[i] && Self::nonzero(h, i) {
                 self.force(h, Act { row: i, side: BoundSide::Equal });
             }
         }
@@ -229,7 +216,7 @@ impl DualActiveSet {
                 BoundSide::Upper => hi.is_finite() && lo != hi,
                 BoundSide::Equal => false,
             };
-            if finite && !self.is_active[act.row] && self.row_norm[act.row] > 0.0 {
+            if finite && !self.is_active[act.row] && Self::nonzero(h, act.row) {
                 self.force(h, act);
             }
         }
@@ -334,22 +321,22 @@ impl DualActiveSet {
     }
 
     /// The inactive row of level 0 with the largest violation (relative to `‖a‖`) beyond
-    /// `tol_feas · (|b| + ‖a‖‖x‖)`, at the bound it violates.
+    /// `tol_feas · (|b| + ‖a‖‖x‖)`, at the bound it violates (a row's norm is computed only
+    /// when it is violated).
     fn most_violated(&self, h: &Hierarchy) -> Option<Act> {
         let l = &h.levels[0];
-        let (n, xn) = (self.n, norm(&self.x));
+        let xn = norm(&self.x);
         let mut best = None;
         let mut worst = 0.0;
         for i in 0..self.m0 {
             let (lo, hi) = (l.lo[i], l.hi[i]);
-            if self.is_active[i] || (lo == f64::NEG_INFINITY && hi == f64::INFINITY) || self.row_norm[i] == 0.0 {
+            if self.is_active[i] || free(lo, hi) {
                 continue;
             }
-            let s = self.support[i];
-            let v = kernels::dot(&l.a[i * n..i * n + s], &self.x[..s]);
-            let an = self.row_norm[i];
+            let v = kernels::dot(l.row(i), &self.x);
             let (excess, side, b) = if v < lo { (lo - v, BoundSide::Lower, lo) } else if v > hi { (v - hi, BoundSide::Upper, hi) } else { continue };
-            if excess > self.opts.tol_feas * (b.abs() + an * xn) && excess / an > worst {
+            let an = norm(l.row(i));
+            if excess > self.opts.tol_feas * (b.abs() + an * xn) && excess > worst * an {
                 worst = excess / an;
                 best = Some(Act { row: i, side });
             }
@@ -411,7 +398,7 @@ impl DualActiveSet {
         for (k, l) in h.levels.iter().enumerate() {
             let mut s2 = 0.0;
             for i in 0..l.m {
-                let w = row_slack(kernels::dot(&l.a[i * n..(i + 1) * n], &self.x), l.lo[i], l.hi[i]);
+                let w = if free(l.lo[i], l.hi[i]) { 0.0 } else { row_slack(kernels::dot(&l.a[i * n..(i + 1) * n], &self.x), l.lo[i], l.hi[i]) };
                 self.sol.slacks[k][i] = w;
                 s2 += w * w;
             }
@@ -435,4 +422,9 @@ impl DualActiveSet {
         self.sol.level_iterations[0] = self.iterations;
         self.sol.status = status;
     }
+}
+
+/// A row with no finite bound.
+fn free(lo: f64, hi: f64) -> bool {
+    lo == f64::NEG_INFINITY && hi == f64::INFINITY
 }

@@ -92,6 +92,8 @@ pub(crate) struct ConstraintQr {
     /// number of updates / rebuilds of the working-row decomposition (diagnostics)
     pub w_updates: usize,
     pub w_rebuilds: usize,
+    /// `w_updates` at the last rebuild (equal: the decomposition is fresh).
+    pub w_updates_at_rebuild: usize,
 }
 
 /// `v` becomes `len` copies of `x`. Its allocation is kept when large enough; otherwise it is
@@ -137,6 +139,7 @@ impl ConstraintQr {
             wntmp: Vec::new(),
             w_updates: 0,
             w_rebuilds: 0,
+            w_updates_at_rebuild: 0,
         };
         s.refit(n, mmax);
         s
@@ -490,6 +493,7 @@ impl ConstraintQr {
         self.w_pivots = 0;
         self.w_current = true;
         self.w_rebuilds += 1;
+        self.w_updates_at_rebuild = self.w_updates;
         if m == 0 {
             return;
         }
@@ -1126,7 +1130,7 @@ fn reflect_cols(v: &[f64], tau: f64, cols: &mut [f64], ld: usize, r0: usize, k: 
 
 /// `√(a² + b²)`; falls back to `hypot` where the squares could over- or underflow.
 #[inline]
-fn fast_hypot(a: f64, b: f64) -> f64 {
+pub(crate) fn fast_hypot(a: f64, b: f64) -> f64 {
     let h = (a * a + b * b).sqrt();
     if h.is_finite() && h > 1e-150 {
         h

@@ -160,3 +160,25 @@ fn solve_from_a_mapped_start_survives_a_change_of_basis() {
     assert!(2 * mapped_total <= plain_total, "mapped start {mapped_total} vs plain warm {plain_total}");
     assert!(mapped_total < cold_total, "mapped start {mapped_total} vs cold {cold_total}");
 }
+
+/// `solve_from` a feasible start with no active set, on the walking MPC's QP of one period
+/// (factored objective: 36 equality rows on 36 variables below 132 inequality rows; recorded
+/// from `osid-walking`, period 17 of its test walk, started from period 16's solution shifted
+/// by one sample): the level-1 optimum of a cold solve. The updated level decomposition once
+/// ended the stage at slack 0.11980 (cold: 0.11963) with status `Optimal`; the stage's
+/// stationarity check now rebuilds it.
+#[test]
+fn solve_from_a_feasible_start_reaches_the_level_optimum() {
+    let bytes = include_bytes!("data/walking_mpc_solve_from.bin");
+    let h = &osid_hqp::record::read(bytes, 1).unwrap()[0];
+    let n = h.n();
+    let tail = &bytes[bytes.len() - 8 * n..];
+    let start: Vec<f64> = tail.chunks(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect();
+    let mut s = ActiveSetSolver::new(h, Options::default());
+    let warm = s.solve_from(h, &start).unwrap().clone();
+    let cold = solve(h).unwrap();
+    assert_eq!(warm.status, Status::Optimal);
+    assert!(warm.slack_norms[1] <= cold.slack_norms[1] + 1e-9, "warm level 1 {} > cold {}", warm.slack_norms[1], cold.slack_norms[1]);
+    let dx = warm.x.iter().zip(&cold.x).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    assert!(dx < 1e-8, "|x_warm − x_cold| = {dx:.3e}");
+}

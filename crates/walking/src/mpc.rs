@@ -1,5 +1,6 @@
-//! Herdt's velocity-driven MPC (Appendix B, used in §4.4) as a two-level hierarchy for
-//! [`osid_hqp::ActiveSetSolver`]:
+//! Herdt's velocity-driven MPC (Appendix B, used in §4.4) as a two-level hierarchy (3.35) for
+//! osid-hqp ([`osid_hqp::DualActiveSet`] on the factored objective, the default;
+//! [`osid_hqp::ActiveSetSolver`] on the stacked one):
 //!
 //! * level 0 ([`Mpc::CONSTRAINTS`]): the ZMP in its support polygon at every sample (the
 //!   single-support ZMP constraints of Appendix B, each sole's rectangle rotated by its
@@ -199,7 +200,8 @@ impl Mpc {
     pub fn solution(&self) -> &[f64] {
         &self.x
     }
-    /// The active-set solver's last solution (active sets, multipliers, iterations per stage).
+    /// The last solve's solution (the dual path's or the active-set solver's: active sets,
+    /// multipliers, iterations).
     pub fn hqp_solution(&self) -> &osid_hqp::Solution {
         if self.dual_used { self.dual.solution() } else { self.solver.solution() }
     }
@@ -207,8 +209,8 @@ impl Mpc {
     pub fn iterations(&self) -> usize {
         self.iterations
     }
-    /// Warm-started solves that ended with a level-0 slack and were repeated cold (since
-    /// construction).
+    /// Solves repeated cold (since construction): warm-started ones that ended with a level-0
+    /// slack, and dual-path solves that failed (then the active-set solver's).
     pub fn fallbacks(&self) -> usize {
         self.fallbacks
     }

@@ -60,6 +60,26 @@ impl ActiveSetSolver {
         worst
     }
 
+    /// At a level stage's would-be optimum: whether the level's decomposition was updated since
+    /// it was last rebuilt and the stage objective's gradient `g` still has a component in the
+    /// free directions, `‖Zᵀ g‖ > tol_rank · (gradient scale)` — the step the updated
+    /// decomposition gave stopped short of the level's optimum. (Seen on the walking MPC's
+    /// factored objective, 36 equality rows on 36 variables, warm-started from a feasible point
+    /// with no active set: 17 rows entered `C` one by one and the stage ended at level-1 slack
+    /// 0.11980 instead of 0.11963, `osid-walking` `tests/hqp_warm_start.rs`.) Computed from the
+    /// level's rows and `Z`, not from the decomposition under test.
+    pub(super) fn updated_step_not_stationary(&mut self, h: &Hierarchy, stage: &Stage) -> bool {
+        let qr = &self.factors.constraints;
+        if !qr.w_current || qr.w_updates == qr.w_updates_at_rebuild || qr.nz() == 0 {
+            return false;
+        }
+        let scale = self.gradient(h, stage.index, stage.damping);
+        let (qr, s) = (&self.factors.constraints, &mut self.scratch);
+        let nz = qr.nz();
+        kernels::gemv_t(qr.z(), self.layout.n, nz, &s.gradient, &mut s.projected[..nz]);
+        norm(&s.projected[..nz]) > self.opts.tol_rank * scale
+    }
+
     /// Multipliers of `C` for an undamped level stage into `scratch.multipliers`, from the
     /// working rows' `P = Qᵀ A_Wᵀ` (the gradient is `Σ (a_i x − b_i) a_i` over `W`); returns
     /// the gradient scale of [`gradient`](Self::gradient).

@@ -332,6 +332,8 @@ pub(super) struct Scratch {
     pub damping_target: Vec<f64>,
     /// Gradient of the stage objective (also `x₀ − x` or `W (x_ref − x)`).
     pub gradient: Vec<f64>,
+    /// `Zᵀ g`, the projected gradient of the stationarity check.
+    pub projected: Vec<f64>,
     /// Multipliers of the rows of `C` (or a row's coefficients in them).
     pub multipliers: Vec<f64>,
     /// The damping anchor `x₀` of the stage ([`super::DampingAnchor`]).
@@ -351,6 +353,7 @@ impl Scratch {
         fit(&mut self.coords, n.max(1), 0.0);
         fit(&mut self.damping_target, n.max(1), 0.0);
         fit(&mut self.gradient, n, 0.0);
+        fit(&mut self.projected, n.max(1), 0.0);
         fit(&mut self.multipliers, n.max(1), 0.0);
         fit(&mut self.anchor, n, 0.0);
         if h.reg.weights.is_some() {

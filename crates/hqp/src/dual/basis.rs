@@ -6,7 +6,7 @@
 //! `n − q − 1` Givens rotations of `J` (zeroing `J₂ᵀ n` below its first entry), and leaves with
 //! a Givens sweep that restores the triangle of `R_A` (columns of `J` rotated alike).
 use super::Act;
-use crate::hcod::fit;
+use crate::hcod::{fast_hypot, fit};
 use crate::kernels;
 
 #[derive(Debug, Clone, Default)]
@@ -22,7 +22,7 @@ pub(super) struct Basis {
 
 /// `(c, s, h)` with `c a + s b = h`, `−s a + c b = 0`.
 fn givens(a: f64, b: f64) -> (f64, f64, f64) {
-    let h = a.hypot(b);
+    let h = fast_hypot(a, b);
     if h == 0.0 { (1.0, 0.0, 0.0) } else { (a / h, b / h, h) }
 }
 
@@ -71,18 +71,29 @@ impl Basis {
         }
     }
 
-    /// The row `act` with `d = Jᵀ n` enters with multiplier `u`: rotations of `J`'s columns
-    /// `q..n` fold `d₂` into its first entry, which closes column `q` of `R_A`.
+    /// The row `act` with `d = Jᵀ n` enters with multiplier `u`: an orthogonal change of `J`'s
+    /// columns `q..n` folds `d₂` into its first entry, which closes column `q` of `R_A`. Only
+    /// the nonzero entries of `d₂` are folded: the first one's column is swapped to `q`, then one
+    /// rotation of the pair `(q, c)` per other nonzero `d_c` (the columns of `J₂` are any
+    /// orthonormal basis of the free directions; a row that involves only some variables, such
+    /// as one axis of the MPC, leaves the columns of the others untouched).
     pub fn add(&mut self, d: &mut [f64], act: Act, u: f64) {
         let (n, q) = (self.n, self.active.len());
+        if let Some(p) = (q..n).find(|&c| d[c] != 0.0) {
+            if p != q {
+                d.swap(p, q);
+                let (left, right) = self.j.split_at_mut(p * n);
+                left[q * n..(q + 1) * n].swap_with_slice(&mut right[..n]);
+            }
+        }
         for c in (q + 1..n).rev() {
             if d[c] == 0.0 {
                 continue;
             }
-            let (cs, sn, h) = givens(d[c - 1], d[c]);
-            (d[c - 1], d[c]) = (h, 0.0);
+            let (cs, sn, h) = givens(d[q], d[c]);
+            (d[q], d[c]) = (h, 0.0);
             let (left, right) = self.j.split_at_mut(c * n);
-            kernels::rot(cs, sn, &mut left[(c - 1) * n..], &mut right[..n]);
+            kernels::rot(cs, sn, &mut left[q * n..(q + 1) * n], &mut right[..n]);
         }
         self.ra[q * n..q * n + q + 1].copy_from_slice(&d[..=q]);
         self.active.push(act);

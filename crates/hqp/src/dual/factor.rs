@@ -2,6 +2,7 @@
 //! `½‖R x − y‖²` (found by its column permutation; a free row takes the regularization's
 //! `√w_c (x_c − x_ref,c)` on a column level 1 leaves untouched), its inverse `J₀ = R⁻¹` in
 //! `x`-space and the unconstrained minimizer `R⁻¹ y`.
+use super::free;
 use crate::error::HqpError;
 use crate::hcod::fit;
 use crate::hierarchy::Hierarchy;
@@ -19,6 +20,9 @@ pub(super) struct Objective {
     /// `R⁻¹` in `x`-space (row `perm[i]` of `J₀` is row `i` of `rp⁻¹`), column-major.
     inv: Vec<f64>,
     col: Vec<f64>,
+    /// `low[c]`: no row above it is nonzero in column `c` of `rp⁻¹` (the start of the block of
+    /// `rp` that column belongs to; the MPC's factor has one block per axis).
+    low: Vec<usize>,
 }
 
 const UNSUPPORTED: HqpError = HqpError::Unsupported { what: "level 1 is not a triangular least-squares factor (square, equality or free rows, upper triangular up to a column permutation)" };
@@ -32,6 +36,7 @@ impl Objective {
         fit(&mut self.y, n, 0.0);
         fit(&mut self.inv, n * n, 0.0);
         fit(&mut self.col, n, 0.0);
+        fit(&mut self.low, n, 0);
     }
 
     /// `R⁻¹` (column-major, `x`-space).
@@ -105,18 +110,31 @@ impl Objective {
         }
     }
 
-    /// `J₀ = R⁻¹` column by column (back substitution in the permuted coordinates).
+    /// `low[c]`: column `c` of `rp⁻¹` is zero above the first nonzero row `f` of column `c`
+    /// of `rp` and above `low[k]` of every column `k ∈ [f, c)` (back substitution reaches row
+    /// `i` only through those).
+    fn blocks(&mut self) {
+        let n = self.n;
+        for c in 0..n {
+            let first = (0..c).find(|&i| self.rp[i * n + c] != 0.0).unwrap_or(c);
+            self.low[c] = (first..c).map(|k| self.low[k]).fold(first, usize::min);
+        }
+    }
+
+    /// `J₀ = R⁻¹` column by column (back substitution in the permuted coordinates, from the
+    /// diagonal up to the column's `low`).
     fn invert(&mut self) {
         let n = self.n;
+        self.blocks();
         self.inv.iter_mut().for_each(|v| *v = 0.0);
         for c in 0..n {
             let v = &mut self.col;
             v[c] = 1.0 / self.rp[c * n + c];
-            for i in (0..c).rev() {
+            for i in (self.low[c]..c).rev() {
                 let s = kernels::dot(&self.rp[i * n + i + 1..i * n + c + 1], &v[i + 1..=c]);
                 v[i] = -s / self.rp[i * n + i];
             }
-            for i in 0..=c {
+            for i in self.low[c]..=c {
                 self.inv[c * n + self.perm[i]] = v[i];
             }
         }
@@ -126,8 +144,4 @@ impl Objective {
     pub fn minimizer(&self, x: &mut [f64]) {
         kernels::gemv_n(&self.inv, self.n, &self.y, x);
     }
-}
-
-fn free(lo: f64, hi: f64) -> bool {
-    lo == f64::NEG_INFINITY && hi == f64::INFINITY
 }
