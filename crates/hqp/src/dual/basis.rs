@@ -57,11 +57,18 @@ impl Basis {
         self.u.iter_mut().zip(r).for_each(|(u, r)| *u += alpha * r);
     }
 
-    /// `d = Jᵀ n_p`, `z = J₂ d₂`, `r = R_A⁻¹ d₁` (`r` beyond `q` is left alone).
+    /// `d = Jᵀ n_p` (over the span of `n_p`'s nonzero entries), `z = J₂ d₂` (over the nonzero
+    /// `d_j`: a row of one MPC axis meets only that axis's columns), `r = R_A⁻¹ d₁` (`r` beyond
+    /// `q` is left alone).
     pub fn directions(&self, np: &[f64], d: &mut [f64], z: &mut [f64], r: &mut [f64]) {
         let (n, q) = (self.n, self.active.len());
-        kernels::gemv_t(&self.j, n, n, np, d);
-        kernels::gemv_n(&self.j[q * n..], n, &d[q..], z);
+        let lo = np.iter().position(|&v| v != 0.0).unwrap_or(0);
+        let hi = kernels::support(np).max(lo);
+        kernels::gemv_t(&self.j[lo..], n, n, &np[lo..hi], d);
+        z.iter_mut().for_each(|v| *v = 0.0);
+        for c in (q..n).filter(|&c| d[c] != 0.0) {
+            kernels::axpy(d[c], &self.j[c * n..(c + 1) * n], z);
+        }
         for i in (0..q).rev() {
             let mut s = d[i];
             for c in i + 1..q {

@@ -14,7 +14,7 @@ pub(super) struct Objective {
     /// `perm[i]`: the column of row `i`'s diagonal.
     perm: Vec<usize>,
     assigned: Vec<bool>,
-    /// `R` with its columns permuted (upper triangular), row-major.
+    /// `R` with its columns permuted (upper triangular), column-major: `rp[k·n + i] = R[i, perm[k]]`.
     rp: Vec<f64>,
     y: Vec<f64>,
     /// `R⁻¹` in `x`-space (row `perm[i]` of `J₀` is row `i` of `rp⁻¹`), column-major.
@@ -23,6 +23,8 @@ pub(super) struct Objective {
     /// `low[c]`: no row above it is nonzero in column `c` of `rp⁻¹` (the start of the block of
     /// `rp` that column belongs to; the MPC's factor has one block per axis).
     low: Vec<usize>,
+    /// `1 / R[i, perm[i]]`.
+    rdiag: Vec<f64>,
 }
 
 const UNSUPPORTED: HqpError = HqpError::Unsupported { what: "level 1 is not a triangular least-squares factor (square, equality or free rows, upper triangular up to a column permutation)" };
@@ -37,6 +39,7 @@ impl Objective {
         fit(&mut self.inv, n * n, 0.0);
         fit(&mut self.col, n, 0.0);
         fit(&mut self.low, n, 0);
+        fit(&mut self.rdiag, n, 0.0);
     }
 
     /// `R⁻¹` (column-major, `x`-space).
@@ -90,21 +93,22 @@ impl Objective {
         Ok(())
     }
 
-    /// `rp[i][k] = A₁[i][perm[k]]` and `y_i = b_i`; a free row `√w_c` on its diagonal with
+    /// `rp[k][i] = A₁[i][perm[k]]` and `y_i = b_i`; a free row `√w_c` on its diagonal with
     /// `y_i = √w_c x_ref,c`.
     fn permuted_rows(&mut self, h: &Hierarchy) {
         let (n, l) = (self.n, &h.levels[1]);
         for i in 0..n {
-            let out = &mut self.rp[i * n..(i + 1) * n];
             if free(l.lo[i], l.hi[i]) {
                 let c = self.perm[i];
                 let w = h.reg.weights.as_ref().map_or(1.0, |w| w[c]).sqrt();
-                out.iter_mut().for_each(|v| *v = 0.0);
-                out[i] = w;
+                (0..n).for_each(|k| self.rp[k * n + i] = 0.0);
+                self.rp[i * n + i] = w;
                 self.y[i] = w * h.reg.x_ref.as_ref().map_or(0.0, |r| r[c]);
             } else {
                 let row = l.row(i);
-                out.iter_mut().zip(&self.perm).for_each(|(v, &c)| *v = row[c]);
+                for (k, &c) in self.perm.iter().enumerate() {
+                    self.rp[k * n + i] = row[c];
+                }
                 self.y[i] = l.lo[i];
             }
         }
@@ -116,23 +120,28 @@ impl Objective {
     fn blocks(&mut self) {
         let n = self.n;
         for c in 0..n {
-            let first = (0..c).find(|&i| self.rp[i * n + c] != 0.0).unwrap_or(c);
+            let first = (0..c).find(|&i| self.rp[c * n + i] != 0.0).unwrap_or(c);
             self.low[c] = (first..c).map(|k| self.low[k]).fold(first, usize::min);
         }
     }
 
-    /// `J₀ = R⁻¹` column by column (back substitution in the permuted coordinates, from the
-    /// diagonal up to the column's `low`).
+    /// `J₀ = R⁻¹` column by column (column-oriented back substitution in the permuted
+    /// coordinates, from the diagonal up to the column's `low`).
     fn invert(&mut self) {
         let n = self.n;
         self.blocks();
         self.inv.iter_mut().for_each(|v| *v = 0.0);
+        for k in 0..n {
+            self.rdiag[k] = 1.0 / self.rp[k * n + k];
+        }
         for c in 0..n {
-            let v = &mut self.col;
-            v[c] = 1.0 / self.rp[c * n + c];
-            for i in (self.low[c]..c).rev() {
-                let s = kernels::dot(&self.rp[i * n + i + 1..i * n + c + 1], &v[i + 1..=c]);
-                v[i] = -s / self.rp[i * n + i];
+            let (lo, v) = (self.low[c], &mut self.col);
+            v[lo..=c].iter_mut().for_each(|t| *t = 0.0);
+            v[c] = 1.0;
+            for k in (lo..=c).rev() {
+                v[k] *= self.rdiag[k];
+                let vk = v[k];
+                kernels::axpy(-vk, &self.rp[k * n + lo..k * n + k], &mut v[lo..k]);
             }
             for i in self.low[c]..=c {
                 self.inv[c * n + self.perm[i]] = v[i];
