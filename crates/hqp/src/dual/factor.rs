@@ -25,6 +25,9 @@ pub(super) struct Objective {
     low: Vec<usize>,
     /// `1 / R[i, perm[i]]`.
     rdiag: Vec<f64>,
+    /// `perm` and `was_free` (the free rows) hold the last solve's permutation.
+    known: bool,
+    was_free: Vec<bool>,
 }
 
 const UNSUPPORTED: HqpError = HqpError::Unsupported { what: "level 1 is not a triangular least-squares factor (square, equality or free rows, upper triangular up to a column permutation)" };
@@ -40,6 +43,8 @@ impl Objective {
         fit(&mut self.col, n, 0.0);
         fit(&mut self.low, n, 0);
         fit(&mut self.rdiag, n, 0.0);
+        fit(&mut self.was_free, n, false);
+        self.known = false;
     }
 
     /// `R⁻¹` (column-major, `x`-space).
@@ -53,10 +58,34 @@ impl Objective {
         if h.levels[1].m != self.n {
             return Err(UNSUPPORTED);
         }
-        self.permutation(h)?;
-        self.permuted_rows(h);
+        let reuse = self.known && {
+            self.permuted_rows(h);
+            self.still_triangular(h)
+        };
+        if !reuse {
+            self.known = false;
+            self.permutation(h)?;
+            self.permuted_rows(h);
+            self.known = true;
+        }
         self.invert();
         Ok(())
+    }
+
+    /// Whether the last solve's permutation still makes level 1 triangular (the rows read
+    /// with it into `rp`): the same free rows, each other row an equality, zero before its
+    /// diagonal and nonzero on it, and the free rows' columns touched by no row. Then it is the
+    /// permutation [`permutation`](Self::permutation) would find (that one is unique).
+    fn still_triangular(&self, h: &Hierarchy) -> bool {
+        let (n, l) = (self.n, &h.levels[1]);
+        (0..n).all(|i| {
+            let col = &self.rp[i * n..(i + 1) * n];
+            if free(l.lo[i], l.hi[i]) {
+                self.was_free[i] && col.iter().enumerate().all(|(j, &v)| j == i || v == 0.0)
+            } else {
+                !self.was_free[i] && l.lo[i] == l.hi[i] && col[i] != 0.0 && col[i + 1..].iter().all(|&v| v == 0.0)
+            }
+        })
     }
 
     /// The diagonal column of each row, from the last row up: the one nonzero column of the
@@ -89,6 +118,9 @@ impl Objective {
             }
             self.perm[i] = next;
             self.assigned[next] = true;
+        }
+        for i in 0..n {
+            self.was_free[i] = free(l.lo[i], l.hi[i]);
         }
         Ok(())
     }
