@@ -18,6 +18,9 @@ pub(super) struct Basis {
     ra: Vec<f64>,
     active: Vec<Act>,
     u: Vec<f64>,
+    /// The rows `[lo, hi)` outside which each column of `J` is zero (the MPC's `J₀` has one
+    /// block per axis, and a row of one axis rotates only that axis's columns).
+    span: Vec<(usize, usize)>,
 }
 
 /// `(c, s, h)` with `c a + s b = h`, `−s a + c b = 0`.
@@ -35,11 +38,18 @@ impl Basis {
         self.active.reserve(n);
         self.u.clear();
         self.u.reserve(n);
+        fit(&mut self.span, n, (0, 0));
     }
 
     /// `J = inverse` (the objective's `R⁻¹`, column-major), no active row.
     pub fn reset(&mut self, inverse: &[f64]) {
         self.j.copy_from_slice(inverse);
+        let n = self.n;
+        for c in 0..n {
+            let col = &self.j[c * n..(c + 1) * n];
+            let lo = col.iter().position(|&v| v != 0.0).unwrap_or(0);
+            self.span[c] = (lo, kernels::support(col).max(lo));
+        }
         self.active.clear();
         self.u.clear();
     }
@@ -67,7 +77,8 @@ impl Basis {
         kernels::gemv_t(&self.j[lo..], n, n, &np[lo..hi], d);
         z.iter_mut().for_each(|v| *v = 0.0);
         for c in (q..n).filter(|&c| d[c] != 0.0) {
-            kernels::axpy(d[c], &self.j[c * n..(c + 1) * n], z);
+            let (a, b) = self.span[c];
+            kernels::axpy(d[c], &self.j[c * n + a..c * n + b], &mut z[a..b]);
         }
         for i in (0..q).rev() {
             let mut s = d[i];
@@ -89,6 +100,7 @@ impl Basis {
         if let Some(p) = (q..n).find(|&c| d[c] != 0.0) {
             if p != q {
                 d.swap(p, q);
+                self.span.swap(p, q);
                 let (left, right) = self.j.split_at_mut(p * n);
                 left[q * n..(q + 1) * n].swap_with_slice(&mut right[..n]);
             }
@@ -99,8 +111,8 @@ impl Basis {
             }
             let (cs, sn, h) = givens(d[q], d[c]);
             (d[q], d[c]) = (h, 0.0);
-            let (left, right) = self.j.split_at_mut(c * n);
-            kernels::rot(cs, sn, &mut left[q * n..(q + 1) * n], &mut right[..n]);
+            let (a, b) = self.rotate(q, c, cs, sn);
+            (self.span[q], self.span[c]) = ((a, b), (a, b));
         }
         self.ra[q * n..q * n + q + 1].copy_from_slice(&d[..=q]);
         self.active.push(act);
@@ -122,10 +134,21 @@ impl Basis {
                 self.ra[col * n + c] = cs * a + sn * b;
                 self.ra[col * n + c + 1] = -sn * a + cs * b;
             }
-            let (left, right) = self.j.split_at_mut((c + 1) * n);
-            kernels::rot(cs, sn, &mut left[c * n..], &mut right[..n]);
+            let span = self.rotate(c, c + 1, cs, sn);
+            (self.span[c], self.span[c + 1]) = (span, span);
         }
         self.active.remove(k);
         self.u.remove(k);
+    }
+
+    /// The rotation `(J_a, J_b) ← (c J_a + s J_b, −s J_a + c J_b)` (`a < b`) over the union of
+    /// the two columns' spans, which it returns.
+    fn rotate(&mut self, a: usize, b: usize, cs: f64, sn: f64) -> (usize, usize) {
+        let n = self.n;
+        let (sa, sb) = (self.span[a], self.span[b]);
+        let (lo, hi) = (sa.0.min(sb.0), sa.1.max(sb.1));
+        let (left, right) = self.j.split_at_mut(b * n);
+        kernels::rot(cs, sn, &mut left[a * n + lo..a * n + hi], &mut right[lo..hi]);
+        (lo, hi)
     }
 }
