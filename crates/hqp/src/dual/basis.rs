@@ -81,11 +81,8 @@ impl Basis {
             kernels::axpy(d[c], &self.j[c * n + a..c * n + b], &mut z[a..b]);
         }
         for i in (0..q).rev() {
-            let mut s = d[i];
-            for c in i + 1..q {
-                s -= self.ra[c * n + i] * r[c];
-            }
-            r[i] = s / self.ra[i * n + i];
+            let s: f64 = (i + 1..q).map(|c| self.ra[c * n + i] * r[c]).sum();
+            r[i] = (d[i] - s) / self.ra[i * n + i];
         }
     }
 
@@ -97,13 +94,11 @@ impl Basis {
     /// as one axis of the MPC, leaves the columns of the others untouched).
     pub fn add(&mut self, d: &mut [f64], act: Act, u: f64) {
         let (n, q) = (self.n, self.active.len());
-        if let Some(p) = (q..n).find(|&c| d[c] != 0.0) {
-            if p != q {
-                d.swap(p, q);
-                self.span.swap(p, q);
-                let (left, right) = self.j.split_at_mut(p * n);
-                left[q * n..(q + 1) * n].swap_with_slice(&mut right[..n]);
-            }
+        if let Some(p) = (q + 1..n).find(|&c| d[c] != 0.0).filter(|_| d[q] == 0.0) {
+            d.swap(p, q);
+            self.span.swap(p, q);
+            let (left, right) = self.j.split_at_mut(p * n);
+            left[q * n..(q + 1) * n].swap_with_slice(&mut right[..n]);
         }
         for c in (q + 1..n).rev() {
             if d[c] == 0.0 {

@@ -175,8 +175,8 @@ impl Objective {
                 let vk = v[k];
                 kernels::axpy(-vk, &self.rp[k * n + lo..k * n + k], &mut v[lo..k]);
             }
-            for i in self.low[c]..=c {
-                self.inv[c * n + self.perm[i]] = v[i];
+            for (&row, &vi) in self.perm[lo..=c].iter().zip(&v[lo..=c]) {
+                self.inv[c * n + row] = vi;
             }
         }
     }
