@@ -175,10 +175,7 @@ impl Scene {
 
     /// Reads a TOML scene file (mesh paths relative to its directory).
     pub fn from_file(path: impl AsRef<Path>) -> Result<Scene> {
-        let path = path.as_ref();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| SimError::Io { path: path.display().to_string(), reason: e.to_string() })?;
-        Scene::from_toml_str(&text, path.parent())
+        Scene::from_file_seeded(path, None)
     }
 
     /// Parses a TOML scene; relative mesh paths resolve against `base_dir` (or the current dir).

@@ -263,10 +263,7 @@ impl Situation<'_> {
     /// The support of every sample `k + 1 + i`: phases are half-open `(start, end]`.
     fn fill_supports(&self, step: &Step, hz: &mut Horizon) {
         let stance = *foot(&self.feet, step.swing.other());
-        let partial = self.partial[match step.swing.other() {
-            Side::Left => 0,
-            Side::Right => 1,
-        }];
+        let partial = self.partial[step.swing.other().index()];
         if let Some(p) = partial {
             hz.hulls[2] = p.polygon;
         }

@@ -18,6 +18,13 @@ impl Side {
             Side::Right => Side::Left,
         }
     }
+    /// `0` for the left foot, `1` for the right one: its place in `[left, right]` pairs.
+    pub fn index(self) -> usize {
+        match self {
+            Side::Left => 0,
+            Side::Right => 1,
+        }
+    }
     /// `+1` for the left foot, `−1` for the right one: the sign of its lateral offset from the
     /// other foot in that foot's frame (a left foot is on the left of a right foot).
     pub fn sign(self) -> f64 {

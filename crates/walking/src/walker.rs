@@ -45,13 +45,6 @@ pub struct Walker {
 /// level-1 residual grows to 1e20 in 15 s); at 96 % it still walks.
 pub const TRANSLATION_MARGIN: f64 = 0.9;
 
-fn side_index(side: Side) -> usize {
-    match side {
-        Side::Left => 0,
-        Side::Right => 1,
-    }
-}
-
 fn finite2(v: [f64; 2]) -> bool {
     v.iter().all(|x| x.is_finite())
 }
@@ -173,8 +166,8 @@ impl Walker {
     /// Non-finite footprints are ignored.
     pub fn set_footprint(&mut self, side: Side, at: Footstep) {
         if at.is_finite() {
-            self.feet[side_index(side)] = Footstep { side, ..at };
-            self.partial[side_index(side)] = None;
+            self.feet[side.index()] = Footstep { side, ..at };
+            self.partial[side.index()] = None;
             if let Gait::Walking(step) = self.gait
                 && step.swing == side
                 && self.k >= step.lift
@@ -191,7 +184,7 @@ impl Walker {
     pub fn set_partial_footprint(&mut self, side: Side, at: Footstep, points: &[[f64; 2]]) {
         self.set_footprint(side, at);
         if at.is_finite() {
-            self.partial[side_index(side)] = Partial::new(&self.feet[side_index(side)], points, self.params.zmp_margin);
+            self.partial[side.index()] = Partial::new(&self.feet[side.index()], points, self.params.zmp_margin);
         }
     }
     /// Holds the double support one more MPC period: the next lift-off, and every step after
@@ -274,10 +267,11 @@ impl Walker {
         if let Gait::Walking(step) = self.gait
             && self.k == step.land
         {
-            let at = if self.touched { self.feet[side_index(step.swing)] } else { self.planned_target(&step) };
+            let i = step.swing.index();
             if !self.touched {
-                (self.feet[side_index(step.swing)], self.partial[side_index(step.swing)]) = (at, None);
+                (self.feet[i], self.partial[i]) = (self.planned_target(&step), None);
             }
+            let at = self.feet[i];
             self.touched = false;
             self.events.push(Event::Land { side: step.swing, at, t });
             self.horizon.shift_slots = true;

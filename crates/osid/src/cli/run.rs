@@ -11,7 +11,15 @@ use std::path::PathBuf;
 const MUJOCO: &str = "--backend mujoco: the MuJoCo plant runs from Python (osid.mujoco, the `mujoco` package): \
                       `python -m osid run SCENARIO --backend mujoco [--out run.mcap]` (pip install 'osid[mujoco]')";
 
-pub fn run(args: &[String]) -> Result<i32, String> {
+/// The command line of `osid run`.
+struct RunArgs {
+    scenario: PathBuf,
+    opts: SessionOptions,
+    plots: Option<PathBuf>,
+    quiet: bool,
+}
+
+fn parse(args: &[String]) -> Result<RunArgs, String> {
     let mut scenario: Option<PathBuf> = None;
     let mut opts = SessionOptions::default();
     let mut plots: Option<PathBuf> = None;
@@ -50,7 +58,12 @@ pub fn run(args: &[String]) -> Result<i32, String> {
             }
         }
     }
-    let path = scenario.ok_or("usage: osid run <scenario.toml> --out run.mcap [--plots DIR] [--force]")?;
+    let scenario = scenario.ok_or("usage: osid run <scenario.toml> --out run.mcap [--plots DIR] [--force]")?;
+    Ok(RunArgs { scenario, opts, plots, quiet })
+}
+
+pub fn run(args: &[String]) -> Result<i32, String> {
+    let RunArgs { scenario: path, opts, plots, quiet } = parse(args)?;
     if let Some(out) = &opts.out
         && out.exists()
         && !opts.force
@@ -60,22 +73,8 @@ pub fn run(args: &[String]) -> Result<i32, String> {
     let sc = Scenario::from_file(&path).map_err(|e| e.to_string())?;
     let session = Session::new(sc, opts.clone()).map_err(|e| e.to_string())?;
     let tty = std::io::stderr().is_terminal();
-    let mut last_decile = usize::MAX;
     let summary = session
-        .run(|p| {
-            if quiet {
-                return;
-            }
-            let frac = p.tick as f64 / p.ticks.max(1) as f64;
-            if tty {
-                let n = (frac * 40.0) as usize;
-                eprint!("\r[{}{}] {:3.0}%  t = {:.2} s", "#".repeat(n), " ".repeat(40 - n.min(40)), 100.0 * frac, p.t);
-                let _ = std::io::stderr().flush();
-            } else if (frac * 10.0) as usize != last_decile {
-                last_decile = (frac * 10.0) as usize;
-                eprintln!("  {:3.0}%  t = {:.2} s", 100.0 * frac, p.t);
-            }
-        })
+        .run(progress_printer(quiet, tty))
         .map_err(|e| e.to_string())?;
     if tty && !quiet {
         eprintln!();
@@ -87,4 +86,24 @@ pub fn run(args: &[String]) -> Result<i32, String> {
         return Err("--plots needs --out (the figures are rendered from the log)".into());
     }
     Ok(if summary.passed() { 0 } else { 1 })
+}
+
+/// The run's progress on stderr: a bar on a terminal, a line per tenth otherwise, nothing when
+/// quiet.
+fn progress_printer(quiet: bool, tty: bool) -> impl FnMut(osid_scenario::Progress) {
+    let mut last_decile = usize::MAX;
+    move |p| {
+        if quiet {
+            return;
+        }
+        let frac = p.tick as f64 / p.ticks.max(1) as f64;
+        if tty {
+            let n = (frac * 40.0) as usize;
+            eprint!("\r[{}{}] {:3.0}%  t = {:.2} s", "#".repeat(n), " ".repeat(40 - n.min(40)), 100.0 * frac, p.t);
+            let _ = std::io::stderr().flush();
+        } else if (frac * 10.0) as usize != last_decile {
+            last_decile = (frac * 10.0) as usize;
+            eprintln!("  {:3.0}%  t = {:.2} s", 100.0 * frac, p.t);
+        }
+    }
 }

@@ -88,7 +88,7 @@ pub enum Support {
     /// One point (the hull's centroid).
     Point([f64; 2]),
     /// An edge: the foot rotates about the line through the two points.
-    Edge([f64; 2], [f64; 2]),
+    Edge([[f64; 2]; 2]),
     /// A planar contact on the hull's vertices.
     Planar(Vec<[f64; 2]>),
 }
@@ -98,16 +98,16 @@ impl Support {
     pub fn case(&self) -> Case {
         match self {
             Support::Point(_) => Case::OnePoint,
-            Support::Edge(..) => Case::TwoPoints,
+            Support::Edge(_) => Case::TwoPoints,
             Support::Planar(_) => Case::Flat,
         }
     }
     /// Its contact points.
-    pub fn points(&self) -> Vec<[f64; 2]> {
+    pub fn points(&self) -> &[[f64; 2]] {
         match self {
-            Support::Point(p) => vec![*p],
-            Support::Edge(a, b) => vec![*a, *b],
-            Support::Planar(h) => h.clone(),
+            Support::Point(p) => std::slice::from_ref(p),
+            Support::Edge(e) => e,
+            Support::Planar(h) => h,
         }
     }
     /// The corners the z-only tasks drive down: (4.7) for a point, (4.8)–(4.9) for an edge,
@@ -115,7 +115,7 @@ impl Support {
     pub fn far_corners(&self, e: &[[f64; 2]; 4], tol: f64) -> Vec<usize> {
         match self {
             Support::Point(p) => far_corners_one(*p, e),
-            Support::Edge(a, b) => far_corners_two(*a, *b, e, tol),
+            Support::Edge([a, b]) => far_corners_two(*a, *b, e, tol),
             Support::Planar(_) => Vec::new(),
         }
     }
@@ -140,11 +140,11 @@ pub fn support(h: &[[f64; 2]], length: f64, width: f64) -> Option<Support> {
         return Some(Support::Point(h.iter().fold([0.0; 2], |a, p| [a[0] + p[0] / n, a[1] + p[1] / n])));
     }
     if h.len() < 3 || thickness(h) < LINE_THICKNESS {
-        return Some(Support::Edge(h[i], h[j]));
+        return Some(Support::Edge([h[i], h[j]]));
     }
     if coverage(h, length, width) < MIN_COVERAGE {
         let (a, b) = inner_edge(h);
-        return Some(Support::Edge(a, b));
+        return Some(Support::Edge([a, b]));
     }
     Some(Support::Planar(h.to_vec()))
 }
@@ -278,11 +278,11 @@ mod tests {
         assert!(matches!(support(&h(&[[0.1, 0.0], [0.11, 0.01], [0.1, 0.02]]), 0.24, 0.136), Some(Support::Point(_))));
         // a thin strip across the toe: an edge along it
         let strip = h(&[[0.10, -0.06], [0.11, -0.06], [0.11, 0.06], [0.10, 0.06]]);
-        let Some(Support::Edge(a, b)) = support(&strip, 0.24, 0.136) else { panic!() };
+        let Some(Support::Edge([a, b])) = support(&strip, 0.24, 0.136) else { panic!() };
         assert!((a[1] - b[1]).abs() > 0.1);
         // a 4 cm strip across the toe (12 % of the sole): the edge nearest the centre, x = 0.08
         let strip = h(&[[0.08, -0.068], [0.12, -0.068], [0.12, 0.068], [0.08, 0.068]]);
-        let Some(Support::Edge(a, b)) = support(&strip, 0.24, 0.136) else { panic!() };
+        let Some(Support::Edge([a, b])) = support(&strip, 0.24, 0.136) else { panic!() };
         assert!((a[0] - 0.08).abs() < 1e-12 && (b[0] - 0.08).abs() < 1e-12, "{a:?} {b:?}");
         // the front half: planar
         let half = h(&[[0.0, -0.068], [0.12, -0.068], [0.12, 0.068], [0.0, 0.068]]);

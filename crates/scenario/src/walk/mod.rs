@@ -104,13 +104,6 @@ pub struct TickInput<'a> {
     pub com: [f64; 2],
 }
 
-fn index(s: Side) -> usize {
-    match s {
-        Side::Left => 0,
-        Side::Right => 1,
-    }
-}
-
 fn side_name(s: Side) -> &'static str {
     match s {
         Side::Left => "left",
@@ -356,7 +349,7 @@ impl WalkingStack {
         let mut stopped = None;
         for ev in self.walker.drain_events() {
             match ev {
-                Event::Lift { side, t } => lifts[index(side)] = Some((side, t)),
+                Event::Lift { side, t } => lifts[side.index()] = Some((side, t)),
                 Event::Stopped { t } => stopped = Some(t),
                 Event::Land { .. } => {}
             }
@@ -376,7 +369,7 @@ impl WalkingStack {
     /// double support one more period (§4.4.1: the next step waits for a stable polygon).
     fn prepare_lift(&mut self, ctrl: &mut Controller, t: f64) -> Result<(), ScenarioError> {
         let Some(sw) = self.walker.reference().swing else { return Ok(()) };
-        let k = index(sw.side);
+        let k = sw.side.index();
         if !matches!(self.state[k], FootState::Support) || t >= sw.t_lift {
             return Ok(());
         }
@@ -399,7 +392,7 @@ impl WalkingStack {
 
     /// Lift-off: the contact goes (if its ramp has not removed it yet), the swing tasks come.
     fn lift(&mut self, ctrl: &mut Controller, side: Side, inp: &TickInput<'_>) -> Result<(), ScenarioError> {
-        let k = index(side);
+        let k = side.index();
         let name = self.feet[k].contact.name.clone();
         if ctrl.has_contact(&name) {
             ctrl.remove_contact(&name, 0.0, inp.t)?;
@@ -605,7 +598,7 @@ impl WalkingStack {
     /// replacing the previous ones.
     fn hold_support(&mut self, ctrl: &mut Controller, k: usize, held: &Support, ramp: f64, t: f64) -> Result<Vec<usize>, ScenarioError> {
         let corners = held.far_corners(&self.feet[k].corners, POINT_TOL);
-        self.set_partial_contact(ctrl, k, &held.points(), ramp, t)?;
+        self.set_partial_contact(ctrl, k, held.points(), ramp, t)?;
         self.remove_corner_tasks_except(ctrl, k, &corners)?;
         for &c in &corners {
             if ctrl.task_mut(&self.corner_task_name(k, c)).is_err() {
@@ -656,7 +649,7 @@ impl WalkingStack {
             }
             _ if inp.t > step.t_land + LATE_LANDING => {
                 self.remove_corner_tasks_except(ctrl, k, &[])?;
-                self.land(ctrl, k, index, (case, false), Some(&held.points()), m, inp.t)
+                self.land(ctrl, k, index, (case, false), Some(held.points()), m, inp.t)
             }
             Some(s) if s.differs(&held, HOLD_TOL) => {
                 let corners = self.hold_support(ctrl, k, &s, 0.0, inp.t)?;
@@ -682,9 +675,9 @@ impl WalkingStack {
     }
 
     /// The sole is down: the contact on the whole sole (or, when the sensed points cover less
-    /// than 70 % of it, on their hull), the walker told where the foot is.
+    /// than 70 % of it, on their hull), the walker told where the foot is. `first`: the sole
+    /// touches for the first time (not the end of a compliant landing).
     #[allow(clippy::too_many_arguments)]
-    /// `first`: the sole touches for the first time (not the end of a compliant landing).
     fn land(&mut self, ctrl: &mut Controller, k: usize, index: usize, (case, first): (Case, bool), hull: Option<&[[f64; 2]]>, m: SE3, t: f64) -> Result<(), ScenarioError> {
         self.remove_swing_tasks(ctrl, k)?;
         let foot = &self.feet[k];
