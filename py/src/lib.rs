@@ -9,6 +9,7 @@ mod plant_spec;
 mod rbd;
 mod session;
 mod sim;
+mod stability;
 mod tasks;
 mod walking;
 
@@ -21,6 +22,7 @@ fn _osid(m: &Bound<'_, PyModule>) -> PyResult<()> {
     tasks::register(m)?;
     session::register(m)?;
     sim::register(m)?;
+    stability::register(m)?;
     walking::register(m)?;
     Ok(())
 }

@@ -209,6 +209,27 @@ impl PySession {
         Ok(())
     }
 
+    /// The contacts the plant sensed on the last step, as dicts with `joint` and `body` (the
+    /// robot body's link, as `push_contacts` takes them), `point`, `normal` and `force` (world axes, the environment on the robot); `None` for the
+    /// kinematic plant, which senses none.
+    fn sensed_contacts<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyList>>> {
+        let s = self.inner.as_ref().ok_or_else(|| err("the session has finished"))?;
+        let Some(contacts) = s.plant().contacts() else { return Ok(None) };
+        let out = PyList::empty(py);
+        for c in contacts {
+            let d = PyDict::new(py);
+            let m = s.model();
+            let body = m.frames.iter().find(|f| f.parent_joint == c.joint && f.kind == osid_rbd::FrameKind::Body).map_or(m.names[c.joint].as_str(), |f| f.name.as_str());
+            d.set_item("joint", c.joint)?;
+            d.set_item("body", body)?;
+            d.set_item("point", [c.point.x, c.point.y, c.point.z])?;
+            d.set_item("normal", [c.normal.x, c.normal.y, c.normal.z])?;
+            d.set_item("force", [c.force.x, c.force.y, c.force.z])?;
+            out.append(d)?;
+        }
+        Ok(Some(out))
+    }
+
     /// External plant: the last tick's command, `(tau, qdd)` (actuated torques, accelerations).
     #[getter]
     fn command<'py>(&mut self, py: Python<'py>) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {

@@ -21,3 +21,8 @@ pub use balance_point::{BalancePoint, GradientOptions, chebyshev_centre, gradien
 pub use error::{Result, StabilityError};
 pub use mobility::{ContactJoint, Mobility, grubler, posture_mobility};
 pub use polygon::SupportPolygon;
+
+/// The README's example, compiled and run as a doctest.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
