@@ -1,0 +1,21 @@
+//! Why a recording could not be read or used.
+use thiserror::Error;
+
+#[derive(Debug, Error, PartialEq)]
+pub enum MocapError {
+    /// A malformed BVH file: the line (1-based) and what was expected there.
+    #[error("BVH line {line}: {message}")]
+    Parse { line: usize, message: String },
+    #[error("cannot read {path}: {message}")]
+    Io { path: String, message: String },
+    /// A joint or node name the skeleton does not have.
+    #[error("unknown joint {0:?}")]
+    UnknownJoint(String),
+    /// A frame index past the recording's end.
+    #[error("frame {frame} out of range (the recording has {frames})")]
+    FrameOutOfRange { frame: usize, frames: usize },
+    #[error("invalid input: {0}")]
+    Invalid(String),
+}
+
+pub type Result<T> = std::result::Result<T, MocapError>;
