@@ -7,6 +7,7 @@ pub mod metrics;
 pub mod plant;
 pub mod session;
 pub mod spec;
+pub mod stepping;
 pub mod walk;
 
 pub use choice::{Backend, Mode};

@@ -84,6 +84,9 @@ pub struct ScenarioSpec {
     /// Walking: the pattern generator and the walking stack ([`crate::walk::WalkingSpec`]).
     #[serde(default)]
     pub walking: Option<Spanned<crate::walk::WalkingSpec>>,
+    /// Capture-point stepping (§4.5.2, [`crate::stepping::SteppingSpec`]).
+    #[serde(default)]
+    pub stepping: Option<Spanned<crate::stepping::SteppingSpec>>,
     /// Success checks evaluated at the end of the run (see [`crate::RunSummary::checks`]).
     #[serde(default)]
     pub checks: ChecksSpec,

@@ -198,11 +198,14 @@ pub struct InterpolationSpec {
 }
 
 /// Capture point (3.66)–(3.68) inside a box (`lo`, `hi`) or a convex polygon (`vertices`,
-/// counter-clockwise).
+/// counter-clockwise); `point = "com"` bounds the CoM's ground projection instead.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CapturePointSpec {
     pub name: String,
+    /// `capture_point` (default) or `com`.
+    #[serde(default)]
+    pub point: BoundedPoint,
     pub lo: Option<[f64; 2]>,
     pub hi: Option<[f64; 2]>,
     pub vertices: Option<Vec<[f64; 2]>>,
@@ -210,6 +213,15 @@ pub struct CapturePointSpec {
     pub preview: Option<f64>,
     #[serde(default = "gravity")]
     pub gravity: f64,
+}
+
+/// The point a `capture_point` task bounds.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BoundedPoint {
+    #[default]
+    CapturePoint,
+    Com,
 }
 
 /// Joint position limits by the braking bound (3.58).
@@ -819,6 +831,10 @@ impl CapturePointSpec {
         };
         t.preview = self.preview;
         t.gravity = self.gravity;
+        t.bounded = match self.point {
+            BoundedPoint::CapturePoint => tk::Bounded::CapturePoint,
+            BoundedPoint::Com => tk::Bounded::Com,
+        };
         Box::new(t)
     }
 }

@@ -3,6 +3,7 @@
 //! torques (or integrates q̈), and hands a frame to the MCAP recorder (writer thread). The
 //! scenario's checks are [`crate::checks::Monitor`]s observing each tick.
 mod log;
+mod stepping;
 mod summary;
 mod timeline;
 mod walk;
@@ -81,6 +82,8 @@ pub struct Session {
     at_limit: Vec<i8>,
     /// The walking stack of a `[walking]` scenario.
     walking: Option<crate::walk::WalkingStack>,
+    /// The capture-point stepping of a `[stepping]` scenario.
+    stepping: Option<crate::stepping::SteppingStack>,
 }
 
 impl Session {
@@ -110,6 +113,7 @@ impl Session {
         let mut data = model.create_data();
         let mut ctrl = controller(&sc, &options, &amodel, &q0)?;
         let walking = walk::stack(&sc, &model, &mut data, &q0, &mut ctrl)?;
+        let stepping = crate::stepping::SteppingStack::new(&sc, &model, &mut ctrl, &q0)?;
         check_timeline_frames(&sc, &model, &q0)?;
         let plant = match plant {
             Some(p) => p,
@@ -160,6 +164,7 @@ impl Session {
             ended: false,
             touching: Touching(Vec::with_capacity(64)),
             walking,
+            stepping,
         };
         s.event(cap::EventKind::Phase, "start", &format!("scenario {}", s.summary.scenario))?;
         Ok(s)
@@ -241,6 +246,7 @@ impl Session {
         self.read_state();
         self.timeline()?;
         self.walk()?;
+        self.step_on_capture_point()?;
         if self.ended {
             return Ok(false);
         }
@@ -447,6 +453,7 @@ impl Session {
         self.final_forces();
         self.timing_stats();
         self.walking_checks();
+        self.summary.stepping = self.stepping.as_ref().map(|s| s.report().clone());
         let end = RunEnd { model: &self.model, q: &self.q, out: self.ctrl.output(), touching: &self.touching };
         for m in &mut self.monitors {
             m.report(&end, &mut self.summary)?;

@@ -89,6 +89,8 @@ pub struct RunSummary {
     pub dropped_frames: u64,
     /// With `[walking]`: steps, landings by case, slip, velocity tracking, stop.
     pub walking: Option<crate::walk::WalkingReport>,
+    /// With `[stepping]`: the capture-point step's timings (§4.5.2).
+    pub stepping: Option<crate::stepping::StepReport>,
     /// With `zmp_in_support`: the fraction of ticks with the plant's ZMP inside the support
     /// polygon by the margin, and the smallest margin (m, negative = outside).
     pub zmp_inside_fraction: Option<f64>,
@@ -151,6 +153,9 @@ impl RunSummary {
             for l in w.lines() {
                 s += &format!("  {l}\n");
             }
+        }
+        if let Some(st) = &self.stepping {
+            s += &format!("  {}\n", st.line());
         }
         for c in &self.checks {
             s += &format!("  check {:<28} {}  {}\n", c.name, if c.passed { "ok  " } else { "FAIL" }, c.detail);

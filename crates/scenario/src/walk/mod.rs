@@ -20,7 +20,7 @@ use landing::{Case, Support};
 use nalgebra::{Rotation3, Vector3};
 use osid_capture::EventKind;
 use osid_rbd::{Model, SE3};
-use osid_tasks::tasks::{Com, Interpolation, Se3};
+use osid_tasks::tasks::{Com, Se3};
 use osid_tasks::{Contact, ContactGeometry, Controller, Gains, Reference, Se3Sample};
 use osid_walking::{Event, Footstep, Side, VelocityCommand, Walker};
 
@@ -425,26 +425,16 @@ impl WalkingStack {
     fn add_swing_tasks(&mut self, ctrl: &mut Controller, k: usize, step: &swing::Step, t: f64) -> Result<(), ScenarioError> {
         let (pos, rot) = self.swing_names(k);
         let frame = ctrl.model().frames[self.feet[k].frame_id].name.clone();
-        let tg = step.target(t);
-        let mut it = Interpolation::new(&pos, &frame, tg.position, tg.t_final);
-        it.target_vel = tg.velocity;
-        let orient = Se3::new(&rot, &frame, SE3::identity(), Gains::critical(self.spec.swing_kp))
-            .with_mask([false, false, false, true, true, true])
-            .with_reference(step.orientation(t));
-        let level = self.spec.swing_level;
-        ctrl.push_task(Box::new(it), level)?;
-        ctrl.push_task(Box::new(orient), level)?;
+        let names = swing::TaskNames { position: &pos, orientation: &rot };
+        swing::add_tasks(ctrl, &names, &frame, step.target(t), step.orientation(t), self.spec.swing_kp, self.spec.swing_level)?;
         self.events.push((EventKind::TaskAdded, pos, "interpolation".into()));
         Ok(())
     }
 
     fn remove_swing_tasks(&mut self, ctrl: &mut Controller, k: usize) -> Result<(), ScenarioError> {
         let (pos, rot) = self.swing_names(k);
-        for n in [pos, rot] {
-            if ctrl.task_mut(&n).is_ok() {
-                ctrl.remove_task(&n)?;
-                self.events.push((EventKind::TaskRemoved, n, String::new()));
-            }
+        for n in swing::remove_tasks(ctrl, &swing::TaskNames { position: &pos, orientation: &rot })? {
+            self.events.push((EventKind::TaskRemoved, n.to_string(), String::new()));
         }
         Ok(())
     }
@@ -557,22 +547,13 @@ impl WalkingStack {
 
     /// The interpolation target of the current stage; past the landing time, on down.
     fn steer_swing(&mut self, ctrl: &mut Controller, k: usize, step: &swing::Step, t: f64) -> Result<(), ScenarioError> {
-        let (pos, _) = self.swing_names(k);
+        let (pos, rot) = self.swing_names(k);
         let mut tg = step.target(t);
         if t + 0.02 >= step.t_land {
             tg.position.z = step.to.z - 0.05;
             tg.t_final = step.t_land + LATE_LANDING + 0.1;
         }
-        let task = ctrl.task_mut(&pos)?;
-        if let Some(it) = task.as_any_mut().and_then(|a| a.downcast_mut::<Interpolation>()) {
-            it.target = tg.position;
-            it.target_vel = tg.velocity;
-            it.t_final = tg.t_final;
-        }
-        let (_, rot) = self.swing_names(k);
-        if let Some(se3) = ctrl.task_mut(&rot)?.as_any_mut().and_then(|a| a.downcast_mut::<Se3>()) {
-            se3.reference = step.orientation(t);
-        }
+        swing::steer(ctrl, &swing::TaskNames { position: &pos, orientation: &rot }, tg, step.orientation(t))?;
         Ok(())
     }
 

@@ -1,9 +1,15 @@
 //! The swing foot (§4.4.2): interpolation tasks (3.65) in two stages, first to a point above
 //! the middle of the step at the step height, then to the footprint; the sole's orientation
 //! follows a minimum-jerk yaw from the lift-off footprint's to the landing footprint's, flat.
+//!
+//! [`add_tasks`], [`steer`] and [`remove_tasks`] hold the swing's two tasks (position by
+//! interpolation, sole orientation) for every stack that swings a foot: the walking stack and
+//! the capture-point step (§4.5.2).
 use nalgebra::{Rotation3, Vector3};
 use osid_rbd::{Motion, SE3};
 use osid_tasks::reference::{Reference, Se3Sample, min_jerk};
+use osid_tasks::tasks::{Interpolation, Se3};
+use osid_tasks::{Controller, Gains, TaskError};
 
 /// One step of the swing foot, in world coordinates (sole frame origin).
 #[derive(Clone, Copy, Debug)]
@@ -74,6 +80,47 @@ impl Step {
             acc: Motion::new(Vector3::zeros(), Vector3::new(0.0, 0.0, dy * dds)),
         })
     }
+}
+
+/// The names of a swing foot's position and orientation tasks.
+pub struct TaskNames<'a> {
+    pub position: &'a str,
+    pub orientation: &'a str,
+}
+
+/// Pushes the swing tasks of `frame` at `level`: the interpolation (3.65) towards `tg`, the sole's
+/// roll, pitch and yaw on `orientation` (stiffness `kp`, critically damped).
+pub fn add_tasks(ctrl: &mut Controller, names: &TaskNames<'_>, frame: &str, tg: Target, orientation: Reference<Se3Sample>, kp: f64, level: i32) -> Result<(), TaskError> {
+    let mut it = Interpolation::new(names.position, frame, tg.position, tg.t_final);
+    it.target_vel = tg.velocity;
+    let orient = Se3::new(names.orientation, frame, SE3::identity(), Gains::critical(kp)).with_mask([false, false, false, true, true, true]).with_reference(orientation);
+    ctrl.push_task(Box::new(it), level)?;
+    ctrl.push_task(Box::new(orient), level)
+}
+
+/// Moves the swing tasks' target to `tg` and the sole's orientation reference.
+pub fn steer(ctrl: &mut Controller, names: &TaskNames<'_>, tg: Target, orientation: Reference<Se3Sample>) -> Result<(), TaskError> {
+    if let Some(it) = ctrl.task_mut(names.position)?.as_any_mut().and_then(|a| a.downcast_mut::<Interpolation>()) {
+        it.target = tg.position;
+        it.target_vel = tg.velocity;
+        it.t_final = tg.t_final;
+    }
+    if let Some(se3) = ctrl.task_mut(names.orientation)?.as_any_mut().and_then(|a| a.downcast_mut::<Se3>()) {
+        se3.reference = orientation;
+    }
+    Ok(())
+}
+
+/// Removes whichever of the swing tasks is in the controller; the names removed.
+pub fn remove_tasks<'a>(ctrl: &mut Controller, names: &TaskNames<'a>) -> Result<Vec<&'a str>, TaskError> {
+    let mut gone = Vec::with_capacity(2);
+    for n in [names.position, names.orientation] {
+        if ctrl.task_mut(n).is_ok() {
+            ctrl.remove_task(n)?;
+            gone.push(n);
+        }
+    }
+    Ok(gone)
 }
 
 /// An angle in (−π, π].

@@ -11,7 +11,7 @@ mod se3;
 mod torque;
 
 pub use angular_momentum::AngularMomentum;
-pub use capture_point::CapturePoint;
+pub use capture_point::{Bounded, CapturePoint};
 pub use com::Com;
 pub use force::{CopTask, ForceRate, ForceRegularization, NormalForceShare};
 pub use gaze::{Gaze, GazeTurn};

@@ -1,0 +1,72 @@
+//! Capture-point stepping (§4.5, Fig. 4.39–4.41): hrp2c's right hand reaches for a ball beyond
+//! arm's reach, with a fast initial arm motion, in three runs judged on the plant (the native
+//! simulator's state and contact forces):
+//!
+//! 1. no CoM or capture-point control (`scenarios/cp_reach_free.toml`): the robot falls;
+//! 2. the CoM bounded by the support polygon (`cp_reach_com.toml`): no fall, the hand stops short;
+//! 3. the capture point bounded by the extended polygon, one step (`cp_reach_step.toml`): the hand
+//!    reaches the ball within 2 cm, no fall, the stance sole does not slip, the plant never
+//!    pulls; the step lifts off when the CP leaves the real support polygon, before the CoM does.
+mod common;
+use common::*;
+
+#[test]
+fn without_balance_control_the_robot_falls() {
+    let s = run_file("scenarios/cp_reach_free.toml");
+    assert!(!check(&s, "did not fall").passed, "{}", s.report());
+    assert!(s.failure.as_deref().is_some_and(|f| f.contains("fell")), "{}", s.report());
+}
+
+#[test]
+fn a_bounded_com_stops_short_of_the_ball() {
+    let s = run_file("scenarios/cp_reach_com.toml");
+    assert!(s.passed(), "{}", s.report());
+    let e = s.final_task_error["hand"];
+    assert!(e > 0.05, "hand error {e:.3} m\n{}", s.report());
+}
+
+#[test]
+fn the_capture_point_step_reaches_the_ball() {
+    let s = run_file("scenarios/cp_reach_step.toml");
+    assert!(s.passed(), "{}", s.report());
+    assert!(s.final_task_error["hand"] < 0.02, "{}", s.report());
+    let st = s.stepping.as_ref().expect("a step report");
+    let (exit, lift, land) = (st.t_cp_exit.unwrap(), st.t_lift.unwrap(), st.t_land.unwrap());
+    assert!(exit <= lift && lift < land, "{}", s.report());
+    assert!(st.t_com_exit.is_none_or(|t| lift < t), "{}", s.report());
+    assert!(st.cp_margin_at_land.unwrap() >= 0.0 && st.t_cp_inside_new.is_some(), "{}", s.report());
+    assert!(s.min_sensed_normal_force.unwrap() >= -1e-6, "{}", s.report());
+}
+
+/// Prints a run's history every 50 ms (`OSID_EXPLORE=scenarios/x.toml cargo test explore -- --ignored --nocapture`).
+#[test]
+#[ignore]
+fn explore() {
+    let file = std::env::var("OSID_EXPLORE").unwrap_or("scenarios/cp_reach_step.toml".into());
+    let sc = osid_scenario::Scenario::from_file(root().join(&file)).unwrap();
+    let mut s = osid_scenario::Session::new(sc, osid_scenario::SessionOptions { keep_history: true, ..Default::default() }).unwrap();
+    let m = s.model().clone();
+    let mut d = m.create_data();
+    osid_rbd::forward_kinematics(&m, &mut d, s.q()).unwrap();
+    for f in ["r_gripper", "r_sole", "l_sole", "RARM_LINK0", "RARM_LINK3"] {
+        if let Ok(id) = m.frame_id(f) {
+            eprintln!("{f}: {:?}", osid_rbd::frame_placement(&m, &d, id).translation.as_slice());
+        }
+    }
+    while s.step().unwrap_or(false) {
+        let mn = s.controller().output().contacts.iter().flat_map(|c| c.normal_forces.iter().copied()).fold(f64::INFINITY, f64::min);
+        if mn < -1e-9 {
+            eprintln!("negative normal force {mn:.3e} at t = {:.3}", s.time());
+        }
+    }
+    let h = s.history().unwrap().clone();
+    for k in (0..h.t.len()).step_by(std::env::var("OSID_EVERY").map_or(25, |v| v.parse().unwrap())) {
+        let fz: Vec<String> = h.contact_fz.iter().map(|(n, v)| format!("{n} {:.0}", v[k])).collect();
+        let te: Vec<String> = h.task_error.iter().map(|(n, v)| format!("{n} {:.3}", v[k])).collect();
+        osid_rbd::forward_kinematics(&m, &mut d, &h.q[k]).unwrap();
+        let ls = osid_rbd::frame_placement(&m, &d, m.frame_id("l_sole").unwrap()).translation;
+        eprint!("l_sole ({:.4} {:.4} {:.4}) ", ls.x, ls.y, ls.z);
+        eprintln!("t {:.3} com ({:.3} {:.3} {:.3}) base {:.3} | {} | {}", h.t[k], h.com[k][0], h.com[k][1], h.com[k][2], h.base_height[k], fz.join(" "), te.join(" "));
+    }
+    eprintln!("{}", s.finish().unwrap().report());
+}
