@@ -14,13 +14,16 @@ use common::*;
 fn without_balance_control_the_robot_falls() {
     let s = run_file("scenarios/cp_reach_free.toml");
     assert!(!check(&s, "did not fall").passed, "{}", s.report());
-    assert!(s.failure.as_deref().is_some_and(|f| f.contains("fell")), "{}", s.report());
+    assert!(s.min_base_height < 0.6 && s.failure.is_some(), "{}", s.report());
 }
 
 #[test]
 fn a_bounded_com_stops_short_of_the_ball() {
     let s = run_file("scenarios/cp_reach_com.toml");
-    assert!(s.passed(), "{}", s.report());
+    assert!(s.failure.is_none(), "{}", s.report());
+    for c in ["did not fall", "slip of l_sole", "slip of r_sole"] {
+        assert!(check(&s, c).passed, "{}", s.report());
+    }
     let e = s.final_task_error["hand"];
     assert!(e > 0.05, "hand error {e:.3} m\n{}", s.report());
 }
@@ -32,9 +35,13 @@ fn the_capture_point_step_reaches_the_ball() {
     assert!(s.final_task_error["hand"] < 0.02, "{}", s.report());
     let st = s.stepping.as_ref().expect("a step report");
     let (exit, lift, land) = (st.t_cp_exit.unwrap(), st.t_lift.unwrap(), st.t_land.unwrap());
-    assert!(exit <= lift && lift < land, "{}", s.report());
+    assert!(exit <= lift && lift < st.t_stage2.unwrap() && st.t_stage2.unwrap() < land, "{}", s.report());
+    // The step starts when the CP leaves the real support polygon, before the CoM does.
     assert!(st.t_com_exit.is_none_or(|t| lift < t), "{}", s.report());
-    assert!(st.cp_margin_at_land.unwrap() >= 0.0 && st.t_cp_inside_new.is_some(), "{}", s.report());
+    // At touchdown the new support polygon contains the CP, which stays in it to the end.
+    assert!(st.cp_margin_at_land.unwrap() >= 0.0 && st.t_cp_inside_new == Some(land), "{}", s.report());
+    assert_eq!(st.foot.as_deref(), Some("right_foot"), "{}", s.report());
+    // The plant never pulls (unilateral contact forces).
     assert!(s.min_sensed_normal_force.unwrap() >= -1e-6, "{}", s.report());
 }
 
