@@ -44,6 +44,9 @@ fn cases(m: &Arc<Model>, q0: &[f64]) -> Vec<(&'static str, String, Box<dyn Task>
     larm_target[1] = 0.4;
     let mut cp = tk::CapturePoint::boxed("t", Vector2::new(-0.1, -0.15), Vector2::new(0.12, 0.15));
     cp.preview = Some(0.02);
+    let mut com_bound = tk::CapturePoint::boxed("t", Vector2::new(-0.1, -0.15), Vector2::new(0.12, 0.15));
+    com_bound.preview = Some(0.2);
+    com_bound.bounded = tk::Bounded::Com;
     let mut jpl = tk::JointPositionLimits::new("t");
     jpl.margin = 0.01;
     jpl.preview = Some(0.05);
@@ -113,6 +116,7 @@ fn cases(m: &Arc<Model>, q0: &[f64]) -> Vec<(&'static str, String, Box<dyn Task>
         ),
         ("interpolation", "type = \"interpolation\"\nframe = \"l_gripper\"\noffset = [0.05, 0.0, 0.02]\nduration = 0.5\nthreshold = 0.01".into(), Box::new(interp)),
         ("capture_point", "type = \"capture_point\"\nlo = [-0.1, -0.15]\nhi = [0.12, 0.15]\npreview = 0.02".into(), Box::new(cp)),
+        ("capture_point", "type = \"capture_point\"\npoint = \"com\"\nlo = [-0.1, -0.15]\nhi = [0.12, 0.15]\npreview = 0.2".into(), Box::new(com_bound)),
         (
             "joint_position_limits",
             "type = \"joint_position_limits\"\nmargin = 0.01\npreview = 0.05\ndamping_ratio = 0.8".into(),
@@ -165,7 +169,8 @@ fn every_task_type_in_toml_builds_the_rows_of_the_rust_builders() {
     let m = hrp2c();
     let (q0, q, v) = states(&m);
     let cases = cases(&m, &q0);
-    let covered: Vec<&str> = cases.iter().map(|c| c.0).collect();
+    let mut covered: Vec<&str> = cases.iter().map(|c| c.0).collect();
+    covered.dedup(); // a type may have several cases (the capture point's `point = "com"`)
     assert_eq!(covered, TASK_TYPES, "every task type has a case, in the enum's order");
     for (kind, body, builder) in cases {
         let spec = parse(&body);

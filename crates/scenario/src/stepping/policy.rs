@@ -113,7 +113,8 @@ mod tests {
         let g = clear_of(&stance, -1.0, [0.3, 0.07], 0.17);
         assert!((g[0] - 0.3).abs() < 1e-12 && (g[1] + 0.07).abs() < 1e-12, "{g:?}");
         // one far enough across is kept
-        assert_eq!(clear_of(&stance, -1.0, [0.3, -0.2], 0.17), [0.3, -0.2]);
+        let g = clear_of(&stance, -1.0, [0.3, -0.2], 0.17);
+        assert!((g[0] - 0.3).abs() < 1e-12 && (g[1] + 0.2).abs() < 1e-12, "{g:?}");
         let a = lift_target([0.3, -0.1], 0.01, 0.05, 0.5);
         assert!((a.position.z - 0.06).abs() < 1e-12 && a.t_final == 0.5);
         assert!(!lifted(0.04, 0.01, 0.05, 0.4, 0.5) && lifted(0.056, 0.01, 0.05, 0.4, 0.5) && lifted(0.0, 0.01, 0.05, 0.5, 0.5));
