@@ -19,6 +19,21 @@ pub struct PySession {
     history: Option<osid_scenario::History>,
 }
 
+/// The capture-point step's report (§4.5.2), `None` without `[stepping]`.
+fn summary_stepping<'py>(py: Python<'py>, s: &RunSummary) -> PyResult<Option<Bound<'py, PyDict>>> {
+    let Some(st) = &s.stepping else { return Ok(None) };
+    let d = PyDict::new(py);
+    d.set_item("foot", st.foot.clone())?;
+    let times = [("t_cp_exit", st.t_cp_exit), ("t_lift", st.t_lift), ("t_stage2", st.t_stage2), ("t_land", st.t_land), ("t_com_exit", st.t_com_exit), ("t_cp_inside_new", st.t_cp_inside_new)];
+    for (k, v) in times {
+        d.set_item(k, v)?;
+    }
+    d.set_item("landing", st.landing.map(|p| (p[0], p[1])))?;
+    d.set_item("cp_margin_at_land", st.cp_margin_at_land)?;
+    d.set_item("max_cp_outside_extended", st.max_cp_outside_extended)?;
+    Ok(Some(d))
+}
+
 fn summary_dict<'py>(py: Python<'py>, s: &RunSummary) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("scenario", &s.scenario)?;
@@ -47,6 +62,7 @@ fn summary_dict<'py>(py: Python<'py>, s: &RunSummary) -> PyResult<Bound<'py, PyD
     d.set_item("final_contact_fz", s.final_contact_fz.clone())?;
     d.set_item("dropped_frames", s.dropped_frames)?;
     d.set_item("walking", crate::walking::summary_walking(py, s)?)?;
+    d.set_item("stepping", summary_stepping(py, s)?)?;
     let inf = PyList::empty(py);
     for (n, p, sl) in &s.infeasible {
         inf.append((n, *p, *sl))?;

@@ -47,6 +47,10 @@
 //! end), `com_in_support` (the CoM over the support polygon on every tick) and
 //! `max_unplanned_force` (no collision of a body that is not a declared contact's). Their names
 //! and values are checked with line numbers like every other field.
+//!
+//! `[walking]` makes the robot walk ([`crate::walk::WalkingSpec`]); `[stepping]` bounds a
+//! `capture_point` task by the extended polygon and takes one step when the capture point leaves
+//! the support polygon (§4.5.2, [`crate::stepping::SteppingSpec`]).
 use crate::choice::{self, Backend, DampingAnchor, Formulation, Mode};
 use crate::error::{ScenarioError, SourceFile};
 use serde::Deserialize;

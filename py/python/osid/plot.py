@@ -12,14 +12,19 @@ the Agg canvas only (no pyplot, the global backend is not touched). Figures:
   changes (Fig. 4.4);
 - ``com.png``: CoM and capture-point ground traces with the support polygon at the start, the end
   and each contact change (Fig. 4.41);
-- ``timing.png``: compute time per tick against the 4.5 ms budget (Fig. 4.6).
+- ``timing.png``: compute time per tick against the 4.5 ms budget (Fig. 4.6);
+- ``walking.png``, ``swing.png``: a walk's footprints, CoM and ZMP, and the swing feet (Fig. 4.34);
+- ``stepping.png``: a capture-point step (``[stepping]``, §4.5.2): the real, extended and new
+  support polygons, the CoM and CP traces with lift-off and touchdown, top view and x over time
+  (Fig. 4.41).
 """
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import sys
-from typing import Any, Callable, Dict, List, Optional, Sequence
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -38,9 +43,9 @@ G = 9.81
 BUDGET_US = 4500.0  # the thesis' control period budget (4.5 ms)
 FIGSIZE = (10.0, 5.0)
 MAX_PROMINENT = 6  # joints drawn prominently when there are many
-FIGURES = ("joints", "forces", "com", "timing", "walking", "swing")
+FIGURES = ("joints", "forces", "com", "timing", "walking", "swing", "stepping")
 
-__all__ = ["render", "main", "plot_joints", "plot_forces", "plot_com", "plot_timing", "plot_walking", "plot_swing", "FIGURES"]
+__all__ = ["render", "main", "plot_joints", "plot_forces", "plot_com", "plot_timing", "plot_walking", "plot_swing", "plot_stepping", "FIGURES"]
 
 
 # ------------------------------------------------------------------------------- helpers
@@ -429,10 +434,84 @@ def plot_timing(log: "capture.Log") -> Optional[Figure]:
     return fig
 
 
+def _stepping_events(log: "capture.Log") -> Tuple[Optional[Dict[str, Any]], Optional[float], Optional[Dict[str, Any]], Optional[float]]:
+    """The capture-point step's logged polygons and times: ({real, extended}, lift-off time,
+    {support, cp_margin} at touchdown, touchdown time)."""
+    polys = lift = land = t_land = None
+    for e in log.events():
+        if e.get("kind") != "phase":
+            continue
+        if e.get("name") == "stepping polygons":
+            polys = json.loads(e["detail"])
+        elif e.get("name") == "step lift-off":
+            lift = float(e["t"])
+        elif e.get("name") == "step touchdown":
+            land, t_land = json.loads(e["detail"]), float(e["t"])
+    return polys, lift, land, t_land
+
+
+def plot_stepping(log: "capture.Log") -> Optional[Figure]:
+    """Capture-point stepping (§4.5.2, the analogue of the thesis's Fig. 4.41): top view of the
+    real and extended support polygons, the support after the step, the CoM and capture-point
+    traces with lift-off and touchdown marked; and the CoM's and CP's x over time against the
+    polygons' front edges."""
+    polys, lift, land, t_land = _stepping_events(log)
+    if polys is None:
+        return None
+    t, com = log.series("/state", "com")
+    tc, cp = log.series("/state", "cp")
+    if com.ndim != 2 or cp.ndim != 2 or len(t) == 0:
+        return None
+    fig = Figure(figsize=(FIGSIZE[0] * 1.5, FIGSIZE[1]))
+    top, side = fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2)
+    shapes = [("real support polygon", polys["real"], "tab:blue", "-"), ("extended polygon", polys["extended"], "tab:orange", "--")]
+    if land:
+        shapes.append(("support after the step", land["support"], "tab:green", "-"))
+    for label, p, c, ls in shapes:
+        q = np.asarray(p, dtype=float)
+        loop = np.vstack([q, q[:1]])
+        top.fill(q[:, 0], q[:, 1], color=c, alpha=0.06, lw=0)
+        top.plot(loop[:, 0], loop[:, 1], ls, color=c, lw=1.3, label=label)
+    top.plot(com[:, 0], com[:, 1], color="k", lw=1.6, label="CoM")
+    top.plot(cp[:, 0], cp[:, 1], color="tab:red", lw=1.0, label="capture point")
+    for tt, mark, name in ((lift, "^", "lift-off"), (t_land, "v", "touchdown")):
+        if tt is None:
+            continue
+        i = min(int(np.searchsorted(tc, tt)), len(tc) - 1)
+        top.plot(cp[i, 0], cp[i, 1], mark, color="tab:red", ms=8, label=f"CP at {name} ({tt:.2f} s)")
+    top.set_aspect("equal", adjustable="datalim")
+    top.set_xlabel("x [m]")
+    top.set_ylabel("y [m]")
+    top.set_title("top view", fontsize=10)
+    top.grid(alpha=0.3)
+    top.legend(fontsize=7, loc="best")
+    front = lambda p: float(np.max(np.asarray(p, dtype=float)[:, 0]))
+    t_end = float(t[-1])
+    t_sw = t_land if t_land is not None else t_end
+    side.plot([0.0, t_sw], [front(polys["real"])] * 2, color="tab:blue", lw=1.2, label="real support, front edge")
+    side.plot([0.0, t_sw], [front(polys["extended"])] * 2, "--", color="tab:orange", lw=1.2, label="extended polygon, front edge")
+    if land:
+        side.plot([t_sw, t_end], [front(land["support"])] * 2, color="tab:green", lw=1.2, label="support after the step, front edge")
+    side.plot(t, com[:, 0], color="k", lw=1.6, label="CoM x")
+    side.plot(tc, cp[:, 0], color="tab:red", lw=1.0, label="capture point x")
+    for tt, name in ((lift, "lift-off"), (t_land, "touchdown")):
+        if tt is not None:
+            side.axvline(tt, color="0.4", ls=":", lw=1.0)
+            side.annotate(f"{name}\n{tt:.2f} s", (tt, side.get_ylim()[1]), fontsize=7, ha="left", va="top")
+    side.set_xlabel("t [s]")
+    side.set_ylabel("x [m]")
+    side.set_title("forward (x) over time", fontsize=10)
+    side.grid(alpha=0.3)
+    side.legend(fontsize=7, loc="lower right")
+    fig.suptitle(_title(log, "capture-point stepping"), fontsize=11)
+    fig.tight_layout()
+    return fig
+
+
 # ------------------------------------------------------------------------------- driver
 PLOTTERS: Dict[str, Callable[["capture.Log"], Optional[Figure]]] = {
     "joints": plot_joints, "forces": plot_forces, "com": plot_com, "timing": plot_timing,
-    "walking": plot_walking, "swing": plot_swing}
+    "walking": plot_walking, "swing": plot_swing, "stepping": plot_stepping}
 
 
 def render(log: "capture.Log", out_dir: str, only: Optional[Sequence[str]] = None, dpi: int = 100

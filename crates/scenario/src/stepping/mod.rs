@@ -31,11 +31,10 @@ const LATE: f64 = 0.02;
 /// A sole this close to the ground touches, for a plant that senses no contact (m).
 const TOUCH_HEIGHT: f64 = 0.003;
 
-/// A support foot: its contact, sole frame, body and rectangle.
+/// A support foot: its contact, sole frame and rectangle, whether it may step.
 struct Foot {
     contact: Contact,
     frame_id: usize,
-    joint: usize,
     size: [f64; 2],
     may_step: bool,
 }
@@ -95,7 +94,7 @@ impl SteppingStack {
         for c in sc.spec.contacts.iter().filter(|c| c.active && c.shape.get_ref() == "rectangle") {
             let frame_id = build::frame_id(sc, model, &c.frame)?;
             let may_step = spec.feet.get_ref().contains(c.name.get_ref());
-            feet.push(Foot { contact: build::contact(sc, model, c)?, frame_id, joint: model.frames[frame_id].parent_joint, size: c.size.unwrap_or([0.0; 2]), may_step });
+            feet.push(Foot { contact: build::contact(sc, model, c)?, frame_id, size: c.size.unwrap_or([0.0; 2]), may_step });
         }
         if let Some(n) = spec.feet.get_ref().iter().find(|n| !feet.iter().any(|f| &f.contact.name == *n)) {
             return Err(sc.err_at(&spec.feet, format!("stepping.feet: `{n}` is not an active rectangle contact under [[contacts]]")));
@@ -271,7 +270,8 @@ impl SteppingStack {
     /// touch rule), or for a plant that senses none, its sole at the ground.
     fn touches(&self, k: usize, inp: &TickInput<'_>) -> bool {
         let Some(sensed) = inp.sensed else { return self.soles[k].placement.translation.z - self.ground_z < TOUCH_HEIGHT };
-        let f: f64 = sensed.iter().filter(|c| c.joint == self.feet[k].joint && c.normal.z >= 0.7).map(|c| c.force.dot(&c.normal).max(0.0)).sum();
+        let joint = inp.model.frames[self.feet[k].frame_id].parent_joint;
+        let f: f64 = sensed.iter().filter(|c| c.joint == joint && c.normal.z >= 0.7).map(|c| c.force.dot(&c.normal).max(0.0)).sum();
         f >= self.spec.touch_force
     }
 

@@ -76,13 +76,8 @@ pub fn lifted(sole_z: f64, ground: f64, height: f64, t: f64, t_final: f64) -> bo
 
 #[cfg(test)]
 mod tests {
+    use super::super::polygon::test_sole as sole;
     use super::*;
-    use nalgebra::Matrix3;
-    use osid_rbd::SE3;
-
-    fn sole(x: f64, y: f64) -> Sole {
-        Sole { placement: SE3::new(Matrix3::identity(), Vector3::new(x, y, 0.0)), size: [0.24, 0.136] }
-    }
 
     #[test]
     fn the_foot_closer_to_an_escaping_cp_steps() {

@@ -66,14 +66,16 @@ pub fn inside_margin(poly: &[[f64; 2]], p: [f64; 2]) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// An hrp2c sole (24 × 13.6 cm) at `(x, y)`, unrotated, for the tests.
+#[cfg(test)]
+pub(crate) fn test_sole(x: f64, y: f64) -> Sole {
+    Sole { placement: SE3::new(nalgebra::Matrix3::identity(), Vector3::new(x, y, 0.0)), size: [0.24, 0.136] }
+}
+
 #[cfg(test)]
 mod tests {
+    use super::test_sole as sole;
     use super::*;
-    use nalgebra::Matrix3;
-
-    fn sole(x: f64, y: f64) -> Sole {
-        Sole { placement: SE3::new(Matrix3::identity(), Vector3::new(x, y, 0.0)), size: [0.24, 0.136] }
-    }
 
     #[test]
     fn the_support_of_two_soles_is_their_hull() {
