@@ -45,6 +45,24 @@ fn the_capture_point_step_reaches_the_ball() {
     assert!(s.min_sensed_normal_force.unwrap() >= -1e-6, "{}", s.report());
 }
 
+/// Bad `[stepping]` input is an error naming the line: a task that is not a capture point, a foot
+/// that is not a rectangle contact, a negative reach.
+#[test]
+fn bad_stepping_sections_are_errors_with_lines() {
+    let text = std::fs::read_to_string(root().join("scenarios/cp_reach_step.toml")).unwrap().replace("../robots/", "robots/").replace("../crates/", "crates/");
+    for (from, to, needle) in [
+        ("capture_point = \"balance\"", "capture_point = \"com_height\"", "is not a capture_point task"),
+        ("feet = [\"right_foot\", \"left_foot\"]", "feet = [\"right_foot\", \"hand\"]", "is not an active rectangle contact"),
+        ("reach = [0.40, 0.10]", "reach = [-0.40, 0.10]", "stepping.reach"),
+    ] {
+        let bad = text.replace(from, to);
+        assert_ne!(bad, text, "{from}");
+        let e = load(&bad).err().unwrap_or_else(|| panic!("{to}: accepted"));
+        assert!(e.to_string().contains(needle), "{to}: {e}");
+        assert!(line_of(&e) >= line_containing(&bad, "[stepping]"), "{to}: {e}");
+    }
+}
+
 /// Prints a run's history every 50 ms (`OSID_EXPLORE=scenarios/x.toml cargo test explore -- --ignored --nocapture`).
 #[test]
 #[ignore]
