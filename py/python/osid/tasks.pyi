@@ -60,9 +60,11 @@ class Interpolation(Task):
                  offset: Optional[ArrayLike] = None, target_velocity: Optional[ArrayLike] = None, threshold: float = 0.02) -> None: ...
 
 class CapturePoint(Task):
-    """Capture point in the box [lo, hi] or the convex polygon `vertices` (counter-clockwise)."""
+    """Capture point (thesis (3.66)-(3.68)) in the box [lo, hi] or the convex polygon `vertices`
+    (counter-clockwise); point="com" bounds the CoM's ground projection instead."""
     def __init__(self, name: str, *, lo: Optional[ArrayLike] = None, hi: Optional[ArrayLike] = None,
-                 vertices: Optional[ArrayLike] = None, preview: Optional[float] = None, gravity: float = 9.81) -> None: ...
+                 vertices: Optional[ArrayLike] = None, preview: Optional[float] = None, gravity: float = 9.81,
+                 point: str = "capture_point") -> None: ...
 
 class JointPositionLimits(Task):
     def __init__(self, name: str, *, margin: float = 0.0, preview: Optional[float] = None, damping_ratio: float = 1.0) -> None: ...

@@ -89,17 +89,18 @@ mod tests {
     #[test]
     fn the_extended_polygon_covers_each_stepping_soles_reach() {
         let (l, r) = (sole(0.0, 0.1), sole(0.0, -0.1));
-        let ext = extended(&[l, r], &[l, r], [0.3, 0.15]);
+        let ext = extended(&[l, r], &[l, r], [0.3, 0.16]);
         let real = support(&[l, r]);
         // every direction: the extended polygon reaches 0.3 m beyond the soles along x and
-        // 0.15 m across, and contains the real one
-        for (p, m) in [([0.42, 0.0], 0.0), ([-0.42, 0.0], 0.0), ([0.0, 0.318], 0.0), ([0.0, -0.318], 0.0), ([0.42, 0.318], 0.0)] {
-            assert!((inside_margin(&ext, p) - m).abs() < 1e-9, "{p:?}: {}", inside_margin(&ext, p));
+        // 0.16 m across, and contains the real one
+        let (x, y) = (0.12 + 0.3, 0.1 + 0.068 + 0.16);
+        for p in [[x, 0.0], [-x, 0.0], [0.0, y], [0.0, -y], [x, y], [-x, -y]] {
+            assert!(inside_margin(&ext, p).abs() < 1e-9, "{p:?}: {}", inside_margin(&ext, p));
         }
         assert!(real.iter().all(|&v| inside_margin(&ext, v) > 0.1));
         // one stepping foot: the region of the other is only its sole
-        let ext = extended(&[l, r], &[r], [0.3, 0.15]);
-        assert!(inside_margin(&ext, [0.0, 0.168]).abs() < 1e-9 && inside_margin(&ext, [0.0, -0.318]).abs() < 1e-9);
+        let ext = extended(&[l, r], &[r], [0.3, 0.16]);
+        assert!(inside_margin(&ext, [0.0, 0.168]).abs() < 1e-9 && inside_margin(&ext, [0.0, -y]).abs() < 1e-9);
         // a rotated sole grows along its own axes
         let yawed = Sole { placement: SE3::new(nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), std::f64::consts::FRAC_PI_2).into_inner(), Vector3::zeros()), size: [0.24, 0.136] };
         let ext = extended(&[yawed], &[yawed], [0.3, 0.0]);
