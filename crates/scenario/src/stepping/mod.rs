@@ -90,6 +90,9 @@ impl SteppingStack {
         let Some(ss) = &sc.spec.stepping else { return Ok(None) };
         let spec = ss.get_ref().clone();
         spec.validate().map_err(|m| sc.err_at(ss, m))?;
+        if sc.spec.walking.is_some() {
+            return Err(sc.err_at(ss, "stepping: a scenario with [walking] steps by its pattern generator, not by [stepping]"));
+        }
         let mut feet = Vec::new();
         for c in sc.spec.contacts.iter().filter(|c| c.active && c.shape.get_ref() == "rectangle") {
             let frame_id = build::frame_id(sc, model, &c.frame)?;
