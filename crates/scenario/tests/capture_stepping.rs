@@ -62,36 +62,3 @@ fn bad_stepping_sections_are_errors_with_lines() {
         assert!(line_of(&e) >= line_containing(&bad, "[stepping]"), "{to}: {e}");
     }
 }
-
-/// Prints a run's history every 50 ms (`OSID_EXPLORE=scenarios/x.toml cargo test explore -- --ignored --nocapture`).
-#[test]
-#[ignore]
-fn explore() {
-    let file = std::env::var("OSID_EXPLORE").unwrap_or("scenarios/cp_reach_step.toml".into());
-    let sc = osid_scenario::Scenario::from_file(root().join(&file)).unwrap();
-    let mut s = osid_scenario::Session::new(sc, osid_scenario::SessionOptions { keep_history: true, ..Default::default() }).unwrap();
-    let m = s.model().clone();
-    let mut d = m.create_data();
-    osid_rbd::forward_kinematics(&m, &mut d, s.q()).unwrap();
-    for f in ["r_gripper", "r_sole", "l_sole", "RARM_LINK0", "RARM_LINK3"] {
-        if let Ok(id) = m.frame_id(f) {
-            eprintln!("{f}: {:?}", osid_rbd::frame_placement(&m, &d, id).translation.as_slice());
-        }
-    }
-    while s.step().unwrap_or(false) {
-        let mn = s.controller().output().contacts.iter().flat_map(|c| c.normal_forces.iter().copied()).fold(f64::INFINITY, f64::min);
-        if mn < -1e-9 {
-            eprintln!("negative normal force {mn:.3e} at t = {:.3}", s.time());
-        }
-    }
-    let h = s.history().unwrap().clone();
-    for k in (0..h.t.len()).step_by(std::env::var("OSID_EVERY").map_or(25, |v| v.parse().unwrap())) {
-        let fz: Vec<String> = h.contact_fz.iter().map(|(n, v)| format!("{n} {:.0}", v[k])).collect();
-        let te: Vec<String> = h.task_error.iter().map(|(n, v)| format!("{n} {:.3}", v[k])).collect();
-        osid_rbd::forward_kinematics(&m, &mut d, &h.q[k]).unwrap();
-        let ls = osid_rbd::frame_placement(&m, &d, m.frame_id("l_sole").unwrap()).translation;
-        eprint!("l_sole ({:.4} {:.4} {:.4}) ", ls.x, ls.y, ls.z);
-        eprintln!("t {:.3} com ({:.3} {:.3} {:.3}) base {:.3} | {} | {}", h.t[k], h.com[k][0], h.com[k][1], h.com[k][2], h.base_height[k], fz.join(" "), te.join(" "));
-    }
-    eprintln!("{}", s.finish().unwrap().report());
-}
