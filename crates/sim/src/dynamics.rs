@@ -14,9 +14,12 @@
 //! * [`rkmk4_step`]: a 4th-order Runge–Kutta–Munthe-Kaas step of the smooth dynamics
 //!   `q̇ = v`, `v̇ = ABA(q, v, τ)` for contact-free steps, with the free-flyer handled on SE(3):
 //!   the stage increments `u` live in the Lie algebra and `u̇ = dexp⁻¹_{−u}(v) ≈ v + ½[u, v] +
-//!   1/12 [u, [u, v]]` (left-trivialised body twist, Pinocchio's `q ⊕ u = q · exp(u)`).
+//!   1/12 [u, [u, v]]` (left-trivialised body twist, Pinocchio's `q ⊕ u = q · exp(u)`). External
+//!   forces ([`crate::external`]) are re-evaluated at each stage's configuration (`J_p(q_s)ᵀ F`),
+//!   so a world-fixed push keeps the step's fourth order.
 use crate::collision::Vec3;
 use crate::error::Result;
+use crate::external::{ExternalForce, add_generalized_forces};
 use nalgebra::DMatrix;
 use osid_rbd::{Data, JointKind, Model, Motion};
 
@@ -56,6 +59,7 @@ pub struct Rk4Work {
     ksum: Vec<f64>,
     lsum: Vec<f64>,
     k: Vec<f64>,
+    tau: Vec<f64>,
 }
 
 fn dexpinv_into(model: &Model, u: &[f64], vel: &[f64], out: &mut [f64]) {
@@ -73,11 +77,13 @@ fn dexpinv_into(model: &Model, u: &[f64], vel: &[f64], out: &mut [f64]) {
     }
 }
 
-/// One RKMK4 step of the contact-free dynamics with constant generalized force `tau` (length nv).
-pub fn rkmk4_step(model: &Model, data: &mut Data, q: &mut [f64], v: &mut [f64], tau: &[f64], h: f64, w: &mut Rk4Work) -> Result<()> {
+/// One RKMK4 step of the contact-free dynamics with constant generalized force `tau` (length nv)
+/// plus the external forces `ext` at each stage's configuration.
+#[allow(clippy::too_many_arguments)]
+pub fn rkmk4_step(model: &Model, data: &mut Data, q: &mut [f64], v: &mut [f64], tau: &[f64], ext: &[ExternalForce], h: f64, w: &mut Rk4Work) -> Result<()> {
     let nv = model.nv;
     w.qs.resize(model.nq, 0.0);
-    for b in [&mut w.u, &mut w.vs, &mut w.ksum, &mut w.lsum, &mut w.k] {
+    for b in [&mut w.u, &mut w.vs, &mut w.ksum, &mut w.lsum, &mut w.k, &mut w.tau] {
         b.resize(nv, 0.0);
     }
     w.ksum.fill(0.0);
@@ -89,7 +95,12 @@ pub fn rkmk4_step(model: &Model, data: &mut Data, q: &mut [f64], v: &mut [f64], 
     for s in 0..4 {
         // Stage s at q_s = q ⊕ u_s, V_s.
         osid_rbd::integrate(model, q, &w.u, &mut w.qs)?;
-        let a = osid_rbd::aba(model, data, &w.qs, &w.vs, tau, None)?;
+        w.tau.copy_from_slice(tau);
+        if !ext.is_empty() {
+            osid_rbd::forward_kinematics(model, data, &w.qs)?;
+            add_generalized_forces(model, data, ext, &mut w.tau);
+        }
+        let a = osid_rbd::aba(model, data, &w.qs, &w.vs, &w.tau, None)?;
         // K = h dexp⁻¹(u, V), L = h a.
         dexpinv_into(model, &w.u, &w.vs, &mut w.k);
         for i in 0..nv {

@@ -33,6 +33,7 @@ pub mod collision;
 pub mod contact_solver;
 pub mod dynamics;
 pub mod error;
+pub mod external;
 pub mod mesh_io;
 #[cfg(feature = "rapier")]
 pub mod rapier_backend;
@@ -43,6 +44,7 @@ pub mod simulator;
 pub use collision::{CollisionWorld, ContactPoint, RobotShape};
 pub use contact_solver::{PgsOptions, PgsResult, solve_pgs};
 pub use error::{Result, SimError};
+pub use external::ExternalForce;
 #[cfg(feature = "rapier")]
 pub use rapier_backend::{RapierContact, RapierOptions, RapierSim};
 pub use scene::{EnvObject, EnvShape, Scene};

@@ -17,6 +17,7 @@
 //! the relative rotation, base twist at the base origin in the base frame).
 use crate::collision::{CollisionWorld, Vec3, env_shape, robot_shape, se3_to_pose, to_glam, to_na};
 use crate::error::{Result, SimError};
+use crate::external::{self, ExternalForce};
 use crate::scene::Scene;
 use nalgebra::Matrix3;
 use osid_rbd::{JointKind, Model, SE3};
@@ -77,6 +78,8 @@ pub struct RapierSim {
     q: Vec<f64>,
     v: Vec<f64>,
     contacts: Vec<RapierContact>,
+    /// Forces on bodies applied in every rapier substep ([`RapierSim::set_external_forces`]).
+    external: Vec<ExternalForce>,
 }
 
 fn mat3_to_glam(r: &Matrix3<f64>) -> parry3d_f64::math::Matrix {
@@ -232,6 +235,7 @@ impl RapierSim {
             q: vec![0.0; nq],
             v: vec![0.0; nv],
             contacts: Vec::new(),
+            external: Vec::with_capacity(4),
         };
         s.set_state(&q0, &vec![0.0; nv])?;
         Ok(s)
@@ -256,6 +260,19 @@ impl RapierSim {
     /// (impulses of the last rapier substep / its length).
     pub fn contacts(&self) -> &[RapierContact] {
         &self.contacts
+    }
+
+    /// Holds `forces` on the robot from the next step on (replacing the previous ones): each
+    /// rapier substep applies `add_force_at_point` on the body's rigid body at the point's
+    /// current world position, so a force `I / d` held for `d` changes the momentum by `I` as in
+    /// the native [`crate::Simulator::set_external_forces`].
+    pub fn set_external_forces(&mut self, forces: &[ExternalForce]) -> Result<()> {
+        external::replace(&self.model, &mut self.external, forces)
+    }
+
+    /// Removes every external force.
+    pub fn clear_external_forces(&mut self) {
+        self.external.clear();
     }
 
     /// Sets `(q, v)` (Pinocchio layout) through the multibody coordinates.
@@ -413,8 +430,11 @@ impl RapierSim {
         let h = self.world.integration_parameters.dt;
         for _ in 0..self.substeps {
             for j in 1..self.model.njoints {
-                self.world.bodies[self.bodies[j].unwrap()].reset_torques(true);
+                let rb = &mut self.world.bodies[self.bodies[j].unwrap()];
+                rb.reset_torques(true);
+                rb.reset_forces(true);
             }
+            self.apply_external_forces();
             for j in 1..self.model.njoints {
                 let p = self.model.parents[j];
                 if matches!(self.model.joints[j], JointKind::FreeFlyer) {
@@ -439,6 +459,15 @@ impl RapierSim {
         }
         self.collect_contacts(h);
         Ok(())
+    }
+
+    /// The held external forces as rapier user forces (body frame = osid joint frame).
+    fn apply_external_forces(&mut self) {
+        for f in &self.external {
+            let rb = &mut self.world.bodies[self.bodies[f.joint].unwrap()];
+            let p = pose_to_se3(rb.position()).act_point(&f.point);
+            rb.add_force_at_point(to_glam(&f.force), to_glam(&p), true);
+        }
     }
 
     fn collect_contacts(&mut self, h: f64) {

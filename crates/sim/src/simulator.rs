@@ -25,6 +25,7 @@ use crate::collision::{CollisionWorld, ContactPoint, RobotShape, Vec3};
 use crate::contact_solver::{PgsOptions, PgsResult, solve_pgs};
 use crate::dynamics::{Rk4Work, contact_jacobian_t, rkmk4_step, tangent_basis};
 use crate::error::{Result, SimError};
+use crate::external::{self, ExternalForce};
 use crate::scene::Scene;
 use crate::sensors::{self, Contact};
 use nalgebra::{DMatrix, Matrix6, Vector6};
@@ -140,6 +141,8 @@ pub struct Simulator {
     info: StepInfo,
     contacts: Vec<Contact>,
     applied_tau: Vec<f64>,
+    /// Forces on bodies applied in every substep ([`Simulator::set_external_forces`]).
+    external: Vec<ExternalForce>,
     // scratch
     cand: Vec<ContactPoint>,
     warm: Vec<WarmEntry>,
@@ -210,6 +213,7 @@ impl Simulator {
             info: StepInfo::default(),
             contacts: Vec::new(),
             applied_tau: vec![0.0; na],
+            external: Vec::with_capacity(4),
             cand: Vec::new(),
             warm: Vec::new(),
             tau_full: vec![0.0; nv],
@@ -314,6 +318,24 @@ impl Simulator {
             h += self.data.oMi[i].act_force(&hi);
         }
         Ok(h)
+    }
+
+    /// Holds `forces` (world force at a point fixed in a body) on the robot from the next step on,
+    /// replacing the previous ones, until replaced or cleared: each substep adds `J_pᵀ F` to the
+    /// generalized force at the substep's configuration ([`crate::external`]). A push of impulse
+    /// `I` over `d` seconds is the force `I / d` held for `d`.
+    pub fn set_external_forces(&mut self, forces: &[ExternalForce]) -> Result<()> {
+        external::replace(&self.model, &mut self.external, forces)
+    }
+
+    /// Removes every external force.
+    pub fn clear_external_forces(&mut self) {
+        self.external.clear();
+    }
+
+    /// The external forces held on the robot.
+    pub fn external_forces(&self) -> &[ExternalForce] {
+        &self.external
     }
 
     /// Contacts resolved in the last substep.
@@ -429,7 +451,7 @@ impl Simulator {
             self.tau_full[nff..].copy_from_slice(u);
         }
         if self.options.integrator == Integrator::Rk4WhenContactFree && m == 0 && matches!(self.options.mode, ControlMode::Torque) {
-            rkmk4_step(model, &mut self.data, &mut self.q, &mut self.v, &self.tau_full, h, &mut self.rk4)?;
+            rkmk4_step(model, &mut self.data, &mut self.q, &mut self.v, &self.tau_full, &self.external, h, &mut self.rk4)?;
             self.applied_tau.copy_from_slice(u);
             self.contacts.clear();
             self.warm.clear();
@@ -439,6 +461,7 @@ impl Simulator {
             return Ok(());
         }
 
+        external::add_generalized_forces(model, &self.data, &self.external, &mut self.tau_full);
         osid_rbd::crba(model, &mut self.data, &self.q)?;
         // PD servo (implicit): τ = τ_ff + Kp (q_ref − q − h v⁺) + Kd (v_ref − v⁺).
         if let ControlMode::PdServo { kp, kd } = &self.options.mode {
