@@ -1,6 +1,7 @@
 //! What another simulator needs to build a scenario's plant (`Session.plant_spec()`): the robot
 //! file and its options, the scene's objects as osid-sim parsed them (random boxes and random
-//! heightfields already drawn from their seeds), and the stepping (dt, substeps). The MuJoCo
+//! heightfields already drawn from their seeds), the stepping (dt, substeps) and the plant's model
+//! errors (`mass_scale`, `inertia_scale` of `[sim]`). The MuJoCo
 //! plant (`osid.mujoco`) converts these dicts into an `MjSpec`.
 use crate::convert::err;
 use numpy::ndarray::Array2;
@@ -28,6 +29,9 @@ pub fn plant_spec<'py>(py: Python<'py>, sc: &Scenario) -> PyResult<Bound<'py, Py
     d.set_item("dt", *sc.spec.dt.get_ref())?;
     d.set_item("substeps", sc.spec.sim.substeps.max(1))?;
     d.set_item("duration", *sc.spec.duration.get_ref())?;
+    let (mass_scale, inertia_scale) = osid_scenario::plant::model_errors(sc);
+    d.set_item("mass_scale", mass_scale)?;
+    d.set_item("inertia_scale", inertia_scale)?;
     let scene = build::load_scene(sc).map_err(|e| err(e.to_string()))?;
     d.set_item("scene", scene_dict(py, &scene)?)?;
     Ok(d)

@@ -216,6 +216,25 @@ impl PySession {
         Ok((PyArray1::from_slice(py, p.tau()), PyArray1::from_slice(py, p.qdd())))
     }
 
+    /// External plant: the forces the scenario's pushes (`[[pushes]]`) hold on the plant during
+    /// the last tick's step, to apply with `command`: dicts with `joint` (the body's osid joint),
+    /// `body` (its link name), `point` (in the body's joint frame, m) and `force` (world, N).
+    /// Empty when no push is active. `osid.mujoco` applies them as `xfrc_applied`.
+    #[getter]
+    fn external_forces<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let model = self.inner.as_ref().ok_or_else(|| err("the session has finished"))?.model().clone();
+        let out = PyList::empty(py);
+        for f in external(&mut self.inner)?.external_forces() {
+            let d = PyDict::new(py);
+            d.set_item("joint", f.joint)?;
+            d.set_item("body", body_link(&model, f.joint))?;
+            d.set_item("point", f.point.as_slice().to_vec().into_pyarray(py))?;
+            d.set_item("force", f.force.as_slice().to_vec().into_pyarray(py))?;
+            out.append(d)?;
+        }
+        Ok(out)
+    }
+
     /// What another simulator needs to build this scenario's plant: `urdf`, `package_dirs`,
     /// `free_flyer`, `armature`, `dt`, `substeps`, `duration` and `scene` (`name`, `objects`:
     /// dicts with `name`, `type`, `friction`, `position`, `rotation` and the shape's fields, as
@@ -296,6 +315,11 @@ fn sensed_contact(model: &osid_rbd::Model, d: &Bound<'_, PyDict>) -> PyResult<Se
         crate::convert::vec3(&x, &format!("contact `{k}`"))
     };
     Ok(SensedContact { joint, point: v3("point")?, normal: v3("normal")?, force: v3("force")? })
+}
+
+/// The link (body frame) a joint moves: the first body frame whose parent is `joint`.
+fn body_link(model: &osid_rbd::Model, joint: usize) -> String {
+    model.frames.iter().find(|f| f.parent_joint == joint && f.kind == osid_rbd::FrameKind::Body).map(|f| f.name.clone()).unwrap_or_default()
 }
 
 fn s_tick_done(s: &Session) -> bool {

@@ -21,7 +21,7 @@ pub const CONTACTS: &str = r#"{"$schema":"http://json-schema.org/draft-07/schema
 pub const WALKING: &str = r#"{"$schema":"http://json-schema.org/draft-07/schema#","title":"osid.Walking","type":"object","properties":{"t":{"type":"number"},"phase":{"type":"string"},"com_ref":{"type":"array","items":{"type":"number"}},"zmp_ref":{"type":"array","items":{"type":"number"}},"footsteps":{"type":"array","items":{"type":"array","items":{"type":"number"}}},"zmp_preview":{"type":"array","items":{"type":"array","items":{"type":"number"}}},"swing_ref":{"type":["array","null"],"items":{"type":"number"}},"swing":{"type":["array","null"],"items":{"type":"number"}},"foot_size":{"type":"array","items":{"type":"number"}}}}"#;
 
 /// `osid.Event` (`/events`).
-pub const EVENT: &str = r#"{"$schema":"http://json-schema.org/draft-07/schema#","title":"osid.Event","type":"object","properties":{"t":{"type":"number"},"kind":{"type":"string","enum":["task_added","task_removed","contact_added","contact_removed","phase","limit","warning","error","end"]},"name":{"type":"string"},"detail":{"type":"string"}}}"#;
+pub const EVENT: &str = r#"{"$schema":"http://json-schema.org/draft-07/schema#","title":"osid.Event","type":"object","properties":{"t":{"type":"number"},"kind":{"type":"string","enum":["task_added","task_removed","contact_added","contact_removed","phase","limit","push","warning","error","end"]},"name":{"type":"string"},"detail":{"type":"string"}}}"#;
 
 #[cfg(test)]
 mod tests {

@@ -558,6 +558,8 @@ pub enum EventKind {
     Phase,
     /// A limit was reached (joint, torque, friction…).
     Limit,
+    /// An external push on the plant started (a scenario's `[[pushes]]`).
+    Push,
     /// Something suspicious.
     Warning,
     /// Something failed.
@@ -576,6 +578,7 @@ impl EventKind {
             EventKind::ContactRemoved => "contact_removed",
             EventKind::Phase => "phase",
             EventKind::Limit => "limit",
+            EventKind::Push => "push",
             EventKind::Warning => "warning",
             EventKind::Error => "error",
             EventKind::End => "end",

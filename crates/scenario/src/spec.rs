@@ -81,6 +81,9 @@ pub struct ScenarioSpec {
     pub tasks: Vec<TaskEntry>,
     #[serde(default)]
     pub timeline: Vec<StepSpec>,
+    /// External impulses on the plant ([`crate::session::PushSpec`]).
+    #[serde(default)]
+    pub pushes: Vec<crate::session::PushSpec>,
     /// Walking: the pattern generator and the walking stack ([`crate::walk::WalkingSpec`]).
     #[serde(default)]
     pub walking: Option<Spanned<crate::walk::WalkingSpec>>,
@@ -215,11 +218,18 @@ pub struct SimSpec {
     /// Simulator steps per control period (both backends; default 1).
     #[serde(default = "one")]
     pub substeps: usize,
+    /// Model errors of the plant (the controller keeps the nominal model): every link's mass
+    /// times `mass_scale`, its rotational inertia about its centre of mass times
+    /// `inertia_scale` (finite, > 0; absent = 1). See [`crate::plant::plant_model`].
+    #[serde(default)]
+    pub mass_scale: Option<Spanned<f64>>,
+    #[serde(default)]
+    pub inertia_scale: Option<Spanned<f64>>,
 }
 
 impl Default for SimSpec {
     fn default() -> Self {
-        SimSpec { backend: default_backend(), mode: default_mode(), substeps: 1 }
+        SimSpec { backend: default_backend(), mode: default_mode(), substeps: 1, mass_scale: None, inertia_scale: None }
     }
 }
 
@@ -607,6 +617,8 @@ impl Scenario {
             }
         }
         self.validate_checks(&contact_names)?;
+        crate::session::pushes::validate(self)?;
+        crate::plant::validate_model_errors(self)?;
         let mut task_names: Vec<String> = vec![];
         for t in &s.tasks {
             self.validate_task(t, &contact_names)?;

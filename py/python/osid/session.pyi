@@ -30,6 +30,11 @@ class Session:
     @property
     def command(self) -> tuple[Array, Array]:
         """backend="external": the last tick's (tau, qdd)."""
+    @property
+    def external_forces(self) -> list[Dict[str, Any]]:
+        """backend="external": the forces the scenario's [[pushes]] hold on the plant during the
+        last tick's step, dicts with joint, body (link name), point (body frame, m) and force
+        (world, N); apply them with command (osid.mujoco does, as xfrc_applied)."""
     def plant_spec(self) -> Dict[str, Any]: ...
     def finish(self) -> Dict[str, Any]: ...
     def history(self) -> Dict[str, Any]: ...

@@ -3,6 +3,7 @@
 //! the command the session recorded here ([`ExternalPlant::tau`], [`ExternalPlant::qdd`]).
 use super::{Command, Plant, PlantError, SensedContact, State};
 use crate::error::ScenarioError;
+use osid_sim::ExternalForce;
 
 pub struct ExternalPlant {
     t: f64,
@@ -13,6 +14,8 @@ pub struct ExternalPlant {
     senses_contacts: bool,
     tau: Vec<f64>,
     qdd: Vec<f64>,
+    /// The external forces the caller must hold on its plant ([`ExternalPlant::external_forces`]).
+    external: Vec<ExternalForce>,
 }
 
 impl ExternalPlant {
@@ -26,6 +29,7 @@ impl ExternalPlant {
             senses_contacts: false,
             tau: vec![0.0; n_actuated],
             qdd: vec![0.0; v.len()],
+            external: Vec::with_capacity(4),
         }
     }
 
@@ -60,6 +64,12 @@ impl ExternalPlant {
     pub fn qdd(&self) -> &[f64] {
         &self.qdd
     }
+    /// The forces the scenario's pushes hold on the plant during the last tick's step (world
+    /// force at a point in the body's joint frame): the caller applies them with the command
+    /// (e.g. MuJoCo's `xfrc_applied`, `osid.mujoco`).
+    pub fn external_forces(&self) -> &[ExternalForce] {
+        &self.external
+    }
 }
 
 impl Plant for ExternalPlant {
@@ -76,5 +86,10 @@ impl Plant for ExternalPlant {
     }
     fn advances(&self) -> bool {
         false
+    }
+    fn set_external_forces(&mut self, forces: &[ExternalForce]) -> Result<(), PlantError> {
+        self.external.clear();
+        self.external.extend_from_slice(forces);
+        Ok(())
     }
 }

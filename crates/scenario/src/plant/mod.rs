@@ -24,7 +24,7 @@ use crate::error::ScenarioError;
 use crate::spec::Scenario;
 use nalgebra::Vector3;
 use osid_rbd::Model;
-use osid_sim::{RapierOptions, RapierSim, Scene, SimOptions, Simulator};
+use osid_sim::{ExternalForce, RapierOptions, RapierSim, Scene, SimOptions, Simulator};
 use std::any::Any;
 use std::sync::Arc;
 
@@ -73,6 +73,13 @@ pub trait Plant: AsAny {
     fn advances(&self) -> bool {
         true
     }
+    /// Holds `forces` (world forces at points fixed in bodies, [`ExternalForce`]) on the plant
+    /// from the next step on, replacing the previous ones (`&[]` clears them): the pushes of
+    /// [`crate::session::PushSpec`]. A plant that cannot be pushed says so.
+    fn set_external_forces(&mut self, forces: &[ExternalForce]) -> Result<(), PlantError> {
+        let _ = forces;
+        Err("this plant cannot be pushed (the kinematic integrator has no dynamics)".into())
+    }
 }
 
 /// Downcasts of a plant to its concrete type (implemented for every plant).
@@ -101,14 +108,48 @@ pub fn make(sc: &Scenario, options: &SessionOptions, model: &Model, scene: &Scen
         (_, Backend::External) => Box::new(ExternalPlant::new(q0, &v0, model.n_actuated())),
         (Mode::Kinematic, _) => Box::new(KinematicPlant::new(Arc::new(model.clone()), dt, q0, &v0)),
         (Mode::Torque, Backend::Native) => {
-            let mut sim = Simulator::new(model.clone(), scene, SimOptions { dt, substeps, ..Default::default() })?;
+            let mut sim = Simulator::new(plant_model(sc, model), scene, SimOptions { dt, substeps, ..Default::default() })?;
             sim.set_state(q0, &v0)?;
             Box::new(NativePlant::new(sim))
         }
         (Mode::Torque, Backend::Rapier) => {
-            let mut sim = RapierSim::new(model.clone(), scene, RapierOptions { dt, substeps, ..Default::default() })?;
+            let mut sim = RapierSim::new(plant_model(sc, model), scene, RapierOptions { dt, substeps, ..Default::default() })?;
             sim.set_state(q0, &v0)?;
             Box::new(RapierPlant::new(sim))
         }
     })
+}
+
+/// The plant's model: the controller's with the scenario's model errors (`[sim] mass_scale`,
+/// `inertia_scale`): each link's mass `m_i` becomes `s_m m_i` and its rotational inertia about
+/// its centre of mass `I_c,i` becomes `s_I I_c,i` (the centres of mass stay), so the plant's
+/// `M(q)` and `g(q)` differ from the controller's ((3.1)) while the kinematics agree.
+pub fn plant_model(sc: &Scenario, model: &Model) -> Model {
+    let mut m = model.clone();
+    let (sm, si) = model_errors(sc);
+    if sm != 1.0 || si != 1.0 {
+        for y in m.inertias.iter_mut() {
+            y.mass *= sm;
+            y.rotational *= si;
+        }
+    }
+    m
+}
+
+/// `(mass_scale, inertia_scale)` of `[sim]` (1 when absent).
+pub fn model_errors(sc: &Scenario) -> (f64, f64) {
+    let get = |x: &Option<toml::Spanned<f64>>| x.as_ref().map_or(1.0, |v| *v.get_ref());
+    (get(&sc.spec.sim.mass_scale), get(&sc.spec.sim.inertia_scale))
+}
+
+/// Both scales finite and > 0, at their lines.
+pub(crate) fn validate_model_errors(sc: &Scenario) -> Result<(), ScenarioError> {
+    for (what, v) in [("mass_scale", &sc.spec.sim.mass_scale), ("inertia_scale", &sc.spec.sim.inertia_scale)] {
+        if let Some(v) = v
+            && !(v.get_ref().is_finite() && *v.get_ref() > 0.0)
+        {
+            return Err(sc.err_at(v, format!("[sim] {what} must be finite and > 0, got {}", v.get_ref())));
+        }
+    }
+    Ok(())
 }

@@ -10,6 +10,8 @@ pub trait Engine: 'static {
     fn apply(&mut self, tau: &[f64]) -> Result<(), PlantError>;
     /// Appends the contacts of the last step to `out`.
     fn contacts_into(&self, out: &mut Vec<SensedContact>);
+    /// Holds external forces on bodies (`set_external_forces` of osid-sim's engines).
+    fn push(&mut self, forces: &[osid_sim::ExternalForce]) -> Result<(), PlantError>;
 }
 
 /// Torques through a simulator, its contacts copied into a reused buffer after each step.
@@ -45,6 +47,9 @@ impl<E: Engine> Plant for SimPlant<E> {
         self.sense();
         Ok(())
     }
+    fn set_external_forces(&mut self, forces: &[osid_sim::ExternalForce]) -> Result<(), PlantError> {
+        self.sim.push(forces)
+    }
 }
 
 /// Implements [`Engine`] for a simulator type with osid-sim's interface (`time`, `q`, `v`,
@@ -63,6 +68,10 @@ macro_rules! engine {
             }
             fn apply(&mut self, tau: &[f64]) -> Result<(), $crate::plant::PlantError> {
                 self.step(tau)?;
+                Ok(())
+            }
+            fn push(&mut self, forces: &[osid_sim::ExternalForce]) -> Result<(), $crate::plant::PlantError> {
+                self.set_external_forces(forces)?;
                 Ok(())
             }
             fn contacts_into(&self, out: &mut Vec<$crate::plant::SensedContact>) {

@@ -3,11 +3,13 @@
 //! torques (or integrates q̈), and hands a frame to the MCAP recorder (writer thread). The
 //! scenario's checks are [`crate::checks::Monitor`]s observing each tick.
 mod log;
+pub(crate) mod pushes;
 mod summary;
 mod timeline;
 mod walk;
 
 pub use log::layout;
+pub use pushes::PushSpec;
 pub use summary::{CheckResult, History, Progress, RunSummary};
 
 use crate::build;
@@ -81,6 +83,8 @@ pub struct Session {
     at_limit: Vec<i8>,
     /// The walking stack of a `[walking]` scenario.
     walking: Option<crate::walk::WalkingStack>,
+    /// The scenario's `[[pushes]]`.
+    pushes: pushes::Pushes,
 }
 
 impl Session {
@@ -111,10 +115,12 @@ impl Session {
         let mut ctrl = controller(&sc, &options, &amodel, &q0)?;
         let walking = walk::stack(&sc, &model, &mut data, &q0, &mut ctrl)?;
         check_timeline_frames(&sc, &model, &q0)?;
-        let plant = match plant {
+        let mut plant = match plant {
             Some(p) => p,
             None => crate::plant::make(&sc, &options, &model, &scene, &q0)?,
         };
+        pushes::check_plant(&sc, plant.as_mut())?;
+        let pushes = pushes::Pushes::new(&sc, &model, dt)?;
         let body_frames: Vec<usize> =
             model.frames.iter().enumerate().filter(|(_, f)| f.kind == FrameKind::Body).map(|(k, _)| k).collect();
         let actuated = actuated(&model);
@@ -160,6 +166,7 @@ impl Session {
             ended: false,
             touching: Touching(Vec::with_capacity(64)),
             walking,
+            pushes,
         };
         s.event(cap::EventKind::Phase, "start", &format!("scenario {}", s.summary.scenario))?;
         Ok(s)
@@ -244,6 +251,7 @@ impl Session {
         if self.ended {
             return Ok(false);
         }
+        self.apply_pushes()?;
         let t = self.t;
         let out = match self.ctrl.solve(&self.q, &self.v, t) {
             Ok(o) => o,

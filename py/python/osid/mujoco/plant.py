@@ -11,6 +11,16 @@ it acts on: the body's osid joint, the world point, the normal from the environm
 and the force on the robot (world, N), from ``mj_contactForce`` in the contact frame (whose
 normal points from geom1 to geom2; the force is geom1's push on geom2). A self-collision gives
 two, opposite.
+
+Pushes (``set_external_forces``): each force of ``Session.external_forces`` (world force at a point
+fixed in an osid joint's body frame, which is the URDF link's frame, as MuJoCo's body frame) goes
+into ``data.xfrc_applied`` of the MuJoCo body of that joint as the force and its moment
+``(p − c) × F`` about the body's centre of mass ``c`` (``xipos``, where MuJoCo applies it),
+recomputed before every MuJoCo step from the current pose.
+
+Model errors: ``plant["mass_scale"]`` and ``plant["inertia_scale"]`` (``[sim]`` of the scenario)
+scale each compiled body's mass and principal inertia (about its centre of mass), as osid-sim
+scales its plant's links.
 """
 from __future__ import annotations
 
@@ -86,6 +96,15 @@ class JointMap:
         return v
 
 
+def _scale_inertias(m, mass_scale: float, inertia_scale: float) -> None:
+    """The plant's model errors on a compiled model: every robot body's mass and principal
+    inertia (the world body has none)."""
+    if mass_scale != 1.0 or inertia_scale != 1.0:
+        m.body_mass[1:] *= mass_scale
+        m.body_inertia[1:] *= inertia_scale
+        mujoco.mj_setConst(m, mujoco.MjData(m))  # subtree masses, the solver's inverse weights
+
+
 class MujocoPlant:
     """MuJoCo stepping a scenario's plant (``Session.plant_spec()``) from ``q0`` at rest.
 
@@ -103,9 +122,11 @@ class MujocoPlant:
             refs = [np.asarray(q0, dtype=float), neutral(self.osid_model), *reference]
             self.excluded = exclude_self_pairs(spec, refs, lambda m, q: self.map.qpos(q), self.options.self_collision_hops)
         self.model = spec.compile()
+        _scale_inertias(self.model, plant.get("mass_scale", 1.0), plant.get("inertia_scale", 1.0))
         self.data = mujoco.MjData(self.model)
         self.substeps = max(1, round(plant["dt"] / self.model.opt.timestep))
         self._body_joint = self._body_joints()
+        self._forces: list[tuple[int, np.ndarray, np.ndarray]] = []
         self.set_state(q0, np.zeros(self.osid_model.nv))
 
     def _body_joints(self) -> np.ndarray:
@@ -132,9 +153,37 @@ class MujocoPlant:
         q = self.map.q(self.data.qpos)
         return q, self.map.v(q, self.data.qvel)
 
+    def set_external_forces(self, forces: Sequence[dict]) -> None:
+        """Holds ``forces`` (``Session.external_forces``: ``joint``, ``point`` in the body frame,
+        ``force`` in the world) from the next ``step`` on, replacing the previous ones."""
+        held = []
+        for f in forces:
+            bodies = np.flatnonzero(self._body_joint == int(f["joint"]))
+            if len(bodies) == 0:
+                raise OsidError(f"MuJoCo plant: no MuJoCo body for osid joint {f['joint']}")
+            point, force = np.asarray(f["point"], dtype=float), np.asarray(f["force"], dtype=float)
+            if point.shape != (3,) or force.shape != (3,) or not np.all(np.isfinite(np.r_[point, force])):
+                raise OsidError("MuJoCo plant: an external force needs finite 3-vectors `point` and `force`")
+            held.append((int(bodies[0]), point, force))
+        self._forces = held
+        if not held:
+            self.data.xfrc_applied[:] = 0.0
+
+    def _apply_forces(self) -> None:
+        """``xfrc_applied`` of the held forces at the current pose (see the module doc)."""
+        m, d = self.model, self.data
+        mujoco.mj_kinematics(m, d)
+        d.xfrc_applied[:] = 0.0
+        for b, point, force in self._forces:
+            p = d.xpos[b] + d.xmat[b].reshape(3, 3) @ point
+            d.xfrc_applied[b, :3] += force
+            d.xfrc_applied[b, 3:] += np.cross(p - d.xipos[b], force)
+
     def step(self, tau: np.ndarray) -> None:
         self.data.ctrl[:] = np.asarray(tau)[self.map.ctrl_tau]
         for _ in range(self.substeps):
+            if self._forces:
+                self._apply_forces()
             mujoco.mj_step(self.model, self.data)
         if not np.all(np.isfinite(self.data.qpos)):
             raise OsidError(f"MuJoCo plant: the state diverged at t = {self.time:.3f} s")

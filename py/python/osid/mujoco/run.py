@@ -1,6 +1,7 @@
 """A scenario run closed loop in MuJoCo: the session's external plant (``backend="external"``)
 fed each tick with MuJoCo's state and contacts, MuJoCo stepped with the session's torques. The
-timeline, the checks, the summary and the MCAP log are the session's, as for the native plant."""
+timeline, the checks, the summary and the MCAP log are the session's, as for the native plant;
+the scenario's pushes (``[[pushes]]``) reach MuJoCo through ``Session.external_forces``."""
 from __future__ import annotations
 
 from typing import Callable, Optional
@@ -31,6 +32,7 @@ def advance(s: Session, plant: MujocoPlant, progress: Optional[Callable[[int, in
         if not s.step():
             return tick
         tau, _ = s.command
+        plant.set_external_forces(s.external_forces)
         plant.step(tau)
         tick += 1
         if progress is not None and tick % every == 0:
