@@ -47,6 +47,10 @@
 //! end), `com_in_support` (the CoM over the support polygon on every tick) and
 //! `max_unplanned_force` (no collision of a body that is not a declared contact's). Their names
 //! and values are checked with line numbers like every other field.
+//!
+//! `[[pushes]]` (impulses on a body, [`crate::session::PushSpec`]) and `[sim] mass_scale`,
+//! `inertia_scale` (the plant's model errors, [`crate::plant::plant_model`]) perturb the plant
+//! only (thesis §4.5).
 use crate::choice::{self, Backend, DampingAnchor, Formulation, Mode};
 use crate::error::{ScenarioError, SourceFile};
 use serde::Deserialize;

@@ -79,18 +79,17 @@ fn mass_scale_changes_the_plant_not_the_controller() {
     assert!(com0 < 1e-3 && com > 1e-2, "CoM error nominal {com0}, with the model error {com}");
 }
 
-const BASE: &str = r#"duration = 0.02
-[robot]
-urdf = "robots/hrp2c/hrp2c.urdf"
-[[contacts]]
-name = "right_foot"
-frame = "r_sole"
-size = [0.24, 0.136]
-[[tasks]]
-name = "com"
-type = "com"
-level = 0
-"#;
+/// push_stand.toml without its push (the pushes are appended last).
+fn base() -> String {
+    let text = std::fs::read_to_string(root().join("scenarios/push_stand.toml")).unwrap();
+    text.split("[[pushes]]").next().unwrap().to_string()
+}
+
+/// Builds the session of scenario text placed in scenarios/.
+fn load(text: &str) -> Result<Session, ScenarioError> {
+    let path = root().join("scenarios/test.toml");
+    Session::new(Scenario::from_str(text, &path, path.parent().unwrap())?, SessionOptions::default())
+}
 
 /// `text`'s error: at the last line containing `needle` (the pushes come last), its message
 /// containing `what`.
@@ -102,7 +101,7 @@ fn fails_at(text: &str, needle: &str, what: &str) {
 }
 
 fn with_push(fields: &str) -> String {
-    format!("{BASE}[[pushes]]\n{fields}\n")
+    format!("{}[[pushes]]\n{fields}\n", base())
 }
 
 #[test]
@@ -116,29 +115,29 @@ fn bad_pushes_name_their_line() {
     for i in ["[nan, 0.0, 0.0]", "[0.0, inf, 0.0]", "[0.0, 0.0, -inf]"] {
         fails_at(&with_push(&ok.replace("[1.0, 0.0, 0.0]", i)), "impulse", "impulse must be finite");
     }
-    for at in ["0.02", "5.0", "-0.1", "nan"] {
+    for at in ["3.0", "5.0", "-0.1", "nan"] {
         fails_at(&with_push(&ok.replace("at = 0.01", &format!("at = {at}"))), "at =", "out of range");
     }
     fails_at(&with_push(&format!("{ok}\npoint = [0.0, nan, 0.0]")), "point", "point must be finite");
     fails_at(&with_push(&format!("{ok}\nforce = 3.0")), "force", "unknown field `force`");
     // A plant without dynamics cannot be pushed.
-    fails_at(&with_push(ok).replace("[robot]", "[sim]\nmode = \"kinematic\"\n[robot]"), "BODY", "cannot be pushed");
+    fails_at(&with_push(ok).replace("mode = \"torque\"", "mode = \"kinematic\""), "BODY", "cannot be pushed");
 }
 
 #[test]
 fn bad_model_errors_name_their_line() {
     for key in ["mass_scale", "inertia_scale"] {
         for v in ["0.0", "-1.0", "nan", "inf"] {
-            let text = BASE.replace("[robot]", &format!("[sim]\n{key} = {v}\n[robot]"));
+            let text = base().replace("mode = \"torque\"", &format!("mode = \"torque\"\n{key} = {v}"));
             fails_at(&text, key, "must be finite and > 0");
         }
     }
-    let ok = BASE.replace("[robot]", "[sim]\nmass_scale = 1.2\ninertia_scale = 0.8\n[robot]");
+    let ok = base().replace("mode = \"torque\"", "mode = \"torque\"\nmass_scale = 1.2\ninertia_scale = 0.8");
     assert!(load(&ok).is_ok());
 }
 
 #[test]
 fn a_kinematic_plant_refuses_pushes() {
-    let e: ScenarioError = load(&with_push("body = \"BODY\"\nat = 0.01\nimpulse = [1.0, 0.0, 0.0]").replace("[robot]", "[sim]\nmode = \"kinematic\"\n[robot]")).err().unwrap();
+    let e: ScenarioError = load(&with_push("body = \"BODY\"\nat = 0.01\nimpulse = [1.0, 0.0, 0.0]").replace("mode = \"torque\"", "mode = \"kinematic\"")).err().unwrap();
     assert!(matches!(e, ScenarioError::Invalid { .. }), "{e}");
 }

@@ -5,7 +5,8 @@
 //! 1. forward kinematics, collision detection (contact candidates within the margin `δ`);
 //! 2. `M = crba(q)` (+ `h K_d + h² K_p` on the actuated diagonal in PD-servo mode), `M = LᵀDL`,
 //!    `b = rnea(q, v, 0)`;
-//! 3. free velocity `v_free = v + h M⁻¹ (τ − b)`;
+//! 3. free velocity `v_free = v + h M⁻¹ (τ − b)`, `τ` including `J_pᵀ F` of the external forces
+//!    ([`Simulator::set_external_forces`], [`crate::external`]);
 //! 4. contacts: `Jᵀ` (nv × 3m), `c₀ = J v_free`, `Gᵀ = Bᵀ Jᵀ`, `W = G Gᵀ`, PGS
 //!    ([`crate::contact_solver`]) with the normal targets
 //!    `bₙ = −φ/h` for a gap `φ > 0` (speculative: may close the gap, never cross it) and
