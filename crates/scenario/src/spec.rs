@@ -51,6 +51,9 @@
 //! `[walking]` makes the robot walk ([`crate::walk::WalkingSpec`]); `[stepping]` bounds a
 //! `capture_point` task by the extended polygon and takes one step when the capture point leaves
 //! the support polygon (§4.5.2, [`crate::stepping::SteppingSpec`]).
+//! `[[pushes]]` (impulses on a body, [`crate::session::PushSpec`]) and `[sim] mass_scale`,
+//! `inertia_scale` (the plant's model errors, [`crate::plant::plant_model`]) perturb the plant
+//! only (thesis §4.5).
 use crate::choice::{self, Backend, DampingAnchor, Formulation, Mode};
 use crate::error::{ScenarioError, SourceFile};
 use serde::Deserialize;
@@ -85,6 +88,9 @@ pub struct ScenarioSpec {
     pub tasks: Vec<TaskEntry>,
     #[serde(default)]
     pub timeline: Vec<StepSpec>,
+    /// External impulses on the plant ([`crate::session::PushSpec`]).
+    #[serde(default)]
+    pub pushes: Vec<crate::session::PushSpec>,
     /// Walking: the pattern generator and the walking stack ([`crate::walk::WalkingSpec`]).
     #[serde(default)]
     pub walking: Option<Spanned<crate::walk::WalkingSpec>>,
@@ -222,11 +228,18 @@ pub struct SimSpec {
     /// Simulator steps per control period (both backends; default 1).
     #[serde(default = "one")]
     pub substeps: usize,
+    /// Model errors of the plant (the controller keeps the nominal model): every link's mass
+    /// times `mass_scale`, its rotational inertia about its centre of mass times
+    /// `inertia_scale` (finite, > 0; absent = 1). See [`crate::plant::plant_model`].
+    #[serde(default)]
+    pub mass_scale: Option<Spanned<f64>>,
+    #[serde(default)]
+    pub inertia_scale: Option<Spanned<f64>>,
 }
 
 impl Default for SimSpec {
     fn default() -> Self {
-        SimSpec { backend: default_backend(), mode: default_mode(), substeps: 1 }
+        SimSpec { backend: default_backend(), mode: default_mode(), substeps: 1, mass_scale: None, inertia_scale: None }
     }
 }
 
@@ -614,6 +627,8 @@ impl Scenario {
             }
         }
         self.validate_checks(&contact_names)?;
+        crate::session::pushes::validate(self)?;
+        crate::plant::validate_model_errors(self)?;
         let mut task_names: Vec<String> = vec![];
         for t in &s.tasks {
             self.validate_task(t, &contact_names)?;

@@ -4,11 +4,13 @@
 //! scenario's checks are [`crate::checks::Monitor`]s observing each tick.
 mod log;
 mod stepping;
+pub(crate) mod pushes;
 mod summary;
 mod timeline;
 mod walk;
 
 pub use log::layout;
+pub use pushes::PushSpec;
 pub use summary::{CheckResult, History, Progress, RunSummary};
 
 use crate::build;
@@ -84,6 +86,8 @@ pub struct Session {
     walking: Option<crate::walk::WalkingStack>,
     /// The capture-point stepping of a `[stepping]` scenario.
     stepping: Option<crate::stepping::SteppingStack>,
+    /// The scenario's `[[pushes]]`.
+    pushes: pushes::Pushes,
 }
 
 impl Session {
@@ -115,10 +119,12 @@ impl Session {
         let walking = walk::stack(&sc, &model, &mut data, &q0, &mut ctrl)?;
         let stepping = crate::stepping::SteppingStack::new(&sc, &model, &mut ctrl, &q0)?;
         check_timeline_frames(&sc, &model, &q0)?;
-        let plant = match plant {
+        let mut plant = match plant {
             Some(p) => p,
             None => crate::plant::make(&sc, &options, &model, &scene, &q0)?,
         };
+        pushes::check_plant(&sc, plant.as_mut())?;
+        let pushes = pushes::Pushes::new(&sc, &model, dt)?;
         let body_frames: Vec<usize> =
             model.frames.iter().enumerate().filter(|(_, f)| f.kind == FrameKind::Body).map(|(k, _)| k).collect();
         let actuated = actuated(&model);
@@ -165,6 +171,7 @@ impl Session {
             touching: Touching(Vec::with_capacity(64)),
             walking,
             stepping,
+            pushes,
         };
         s.event(cap::EventKind::Phase, "start", &format!("scenario {}", s.summary.scenario))?;
         Ok(s)
@@ -250,6 +257,7 @@ impl Session {
         if self.ended {
             return Ok(false);
         }
+        self.apply_pushes()?;
         let t = self.t;
         let out = match self.ctrl.solve(&self.q, &self.v, t) {
             Ok(o) => o,
