@@ -12,6 +12,7 @@ from osid import sweep
 
 ROOT = Path(__file__).resolve().parents[2]
 REACH = str(ROOT / "scenarios" / "reach.toml")
+STAND = str(ROOT / "scenarios" / "push_stand.toml")
 
 
 def small(**extra):
@@ -77,17 +78,34 @@ def test_a_push_needs_a_body():
         sweep.scenario_text(sw, sweep.runs(sw)[0])
 
 
+def pushes(**extra):
+    d = {"scenarios": [STAND], "duration": 1.5, "seeds": 1, "push": {"body": "BODY", "at": 0.5, "duration": 0.1},
+         "grid": {"push_direction": [0, 180], "push_impulse": [5, 60]}, "random": {"push_at": [0.45, 0.55]}}
+    d.update(extra)
+    return sweep.Sweep.from_dict(d)
+
+
 def test_local_and_ray_give_the_same_table(tmp_path):
-    pytest.importorskip("ray")  # scripts/test installs it (requirements-test.txt)
-    sw = small()
+    import ray  # scripts/test installs it (requirements-test.txt)
+
+    sw = pushes()
     local = sweep.run(sw, executor="local", workers=2, progress=False, out=str(tmp_path / "local.csv"))
     on_ray = sweep.run(sw, executor="ray", workers=2, progress=False, out=str(tmp_path / "ray.csv"))
+    assert not ray.is_initialized()
     assert len(local) == 4
     strip = lambda rows: [{k: v for k, v in r.items() if k != "wall_s"} for r in rows]  # noqa: E731
     assert strip(local) == strip(on_ray)
     back = sweep.read_csv(str(tmp_path / "local.csv"))
-    assert [r["mu"] for r in back] == [0.3, 0.3, 0.7, 0.7]
-    assert all(r["recovered"] for r in back)
+    assert [(r["push_direction"], r["push_impulse"]) for r in back] == [(0, 5), (0, 60), (180, 5), (180, 60)]
+    # the plant recovers from 5 N·s and falls from 60 N·s, in both directions
+    assert [r["recovered"] for r in back] == [True, False, True, False]
+    assert all(r["failed"] == "" or "did not fall" in r["failed"] or r["failure"] for r in back if not r["recovered"])
+
+
+def test_friction_and_model_errors_reach_the_plant():
+    sw = small(grid={"mu": [0.3]}, fixed={"scene_seed": 3, "mass_scale": 1.2}, seeds=1)
+    (row,) = sweep.run(sw, executor="local", workers=1, progress=False)
+    assert row["recovered"] and row["mass_scale"] == 1.2
 
 
 def test_a_failing_run_names_itself():
@@ -95,6 +113,9 @@ def test_a_failing_run_names_itself():
     sw.success = ["no such check"]
     with pytest.raises(sweep.SweepError, match="no such check"):
         sweep.run(sw, executor="local", workers=1, progress=False)
+    bad = pushes(push={"body": "NO_SUCH_BODY", "at": 0.5, "duration": 0.1}, grid={"push_impulse": [5]})
+    with pytest.raises(sweep.SweepError, match="run 0 .*NO_SUCH_BODY"):
+        sweep.run(bad, executor="local", workers=2, progress=False)
 
 
 def test_an_unknown_executor_is_an_error():

@@ -172,14 +172,14 @@ def runs(sw: Sweep) -> List[Dict[str, Any]]:
 
 
 def scenario_text(sw: Sweep, p: Mapping[str, Any]) -> str:
-    """The scenario of one run, as TOML text: the scenario file with the run's push, friction
-    and model errors."""
+    """The scenario of one run, as TOML text: the scenario file with the run's push (in place
+    of the file's own ``[[pushes]]``), friction and model errors."""
     from .session import scenario_toml
 
     with open(sw.scenario_path(p["scenario"]), "rb") as f:
         spec = tomllib.load(f)
     if "push_impulse" in p:
-        spec["pushes"] = list(spec.get("pushes", [])) + [_push(sw, p)]
+        spec["pushes"] = [_push(sw, p)]  # the run's push replaces the scenario's own
     if "mu" in p:
         spec.setdefault("scene", {})["mu"] = float(p["mu"])
     for k in ("mass_scale", "inertia_scale"):
@@ -206,8 +206,9 @@ def _push(sw: Sweep, p: Mapping[str, Any]) -> Dict[str, Any]:
 
 
 def run_one(sw: Sweep, p: Mapping[str, Any]) -> Dict[str, Any]:
-    """One run: its parameters, whether it recovered (every check named in ``success`` passed),
-    every failed check, and the plant's margins."""
+    """One run: its parameters, whether it recovered (it ran to its end, with no controller or
+    plant failure, and every check named in ``success`` passed), every failed check, and the
+    plant's margins."""
     from .session import run_scenario
 
     options: Dict[str, Any] = {"base_dir": os.path.dirname(sw.scenario_path(p["scenario"])), "keep_history": False}
@@ -231,7 +232,9 @@ def run_one(sw: Sweep, p: Mapping[str, Any]) -> Dict[str, Any]:
         raise SweepError(f"success check(s) {missing} not among the scenario's checks {sorted(checks)}")
     row = dict(p)
     row["scenario"] = sw.scenarios[p["scenario"]]
-    row.update(recovered=all(checks[s] for s in sw.success), passed=bool(res["passed"]),
+    failure = res.get("failure")
+    row.update(recovered=failure is None and all(checks[s] for s in sw.success), passed=bool(res["passed"]),
+               failure=failure or "",
                failed=";".join(n for n, ok in checks.items() if not ok), t_end=res["t_end"],
                min_base_height=res["min_base_height"], wall_s=round(wall, 3))
     return row
@@ -327,7 +330,7 @@ def _tick(bar, row: Dict[str, Any]) -> Dict[str, Any]:
 
 _COLUMNS = ["run", "scenario", "seed", "push_direction", "push_impulse", "push_at", "push_duration",
             "push_height", "mu", "mass_scale", "inertia_scale", "scene_seed", "recovered", "passed",
-            "failed", "t_end", "min_base_height", "wall_s"]
+            "failure", "failed", "t_end", "min_base_height", "wall_s"]
 
 
 def write_csv(rows: Sequence[Mapping[str, Any]], path: str) -> None:
@@ -341,7 +344,7 @@ def write_csv(rows: Sequence[Mapping[str, Any]], path: str) -> None:
 def read_csv(path: str) -> List[Dict[str, Any]]:
     """A results table back as rows (numbers as floats, ``recovered``/``passed`` as bools)."""
     def value(k: str, v: str) -> Any:
-        if v == "" or k in ("scenario", "failed"):
+        if v == "" or k in ("scenario", "failed", "failure"):
             return v
         if k in ("recovered", "passed"):
             return v == "True"
