@@ -141,3 +141,13 @@ fn a_kinematic_plant_refuses_pushes() {
     let e: ScenarioError = load(&with_push("body = \"BODY\"\nat = 0.01\nimpulse = [1.0, 0.0, 0.0]").replace("mode = \"torque\"", "mode = \"kinematic\"")).err().unwrap();
     assert!(matches!(e, ScenarioError::Invalid { .. }), "{e}");
 }
+
+#[test]
+fn rapier_takes_the_pushes_too() {
+    let small = push_stand(5.0, Some("rapier"));
+    eprintln!("rapier 5 N·s: {}", small.report());
+    assert!(small.passed(), "{}", small.report());
+    let large = push_stand(60.0, Some("rapier"));
+    eprintln!("rapier 60 N·s: {}", large.report());
+    assert!(!large.passed(), "{}", large.report());
+}
