@@ -3,22 +3,11 @@
 //! margin, distance between the two points, iterations and time of each.
 //!
 //!   cargo run --release -p osid-stability --example balance_points
-use osid_stability::{GradientOptions, SupportPolygon, chebyshev_centre, gradient_balance_point};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
+#[path = "../tests/common/random_polygon.rs"]
+mod random_polygon;
+use osid_stability::{GradientOptions, chebyshev_centre, gradient_balance_point};
+use random_polygon::RandomPolygons;
 use std::time::Instant;
-
-fn random_polygon(rng: &mut ChaCha8Rng) -> SupportPolygon {
-    loop {
-        let n = rng.random_range(3..12);
-        let pts: Vec<[f64; 2]> = (0..n).map(|_| [rng.random_range(-0.3..0.3), rng.random_range(-0.2..0.2)]).collect();
-        if let Ok(p) = SupportPolygon::hull(&pts) {
-            if p.area() > 1e-3 {
-                return p;
-            }
-        }
-    }
-}
 
 /// Median time of `f` over `n` calls (µs).
 fn time_us<T>(n: usize, mut f: impl FnMut() -> T) -> f64 {
@@ -34,11 +23,9 @@ fn time_us<T>(n: usize, mut f: impl FnMut() -> T) -> f64 {
 }
 
 fn main() {
-    let mut rng = ChaCha8Rng::seed_from_u64(22);
     println!("| polygon | vertices | LP margin (mm) | gradient margin (mm) | distance (mm) | LP iterations | gradient iterations | LP (µs) | gradient (µs) |");
     println!("|---|---|---|---|---|---|---|---|---|");
-    for k in 0..20 {
-        let poly = random_polygon(&mut rng);
+    for (k, poly) in RandomPolygons::new(22).take(20).enumerate() {
         let lp = chebyshev_centre(&poly).unwrap();
         let gm = gradient_balance_point(&poly, &GradientOptions::default()).unwrap();
         let t_lp = time_us(51, || chebyshev_centre(&poly).unwrap());

@@ -6,8 +6,9 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use nalgebra::Vector2;
 use osid_stability::{GradientOptions, StabilityError, SupportPolygon, chebyshev_centre, gradient_balance_point};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
+#[path = "common/random_polygon.rs"]
+mod random_polygon;
+use random_polygon::RandomPolygons;
 
 /// `max ρ s.t. n̂_iᵀ p − ρ ≥ n̂_iᵀ v_i` with Clarabel: `A x + s = b`, `s ≥ 0`.
 fn clarabel_centre(poly: &SupportPolygon) -> (Vector2<f64>, f64) {
@@ -46,24 +47,10 @@ fn grid_best(poly: &SupportPolygon, h: f64) -> f64 {
     best
 }
 
-pub fn random_polygon(rng: &mut ChaCha8Rng) -> SupportPolygon {
-    loop {
-        let n = rng.random_range(3..12);
-        let pts: Vec<[f64; 2]> = (0..n).map(|_| [rng.random_range(-0.3..0.3), rng.random_range(-0.2..0.2)]).collect();
-        if let Ok(p) = SupportPolygon::hull(&pts) {
-            if p.area() > 1e-3 {
-                return p;
-            }
-        }
-    }
-}
-
 #[test]
 fn the_chebyshev_centre_agrees_with_an_lp_and_a_grid_search_and_beats_the_gradient_method() {
-    let mut rng = ChaCha8Rng::seed_from_u64(22);
     let h = 0.002;
-    for k in 0..25 {
-        let poly = random_polygon(&mut rng);
+    for (k, poly) in RandomPolygons::new(22).take(25).enumerate() {
         let c = chebyshev_centre(&poly).unwrap();
         let (p_lp, r_lp) = clarabel_centre(&poly);
         assert!((c.margin - r_lp).abs() < 1e-7, "polygon {k}: hqp {} vs Clarabel {r_lp}", c.margin);
