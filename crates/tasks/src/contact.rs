@@ -149,17 +149,31 @@ impl Contact {
         if noncollinear { 6 } else { 5 }
     }
 
+    /// Whether the motion rows are the frame's six (a planar contact of full rank, not
+    /// sliding); otherwise they are the points' accelerations (a point, or collinear points:
+    /// an edge contact leaves the rotation about the edge free, §4.4.1).
+    pub fn frame_rows(&self) -> bool {
+        !self.sliding && matches!(self.geometry, ContactGeometry::Planar { .. }) && self.rank() == 6
+    }
+
     /// Number of motion-constraint rows.
     pub fn motion_rows(&self) -> usize {
         if self.sliding {
             3
+        } else if self.frame_rows() {
+            6
+        } else if self.is_edge() {
+            5
         } else {
-            match (&self.geometry, self.rank()) {
-                (ContactGeometry::Point, _) => 3,
-                (_, 6) => 6,
-                _ => 3 * self.num_points(),
-            }
+            3 * self.num_points()
         }
+    }
+
+    /// Collinear points (an edge, rank 5): the motion rows are the first point's acceleration
+    /// and the farthest point's across the edge — five independent rows, whatever the velocity
+    /// (the along-edge accelerations of two points of a rotating body differ by `|ω × u|²`).
+    pub fn is_edge(&self) -> bool {
+        !self.sliding && matches!(self.geometry, ContactGeometry::Planar { .. }) && self.num_points() >= 2 && self.rank() == 5
     }
 
     /// Number of force-constraint rows (normal bounds + friction facets or sliding equalities).
