@@ -21,10 +21,6 @@ pub(super) fn stack(sc: &Scenario, model: &Model, data: &mut osid_rbd::Data, q0:
     Ok(w)
 }
 
-fn trace_on() -> bool {
-    std::env::var_os("OSID_WALK_TRACE").is_some()
-}
-
 impl Session {
     /// The walking stack's tick: references, lift-offs, landings.
     pub(super) fn walk(&mut self) -> Result<(), ScenarioError> {
@@ -34,7 +30,7 @@ impl Session {
         let res = w.tick(&mut self.ctrl, &inp);
         let events: Vec<_> = w.drain_events().collect();
         let failure = w.failure().map(str::to_string);
-        if trace_on() {
+        if w.tracing() {
             for (_, name, detail) in &events {
                 eprintln!("[walk {:.3}] {name}: {detail}", self.t);
             }

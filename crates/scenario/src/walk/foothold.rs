@@ -3,8 +3,8 @@
 //! 15–35° onto it (beyond hrp2c's ankle range for a 4 cm stone) or stands on a sliver of
 //! the stone, so the stack moves each footstep the pattern generator plans, by at most a few
 //! centimetres, to where the sole is mostly on one level (all on the ground, or mostly on one
-//! stone's top). The landing stays compliant: the swing still descends to the flat ground's
-//! height and stops where the plant senses the touch.
+//! stone's top). The landing stays compliant: the swing descends to the flat ground's height
+//! and stops where the plant senses the touch; the contact is the sensed loaded points.
 use osid_sim::{EnvShape, Scene};
 
 /// One stone: centre, yaw (cosine, sine), half sizes, top height.
@@ -59,6 +59,11 @@ impl Terrain {
 
     /// The fraction of a `length × width` sole at `(x, y, yaw)` on its highest level.
     pub fn level_fraction(&self, at: [f64; 3], size: [f64; 2], ground: f64) -> f64 {
+        self.levels(at, size, ground).1
+    }
+
+    /// The highest level under the sole and the fraction of its samples on it.
+    fn levels(&self, at: [f64; 3], size: [f64; 2], ground: f64) -> (f64, f64) {
         let (c, s) = (at[2].cos(), at[2].sin());
         let point = |i: usize, j: usize| {
             let u = size[0] * (i as f64 / (SAMPLES[0] - 1) as f64 - 0.5);
@@ -68,7 +73,7 @@ impl Terrain {
         let samples = || (0..SAMPLES[0]).flat_map(move |i| (0..SAMPLES[1]).map(move |j| (i, j)));
         let top = samples().map(|(i, j)| self.height(point(i, j), ground)).fold(ground, f64::max);
         let on = samples().filter(|&(i, j)| self.height(point(i, j), ground) > top - LEVEL_TOL).count();
-        on as f64 / (SAMPLES[0] * SAMPLES[1]) as f64
+        (top, on as f64 / (SAMPLES[0] * SAMPLES[1]) as f64)
     }
 
     /// The foothold nearest `at` (a footstep `(x, y, yaw)`) whose level fraction is at least

@@ -100,6 +100,8 @@ pub struct WalkingStack {
     terrain: Option<foothold::Terrain>,
     /// Whether each foot's swing goes to a footstep moved by the foothold selection.
     moved: [bool; 2],
+    /// Diagnosis trace on stderr (env `OSID_WALK_TRACE`, read once).
+    trace: bool,
 }
 
 /// What the stack reads each tick.
@@ -199,6 +201,7 @@ impl WalkingStack {
             side_hit: None,
             terrain: None,
             moved: [false; 2],
+            trace: std::env::var_os("OSID_WALK_TRACE").is_some(),
             spec,
         };
         if stack.spec.foothold {
@@ -271,6 +274,10 @@ impl WalkingStack {
         }
     }
 
+    /// Whether the diagnosis trace is on (env `OSID_WALK_TRACE`).
+    pub fn tracing(&self) -> bool {
+        self.trace
+    }
     pub fn walker(&self) -> &Walker {
         &self.walker
     }
@@ -515,12 +522,12 @@ impl WalkingStack {
         if total < self.spec.touch_force {
             self.scratch.clear();
         }
-        if std::env::var_os("OSID_WALK_TRACE").is_some() && sensed.iter().any(|c| c.joint == self.feet[k].joint && c.point.z > 0.005) {
+        if self.trace && sensed.iter().any(|c| c.joint == self.feet[k].joint && c.point.z > 0.005) {
             let pts: Vec<String> = sensed.iter().filter(|c| c.joint == self.feet[k].joint).map(|c| {
                 let p = m.rotation.transpose() * (c.point - m.translation);
                 format!("({:.3},{:.3} z{:.3} f{:.0})", p.x, p.y, c.point.z, c.force.dot(&c.normal))
             }).collect();
-            eprintln!("[touch {:.3}] foot {k}: {}", 0.0, pts.join(" "));
+            eprintln!("[touch {:.3}] {} foot: {}", inp.t, side_name(self.feet[k].side), pts.join(" "));
         }
         (m, Some(total))
     }
@@ -546,7 +553,16 @@ impl WalkingStack {
                 side_name(self.feet[k].side), height, inp.t, self.spec.step_height
             ));
         }
-        let planned = (on_time && (force.is_none() || height.abs() < LANDED_HEIGHT)) || (touched && on_time);
+        // At its target above the flat ground the sole has landed; above a mapped stone it waits
+        // for the touch (a sole at the stone's height may be over its edge).
+        let at_target = height.abs() < LANDED_HEIGHT && (self.terrain.is_none() || self.near_ground(k, &m));
+        let planned = (on_time && (force.is_none() || at_target)) || (touched && on_time);
+        if planned && touched && self.spec.compliance && !self.near_ground(k, &m) {
+            // On time on an obstacle (a swing aimed at a mapped stone's top): the loaded points
+            // are the support.
+            let hull = landing::hull(&self.scratch, POINT_TOL);
+            return self.land(ctrl, k, index, (Case::Flat, true), Some(&hull), m, inp.t);
+        }
         if planned || (touched && !self.spec.compliance && on_time) {
             return self.land(ctrl, k, index, (Case::Flat, true), None, m, inp.t);
         }
