@@ -252,3 +252,22 @@ impl Ramp {
         matches!(*self, Ramp::Down { t0, duration, .. } if t >= t0 + duration)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_edge_has_five_motion_rows() {
+        let v = |x, y| Vector3::new(x, y, 0.0);
+        let edge = Contact::planar("e", "f", vec![v(0.1, 0.05), v(0.1, -0.05)]);
+        assert!(edge.is_edge() && !edge.frame_rows());
+        assert_eq!(edge.motion_rows(), 5);
+        let three_on_a_line = Contact::planar("e", "f", vec![v(0.1, 0.05), v(0.1, 0.0), v(0.1, -0.05)]);
+        assert_eq!(three_on_a_line.motion_rows(), 5);
+        let sole = Contact::planar("s", "f", vec![v(0.1, 0.05), v(0.1, -0.05), v(-0.1, 0.0)]);
+        assert!(sole.frame_rows() && !sole.is_edge());
+        assert_eq!(sole.motion_rows(), 6);
+        assert_eq!(Contact::point("p", "f").motion_rows(), 3);
+    }
+}

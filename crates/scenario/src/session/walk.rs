@@ -56,7 +56,7 @@ impl Session {
         let Some(w) = &self.walking else { return };
         let every: u64 = std::env::var("OSID_WALK_TRACE").ok().and_then(|v| v.parse().ok()).unwrap_or(10).max(1);
         let tick = (self.t / self.dt).round() as u64;
-        if tick % every != 0 {
+        if !tick.is_multiple_of(every) {
             return;
         }
         let r = w.walker().reference();

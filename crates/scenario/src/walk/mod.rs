@@ -556,10 +556,10 @@ impl WalkingStack {
         // At its target above the flat ground the sole has landed; above a mapped stone it waits
         // for the touch (a sole at the stone's height may be over its edge).
         let at_target = height.abs() < LANDED_HEIGHT && (self.terrain.is_none() || self.near_ground(k, &m));
-        let planned = (on_time && (force.is_none() || at_target)) || (touched && on_time);
+        let planned = on_time && (force.is_none() || at_target || touched);
         if planned && touched && self.spec.compliance && !self.near_ground(k, &m) {
-            // On time on an obstacle (a swing aimed at a mapped stone's top): the loaded points
-            // are the support.
+            // A touch on time above the flat ground (on a stone): the loaded points are the
+            // support.
             let hull = landing::hull(&self.scratch, POINT_TOL);
             return self.land(ctrl, k, index, (Case::Flat, true), Some(&hull), m, inp.t);
         }
@@ -600,6 +600,10 @@ impl WalkingStack {
             if let Some(terrain) = &self.terrain {
                 let p = terrain.foothold([sw.to.x, sw.to.y, sw.to.yaw], self.feet[k].size, self.feet[k].side.sign(), self.ground_z);
                 self.moved[k] = (p[0] - sw.to.x).hypot(p[1] - sw.to.y) > 1e-9;
+                if self.trace && t + FREEZE + 0.001 >= step.t_land {
+                    let f = |x: f64, y: f64| terrain.level_fraction([x, y, sw.to.yaw], self.feet[k].size, self.ground_z);
+                    eprintln!("[foothold {t:.3}] {} foot: planned ({:.3},{:.3}) level {:.2} -> ({:.3},{:.3}) level {:.2}", side_name(self.feet[k].side), sw.to.x, sw.to.y, f(sw.to.x, sw.to.y), p[0], p[1], f(p[0], p[1]));
+                }
                 step.to.x = p[0];
                 step.to.y = p[1];
             }
