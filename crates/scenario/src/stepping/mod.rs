@@ -189,7 +189,7 @@ impl SteppingStack {
 
     /// Standing: a step when the CP leaves the real support polygon.
     fn watch(&mut self, ctrl: &mut Controller, cp: [f64; 2], inp: &TickInput<'_>) -> Result<(), ScenarioError> {
-        let Some(k) = policy::trigger(cp, &self.real, &self.soles, &self.steppers) else { return Ok(()) };
+        let Some(k) = policy::trigger(cp, &self.real, self.spec.trigger_margin, &self.soles, &self.steppers) else { return Ok(()) };
         self.report.t_cp_exit = Some(inp.t);
         self.lift(ctrl, k, cp, inp)
     }

@@ -29,10 +29,10 @@ pub enum Phase {
     Landed { foot: usize },
 }
 
-/// The foot that steps, if the CP has left `real`: among `feet` (indices into `soles`), the one
-/// whose sole's centre is closest to `cp`.
-pub fn trigger(cp: [f64; 2], real: &[[f64; 2]], soles: &[Sole], feet: &[usize]) -> Option<usize> {
-    if polygon::inside_margin(real, cp) >= 0.0 {
+/// The foot that steps, if the CP has come closer than `early` to `real`'s edge (0: has left
+/// it): among `feet` (indices into `soles`), the one whose sole's centre is closest to `cp`.
+pub fn trigger(cp: [f64; 2], real: &[[f64; 2]], early: f64, soles: &[Sole], feet: &[usize]) -> Option<usize> {
+    if polygon::inside_margin(real, cp) >= early {
         return None;
     }
     let d = |k: &usize| {
@@ -84,10 +84,13 @@ mod tests {
         let soles = [sole(0.0, 0.1), sole(0.0, -0.1)];
         let real = polygon::support(&soles);
         // inside: no step, whichever direction
-        assert_eq!(trigger([0.11, -0.1], &real, &soles, &[0, 1]), None);
+        assert_eq!(trigger([0.11, -0.1], &real, 0.0, &soles, &[0, 1]), None);
         // out in front, right of the middle: the right foot (1); left of it: the left foot
-        assert_eq!(trigger([0.13, -0.02], &real, &soles, &[0, 1]), Some(1));
-        assert_eq!(trigger([0.13, 0.02], &real, &soles, &[0, 1]), Some(0));
+        assert_eq!(trigger([0.13, -0.02], &real, 0.0, &soles, &[0, 1]), Some(1));
+        assert_eq!(trigger([0.13, 0.02], &real, 0.0, &soles, &[0, 1]), Some(0));
+        // stepping early: 1 cm inside the front edge (x = 0.12) is close enough for 2 cm
+        assert_eq!(trigger([0.11, -0.02], &real, 0.0, &soles, &[0, 1]), None);
+        assert_eq!(trigger([0.11, -0.02], &real, 0.02, &soles, &[0, 1]), Some(1));
         // eight directions: out by 1 cm past the polygon's edge, the nearer foot, or the only
         // one allowed
         for (dx, dy) in [(1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.0, -1.0), (1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
@@ -95,9 +98,9 @@ mod tests {
             let (ux, uy) = (dx / n, dy / n);
             let s = (0..200).map(|i| i as f64 * 0.002).find(|s| polygon::inside_margin(&real, [s * ux, s * uy + 1e-3]) < 0.0).unwrap() + 0.01;
             let cp = [s * ux, s * uy + 1e-3];
-            let foot = trigger(cp, &real, &soles, &[0, 1]).expect("a step");
+            let foot = trigger(cp, &real, 0.0, &soles, &[0, 1]).expect("a step");
             assert_eq!(foot, if cp[1] > 0.0 { 0 } else { 1 }, "{cp:?}");
-            assert_eq!(trigger(cp, &real, &soles, &[1]), Some(1));
+            assert_eq!(trigger(cp, &real, 0.0, &soles, &[1]), Some(1));
         }
     }
 

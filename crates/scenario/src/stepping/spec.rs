@@ -13,6 +13,7 @@
 //! descent_duration = 0.45            # stage 2's (s)
 //! landing_ramp = 0.05                # the landed foot's contact force ramp (s)
 //! min_width = 0.17                   # the step's centre at least this far across the stance sole (m)
+//! trigger_margin = 0.0               # step once the CP is this close to the real polygon's edge (m)
 //! ```
 use serde::Deserialize;
 use toml::Spanned;
@@ -48,6 +49,11 @@ pub struct SteppingSpec {
     /// The step's centre is kept at least this far from the stance sole's, across it (m).
     #[serde(default = "d_min_width")]
     pub min_width: f64,
+    /// A step starts once the CP is closer than this to the real support polygon's edge, inside
+    /// it (m; 0: when it leaves the polygon, as in §4.5.2). A push's CP moves fast: stepping a
+    /// little early leaves the swing foot the time the CP takes to cross the margin.
+    #[serde(default)]
+    pub trigger_margin: f64,
 }
 
 fn d_swing_kp() -> f64 {
@@ -84,7 +90,7 @@ impl SteppingSpec {
                 return Err(format!("stepping.{n}: must be a positive number, got {x}"));
             }
         }
-        let nonneg = [("reach", self.reach[0]), ("reach", self.reach[1]), ("margin", self.margin), ("landing_ramp", self.landing_ramp), ("min_width", self.min_width)];
+        let nonneg = [("reach", self.reach[0]), ("reach", self.reach[1]), ("margin", self.margin), ("landing_ramp", self.landing_ramp), ("min_width", self.min_width), ("trigger_margin", self.trigger_margin)];
         for (n, x) in nonneg {
             if !(x.is_finite() && x >= 0.0) {
                 return Err(format!("stepping.{n}: must be finite and ≥ 0, got {x}"));
