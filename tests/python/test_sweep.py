@@ -71,6 +71,18 @@ def test_a_runs_scenario_carries_its_push_friction_and_model_errors():
     assert [t["name"] for t in spec["tasks"]] == ["joint_limits", "velocity_limits", "com", "posture"]
 
 
+def test_a_runs_push_replaces_the_files_own():
+    import tomllib
+
+    step = str(ROOT / "scenarios" / "push_step.toml")
+    sw = sweep.Sweep.from_dict({"scenarios": [step], "grid": {"push_direction": [180], "push_impulse": [20.0]},
+                                "push": {"body": "BODY", "at": 0.5, "duration": 0.1}})
+    spec = tomllib.loads(sweep.scenario_text(sw, sweep.runs(sw)[0]))
+    (push,) = spec["pushes"]
+    assert push["impulse"][0] == pytest.approx(-20.0, rel=1e-15)
+    assert spec["stepping"]["trigger_margin"] == 0.03
+
+
 def test_a_push_needs_a_body():
     sw = sweep.Sweep.from_dict({"scenarios": [REACH], "grid": {"push_impulse": [1.0]}})
     with pytest.raises(sweep.SweepError, match="needs the body"):

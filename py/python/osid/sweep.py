@@ -172,14 +172,15 @@ def runs(sw: Sweep) -> List[Dict[str, Any]]:
 
 
 def scenario_text(sw: Sweep, p: Mapping[str, Any]) -> str:
-    """The scenario of one run, as TOML text: the scenario file with the run's push, friction
-    and model errors."""
+    """The scenario of one run, as TOML text: the scenario file with the run's push (in place of
+    the file's own ``[[pushes]]``, which show one push: push_stand.toml's, push_step.toml's),
+    friction and model errors."""
     from .session import scenario_toml
 
     with open(sw.scenario_path(p["scenario"]), "rb") as f:
         spec = tomllib.load(f)
     if "push_impulse" in p:
-        spec["pushes"] = list(spec.get("pushes", [])) + [_push(sw, p)]
+        spec["pushes"] = [_push(sw, p)]
     if "mu" in p:
         spec.setdefault("scene", {})["mu"] = float(p["mu"])
     for k in ("mass_scale", "inertia_scale"):
