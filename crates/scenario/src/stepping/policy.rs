@@ -1,7 +1,8 @@
 //! The stepping policy of §4.5.2, free of the controller: when to step, which foot, and the
 //! swing foot's target in each stage.
 //!
-//! 1. Loss of balance: the capture point leaves the **real** support polygon.
+//! 1. Loss of balance: the capture point leaves the **real** support polygon (or, with
+//!    `trigger_margin`, comes that close to its edge: a push's CP moves fast).
 //! 2. The foot whose sole's centre is closer to the current CP lifts off.
 //! 3. Stage 1 (lift): the target is horizontally at the current CP — it moves with it — and at
 //!    the step height; the stage ends when the sole reaches that height (or its horizon ends).
