@@ -50,4 +50,17 @@ from . import hqp  # noqa: F401
 from .session import Session, run_scenario, scenario_toml  # noqa: F401
 from . import tasks  # noqa: F401
 
+# Submodules with optional dependencies load on first use, so `import osid` then
+# `osid.capture.Log(...)` works as the README writes it.
+_LAZY = ("capture", "plot", "stability", "sweep", "mujoco", "engine_table")
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        return importlib.import_module(f".{name}", __name__)
+    raise AttributeError(f"module 'osid' has no attribute {name!r}")
+
+
 __all__ = [n for n in dir() if not n.startswith("_")]
