@@ -6,7 +6,8 @@ use numpy::{AllowTypeChange, PyArray2, PyArrayLikeDyn, PyArrayMethods, PyReadonl
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 
-pyo3::create_exception!(_osid, OsidError, pyo3::exceptions::PyValueError, "Error raised by osid (bad model file, bad input, unknown name, …).");
+// Named as Python sees it (`osid.OsidError`), so that it pickles across processes (sweeps).
+pyo3::create_exception!(osid, OsidError, pyo3::exceptions::PyValueError, "Error raised by osid (bad model file, bad input, unknown name, …).");
 
 pub(crate) fn err<E: std::fmt::Display>(e: E) -> PyErr {
     OsidError::new_err(e.to_string())

@@ -1,15 +1,16 @@
 //! Python bindings of osid-hqp (the `osid.hqp` submodule).
 use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
-use osid_hqp::{cascade, ActiveRow, ActiveSet, ActiveSetSolver, BoundSide, HqpError, Options, Status};
+use osid_hqp::{cascade, ActiveRow, ActiveSet, ActiveSetSolver, BoundSide, Options, Status};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyList;
 use crate::convert::vec1;
 
-pyo3::create_exception!(hqp, HqpError_, PyValueError, "Invalid hierarchy data (osid-hqp HqpError).");
+// Named as Python sees it (`osid.hqp.HqpError`), so that it pickles across processes.
+pyo3::create_exception!(osid.hqp, HqpError, PyValueError, "Invalid hierarchy data (osid-hqp HqpError).");
 
-fn err(e: HqpError) -> PyErr {
-    HqpError_::new_err(e.to_string())
+fn err(e: osid_hqp::HqpError) -> PyErr {
+    HqpError::new_err(e.to_string())
 }
 
 /// A lexicographic hierarchy over `n` variables.
@@ -31,7 +32,7 @@ fn str_side(s: &str) -> PyResult<BoundSide> {
         "lower" => Ok(BoundSide::Lower),
         "upper" => Ok(BoundSide::Upper),
         "equal" => Ok(BoundSide::Equal),
-        _ => Err(HqpError_::new_err(format!("unknown bound side {s:?}"))),
+        _ => Err(HqpError::new_err(format!("unknown bound side {s:?}"))),
     }
 }
 
@@ -116,7 +117,7 @@ impl PyHierarchy {
         let v = a.as_array();
         let (m, n) = (v.shape()[0], v.shape()[1]);
         if n != self.h.n() {
-            return Err(err(HqpError::DimensionMismatch { what: "A columns", expected: self.h.n(), got: n }));
+            return Err(err(osid_hqp::HqpError::DimensionMismatch { what: "A columns", expected: self.h.n(), got: n }));
         }
         let mut data = Vec::with_capacity(m * n);
         for i in 0..m {
@@ -178,7 +179,7 @@ impl PyHierarchy {
                 }
                 solver.solve(&self.h).map(to_py).map_err(err)
             }
-            other => Err(HqpError_::new_err(format!("unknown method {other:?} (use \"active_set\" or \"cascade\")"))),
+            other => Err(HqpError::new_err(format!("unknown method {other:?} (use \"active_set\" or \"cascade\")"))),
         }
     }
     /// Lexicographic comparison of two candidate solutions on their implied slacks:
@@ -187,7 +188,7 @@ impl PyHierarchy {
     fn compare(&self, x_a: PyReadonlyArray1<'_, f64>, x_b: PyReadonlyArray1<'_, f64>, tol: f64) -> PyResult<i32> {
         let (a, b) = (vec1(&x_a), vec1(&x_b));
         if a.len() != self.h.n() || b.len() != self.h.n() {
-            return Err(err(HqpError::DimensionMismatch { what: "x", expected: self.h.n(), got: a.len().min(b.len()) }));
+            return Err(err(osid_hqp::HqpError::DimensionMismatch { what: "x", expected: self.h.n(), got: a.len().min(b.len()) }));
         }
         Ok(match osid_hqp::lexicographic_compare(&self.h, &a, &b, tol) {
             osid_hqp::LexOrdering::ABetter { .. } => -1,
@@ -202,7 +203,7 @@ pub fn register(parent: &Bound<'_, PyModule>) -> PyResult<()> {
     let m = PyModule::new(parent.py(), "hqp")?;
     m.add_class::<PyHierarchy>()?;
     m.add_class::<PySolution>()?;
-    m.add("HqpError", parent.py().get_type::<HqpError_>())?;
+    m.add("HqpError", parent.py().get_type::<HqpError>())?;
     parent.add_submodule(&m)?;
     Ok(())
 }

@@ -101,3 +101,16 @@ def test_non_contiguous_inputs_work(model):
     q = np.repeat(osid.neutral(model), 2)[::2]  # strided view
     assert not q.flags["C_CONTIGUOUS"]
     np.testing.assert_allclose(osid.gravity(model, d, q), osid.gravity(model, d, np.ascontiguousarray(q)))
+
+
+def test_errors_have_their_python_names_and_pickle():
+    """A sweep's worker process sends errors back pickled (issue 23: `HqpError_`, `_osid.OsidError`)."""
+    import pickle
+
+    import osid.hqp
+
+    assert (osid.OsidError.__module__, osid.OsidError.__name__) == ("osid", "OsidError")
+    assert (osid.hqp.HqpError.__module__, osid.hqp.HqpError.__name__) == ("osid.hqp", "HqpError")
+    for cls in (osid.OsidError, osid.hqp.HqpError):
+        e = pickle.loads(pickle.dumps(cls("a message")))
+        assert type(e) is cls and str(e) == "a message"
