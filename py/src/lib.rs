@@ -5,6 +5,7 @@ mod contacts;
 mod controller;
 mod convert;
 mod hqp;
+mod log;
 mod plant_spec;
 mod rbd;
 mod session;
@@ -17,6 +18,7 @@ mod walking;
 fn _osid(m: &Bound<'_, PyModule>) -> PyResult<()> {
     rbd::register(m)?;
     hqp::register(m)?;
+    log::register(m)?;
     contacts::register(m)?;
     controller::register(m)?;
     tasks::register(m)?;

@@ -100,7 +100,7 @@ fn rows_array<'py>(py: Python<'py>, rows: &[Vec<f64>]) -> Bound<'py, numpy::PyAr
 #[pymethods]
 impl PySession {
     /// `Session(scenario, *, out=None, force=False, backend=None, mode=None, duration=None,
-    /// formulation=None, keep_history=True, base_dir=None, seed=None)`.
+    /// formulation=None, keep_history=True, base_dir=None, seed=None, exact_log=False)`.
     ///
     /// `scenario` is a path to a scenario TOML file, or the TOML text itself (relative paths in
     /// it resolve against `base_dir`, default the working directory). `out` writes the MCAP log
@@ -108,10 +108,12 @@ impl PySession {
     /// "external": the caller drives the plant with `push_state`, `push_contacts`, `step` and
     /// `command`), `mode`
     /// ("torque", "kinematic"), `duration` (s) and `formulation` override the file; `seed`
-    /// reseeds the scene's random generators (`[scene] seed`). Raises
+    /// reseeds the scene's random generators (`[scene] seed`). `exact_log` logs every topic at
+    /// every tick with numbers in full (default: 3D topics at 100 Hz, plot numbers with 6
+    /// significant digits). Raises
     /// OsidError with file:line on a bad scenario.
     #[new]
-    #[pyo3(signature = (scenario, *, out=None, force=false, backend=None, mode=None, duration=None, formulation=None, keep_history=true, base_dir=None, seed=None))]
+    #[pyo3(signature = (scenario, *, out=None, force=false, backend=None, mode=None, duration=None, formulation=None, keep_history=true, base_dir=None, seed=None, exact_log=false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         scenario: &str,
@@ -124,6 +126,7 @@ impl PySession {
         keep_history: bool,
         base_dir: Option<PathBuf>,
         seed: Option<u64>,
+        exact_log: bool,
     ) -> PyResult<PySession> {
         let looks_like_path = !scenario.contains('\n') && (scenario.ends_with(".toml") || Path::new(scenario).exists());
         let sc = if looks_like_path {
@@ -138,7 +141,7 @@ impl PySession {
         {
             return Err(err(format!("duration must be a positive number of seconds, got {d}")));
         }
-        let opts = SessionOptions { out, force, backend, mode, duration, formulation, keep_history, seed };
+        let opts = SessionOptions { out, force, backend, mode, duration, formulation, keep_history, seed, exact_log };
         let s = Session::new(sc, opts).map_err(|e| err(e.to_string()))?;
         Ok(PySession { inner: Some(s), summary: None, history: None })
     }

@@ -63,9 +63,12 @@ def test_every_tick_every_link_schemas(run):
         elif channel.topic == "/joint_states":
             js_times.append(message.log_time)
     assert model is not None
-    # Every tick present, on every every-tick topic, at log time = sim time (1 ms steps).
-    for topic in ["/joint_states", "/state", "/tf", "/scene/markers", "/controller", "/contacts"]:
+    # Every tick present on every plot topic, at log time = sim time (1 ms steps); the 3D topics
+    # at 100 Hz (the default `viz_interval`), every 10th tick.
+    for topic in ["/joint_states", "/state", "/controller", "/contacts"]:
         assert by_topic.get(topic) == ticks, (topic, by_topic.get(topic), ticks)
+    for topic in ["/tf", "/scene/markers"]:
+        assert by_topic.get(topic) == (ticks + 9) // 10, (topic, by_topic.get(topic), ticks)
     assert js_times == [k * 1_000_000 for k in range(ticks)]
     # Foxglove schema names and encodings.
     assert schemas["/tf"] == ("foxglove.FrameTransforms", "protobuf", "protobuf")
@@ -74,7 +77,7 @@ def test_every_tick_every_link_schemas(run):
     assert schemas["/log"] == ("foxglove.Log", "protobuf", "protobuf")
     for topic in ["/model", "/joint_states", "/state", "/controller", "/contacts", "/events"]:
         assert schemas[topic][1:] == ("jsonschema", "json") and schemas[topic][0].startswith("osid.")
-    # Every link's FrameTransform on every tick: decode /tf with the standard protobuf library
+    # Every link's FrameTransform every 10 ms: decode /tf with the standard protobuf library
     # from the FileDescriptorSet stored in the file.
     links = model["links"]
     assert len(links) >= 30
@@ -94,7 +97,7 @@ def test_every_tick_every_link_schemas(run):
             assert all(t.parent_frame_id == "world" for t in m.transforms)
             assert m.transforms[0].timestamp.seconds * 10**9 + m.transforms[0].timestamp.nanos == message.log_time
             tf_times.append(message.log_time)
-    assert len(tf_times) == ticks
+    assert tf_times == [k * 10_000_000 for k in range((ticks + 9) // 10)]
 
 
 def test_foxglove_classes_decode_the_same(run):
@@ -108,7 +111,8 @@ def test_foxglove_classes_decode_the_same(run):
         if channel.topic == "/tf" and n < 5:
             m = FrameTransforms.FromString(message.data)
             q = m.transforms[0].rotation
-            assert abs(q.x**2 + q.y**2 + q.z**2 + q.w**2 - 1.0) < 1e-9
+            # 6 significant digits per component (the default log precision).
+            assert abs(q.x**2 + q.y**2 + q.z**2 + q.w**2 - 1.0) < 5e-6
             n += 1
         if channel.topic == "/scene/robot":
             su = SceneUpdate.FromString(message.data)

@@ -11,19 +11,23 @@
 //! - [`LogReader`]: reads a whole file back, tolerant of truncated files.
 #![warn(missing_docs)]
 
+mod digits;
 mod error;
 mod log_writer;
 mod reader;
 mod recorder;
+mod recover;
 mod run_writer;
 mod scene;
 pub mod schemas;
 mod types;
 
+pub use digits::round_significant;
 pub use error::CaptureError;
 pub use log_writer::{ChannelId, Compression, LogOptions, LogStats, LogWriter};
 pub use reader::{LogReader, RawMessage, TopicInfo};
 pub use recorder::Recorder;
+pub use recover::{Recovered, recover};
 pub use run_writer::{RecordStats, RunWriter, topics};
 pub use types::{
     WalkingFrame,

@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
+use crate::digits::SignificantDigits;
 use crate::error::{CaptureError, Result};
 
 /// Chunk compression of the log.
@@ -33,6 +34,9 @@ pub struct LogOptions {
     pub flush_interval: f64,
     /// Target uncompressed chunk size (bytes); a chunk is also closed when it grows past it.
     pub chunk_size: u64,
+    /// Significant digits of the numbers of JSON messages (1–17; `None`: in full). The values
+    /// of `t` keys are always in full.
+    pub json_digits: Option<u8>,
 }
 
 impl Default for LogOptions {
@@ -42,6 +46,7 @@ impl Default for LogOptions {
             compression: Compression::Zstd,
             flush_interval: 1.0,
             chunk_size: 1 << 20,
+            json_digits: None,
         }
     }
 }
@@ -59,7 +64,17 @@ impl LogOptions {
                 "chunk_size must be > 0".into(),
             ));
         }
-        Ok(())
+        validate_digits(self.json_digits)
+    }
+}
+
+/// `digits` is `None` or in 1–17.
+pub(crate) fn validate_digits(digits: Option<u8>) -> Result<()> {
+    match digits {
+        Some(d) if !(1..=17).contains(&d) => Err(CaptureError::InvalidOptions(format!(
+            "significant digits must be in 1–17 (or none: in full), got {d}"
+        ))),
+        _ => Ok(()),
     }
 }
 
@@ -139,6 +154,7 @@ pub struct LogWriter<W: Write = BufWriter<File>> {
     buf: Vec<u8>,
     sequences: Vec<u32>,
     flush_interval_ns: u64,
+    json_digits: Option<u8>,
     next_flush_ns: Option<u64>,
     max_written_ns: Option<u64>,
     flushed_ns: Option<u64>,
@@ -202,6 +218,7 @@ impl<W: Write> LogWriter<W> {
             buf: Vec::with_capacity(1 << 12),
             sequences: Vec::new(),
             flush_interval_ns: ((options.flush_interval * 1e9).round() as u64).max(1),
+            json_digits: options.json_digits,
             next_flush_ns: None,
             max_written_ns: None,
             flushed_ns: None,
@@ -367,7 +384,11 @@ impl<W: Write> LogWriter<W> {
         let ns = time_ns(t)?;
         let mut buf = std::mem::take(&mut self.buf);
         buf.clear();
-        let r = match serde_json::to_writer(&mut buf, msg) {
+        let written = match self.json_digits {
+            Some(d) => msg.serialize(&mut serde_json::Serializer::with_formatter(&mut buf, SignificantDigits::new(d))),
+            None => serde_json::to_writer(&mut buf, msg),
+        };
+        let r = match written {
             Ok(()) => self.write_at_ns(channel, ns, &buf),
             Err(e) => Err(CaptureError::Json(e.to_string())),
         };

@@ -128,96 +128,29 @@ impl LogReader {
     }
 
     fn scan(&mut self, buf: &[u8]) {
-        let mut reader = LinearReader::new_with_options(
-            LinearReaderOptions::default()
-                .with_skip_end_magic(true)
-                .with_prevalidate_chunk_crcs(true)
-                // Caps allocations driven by (possibly corrupt) record and chunk lengths; the
-                // decompressed size of a chunk may exceed the file size.
-                .with_record_length_limit(buf.len().saturating_mul(64).clamp(64 << 20, 4 << 30)),
-        );
-        let mut rest = buf;
-        let mut seen_data_end = false;
-        let mut seen_footer = false;
-        let mut error: Option<String> = None;
-        while let Some(event) = reader.next_event() {
-            match event {
-                Ok(LinearReadEvent::ReadRequest(need)) => {
-                    let n = need.min(rest.len());
-                    reader.insert(n).copy_from_slice(&rest[..n]);
-                    reader.notify_read(n);
-                    rest = &rest[n..];
-                }
-                Ok(LinearReadEvent::Record { data, opcode }) => {
-                    if seen_data_end {
-                        // Summary section: repeats schemas and channels; only look for the footer.
-                        if opcode == mcap::records::op::FOOTER {
-                            seen_footer = true;
-                        }
-                        continue;
-                    }
-                    match mcap::parse_record(opcode, data) {
-                        Ok(rec) => match rec {
-                            Record::Header(h) => {
-                                self.library = h.library;
-                                self.profile = h.profile;
-                            }
-                            Record::Schema { header, data: _ } => {
-                                self.schemas.insert(
-                                    header.id,
-                                    SchemaInfo {
-                                        name: header.name,
-                                        encoding: header.encoding,
-                                    },
-                                );
-                            }
-                            Record::Channel(c) => {
-                                self.channels.insert(
-                                    c.id,
-                                    ChannelInfo {
-                                        topic: c.topic,
-                                        schema_id: c.schema_id,
-                                        message_encoding: c.message_encoding,
-                                    },
-                                );
-                            }
-                            Record::Message { header, data } => {
-                                let start = self.arena.len();
-                                self.arena.extend_from_slice(&data);
-                                self.entries.push(Entry {
-                                    channel: header.channel_id,
-                                    log_time: header.log_time,
-                                    start,
-                                    end: self.arena.len(),
-                                });
-                            }
-                            Record::DataEnd(_) => seen_data_end = true,
-                            Record::Footer(_) => seen_footer = true,
-                            _ => {}
-                        },
-                        Err(e) => {
-                            error = Some(format!("bad record (opcode {opcode:#04x}): {e}"));
-                            break;
-                        }
-                    }
-                }
-                Err(e) => {
-                    error = Some(e.to_string());
-                    break;
-                }
+        let end = scan_records(buf, |rec| match rec {
+            Record::Header(h) => {
+                self.library = h.library;
+                self.profile = h.profile;
             }
-        }
-        let ends_with_magic = buf.len() >= 2 * MAGIC.len() && buf.ends_with(MAGIC);
-        self.truncated = error.is_some() || !seen_data_end || !seen_footer || !ends_with_magic;
-        if self.truncated {
-            self.stop_reason = Some(error.unwrap_or_else(|| {
-                if !seen_data_end {
-                    "no data end record (writer stopped before finishing)".into()
-                } else {
-                    "no footer / end magic".into()
-                }
-            }));
-        }
+            Record::Schema { header, data: _ } => {
+                self.schemas.insert(header.id, SchemaInfo { name: header.name, encoding: header.encoding });
+            }
+            Record::Channel(c) => {
+                self.channels.insert(
+                    c.id,
+                    ChannelInfo { topic: c.topic, schema_id: c.schema_id, message_encoding: c.message_encoding },
+                );
+            }
+            Record::Message { header, data } => {
+                let start = self.arena.len();
+                self.arena.extend_from_slice(&data);
+                self.entries.push(Entry { channel: header.channel_id, log_time: header.log_time, start, end: self.arena.len() });
+            }
+            _ => {}
+        });
+        self.truncated = end.stop_reason.is_some();
+        self.stop_reason = end.stop_reason;
     }
 
     /// The file read.
@@ -471,6 +404,67 @@ fn lookup<'a>(v: &'a serde_json::Value, keys: &[Key]) -> Option<&'a serde_json::
         };
     }
     if cur.is_null() { None } else { Some(cur) }
+}
+
+/// How a linear scan of an MCAP file ended.
+pub(crate) struct ScanEnd {
+    /// Why the file is not a complete MCAP file (`None`: data end, footer and end magic read).
+    pub stop_reason: Option<String>,
+}
+
+/// Walks the data section of an MCAP file record by record (chunks decompressed, their CRC
+/// checked before any of their records is passed on), calling `on_record` for each, up to the
+/// data end record or the first bad record. The summary section is skipped (it repeats the
+/// schemas and channels); only its footer is looked for.
+pub(crate) fn scan_records(buf: &[u8], mut on_record: impl FnMut(Record<'_>)) -> ScanEnd {
+    let mut reader = LinearReader::new_with_options(
+        LinearReaderOptions::default()
+            .with_skip_end_magic(true)
+            .with_prevalidate_chunk_crcs(true)
+            // Caps allocations driven by (possibly corrupt) record and chunk lengths; the
+            // decompressed size of a chunk may exceed the file size.
+            .with_record_length_limit(buf.len().saturating_mul(64).clamp(64 << 20, 4 << 30)),
+    );
+    let mut rest = buf;
+    let (mut seen_data_end, mut seen_footer) = (false, false);
+    let mut error: Option<String> = None;
+    while let Some(event) = reader.next_event() {
+        match event {
+            Ok(LinearReadEvent::ReadRequest(need)) => {
+                let n = need.min(rest.len());
+                reader.insert(n).copy_from_slice(&rest[..n]);
+                reader.notify_read(n);
+                rest = &rest[n..];
+            }
+            Ok(LinearReadEvent::Record { data, opcode }) => {
+                if seen_data_end {
+                    seen_footer |= opcode == mcap::records::op::FOOTER;
+                    continue;
+                }
+                match mcap::parse_record(opcode, data) {
+                    Ok(Record::DataEnd(_)) => seen_data_end = true,
+                    Ok(Record::Footer(_)) => seen_footer = true,
+                    Ok(rec) => on_record(rec),
+                    Err(e) => {
+                        error = Some(format!("bad record (opcode {opcode:#04x}): {e}"));
+                        break;
+                    }
+                }
+            }
+            Err(e) => {
+                error = Some(e.to_string());
+                break;
+            }
+        }
+    }
+    let ends_with_magic = buf.len() >= 2 * MAGIC.len() && buf.ends_with(MAGIC);
+    let stop_reason = match error {
+        Some(e) => Some(e),
+        None if !seen_data_end => Some("no data end record (writer stopped before finishing)".into()),
+        None if !seen_footer || !ends_with_magic => Some("no footer / end magic".into()),
+        None => None,
+    };
+    ScanEnd { stop_reason }
 }
 
 #[cfg(test)]

@@ -25,13 +25,14 @@ pub mod topics {
     pub const JOINT_STATES: &str = "/joint_states";
     /// Floating-base state, CoM, CP, ZMP (JSON `osid.State`), every tick.
     pub const STATE: &str = "/state";
-    /// Link poses (`foxglove.FrameTransforms`), every tick.
+    /// Link poses (`foxglove.FrameTransforms`), every `viz_interval` (100 Hz by default).
     pub const TF: &str = "/tf";
     /// Robot geometry (`foxglove.SceneUpdate`), first tick and every scene interval.
     pub const SCENE_ROBOT: &str = "/scene/robot";
     /// Scene objects (`foxglove.SceneUpdate`), first tick and every scene interval.
     pub const SCENE_ENVIRONMENT: &str = "/scene/environment";
-    /// Contacts, forces, CoM/CP/ZMP, support polygon (`foxglove.SceneUpdate`), every tick.
+    /// Contacts, forces, CoM/CP/ZMP, support polygon (`foxglove.SceneUpdate`), every
+    /// `viz_interval` (100 Hz by default).
     pub const SCENE_MARKERS: &str = "/scene/markers";
     /// Solver and hierarchy (JSON `osid.Controller`), every tick.
     pub const CONTROLLER: &str = "/controller";
@@ -43,7 +44,8 @@ pub mod topics {
     pub const EVENTS: &str = "/events";
     /// Events for Foxglove's Log panel (`foxglove.Log`).
     pub const LOG: &str = "/log";
-    /// The topics written at every tick.
+    /// The topics written at every tick ([`RecorderOptions::exact`](crate::RecorderOptions::exact);
+    /// by default `/tf` and `/scene/markers` are written every `viz_interval`).
     pub const EVERY_TICK: [&str; 6] =
         [JOINT_STATES, STATE, TF, SCENE_MARKERS, CONTROLLER, CONTACTS];
 }
@@ -103,6 +105,9 @@ pub struct RunWriter<W: Write = BufWriter<File>> {
     log_msg: fx::Log,
     scene_interval_ns: u64,
     next_scene_ns: Option<u64>,
+    viz_interval_ns: u64,
+    next_viz_ns: Option<u64>,
+    digits: Option<u8>,
     model_written: bool,
     ticks: u64,
 }
@@ -125,6 +130,7 @@ pub(crate) fn log_options(o: &RecorderOptions) -> LogOptions {
         overwrite: o.overwrite,
         compression: o.compression,
         flush_interval: o.flush_interval,
+        json_digits: o.plot_digits,
         ..LogOptions::default()
     }
 }
@@ -142,6 +148,13 @@ pub(crate) fn validate(o: &RecorderOptions) -> Result<()> {
             o.scene_interval
         )));
     }
+    if !(o.viz_interval >= 0.0 && o.viz_interval.is_finite()) {
+        return Err(CaptureError::InvalidOptions(format!(
+            "viz_interval must be finite and ≥ 0, got {}",
+            o.viz_interval
+        )));
+    }
+    crate::log_writer::validate_digits(o.plot_digits)?;
     if o.queue_capacity == 0 {
         return Err(CaptureError::InvalidOptions(
             "queue_capacity must be ≥ 1".into(),
@@ -215,6 +228,9 @@ impl<W: Write> RunWriter<W> {
             },
             scene_interval_ns: ((options.scene_interval * 1e9).round() as u64).max(1),
             next_scene_ns: None,
+            viz_interval_ns: (options.viz_interval * 1e9).round() as u64,
+            next_viz_ns: None,
+            digits: options.plot_digits,
             model_written: false,
             ticks: 0,
         })
@@ -335,13 +351,14 @@ impl<W: Write> RunWriter<W> {
         };
         self.log.write_json(self.ch.state, t, &st)?;
 
-        // /tf
-        self.fill_tf(f, stamp);
-        self.log.write_encoded(self.ch.tf, t, &self.tf_msg)?;
-
-        // /scene/markers
-        self.fill_markers(f, stamp);
-        self.log.write_encoded(self.ch.markers, t, &self.markers)?;
+        // /tf and /scene/markers, every `viz_interval`
+        if self.next_viz_ns.is_none_or(|next| ns >= next) {
+            self.fill_tf(f, stamp);
+            self.log.write_encoded(self.ch.tf, t, &self.tf_msg)?;
+            self.fill_markers(f, stamp);
+            self.log.write_encoded(self.ch.markers, t, &self.markers)?;
+            self.next_viz_ns = Some(next_due(ns, self.viz_interval_ns));
+        }
 
         // /controller
         let c = ControllerMsg {
@@ -385,10 +402,11 @@ impl<W: Write> RunWriter<W> {
         while tfs.len() < n {
             tfs.push(transform_for(&self.layout.links[tfs.len()]));
         }
+        let d = self.digits;
         for (tr, p) in tfs.iter_mut().zip(&f.link_poses) {
             tr.timestamp = Some(stamp);
-            tr.translation = Some(scene::vec3(p.translation));
-            tr.rotation = Some(scene::quat(p.rotation));
+            tr.translation = Some(scene::vec3(rounded(p.translation, d)));
+            tr.rotation = Some(scene::quat(rounded(p.rotation, d)));
         }
     }
 
@@ -397,16 +415,17 @@ impl<W: Write> RunWriter<W> {
         let Some(e) = self.markers.entities.first_mut() else {
             return;
         };
+        let d = self.digits;
         e.timestamp = Some(stamp);
         e.spheres.clear();
         e.arrows.clear();
         for c in &f.contacts {
             for &p in &c.points {
-                e.spheres.push(scene::sphere(p, 0.03, CONTACT_COLOR));
+                e.spheres.push(scene::sphere(rounded(p, d), 0.03, CONTACT_COLOR));
             }
             if !c.forces.is_empty() && c.forces.len() == c.points.len() {
                 for (&p, &fp) in c.points.iter().zip(&c.forces) {
-                    e.arrows.extend(scene::arrow(p, fp, scale, CONTACT_COLOR));
+                    e.arrows.extend(scene::arrow(rounded(p, d), rounded(fp, d), scale, CONTACT_COLOR));
                 }
             } else if !c.points.is_empty() {
                 let k = c.points.len() as f64;
@@ -417,19 +436,19 @@ impl<W: Write> RunWriter<W> {
                     }
                 }
                 e.arrows
-                    .extend(scene::arrow(m, c.force, scale, CONTACT_COLOR));
+                    .extend(scene::arrow(rounded(m, d), rounded(c.force, d), scale, CONTACT_COLOR));
             }
         }
         for s in &f.sim_contacts {
             e.spheres
-                .push(scene::sphere(s.point, 0.02, SIM_CONTACT_COLOR));
+                .push(scene::sphere(rounded(s.point, d), 0.02, SIM_CONTACT_COLOR));
             e.arrows
-                .extend(scene::arrow(s.point, s.force, scale, SIM_CONTACT_COLOR));
+                .extend(scene::arrow(rounded(s.point, d), rounded(s.force, d), scale, SIM_CONTACT_COLOR));
         }
-        e.spheres.push(scene::sphere(f.com, 0.05, COM_COLOR));
-        e.spheres.push(scene::sphere(f.cp, 0.04, CP_COLOR));
+        e.spheres.push(scene::sphere(rounded(f.com, d), 0.05, COM_COLOR));
+        e.spheres.push(scene::sphere(rounded(f.cp, d), 0.04, CP_COLOR));
         if let Some(z) = f.zmp {
-            e.spheres.push(scene::sphere(z, 0.04, ZMP_COLOR));
+            e.spheres.push(scene::sphere(rounded(z, d), 0.04, ZMP_COLOR));
         }
         if f.support_polygon.len() >= 2 {
             if e.lines.is_empty() {
@@ -438,7 +457,7 @@ impl<W: Write> RunWriter<W> {
             if let Some(line) = e.lines.first_mut() {
                 line.points.clear();
                 line.points
-                    .extend(f.support_polygon.iter().map(|&p| scene::point3(p)));
+                    .extend(f.support_polygon.iter().map(|&p| scene::point3(rounded(p, d))));
             }
         } else if let Some(line) = e.lines.pop() {
             self.spare_line = line;
@@ -518,6 +537,24 @@ impl<W: Write> RunWriter<W> {
             w,
         ))
     }
+}
+
+/// `v` with `digits` significant digits per component (as it is without `digits`).
+fn rounded<const N: usize>(v: [f64; N], digits: Option<u8>) -> [f64; N] {
+    match digits {
+        Some(d) => v.map(|x| crate::digits::round_significant(x, d)),
+        None => v,
+    }
+}
+
+/// The first time on the `interval` grid after `ns` (every tick when `interval` is 0). On the
+/// grid, not `ns + interval`, so a tick period that does not divide the interval does not slow
+/// the rate down.
+fn next_due(ns: u64, interval: u64) -> u64 {
+    if interval == 0 {
+        return ns;
+    }
+    (ns / interval + 1).saturating_mul(interval).saturating_sub(interval / 100)
 }
 
 fn transform_for(link: &str) -> fx::FrameTransform {

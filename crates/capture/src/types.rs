@@ -634,11 +634,25 @@ pub struct RecorderOptions {
     pub flush_interval: f64,
     /// Period of `/scene/robot` and `/scene/environment` (s, sim time), > 0.
     pub scene_interval: f64,
+    /// Period of the per-tick 3D topics `/tf` and `/scene/markers` (s, sim time; default 0.01,
+    /// 100 Hz; 0: every tick). The plot topics are written every tick.
+    pub viz_interval: f64,
+    /// Significant digits of the numbers on the JSON plot topics (default 6, relative
+    /// precision 5·10⁻⁷; `None`: in full, 17 digits). Sim times (`t`) are always in full.
+    pub plot_digits: Option<u8>,
     /// Capacity of the queue to the writer thread, in ticks (≥ 1).
     pub queue_capacity: usize,
     /// true (default, offline runs): `submit` blocks while the queue is full, no tick is lost.
     /// false (real-time runs): `submit` drops the tick and counts it.
     pub block_when_full: bool,
+}
+
+impl RecorderOptions {
+    /// Every topic at every tick and every number in full (17 digits): the log as a bit-exact
+    /// record of the run, about 4× the default size.
+    pub fn exact() -> Self {
+        RecorderOptions { viz_interval: 0.0, plot_digits: None, ..RecorderOptions::default() }
+    }
 }
 
 impl Default for RecorderOptions {
@@ -648,6 +662,8 @@ impl Default for RecorderOptions {
             compression: Compression::Zstd,
             flush_interval: 1.0,
             scene_interval: 1.0,
+            viz_interval: 0.01,
+            plot_digits: Some(6),
             queue_capacity: 1024,
             block_when_full: true,
         }

@@ -67,7 +67,7 @@ fn dev_full_is_disk_full() {
     }
     let options = RecorderOptions {
         overwrite: true,
-        ..Default::default()
+        ..RecorderOptions::exact()
     };
     // The first flush (at t = 1 s) hits ENOSPC; 3 s of ticks make sure submit sees it.
     let rec = Recorder::create("/dev/full", layout(), options).expect("/dev/full opens");
@@ -84,14 +84,14 @@ fn dev_full_is_disk_full() {
 #[test]
 fn enospc_after_n_bytes_is_disk_full() {
     // No room at all: the header cannot be written, create fails.
-    let e = Recorder::from_writer(FullAfter { room: 0 }, layout(), RecorderOptions::default());
+    let e = Recorder::from_writer(FullAfter { room: 0 }, layout(), RecorderOptions::exact());
     assert!(
         matches!(e, Err(CaptureError::DiskFull { .. })),
         "{:?}",
         e.err()
     );
     for room in [100, 5_000, 200_000] {
-        let rec = Recorder::from_writer(FullAfter { room }, layout(), RecorderOptions::default())
+        let rec = Recorder::from_writer(FullAfter { room }, layout(), RecorderOptions::exact())
             .unwrap();
         let (e, place) = run(rec, 3000);
         assert!(
@@ -100,7 +100,7 @@ fn enospc_after_n_bytes_is_disk_full() {
         );
     }
     // Short run: the error surfaces at finish (nothing was flushed before).
-    let rec = Recorder::from_writer(FullAfter { room: 50 }, layout(), RecorderOptions::default())
+    let rec = Recorder::from_writer(FullAfter { room: 50 }, layout(), RecorderOptions::exact())
         .unwrap();
     let (e, place) = run(rec, 10);
     assert!(

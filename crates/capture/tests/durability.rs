@@ -27,7 +27,7 @@ fn child_writer() {
         return;
     };
     let mode = std::env::var(MODE_ENV).unwrap_or_default();
-    let mut rec = Recorder::create(&path, layout(), RecorderOptions::default()).expect("create");
+    let mut rec = Recorder::create(&path, layout(), RecorderOptions::exact()).expect("create");
     let mut out = std::io::stdout();
     writeln!(out, "OSID_STARTED").unwrap();
     out.flush().unwrap();
@@ -199,7 +199,38 @@ fn sigkill_after_crossing_2_5_s_keeps_all_but_the_last_second() {
         last >= flushed - 1e-9,
         "ticks up to {last} s kept, flushed up to {flushed} s"
     );
+    reindex_and_open_with_the_summary(&path, &r, &counts);
     std::fs::remove_file(&path).unwrap();
+}
+
+/// The killed run's file has no summary, so mcap's summary-based (seeking) reading refuses it;
+/// after [`osid_capture::recover`], the summary's chunk indexes reach every message, the
+/// statistics count them, and the copy reads as a complete log with the same ticks.
+fn reindex_and_open_with_the_summary(path: &std::path::Path, cut: &LogReader, counts: &[usize]) {
+    let bytes = std::fs::read(path).unwrap();
+    assert!(!matches!(mcap::Summary::read(&bytes), Ok(Some(_))), "a killed run has no summary");
+    let fixed = path.with_extension("recovered.mcap");
+    let rec = osid_capture::recover(path, &fixed).expect("recover");
+    assert!(rec.stop_reason.is_some(), "the input was incomplete");
+    let total: usize = cut.topics().iter().map(|t| t.count as usize).sum();
+    assert_eq!(rec.messages as usize, total);
+
+    let bytes = std::fs::read(&fixed).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().expect("the recovered file has a summary");
+    assert_eq!(summary.stats.as_ref().unwrap().message_count as usize, total);
+    let mut through_index = 0;
+    for index in &summary.chunk_indexes {
+        for m in summary.stream_chunk(&bytes, index).unwrap() {
+            m.unwrap();
+            through_index += 1;
+        }
+    }
+    assert_eq!(through_index, total);
+    let whole = LogReader::open(&fixed).unwrap();
+    assert!(!whole.truncated(), "{:?}", whole.stop_reason());
+    assert_eq!(check_prefix(&whole), counts);
+    assert!(matches!(osid_capture::recover(&fixed, &fixed), Err(osid_capture::CaptureError::InvalidOptions(_))));
+    std::fs::remove_file(&fixed).unwrap();
 }
 
 #[test]
@@ -245,7 +276,7 @@ fn sigkill_at_arbitrary_moments_while_writing_fast() {
 fn small_log(flush_interval: f64, ticks: usize) -> Vec<u8> {
     let options = RecorderOptions {
         flush_interval,
-        ..Default::default()
+        ..RecorderOptions::exact()
     };
     let mut w = RunWriter::from_writer(Vec::new(), layout(), &options).unwrap();
     let mut f = osid_capture::TickFrame::new();

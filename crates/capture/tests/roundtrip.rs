@@ -262,7 +262,7 @@ fn check_log(r: &LogReader) {
 #[test]
 fn recorder_roundtrip() {
     let path = temp_path("roundtrip");
-    let stats = write_with_recorder(&path, RecorderOptions::default());
+    let stats = write_with_recorder(&path, RecorderOptions::exact());
     assert_eq!(stats.ticks, N as u64);
     assert_eq!(stats.dropped, 0);
     assert_eq!(stats.bytes, std::fs::metadata(&path).unwrap().len());
@@ -278,7 +278,7 @@ fn run_writer_roundtrip_all_compressions() {
     for compression in [Compression::Zstd, Compression::Lz4, Compression::None] {
         let options = RecorderOptions {
             compression,
-            ..Default::default()
+            ..RecorderOptions::exact()
         };
         let mut w = RunWriter::from_writer(Vec::new(), layout(), &options).unwrap();
         w.write_event(&Event::new(0.0, EventKind::Phase, "stand", "start"))
@@ -318,7 +318,7 @@ fn run_writer_roundtrip_all_compressions() {
 fn drop_without_finish_finishes_the_file() {
     let path = temp_path("dropped");
     {
-        let mut rec = Recorder::create(&path, layout(), RecorderOptions::default()).unwrap();
+        let mut rec = Recorder::create(&path, layout(), RecorderOptions::exact()).unwrap();
         for k in 0..1500 {
             let mut f = rec.frame();
             fill(&mut f, k, DT);
@@ -334,7 +334,7 @@ fn drop_without_finish_finishes_the_file() {
 #[test]
 fn empty_run_has_model() {
     let path = temp_path("empty");
-    let rec = Recorder::create(&path, layout(), RecorderOptions::default()).unwrap();
+    let rec = Recorder::create(&path, layout(), RecorderOptions::exact()).unwrap();
     let stats = rec.finish().unwrap();
     assert_eq!((stats.ticks, stats.messages), (0, 1));
     let r = LogReader::open(&path).unwrap();
@@ -347,7 +347,7 @@ fn empty_run_has_model() {
 #[test]
 fn bad_input_is_an_error_not_a_panic() {
     let path = temp_path("badinput");
-    let mut rec = Recorder::create(&path, layout(), RecorderOptions::default()).unwrap();
+    let mut rec = Recorder::create(&path, layout(), RecorderOptions::exact()).unwrap();
     let mut f = rec.frame();
     f.t = f64::NAN;
     assert!(matches!(rec.submit(f), Err(CaptureError::InvalidInput(_))));
@@ -377,19 +377,19 @@ fn bad_input_is_an_error_not_a_panic() {
     for o in [
         RecorderOptions {
             flush_interval: 2.0,
-            ..Default::default()
+            ..RecorderOptions::exact()
         },
         RecorderOptions {
             flush_interval: 0.0,
-            ..Default::default()
+            ..RecorderOptions::exact()
         },
         RecorderOptions {
             scene_interval: f64::NAN,
-            ..Default::default()
+            ..RecorderOptions::exact()
         },
         RecorderOptions {
             queue_capacity: 0,
-            ..Default::default()
+            ..RecorderOptions::exact()
         },
     ] {
         let p = temp_path("badopts");
@@ -405,7 +405,7 @@ fn bad_input_is_an_error_not_a_panic() {
 fn existing_file_needs_overwrite() {
     let path = temp_path("exists");
     std::fs::write(&path, b"precious").unwrap();
-    match Recorder::create(&path, layout(), RecorderOptions::default()) {
+    match Recorder::create(&path, layout(), RecorderOptions::exact()) {
         Err(CaptureError::Exists(p)) => assert_eq!(p, path),
         Err(e) => panic!("expected Exists, got {e}"),
         Ok(_) => panic!("expected Exists, got a recorder"),
@@ -413,7 +413,7 @@ fn existing_file_needs_overwrite() {
     assert_eq!(std::fs::read(&path).unwrap(), b"precious", "file untouched");
     let options = RecorderOptions {
         overwrite: true,
-        ..Default::default()
+        ..RecorderOptions::exact()
     };
     let mut rec = Recorder::create(&path, layout(), options).expect("overwrite");
     let mut f = rec.frame();
@@ -426,7 +426,7 @@ fn existing_file_needs_overwrite() {
     // A missing directory is an I/O error.
     let bad = path.with_file_name("no-such-dir").join("x.mcap");
     assert!(matches!(
-        Recorder::create(&bad, layout(), RecorderOptions::default()),
+        Recorder::create(&bad, layout(), RecorderOptions::exact()),
         Err(CaptureError::Io { .. })
     ));
 }
@@ -450,7 +450,7 @@ fn non_blocking_mode_drops_and_counts() {
         queue_capacity: 2,
         block_when_full: false,
         flush_interval: 0.01,
-        ..Default::default()
+        ..RecorderOptions::exact()
     };
     let mut rec = Recorder::from_writer(Slow(Vec::new()), layout(), options).unwrap();
     let mut accepted = 0;
@@ -479,4 +479,46 @@ fn non_blocking_mode_drops_and_counts() {
     // /model, 6 per tick, 8 events × 2 topics, the two scenes once (0.4 s of ticks: only at the
     // first written tick).
     assert_eq!(stats.messages, 1 + 6 * accepted + 2 * 8 + 2);
+}
+
+/// The default options: the 3D topics at 100 Hz, plot numbers with 6 significant digits, sim
+/// times in full.
+#[test]
+fn default_rates_and_digits() {
+    let write = |options: &RecorderOptions| {
+        let mut w = RunWriter::from_writer(Vec::new(), layout(), options).unwrap();
+        let mut f = osid_capture::TickFrame::new();
+        for k in 0..N {
+            f.clear();
+            fill(&mut f, k, DT);
+            f.t = k as f64 * DT + 1e-10; // a time stamp that 6 digits would round
+            w.write_tick(&f).unwrap();
+        }
+        let (_, bytes) = w.finish_into_inner().unwrap();
+        LogReader::from_bytes(&bytes).unwrap()
+    };
+    let (small, exact) = (write(&RecorderOptions::default()), write(&RecorderOptions::exact()));
+    for t in [topics::TF, topics::SCENE_MARKERS] {
+        let times: Vec<f64> = small.messages(t).map(|m| m.t).collect();
+        assert_eq!(times.len(), N / 10, "{t}");
+        for (k, s) in times.iter().enumerate() {
+            assert!((s - k as f64 * 0.01).abs() < 1e-9, "{t} message {k} at {s}");
+        }
+        assert_eq!(exact.messages(t).count(), N, "{t}");
+    }
+    for t in [topics::JOINT_STATES, topics::STATE, topics::CONTROLLER, topics::CONTACTS] {
+        assert_eq!(small.messages(t).count(), N, "{t}");
+    }
+    let (t_small, q_small) = small.series(topics::STATE, "q[7]").unwrap();
+    let (t_exact, q_exact) = exact.series(topics::STATE, "q[7]").unwrap();
+    assert_eq!(t_small, t_exact, "sim times are written in full");
+    let mut rounded = 0;
+    for (a, b) in q_small.iter().zip(&q_exact) {
+        assert_eq!(*a, osid_capture::round_significant(*b, 6));
+        assert!((a - b).abs() <= 5e-6 * b.abs());
+        rounded += (a != b) as usize;
+    }
+    assert!(rounded > N / 2, "the values were rounded ({rounded} of {N})");
+    let (_, t_field) = small.series(topics::STATE, "t").unwrap();
+    assert_eq!(t_field[N - 1], (N - 1) as f64 * DT + 1e-10);
 }

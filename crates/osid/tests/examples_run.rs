@@ -18,7 +18,7 @@ fn closed_loop_example_reaches_standing_and_logs() {
     assert!(o.status.success(), "example failed: {stdout}\n{}", String::from_utf8_lossy(&o.stderr));
     let log = osid::capture::LogReader::open(&out).unwrap();
     assert!(!log.truncated());
-    assert_eq!(log.messages("/tf").count(), 2500);
+    assert_eq!(log.messages("/tf").count(), 250, "the 3D topics at 100 Hz");
     let (t, e) = log.series("/controller", "tasks.hand.error_norm").unwrap();
     assert_eq!(t.len(), 2500);
     assert!(*e.last().unwrap() < 0.01);

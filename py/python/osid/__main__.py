@@ -3,7 +3,8 @@
 printed and exit code 1 when a check failed, as the Rust CLI's ``osid run``, with MuJoCo as a
 backend too (``osid.run_scenario``). ``python -m osid engine-table`` prints the README's table
 of scenarios × engines (``osid.engine_table``). ``python -m osid sweep SWEEP.toml [--executor
-local|ray]`` runs a robustness sweep (``osid.sweep``)."""
+local|ray]`` runs a robustness sweep (``osid.sweep``). ``python -m osid recover CUT.mcap
+FIXED.mcap`` re-indexes a log cut by a crash (``osid.capture.recover``)."""
 from __future__ import annotations
 
 import argparse
@@ -23,6 +24,21 @@ def _run(args: argparse.Namespace) -> int:
     return 0 if res["passed"] else 1
 
 
+def _recover(args: argparse.Namespace) -> int:
+    from . import OsidError
+    from .capture import recover
+
+    try:
+        r = recover(args.src, args.dst)
+    except OsidError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    why = f" ({args.src} was cut: {r['stop_reason']})" if r["stop_reason"] else ""
+    last = "no messages" if r["last_t"] is None else f"up to t = {r['last_t']:.3f} s"
+    print(f"{args.dst}: {r['messages']} messages on {r['channels']} channels, {last}{why}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m osid")
     sub = ap.add_subparsers(dest="command", required=True)
@@ -38,6 +54,9 @@ def main(argv: list[str] | None = None) -> int:
     sub.add_parser("sweep", help="run a robustness sweep (python -m osid sweep --help)", add_help=False)
     t = sub.add_parser("engine-table", help="run every committed scenario in every engine; print the table")
     t.add_argument("--markdown", action="store_true", help="only the table")
+    rc = sub.add_parser("recover", help="re-index a log cut by a crash, so that seeking MCAP readers open it")
+    rc.add_argument("src", help="the cut log")
+    rc.add_argument("dst", help="the complete, indexed copy to write")
     argv = sys.argv[1:] if argv is None else list(argv)
     if argv[:1] == ["sweep"]:
         from .sweep import SweepError, main as sweep
@@ -50,6 +69,8 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if args.command == "run":
         return _run(args)
+    if args.command == "recover":
+        return _recover(args)
     from .engine_table import main as table
 
     return table(markdown_only=args.markdown)

@@ -118,6 +118,18 @@ def _to_array(values: List[Any], fill_rows: List[bool]) -> np.ndarray:
         return np.array([v if ok else None for v, ok in zip(values, fill_rows)], dtype=object)
 
 
+# ------------------------------------------------------------------------------- recovery
+def recover(src: "str | os.PathLike[str]", dst: "str | os.PathLike[str]") -> Dict[str, Any]:
+    """Re-indexes a log cut by a crash: copies every whole record of ``src`` into a complete
+    MCAP file ``dst`` (summary, chunk indexes, statistics, footer), which every MCAP reader then
+    opens, including the seeking ones (``mcap.reader.make_reader``, Foxglove). Returns
+    ``messages``, ``channels``, ``last_t`` (s) and ``stop_reason`` (why ``src`` was incomplete;
+    None if it was whole). Also ``python -m osid recover SRC DST``."""
+    from . import _osid
+
+    return _osid.recover_log(os.fspath(src), os.fspath(dst))
+
+
 # ------------------------------------------------------------------------------- reader
 class Log:
     """One run log (MCAP file). Queries reopen the file, so a Log holds no file handle.

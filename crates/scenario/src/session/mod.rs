@@ -44,6 +44,9 @@ pub struct SessionOptions {
     pub keep_history: bool,
     /// Override `[scene] seed` (reseeds the scene's random generators).
     pub seed: Option<u64>,
+    /// Log every topic at every tick with numbers in full ([`cap::RecorderOptions::exact`]);
+    /// default: the 3D topics at 100 Hz, plot numbers with 6 significant digits.
+    pub exact_log: bool,
 }
 
 /// A closed-loop run.
@@ -134,7 +137,8 @@ impl Session {
         let recorder = match &options.out {
             Some(path) => {
                 let layout = layout(&sc, &model, &scene, &body_frames, dt);
-                let opts = cap::RecorderOptions { overwrite: options.force, ..Default::default() };
+                let base = if options.exact_log { cap::RecorderOptions::exact() } else { cap::RecorderOptions::default() };
+                let opts = cap::RecorderOptions { overwrite: options.force, ..base };
                 Some(cap::Recorder::create(path, layout, opts)?)
             }
             None => None,
