@@ -213,9 +213,10 @@ impl<W: Write> RunWriter<W> {
             color: Some(scene::color(POLYGON_COLOR)),
             ..Default::default()
         };
+        let mut meshes = scene::MeshFiles::new(options.embed_meshes);
         Ok(RunWriter {
-            robot_scene: scene::robot_scene(&layout.robot_geometry),
-            environment_scene: scene::environment_scene(&layout.environment),
+            robot_scene: scene::robot_scene(&layout.robot_geometry, &mut meshes),
+            environment_scene: scene::environment_scene(&layout.environment, &mut meshes),
             log,
             layout,
             ch,

@@ -1,5 +1,8 @@
 //! Building Foxglove scene entities from [`Geometry`] and marker data.
 
+use std::collections::HashMap;
+
+use foxglove::bytes::Bytes;
 use foxglove::messages as fx;
 
 use crate::types::{Geometry, Pose, Shape};
@@ -113,6 +116,8 @@ fn media_type(url: &str) -> &'static str {
         "model/gltf-binary"
     } else if lower.ends_with(".gltf") {
         "model/gltf+json"
+    } else if lower.ends_with(".obj") {
+        "model/obj"
     } else {
         ""
     }
@@ -127,8 +132,35 @@ pub(crate) fn mesh_url(url: &str) -> String {
     }
 }
 
+/// The bytes of local mesh files, read once per file, embedded in the models so that a log
+/// shows its meshes on another machine or after the files moved (Foxglove loads the URL first
+/// and falls back to the embedded data).
+pub(crate) struct MeshFiles {
+    embed: bool,
+    read: HashMap<String, Bytes>,
+}
+
+impl MeshFiles {
+    pub(crate) fn new(embed: bool) -> Self {
+        MeshFiles { embed, read: HashMap::new() }
+    }
+
+    /// The file's bytes for a `file://` URL or an absolute path; empty when not embedding, for
+    /// other URLs, or when the file cannot be read (the model then has its URL only).
+    fn bytes(&mut self, url: &str) -> Bytes {
+        let path = url.strip_prefix("file://").unwrap_or(url);
+        if !self.embed || !path.starts_with('/') {
+            return Bytes::new();
+        }
+        self.read
+            .entry(path.to_string())
+            .or_insert_with(|| std::fs::read(path).map(Bytes::from).unwrap_or_default())
+            .clone()
+    }
+}
+
 /// Adds the primitives of `g` to `e` (in `e`'s frame, which is `g.frame`).
-pub(crate) fn add_geometry(e: &mut fx::SceneEntity, g: &Geometry) {
+pub(crate) fn add_geometry(e: &mut fx::SceneEntity, g: &Geometry, meshes: &mut MeshFiles) {
     let c = Some(color(g.color));
     match &g.shape {
         Shape::Box { size } => e.cubes.push(fx::CubePrimitive {
@@ -172,7 +204,7 @@ pub(crate) fn add_geometry(e: &mut fx::SceneEntity, g: &Geometry) {
             override_color: true,
             url: mesh_url(url),
             media_type: media_type(url).to_string(),
-            data: Default::default(),
+            data: meshes.bytes(url),
         }),
         Shape::Plane { half_extent } => {
             const THICKNESS: f64 = 0.002;
@@ -206,7 +238,7 @@ pub(crate) fn add_geometry(e: &mut fx::SceneEntity, g: &Geometry) {
 
 /// `/scene/robot`: one frame-locked entity per frame carrying geometry, in order of first
 /// appearance.
-pub(crate) fn robot_scene(geometry: &[Geometry]) -> fx::SceneUpdate {
+pub(crate) fn robot_scene(geometry: &[Geometry], meshes: &mut MeshFiles) -> fx::SceneUpdate {
     let mut entities: Vec<fx::SceneEntity> = Vec::new();
     for g in geometry {
         let frame = if g.frame.is_empty() {
@@ -226,7 +258,7 @@ pub(crate) fn robot_scene(geometry: &[Geometry]) -> fx::SceneUpdate {
                 entities.len() - 1
             }
         };
-        add_geometry(&mut entities[i], g);
+        add_geometry(&mut entities[i], g, meshes);
     }
     fx::SceneUpdate {
         deletions: Vec::new(),
@@ -235,7 +267,7 @@ pub(crate) fn robot_scene(geometry: &[Geometry]) -> fx::SceneUpdate {
 }
 
 /// `/scene/environment`: one entity per object (`env/<name>`, or `env/<index>` when unnamed).
-pub(crate) fn environment_scene(geometry: &[Geometry]) -> fx::SceneUpdate {
+pub(crate) fn environment_scene(geometry: &[Geometry], meshes: &mut MeshFiles) -> fx::SceneUpdate {
     let entities = geometry
         .iter()
         .enumerate()
@@ -255,7 +287,7 @@ pub(crate) fn environment_scene(geometry: &[Geometry]) -> fx::SceneUpdate {
                 frame_locked: frame != "world",
                 ..Default::default()
             };
-            add_geometry(&mut e, g);
+            add_geometry(&mut e, g, meshes);
             e
         })
         .collect();

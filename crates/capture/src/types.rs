@@ -632,7 +632,10 @@ pub struct RecorderOptions {
     /// Close the chunk and flush to the OS whenever sim time crosses a multiple of this (s);
     /// must be in (0, 1].
     pub flush_interval: f64,
-    /// Period of `/scene/robot` and `/scene/environment` (s, sim time), > 0.
+    /// Period of `/scene/robot` and `/scene/environment` (s, sim time), > 0; default 10 s. The
+    /// scenes do not change during a run: the repeats are for readers that start mid-file
+    /// (Foxglove's seek backfills the latest message of each topic, however old), and each
+    /// repeat carries the embedded meshes (TALOS: 1.3 MB before compression).
     pub scene_interval: f64,
     /// Period of the per-tick 3D topics `/tf` and `/scene/markers` (s, sim time; default 0.01,
     /// 100 Hz; 0: every tick). The plot topics are written every tick.
@@ -640,6 +643,10 @@ pub struct RecorderOptions {
     /// Significant digits of the numbers on the JSON plot topics (default 6, relative
     /// precision 5·10⁻⁷; `None`: in full, 17 digits). Sim times (`t`) are always in full.
     pub plot_digits: Option<u8>,
+    /// Embed the bytes of local mesh files (`file://` URLs, absolute paths) in the scene's
+    /// models beside their URL (default true), so that the log shows its meshes on another
+    /// machine or after the files moved. Each `/scene/robot` message carries them.
+    pub embed_meshes: bool,
     /// Capacity of the queue to the writer thread, in ticks (≥ 1).
     pub queue_capacity: usize,
     /// true (default, offline runs): `submit` blocks while the queue is full, no tick is lost.
@@ -661,9 +668,10 @@ impl Default for RecorderOptions {
             overwrite: false,
             compression: Compression::Zstd,
             flush_interval: 1.0,
-            scene_interval: 1.0,
+            scene_interval: 10.0,
             viz_interval: 0.01,
             plot_digits: Some(6),
+            embed_meshes: true,
             queue_capacity: 1024,
             block_when_full: true,
         }

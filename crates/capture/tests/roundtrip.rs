@@ -262,7 +262,7 @@ fn check_log(r: &LogReader) {
 #[test]
 fn recorder_roundtrip() {
     let path = temp_path("roundtrip");
-    let stats = write_with_recorder(&path, RecorderOptions::exact());
+    let stats = write_with_recorder(&path, RecorderOptions { scene_interval: 1.0, ..RecorderOptions::exact() });
     assert_eq!(stats.ticks, N as u64);
     assert_eq!(stats.dropped, 0);
     assert_eq!(stats.bytes, std::fs::metadata(&path).unwrap().len());
@@ -278,6 +278,7 @@ fn run_writer_roundtrip_all_compressions() {
     for compression in [Compression::Zstd, Compression::Lz4, Compression::None] {
         let options = RecorderOptions {
             compression,
+            scene_interval: 1.0,
             ..RecorderOptions::exact()
         };
         let mut w = RunWriter::from_writer(Vec::new(), layout(), &options).unwrap();
@@ -521,4 +522,62 @@ fn default_rates_and_digits() {
     assert!(rounded > N / 2, "the values were rounded ({rounded} of {N})");
     let (_, t_field) = small.series(topics::STATE, "t").unwrap();
     assert_eq!(t_field[N - 1], (N - 1) as f64 * DT + 1e-10);
+}
+
+/// A mesh file's bytes travel in the log: after the log moves to another directory and the
+/// mesh file is gone, `/scene/robot` still holds the model's bytes with its media type.
+#[test]
+fn meshes_travel_with_the_log() {
+    use osid_capture::foxglove::Decode;
+    let dir = std::env::temp_dir().join(format!("osid-capture-mesh-{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("meshes")).unwrap();
+    let mesh = dir.join("meshes").join("foot.STL");
+    // A binary STL with one triangle: 80-byte header, count, normal + 3 vertices, attribute.
+    let mut stl = vec![0u8; 80];
+    stl.extend_from_slice(&1u32.to_le_bytes());
+    for v in [[0.0f32, 0.0, 1.0], [0.0, 0.0, 0.0], [0.1, 0.0, 0.0], [0.0, 0.1, 0.0]] {
+        for x in v {
+            stl.extend_from_slice(&x.to_le_bytes());
+        }
+    }
+    stl.extend_from_slice(&[0, 0]);
+    std::fs::write(&mesh, &stl).unwrap();
+    let mut lay = layout();
+    for g in &mut lay.robot_geometry {
+        if let osid_capture::Shape::Mesh { url, .. } = &mut g.shape {
+            *url = mesh.display().to_string();
+        }
+    }
+    let write = |embed_meshes: bool, name: &str| {
+        let path = dir.join(name);
+        let options = RecorderOptions { embed_meshes, overwrite: true, ..RecorderOptions::default() };
+        let mut w = RunWriter::create(&path, lay.clone(), &options).unwrap();
+        let mut f = osid_capture::TickFrame::new();
+        fill(&mut f, 0, DT);
+        w.write_tick(&f).unwrap();
+        w.finish().unwrap();
+        path
+    };
+    let (with, without) = (write(true, "run.mcap"), write(false, "bare.mcap"));
+    std::fs::remove_dir_all(dir.join("meshes")).unwrap();
+    let elsewhere = std::env::temp_dir().join(format!("osid-capture-mesh-moved-{}", std::process::id()));
+    std::fs::create_dir_all(&elsewhere).unwrap();
+    let moved = elsewhere.join("run.mcap");
+    std::fs::rename(&with, &moved).unwrap();
+
+    let models = |path: &std::path::Path| {
+        let r = LogReader::open(path).unwrap();
+        let m = r.messages(topics::SCENE_ROBOT).next().unwrap();
+        let su = SceneUpdate::decode(m.data).unwrap();
+        su.entities.into_iter().flat_map(|e| e.models).collect::<Vec<_>>()
+    };
+    let m = models(&moved);
+    assert_eq!(m.len(), 1);
+    assert_eq!(m[0].media_type, "model/stl");
+    assert_eq!(m[0].url, format!("file://{}", mesh.display()));
+    assert_eq!(&m[0].data[..], &stl[..], "the mesh's bytes are in the log");
+    let bare = models(&without);
+    assert!(bare[0].data.is_empty() && !bare[0].url.is_empty());
+    std::fs::remove_dir_all(&dir).unwrap();
+    std::fs::remove_dir_all(&elsewhere).unwrap();
 }
