@@ -1,13 +1,8 @@
-//! The `osid` command-line tool.
-//!
-//! ```text
-//! osid info <model.urdf> [--fixed-base] [--package-dir DIR]...   model summary + dynamics self-check
-//! ```
+//! The `osid` command-line tool (`osid --help`; `osid <command> --help` for each command).
 mod cli;
 
 fn main() {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let code = match cli::run(&args) {
+    let code = match cli::run() {
         Ok(code) => code,
         Err(e) => {
             eprintln!("osid: error: {e}");

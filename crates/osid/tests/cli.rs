@@ -53,3 +53,67 @@ fn run_with_mujoco_points_at_python() {
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("python -m osid run SCENARIO --backend mujoco"), "{err}");
 }
+
+fn stdout_of(args: &[&str]) -> String {
+    let o = osid().args(args).output().unwrap();
+    assert!(o.status.success(), "osid {args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// `--help` of the tool and of each command succeeds and lists every option.
+#[test]
+fn help_of_each_command_lists_its_options() {
+    let top = stdout_of(&["--help"]);
+    for cmd in ["info", "run", "plot"] {
+        assert!(top.contains(cmd), "{top}");
+    }
+    let cases: [(&str, &[&str]); 3] = [
+        ("info", &["--fixed-base", "--allow-massless", "--package-dir"]),
+        ("run", &["--out", "--plots", "--force", "--backend", "--mode", "--formulation", "--duration", "--seed", "--quiet"]),
+        ("plot", &["--out"]),
+    ];
+    for (cmd, options) in cases {
+        let help = stdout_of(&[cmd, "--help"]);
+        for o in options {
+            assert!(help.contains(o), "osid {cmd} --help lacks {o}:\n{help}");
+        }
+    }
+}
+
+/// The value spellings of `osid run` are the scenario file's (`osid_scenario::choice`).
+#[test]
+fn run_help_lists_the_scenario_spellings() {
+    use osid::scenario::choice::Choice;
+    let help = stdout_of(&["run", "--help"]);
+    let names = osid::tasks::Formulation::NAMES.iter().chain(osid::scenario::Mode::NAMES).chain(&["native", "rapier"]);
+    for n in names {
+        assert!(help.contains(n), "{n}:\n{help}");
+    }
+}
+
+/// `--opt=value` and `--opt value` are the same; a short run with `--seed=3` passes.
+#[test]
+fn run_accepts_opt_equals_value() {
+    let scenario = root().join("scenarios/reach.toml");
+    let o = osid().args(["run", scenario.to_str().unwrap(), "--seed=3", "--duration=0.05", "--formulation", "full", "-q"]).output().unwrap();
+    assert!(o.status.code().is_some_and(|c| c <= 1), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!String::from_utf8_lossy(&o.stdout).is_empty());
+}
+
+/// An unknown option or value fails with a message naming it and a nonzero status.
+#[test]
+fn unknown_option_is_a_clear_error() {
+    let scenario = root().join("scenarios/reach.toml");
+    for (args, says) in [
+        (vec!["run", scenario.to_str().unwrap(), "--bogus"], "unexpected argument '--bogus'"),
+        (vec!["run", scenario.to_str().unwrap(), "--formulation=reduced_explicit"], "invalid value 'reduced_explicit'"),
+        (vec!["plot", "run.mcap", "--dpi", "3"], "unexpected argument '--dpi'"),
+        (vec!["info", "--package-dir"], "a value is required"),
+        (vec!["frobnicate"], "unrecognized subcommand"),
+    ] {
+        let o = osid().args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+    }
+}

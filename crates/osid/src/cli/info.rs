@@ -5,20 +5,29 @@ use rand::SeedableRng;
 use rand::Rng;
 use std::path::PathBuf;
 
-pub fn run(args: &[String]) -> Result<i32, String> {
-    let mut path = None;
-    let mut opts = UrdfOptions { free_flyer: true, ..Default::default() };
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        match a.as_str() {
-            "--fixed-base" => opts.free_flyer = false,
-            "--allow-massless" => opts.allow_massless_bodies = true,
-            "--package-dir" => opts.package_dirs.push(PathBuf::from(it.next().ok_or("--package-dir needs a directory")?)),
-            s if s.starts_with('-') => return Err(format!("unknown option '{s}'")),
-            s => path = Some(PathBuf::from(s)),
-        }
-    }
-    let path = path.ok_or("osid info: missing <model.urdf>")?;
+/// `osid info`: the model and its dynamics self-check; exit 0 when every check passed.
+#[derive(clap::Args, Debug)]
+pub struct InfoArgs {
+    /// The robot's URDF file.
+    #[arg(value_name = "MODEL.URDF")]
+    model: PathBuf,
+    /// A fixed base (default: a free-flyer root joint).
+    #[arg(long)]
+    fixed_base: bool,
+    /// Accept moving bodies that are massless with their subtree (the mass matrix is then
+    /// singular: the self-check fails).
+    #[arg(long)]
+    allow_massless: bool,
+    /// A directory that contains ROS packages, for `package://` URIs (repeatable; default: the
+    /// directory above the URDF's package, robots/<name>/x.urdf -> robots/).
+    #[arg(long, value_name = "DIR")]
+    package_dir: Vec<PathBuf>,
+}
+
+pub fn run(args: InfoArgs) -> Result<i32, String> {
+    let path = args.model;
+    let mut opts = UrdfOptions { free_flyer: !args.fixed_base, package_dirs: args.package_dir, ..Default::default() };
+    opts.allow_massless_bodies = args.allow_massless;
     if opts.package_dirs.is_empty() {
         // Default package root: the directory above the URDF's package (robots/<name>/x.urdf → robots/).
         if let Some(p) = path.parent().and_then(|p| p.parent()) {

@@ -1,29 +1,53 @@
-//! Command dispatch of the `osid` binary.
+//! Command line of the `osid` binary (clap): one subcommand per module.
+use clap::builder::{PossibleValuesParser, TypedValueParser};
+use clap::{Parser, Subcommand};
+use osid_scenario::choice::Choice;
+
 mod info;
 mod plot;
 mod run;
 
-const USAGE: &str = "usage:
-  osid info <model.urdf> [--fixed-base] [--package-dir DIR]...
-      Print the model (joints, limits, bodies, masses, frames) and run a dynamics self-check.
-  osid run <scenario.toml> --out run.mcap [--plots DIR] [--force] [--backend native|rapier]
-           [--mode torque|kinematic] [--formulation reduced|full|reduced_explicit_force] [--duration S] [--seed N]
-      Run a scenario closed loop in the simulator, log every tick to MCAP (Foxglove), check it.
-      (MuJoCo: `python -m osid run <scenario.toml> --backend mujoco`.)
-  osid plot run.mcap [--out DIR]
-      Render joints.png, forces.png, com.png and timing.png (and walking.png, swing.png for a
-      walking run) from a run log (matplotlib).";
+const EXAMPLES: &str = "Examples:
+  osid info robots/hrp2c/hrp2c.urdf
+  osid run scenarios/reach.toml --out run.mcap --plots plots --force
+  osid run scenarios/walk_rough.toml --seed=3 --backend rapier
+  osid plot run.mcap --out plots
 
-/// Runs the command line; returns the process exit code.
-pub fn run(args: &[String]) -> Result<i32, String> {
-    match args.first().map(String::as_str) {
-        Some("info") => info::run(&args[1..]),
-        Some("run") => run::run(&args[1..]),
-        Some("plot") => plot::run(&args[1..]),
-        Some("-h") | Some("--help") | None => {
-            println!("{USAGE}");
-            Ok(if args.is_empty() { 2 } else { 0 })
-        }
-        Some(other) => Err(format!("unknown command '{other}'\n{USAGE}")),
+`osid <COMMAND> --help` lists the options of each command; `--opt value` and `--opt=value` both work.";
+
+/// Whole-body inverse dynamics for humanoids: model checks, closed-loop scenario runs, figures
+/// of a run log.
+#[derive(Parser, Debug)]
+#[command(name = "osid", version, arg_required_else_help = true, after_help = EXAMPLES)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Print a model (joints, limits, bodies, masses, frames) and run a dynamics self-check.
+    Info(info::InfoArgs),
+    /// Run a scenario closed loop in the simulator, log every tick to MCAP (Foxglove), check it.
+    Run(run::RunArgs),
+    /// Render the figures of a run log (joints, forces, CoM, timing; walking, swing, stepping).
+    Plot(plot::PlotArgs),
+}
+
+/// Parses the process's arguments (help, version and bad usage exit here, as clap does) and
+/// runs the command; returns the process exit code.
+pub fn run() -> Result<i32, String> {
+    match Cli::parse().command {
+        Command::Info(a) => info::run(a),
+        Command::Run(a) => run::run(a),
+        Command::Plot(a) => plot::run(a),
     }
+}
+
+/// A value parser that accepts the spellings of the scenario choice `T` (the scenario file's,
+/// [`osid_scenario::choice`]: one spelling per value), less `skip`, plus `extra`; the help
+/// lists them.
+fn choice<T: Choice>(skip: &[&str], extra: &[&'static str]) -> impl TypedValueParser<Value = String> {
+    let names = T::NAMES.iter().copied().filter(|n| !skip.contains(n)).chain(extra.iter().copied());
+    PossibleValuesParser::new(names.collect::<Vec<_>>())
 }

@@ -1,4 +1,4 @@
-//! `osid plot run.mcap [--out DIR]`: renders the thesis-style figures (joints.png, forces.png,
+//! `osid plot`: renders the thesis-style figures (joints.png, forces.png,
 //! com.png, timing.png; walking.png and swing.png for a walking run) with matplotlib. The plotting code is osid's Python reader and plotter
 //! (py/python/osid/{capture,plot}.py), embedded in the binary and run by a Python interpreter:
 //! `$OSID_PYTHON`, else the nearest `.venv/bin/python` above the working directory, else
@@ -9,19 +9,20 @@ use std::process::Command;
 const CAPTURE_PY: &str = include_str!("../../../../py/python/osid/capture.py");
 const PLOT_PY: &str = include_str!("../../../../py/python/osid/plot.py");
 
-pub fn run(args: &[String]) -> Result<i32, String> {
-    let mut file: Option<PathBuf> = None;
-    let mut out: Option<PathBuf> = None;
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        match a.as_str() {
-            "--out" | "-o" => out = Some(it.next().ok_or("--out needs a directory")?.into()),
-            s if s.starts_with('-') => return Err(format!("plot: unknown option {s}")),
-            s => file = Some(s.into()),
-        }
-    }
-    let file = file.ok_or("usage: osid plot run.mcap [--out DIR]")?;
-    let out = out.unwrap_or_else(|| file.with_extension("").with_file_name(format!("{}_plots", file.file_stem().map(|s| s.to_string_lossy()).unwrap_or_default())));
+/// `osid plot`: the figures of a run log.
+#[derive(clap::Args, Debug)]
+pub struct PlotArgs {
+    /// The run log (`osid run --out`).
+    #[arg(value_name = "RUN.MCAP")]
+    log: PathBuf,
+    /// Output directory (default: RUN_plots beside the log).
+    #[arg(short, long, value_name = "DIR")]
+    out: Option<PathBuf>,
+}
+
+pub fn run(args: PlotArgs) -> Result<i32, String> {
+    let file = args.log;
+    let out = args.out.unwrap_or_else(|| file.with_file_name(format!("{}_plots", file.file_stem().map(|s| s.to_string_lossy()).unwrap_or_default())));
     render(&file, &out)?;
     Ok(0)
 }
