@@ -17,6 +17,8 @@ mod reader;
 mod recorder;
 mod run_writer;
 mod scene;
+#[cfg(feature = "figures")]
+pub mod figures;
 pub mod schemas;
 mod types;
 

@@ -52,7 +52,7 @@ fn print_model(m: &Model) {
     println!("model '{}': nq = {}, nv = {}, {} joints (+ universe), {} frames, {} geometries", m.name, m.nq, m.nv, m.njoints - 1, m.frames.len(), m.geometries.len());
     println!("total mass: {:.3} kg   base: {}", m.total_mass(), if m.has_free_flyer { "free-flyer (q = [p, quat(x,y,z,w), joints])" } else { "fixed" });
     println!();
-    println!("{:<4} {:<22} {:<11} {:<20} {:>9} {:>9} {:>8} {:>8} {:>9}  {}", "id", "joint", "type", "axis", "lower", "upper", "vel", "effort", "body kg", "parent");
+    println!("{:<4} {:<22} {:<11} {:<20} {:>9} {:>9} {:>8} {:>8} {:>9}  parent", "id", "joint", "type", "axis", "lower", "upper", "vel", "effort", "body kg");
     for j in 1..m.njoints {
         let k = &m.joints[j];
         let axis = k.axis().map(|a| format!("({:+.3},{:+.3},{:+.3})", a.x, a.y, a.z)).unwrap_or_else(|| "-".into());
@@ -98,7 +98,7 @@ fn self_check(m: &Model) -> bool {
         let q = rbd::random_configuration(m, &mut rng);
         let v = DVector::from_fn(m.nv, |_, _| rng.random::<f64>() - 0.5);
         let tau = DVector::from_fn(m.nv, |_, _| rng.random::<f64>() - 0.5);
-        let Ok(a) = rbd::aba(m, &mut d, &q, v.as_slice(), tau.as_slice(), None).map(|a| DVector::from_column_slice(a)) else {
+        let Ok(a) = rbd::aba(m, &mut d, &q, v.as_slice(), tau.as_slice(), None).map(DVector::from_column_slice) else {
             spd = false;
             continue;
         };

@@ -1,13 +1,9 @@
-//! `osid plot`: renders the thesis-style figures (joints.png, forces.png,
-//! com.png, timing.png; walking.png and swing.png for a walking run) with matplotlib. The plotting code is osid's Python reader and plotter
-//! (py/python/osid/{capture,plot}.py), embedded in the binary and run by a Python interpreter:
-//! `$OSID_PYTHON`, else the nearest `.venv/bin/python` above the working directory, else
-//! `python3`. It needs `mcap`, `mcap-protobuf-support`, `numpy` and `matplotlib`.
+//! `osid plot`: the figures of a run log as SVG files (`osid_capture::figures`, rendered in
+//! Rust: no Python needed): joints.svg, forces.svg, com.svg, timing.svg; walking.svg and
+//! swing.svg for a walking run; stepping.svg for a capture-point step.
+use osid_capture::LogReader;
+use osid_capture::figures::{self, FIGURES};
 use std::path::{Path, PathBuf};
-use std::process::Command;
-
-const CAPTURE_PY: &str = include_str!("../../../../py/python/osid/capture.py");
-const PLOT_PY: &str = include_str!("../../../../py/python/osid/plot.py");
 
 /// `osid plot`: the figures of a run log.
 #[derive(clap::Args, Debug)]
@@ -18,57 +14,41 @@ pub struct PlotArgs {
     /// Output directory (default: RUN_plots beside the log).
     #[arg(short, long, value_name = "DIR")]
     out: Option<PathBuf>,
+    /// Only these figures (comma-separated; default: every figure the log has data for).
+    #[arg(long, value_name = "NAMES", value_delimiter = ',', value_parser = clap::builder::PossibleValuesParser::new(FIGURES))]
+    only: Vec<String>,
 }
 
 pub fn run(args: PlotArgs) -> Result<i32, String> {
     let file = args.log;
     let out = args.out.unwrap_or_else(|| file.with_file_name(format!("{}_plots", file.file_stem().map(|s| s.to_string_lossy()).unwrap_or_default())));
-    render(&file, &out)?;
-    Ok(0)
+    let only: Vec<&str> = args.only.iter().map(String::as_str).collect();
+    let n = render_only(&file, &out, &only)?;
+    Ok(if n > 0 { 0 } else { 1 })
 }
 
-pub fn python() -> PathBuf {
-    if let Ok(p) = std::env::var("OSID_PYTHON") {
-        return p.into();
-    }
-    if let Ok(mut d) = std::env::current_dir() {
-        loop {
-            let cand = d.join(".venv/bin/python");
-            if cand.exists() {
-                return cand;
-            }
-            if !d.pop() {
-                break;
-            }
-        }
-    }
-    "python3".into()
-}
-
+/// Renders every figure of the log `file` into `out` (what `osid run --plots` does).
 pub fn render(file: &Path, out: &Path) -> Result<(), String> {
+    render_only(file, out, &[]).map(|_| ())
+}
+
+/// Renders the figures `only` (all when empty); prints each file written or skipped; returns
+/// how many were written.
+fn render_only(file: &Path, out: &Path, only: &[&str]) -> Result<usize, String> {
     if !file.exists() {
         return Err(format!("{}: no such file", file.display()));
     }
-    let tmp = std::env::temp_dir().join(format!("osid-plot-{}", std::process::id()));
-    std::fs::create_dir_all(&tmp).map_err(|e| format!("{}: {e}", tmp.display()))?;
-    std::fs::write(tmp.join("capture.py"), CAPTURE_PY).map_err(|e| e.to_string())?;
-    std::fs::write(tmp.join("plot.py"), PLOT_PY).map_err(|e| e.to_string())?;
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
-    let py = python();
-    let status = Command::new(&py)
-        .arg(tmp.join("plot.py"))
-        .arg(file)
-        .arg("--out")
-        .arg(out)
-        .status()
-        .map_err(|e| format!("cannot run {} ({e}); set OSID_PYTHON to a Python with matplotlib and mcap", py.display()))?;
-    let _ = std::fs::remove_dir_all(&tmp);
-    if !status.success() {
-        return Err(format!(
-            "plotting failed ({status}) with {}; it needs mcap, mcap-protobuf-support, numpy and matplotlib (pip install -r requirements-test.txt)",
-            py.display()
-        ));
+    let log = LogReader::open(file).map_err(|e| e.to_string())?;
+    if log.truncated() {
+        eprintln!("{}: truncated log (no footer), using what could be read", file.display());
     }
-    println!("figures in {}", out.display());
-    Ok(())
+    let written = figures::render(&log, out, only).map_err(|e| e.to_string())?;
+    let names: Vec<&str> = if only.is_empty() { FIGURES.to_vec() } else { only.to_vec() };
+    for name in names {
+        match written.iter().find(|(n, _)| n == name) {
+            Some((_, path)) => println!("{}", path.display()),
+            None => println!("{name}: no data, skipped"),
+        }
+    }
+    Ok(written.len())
 }
