@@ -4,6 +4,7 @@ use pyo3::prelude::*;
 mod contacts;
 mod controller;
 mod convert;
+mod figures;
 mod hqp;
 mod plant_spec;
 mod rbd;
@@ -24,5 +25,6 @@ fn _osid(m: &Bound<'_, PyModule>) -> PyResult<()> {
     sim::register(m)?;
     stability::register(m)?;
     walking::register(m)?;
+    figures::register(m)?;
     Ok(())
 }

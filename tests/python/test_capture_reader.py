@@ -3,7 +3,6 @@ crates/capture/LOG_FORMAT.md with the Python mcap Writer (JSON channels + Foxglo
 import json
 import math
 import os
-import shutil
 import subprocess
 import sys
 
@@ -16,9 +15,6 @@ from foxglove_schemas_protobuf.Log_pb2 import Log as PbLog  # noqa: E402
 from mcap_protobuf.schema import build_file_descriptor_set  # noqa: E402
 
 from osid import capture, plot  # noqa: E402
-
-PKG = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
-                   "py", "python", "osid")
 
 N = 400
 DT = 0.01
@@ -321,41 +317,42 @@ def test_parse_path():
         capture.parse_path("a[")
 
 
-def _check_pngs(out, names=plot.FIGURES):
+def _check_svgs(out, names=plot.FIGURES):
+    """Each figure is an SVG file with its title and drawn lines."""
     for name in names:
-        p = os.path.join(out, f"{name}.png")
-        assert os.path.isfile(p) and os.path.getsize(p) > 10_000, p
-        with open(p, "rb") as f:
-            assert f.read(8) == b"\x89PNG\r\n\x1a\n"
+        p = os.path.join(out, f"{name}.svg")
+        assert os.path.isfile(p) and os.path.getsize(p) > 1_000, p
+        with open(p, encoding="utf-8") as f:
+            svg = f.read()
+        assert svg.lstrip().startswith("<svg") and "<polyline" in svg, p
+        assert " — " in svg, p  # the title "robot · scenario — what"
 
 
-def test_plot_main_writes_four_pngs(run, cut, tmp_path):
+def test_plot_main_writes_four_svgs(run, cut, tmp_path):
     out = str(tmp_path / "fig")
     assert plot.main([run, "--out", out]) == 0
-    _check_pngs(out, ["joints", "forces", "com", "timing"])
+    _check_svgs(out, ["joints", "forces", "com", "timing"])
+    with open(os.path.join(out, "forces.svg"), encoding="utf-8") as f:
+        assert "vertical contact forces" in f.read()
     # a run that does not walk has no walking figures
-    assert not any(os.path.exists(os.path.join(out, f"{n}.png")) for n in ("walking", "swing"))
+    assert not any(os.path.exists(os.path.join(out, f"{n}.svg")) for n in ("walking", "swing"))
     out2 = str(tmp_path / "fig_cut")
     assert plot.main([cut, "--out", out2, "--only", "timing,com"]) == 0
-    _check_pngs(out2, ["timing", "com"])
-    assert not os.path.exists(os.path.join(out2, "joints.png"))
+    _check_svgs(out2, ["timing", "com"])
+    with open(os.path.join(out2, "timing.svg"), encoding="utf-8") as f:
+        assert "(truncated log)" in f.read()
+    assert not os.path.exists(os.path.join(out2, "joints.svg"))
     with pytest.raises(SystemExit):
         plot.main([run, "--out", out2, "--only", "nope"])
+    with pytest.raises(ValueError):
+        plot.render(run, out2, only=["nope"])
 
 
-def test_plot_standalone_script(run, tmp_path):
-    """plot.py + capture.py copied elsewhere run without the osid package (nor its extension)."""
-    d = tmp_path / "standalone"
-    d.mkdir()
-    for f in ("capture.py", "plot.py"):
-        shutil.copy(os.path.join(PKG, f), d / f)
+def test_python_m_osid_plot(run, tmp_path):
+    """``python -m osid plot`` writes the same files as ``osid.plot.render`` (one renderer)."""
     out = str(tmp_path / "fig")
-    code = ("import sys; sys.path.insert(0, sys.argv[1]); import plot; r = plot.main(sys.argv[2:]); "
-            "assert 'osid' not in sys.modules and 'osid._osid' not in sys.modules, 'imported osid'; sys.exit(r)")
-    subprocess.run([sys.executable, "-c", code, str(d), run, "--out", out, "--only", "forces,joints"],
-                   check=True, cwd=str(tmp_path))
-    _check_pngs(out, ["forces", "joints"])
-    r = subprocess.run([sys.executable, str(d / "plot.py"), run, "--out", out, "--only", "timing"],
+    r = subprocess.run([sys.executable, "-m", "osid", "plot", run, "--out", out, "--only", "forces,joints"],
                        cwd=str(tmp_path), capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
-    _check_pngs(out, ["timing"])
+    _check_svgs(out, ["forces", "joints"])
+    assert set(plot.render(capture.Log(run), str(tmp_path / "again"), only=["forces"])) == {"forces"}

@@ -1,6 +1,6 @@
 """Capture-point stepping (§4.5.2) from Python: `scenarios/cp_reach_step.toml` through
 `osid.Session` — the step report in the summary (`finish()`), and the Fig. 4.41 analogue drawn
-from the run's log by `osid.plot` (`stepping.png`)."""
+from the run's log by `osid.plot` (`stepping.svg`)."""
 from __future__ import annotations
 
 import json
@@ -36,3 +36,5 @@ def test_the_capture_point_step_reaches_the_ball_and_draws_its_figure(tmp_path):
     assert len(touchdown["support"]) >= 4
     written = plot.render(log, str(tmp_path / "plots"), only=["stepping"])
     assert set(written) == {"stepping"} and Path(written["stepping"]).stat().st_size > 10_000
+    svg = Path(written["stepping"]).read_text(encoding="utf-8")
+    assert "capture-point stepping" in svg and "extended polygon" in svg and "<polyline" in svg

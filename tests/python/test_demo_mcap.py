@@ -182,8 +182,9 @@ def test_plots_render(run, tmp_path):
     _, path = run
     assert plot.main([path, "--out", str(tmp_path)]) == 0
     for name in ["joints", "forces", "com", "timing"]:
-        f = tmp_path / f"{name}.png"
+        f = tmp_path / f"{name}.svg"
         assert f.exists() and f.stat().st_size > 10_000, name
+        assert "<polyline" in f.read_text(encoding="utf-8"), name
 
 
 def test_bad_scenarios_raise_with_line(tmp_path):

@@ -227,6 +227,8 @@ def test_walk_log_has_the_plan_and_the_walking_figures(tmp_path):
     assert max(abs(m["swing"][2] - m["swing_ref"][2]) for m in swings) < 0.01
     written = plot.render(log, str(tmp_path / "plots"), only=["walking", "swing"])
     assert set(written) == {"walking", "swing"}
+    top = open(written["walking"], encoding="utf-8").read()
+    assert "walking: footprints, CoM and ZMP" in top and "CoM (planned)" in top and "footprints" in top
 
 
 def test_a_seed_redraws_the_rough_scene():

@@ -1,7 +1,9 @@
 """``python -m osid run SCENARIO [--backend native|rapier|mujoco] [--out run.mcap] [--force]
 [--duration S] [--formulation F] [--mode M] [--quiet]``: a scenario closed loop with the summary
 printed and exit code 1 when a check failed, as the Rust CLI's ``osid run``, with MuJoCo as a
-backend too (``osid.run_scenario``). ``python -m osid engine-table`` prints the README's table
+backend too (``osid.run_scenario``). ``python -m osid plot run.mcap [--out DIR] [--only
+NAMES]`` writes the figures of a run log as SVG (``osid.plot``, the Rust figures of ``osid
+plot``). ``python -m osid engine-table`` prints the README's table
 of scenarios × engines (``osid.engine_table``). ``python -m osid sweep SWEEP.toml [--executor
 local|ray]`` runs a robustness sweep (``osid.sweep``)."""
 from __future__ import annotations
@@ -36,9 +38,19 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--mode", default=None)
     r.add_argument("--quiet", "-q", action="store_true")
     sub.add_parser("sweep", help="run a robustness sweep (python -m osid sweep --help)", add_help=False)
+    sub.add_parser("plot", help="figures of a run log as SVG (python -m osid plot --help)", add_help=False)
     t = sub.add_parser("engine-table", help="run every committed scenario in every engine; print the table")
     t.add_argument("--markdown", action="store_true", help="only the table")
     argv = sys.argv[1:] if argv is None else list(argv)
+    if argv[:1] == ["plot"]:
+        from . import OsidError
+        from .plot import main as plot
+
+        try:
+            return plot(argv[1:])
+        except OsidError as e:
+            print(f"error: {e}", file=sys.stderr)
+            return 2
     if argv[:1] == ["sweep"]:
         from .sweep import SweepError, main as sweep
 

@@ -121,3 +121,19 @@ pub fn closed(p: &[(f64, f64)]) -> Vec<(f64, f64)> {
     }
     v
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn median_and_paths() {
+        assert_eq!(median(&[3.0, f64::NAN, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&[1.0, 2.0]), 1.5);
+        assert!(median(&[]).is_nan());
+        let msgs = vec![(0.0, serde_json::json!({"a": {"b": 1.0}})), (1.0, serde_json::json!({"a": {}}))];
+        assert_eq!(present(&msgs, &["a", "b"]), vec![(0.0, 1.0)]);
+        assert!(filled(&msgs, &["a", "b"])[1].1.is_nan());
+        assert_eq!(closed(&[(0.0, 0.0), (1.0, 0.0)]), vec![(0.0, 0.0), (1.0, 0.0), (0.0, 0.0)]);
+    }
+}

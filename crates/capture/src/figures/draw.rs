@@ -399,3 +399,33 @@ fn points<'a, 'c, 'b>(chart: &'c mut Chart<'a, 'b>, pts: &[(f64, f64)], m: Marke
     }
     .map_err(err)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn log_labels_round_to_two_digits() {
+        assert_eq!(two_digits(3162.2777), 3200.0);
+        assert_eq!(two_digits(31.6228), 32.0);
+        assert_eq!(short("0.000000000000000027"), "0");
+        assert_eq!(short("0.15000000000000002"), "0.15");
+    }
+
+    #[test]
+    fn equal_aspect_widens_the_short_axis() {
+        let (x, y) = equal((0.0, 1.0), (0.0, 1.0), 2.0);
+        assert_eq!(y, (0.0, 1.0));
+        assert!(((x.1 - x.0) - 2.0).abs() < 1e-12 && ((x.0 + x.1) / 2.0 - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn an_svg_has_the_title_and_the_lines() {
+        let panel = Panel { x_label: "t [s]".into(), y_label: "y".into(), items: vec![Item::new(Mark::Line(vec![(0.0, 1.0), (f64::NAN, 0.0), (1.0, 2.0), (2.0, 3.0)]), Style::line(BLUE, 1.0), "series a")], ..Default::default() };
+        let path = std::env::temp_dir().join(format!("osid-figure-{}.svg", std::process::id()));
+        Figure::single("robot · scene — what".into(), panel).write_svg(&path).unwrap();
+        let svg = std::fs::read_to_string(&path).unwrap();
+        std::fs::remove_file(&path).ok();
+        assert!(svg.contains("robot · scene — what") && svg.contains("series a") && svg.contains("<polyline"));
+    }
+}
