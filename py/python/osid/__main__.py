@@ -1,5 +1,5 @@
 """``python -m osid run SCENARIO [--backend native|rapier|mujoco] [--out run.mcap] [--force]
-[--duration S] [--formulation F] [--mode M] [--quiet]``: a scenario closed loop with the summary
+[--duration S] [--formulation F] [--mode M] [--seed N] [--quiet]``: a scenario closed loop with the summary
 printed and exit code 1 when a check failed, as the Rust CLI's ``osid run``, with MuJoCo as a
 backend too (``osid.run_scenario``). ``python -m osid plot run.mcap [--out DIR] [--only
 NAMES]`` writes the figures of a run log as SVG (``osid.plot``, the Rust figures of ``osid
@@ -15,7 +15,8 @@ import sys
 def _run(args: argparse.Namespace) -> int:
     from . import OsidError, run_scenario
 
-    options = {k: v for k, v in (("duration", args.duration), ("formulation", args.formulation), ("mode", args.mode)) if v is not None}
+    options = {k: v for k, v in (("duration", args.duration), ("formulation", args.formulation), ("mode", args.mode),
+                                 ("seed", args.seed)) if v is not None}
     try:
         res = run_scenario(args.scenario, backend=args.backend, out=args.out, force=args.force, progress=not args.quiet, **options)
     except (OsidError, ImportError) as e:
@@ -34,8 +35,9 @@ def main(argv: list[str] | None = None) -> int:
     r.add_argument("--out", "-o", default=None)
     r.add_argument("--force", "-f", action="store_true")
     r.add_argument("--duration", type=float, default=None)
-    r.add_argument("--formulation", default=None)
-    r.add_argument("--mode", default=None)
+    r.add_argument("--formulation", default=None, help="reduced, full or reduced_explicit_force (default: the scenario's)")
+    r.add_argument("--mode", default=None, help="torque or kinematic (default: the scenario's)")
+    r.add_argument("--seed", type=int, default=None, help="reseed the scene's random generators (overrides [scene] seed)")
     r.add_argument("--quiet", "-q", action="store_true")
     sub.add_parser("sweep", help="run a robustness sweep (python -m osid sweep --help)", add_help=False)
     sub.add_parser("plot", help="figures of a run log as SVG (python -m osid plot --help)", add_help=False)

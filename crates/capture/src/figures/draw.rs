@@ -141,6 +141,8 @@ pub enum LegendAt {
     UpperLeft,
     /// Lower right.
     LowerRight,
+    /// Beside the axes, on the right (also for any legend of more than 7 entries).
+    Outside,
 }
 
 /// One set of axes.
@@ -272,7 +274,39 @@ fn equal(x: (f64, f64), y: (f64, f64), wide: f64) -> ((f64, f64), (f64, f64)) {
 
 type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>;
 
+/// Legends of more entries than this go beside the axes (as matplotlib's figures did).
+const INSIDE_LEGEND_MAX: usize = 7;
+
+/// The panel's phases: room for a legend beside the axes, the axes and their grid, the items,
+/// the legend.
 fn draw_panel<'b>(p: &Panel, area: &DrawingArea<SVGBackend<'b>, Shift>) -> R<()> {
+    let labels: Vec<&Item> = p.items.iter().filter(|i| i.label.is_some()).collect();
+    let outside = p.legend == LegendAt::Outside || labels.len() > INSIDE_LEGEND_MAX;
+    let (w, _) = area.dim_in_pixel();
+    let side_w = if outside { legend_width(&labels).min(w as i32 * 2 / 5) } else { 0 };
+    let (plot, side) = area.split_horizontally(w as i32 - side_w);
+    let mut chart = axes(p, &plot)?;
+    let (xr, yr) = (chart.x_range(), chart.y_range());
+    let ((x0, x1), (y0, y1)) = ((xr.start, xr.end), (yr.start, yr.end));
+    for it in &p.items {
+        draw_item(&mut chart, p, it, (x0, x1), (y0, y1))?;
+    }
+    if outside {
+        return side_legend(&labels, &side);
+    }
+    if !labels.is_empty() {
+        let pos = match p.legend {
+            LegendAt::UpperLeft => SeriesLabelPosition::UpperLeft,
+            LegendAt::LowerRight => SeriesLabelPosition::LowerRight,
+            LegendAt::UpperRight | LegendAt::Outside => SeriesLabelPosition::UpperRight,
+        };
+        chart.configure_series_labels().position(pos).background_style(WHITE.mix(0.85)).border_style(BLACK.mix(0.3)).label_font(("sans-serif", 11)).draw().map_err(err)?;
+    }
+    Ok(())
+}
+
+/// The axes over the panel's data ranges, with grid, tick labels and axis labels.
+fn axes<'a, 'b>(p: &Panel, area: &'a DrawingArea<SVGBackend<'b>, Shift>) -> R<Chart<'a, 'b>> {
     let (w, h) = area.dim_in_pixel();
     let caption = if p.title.is_some() { 25.0 } else { 0.0 };
     let wide = (w as f64 - 90.0).max(1.0) / (h as f64 - 60.0 - caption).max(1.0);
@@ -293,17 +327,26 @@ fn draw_panel<'b>(p: &Panel, area: &DrawingArea<SVGBackend<'b>, Shift>) -> R<()>
         .x_label_formatter(&|x| short(&format!("{x}")))
         .light_line_style(WHITE.mix(0.0))
         .bold_line_style(BLACK.mix(0.12))
-        .draw().map_err(err)?;
-    for it in &p.items {
-        draw_item(&mut chart, p, it, (x0, x1), (y0, y1))?;
-    }
-    if p.items.iter().any(|i| i.label.is_some()) {
-        let pos = match p.legend {
-            LegendAt::UpperRight => SeriesLabelPosition::UpperRight,
-            LegendAt::UpperLeft => SeriesLabelPosition::UpperLeft,
-            LegendAt::LowerRight => SeriesLabelPosition::LowerRight,
-        };
-        chart.configure_series_labels().position(pos).background_style(WHITE.mix(0.85)).border_style(BLACK.mix(0.3)).label_font(("sans-serif", 11)).draw().map_err(err)?;
+        .draw()
+        .map_err(err)?;
+    Ok(chart)
+}
+
+/// Width (px) of a legend beside the axes: the longest label at about 6 px a character.
+fn legend_width(labels: &[&Item]) -> i32 {
+    let longest = labels.iter().filter_map(|i| i.label.as_ref()).map(|l| l.chars().count()).max().unwrap_or(0);
+    40 + 6 * longest as i32
+}
+
+/// The legend beside the axes: a line sample and the label per entry, from the top.
+fn side_legend(labels: &[&Item], area: &DrawingArea<SVGBackend<'_>, Shift>) -> R<()> {
+    for (k, it) in labels.iter().enumerate() {
+        let y = 50 + 16 * k as i32;
+        if !matches!(it.mark, Mark::Legend) {
+            area.draw(&PathElement::new(vec![(4, y), (24, y)], stroke(&it.style))).map_err(err)?;
+        }
+        let text = it.label.as_deref().unwrap_or_default();
+        area.draw(&Text::new(text.to_string(), (30, y - 6), ("sans-serif", 11).into_font())).map_err(err)?;
     }
     Ok(())
 }
@@ -368,20 +411,53 @@ fn lines<'a, 'c, 'b>(chart: &'c mut Chart<'a, 'b>, pts: &[(f64, f64)], s: Style)
         .map(<[(f64, f64)]>::to_vec)
         .collect();
     let st = stroke(&s);
-    let (dash, gap) = match s.dash {
-        Dash::Solid => (0, 0),
-        Dash::Dashed => (8, 5),
-        Dash::Dotted => (2, 4),
-        Dash::DashDot => (6, 3),
+    let pattern = match s.dash {
+        Dash::Solid => return chart.draw_series(runs.into_iter().map(|r| PathElement::new(r, st))).map_err(err),
+        Dash::Dashed => (8.0, 5.0),
+        Dash::Dotted => (2.0, 4.0),
+        Dash::DashDot => (6.0, 3.0),
     };
-    if dash == 0 {
-        return chart.draw_series(runs.into_iter().map(|r| PathElement::new(r, st))).map_err(err);
+    let px = |p: &(f64, f64)| {
+        let (x, y) = chart.backend_coord(p);
+        (x as f64, y as f64)
+    };
+    let pieces: Vec<Vec<(f64, f64)>> = runs.iter().flat_map(|r| dashes(r, &r.iter().map(px).collect::<Vec<_>>(), pattern)).collect();
+    chart.draw_series(pieces.into_iter().map(|r| PathElement::new(r, st))).map_err(err)
+}
+
+/// The "on" pieces of a dashed polyline: `pts` in data coordinates, `px` the same points in
+/// pixels, `(on, off)` the pattern's lengths in pixels, carried over from segment to segment
+/// (so that a densely sampled line is dashed too).
+fn dashes(pts: &[(f64, f64)], px: &[(f64, f64)], (on, off): (f64, f64)) -> Vec<Vec<(f64, f64)>> {
+    let mut out: Vec<Vec<(f64, f64)>> = Vec::new();
+    let (mut drawing, mut left) = (true, on);
+    let mut piece = vec![pts[0]];
+    for i in 1..pts.len() {
+        let (a, b) = (pts[i - 1], pts[i]);
+        let len = (px[i].0 - px[i - 1].0).hypot(px[i].1 - px[i - 1].1);
+        let mut done = 0.0;
+        while len - done > left {
+            done += left;
+            let f = done / len;
+            let cut = (a.0 + f * (b.0 - a.0), a.1 + f * (b.1 - a.1));
+            if drawing {
+                piece.push(cut);
+                out.push(std::mem::take(&mut piece));
+            } else {
+                piece = vec![cut];
+            }
+            drawing = !drawing;
+            left = if drawing { on } else { off };
+        }
+        left -= len - done;
+        if drawing {
+            piece.push(b);
+        }
     }
-    // One series per run, and an empty one for the legend entry.
-    for r in runs {
-        chart.draw_series(DashedLineSeries::new(r, dash, gap, st)).map_err(err)?;
+    if drawing && piece.len() > 1 {
+        out.push(piece);
     }
-    chart.draw_series(std::iter::empty::<PathElement<(f64, f64)>>()).map_err(err)
+    out
 }
 
 fn points<'a, 'c, 'b>(chart: &'c mut Chart<'a, 'b>, pts: &[(f64, f64)], m: Marker, s: Style) -> R<&'c mut Anno<'a, 'b>> {
@@ -410,6 +486,17 @@ mod tests {
         assert_eq!(two_digits(31.6228), 32.0);
         assert_eq!(short("0.000000000000000027"), "0");
         assert_eq!(short("0.15000000000000002"), "0.15");
+    }
+
+    #[test]
+    fn dashes_carry_over_dense_samples() {
+        // 100 samples 1 px apart: dashes of 8 px with gaps of 5 px, about 100 / 13 of them.
+        let pts: Vec<(f64, f64)> = (0..100).map(|i| (i as f64, 0.0)).collect();
+        let d = dashes(&pts, &pts, (8.0, 5.0));
+        assert_eq!(d.len(), 8);
+        assert!(d.iter().all(|p| p.len() >= 2));
+        assert!(((d[0].last().unwrap().0 - d[0][0].0) - 8.0).abs() < 1e-9);
+        assert!((d[1][0].0 - 13.0).abs() < 1e-9);
     }
 
     #[test]

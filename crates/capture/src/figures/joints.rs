@@ -5,7 +5,7 @@ use serde_json::Value;
 use std::collections::BTreeMap;
 
 use super::data::{self, Event};
-use super::draw::{grey, Dash, Figure, Item, Mark, Marker, Panel, Style, BLACK_, RED, TAB10};
+use super::draw::{grey, Dash, Figure, Item, LegendAt, Mark, Marker, Panel, Style, BLACK_, RED, TAB10};
 use crate::error::Result;
 use crate::reader::LogReader;
 
@@ -38,7 +38,7 @@ pub fn figure(log: &LogReader) -> Result<Option<Figure>> {
     items.extend(event_marks(&events, &prominent, &faint));
     let note = format!("{shown} joints") + &if skipped > 0 { format!(" ({skipped} without limits not shown)") } else { String::new() };
     items.push(Item::new(Mark::Legend, Style::line((255, 255, 255), 1.0), note));
-    let panel = Panel { x_label: "time [s]".into(), y_label: "normalized position (q − lower)/(upper − lower) [–]".into(), items, y_range: Some(y_range(&prominent, &faint)), ..Default::default() };
+    let panel = Panel { x_label: "time [s]".into(), y_label: "normalized position (q − lower)/(upper − lower) [–]".into(), items, y_range: Some(y_range(&prominent, &faint)), legend: LegendAt::Outside, ..Default::default() };
     Ok(Some(Figure::single(data::title(log, "joint positions within their limits")?, panel)))
 }
 
