@@ -4,6 +4,7 @@ use pyo3::prelude::*;
 mod contacts;
 mod controller;
 mod convert;
+mod figures;
 mod hqp;
 mod log;
 mod plant_spec;
@@ -26,5 +27,6 @@ fn _osid(m: &Bound<'_, PyModule>) -> PyResult<()> {
     sim::register(m)?;
     stability::register(m)?;
     walking::register(m)?;
+    figures::register(m)?;
     Ok(())
 }

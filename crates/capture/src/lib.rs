@@ -19,6 +19,8 @@ mod recorder;
 mod recover;
 mod run_writer;
 mod scene;
+#[cfg(feature = "figures")]
+pub mod figures;
 pub mod schemas;
 mod types;
 
