@@ -117,3 +117,37 @@ fn unknown_option_is_a_clear_error() {
         assert!(err.contains(says), "{args:?}: {err}");
     }
 }
+
+/// `osid recover`: a log cut as a crash leaves it (a prefix: the writer never seeks back) is
+/// copied into a complete file with a summary, holding every message of the cut file's whole
+/// chunks; a file that is not MCAP is an error.
+#[test]
+fn recover_reindexes_a_cut_log() {
+    let dir = std::env::temp_dir().join(format!("osid-cli-recover-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (full, cut, fixed) = (dir.join("run.mcap"), dir.join("cut.mcap"), dir.join("fixed.mcap"));
+    let o = osid().args(["run", root().join("scenarios/reach.toml").to_str().unwrap(), "--duration=2.5", "--quiet", "--out", full.to_str().unwrap()]).output().unwrap();
+    // Cut short at 2.5 s the reach's final checks may fail (exit 1): only the log matters here.
+    assert!(matches!(o.status.code(), Some(0 | 1)), "{}", String::from_utf8_lossy(&o.stderr));
+    let bytes = std::fs::read(&full).unwrap();
+    std::fs::write(&cut, &bytes[..bytes.len() * 3 / 4]).unwrap();
+    let held = osid::capture::LogReader::open(&cut).unwrap();
+    assert!(held.truncated());
+    assert!(!matches!(mcap::Summary::read(&std::fs::read(&cut).unwrap()), Ok(Some(_))));
+
+    let o = osid().args(["recover", cut.to_str().unwrap(), fixed.to_str().unwrap()]).output().unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{stdout}{}", String::from_utf8_lossy(&o.stderr));
+    assert!(stdout.contains("was cut"), "{stdout}");
+    let fixed_bytes = std::fs::read(&fixed).unwrap();
+    let summary = mcap::Summary::read(&fixed_bytes).unwrap().expect("a summary");
+    let n: u64 = held.topics().iter().map(|t| t.count).sum();
+    assert_eq!(summary.stats.unwrap().message_count, n);
+    assert!(n > 1000);
+
+    std::fs::write(&cut, b"not a log").unwrap();
+    let o = osid().args(["recover", cut.to_str().unwrap(), fixed.to_str().unwrap()]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("not an MCAP file"));
+    std::fs::remove_dir_all(&dir).ok();
+}

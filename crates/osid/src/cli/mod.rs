@@ -5,6 +5,7 @@ use osid_scenario::choice::Choice;
 
 mod info;
 mod plot;
+mod recover;
 mod run;
 
 const EXAMPLES: &str = "Examples:
@@ -12,6 +13,7 @@ const EXAMPLES: &str = "Examples:
   osid run scenarios/reach.toml --out run.mcap --plots plots --force
   osid run scenarios/walk_rough.toml --seed=3 --backend rapier
   osid plot run.mcap --out plots
+  osid recover killed.mcap fixed.mcap
 
 `osid <COMMAND> --help` lists the options of each command; `--opt value` and `--opt=value` both work.";
 
@@ -32,6 +34,8 @@ enum Command {
     Run(run::RunArgs),
     /// Render the figures of a run log (joints, forces, CoM, timing; walking, swing, stepping).
     Plot(plot::PlotArgs),
+    /// Re-index a log cut by a crash, so that seeking MCAP readers open it.
+    Recover(recover::RecoverArgs),
 }
 
 /// Parses the process's arguments (help, version and bad usage exit here, as clap does) and
@@ -41,6 +45,7 @@ pub fn run() -> Result<i32, String> {
         Command::Info(a) => info::run(a),
         Command::Run(a) => run::run(a),
         Command::Plot(a) => plot::run(a),
+        Command::Recover(a) => recover::run(a),
     }
 }
 
