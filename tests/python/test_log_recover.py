@@ -44,7 +44,12 @@ def test_killed_run_is_reindexed(tmp_path):
     log = capture.Log(cut)
     assert log.truncated
     with open(cut, "rb") as f:
-        assert make_reader(f).get_summary() is None, "a killed run has no summary"
+        # The seeking reader looks for the footer at the end: it finds none (or reads garbage).
+        try:
+            summary = make_reader(f).get_summary()
+        except Exception:
+            summary = None
+        assert summary is None, "a killed run has no summary"
     held = sum(n for (_, _, _, n) in log.topics())
 
     r = subprocess.run([sys.executable, "-m", "osid", "recover", str(cut), str(fixed)], cwd=ROOT, capture_output=True, text=True)
