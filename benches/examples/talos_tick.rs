@@ -181,7 +181,7 @@ fn main() {
     assert!(ticks > 0, "--ticks must be > 0");
     let erd = osid_benches::erd_dir().expect("example-robot-data not found: set OSID_ERD_DIR to its robots/ directory");
     let urdf = erd.join("talos_data/robots/talos_reduced.urdf");
-    let opts = UrdfOptions { free_flyer: true, package_dirs: vec![erd.clone()], allow_massless_bodies: false };
+    let opts = UrdfOptions { free_flyer: true, package_dirs: vec![erd.clone()], allow_massless_bodies: false, ..Default::default() };
     let m = Arc::new(Model::from_urdf_file(&urdf, &opts).expect("talos_reduced.urdf"));
     let q0 = initial_q(&m);
     let mut d = m.create_data();

@@ -29,10 +29,10 @@ pub fn erd_dir() -> Option<PathBuf> {
 pub fn robots() -> Vec<(&'static str, Model)> {
     let mut out = Vec::new();
     let root = repo_root();
-    let opts = UrdfOptions { free_flyer: true, package_dirs: vec![root.join("robots")], allow_massless_bodies: false };
+    let opts = UrdfOptions { free_flyer: true, package_dirs: vec![root.join("robots")], allow_massless_bodies: false, ..Default::default() };
     out.push(("hrp2c", Model::from_urdf_file(root.join("robots/hrp2c/hrp2c.urdf"), &opts).expect("hrp2c")));
     if let Some(erd) = erd_dir() {
-        let o = UrdfOptions { free_flyer: true, package_dirs: vec![erd.clone()], allow_massless_bodies: true };
+        let o = UrdfOptions { free_flyer: true, package_dirs: vec![erd.clone()], allow_massless_bodies: true, ..Default::default() };
         if let Ok(m) = Model::from_urdf_file(erd.join("talos_data/robots/talos_reduced.urdf"), &o) {
             out.push(("talos", m));
         }
@@ -93,7 +93,7 @@ pub mod stacks {
     /// TALOS (`talos_reduced.urdf`, free flyer) from example-robot-data, `None` if absent.
     pub fn talos_model() -> Option<Arc<Model>> {
         let erd = crate::erd_dir()?;
-        let opts = UrdfOptions { free_flyer: true, package_dirs: vec![erd.clone()], allow_massless_bodies: false };
+        let opts = UrdfOptions { free_flyer: true, package_dirs: vec![erd.clone()], allow_massless_bodies: false, ..Default::default() };
         Model::from_urdf_file(erd.join("talos_data/robots/talos_reduced.urdf"), &opts).ok().map(Arc::new)
     }
 
@@ -147,7 +147,7 @@ pub mod stacks {
     /// hrp2c (`robots/hrp2c/hrp2c.urdf`, free flyer).
     pub fn hrp2c_model() -> Arc<Model> {
         let root = crate::repo_root();
-        let opts = UrdfOptions { free_flyer: true, package_dirs: vec![root.join("robots")], allow_massless_bodies: false };
+        let opts = UrdfOptions { free_flyer: true, package_dirs: vec![root.join("robots")], allow_massless_bodies: false, ..Default::default() };
         Arc::new(Model::from_urdf_file(root.join("robots/hrp2c/hrp2c.urdf"), &opts).expect("robots/hrp2c/hrp2c.urdf"))
     }
 

@@ -43,7 +43,7 @@ impl PyModel {
     #[staticmethod]
     #[pyo3(signature = (path, free_flyer = true, package_dirs = None, allow_massless = false))]
     fn from_urdf(path: std::path::PathBuf, free_flyer: bool, package_dirs: Option<Vec<std::path::PathBuf>>, allow_massless: bool) -> PyResult<Self> {
-        let opts = rbd::UrdfOptions { free_flyer, package_dirs: package_dirs.unwrap_or_default(), allow_massless_bodies: allow_massless };
+        let opts = rbd::UrdfOptions { free_flyer, package_dirs: package_dirs.unwrap_or_default(), allow_massless_bodies: allow_massless, ..Default::default() };
         let m = rbd::Model::from_urdf_file(&path, &opts).map_err(err)?;
         Ok(PyModel { inner: std::sync::Arc::new(m) })
     }
@@ -51,7 +51,7 @@ impl PyModel {
     #[staticmethod]
     #[pyo3(signature = (text, free_flyer = true, package_dirs = None, allow_massless = false))]
     fn from_urdf_string(text: &str, free_flyer: bool, package_dirs: Option<Vec<std::path::PathBuf>>, allow_massless: bool) -> PyResult<Self> {
-        let opts = rbd::UrdfOptions { free_flyer, package_dirs: package_dirs.unwrap_or_default(), allow_massless_bodies: allow_massless };
+        let opts = rbd::UrdfOptions { free_flyer, package_dirs: package_dirs.unwrap_or_default(), allow_massless_bodies: allow_massless, ..Default::default() };
         let m = rbd::Model::from_urdf_str(text, &opts).map_err(err)?;
         Ok(PyModel { inner: std::sync::Arc::new(m) })
     }

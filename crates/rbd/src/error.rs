@@ -34,6 +34,10 @@ pub enum RbdError {
     BadQuaternion { what: &'static str, norm: f64 },
     #[error("mass matrix is not positive definite (pivot {index} = {pivot})")]
     NotPositiveDefinite { index: usize, pivot: f64 },
+    #[error("unknown example-robot-data robot '{name}' (known: {known})")]
+    UnknownRobot { name: String, known: String },
+    #[error("example-robot-data not found: set OSID_EXAMPLE_ROBOT_DATA to its robots/ directory, or `pip install example-robot-data` into .venv")]
+    RobotDataNotFound,
     #[error("invalid argument: {0}")]
     InvalidArgument(String),
 }

@@ -42,6 +42,7 @@ pub mod kinematics;
 pub mod ltdl;
 pub mod model;
 pub mod rnea;
+pub mod robot_data;
 pub mod spatial;
 pub mod urdf;
 

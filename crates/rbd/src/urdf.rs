@@ -8,12 +8,16 @@
 //! * Order: depth-first from the root link, siblings sorted by joint name — exactly what Pinocchio
 //!   gets from urdfdom (whose joint table is a `std::map`), so `q` means the same in both.
 //! * `package://pkg/path` is resolved against `package_dirs` (each a directory *containing*
-//!   packages, as in Pinocchio), `file://` and relative paths against the URDF's directory. No
-//!   ROS tool is called.
+//!   packages, as in Pinocchio), then against the directories of `ROS_PACKAGE_PATH`
+//!   (colon-separated, each containing packages); `file://` and relative paths against the URDF's
+//!   directory. No ROS tool is called.
+//! * Elements osid does not read are skipped: urdf-rs drops unknown elements, and `<texture>`
+//!   (which urdf-rs requires to have a `filename`, while iCub's and romeo_laas_small's are empty)
+//!   is removed before parsing.
 //! * Validation, each a typed [`RbdError`]: malformed XML, a missing parent/child link, a link
 //!   with two parents or a cycle, unsupported joint types, a zero/non-finite axis, limits with
 //!   `lower > upper` or negative effort/velocity, negative or non-finite masses, inertia tensors
-//!   that are not positive semidefinite, and a moving body with zero mass whose whole subtree is
+//!   that are not positive semidefinite (unless [`UrdfOptions::allow_invalid_inertias`]), and a moving body with zero mass whose whole subtree is
 //!   massless too (this makes `M` singular; a massless link carrying massive children is fine).
 use crate::error::{RbdError, Result};
 use crate::joint::JointKind;
@@ -33,6 +37,11 @@ pub struct UrdfOptions {
     /// in example-robot-data). `M` is then singular unless an armature is added
     /// ([`Model::with_armature`]); ABA and the factorization report `NotPositiveDefinite`.
     pub allow_massless_bodies: bool,
+    /// Accept link inertias that are physically invalid: a rotational inertia that is not positive
+    /// semidefinite (e.g. TIAGo's `base_antenna_left_link` in example-robot-data). The tensor is
+    /// kept as written, as Pinocchio does; without this option such a link is refused with
+    /// [`RbdError::InvalidInertia`] naming it. A negative mass is refused either way.
+    pub allow_invalid_inertias: bool,
 }
 
 impl Model {
@@ -69,13 +78,29 @@ fn parse_robot(text: &str) -> Result<urdf_rs::Robot> {
     let t = text.to_string();
     let hook = std::panic::take_hook();
     std::panic::set_hook(Box::new(|_| {}));
-    let r = std::panic::catch_unwind(move || urdf_rs::read_from_string(&t));
+    let r = std::panic::catch_unwind(move || urdf_rs::read_from_string(&without_textures(&t)));
     std::panic::set_hook(hook);
     match r {
         Ok(Ok(robot)) => Ok(robot),
         Ok(Err(e)) => Err(RbdError::MalformedUrdf(e.to_string())),
         Err(_) => Err(RbdError::MalformedUrdf("the XML parser failed on this input".into())),
     }
+}
+
+/// The document with every `<texture>` element removed (osid reads no texture; urdf-rs refuses a
+/// `<texture/>` without `filename`). Text that is not XML is passed on for urdf-rs to report.
+fn without_textures(text: &str) -> String {
+    fn strip(e: &mut xml::Element) {
+        e.children.retain(|c| !matches!(c, xml::Xml::ElementNode(c) if c.name == "texture"));
+        for c in &mut e.children {
+            if let xml::Xml::ElementNode(c) = c {
+                strip(c);
+            }
+        }
+    }
+    let Ok(mut root) = text.parse::<xml::Element>() else { return text.to_string() };
+    strip(&mut root);
+    format!("{root}")
 }
 
 fn link_inertia(link: &urdf_rs::Link) -> Result<Inertia> {
@@ -97,13 +122,16 @@ fn link_inertia(link: &urdf_rs::Link) -> Result<Inertia> {
     Ok(Inertia { mass: m, lever: o.translation, rotational: o.rotation * ic * o.rotation.transpose() })
 }
 
-fn check_inertia(y: &Inertia, joint: &str, link: &str) -> Result<()> {
+fn check_inertia(y: &Inertia, joint: &str, link: &str, allow_invalid: bool) -> Result<()> {
     if y.mass < 0.0 {
         return Err(RbdError::InvalidInertia {
             joint: joint.into(),
             link: link.into(),
             reason: format!("negative mass {}", y.mass),
         });
+    }
+    if allow_invalid {
+        return Ok(());
     }
     let sym = (y.rotational + y.rotational.transpose()) * 0.5;
     let eig = sym.symmetric_eigenvalues();
@@ -112,29 +140,37 @@ fn check_inertia(y: &Inertia, joint: &str, link: &str) -> Result<()> {
         return Err(RbdError::InvalidInertia {
             joint: joint.into(),
             link: link.into(),
-            reason: format!("rotational inertia is not positive semidefinite (eigenvalues {:?})", eig.as_slice()),
+            reason: format!(
+                "rotational inertia is not positive semidefinite (eigenvalues {:?}; UrdfOptions::allow_invalid_inertias accepts it)",
+                eig.as_slice()
+            ),
         });
     }
     Ok(())
 }
 
-fn resolve_mesh(uri: &str, urdf_dir: Option<&Path>, package_dirs: &[PathBuf]) -> Option<PathBuf> {
+/// The directories of `ROS_PACKAGE_PATH` (colon-separated; empty entries skipped).
+fn ros_package_path() -> Vec<PathBuf> {
+    std::env::var_os("ROS_PACKAGE_PATH")
+        .map(|v| std::env::split_paths(&v).filter(|p| !p.as_os_str().is_empty()).collect())
+        .unwrap_or_default()
+}
+
+/// `package://pkg/rel` in the first root that contains `pkg` (or that *is* `pkg`).
+fn resolve_package(pkg: &str, rel: &str, roots: &[PathBuf]) -> Option<PathBuf> {
+    roots.iter().find_map(|root| {
+        let inside = root.join(pkg).join(rel);
+        let is_pkg = root.file_name().is_some_and(|n| n == pkg);
+        [Some(inside), is_pkg.then(|| root.join(rel))].into_iter().flatten().find(|c| c.exists())
+    })
+}
+
+/// The file a mesh URI names: `package://` through `roots` (the package directories, then
+/// `ROS_PACKAGE_PATH`), `file://` and plain paths relative to the URDF's directory.
+fn resolve_mesh(uri: &str, urdf_dir: Option<&Path>, roots: &[PathBuf]) -> Option<PathBuf> {
     if let Some(rest) = uri.strip_prefix("package://") {
         let (pkg, rel) = rest.split_once('/').unwrap_or((rest, ""));
-        for root in package_dirs {
-            let cand = root.join(pkg).join(rel);
-            if cand.exists() {
-                return Some(cand);
-            }
-            // Also accept a root that *is* the package directory.
-            if root.file_name().map(|n| n == pkg).unwrap_or(false) {
-                let cand = root.join(rel);
-                if cand.exists() {
-                    return Some(cand);
-                }
-            }
-        }
-        return None;
+        return resolve_package(pkg, rel, roots);
     }
     let p = if let Some(rest) = uri.strip_prefix("file://") { PathBuf::from(rest) } else { PathBuf::from(uri) };
     let p = if p.is_relative() { urdf_dir.map(|d| d.join(&p)).unwrap_or(p) } else { p };
@@ -166,6 +202,8 @@ struct Builder<'a> {
     children: HashMap<&'a str, Vec<usize>>, // link name -> joint indices (sorted by joint name)
     urdf_dir: Option<&'a Path>,
     opts: &'a UrdfOptions,
+    /// Where `package://` URIs are looked for: `opts.package_dirs`, then `ROS_PACKAGE_PATH`.
+    package_roots: Vec<PathBuf>,
     materials: HashMap<&'a str, [f64; 4]>,
     m: Model,
 }
@@ -205,19 +243,12 @@ impl<'a> Builder<'a> {
         }
         let link = &self.robot.links[li];
         let y = link_inertia(link)?;
-        if y.mass < 0.0 {
-            return Err(RbdError::InvalidInertia {
-                joint: self.m.names[joint].clone(),
-                link: link.name.clone(),
-                reason: format!("negative mass {}", y.mass),
-            });
-        }
-        check_inertia(&y, &self.m.names[joint], &link.name)?;
+        check_inertia(&y, &self.m.names[joint], &link.name, self.opts.allow_invalid_inertias)?;
         let yj = placement.act_inertia(&y);
         self.m.inertias[joint] = self.m.inertias[joint] + yj;
         self.add_frame(&link.name, joint, placement, FrameKind::Body);
         for (k, c) in link.collision.iter().enumerate() {
-            let shape = shape_of(&c.geometry, self.urdf_dir, &self.opts.package_dirs, &link.name)?;
+            let shape = shape_of(&c.geometry, self.urdf_dir, &self.package_roots, &link.name)?;
             self.m.geometries.push(Geometry {
                 name: c.name.clone().unwrap_or_else(|| format!("{}_collision_{k}", link.name)),
                 link: link.name.clone(),
@@ -229,7 +260,7 @@ impl<'a> Builder<'a> {
             });
         }
         for (k, v) in link.visual.iter().enumerate() {
-            let shape = shape_of(&v.geometry, self.urdf_dir, &self.opts.package_dirs, &link.name)?;
+            let shape = shape_of(&v.geometry, self.urdf_dir, &self.package_roots, &link.name)?;
             let rgba = v.material.as_ref().and_then(|mat| {
                 mat.color.as_ref().map(|c| c.rgba.0).or_else(|| self.materials.get(mat.name.as_str()).copied())
             });
@@ -439,7 +470,8 @@ fn build(text: &str, urdf_dir: Option<&Path>, opts: &UrdfOptions) -> Result<Mode
         dof_joint: vec![],
         package_dirs: opts.package_dirs.clone(),
     };
-    let mut b = Builder { robot: &robot, links: links.clone(), children, urdf_dir, opts, materials, m: model };
+    let package_roots = opts.package_dirs.iter().cloned().chain(ros_package_path()).collect();
+    let mut b = Builder { robot: &robot, links: links.clone(), children, urdf_dir, opts, package_roots, materials, m: model };
     let root = links[roots[0]];
     if opts.free_flyer {
         let inf = f64::INFINITY;

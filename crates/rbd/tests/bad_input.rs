@@ -103,8 +103,27 @@ fn bad_masses_and_inertias() {
     assert!(matches!(e, RbdError::NonFinite { field: "mass", .. }), "{e:?}");
     // Not positive semidefinite rotational inertia.
     let npsd = r#"<link name="npsd"><inertial><mass value="1"/><inertia ixx="-0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial></link>"#;
-    let e = expect_err(&robot(&[link("a"), npsd.into(), joint("jq", "revolute", "a", "npsd", LIM)]), &["npsd", "semidefinite"]);
+    let u = robot(&[link("a"), npsd.into(), joint("jq", "revolute", "a", "npsd", LIM)]);
+    let e = expect_err(&u, &["npsd", "semidefinite", "allow_invalid_inertias"]);
     assert!(matches!(e, RbdError::InvalidInertia { .. }), "{e:?}");
+    // ... accepted as written behind the option, which still refuses a negative mass.
+    let allow = UrdfOptions { allow_invalid_inertias: true, ..Default::default() };
+    let m = Model::from_urdf_str(&u, &allow).unwrap();
+    assert_eq!(m.inertias[1].rotational[(0, 0)], -0.1);
+    let u = robot(&[link("a"), neg.into(), joint("jn", "revolute", "a", "heavy_neg", LIM)]);
+    assert!(matches!(Model::from_urdf_str(&u, &allow), Err(RbdError::InvalidInertia { .. })));
+}
+
+/// Elements osid does not read are skipped, among them an empty `<texture/>` (iCub's materials),
+/// which urdf-rs alone refuses for its missing `filename`.
+#[test]
+fn unread_elements_are_skipped() {
+    let visual = r#"<visual><geometry><box size="1 1 1"/></geometry><material name="m"><color rgba="1 0 0 1"/><texture/></material></visual>"#;
+    let a = format!(r#"<link name="a">{INERTIAL}{visual}</link>"#);
+    let extra = r#"<material name="top"><texture/></material><gazebo reference="a"><sensor name="s"/></gazebo><transmission name="t"><type>x</type></transmission>"#;
+    let m = load(&robot(&[a, link("b"), joint("j", "revolute", "a", "b", LIM), extra.into()])).unwrap();
+    assert_eq!(m.nv, 1);
+    assert_eq!(m.geometries[0].rgba, Some([1.0, 0.0, 0.0, 1.0]));
 }
 
 #[test]

@@ -38,9 +38,9 @@ pub const ROBOT_DATA_PREFIX: &str = "example-robot-data:";
 
 /// The URDF file of the scenario's robot and the default package directory (the URDF's
 /// grandparent; for example-robot-data its `share/` directory, where `package://` URIs resolve).
-/// example-robot-data is found through `OSID_EXAMPLE_ROBOT_DATA` (its `robots/` directory), else
-/// in a `.venv` of the scenario's directory or one above it (the one `scripts/test` installs it
-/// into), else in `$VIRTUAL_ENV`.
+/// example-robot-data is found from the scenario's directory by
+/// [`osid_rbd::robot_data::robots_dir_from`] (`OSID_EXAMPLE_ROBOT_DATA`, a `.venv` there or above,
+/// `$VIRTUAL_ENV`).
 pub fn urdf_path(sc: &Scenario) -> Result<(std::path::PathBuf, Option<std::path::PathBuf>), ScenarioError> {
     let r = &sc.spec.robot;
     let Some(rel) = r.urdf.get_ref().strip_prefix(ROBOT_DATA_PREFIX) else {
@@ -48,21 +48,10 @@ pub fn urdf_path(sc: &Scenario) -> Result<(std::path::PathBuf, Option<std::path:
         let gp = urdf.parent().and_then(|p| p.parent()).map(|p| p.to_path_buf());
         return Ok((urdf, gp));
     };
-    let robots = robot_data_dir(&sc.dir).ok_or_else(|| {
+    let robots = osid_rbd::robot_data::robots_dir_from(&sc.dir).ok_or_else(|| {
         sc.err_at(&r.urdf, "example-robot-data not found: set OSID_EXAMPLE_ROBOT_DATA to its robots/ directory, or `pip install example-robot-data` into .venv (scripts/test does)")
     })?;
-    Ok((robots.join(rel), robots.parent().and_then(|p| p.parent()).map(|p| p.to_path_buf())))
-}
-
-fn robot_data_dir(start: &std::path::Path) -> Option<std::path::PathBuf> {
-    if let Some(d) = std::env::var_os("OSID_EXAMPLE_ROBOT_DATA") {
-        return Some(d.into());
-    }
-    let in_venv = |venv: std::path::PathBuf| -> Option<std::path::PathBuf> {
-        std::fs::read_dir(venv.join("lib")).ok()?.flatten().map(|e| e.path().join("site-packages/cmeel.prefix/share/example-robot-data/robots")).find(|p| p.is_dir())
-    };
-    let abs = std::fs::canonicalize(start).unwrap_or_else(|_| start.to_path_buf());
-    abs.ancestors().find_map(|d| in_venv(d.join(".venv"))).or_else(|| in_venv(std::env::var_os("VIRTUAL_ENV")?.into()))
+    Ok((robots.join(rel), Some(osid_rbd::robot_data::package_dir(&robots))))
 }
 
 pub fn load_scene(sc: &Scenario) -> Result<Scene, ScenarioError> {

@@ -12,7 +12,7 @@ pub fn repo() -> PathBuf {
 }
 
 pub fn hrp2c() -> Arc<Model> {
-    let opts = UrdfOptions { free_flyer: true, package_dirs: vec![repo().join("robots")], allow_massless_bodies: false };
+    let opts = UrdfOptions { free_flyer: true, package_dirs: vec![repo().join("robots")], allow_massless_bodies: false, ..Default::default() };
     Arc::new(Model::from_urdf_file(repo().join("robots/hrp2c/hrp2c.urdf"), &opts).unwrap())
 }
 
@@ -22,7 +22,7 @@ pub fn talos() -> Option<Arc<Model>> {
         let lib = repo().join(".venv/lib");
         std::fs::read_dir(lib).ok()?.flatten().map(|e| e.path().join("site-packages/cmeel.prefix/share/example-robot-data/robots")).find(|p| p.is_dir())
     })?;
-    let opts = UrdfOptions { free_flyer: true, package_dirs: vec![erd.clone()], allow_massless_bodies: false };
+    let opts = UrdfOptions { free_flyer: true, package_dirs: vec![erd.clone()], allow_massless_bodies: false, ..Default::default() };
     Model::from_urdf_file(erd.join("talos_data/robots/talos_reduced.urdf"), &opts).ok().map(Arc::new)
 }
 
