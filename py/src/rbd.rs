@@ -34,24 +34,102 @@ pub struct PyData {
     pub inner: rbd::Data,
 }
 
+fn urdf_options(free_flyer: bool, package_dirs: Option<Vec<std::path::PathBuf>>, allow_massless: bool, allow_invalid_inertias: bool) -> rbd::UrdfOptions {
+    rbd::UrdfOptions {
+        free_flyer,
+        package_dirs: package_dirs.unwrap_or_default(),
+        allow_massless_bodies: allow_massless,
+        allow_invalid_inertias,
+    }
+}
+
+/// example-robot-data's `robots/` directory: `OSID_EXAMPLE_ROBOT_DATA`, else this interpreter's
+/// site-packages (where `pip install example-robot-data` puts it), else a `.venv` of the current
+/// directory or above, else `$VIRTUAL_ENV`.
+fn robot_data_dir(py: Python<'_>) -> PyResult<std::path::PathBuf> {
+    if std::env::var_os("OSID_EXAMPLE_ROBOT_DATA").is_none() {
+        let purelib: std::path::PathBuf = py.import("sysconfig")?.call_method0("get_paths")?.get_item("purelib")?.extract()?;
+        let d = purelib.join("cmeel.prefix/share/example-robot-data/robots");
+        if d.is_dir() {
+            return Ok(d);
+        }
+    }
+    rbd::robot_data::robots_dir().map_err(err)
+}
+
+/// Load an example-robot-data robot by name (`"talos"`, `"romeo"`, `"icub"`, `"tiago"`,
+/// `"solo12"`, `"ur5"`, `"panda"`, ...; `robot_data_names()` lists them), with the free flyer and
+/// the loader allowances its entry records. `robots_dir` overrides where example-robot-data's
+/// `robots/` directory is looked for.
+#[pyfunction]
+#[pyo3(signature = (name, robots_dir = None))]
+fn load_robot_data(py: Python<'_>, name: &str, robots_dir: Option<std::path::PathBuf>) -> PyResult<PyModel> {
+    let dir = match robots_dir {
+        Some(d) => d,
+        None => robot_data_dir(py)?,
+    };
+    let m = rbd::robot_data::load_from(name, &dir).map_err(err)?;
+    Ok(PyModel { inner: std::sync::Arc::new(m) })
+}
+
+/// The URDF path of a named example-robot-data robot and its loader options, as a dict
+/// (`urdf`, `package_dirs`, `free_flyer`, `allow_massless`, `allow_invalid_inertias`).
+#[pyfunction]
+#[pyo3(signature = (name, robots_dir = None))]
+fn robot_data_entry<'py>(py: Python<'py>, name: &str, robots_dir: Option<std::path::PathBuf>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+    let e = rbd::robot_data::entry_of(name).map_err(err)?;
+    let dir = match robots_dir {
+        Some(d) => d,
+        None => robot_data_dir(py)?,
+    };
+    let o = rbd::robot_data::options(e, &dir);
+    let d = pyo3::types::PyDict::new(py);
+    d.set_item("urdf", dir.join(e.urdf))?;
+    d.set_item("package_dirs", o.package_dirs)?;
+    d.set_item("free_flyer", o.free_flyer)?;
+    d.set_item("allow_massless", o.allow_massless_bodies)?;
+    d.set_item("allow_invalid_inertias", o.allow_invalid_inertias)?;
+    Ok(d)
+}
+
+/// The names `load_robot_data` knows, sorted.
+#[pyfunction]
+fn robot_data_names() -> Vec<&'static str> {
+    rbd::robot_data::ROBOTS.iter().map(|e| e.name).collect()
+}
+
 #[pymethods]
 impl PyModel {
     /// Load a URDF file. `free_flyer=True` adds the `root_joint` free-flyer (Pinocchio's layout
     /// `q = [p, quat(x,y,z,w), joints]`). `package_dirs` are directories containing ROS packages,
-    /// used for `package://` URIs. `allow_massless=True` accepts massless moving bodies (M is then
-    /// singular unless an armature is added with `with_armature`).
+    /// used for `package://` URIs (then `ROS_PACKAGE_PATH`). `allow_massless=True` accepts massless
+    /// moving bodies (M is then singular unless an armature is added with `with_armature`).
+    /// `allow_invalid_inertias=True` accepts link inertias that are not positive semidefinite (kept
+    /// as written, as Pinocchio does); otherwise they raise `OsidError` naming the link.
     #[staticmethod]
-    #[pyo3(signature = (path, free_flyer = true, package_dirs = None, allow_massless = false))]
-    fn from_urdf(path: std::path::PathBuf, free_flyer: bool, package_dirs: Option<Vec<std::path::PathBuf>>, allow_massless: bool) -> PyResult<Self> {
-        let opts = rbd::UrdfOptions { free_flyer, package_dirs: package_dirs.unwrap_or_default(), allow_massless_bodies: allow_massless, ..Default::default() };
+    #[pyo3(signature = (path, free_flyer = true, package_dirs = None, allow_massless = false, allow_invalid_inertias = false))]
+    fn from_urdf(
+        path: std::path::PathBuf,
+        free_flyer: bool,
+        package_dirs: Option<Vec<std::path::PathBuf>>,
+        allow_massless: bool,
+        allow_invalid_inertias: bool,
+    ) -> PyResult<Self> {
+        let opts = urdf_options(free_flyer, package_dirs, allow_massless, allow_invalid_inertias);
         let m = rbd::Model::from_urdf_file(&path, &opts).map_err(err)?;
         Ok(PyModel { inner: std::sync::Arc::new(m) })
     }
     /// Load a URDF document from a string.
     #[staticmethod]
-    #[pyo3(signature = (text, free_flyer = true, package_dirs = None, allow_massless = false))]
-    fn from_urdf_string(text: &str, free_flyer: bool, package_dirs: Option<Vec<std::path::PathBuf>>, allow_massless: bool) -> PyResult<Self> {
-        let opts = rbd::UrdfOptions { free_flyer, package_dirs: package_dirs.unwrap_or_default(), allow_massless_bodies: allow_massless, ..Default::default() };
+    #[pyo3(signature = (text, free_flyer = true, package_dirs = None, allow_massless = false, allow_invalid_inertias = false))]
+    fn from_urdf_string(
+        text: &str,
+        free_flyer: bool,
+        package_dirs: Option<Vec<std::path::PathBuf>>,
+        allow_massless: bool,
+        allow_invalid_inertias: bool,
+    ) -> PyResult<Self> {
+        let opts = urdf_options(free_flyer, package_dirs, allow_massless, allow_invalid_inertias);
         let m = rbd::Model::from_urdf_str(text, &opts).map_err(err)?;
         Ok(PyModel { inner: std::sync::Arc::new(m) })
     }
@@ -526,6 +604,9 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("OsidError", m.py().get_type::<OsidError>())?;
     m.add_class::<PyModel>()?;
     m.add_class::<PyData>()?;
+    m.add_function(wrap_pyfunction!(load_robot_data, m)?)?;
+    m.add_function(wrap_pyfunction!(robot_data_entry, m)?)?;
+    m.add_function(wrap_pyfunction!(robot_data_names, m)?)?;
     m.add_function(wrap_pyfunction!(forward_kinematics, m)?)?;
     m.add_function(wrap_pyfunction!(frame_placement, m)?)?;
     m.add_function(wrap_pyfunction!(frame_jacobian, m)?)?;

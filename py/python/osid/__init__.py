@@ -38,6 +38,7 @@ from ._osid import (  # noqa: F401
     integrate,
     jacobian_center_of_mass,
     kinetic_energy,
+    load_robot_data,
     mass_matrix_factor,
     neutral,
     nonlinear_effects,
@@ -45,6 +46,8 @@ from ._osid import (  # noqa: F401
     potential_energy,
     random_configuration,
     rnea,
+    robot_data_entry,
+    robot_data_names,
 )
 from . import hqp  # noqa: F401
 from .session import Session, run_scenario, scenario_toml  # noqa: F401
