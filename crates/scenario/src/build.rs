@@ -19,7 +19,12 @@ pub fn load_model(sc: &Scenario) -> Result<Model, ScenarioError> {
     {
         package_dirs.push(gp);
     }
-    let opts = UrdfOptions { free_flyer: r.free_flyer, package_dirs, allow_massless_bodies: r.allow_massless, ..Default::default() };
+    let opts = UrdfOptions {
+        free_flyer: r.free_flyer,
+        package_dirs,
+        allow_massless_bodies: r.allow_massless,
+        allow_invalid_inertias: r.allow_invalid_inertias,
+    };
     let model = Model::from_urdf_file(&urdf, &opts).map_err(|e| sc.err_at(&r.urdf, format!("{e}")))?;
     if r.armature > 0.0 {
         let arm = vec![r.armature; model.nv];

@@ -119,8 +119,12 @@ pub struct RobotSpec {
     /// Joint armature (kg·m²) added to every actuated joint of the controller's model.
     #[serde(default)]
     pub armature: f64,
+    /// Accept moving bodies massless with their subtree (`UrdfOptions::allow_massless_bodies`).
     #[serde(default)]
     pub allow_massless: bool,
+    /// Accept non-positive-semidefinite link inertias (`UrdfOptions::allow_invalid_inertias`).
+    #[serde(default)]
+    pub allow_invalid_inertias: bool,
 }
 
 fn yes() -> bool {
