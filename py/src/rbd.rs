@@ -5,6 +5,7 @@ use osid_rbd as rbd;
 use osid_rbd::{Force, ReferenceFrame};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
+use std::path::PathBuf;
 use rand::SeedableRng;
 
 use crate::convert::{OsidError, err, mat_to_py, vec1};
@@ -34,7 +35,7 @@ pub struct PyData {
     pub inner: rbd::Data,
 }
 
-fn urdf_options(free_flyer: bool, package_dirs: Option<Vec<std::path::PathBuf>>, allow_massless: bool, allow_invalid_inertias: bool) -> rbd::UrdfOptions {
+fn urdf_options(free_flyer: bool, package_dirs: Option<Vec<PathBuf>>, allow_massless: bool, allow_invalid_inertias: bool) -> rbd::UrdfOptions {
     rbd::UrdfOptions {
         free_flyer,
         package_dirs: package_dirs.unwrap_or_default(),
@@ -43,12 +44,15 @@ fn urdf_options(free_flyer: bool, package_dirs: Option<Vec<std::path::PathBuf>>,
     }
 }
 
-/// example-robot-data's `robots/` directory: `OSID_EXAMPLE_ROBOT_DATA`, else this interpreter's
-/// site-packages (where `pip install example-robot-data` puts it), else a `.venv` of the current
-/// directory or above, else `$VIRTUAL_ENV`.
-fn robot_data_dir(py: Python<'_>) -> PyResult<std::path::PathBuf> {
+/// example-robot-data's `robots/` directory: `given`, else `OSID_EXAMPLE_ROBOT_DATA`, else this
+/// interpreter's site-packages (where `pip install example-robot-data` puts it), else a `.venv` of
+/// the current directory or above, else `$VIRTUAL_ENV`.
+fn robot_data_dir(py: Python<'_>, given: Option<PathBuf>) -> PyResult<PathBuf> {
+    if let Some(d) = given {
+        return Ok(d);
+    }
     if std::env::var_os("OSID_EXAMPLE_ROBOT_DATA").is_none() {
-        let purelib: std::path::PathBuf = py.import("sysconfig")?.call_method0("get_paths")?.get_item("purelib")?.extract()?;
+        let purelib: PathBuf = py.import("sysconfig")?.call_method0("get_paths")?.get_item("purelib")?.extract()?;
         let d = purelib.join("cmeel.prefix/share/example-robot-data/robots");
         if d.is_dir() {
             return Ok(d);
@@ -63,12 +67,8 @@ fn robot_data_dir(py: Python<'_>) -> PyResult<std::path::PathBuf> {
 /// `robots/` directory is looked for.
 #[pyfunction]
 #[pyo3(signature = (name, robots_dir = None))]
-fn load_robot_data(py: Python<'_>, name: &str, robots_dir: Option<std::path::PathBuf>) -> PyResult<PyModel> {
-    let dir = match robots_dir {
-        Some(d) => d,
-        None => robot_data_dir(py)?,
-    };
-    let m = rbd::robot_data::load_from(name, &dir).map_err(err)?;
+fn load_robot_data(py: Python<'_>, name: &str, robots_dir: Option<PathBuf>) -> PyResult<PyModel> {
+    let m = rbd::robot_data::load_from(name, &robot_data_dir(py, robots_dir)?).map_err(err)?;
     Ok(PyModel { inner: std::sync::Arc::new(m) })
 }
 
@@ -76,12 +76,9 @@ fn load_robot_data(py: Python<'_>, name: &str, robots_dir: Option<std::path::Pat
 /// (`urdf`, `package_dirs`, `free_flyer`, `allow_massless`, `allow_invalid_inertias`).
 #[pyfunction]
 #[pyo3(signature = (name, robots_dir = None))]
-fn robot_data_entry<'py>(py: Python<'py>, name: &str, robots_dir: Option<std::path::PathBuf>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+fn robot_data_entry<'py>(py: Python<'py>, name: &str, robots_dir: Option<PathBuf>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
     let e = rbd::robot_data::entry_of(name).map_err(err)?;
-    let dir = match robots_dir {
-        Some(d) => d,
-        None => robot_data_dir(py)?,
-    };
+    let dir = robot_data_dir(py, robots_dir)?;
     let o = rbd::robot_data::options(e, &dir);
     let d = pyo3::types::PyDict::new(py);
     d.set_item("urdf", dir.join(e.urdf))?;
@@ -108,13 +105,7 @@ impl PyModel {
     /// as written, as Pinocchio does); otherwise they raise `OsidError` naming the link.
     #[staticmethod]
     #[pyo3(signature = (path, free_flyer = true, package_dirs = None, allow_massless = false, allow_invalid_inertias = false))]
-    fn from_urdf(
-        path: std::path::PathBuf,
-        free_flyer: bool,
-        package_dirs: Option<Vec<std::path::PathBuf>>,
-        allow_massless: bool,
-        allow_invalid_inertias: bool,
-    ) -> PyResult<Self> {
+    fn from_urdf(path: PathBuf, free_flyer: bool, package_dirs: Option<Vec<PathBuf>>, allow_massless: bool, allow_invalid_inertias: bool) -> PyResult<Self> {
         let opts = urdf_options(free_flyer, package_dirs, allow_massless, allow_invalid_inertias);
         let m = rbd::Model::from_urdf_file(&path, &opts).map_err(err)?;
         Ok(PyModel { inner: std::sync::Arc::new(m) })
@@ -122,13 +113,7 @@ impl PyModel {
     /// Load a URDF document from a string.
     #[staticmethod]
     #[pyo3(signature = (text, free_flyer = true, package_dirs = None, allow_massless = false, allow_invalid_inertias = false))]
-    fn from_urdf_string(
-        text: &str,
-        free_flyer: bool,
-        package_dirs: Option<Vec<std::path::PathBuf>>,
-        allow_massless: bool,
-        allow_invalid_inertias: bool,
-    ) -> PyResult<Self> {
+    fn from_urdf_string(text: &str, free_flyer: bool, package_dirs: Option<Vec<PathBuf>>, allow_massless: bool, allow_invalid_inertias: bool) -> PyResult<Self> {
         let opts = urdf_options(free_flyer, package_dirs, allow_massless, allow_invalid_inertias);
         let m = rbd::Model::from_urdf_str(text, &opts).map_err(err)?;
         Ok(PyModel { inner: std::sync::Arc::new(m) })

@@ -359,6 +359,66 @@ impl<'a> Builder<'a> {
     }
 }
 
+/// Every link must be reachable from the root (otherwise a cycle hides somewhere).
+fn check_connected(robot: &urdf_rs::Robot, by_parent: &BTreeMap<&str, Vec<usize>>, root: &str) -> Result<()> {
+    let mut reached: std::collections::HashSet<&str> = std::collections::HashSet::new();
+    reached.insert(root);
+    let mut stack = vec![root];
+    while let Some(l) = stack.pop() {
+        if let Some(js) = by_parent.get(l) {
+            for &ji in js {
+                let c = robot.joints[ji].child.link.as_str();
+                // Links have at most one parent (checked above): no link is reached twice.
+                if reached.insert(c) {
+                    stack.push(c);
+                }
+            }
+        }
+    }
+    if reached.len() != robot.links.len() {
+        let mut lost: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).filter(|n| !reached.contains(n)).collect();
+        lost.sort_unstable();
+        lost.truncate(8);
+        return Err(RbdError::NotATree(format!(
+            "links {lost:?} are not connected to the root link '{root}' (their joints form a cycle)"
+        )));
+    }
+    Ok(())
+}
+
+/// The model with the universe joint only, before the tree is visited.
+fn empty_model(name: &str, opts: &UrdfOptions) -> Model {
+    Model {
+        name: name.to_string(),
+        njoints: 1,
+        nq: 0,
+        nv: 0,
+        names: vec!["universe".into()],
+        parents: vec![0],
+        joint_placements: vec![SE3::identity()],
+        joints: vec![JointKind::FreeFlyer], // placeholder for the universe, never used
+        idx_q: vec![0],
+        idx_v: vec![0],
+        nqs: vec![0],
+        nvs: vec![0],
+        inertias: vec![Inertia::zero()],
+        lower_position_limit: vec![],
+        upper_position_limit: vec![],
+        velocity_limit: vec![],
+        effort_limit: vec![],
+        armature: vec![],
+        frames: vec![Frame { name: "universe".into(), parent_joint: 0, placement: SE3::identity(), kind: FrameKind::FixedJoint }],
+        geometries: vec![],
+        gravity: Motion { linear: Vec3::new(0.0, 0.0, -9.81), angular: Vec3::zeros() },
+        has_free_flyer: opts.free_flyer,
+        supports: vec![],
+        subtrees: vec![],
+        dof_parent: vec![],
+        dof_joint: vec![],
+        package_dirs: opts.package_dirs.clone(),
+    }
+}
+
 fn build(text: &str, urdf_dir: Option<&Path>, opts: &UrdfOptions) -> Result<Model> {
     let robot = parse_robot(text)?;
     if robot.links.is_empty() {
@@ -404,33 +464,7 @@ fn build(text: &str, urdf_dir: Option<&Path>, opts: &UrdfOptions) -> Result<Mode
     if roots.len() > 1 {
         return Err(RbdError::NotATree(format!("several root links: {roots:?}")));
     }
-    // Every link must be reachable from the root (otherwise a cycle hides somewhere).
-    {
-        let mut reached: std::collections::HashSet<&str> = std::collections::HashSet::new();
-        reached.insert(roots[0]);
-        let mut stack = vec![roots[0]];
-        while let Some(l) = stack.pop() {
-            if let Some(js) = by_parent.get(l) {
-                for &ji in js {
-                    let c = robot.joints[ji].child.link.as_str();
-                    // Links have at most one parent (checked above): no link is reached twice.
-                    if reached.insert(c) {
-                        stack.push(c);
-                    }
-                }
-            }
-        }
-        if reached.len() != robot.links.len() {
-            let mut lost: Vec<&str> =
-                robot.links.iter().map(|l| l.name.as_str()).filter(|n| !reached.contains(n)).collect();
-            lost.sort_unstable();
-            lost.truncate(8);
-            return Err(RbdError::NotATree(format!(
-                "links {lost:?} are not connected to the root link '{}' (their joints form a cycle)",
-                roots[0]
-            )));
-        }
-    }
+    check_connected(&robot, &by_parent, roots[0])?;
     let mut children: HashMap<&str, Vec<usize>> = HashMap::new();
     for (p, mut js) in by_parent {
         js.sort_by(|&a, &b| robot.joints[a].name.cmp(&robot.joints[b].name));
@@ -441,35 +475,7 @@ fn build(text: &str, urdf_dir: Option<&Path>, opts: &UrdfOptions) -> Result<Mode
         .iter()
         .filter_map(|m| m.color.as_ref().map(|c| (m.name.as_str(), c.rgba.0)))
         .collect();
-    let model = Model {
-        name: robot.name.clone(),
-        njoints: 1,
-        nq: 0,
-        nv: 0,
-        names: vec!["universe".into()],
-        parents: vec![0],
-        joint_placements: vec![SE3::identity()],
-        joints: vec![JointKind::FreeFlyer], // placeholder for the universe, never used
-        idx_q: vec![0],
-        idx_v: vec![0],
-        nqs: vec![0],
-        nvs: vec![0],
-        inertias: vec![Inertia::zero()],
-        lower_position_limit: vec![],
-        upper_position_limit: vec![],
-        velocity_limit: vec![],
-        effort_limit: vec![],
-        armature: vec![],
-        frames: vec![Frame { name: "universe".into(), parent_joint: 0, placement: SE3::identity(), kind: FrameKind::FixedJoint }],
-        geometries: vec![],
-        gravity: Motion { linear: Vec3::new(0.0, 0.0, -9.81), angular: Vec3::zeros() },
-        has_free_flyer: opts.free_flyer,
-        supports: vec![],
-        subtrees: vec![],
-        dof_parent: vec![],
-        dof_joint: vec![],
-        package_dirs: opts.package_dirs.clone(),
-    };
+    let model = empty_model(&robot.name, opts);
     let package_roots = opts.package_dirs.iter().cloned().chain(ros_package_path()).collect();
     let mut b = Builder { robot: &robot, links: links.clone(), children, urdf_dir, opts, package_roots, materials, m: model };
     let root = links[roots[0]];
