@@ -9,14 +9,7 @@ use osid_scenario::{Scenario, Session, SessionOptions};
 use std::path::{Path, PathBuf};
 
 fn erd() -> PathBuf {
-    let lib = root().join(".venv/lib");
-    for e in std::fs::read_dir(&lib).unwrap_or_else(|_| panic!("no {} (run scripts/test, which installs example-robot-data)", lib.display())) {
-        let p = e.unwrap().path().join("site-packages/cmeel.prefix/share/example-robot-data/robots");
-        if p.is_dir() {
-            return p;
-        }
-    }
-    panic!("example-robot-data not found under {}", lib.display());
+    osid_rbd::robot_data::robots_dir_from(&root()).expect("example-robot-data not found (run scripts/test, which installs it into .venv)")
 }
 
 const HRP2C: &str = r#"duration = 10.0
