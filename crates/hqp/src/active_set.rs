@@ -135,6 +135,7 @@ impl Solution {
         self.status = Status::Optimal;
     }
 
+    #[cfg(feature = "oracle")]
     pub(crate) fn shaped(h: &Hierarchy) -> Self {
         let mut s = Solution::default();
         s.reshape(h);

@@ -98,7 +98,7 @@ pub fn lexicographic_compare(h: &Hierarchy, x_a: &[f64], x_b: &[f64], tol: f64) 
 /// worse when its slack norm exceeds `x_b`'s by more than `tol_a_worse · s_k`, and as
 /// better when `x_b`'s exceeds it by more than `tol_b_worse · s_k`. Use a small
 /// `tol_b_worse` when `x_b` comes from a method known to err on the worse side only
-/// (the [`crate::cascade`] with its one-sided band), so that a tiny relaxation of a
+/// (the Clarabel cascade, `cascade` with feature `oracle`, with its one-sided band), so that a tiny relaxation of a
 /// higher level by `x_b` is not overlooked while it buys a larger gain lower down.
 pub fn lexicographic_compare_asym(h: &Hierarchy, x_a: &[f64], x_b: &[f64], tol_a_worse: f64, tol_b_worse: f64) -> LexOrdering {
     let tol = tol_a_worse;

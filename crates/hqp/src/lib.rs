@@ -2,6 +2,7 @@
 #![warn(missing_docs)]
 
 pub mod active_set;
+#[cfg(feature = "oracle")]
 pub mod cascade;
 pub mod compare;
 pub mod dual;
@@ -13,6 +14,7 @@ pub mod random;
 pub mod record;
 
 pub use active_set::{ActiveRow, ActiveSet, ActiveSetSolver, BoundSide, DampingAnchor, Options, Solution, Status};
+#[cfg(feature = "oracle")]
 pub use cascade::CascadeOptions;
 pub use dual::DualActiveSet;
 pub use compare::{lexicographic_compare, slacks, LexOrdering};

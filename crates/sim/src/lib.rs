@@ -11,7 +11,7 @@
 //!   shapes and the scene ([`scene`]: TOML; plane, box, sphere, heightfield, triangle mesh, convex).
 //! * **Sensors** ([`sensors`]): contacts with points, normals, forces; ankle F/T wrench; touching
 //!   sole corners.
-//! * **Cross-check** (`rapier_backend`, feature `rapier`, on by default): the same URDF and scene
+//! * **Cross-check** (`rapier_backend`, feature `rapier`, off by default): the same URDF and scene
 //!   on rapier's multibodies.
 //!
 //! ```
