@@ -131,6 +131,10 @@ fn recover_reindexes_a_cut_log() {
     assert!(matches!(o.status.code(), Some(0 | 1)), "{}", String::from_utf8_lossy(&o.stderr));
     let bytes = std::fs::read(&full).unwrap();
     std::fs::write(&cut, &bytes[..bytes.len() * 3 / 4]).unwrap();
+    let o = osid().args(["run", root().join("scenarios/reach.toml").to_str().unwrap(), "--duration=2.5", "--quiet", "--exact-log", "--force", "--out", full.to_str().unwrap()]).output().unwrap();
+    assert!(matches!(o.status.code(), Some(0 | 1)), "{}", String::from_utf8_lossy(&o.stderr));
+    let exact = osid::capture::LogReader::open(&full).unwrap();
+    assert_eq!(exact.messages("/tf").count(), 2500, "--exact-log: /tf at every tick");
     let held = osid::capture::LogReader::open(&cut).unwrap();
     assert!(held.truncated());
     assert!(!matches!(mcap::Summary::read(&std::fs::read(&cut).unwrap()), Ok(Some(_))));

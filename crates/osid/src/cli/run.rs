@@ -44,6 +44,10 @@ pub struct RunArgs {
     /// Reseed the scene's random generators (overrides `[scene] seed`).
     #[arg(long, value_name = "N")]
     seed: Option<u64>,
+    /// Log every topic at every tick with numbers in full (default: the 3D topics at 100 Hz,
+    /// plot numbers with 6 significant digits; about 4× smaller).
+    #[arg(long)]
+    exact_log: bool,
     /// No progress output.
     #[arg(short, long)]
     quiet: bool,
@@ -69,6 +73,7 @@ impl RunArgs {
             formulation: self.formulation.clone(),
             duration: self.duration,
             seed: self.seed,
+            exact_log: self.exact_log,
             ..Default::default()
         })
     }
