@@ -82,65 +82,27 @@ def _progress(ticks: int, progress: bool | Callable[[int, int, float], None]):
         bar.close()
 
 
-def _toml_value(v: Any) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, (int,)) and not isinstance(v, bool):
-        return str(v)
-    if isinstance(v, float):
-        if not math.isfinite(v):
-            raise ValueError(f"non-finite number {v} in a scenario")
-        return repr(v)
-    if isinstance(v, str):
-        return _toml_string(v)
+def _plain(v: Any) -> Any:
+    """`v` as the plain types a TOML writer takes: arrays (numpy too) as lists, mappings as dicts;
+    non-finite numbers and other objects are errors (a scenario holds none)."""
+    if isinstance(v, float) and not math.isfinite(v):
+        raise ValueError(f"non-finite number {v} in a scenario")
+    if isinstance(v, (bool, int, float, str)):
+        return v
     if isinstance(v, Mapping):
-        return "{ " + ", ".join(f"{_key(k)} = {_toml_value(x)}" for k, x in v.items()) + " }"
+        return {str(k): _plain(x) for k, x in v.items()}
     if hasattr(v, "tolist"):
-        return _toml_value(v.tolist())
+        return _plain(v.tolist())
     if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+        return [_plain(x) for x in v]
     raise TypeError(f"cannot write {type(v).__name__} to TOML")
-
-
-_ESCAPES = {'"': '\\"', "\\": "\\\\", "\b": "\\b", "\t": "\\t", "\n": "\\n", "\f": "\\f", "\r": "\\r"}
-
-
-def _toml_string(v: str) -> str:
-    """A TOML basic string: quotes, backslashes and control characters escaped."""
-    out = []
-    for c in v:
-        if c in _ESCAPES:
-            out.append(_ESCAPES[c])
-        elif ord(c) < 0x20 or ord(c) == 0x7F:
-            out.append(f"\\u{ord(c):04X}")
-        else:
-            out.append(c)
-    return '"' + "".join(out) + '"'
-
-
-def _key(k: str) -> str:
-    """A bare key when TOML allows one (A–Z, a–z, 0–9, _ and -), else a quoted key."""
-    return k if k and all(c.isascii() and (c.isalnum() or c in "_-") for c in k) else _toml_string(k)
 
 
 def scenario_toml(spec: Mapping[str, Any]) -> str:
     """TOML text of a scenario given as nested dicts and lists, e.g.
     ``{"duration": 2.0, "robot": {"urdf": "robots/hrp2c/hrp2c.urdf"}, "contacts": [{...}],
-    "tasks": [{...}], "timeline": [{...}]}``. Lists of dicts become arrays of tables."""
-    top, tables, arrays = [], [], []
-    for k, v in spec.items():
-        if isinstance(v, Mapping):
-            tables.append((k, v))
-        elif isinstance(v, (list, tuple)) and v and all(isinstance(x, Mapping) for x in v):
-            arrays.append((k, v))
-        else:
-            top.append(f"{_key(k)} = {_toml_value(v)}")
-    out = top[:]
-    for k, v in tables:
-        out.append(f"\n[{_key(k)}]")
-        out += [f"{_key(a)} = {_toml_value(b)}" for a, b in v.items()]
-    for k, items in arrays:
-        for item in items:
-            out.append(f"\n[[{_key(k)}]]")
-            out += [f"{_key(a)} = {_toml_value(b)}" for a, b in item.items()]
-    return "\n".join(out) + "\n"
+    "tasks": [{...}], "timeline": [{...}]}``. Lists of dicts become arrays of tables. Written by
+    tomli-w; numpy arrays become arrays, non-finite numbers are a ValueError."""
+    import tomli_w
+
+    return tomli_w.dumps(_plain(spec))
