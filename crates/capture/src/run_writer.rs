@@ -301,29 +301,14 @@ impl<W: Write> RunWriter<W> {
         Ok(())
     }
 
-    /// Encodes and writes one tick on every every-tick topic (and the scenes when due).
+    /// Encodes and writes one tick: the plot topics, and the scenes and 3D topics when due.
     pub fn write_tick(&mut self, f: &TickFrame) -> Result<()> {
         let ns = time_ns(f.t)?;
         let t = f.t;
         self.ensure_model(t)?;
         let stamp = scene::timestamp(ns);
 
-        let scene_due = self.next_scene_ns.is_none_or(|next| ns >= next);
-        if scene_due {
-            for e in self
-                .robot_scene
-                .entities
-                .iter_mut()
-                .chain(self.environment_scene.entities.iter_mut())
-            {
-                e.timestamp = Some(stamp);
-            }
-            self.log
-                .write_encoded(self.ch.robot, t, &self.robot_scene)?;
-            self.log
-                .write_encoded(self.ch.environment, t, &self.environment_scene)?;
-            self.next_scene_ns = Some(ns.saturating_add(self.scene_interval_ns));
-        }
+        self.write_scenes_if_due(t, ns, stamp)?;
 
         // /joint_states
         let js = JointStateMsg {
@@ -352,14 +337,7 @@ impl<W: Write> RunWriter<W> {
         };
         self.log.write_json(self.ch.state, t, &st)?;
 
-        // /tf and /scene/markers, every `viz_interval`
-        if self.next_viz_ns.is_none_or(|next| ns >= next) {
-            self.fill_tf(f, stamp);
-            self.log.write_encoded(self.ch.tf, t, &self.tf_msg)?;
-            self.fill_markers(f, stamp);
-            self.log.write_encoded(self.ch.markers, t, &self.markers)?;
-            self.next_viz_ns = Some(next_due(ns, self.viz_interval_ns));
-        }
+        self.write_viz_if_due(f, ns, stamp)?;
 
         // /controller
         let c = ControllerMsg {
@@ -391,6 +369,34 @@ impl<W: Write> RunWriter<W> {
         }
 
         self.ticks += 1;
+        Ok(())
+    }
+
+    /// `/scene/robot` and `/scene/environment` at the first tick and every `scene_interval`.
+    fn write_scenes_if_due(&mut self, t: f64, ns: u64, stamp: fx::Timestamp) -> Result<()> {
+        if self.next_scene_ns.is_some_and(|next| ns < next) {
+            return Ok(());
+        }
+        let scenes = self.robot_scene.entities.iter_mut().chain(self.environment_scene.entities.iter_mut());
+        for e in scenes {
+            e.timestamp = Some(stamp);
+        }
+        self.log.write_encoded(self.ch.robot, t, &self.robot_scene)?;
+        self.log.write_encoded(self.ch.environment, t, &self.environment_scene)?;
+        self.next_scene_ns = Some(ns.saturating_add(self.scene_interval_ns));
+        Ok(())
+    }
+
+    /// `/tf` and `/scene/markers` at the first tick and every `viz_interval`.
+    fn write_viz_if_due(&mut self, f: &TickFrame, ns: u64, stamp: fx::Timestamp) -> Result<()> {
+        if self.next_viz_ns.is_some_and(|next| ns < next) {
+            return Ok(());
+        }
+        self.fill_tf(f, stamp);
+        self.log.write_encoded(self.ch.tf, f.t, &self.tf_msg)?;
+        self.fill_markers(f, stamp);
+        self.log.write_encoded(self.ch.markers, f.t, &self.markers)?;
+        self.next_viz_ns = Some(next_due(ns, self.viz_interval_ns));
         Ok(())
     }
 
