@@ -11,6 +11,9 @@ MAGIC: bytes
 MISSING: object
 """Returned by lookup() when a path is absent or null."""
 
+def recover(src: Union[str, os.PathLike[str]], dst: Union[str, os.PathLike[str]]) -> Dict[str, Any]:
+    """Re-indexes a log cut by a crash into a complete file (messages, channels, last_t, stop_reason)."""
+
 def parse_path(path: str) -> List[Union[str, int]]: ...
 def lookup(obj: Any, keys: List[Union[str, int]]) -> Any: ...
 

@@ -385,7 +385,7 @@ def recovered_fraction(rows: Iterable[Mapping[str, Any]], scenario: str) -> tupl
     return dirs, imps, frac
 
 
-def plot_polar(rows: Sequence[Mapping[str, Any]], path: Optional[str] = None):
+def plot_polar(rows: Sequence[Mapping[str, Any]], path: Optional[str] = None) -> Any:
     """Polar figure, one panel per scenario: the recovered fraction per push direction (angle)
     and impulse (radius), with the largest recovered impulse per direction drawn over it."""
     import matplotlib

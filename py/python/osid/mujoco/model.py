@@ -26,12 +26,15 @@ from __future__ import annotations
 import os
 import re
 from dataclasses import dataclass
-from typing import Sequence
+from typing import TYPE_CHECKING, Callable, Sequence
 
 import numpy as np
 
 from .._osid import OsidError
 from . import _mujoco
+
+if TYPE_CHECKING:
+    import mujoco
 
 mujoco = _mujoco.module()
 
@@ -84,7 +87,7 @@ def _resolve_mesh_paths(text: str, urdf_dir: str, package_dirs: Sequence[str]) -
     return re.sub(r'filename="([^"]*)"', lambda m: f'filename="{_resolve_mesh(m.group(1), urdf_dir, package_dirs)}"', text)
 
 
-def robot_spec(urdf: str, package_dirs: Sequence[str] = (), armature: float = 0.0):
+def robot_spec(urdf: str, package_dirs: Sequence[str] = (), armature: float = 0.0) -> "mujoco.MjSpec":
     """The robot of ``urdf`` as an MjSpec: free joint on the root link, a motor per hinge."""
     with open(urdf) as f:
         text = f.read()
@@ -139,7 +142,7 @@ def _scene_geom(spec, o: dict, opts: MujocoOptions):
     return g
 
 
-def add_scene(spec, scene: dict, opts: MujocoOptions) -> None:
+def add_scene(spec: "mujoco.MjSpec", scene: dict, opts: MujocoOptions) -> None:
     """The scene's objects as world geoms (see the module doc); a triangle mesh raises."""
     for o in scene["objects"]:
         kind = o["type"]
@@ -187,7 +190,7 @@ def _heightfield(spec, g, o: dict) -> None:
     g.pos = np.asarray(o["position"], dtype=float) + np.array([0.0, 0.0, lo])
 
 
-def set_options(spec, dt: float, opts: MujocoOptions) -> None:
+def set_options(spec: "mujoco.MjSpec", dt: float, opts: MujocoOptions) -> None:
     o = spec.option
     o.timestep = opts.timestep or dt
     o.integrator = {
@@ -232,7 +235,7 @@ def _touching(model, configurations: Sequence[np.ndarray], to_mujoco_qpos) -> se
     return pairs
 
 
-def exclude_self_pairs(spec, configurations: Sequence[np.ndarray], to_mujoco_qpos, hops: int) -> list:
+def exclude_self_pairs(spec: "mujoco.MjSpec", configurations: Sequence[np.ndarray], to_mujoco_qpos: Callable[[np.ndarray], np.ndarray], hops: int) -> list:
     """Excludes from self-collision the body pairs at most ``hops`` joints apart (the links on
     either side of a multi-axis hip, shoulder, neck or wrist: hrp2c's boxes there are 5 to 25 mm
     apart at q = 0 and touch as the joint turns, e.g. the pelvis's seat block and a thigh in a
@@ -246,7 +249,7 @@ def exclude_self_pairs(spec, configurations: Sequence[np.ndarray], to_mujoco_qpo
     return sorted(pairs)
 
 
-def build_spec(plant: dict, opts: MujocoOptions):
+def build_spec(plant: dict, opts: MujocoOptions) -> "mujoco.MjSpec":
     """The MjSpec of a scenario's plant (``Session.plant_spec()``), before the self-collision
     exclusions (``exclude_overlaps``) and compilation."""
     if not plant["free_flyer"]:
