@@ -52,3 +52,8 @@ pub use sensors::Contact;
 pub use simulator::{ContactOptions, ControlMode, Integrator, SimOptions, Simulator, StepInfo};
 
 pub use osid_rbd::Model;
+
+/// The README's example, run as a doctest.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;
