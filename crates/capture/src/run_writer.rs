@@ -213,7 +213,8 @@ impl<W: Write> RunWriter<W> {
             color: Some(scene::color(POLYGON_COLOR)),
             ..Default::default()
         };
-        let mut meshes = scene::MeshFiles::new(options.embed_meshes);
+        let geometry = layout.robot_geometry.iter().chain(&layout.environment);
+        let mut meshes = scene::MeshFiles::new(geometry, options.embed_meshes_up_to);
         Ok(RunWriter {
             robot_scene: scene::robot_scene(&layout.robot_geometry, &mut meshes),
             environment_scene: scene::environment_scene(&layout.environment, &mut meshes),

@@ -141,22 +141,37 @@ pub(crate) struct MeshFiles {
 }
 
 impl MeshFiles {
-    pub(crate) fn new(embed: bool) -> Self {
-        MeshFiles { embed, read: HashMap::new() }
+    /// Embeds the local mesh files of `geometry` when their sizes add up to at most `limit`
+    /// bytes.
+    pub(crate) fn new<'g>(geometry: impl Iterator<Item = &'g Geometry>, limit: u64) -> Self {
+        let mut files: Vec<&str> = geometry
+            .filter_map(|g| match &g.shape {
+                Shape::Mesh { url, .. } => local_path(url),
+                _ => None,
+            })
+            .collect();
+        files.sort_unstable();
+        files.dedup();
+        let total: u64 = files.iter().filter_map(|p| std::fs::metadata(p).ok()).map(|m| m.len()).sum();
+        MeshFiles { embed: limit > 0 && total <= limit, read: HashMap::new() }
     }
 
     /// The file's bytes for a `file://` URL or an absolute path; empty when not embedding, for
     /// other URLs, or when the file cannot be read (the model then has its URL only).
     fn bytes(&mut self, url: &str) -> Bytes {
-        let path = url.strip_prefix("file://").unwrap_or(url);
-        if !self.embed || !path.starts_with('/') {
+        let Some(path) = local_path(url).filter(|_| self.embed) else {
             return Bytes::new();
-        }
+        };
         self.read
             .entry(path.to_string())
             .or_insert_with(|| std::fs::read(path).map(Bytes::from).unwrap_or_default())
             .clone()
     }
+}
+
+/// The file of a `file://` URL or an absolute path.
+fn local_path(url: &str) -> Option<&str> {
+    Some(url.strip_prefix("file://").unwrap_or(url)).filter(|p| p.starts_with('/'))
 }
 
 /// Adds the primitives of `g` to `e` (in `e`'s frame, which is `g.frame`).

@@ -643,10 +643,11 @@ pub struct RecorderOptions {
     /// Significant digits of the numbers on the JSON plot topics (default 6, relative
     /// precision 5·10⁻⁷; `None`: in full, 17 digits). Sim times (`t`) are always in full.
     pub plot_digits: Option<u8>,
-    /// Embed the bytes of local mesh files (`file://` URLs, absolute paths) in the scene's
-    /// models beside their URL (default true), so that the log shows its meshes on another
-    /// machine or after the files moved. Each `/scene/robot` message carries them.
-    pub embed_meshes: bool,
+    /// Embed the bytes of the local mesh files (`file://` URLs, absolute paths) in the scene's
+    /// models beside their URL when they add up to at most this many bytes (default 4 MiB; 0:
+    /// never), so that the log shows its meshes on another machine or after the files moved.
+    /// Each `/scene/robot` message carries them. Above the limit the models keep their URL only.
+    pub embed_meshes_up_to: u64,
     /// Capacity of the queue to the writer thread, in ticks (≥ 1).
     pub queue_capacity: usize,
     /// true (default, offline runs): `submit` blocks while the queue is full, no tick is lost.
@@ -671,7 +672,7 @@ impl Default for RecorderOptions {
             scene_interval: 10.0,
             viz_interval: 0.01,
             plot_digits: Some(6),
-            embed_meshes: true,
+            embed_meshes_up_to: 4 << 20,
             queue_capacity: 1024,
             block_when_full: true,
         }

@@ -548,9 +548,9 @@ fn meshes_travel_with_the_log() {
             *url = mesh.display().to_string();
         }
     }
-    let write = |embed_meshes: bool, name: &str| {
+    let write = |embed_meshes_up_to: u64, name: &str| {
         let path = dir.join(name);
-        let options = RecorderOptions { embed_meshes, overwrite: true, ..RecorderOptions::default() };
+        let options = RecorderOptions { embed_meshes_up_to, overwrite: true, ..RecorderOptions::default() };
         let mut w = RunWriter::create(&path, lay.clone(), &options).unwrap();
         let mut f = osid_capture::TickFrame::new();
         fill(&mut f, 0, DT);
@@ -558,7 +558,8 @@ fn meshes_travel_with_the_log() {
         w.finish().unwrap();
         path
     };
-    let (with, without) = (write(true, "run.mcap"), write(false, "bare.mcap"));
+    // 134 bytes: embedded by default; not when the limit is below, or 0.
+    let (with, without, over) = (write(RecorderOptions::default().embed_meshes_up_to, "run.mcap"), write(0, "bare.mcap"), write(133, "over.mcap"));
     std::fs::remove_dir_all(dir.join("meshes")).unwrap();
     let elsewhere = std::env::temp_dir().join(format!("osid-capture-mesh-moved-{}", std::process::id()));
     std::fs::create_dir_all(&elsewhere).unwrap();
@@ -576,8 +577,10 @@ fn meshes_travel_with_the_log() {
     assert_eq!(m[0].media_type, "model/stl");
     assert_eq!(m[0].url, format!("file://{}", mesh.display()));
     assert_eq!(&m[0].data[..], &stl[..], "the mesh's bytes are in the log");
-    let bare = models(&without);
-    assert!(bare[0].data.is_empty() && !bare[0].url.is_empty());
+    for path in [&without, &over] {
+        let bare = models(path);
+        assert!(bare[0].data.is_empty() && !bare[0].url.is_empty());
+    }
     std::fs::remove_dir_all(&dir).unwrap();
     std::fs::remove_dir_all(&elsewhere).unwrap();
 }

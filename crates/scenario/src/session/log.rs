@@ -133,12 +133,16 @@ fn joint_limits(model: &Model) -> Vec<cap::JointLimits> {
     joints
 }
 
-/// The robot's collision geometry (its visual geometry if it has none), in link frames.
+/// The robot's visual geometry (its collision geometry if it has none), in link frames.
 fn robot_geometry(model: &Model) -> Vec<cap::Geometry> {
     let mut robot_geometry = vec![];
-    let has_collision = model.geometries.iter().any(|g| g.role == osid_rbd::GeometryRole::Collision);
+    let shown = if model.geometries.iter().any(|g| g.role == osid_rbd::GeometryRole::Visual) {
+        osid_rbd::GeometryRole::Visual
+    } else {
+        osid_rbd::GeometryRole::Collision
+    };
     for g in &model.geometries {
-        if has_collision && g.role != osid_rbd::GeometryRole::Collision {
+        if g.role != shown {
             continue;
         }
         let Ok(lf) = model.frame_id(&g.link) else { continue };
