@@ -152,7 +152,7 @@ fn hrp2c_sits_in_the_armchair_on_rapier() {
     }
 }
 
-/// The same scenario in the full formulation `x = (q̈, τ, f)`, run in CI (about 6 s in release,
+/// The same scenario in the full formulation (over `(q̈, τ, f)`, solved as `x = (q̈, f)`), run in CI (about 6 s in release,
 /// under a minute in the test profile). Every check passes: the waist + CoM level's
 /// damping is anchored at the stage's start, which is the same physical point in both
 /// formulations (the last tick's (q̈, τ, f), mapped into the variables and carried through the

@@ -437,7 +437,7 @@ impl Controller {
     /// The formulation's maps `x → (q̈, τ, f)`; the dense torque map only when a task needs it.
     fn build_maps(&mut self) -> Result<(), TaskError> {
         let form = self.options.formulation;
-        let needs_torque_map = form != Formulation::Full && self.tasks.iter().any(|t| t.task.space() == Space::Torque);
+        let needs_torque_map = self.tasks.iter().any(|t| t.task.space() == Space::Torque);
         let inp = self.stacked.inputs(&self.model, &self.data, self.options.rank_tol);
         self.form.build(form, &inp)?;
         if needs_torque_map {

@@ -1,8 +1,15 @@
 //! The formulations: how task rows over `q̈`, `τ` and `f` become HQP levels over the decision
 //! vector. Three variants, same task API:
 //!
-//! * [`Formulation::Full`] — `x = (q̈, τ, f)`. Top level (3.34): dynamics (3.23)
-//!   `M q̈ − Sᵀτ − J_fᵀ f = −b`, contact accelerations (3.3) `C q̈ = −d`, force rows (3.4).
+//! * [`Formulation::Full`] — the problem (3.34) over `(q̈, τ, f)`: dynamics (3.23)
+//!   `M q̈ − Sᵀτ − J_fᵀ f = −b`, contact accelerations (3.3) `C q̈ = −d`, force rows (3.4). `τ`
+//!   appears in (3.23) through `Sᵀ` only, so its actuated rows define it,
+//!   `τ = S (M q̈ + b − J_fᵀ f)`, and the decision vector is `x = (q̈, f)`: the top level keeps
+//!   the free-flyer rows `S̄ (M q̈ − J_fᵀ f) = −S̄ b` (the Newton–Euler equations of (3.40) in
+//!   the joint accelerations) and the contact rows, and a torque row becomes a row over
+//!   `(q̈, f)` through `T = S [M, −J_fᵀ]`, `t0 = S b`. Same feasible set and optimum as with `τ`
+//!   among the variables, up to the tie-break of what the hierarchy leaves free (the minimum
+//!   norm is then taken over `(q̈, f)`).
 //! * [`Formulation::Reduced`] — Mansard's decoupled `x = (u, ψ)` (§3.3.4, (3.38)–(3.45)), with `M⁻¹ = B Bᵀ`
 //!   from rbd's LTDL (`B` **lower** triangular, so the first form of (3.41) is used):
 //!   ```text
@@ -314,9 +321,8 @@ impl Formulator {
         self.nf = nf;
         self.t_built = false;
         if kind == Formulation::Full {
-            let na = m.n_actuated();
-            self.na = na;
-            self.n = nv + na + nf;
+            self.na = m.n_actuated();
+            self.n = nv + nf;
             self.nu = 0;
             self.npsi = 0;
             self.rank_g = 0;
@@ -532,10 +538,13 @@ impl Formulator {
         }
     }
 
-    /// The dense torque map `T` (row-major na × n) and `t0` of the reduced forms, for torque
-    /// tasks; the full formulation selects `τ` from `x`.
+    /// The dense torque map `T` (row-major na × n) and `t0`, for torque tasks.
     pub fn ensure_torque_map(&mut self, inp: &MapInputs<'_>) -> Result<(), TaskError> {
-        if self.kind == Formulation::Full || self.t_built {
+        if self.t_built {
+            return Ok(());
+        }
+        if self.kind == Formulation::Full {
+            self.full_torque_map(inp);
             return Ok(());
         }
         let (nv, na, nf, n, nu) = (self.nv, self.na, self.nf, self.n, self.nu);
@@ -590,6 +599,26 @@ impl Formulator {
         Ok(())
     }
 
+    /// Full formulation: `T = S [M, −J_fᵀ]`, `t0 = S b` (the actuated rows of (3.23)).
+    fn full_torque_map(&mut self, inp: &MapInputs<'_>) {
+        let (nv, na, nf, n) = (self.nv, self.na, self.nf, self.n);
+        let m = inp.data.M.as_slice();
+        self.tm.resize(na * n, 0.0);
+        self.t0.resize(na, 0.0);
+        for j in 0..na {
+            let k = nv - na + j;
+            let row = &mut self.tm[j * n..(j + 1) * n];
+            // M is stored whole and symmetric: its column k is its row k.
+            row[..nv].copy_from_slice(&m[k * nv..(k + 1) * nv]);
+            for (x, y) in row[nv..].iter_mut().zip(&inp.jf.as_slice()[k * nf..(k + 1) * nf]) {
+                *x = -y;
+            }
+            self.t0[j] = inp.b[k];
+        }
+        self.t_scale = amax(&self.tm);
+        self.t_built = true;
+    }
+
     pub fn motion_map(&self) -> RowMap<'_> {
         match self.kind {
             Formulation::Full => RowMap::Select(0),
@@ -598,7 +627,7 @@ impl Formulator {
     }
     pub fn force_map(&self) -> RowMap<'_> {
         match self.kind {
-            Formulation::Full => RowMap::Select(self.nv + self.na),
+            Formulation::Full => RowMap::Select(self.nv),
             Formulation::ReducedExplicitForce => RowMap::Select(self.nu),
             Formulation::Reduced => RowMap::Dense { m: &self.fm, width: self.n, y0: &self.f0, scale: self.f_scale },
         }
@@ -612,15 +641,10 @@ impl Formulator {
             Space::Force => self.force_map(),
         }
     }
-    /// Call [`ensure_torque_map`](Self::ensure_torque_map) first for the reduced forms.
+    /// Call [`ensure_torque_map`](Self::ensure_torque_map) first.
     pub fn torque_map(&self) -> RowMap<'_> {
-        match self.kind {
-            Formulation::Full => RowMap::Select(self.nv),
-            _ => {
-                debug_assert!(self.t_built);
-                RowMap::Dense { m: &self.tm, width: self.n, y0: &self.t0, scale: self.t_scale }
-            }
-        }
+        debug_assert!(self.t_built);
+        RowMap::Dense { m: &self.tm, width: self.n, y0: &self.t0, scale: self.t_scale }
     }
 
     // ------------------------------------------------------------------ the top level
@@ -628,7 +652,7 @@ impl Formulator {
     /// Rows of the top level for `mc` contact motion rows and `force_rows` contact force rows.
     pub fn top_level_rows(&self, mc: usize, force_rows: usize) -> usize {
         (match self.kind {
-            Formulation::Full => self.nv + mc,
+            Formulation::Full => self.nv - self.na + mc,
             Formulation::ReducedExplicitForce => 6,
             Formulation::Reduced => 0,
         }) + force_rows
@@ -647,22 +671,18 @@ impl Formulator {
         self.write_force_rows(contacts, nz, lvl, i)
     }
 
-    /// Full formulation: the dynamics `M q̈ − Sᵀτ − J_fᵀ f = −b` (3.23) and the contact
-    /// accelerations `C q̈ = −d` (3.3), from row 0.
+    /// Full formulation: the unactuated rows of the dynamics (3.23), `S̄ (M q̈ − J_fᵀ f) = −S̄ b`
+    /// (its actuated rows define `τ`), and the contact accelerations `C q̈ = −d` (3.3), from
+    /// row 0.
     fn write_dynamics_rows(&self, inp: &MapInputs<'_>, lvl: &mut LevelMut<'_>) -> usize {
         let (nv, na, nf) = (self.nv, self.na, self.nf);
         let mc = inp.c.nrows();
         let mut i = 0;
-        for r in 0..nv {
+        for r in 0..nv - na {
             let row = lvl.row_mut(i);
-            for (x, col) in row[..nv].iter_mut().zip(inp.data.M.as_slice().chunks_exact(nv)) {
-                *x = col[r];
-            }
-            row[nv..].fill(0.0);
-            if r >= nv - na {
-                row[nv + r - (nv - na)] = -1.0;
-            }
-            for (x, y) in row[nv + na..].iter_mut().zip(&inp.jf.as_slice()[r * nf..(r + 1) * nf]) {
+            // M is stored whole and symmetric: its column r is its row r.
+            row[..nv].copy_from_slice(&inp.data.M.as_slice()[r * nv..(r + 1) * nv]);
+            for (x, y) in row[nv..].iter_mut().zip(&inp.jf.as_slice()[r * nf..(r + 1) * nf]) {
                 *x = -y;
             }
             set_bounds(lvl, i, -inp.b[r], -inp.b[r]);
@@ -726,9 +746,14 @@ impl Formulator {
         let (nv, na, nf, n, nu) = (self.nv, self.na, self.nf, self.n, self.nu);
         debug_assert_eq!(x.len(), n);
         if self.kind == Formulation::Full {
+            // τ = S (M q̈ + b − J_fᵀ f), the actuated rows of (3.23).
             qdd.copy_from_slice(&x[..nv]);
-            tau.copy_from_slice(&x[nv..nv + na]);
-            f.copy_from_slice(&x[nv + na..]);
+            f.copy_from_slice(&x[nv..]);
+            let m = inp.data.M.as_slice();
+            for j in 0..na {
+                let k = nv - na + j;
+                tau[j] = dot(&m[k * nv..(k + 1) * nv], qdd) + inp.b[k] - dot(&inp.jf.as_slice()[k * nf..(k + 1) * nf], f);
+            }
             return Ok(());
         }
         let u = &x[..nu];
@@ -758,7 +783,7 @@ impl Formulator {
     /// The coordinates `x` of a physical solution `(q̈, τ, f)` in this tick's variables: the
     /// inverse of [`evaluate`](Self::evaluate) on its range, a least-squares projection off it.
     ///
-    /// * full: `x = (q̈, τ, f)`;
+    /// * full: `x = (q̈, f)` (`τ` follows from them);
     /// * reduced (3.41–3.42): `u = Vᵀ B⁻¹ q̈` (`B⁻¹ q̈ = δ_c + V u` with `δ_c ⟂ ker G`) and
     ///   `ψ = Kᵀ f` (`K = Q[:, 6..]` is orthogonal to `F_u` and `f₀`, both in `range A_fᵀ`);
     /// * explicit force: `x = (Vᵀ B⁻¹ q̈, f)`.
@@ -771,8 +796,7 @@ impl Formulator {
         debug_assert!(qdd.len() == nv && tau.len() == na && f.len() == nf && x.len() == n);
         if self.kind == Formulation::Full {
             x[..nv].copy_from_slice(qdd);
-            x[nv..nv + na].copy_from_slice(tau);
-            x[nv + na..].copy_from_slice(f);
+            x[nv..].copy_from_slice(f);
             return Ok(());
         }
         let mut y = std::mem::take(&mut self.col);

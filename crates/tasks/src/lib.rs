@@ -5,7 +5,7 @@
 //! the contact conditions exactly and the tasks lexicographically (thesis §3.3–§3.4).
 //!
 //! * [`contact`]: point, planar and sliding contacts, friction pyramids, force-continuous ramps.
-//! * [`formulation`]: the full `(q̈, τ, f)`, the reduced `(u, ψ)` and the explicit-force `(u, f)`
+//! * [`formulation`]: the full `(q̈, τ, f)` (solved over `(q̈, f)`, `τ` eliminated), the reduced `(u, ψ)` and the explicit-force `(u, f)`
 //!   formulations (Mansard 2012), all from the same task rows.
 //! * [`tasks`]: SE(3) with selection, CoM, posture, gaze, joint position/velocity limits, torque
 //!   limits and regularization, interpolation, capture point, contact-force tasks.
