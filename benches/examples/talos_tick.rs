@@ -1,5 +1,8 @@
 //! Per-tick controller time of the TALOS stand-and-reach stack of `benches/benches/tasks.rs`
-//! (`talos_stand_reach/{reduced,full}`), printed as JSON for `benches/compare_tsid.py`.
+//! (`talos_stand_reach/{reduced,full}`), printed as JSON for `benches/compare_tsid.py`. With
+//! `--robot romeo`, the same stack on Romeo (`osid_benches::stacks::ROMEO`: nv 61, its soles, the
+//! right wrist, armature 0.01 on the actuated dofs); the JSON carries the feet, corners, hand
+//! frame and armature, so that the TSID side builds the same problem.
 //!
 //! The stack is the bench's (`osid_benches::stacks::talos_stand_reach`, shared): TALOS
 //! `talos_reduced.urdf` with a free-flyer, knees bent (leg 3/4/5 = −0.4/0.8/−0.4, arm 4 = −0.8),
@@ -25,13 +28,13 @@
 //! ```
 //! `--record SEQ.bin` writes every measured tick's hierarchy (of the first formulation run) in
 //! the format of `crates/hqp/examples/replay.rs`, which replays it through a warm solver.
-use osid_rbd::{Model, UrdfOptions};
+use osid_rbd::Model;
 use osid_tasks::*;
 use std::fmt::Write as _;
 use std::sync::Arc;
 use std::time::Instant;
 
-use osid_benches::stacks::{TALOS_AMPLITUDE as AMPLITUDE, TALOS_HAND as HAND, talos_initial_q as initial_q, talos_stand_reach as controller};
+use osid_benches::stacks::{ROMEO, StandReach, TALOS, TALOS_AMPLITUDE as AMPLITUDE};
 
 fn pct(s: &[f64], p: f64) -> f64 {
     // Nearest rank on sorted data (p in [0, 1]); the same rule as compare_tsid.py.
@@ -51,9 +54,9 @@ fn stats_json(x: &[f64]) -> String {
     format!("{{\"median\": {:.3}, \"p99\": {:.3}, \"max\": {:.3}, \"min\": {:.3}, \"mean\": {:.3}}}", pct(&s, 0.5), pct(&s, 0.99), s[s.len() - 1], s[0], mean)
 }
 
-fn run(m: &Arc<Model>, q0: &[f64], form: Formulation, warmup: usize, ticks: usize, hand_y0: f64, mut rec: Option<&mut Vec<u8>>) -> String {
+fn run(bench: &StandReach, m: &Arc<Model>, q0: &[f64], form: Formulation, warmup: usize, ticks: usize, hand_y0: f64, mut rec: Option<&mut Vec<u8>>) -> String {
     let dt = 1e-3;
-    let mut ctrl = controller(m, q0, form);
+    let mut ctrl = bench.controller(m, q0, form);
     let mut q = q0.to_vec();
     let mut v = vec![0.0; m.nv];
     let mut q2 = vec![0.0; m.nq];
@@ -160,6 +163,7 @@ fn main() {
     let mut warmup = 1000usize;
     let mut forms = vec![Formulation::Reduced, Formulation::Full];
     let mut record_path: Option<std::path::PathBuf> = None;
+    let mut bench: &StandReach = &TALOS;
     let args: Vec<String> = std::env::args().skip(1).collect();
     let mut i = 0;
     while i < args.len() {
@@ -174,20 +178,26 @@ fn main() {
                 }
             }
             "--record" => record_path = Some(std::path::PathBuf::from(val)),
-            a => panic!("unknown argument {a} (--ticks N --warmup N --form reduced|full|all --record SEQ.bin)"),
+            "--robot" => {
+                bench = match val.as_str() {
+                    "talos" => &TALOS,
+                    "romeo" => &ROMEO,
+                    r => panic!("--robot {r}: talos or romeo"),
+                }
+            }
+            a => panic!("unknown argument {a} (--ticks N --warmup N --form reduced|full|all --record SEQ.bin --robot talos|romeo)"),
         }
         i += 2;
     }
     assert!(ticks > 0, "--ticks must be > 0");
     let erd = osid_benches::erd_dir().expect("example-robot-data not found: set OSID_ERD_DIR to its robots/ directory");
-    let urdf = erd.join("talos_data/robots/talos_reduced.urdf");
-    let opts = UrdfOptions { free_flyer: true, package_dirs: vec![erd.clone()], allow_massless_bodies: false, ..Default::default() };
-    let m = Arc::new(Model::from_urdf_file(&urdf, &opts).expect("talos_reduced.urdf"));
-    let q0 = initial_q(&m);
+    let urdf = erd.join(bench.urdf);
+    let m = bench.model(&erd).unwrap_or_else(|| panic!("{} does not load", urdf.display()));
+    let q0 = (bench.initial_q)(&m);
     let mut d = m.create_data();
     osid_rbd::forward_kinematics(&m, &mut d, &q0).unwrap();
     let com0 = osid_rbd::center_of_mass(&m, &mut d, &q0, None, None).unwrap();
-    let hand0 = osid_rbd::frame_placement(&m, &d, m.frame_id(HAND).unwrap());
+    let hand0 = osid_rbd::frame_placement(&m, &d, m.frame_id(bench.hand).unwrap());
     let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
     let names = m.actuated_joint_names();
     let joints: Vec<String> = names.iter().map(|n| format!("{:?}", n)).collect();
@@ -198,7 +208,7 @@ fn main() {
     let mut out = String::new();
     write!(
         out,
-        "{{\"urdf\": {:?}, \"load_before\": {:?}, \"dt\": 0.001, \"warmup\": {warmup}, \"ticks\": {ticks}, \"nq\": {}, \"nv\": {}, \"mass\": {:.12}, \"joint_names\": [{}], \"q0_base\": {}, \"q0_joints\": {}, \"position_limits\": {{\"lower\": {}, \"upper\": {}}}, \"com0\": {}, \"hand_frame\": {HAND:?}, \"hand0_translation\": {}, \"hand0_rotation_rowmajor\": {}, \"formulations\": {{",
+        "{{\"urdf\": {:?}, \"load_before\": {:?}, \"dt\": 0.001, \"warmup\": {warmup}, \"ticks\": {ticks}, \"nq\": {}, \"nv\": {}, \"mass\": {:.12}, \"joint_names\": [{}], \"q0_base\": {}, \"q0_joints\": {}, \"position_limits\": {{\"lower\": {}, \"upper\": {}}}, \"com0\": {}, \"robot\": {:?}, \"armature\": {}, \"feet\": [{}], \"corners\": [{}], \"mu\": {}, \"hand_frame\": {:?}, \"hand0_translation\": {}, \"hand0_rotation_rowmajor\": {}, \"formulations\": {{",
         urdf.display().to_string(),
         load.split_whitespace().take(3).collect::<Vec<_>>().join(" "),
         m.nq,
@@ -210,6 +220,12 @@ fn main() {
         vec_json(&lower),
         vec_json(&upper),
         vec_json(com0.as_slice()),
+        bench.robot,
+        bench.armature,
+        bench.feet.iter().map(|(n, f)| format!("[{n:?}, {f:?}]")).collect::<Vec<_>>().join(", "),
+        bench.corners.iter().map(|c| vec_json(c)).collect::<Vec<_>>().join(", "),
+        bench.mu,
+        bench.hand,
         vec_json(hand0.translation.as_slice()),
         vec_json(&rot),
     )
@@ -218,7 +234,7 @@ fn main() {
         let tag = form.to_string();
         let mut seq = Vec::new();
         let rec = if k == 0 && record_path.is_some() { Some(&mut seq) } else { None };
-        let r = run(&m, &q0, *form, warmup, ticks, hand0.translation.y, rec);
+        let r = run(bench, &m, &q0, *form, warmup, ticks, hand0.translation.y, rec);
         if let (0, Some(p)) = (k, &record_path) {
             std::fs::write(p, &seq).unwrap_or_else(|e| panic!("--record {}: {e}", p.display()));
         }

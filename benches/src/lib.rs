@@ -111,37 +111,110 @@ pub mod stacks {
         q
     }
 
-    /// The TALOS stand-and-reach stack at `q`: two planar feet (sole corners x −0.111…0.100 m,
-    /// y ±0.062 m, μ = 0.3 4-generator pyramids, as TSID's TALOS demos), then 5 strict levels:
-    /// joint position limits, joint velocity limits, CoM (kp 30), right-hand SE3 following a
-    /// 1 Hz, 5 cm sinusoid along world y with feed-forward velocity and acceleration (kp 50),
-    /// posture on all joints (kp 10); gains critically damped.
-    pub fn talos_stand_reach(m: &Arc<Model>, q: &[f64], form: Formulation) -> Controller {
-        let mut ctrl = Controller::new(m.clone(), ControllerOptions { formulation: form, ..Default::default() });
-        for (n, f) in [("right_foot", "right_sole_link"), ("left_foot", "left_sole_link")] {
-            let pts = vec![Vector3::new(0.100, 0.062, 0.0), Vector3::new(-0.111, 0.062, 0.0), Vector3::new(-0.111, -0.062, 0.0), Vector3::new(0.100, -0.062, 0.0)];
-            ctrl.add_contact(Contact::planar(n, f, pts).with_friction(Friction::Pyramid { mu: 0.3, generators: 4 }), 0.0, 0.0).unwrap();
+    /// A stand-and-reach benchmark: the robot's two sole frames with their contact corners
+    /// (frame coordinates), the hand frame, the initial configuration and the armature on the
+    /// actuated dofs (what `compare_tsid.py` rebuilds in TSID).
+    pub struct StandReach {
+        pub robot: &'static str,
+        /// The URDF, relative to example-robot-data's `robots/`.
+        pub urdf: &'static str,
+        pub feet: [(&'static str, &'static str); 2],
+        pub corners: [[f64; 3]; 4],
+        pub mu: f64,
+        pub hand: &'static str,
+        pub armature: f64,
+        pub initial_q: fn(&Model) -> Vec<f64>,
+    }
+
+    /// TALOS (`talos_reduced.urdf`): sole corners x −0.111…0.100 m, y ±0.062 m, μ = 0.3 (TSID's
+    /// TALOS demos), the right gripper's base link.
+    pub const TALOS: StandReach = StandReach {
+        robot: "talos",
+        urdf: "talos_data/robots/talos_reduced.urdf",
+        feet: [("right_foot", "right_sole_link"), ("left_foot", "left_sole_link")],
+        corners: [[0.100, 0.062, 0.0], [-0.111, 0.062, 0.0], [-0.111, -0.062, 0.0], [0.100, -0.062, 0.0]],
+        mu: 0.3,
+        hand: TALOS_HAND,
+        armature: 0.0,
+        initial_q: talos_initial_q,
+    };
+
+    /// Romeo (`romeo.urdf`, nv 61): soles 0.22 × 0.12 m around the sole frames, μ = 0.3, the right
+    /// wrist; armature 0.01 on the actuated dofs, as in `crate::robots` (its 24 finger bodies
+    /// are massless).
+    pub const ROMEO: StandReach = StandReach {
+        robot: "romeo",
+        urdf: "romeo_description/urdf/romeo.urdf",
+        feet: [("right_foot", "r_sole"), ("left_foot", "l_sole")],
+        corners: [[0.11, 0.06, 0.0], [-0.11, 0.06, 0.0], [-0.11, -0.06, 0.0], [0.11, -0.06, 0.0]],
+        mu: 0.3,
+        hand: "r_wrist",
+        armature: 0.01,
+        initial_q: romeo_initial_q,
+    };
+
+    impl StandReach {
+        /// The model from example-robot-data's `robots/` directory `erd`.
+        pub fn model(&self, erd: &std::path::Path) -> Option<Arc<Model>> {
+            let opts = UrdfOptions { free_flyer: true, package_dirs: vec![erd.to_path_buf()], allow_massless_bodies: self.armature > 0.0, ..Default::default() };
+            let m = Model::from_urdf_file(erd.join(self.urdf), &opts).ok()?;
+            if self.armature == 0.0 {
+                return Some(Arc::new(m));
+            }
+            let mut arm = vec![self.armature; m.nv];
+            arm[..6].fill(0.0);
+            m.with_armature(&arm).ok().map(Arc::new)
         }
-        let mut d = m.create_data();
-        osid_rbd::forward_kinematics(m, &mut d, q).unwrap();
-        let com = osid_rbd::center_of_mass(m, &mut d, q, None, None).unwrap();
-        let hand = osid_rbd::frame_placement(m, &d, m.frame_id(TALOS_HAND).unwrap());
-        ctrl.push_task(Box::new(JointPositionLimits::new("position_limits")), 0).unwrap();
-        ctrl.push_task(Box::new(JointVelocityLimits::new("velocity_limits")), 1).unwrap();
-        ctrl.push_task(Box::new(Com::new("com", com, Gains::critical(30.0))), 2).unwrap();
-        let mut se3 = Se3::new("right_hand", TALOS_HAND, hand, Gains::critical(50.0));
-        let h0 = hand;
-        se3.reference = Reference::Function(Arc::new(move |t: f64| {
-            let w = std::f64::consts::TAU;
-            let a = TALOS_AMPLITUDE;
-            let mut s = Se3Sample::constant(SE3::new(h0.rotation, h0.translation + Vector3::new(0.0, a * (w * t).sin(), 0.0)));
-            s.vel.linear.y = a * w * (w * t).cos();
-            s.acc.linear.y = -a * w * w * (w * t).sin();
-            s
-        }));
-        ctrl.push_task(Box::new(se3), 3).unwrap();
-        ctrl.push_task(Box::new(Posture::all("posture", m, &q[7..], 10.0)), 4).unwrap();
-        ctrl
+
+        /// The stack at `q`: two planar feet (the corners, `mu` 4-generator pyramids), then 5
+        /// strict levels: joint position limits, joint velocity limits, CoM (kp 30), the hand's
+        /// SE3 following a 1 Hz, 5 cm sinusoid along world y with feed-forward velocity and
+        /// acceleration (kp 50), posture on all joints (kp 10); gains critically damped.
+        pub fn controller(&self, m: &Arc<Model>, q: &[f64], form: Formulation) -> Controller {
+            let mut ctrl = Controller::new(m.clone(), ControllerOptions { formulation: form, ..Default::default() });
+            for (n, f) in self.feet {
+                let pts = self.corners.iter().map(|c| Vector3::new(c[0], c[1], c[2])).collect();
+                ctrl.add_contact(Contact::planar(n, f, pts).with_friction(Friction::Pyramid { mu: self.mu, generators: 4 }), 0.0, 0.0).unwrap();
+            }
+            let mut d = m.create_data();
+            osid_rbd::forward_kinematics(m, &mut d, q).unwrap();
+            let com = osid_rbd::center_of_mass(m, &mut d, q, None, None).unwrap();
+            let hand = osid_rbd::frame_placement(m, &d, m.frame_id(self.hand).unwrap());
+            ctrl.push_task(Box::new(JointPositionLimits::new("position_limits")), 0).unwrap();
+            ctrl.push_task(Box::new(JointVelocityLimits::new("velocity_limits")), 1).unwrap();
+            ctrl.push_task(Box::new(Com::new("com", com, Gains::critical(30.0))), 2).unwrap();
+            let mut se3 = Se3::new("right_hand", self.hand, hand, Gains::critical(50.0));
+            let h0 = hand;
+            se3.reference = Reference::Function(Arc::new(move |t: f64| {
+                let w = std::f64::consts::TAU;
+                let a = TALOS_AMPLITUDE;
+                let mut s = Se3Sample::constant(SE3::new(h0.rotation, h0.translation + Vector3::new(0.0, a * (w * t).sin(), 0.0)));
+                s.vel.linear.y = a * w * (w * t).cos();
+                s.acc.linear.y = -a * w * w * (w * t).sin();
+                s
+            }));
+            ctrl.push_task(Box::new(se3), 3).unwrap();
+            ctrl.push_task(Box::new(Posture::all("posture", m, &q[7..], 10.0)), 4).unwrap();
+            ctrl
+        }
+    }
+
+    /// Romeo's hips, knees and ankles bent (pitch −0.2/0.4/−0.2), shoulders at 1.0 rad, the right
+    /// sole on the ground.
+    pub fn romeo_initial_q(m: &Model) -> Vec<f64> {
+        let mut q = osid_rbd::neutral(m);
+        for side in ["R", "L"] {
+            for (j, v) in [("HipPitch", -0.2), ("KneePitch", 0.4), ("AnklePitch", -0.2), ("ShoulderPitch", 1.0)] {
+                set_joint(m, &mut q, &format!("{side}{j}"), v);
+            }
+        }
+        place_on_ground(m, &mut q, "r_sole");
+        q
+    }
+
+    /// The TALOS stand-and-reach stack at `q` ([`TALOS`]'s [`StandReach::controller`]).
+    pub fn talos_stand_reach(m: &Arc<Model>, q: &[f64], form: Formulation) -> Controller {
+        TALOS.controller(m, q, form)
     }
 
     /// hrp2c (`robots/hrp2c/hrp2c.urdf`, free flyer).
