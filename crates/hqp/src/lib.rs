@@ -8,7 +8,7 @@ pub mod compare;
 pub mod dual;
 pub mod error;
 mod hcod;
-mod kernels;
+pub mod kernels;
 pub mod hierarchy;
 pub mod random;
 pub mod record;

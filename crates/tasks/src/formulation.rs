@@ -47,7 +47,8 @@
 use crate::contact_rows::ContactRows;
 use crate::error::TaskError;
 use crate::qr::KernelQr;
-use crate::simd::{axpy, axpy_lanes, dot, dot_lanes, multiversion};
+use osid_hqp::kernels::portable::{axpy, axpy_lanes, dot, dot_lanes};
+use osid_hqp::multiversion;
 use crate::task::Space;
 use nalgebra::{DMatrix, DVector};
 use osid_hqp::LevelMut;
@@ -134,8 +135,8 @@ impl RowMap<'_> {
         write_row_mv(self, nz, out)
     }
 
-    /// [`write_row`](Self::write_row)'s body, compiled whole for AVX2 (no call per axpy / dot;
-    /// the same arithmetic as the baseline path, so the same bits).
+    /// [`write_row`](Self::write_row)'s body, compiled whole for each SIMD path (no call per
+    /// axpy / dot; portable kernels, so every path gives the same bits).
     #[inline(always)]
     fn write_row_kernel(&self, nz: &[(usize, f64)], out: &mut [f64]) -> (f64, f64) {
         match *self {
@@ -176,7 +177,7 @@ impl RowMap<'_> {
     }
 }
 
-multiversion!(fn write_row_mv / write_row_avx2(map: &RowMap<'_>, nz: &[(usize, f64)], out: &mut [f64]) -> (f64, f64) = RowMap::write_row_kernel);
+multiversion!(fn write_row_mv(map: &RowMap<'_>, nz: &[(usize, f64)], out: &mut [f64]) -> (f64, f64) = RowMap::write_row_kernel);
 
 /// `max |x_i|` (four independent running maxima, so the loop vectorizes; NaN-free input).
 fn amax(x: &[f64]) -> f64 {

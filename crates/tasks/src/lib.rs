@@ -21,7 +21,6 @@ pub mod error;
 pub mod formulation;
 pub mod qr;
 pub mod reference;
-mod simd;
 pub mod spec;
 pub mod task;
 pub mod tasks;

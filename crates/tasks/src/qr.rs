@@ -2,7 +2,8 @@
 //! the kernel of `A` (from the QR of `Aᵀ`), and the minimum-norm solution of a consistent
 //! `A x = b`. Used for `V = ker(J_c B)` and `K = ker(S̄ J_fᵀ)` (thesis §3.3.4), allocation-free once
 //! sized.
-use crate::simd::{axpy_lanes as axpy, dot_lanes as dot, multiversion};
+use osid_hqp::kernels::portable::{axpy_lanes as axpy, dot_lanes as dot};
+use osid_hqp::multiversion;
 use nalgebra::{DMatrix, DVector};
 
 /// QR of `Aᵀ` (`n × m` for `A` of size `m × n`): `Aᵀ Π = Q R`.
@@ -287,10 +288,10 @@ impl KernelQr {
     }
 }
 
-multiversion!(fn factor_mv / factor_avx2(q: &mut KernelQr, rel_tol: f64) = KernelQr::factor_kernel);
-multiversion!(fn reflectors_mv / reflectors_avx2(q: &KernelQr, x: &mut [f64], transpose: bool) = KernelQr::reflectors_kernel);
-multiversion!(fn q_columns_mv / q_columns_avx2(q: &KernelQr, from: usize, out: &mut Vec<f64>) = KernelQr::q_columns_kernel);
-multiversion!(fn q_mul_rows_mv / q_mul_rows_avx2(q: &KernelQr, x: &mut [f64], ld: usize, w: &mut [f64]) = KernelQr::q_mul_rows_kernel);
+multiversion!(fn factor_mv(q: &mut KernelQr, rel_tol: f64) = KernelQr::factor_kernel);
+multiversion!(fn reflectors_mv(q: &KernelQr, x: &mut [f64], transpose: bool) = KernelQr::reflectors_kernel);
+multiversion!(fn q_columns_mv(q: &KernelQr, from: usize, out: &mut Vec<f64>) = KernelQr::q_columns_kernel);
+multiversion!(fn q_mul_rows_mv(q: &KernelQr, x: &mut [f64], ld: usize, w: &mut [f64]) = KernelQr::q_mul_rows_kernel);
 
 #[cfg(test)]
 mod tests {
