@@ -104,44 +104,34 @@ macro_rules! multiversion {
     };
 }
 
-/// The lanes of `v`, in memory order.
+/// Sum of the lanes of `v` (memory order `v₀, v₁, …`) in log₂(lanes) rounds of pairwise sums:
+/// neighbours (`pairs`; four lanes: `(v₀ + v₁) + (v₂ + v₃)`) or the upper half folded onto the
+/// lower one (four lanes: `(v₀ + v₂) + (v₁ + v₃)`).
 #[inline(always)]
-fn lanes_of<S: Simd>(v: &S::f64s) -> &[f64] {
-    pulp::bytemuck::cast_slice(std::slice::from_ref(v))
+fn reduce_lanes<S: Simd>(v: S::f64s, pairs: bool) -> f64 {
+    let l: &[f64] = pulp::bytemuck::cast_slice(std::slice::from_ref(&v));
+    let mut t = [0.0f64; 8];
+    t[..l.len()].copy_from_slice(l);
+    let mut n = l.len();
+    while n > 1 {
+        n /= 2;
+        for i in 0..n {
+            t[i] = if pairs { t[2 * i] + t[2 * i + 1] } else { t[i] + t[i + n] };
+        }
+    }
+    t[0]
 }
 
-/// Sum of the lanes, folding the upper half onto the lower one until one lane is left
-/// (four lanes: `(v₀ + v₂) + (v₁ + v₃)`).
+/// [`reduce_lanes`] folding halves: the horizontal sum of `dot`.
 #[inline(always)]
 fn sum_halves<S: Simd>(v: S::f64s) -> f64 {
-    let mut t = [0.0f64; 8];
-    let l = lanes_of::<S>(&v);
-    let mut n = l.len();
-    t[..n].copy_from_slice(l);
-    while n > 1 {
-        n /= 2;
-        for i in 0..n {
-            t[i] += t[i + n];
-        }
-    }
-    t[0]
+    reduce_lanes::<S>(v, false)
 }
 
-/// Sum of the lanes, adding neighbours pairwise until one lane is left
-/// (four lanes: `(v₀ + v₁) + (v₂ + v₃)`).
+/// [`reduce_lanes`] of neighbours: the horizontal sums of `gemm_tn`.
 #[inline(always)]
 fn sum_pairs<S: Simd>(v: S::f64s) -> f64 {
-    let mut t = [0.0f64; 8];
-    let l = lanes_of::<S>(&v);
-    let mut n = l.len();
-    t[..n].copy_from_slice(l);
-    while n > 1 {
-        n /= 2;
-        for i in 0..n {
-            t[i] = t[2 * i] + t[2 * i + 1];
-        }
-    }
-    t[0]
+    reduce_lanes::<S>(v, true)
 }
 
 /// The register at the start of `x` (which holds at least one register's lanes).

@@ -10,8 +10,9 @@ use std::process::Command;
 
 /// Set (to the output file) in the child process only.
 const CHILD_OUT: &str = "OSID_TEST_SCALAR_PATH_OUT";
-/// Largest difference of a final coordinate (rad, m, rad/s, m/s) between the two paths.
-const TOL: f64 = 1e-6;
+/// Largest difference of a final coordinate (rad, m, rad/s, m/s) between the two paths
+/// (measured on x86-64-v3: 1.3e-12).
+const TOL: f64 = 1e-9;
 
 /// Runs reach; returns whether it passed, its report, and the final `q` then `v`.
 fn reach() -> (bool, String, Vec<f64>) {

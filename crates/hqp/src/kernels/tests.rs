@@ -28,23 +28,31 @@ fn abs_dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x * y).abs()).sum()
 }
 
-#[test]
-fn dot_axpy_rot_scalar_against_dispatched() {
-    let mut r = ChaCha8Rng::seed_from_u64(24);
+/// `f(rng, a, b)` for `TRIALS` random pairs of vectors of a random length in 0..70.
+fn for_random_vectors(seed: u64, mut f: impl FnMut(&mut ChaCha8Rng, &[f64], &[f64])) {
+    let mut r = ChaCha8Rng::seed_from_u64(seed);
     for _ in 0..TRIALS {
         let n = r.random_range(0..70);
         let (a, b) = (vec_of(&mut r, n), vec_of(&mut r, n));
-        close(dot(&a, &b), dot_on(Scalar::new(), &a, &b), n, abs_dot(&a, &b), "dot");
+        f(&mut r, &a, &b);
+    }
+}
+
+#[test]
+fn dot_axpy_rot_scalar_against_dispatched() {
+    for_random_vectors(24, |r, a, b| {
+        let n = a.len();
+        close(dot(a, b), dot_on(Scalar::new(), a, b), n, abs_dot(a, b), "dot");
         let alpha = r.random_range(-2.0..2.0);
-        let (mut y1, mut y2) = (b.clone(), b.clone());
-        axpy(alpha, &a, &mut y1);
-        axpy_on(Scalar::new(), alpha, &a, &mut y2);
+        let (mut y1, mut y2) = (b.to_vec(), b.to_vec());
+        axpy(alpha, a, &mut y1);
+        axpy_on(Scalar::new(), alpha, a, &mut y2);
         for i in 0..n {
             close(y1[i], y2[i], 1, (alpha * a[i]).abs() + b[i].abs(), "axpy");
         }
         let t: f64 = r.random_range(0.0..std::f64::consts::TAU);
         let (c, s) = (t.cos(), t.sin());
-        let (mut x1, mut z1, mut x2, mut z2) = (a.clone(), b.clone(), a.clone(), b.clone());
+        let (mut x1, mut z1, mut x2, mut z2) = (a.to_vec(), b.to_vec(), a.to_vec(), b.to_vec());
         rot(c, s, &mut x1, &mut z1);
         rot_on(Scalar::new(), c, s, &mut x2, &mut z2);
         for i in 0..n {
@@ -52,7 +60,7 @@ fn dot_axpy_rot_scalar_against_dispatched() {
             close(x1[i], x2[i], 1, scale, "rot x");
             close(z1[i], z2[i], 1, scale, "rot y");
         }
-    }
+    });
 }
 
 #[test]
@@ -109,16 +117,13 @@ fn matrix_kernels_scalar_against_dispatched() {
 
 #[test]
 fn portable_kernels_agree_bit_for_bit() {
-    let mut r = ChaCha8Rng::seed_from_u64(3);
-    for _ in 0..TRIALS {
-        let n = r.random_range(0..70);
-        let (a, b) = (vec_of(&mut r, n), vec_of(&mut r, n));
-        assert_eq!(portable::dot(&a, &b).to_bits(), portable::dot_lanes(&a, &b).to_bits());
-        let (mut y1, mut y2) = (b.clone(), b.clone());
-        portable::axpy(0.3, &a, &mut y1);
-        portable::axpy_lanes(0.3, &a, &mut y2);
+    for_random_vectors(3, |_, a, b| {
+        assert_eq!(portable::dot(a, b).to_bits(), portable::dot_lanes(a, b).to_bits());
+        let (mut y1, mut y2) = (b.to_vec(), b.to_vec());
+        portable::axpy(0.3, a, &mut y1);
+        portable::axpy_lanes(0.3, a, &mut y2);
         assert!(y1.iter().zip(&y2).all(|(p, q)| p.to_bits() == q.to_bits()));
-    }
+    });
 }
 
 #[test]

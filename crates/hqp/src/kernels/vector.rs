@@ -5,25 +5,8 @@
 use super::{sum_halves, Simd};
 
 /// `a · b` on the scalar path: four partial sums, the remainder into the first,
-/// `(s₀ + s₁) + (s₂ + s₃)`.
-#[inline(always)]
-pub(super) fn dot_scalar(a: &[f64], b: &[f64]) -> f64 {
-    let n = a.len().min(b.len());
-    let (a, b) = (&a[..n], &b[..n]);
-    let (mut s0, mut s1, mut s2, mut s3) = (0.0, 0.0, 0.0, 0.0);
-    let mut ca = a.chunks_exact(4);
-    let mut cb = b.chunks_exact(4);
-    for (x, y) in (&mut ca).zip(&mut cb) {
-        s0 += x[0] * y[0];
-        s1 += x[1] * y[1];
-        s2 += x[2] * y[2];
-        s3 += x[3] * y[3];
-    }
-    for (x, y) in ca.remainder().iter().zip(cb.remainder()) {
-        s0 += x * y;
-    }
-    (s0 + s1) + (s2 + s3)
-}
+/// `(s₀ + s₁) + (s₂ + s₃)` (the reference dot of [`compare`](crate::compare)).
+pub(super) use crate::compare::dot as dot_scalar;
 
 /// `a · b` over the common length. Vector path: two register accumulators over pairs of
 /// registers (a last single register into the first), their sum folded by halves, then the
