@@ -9,13 +9,16 @@
 //! * cargo feature `scalar` of osid-hqp (forwarded by the facade `osid` as `scalar`), or
 //! * the environment variable `OSID_SIMD=scalar`, read once, at the first kernel call.
 //!
-//! [`lanes`] tells which path runs (1 on the scalar path).
+//! [`lanes`] tells which path runs (1 on the scalar path). pulp's x86-64-v3 also asks for BMI1,
+//! BMI2 and LZCNT (every AVX2 CPU we know has them); its AVX-512 path (pulp feature `x86-v4`) is
+//! not enabled here: if another crate of a build turns it on, the kernels run on eight lanes,
+//! within the same rounding bounds but no longer bit-identical to the four-lane path.
 //!
 //! Two families of kernels:
 //!
 //! * the solver's (`dot`, `axpy`, `rot`, `gemv_t`, `gemv_n`, `gemm_tn`, `rank1`, crate-private):
 //!   on a vector path they accumulate with fused multiply-adds, so their results differ from
-//!   the scalar path's by rounding only (tests/kernels below: `2 n ε Σ|aᵢbᵢ|` at most);
+//!   the scalar path's by rounding only (`kernels/tests.rs`: `2 n ε Σ|aᵢbᵢ|` at most);
 //! * [`portable`]'s (`dot_lanes`, `axpy_lanes`): no FMA and a summation order fixed by the
 //!   source, so every path, on every architecture, gives the same bits. osid-tasks builds its
 //!   QR and row maps from them, compiled whole per path by [`multiversion!`](crate::multiversion).
@@ -82,6 +85,7 @@ macro_rules! multiversion {
     (@call $s:ident, [] $kernel:path, $($arg:ident),*) => { $kernel($($arg),*) };
     (@def [$($m:tt)*] $vis:vis $name:ident ($($arg:ident : $ty:ty),*) [$($ret:ty)?] [$($simd:ident)?] $kernel:path) => {
         $($m)*
+        #[inline]
         $vis fn $name($($arg: $ty),*) -> $crate::multiversion!(@out $($ret)?) {
             struct Op<T>(T);
             impl $crate::kernels::WithSimd for Op<($($ty,)*)> {

@@ -5,6 +5,7 @@
 //! `2 m ε Σ|terms|` (each path is within `m ε Σ|terms|` of the exact sum, Higham's γₘ to first
 //! order); element-wise updates by `2 ε` of their terms' magnitudes. The portable kernels agree
 //! bit for bit.
+
 use super::matrix::{gemm_tn_on, gemv_n_on, gemv_t_on, rank1_on};
 use super::vector::{axpy_on, dot_on, rot_on};
 use super::*;
