@@ -38,8 +38,14 @@ fn check_maps(ctrl: &Controller, form: Formulation, what: &str) {
     let r = &d.M * &out.qdd + b - &tau - jf.transpose() * &out.f;
     assert!(r.amax() <= 1e-8 * scale, "{what}: dynamics residual of the solution {:.2e}", r.amax());
     if form == Formulation::Full {
-        // Selections: q̈, τ, f are blocks of x.
-        assert_eq!((mp.q.ncols(), mp.q.amax(), mp.q0.amax(), mp.t0.amax(), mp.f0.amax()), (mp.n, 1.0, 0.0, 0.0, 0.0), "{what}");
+        // q̈ and f are blocks of x = (q̈, f); τ is the actuated rows of the dynamics,
+        // T = S [M, −J_fᵀ], t0 = S b: M Q − Sᵀ T − J_fᵀ F = 0 and M q0 + b − Sᵀ t0 − J_fᵀ f0 = 0
+        // on the actuated rows.
+        assert_eq!((mp.n, mp.q.amax(), mp.q0.amax(), mp.f.amax(), mp.f0.amax()), (nv + jf.nrows(), 1.0, 0.0, 1.0, 0.0), "{what}");
+        let dyn_cols = &d.M * &mp.q - &st * &mp.t - jf.transpose() * &mp.f;
+        let dyn_off = &d.M * &mp.q0 + b - &st * &mp.t0 - jf.transpose() * &mp.f0;
+        assert_eq!(dyn_cols.rows(6, na).amax(), 0.0, "{what}: the torque map is not the actuated rows of the dynamics");
+        assert_eq!(dyn_off.rows(6, na).amax(), 0.0, "{what}: the torque offset is not S b");
         return;
     }
     // Reduced forms, for every x: the actuated rows of the dynamics (3.45) and the contact
