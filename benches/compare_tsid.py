@@ -1,6 +1,10 @@
 #!/usr/bin/env python3
 """osid vs TSID 1.10 per control tick on the TALOS stand-and-reach stack (issue 4, "Benches").
 
+`--robot romeo` runs the same stack on Romeo (nv 61; its soles 0.22 × 0.12 m, the right wrist,
+armature 0.01 on the actuated dofs on both sides: osid's `Model::with_armature`, TSID's rotor
+inertias with unit gear ratios). Everything below says TALOS; for Romeo only the model differs.
+
 Install (once; its own venv, out of scripts/test because libtsid compiles from source for about
 6 minutes):
 
@@ -96,15 +100,16 @@ import time
 import numpy as np
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-HAND = "gripper_right_base_link"
-FEET = [("right_foot", "right_sole_link"), ("left_foot", "left_sole_link")]
-CORNERS = np.array([[0.100, 0.062, 0.0], [-0.111, 0.062, 0.0], [-0.111, -0.062, 0.0], [0.100, -0.062, 0.0]]).T
-MU = 0.3
+# The robots of talos_tick's --robot (benches/src/lib.rs `stacks::TALOS`, `stacks::ROMEO`): the
+# URDF under example-robot-data's robots/. The feet, sole corners, μ, hand frame and armature come
+# from osid's JSON, so that both sides build the same stack.
+URDFS = {"talos": "talos_data/robots/talos_reduced.urdf", "romeo": "romeo_description/urdf/romeo.urdf"}
 AMPLITUDE = 0.05
 KP_COM, KP_HAND, KP_POSTURE = 30.0, 50.0, 10.0
 W_COM, W_HAND, W_POSTURE, W_FORCE_REG = 10.0, 1.0, 1e-3, 1e-5
 F_MAX = 1e6
-TARGET = 0.33
+# Issue 24: reduced ≤ 0.20 × TSID, full ≤ 1.0 ×.
+TARGETS = {"reduced": 0.20, "full": 1.0}
 
 
 def pct(values, p):
@@ -143,9 +148,9 @@ def erd_robots_dir():
              "and use .venv-tsid/bin/python")
 
 
-def osid_command(erd, ticks, warmup, osid_bin):
+def osid_command(erd, ticks, warmup, osid_bin, robot):
     """The command that prints osid's JSON; builds the example first unless a binary is given."""
-    args = ["--ticks", str(ticks), "--warmup", str(warmup), "--form", "all"]
+    args = ["--ticks", str(ticks), "--warmup", str(warmup), "--form", "all", "--robot", robot]
     if osid_bin:
         return [osid_bin] + args
     build = ["cargo", "build", "--release", "-p", "osid-benches", "--example", "talos_tick"]
@@ -176,7 +181,16 @@ def run_tsid(o, urdf, erd, ticks, warmup, bounds_dt):
     import tsid
 
     robot = tsid.RobotWrapper(urdf, [erd], pin.JointModelFreeFlyer(), False)
+    if o["armature"] > 0.0:
+        # osid's armature on the actuated dofs: TSID adds rotor inertia × gear ratio² to M's
+        # diagonal.
+        robot.set_rotor_inertias(np.full(robot.na, o["armature"]))
+        robot.set_gear_ratios(np.ones(robot.na))
     model = robot.model()
+    hand_frame = o["hand_frame"]
+    feet = [tuple(f) for f in o["feet"]]
+    corners = np.array(o["corners"]).T
+    mu = o["mu"]
     dt = o["dt"]
     # --- the same model and initial state as osid
     assert model.nq == o["nq"] and model.nv == o["nv"], (model.nq, model.nv, o["nq"], o["nv"])
@@ -192,7 +206,7 @@ def run_tsid(o, urdf, erd, ticks, warmup, bounds_dt):
     pin.forwardKinematics(model, data, q)
     pin.updateFramePlacements(model, data)
     com0 = pin.centerOfMass(model, data, q)
-    hid = model.getFrameId(HAND)
+    hid = model.getFrameId(hand_frame)
     h0 = data.oMf[hid]
     mass = sum(i.mass for i in model.inertias)
     same = {
@@ -200,11 +214,11 @@ def run_tsid(o, urdf, erd, ticks, warmup, bounds_dt):
         "com0_diff": float(np.abs(com0 - np.array(o["com0"])).max()),
         "hand0_translation_diff": float(np.abs(h0.translation - np.array(o["hand0_translation"])).max()),
         "hand0_rotation_diff": float(np.abs(h0.rotation - np.array(o["hand0_rotation_rowmajor"]).reshape(3, 3)).max()),
-        "armature_max": float(np.abs(model.armature).max()) if hasattr(model, "armature") else 0.0,
+        "urdf_armature_max": float(np.abs(model.armature).max()) if hasattr(model, "armature") else 0.0,
     }
     for k, x in same.items():
         assert x < 1e-9, f"osid and Pinocchio disagree on the model: {k} = {x}"
-    for fn in (FEET[0][1], FEET[1][1]):
+    for fn in (feet[0][1], feet[1][1]):
         z = data.oMf[model.getFrameId(fn)].translation[2]
         assert abs(z) < 1e-9, f"{fn} not on the ground: z = {z}"
 
@@ -213,8 +227,8 @@ def run_tsid(o, urdf, erd, ticks, warmup, bounds_dt):
     form.computeProblemData(0.0, q, v)
     fdata = form.data()
     contacts = []
-    for name, frame in FEET:
-        c = tsid.Contact6d(name, robot, frame, CORNERS, np.array([0.0, 0.0, 1.0]), MU, 0.0, F_MAX)
+    for name, frame in feet:
+        c = tsid.Contact6d(name, robot, frame, corners, np.array([0.0, 0.0, 1.0]), mu, 0.0, F_MAX)
         c.setKp(np.zeros(6))
         c.setKd(np.zeros(6))
         c.setReference(robot.framePosition(fdata, model.getFrameId(frame)))
@@ -231,7 +245,7 @@ def run_tsid(o, urdf, erd, ticks, warmup, bounds_dt):
     com.setKd(2.0 * math.sqrt(KP_COM) * np.ones(3))
     com.setReference(tsid.TrajectoryEuclidianConstant("traj_com", robot.com(fdata)).computeNext())
     form.addMotionTask(com, W_COM, 1, 0.0)
-    hand = tsid.TaskSE3Equality("right_hand", robot, HAND)
+    hand = tsid.TaskSE3Equality("right_hand", robot, hand_frame)
     hand.setKp(KP_HAND * np.ones(6))
     hand.setKd(2.0 * math.sqrt(KP_HAND) * np.ones(6))
     hand.useLocalFrame(False)
@@ -357,6 +371,7 @@ def main():
     ap.add_argument("--warmup", type=int, default=1000)
     ap.add_argument("--rounds", type=int, default=3, help="alternating osid / TSID runs (default 3)")
     ap.add_argument("--osid-bin", default=None, help="a built talos_tick binary (default: cargo run --release)")
+    ap.add_argument("--robot", default="talos", choices=sorted(URDFS), help="the stand-and-reach robot (default talos)")
     ap.add_argument("--bounds-dt", type=float, default=5e-3,
                     help="dt argument of TaskJointPosVelAccBounds (its horizon is twice that)")
     a = ap.parse_args()
@@ -365,9 +380,9 @@ def main():
         os.environ["OMP_NUM_THREADS"] = "1"
         os.execv(sys.executable, [sys.executable] + sys.argv)
     erd = erd_robots_dir()
-    urdf = os.path.join(erd, "talos_data/robots/talos_reduced.urdf")
+    urdf = os.path.join(erd, URDFS[a.robot])
     print(f"model: {urdf}", flush=True)
-    cmd = osid_command(erd, a.ticks, a.warmup, a.osid_bin)
+    cmd = osid_command(erd, a.ticks, a.warmup, a.osid_bin, a.robot)
     # Rounds alternate osid and TSID, so that a load burst from elsewhere hits both; the summary
     # takes, per statistic, the median over the rounds.
     rounds = []
@@ -431,7 +446,7 @@ def main():
     best = {f: min(r["osid"]["formulations"][f]["total_us"]["median"] for r in rounds) for f in o["formulations"]}
     best_tsid = min(r["tsid"]["total_us"]["median"] for r in rounds)
     ratios, per_round, ratios_best = {}, {}, {}
-    print(f"\nratio osid / TSID (target ≤ {TARGET}), from the medians over the rounds; then the median tick's ratio"
+    print(f"\nratio osid / TSID (targets {TARGETS}), from the medians over the rounds; then the median tick's ratio"
           " in each round (osid and TSID run one after the other):")
     for f in o["formulations"]:
         ratios[f] = {k: osid_sum[f][k] / tsid_sum[k] for k in ("median", "p99", "max")}
@@ -439,7 +454,7 @@ def main():
         ratios_best[f] = best[f] / best_tsid
         x = ratios[f]
         print(f"  osid {f:<8} median {x['median']:.3f}  p99 {x['p99']:.3f}  max {x['max']:.3f}"
-              f"   {'meets' if x['median'] <= TARGET else 'MISSES'} the target (median)"
+              f"   {'meets' if x['median'] <= TARGETS.get(f, 1.0) else 'MISSES'} the target ≤ {TARGETS.get(f, 1.0)} (median)"
               f"   per round: {', '.join(f'{y:.3f}' for y in per_round[f])}")
     print("  least disturbed round of each (lowest median tick): "
           + ", ".join(f"osid {f} {best[f]:.1f}" for f in best) + f", TSID {best_tsid:.1f} µs; ratios "
@@ -457,7 +472,8 @@ def main():
         "ratio_osid_over_tsid_median_tick_per_round": per_round,
         "lowest_median_tick_us": {"osid": best, "tsid": best_tsid},
         "ratio_osid_over_tsid_lowest_median_tick": ratios_best,
-        "target": TARGET,
+        "robot": a.robot,
+        "targets": TARGETS,
         "sane": bool(ok),
     }
     if a.out:

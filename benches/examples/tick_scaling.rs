@@ -173,15 +173,9 @@ fn humanoids() -> Vec<Robot> {
         let q = stacks::talos_initial_q(&talos);
         out.push(Robot { name: "TALOS".into(), model: talos, q0: q, feet: soles("right_sole_link", "left_sole_link", 0.21, 0.124), hand: stacks::TALOS_HAND.into() });
     }
-    if let Some((_, romeo)) = osid_benches::robots().into_iter().find(|(n, _)| *n == "romeo") {
-        let romeo = Arc::new(romeo);
-        let mut q = osid_rbd::neutral(&romeo);
-        for (j, v) in [("HipPitch", -0.2), ("KneePitch", 0.4), ("AnklePitch", -0.2), ("ShoulderPitch", 1.0)] {
-            set_joint(&romeo, &mut q, &format!("R{j}"), v);
-            set_joint(&romeo, &mut q, &format!("L{j}"), v);
-        }
-        stacks::place_on_ground(&romeo, &mut q, "r_sole");
-        out.push(Robot { name: "Romeo".into(), model: romeo, q0: q, feet: soles("r_sole", "l_sole", 0.22, 0.12), hand: "r_wrist".into() });
+    if let Some(romeo) = osid_benches::erd_dir().and_then(|erd| stacks::ROMEO.model(&erd)) {
+        let q = stacks::romeo_initial_q(&romeo);
+        out.push(Robot { name: "Romeo".into(), model: romeo, q0: q, feet: soles("r_sole", "l_sole", 0.22, 0.12), hand: stacks::ROMEO.hand.into() });
     }
     out
 }

@@ -199,12 +199,12 @@ pub mod stacks {
         }
     }
 
-    /// Romeo's hips, knees and ankles bent (pitch −0.2/0.4/−0.2), shoulders at 1.0 rad, the right
-    /// sole on the ground.
+    /// Romeo's hips, knees and ankles bent (pitch −0.2/0.4/−0.2), shoulders at 1.0 rad, elbows
+    /// at mid-range (yaw ±0.8 rad), the right sole on the ground.
     pub fn romeo_initial_q(m: &Model) -> Vec<f64> {
         let mut q = osid_rbd::neutral(m);
-        for side in ["R", "L"] {
-            for (j, v) in [("HipPitch", -0.2), ("KneePitch", 0.4), ("AnklePitch", -0.2), ("ShoulderPitch", 1.0)] {
+        for (side, s) in [("R", 1.0), ("L", -1.0)] {
+            for (j, v) in [("HipPitch", -0.2), ("KneePitch", 0.4), ("AnklePitch", -0.2), ("ShoulderPitch", 1.0), ("ElbowYaw", 0.8 * s)] {
                 set_joint(m, &mut q, &format!("{side}{j}"), v);
             }
         }
