@@ -56,6 +56,7 @@ fn layout() -> RunLayout {
                 name: l.clone(),
                 shape: Shape::Mesh {
                     url: format!("/robots/hrp2c/meshes/{l}.stl"),
+                    package_url: None,
                     scale: [1.0; 3],
                 },
                 pose: Pose::IDENTITY,

@@ -133,8 +133,8 @@ pub(crate) fn mesh_url(url: &str) -> String {
 }
 
 /// The bytes of local mesh files, read once per file, embedded in the models so that a log
-/// shows its meshes on another machine or after the files moved (Foxglove loads the URL first
-/// and falls back to the embedded data).
+/// shows its meshes on another machine or after the files moved. Foxglove loads a model's `url`
+/// when it is non-empty and its `data` only otherwise, so an embedded model has no URL.
 pub(crate) struct MeshFiles {
     embed: bool,
     read: HashMap<String, Bytes>,
@@ -166,6 +166,17 @@ impl MeshFiles {
             .entry(path.to_string())
             .or_insert_with(|| std::fs::read(path).map(Bytes::from).unwrap_or_default())
             .clone()
+    }
+
+    /// The model's `(url, data)`: the embedded bytes with no URL; otherwise the package-relative
+    /// URI when there is one, else the mesh's URL.
+    fn source(&mut self, url: &str, package_url: Option<&str>) -> (String, Bytes) {
+        let data = self.bytes(url);
+        if !data.is_empty() {
+            (String::new(), data)
+        } else {
+            (package_url.map_or_else(|| mesh_url(url), str::to_string), data)
+        }
     }
 }
 
@@ -212,15 +223,18 @@ pub(crate) fn add_geometry(e: &mut fx::SceneEntity, g: &Geometry, meshes: &mut M
                 });
             }
         }
-        Shape::Mesh { url, scale } => e.models.push(fx::ModelPrimitive {
-            pose: Some(pose(&g.pose)),
-            scale: Some(vec3(*scale)),
-            color: c,
-            override_color: true,
-            url: mesh_url(url),
-            media_type: media_type(url).to_string(),
-            data: meshes.bytes(url),
-        }),
+        Shape::Mesh { url, package_url, scale } => {
+            let (model_url, data) = meshes.source(url, package_url.as_deref());
+            e.models.push(fx::ModelPrimitive {
+                pose: Some(pose(&g.pose)),
+                scale: Some(vec3(*scale)),
+                color: c,
+                override_color: true,
+                url: model_url,
+                media_type: media_type(url).to_string(),
+                data,
+            })
+        }
         Shape::Plane { half_extent } => {
             const THICKNESS: f64 = 0.002;
             let center = g.pose.transform_point([0.0, 0.0, -0.5 * THICKNESS]);
@@ -345,5 +359,12 @@ mod tests {
         assert_eq!(mesh_url("/a/b.stl"), "file:///a/b.stl");
         assert_eq!(mesh_url("package://r/b.stl"), "package://r/b.stl");
         assert_eq!(mesh_url("file:///x.dae"), "file:///x.dae");
+    }
+
+    #[test]
+    fn unembedded_meshes_name_their_package_uri_when_they_have_one() {
+        let mut meshes = MeshFiles::new(std::iter::empty(), 0);
+        assert_eq!(meshes.source("/a/b.stl", Some("package://r/b.stl")).0, "package://r/b.stl");
+        assert_eq!(meshes.source("/a/b.stl", None).0, "file:///a/b.stl");
     }
 }

@@ -111,8 +111,14 @@ pub enum Shape {
     },
     /// A mesh file. A bare absolute path gets a `file://` prefix; URLs (`scheme://…`) are kept.
     Mesh {
-        /// Path or URL of the mesh (STL, DAE, glTF).
+        /// Path or URL of the mesh (STL, DAE, glTF); a local file (absolute path or `file://`)
+        /// is what gets embedded.
         url: String,
+        /// The URI the robot description names the mesh with when it is package-relative
+        /// (`package://pkg/meshes/x.stl`): written instead of `url` when the meshes are not
+        /// embedded, so that a viewer resolves it through its own package path (Foxglove's
+        /// `ROS_PACKAGE_PATH` setting) on any machine.
+        package_url: Option<String>,
         /// Scale along x, y, z.
         scale: [f64; 3],
     },
@@ -644,9 +650,10 @@ pub struct RecorderOptions {
     /// precision 5·10⁻⁷; `None`: in full, 17 digits). Sim times (`t`) are always in full.
     pub plot_digits: Option<u8>,
     /// Embed the bytes of the local mesh files (`file://` URLs, absolute paths) in the scene's
-    /// models beside their URL when they add up to at most this many bytes (default 4 MiB; 0:
-    /// never), so that the log shows its meshes on another machine or after the files moved.
-    /// Each `/scene/robot` message carries them. Above the limit the models keep their URL only.
+    /// models, with an empty URL (Foxglove reads `data` only when `url` is empty), when they add
+    /// up to at most this many bytes (default 4 MiB; 0: never), so that the log shows its meshes
+    /// on another machine or after the files moved. Each `/scene/robot` message carries them.
+    /// Above the limit a model carries its mesh's `package_url` when it has one, else its URL.
     pub embed_meshes_up_to: u64,
     /// Capacity of the queue to the writer thread, in ticks (≥ 1).
     pub queue_capacity: usize,

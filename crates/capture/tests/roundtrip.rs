@@ -544,8 +544,9 @@ fn meshes_travel_with_the_log() {
     std::fs::write(&mesh, &stl).unwrap();
     let mut lay = layout();
     for g in &mut lay.robot_geometry {
-        if let osid_capture::Shape::Mesh { url, .. } = &mut g.shape {
+        if let osid_capture::Shape::Mesh { url, package_url, .. } = &mut g.shape {
             *url = mesh.display().to_string();
+            *package_url = Some("package://toy/meshes/foot.stl".into());
         }
     }
     let write = |embed_meshes_up_to: u64, name: &str| {
@@ -575,11 +576,12 @@ fn meshes_travel_with_the_log() {
     let m = models(&moved);
     assert_eq!(m.len(), 1);
     assert_eq!(m[0].media_type, "model/stl");
-    assert_eq!(m[0].url, format!("file://{}", mesh.display()));
+    assert_eq!(m[0].url, "", "Foxglove loads a non-empty url instead of the data");
     assert_eq!(&m[0].data[..], &stl[..], "the mesh's bytes are in the log");
     for path in [&without, &over] {
         let bare = models(path);
-        assert!(bare[0].data.is_empty() && !bare[0].url.is_empty());
+        assert!(bare[0].data.is_empty(), "not embedded");
+        assert_eq!(bare[0].url, "package://toy/meshes/foot.stl", "the package URI, not a file of this machine");
     }
     std::fs::remove_dir_all(&dir).unwrap();
     std::fs::remove_dir_all(&elsewhere).unwrap();

@@ -1,43 +1,74 @@
-//! The log draws the robot's visual geometry: TALOS's visual meshes (example-robot-data) are
-//! models with `file://` URLs of existing STL files; at 7.9 MB they are above the default
-//! embedding limit (4 MiB), so the models carry their URL only.
+//! The log draws the robot's visual geometry, and its meshes travel with it. TALOS's visual
+//! meshes (example-robot-data, 7.9 MB) are above the default embedding limit (4 MiB), so each
+//! model carries the URDF's own `package://example-robot-data/...` URI instead of a `file://`
+//! URL of this machine: moved to another directory, the log alone still names every mesh, which
+//! a viewer resolves through its package path (Foxglove's `ROS_PACKAGE_PATH` setting, here
+//! example-robot-data's `share/` directory). An embedded model (bytes, no URL) resolves by itself.
 mod common;
 use common::*;
 use osid_capture::foxglove::Decode;
-use osid_capture::foxglove::messages::SceneUpdate;
+use osid_capture::foxglove::messages::{ModelPrimitive, SceneUpdate};
 use osid_scenario::SessionOptions;
+use std::path::{Path, PathBuf};
+
+/// The file a `package://pkg/rel` URI names under the directories of a `ROS_PACKAGE_PATH`
+/// (colon-separated, each containing packages), as a viewer resolves it.
+fn resolve_package(uri: &str, ros_package_path: &str) -> Option<PathBuf> {
+    let (pkg, rel) = uri.strip_prefix("package://")?.split_once('/')?;
+    ros_package_path.split(':').map(|root| Path::new(root).join(pkg).join(rel)).find(|p| p.is_file())
+}
+
+/// Where a model's geometry comes from, from the log alone: `None` for embedded bytes, else the
+/// file its package URI resolves to. Panics on any other reference (a `file://` URL of the
+/// machine that wrote the log does not travel).
+fn mesh_source(model: &ModelPrimitive, ros_package_path: &str) -> Option<PathBuf> {
+    if !model.data.is_empty() {
+        assert!(model.url.is_empty(), "embedded and also {}: Foxglove would load the URL", model.url);
+        return None;
+    }
+    assert!(model.url.starts_with("package://"), "a mesh that does not travel: {}", model.url);
+    let path = resolve_package(&model.url, ros_package_path);
+    Some(path.unwrap_or_else(|| panic!("{} not found under {ros_package_path}", model.url)))
+}
 
 #[test]
-fn talos_log_shows_its_visual_meshes() {
-    let out = std::env::temp_dir().join(format!("osid-log-meshes-{}.mcap", std::process::id()));
-    let opts = SessionOptions { out: Some(out.clone()), force: true, duration: Some(0.02), ..Default::default() };
+fn talos_log_moved_elsewhere_still_resolves_its_meshes() {
+    let tmp = std::env::temp_dir();
+    let written = tmp.join(format!("osid-log-meshes-{}.mcap", std::process::id()));
+    let opts = SessionOptions { out: Some(written.clone()), force: true, duration: Some(0.02), ..Default::default() };
     run_file_with("scenarios/walk_talos.toml", opts);
-    let log = osid_capture::LogReader::open(&out).unwrap();
+    let elsewhere = tmp.join(format!("osid-log-meshes-moved-{}", std::process::id()));
+    std::fs::create_dir_all(&elsewhere).unwrap();
+    let moved = elsewhere.join("run.mcap");
+    std::fs::rename(&written, &moved).unwrap();
+
+    let log = osid_capture::LogReader::open(&moved).unwrap();
     let m = log.messages("/scene/robot").next().expect("a robot scene");
     let scene = SceneUpdate::decode(m.data).unwrap();
     let models: Vec<_> = scene.entities.iter().flat_map(|e| &e.models).collect();
     assert!(models.len() >= 30, "{} models", models.len());
-    let mut urls: Vec<String> = Vec::new();
+    let robots = osid_rbd::robot_data::robots_dir().unwrap();
+    let share = osid_rbd::robot_data::package_dir(&robots);
+    let ros_package_path = format!("/nonexistent:{}", share.display());
+    let mut files: Vec<PathBuf> = Vec::new();
     for model in &models {
-        let path = model.url.strip_prefix("file://").expect("a local file URL");
-        assert!(std::path::Path::new(path).is_file(), "{path}");
-        assert_eq!(model.media_type, "model/stl", "{path}");
-        assert!(model.data.is_empty(), "7.9 MB of meshes stay out of the log");
-        urls.push(path.to_string());
+        let file = mesh_source(model, &ros_package_path).expect("7.9 MB of meshes stay out of the log");
+        assert_eq!(model.media_type, "model/stl", "{}", model.url);
+        files.push(file.canonicalize().unwrap());
     }
     // Exactly the model's visual meshes, not its collision ones.
     let talos = osid_rbd::robot_data::load("talos").unwrap();
-    let mut visual: Vec<String> = talos
+    let mut visual: Vec<PathBuf> = talos
         .geometries
         .iter()
         .filter(|g| g.role == osid_rbd::GeometryRole::Visual)
         .filter_map(|g| match &g.shape {
-            osid_rbd::Shape::Mesh { path: Some(p), .. } => Some(p.display().to_string()),
+            osid_rbd::Shape::Mesh { path: Some(p), .. } => Some(p.canonicalize().unwrap()),
             _ => None,
         })
         .collect();
-    urls.sort();
+    files.sort();
     visual.sort();
-    assert_eq!(urls, visual);
-    std::fs::remove_file(&out).unwrap();
+    assert_eq!(files, visual);
+    std::fs::remove_dir_all(&elsewhere).unwrap();
 }

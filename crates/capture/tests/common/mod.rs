@@ -59,6 +59,7 @@ pub fn layout() -> RunLayout {
                 name: "foot".into(),
                 shape: Shape::Mesh {
                     url: "/robots/toy/foot.stl".into(),
+                    package_url: None,
                     scale: [1.0; 3],
                 },
                 pose: Pose::from_translation([0.0, 0.0, -0.05]),

@@ -154,7 +154,8 @@ fn robot_geometry(model: &Model) -> Vec<cap::Geometry> {
             Shape::Capsule { radius, length } => cap::Shape::Capsule { radius: *radius, length: *length },
             Shape::Mesh { uri, path, scale } => {
                 let url = path.as_ref().map(|p| format!("file://{}", p.display())).unwrap_or_else(|| uri.clone());
-                cap::Shape::Mesh { url, scale: (*scale).into() }
+                let package_url = uri.starts_with("package://").then(|| uri.clone());
+                cap::Shape::Mesh { url, package_url, scale: (*scale).into() }
             }
         };
         let c = g.rgba.unwrap_or([0.7, 0.7, 0.75, 1.0]);
