@@ -1,7 +1,8 @@
 """Every module of the package is typed for a user's type checker (py.typed): the compiled
-extension's public names are declared in `__init__.pyi` (or, for the helpers behind
-`osid.capture` and `osid.plot`, in those modules' stubs), and every pure-Python module either
-has a stub or annotates each public function's parameters and return."""
+extension has a stub of its own, `_osid.pyi`, that declares every name it defines (its
+submodules `hqp` and `tasks` by `hqp.pyi` and `tasks.pyi`, which it imports); `__init__.pyi`
+re-exports its public names; and every pure-Python module either has a stub or annotates each
+public function's parameters and return."""
 import ast
 import importlib
 import inspect
@@ -12,8 +13,9 @@ import osid
 import osid._osid as compiled
 
 PKG = Path(osid.__file__).parent
-# Compiled helpers that only a Python module of ours calls (declared by that module's stub).
-HELPERS = {"recover_log": "capture", "render_figures": "plot", "figure_names": "plot"}
+# Compiled helpers that only a Python module of ours calls (re-exported by none of the package's
+# public names; declared in `_osid.pyi` all the same).
+HELPERS = {"recover_log", "render_figures", "figure_names"}
 
 
 def _declared(stub: Path) -> set:
@@ -34,11 +36,33 @@ def test_py_typed_marker():
     assert (PKG / "py.typed").exists()
 
 
+def _names(module) -> list:
+    """The names a module defines, its single-underscore ones included (our modules import them)."""
+    return [n for n in dir(module) if not n.startswith("__")]
+
+
+def test_the_compiled_module_has_its_own_stub():
+    stub = _declared(PKG / "_osid.pyi")
+    missing = [n for n in _names(compiled) if n not in stub]
+    assert not missing, f"osid._osid names missing from _osid.pyi: {missing}"
+    for sub in ("hqp", "tasks"):
+        declared = _declared(PKG / f"{sub}.pyi")
+        missing = [n for n in _names(getattr(compiled, sub)) if n not in declared]
+        assert not missing, f"osid._osid.{sub} names missing from {sub}.pyi: {missing}"
+
+
+def test_the_stub_declares_nothing_the_module_lacks():
+    tree = ast.parse((PKG / "_osid.pyi").read_text())
+    top = {n.name for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
+    top |= {a.asname or a.name for n in tree.body if isinstance(n, ast.ImportFrom) and n.level == 1 and n.module is None for a in n.names}
+    extra = top - set(dir(compiled))
+    assert not extra, f"declared in _osid.pyi but not in the compiled module: {sorted(extra)}"
+
+
 def test_compiled_names_are_declared():
     top = _declared(PKG / "__init__.pyi")
     for name in (n for n in dir(compiled) if not n.startswith("_")):
         if name in HELPERS:
-            assert (PKG / f"{HELPERS[name]}.pyi").exists(), name
             continue
         assert name in top, f"osid._osid.{name} is not declared in __init__.pyi"
 
