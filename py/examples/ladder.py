@@ -43,6 +43,31 @@ SOLE = (0.24, 0.136)
 MASS = 58.0  # hrp2c (robots/hrp2c/README.md)
 PI = math.pi
 
+# --- the robot's names (another robot's generator, e.g. ladder_romeo.py, sets these) -----------
+ROBOT = "hrp2c"
+HIP_HEIGHT = 0.705  # m, for the scene's description
+KNEE_LINKS = {"right": "RLEG_LINK3", "left": "LLEG_LINK3"}
+UPPER_BODY_JOINTS = ["CHEST_*", "HEAD_*"]
+IDLE_ARM_JOINTS = ["LARM_*"]  # the left arm's posture until the left hand moves
+TRUNK_FRAME = "waist"
+# Per hand ("right", "left"): its contact patch in its frame (`{side[0]}_gripper`), the frame's
+# orientation on a rung (roll, pitch, yaw), and where the frame's origin is relative to the
+# patch's centre once the hand lies on a rung (world axes): the hand targets are the patch's,
+# shifted by it.
+HAND_CONTACT: Dict[str, Dict[str, Any]] = {s: {"shape": "rectangle", "size": [0.05, 0.05], "normal": [0.0, 0.0, -1.0]} for s in ("right", "left")}
+HAND_RPY: Dict[str, List[float]] = {}  # default: DOWN
+HAND_OFFSET: Dict[str, Tuple[float, float, float]] = {s: (0.0, 0.0, 0.0) for s in ("right", "left")}
+# Where a hand is first raised to, behind (x) and above (z) rung 3's rear edge and top: clear of
+# the rung with the finger tips (hrp2c's ride 8.5 cm above its patch and 6 cm ahead of it).
+HAND_RAISE = (0.11, 0.14)
+HAND_RUNGS = (3, 4)  # the rungs the hands go to (first from the ground, then from rung 0)
+COM_Z0 = 0.83  # the CoM's height before the first step; later heights rise with the rungs
+
+
+def com_z(dz: float) -> float:
+    """The CoM target's height `dz` above COM_Z0 on hrp2c's ladder, scaled by the rung spacing."""
+    return COM_Z0 + dz * (RISE / 0.22)
+
 
 def rung_top(k: int) -> float:
     return RISE * (k + 1)
@@ -64,8 +89,8 @@ def scene_toml() -> str:
     cx = RAIL_FOOT_X + 0.5 * length * math.sin(math.radians(lean))
     cz = 0.5 * length * math.cos(math.radians(lean))
     out = [
-        f"# A ladder leaning at {PITCH_DEG:g} degrees from the ground in front of the robot, sized to hrp2c",
-        f"# (hip height 0.705 m, about 0.78 of a person's, so its rungs are {RISE:g} m apart where a person's",
+        f"# A ladder leaning at {PITCH_DEG:g} degrees from the ground in front of the robot, sized to {ROBOT}",
+        f"# (hip height {HIP_HEIGHT:g} m, about {HIP_HEIGHT / 0.9:.2f} of a person's, so its rungs are {RISE:g} m apart where a person's",
         f"# are 0.28 m): two rails (their feet at x = {RAIL_FOOT_X:g} m, y = ±{RAIL_Y:g} m) and {N_RUNGS} flat rungs",
         f"# (treads {TREAD[0] * 100:g} cm deep, {TREAD[1] * 100:g} cm wide, {TREAD[2] * 100:g} cm thick) with level tops at"
         f" {rung_top(0):.2f}, {rung_top(1):.2f}, ..., {rung_top(N_RUNGS - 1):.2f} m,",
@@ -106,9 +131,14 @@ class Timeline:
         self.steps.append(step)
 
 
+def hand_at(side: str, pos) -> List[float]:
+    """The hand frame's target for the patch centre at `pos`."""
+    return r3([p + o for p, o in zip(pos, HAND_OFFSET[side])])
+
+
 def hand_task(side: str, pos, duration: float) -> Dict[str, Any]:
     return {"name": f"{side}_hand_task", "type": "se3", "level": 3, "frame": f"{side[0]}_gripper",
-            "position": r3(pos), "rpy": DOWN, "kp": 15.0, "duration": duration}
+            "position": hand_at(side, pos), "rpy": HAND_RPY.get(side, DOWN), "kp": 15.0, "duration": duration}
 
 
 def grasp(tl: Timeline, side: str, rung: int, first_move: Dict[str, Any], waypoints: List[Tuple[Tuple[float, float], float]],
@@ -121,14 +151,14 @@ def grasp(tl: Timeline, side: str, rung: int, first_move: Dict[str, Any], waypoi
     tl.add(**first_move)
     prev = first_move["add_task"][0]["duration"]
     for (wx, wz), d in waypoints:
-        tl.add(after=prev, set_target=[{"task": f"{side}_hand_task", "position": r3([wx, y, wz]), "duration": d}])
+        tl.add(after=prev, set_target=[{"task": f"{side}_hand_task", "position": hand_at(side, [wx, y, wz]), "duration": d}])
         prev = d
     tl.add(after=prev, phase=f"pre-grasp {side}, rung {rung}",
-           set_target=[{"task": f"{side}_hand_task", "position": r3([x, y, top + 0.05]), "duration": pre_dur}])
+           set_target=[{"task": f"{side}_hand_task", "position": hand_at(side, [x, y, top + 0.05]), "duration": pre_dur}])
     tl.add(after=pre_dur)
     tl.add(when={"task": f"{side}_hand_task", "error_below": 0.02}, timeout=3.0)
     tl.add(phase=f"grasp {side}, rung {rung}",
-           set_target=[{"task": f"{side}_hand_task", "position": r3([x, y, top - 0.005]), "duration": 1.0}])
+           set_target=[{"task": f"{side}_hand_task", "position": hand_at(side, [x, y, top - 0.005]), "duration": 1.0}])
     tl.add(when={"contact": f"{side[0]}_gripper", "min_force": 5.0}, timeout=3.0, phase=f"{side} hand on rung {rung}",
            remove_task=[f"{side}_hand_task"], add_contact=[f"{side}_hand"])
 
@@ -138,7 +168,7 @@ def step(tl: Timeline, side: str, rung: int, off: str, com: List[float], waypoin
     knee follow waypoints (foot x, z; knee x; duration), then the foot lands and its contact is
     added once the simulator sees it."""
     y = -FOOT_Y if side == "right" else FOOT_Y
-    knee = ("R" if side == "right" else "L") + "LEG_LINK3"
+    knee = KNEE_LINKS[side]
     tl.add(after=0.5, phase=f"CoM before the {side} foot's step to rung {rung}",
            set_target=[{"task": "com", "position": r3(com), "duration": 1.5}])
     tl.add(after=1.5, phase=f"{side} foot off", remove_contact=[off])
@@ -179,8 +209,7 @@ def scenario() -> Dict[str, Any]:
         contacts.append({"name": f"{side}_foot_rung", "frame": f"{side[0]}_sole", "shape": "points", "points": rung_patch,
                          "mu": 0.7, "active": False, "ramp": 0.5})
     for side in ("right", "left"):
-        contacts.append({"name": f"{side}_hand", "frame": f"{side[0]}_gripper", "shape": "rectangle", "size": [0.05, 0.05],
-                         "normal": [0.0, 0.0, -1.0], "mu": 0.7, "active": False, "ramp": 0.5})
+        contacts.append({"name": f"{side}_hand", "frame": f"{side[0]}_gripper", **HAND_CONTACT[side], "mu": 0.7, "active": False, "ramp": 0.5})
     tasks = [
         {"name": "torque_limits", "type": "torque_limits", "level": 0},
         {"name": "joint_limits", "type": "joint_position_limits", "level": 0, "margin": 0.01, "preview": 0.2,
@@ -192,19 +221,19 @@ def scenario() -> Dict[str, Any]:
         # 17.4 N/tick) and during the left foot's swing to rung 0 (18.1 N/tick).
         {"name": "force_rate", "type": "force_rate", "level": 2, "max_rate": 4000.0},
         {"name": "com", "type": "com", "level": 4, "kp": 20.0},
-        {"name": "upper_body", "type": "posture", "level": 4, "joints": ["CHEST_*", "HEAD_*"], "kp": 10.0},
-        {"name": "left_arm", "type": "posture", "level": 4, "joints": ["LARM_*"], "kp": 10.0},
-        {"name": "trunk", "type": "se3", "level": 5, "frame": "waist", "mask": ["rx", "ry", "rz"], "kp": 20.0},
+        {"name": "upper_body", "type": "posture", "level": 4, "joints": UPPER_BODY_JOINTS, "kp": 10.0},
+        {"name": "left_arm", "type": "posture", "level": 4, "joints": IDLE_ARM_JOINTS, "kp": 10.0},
+        {"name": "trunk", "type": "se3", "level": 5, "frame": TRUNK_FRAME, "mask": ["rx", "ry", "rz"], "kp": 20.0},
         {"name": "posture", "type": "posture", "level": 6, "kp": 10.0},
         {"name": "forces", "type": "force_regularization", "level": 7},
     ]
     tl = Timeline()
     # Hands to rung 3: raised behind and above the rung first (the finger rides 8.5 cm above the
     # patch and 6 cm ahead of it), then 5 cm above the grasp.
-    h = 3
+    h = HAND_RUNGS[0]
     for i, side in enumerate(("right", "left")):
         y = -HAND_Y if side == "right" else HAND_Y
-        first = {"phase": f"raise {side} hand", "add_task": [hand_task(side, [rear_edge(h) - 0.11, y, rung_top(h) + 0.14], 2.0)]}
+        first = {"phase": f"raise {side} hand", "add_task": [hand_task(side, [rear_edge(h) - HAND_RAISE[0], y, rung_top(h) + HAND_RAISE[1]], 2.0)]}
         if i == 0:
             first = {"at": 0.5, **first}
         else:
@@ -212,19 +241,19 @@ def scenario() -> Dict[str, Any]:
         grasp(tl, side, h, first, [], 1.5)
     # Feet to rung 0, then hands to rung 4, then feet to rung 1.
     c0 = STANCE_X + 0.02
-    step(tl, "right", 0, "right_foot", [c0, 0.0, 0.83],
+    step(tl, "right", 0, "right_foot", [c0, 0.0, com_z(0.0)],
          [((STANCE_X - 0.005, rung_top(0) + 0.03), rear_edge(1) - 0.10, 1.2),
           ((rung_x(0) - FOOT_BACK - 0.005, rung_top(0) + 0.05), rear_edge(1) - 0.07, 1.0)])
     # The CoM stays 8 cm behind rung 0's centre while the left foot leaves the ground: at 6 cm
     # the right knee task held the knee back, the CoM task pitched the trunk forward instead and
     # the head struck rung 4's rear edge (up to 1 kN).
-    step(tl, "left", 0, "left_foot", [rung_x(0) - 0.08, -0.03, 0.82],
+    step(tl, "left", 0, "left_foot", [rung_x(0) - 0.08, -0.03, com_z(-0.01)],
          [((STANCE_X - 0.005, rung_top(0) + 0.03), rear_edge(1) - 0.10, 1.2),
           ((rung_x(0) - FOOT_BACK - 0.005, rung_top(0) + 0.05), rear_edge(1) - 0.07, 1.0)])
-    h = 4
+    h = HAND_RUNGS[1]
     for side in ("right", "left"):
         y = -HAND_Y if side == "right" else HAND_Y
-        com = [rung_x(0) - 0.03, 0.03 if side == "right" else -0.03, 1.00]
+        com = [rung_x(0) - 0.03, 0.03 if side == "right" else -0.03, com_z(0.17)]
         tl.add(after=0.5, phase=f"CoM before the {side} hand's move", set_target=[{"task": "com", "position": r3(com), "duration": 1.5}])
         tl.add(after=1.5, phase=f"{side} hand off", remove_contact=[f"{side}_hand"])
         # Up and back (the finger tip clears rung 4's rear edge), straight up past it, then over it.
@@ -232,7 +261,7 @@ def scenario() -> Dict[str, Any]:
                  "add_task": [hand_task(side, [rear_edge(h) - 0.13, y, rung_top(h - 1) + 0.12], 1.5)]}
         grasp(tl, side, h, first, [((rear_edge(h) - 0.13, rung_top(h) + 0.08), 1.2)], 1.5)
     for side in ("right", "left"):
-        com = [rung_x(1) - 0.06, 0.04 if side == "right" else -0.03, 1.02]
+        com = [rung_x(1) - 0.06, 0.04 if side == "right" else -0.03, com_z(0.19)]
         off = f"{side}_foot_rung"
         # The toe on rung 0 is under rung 1's rear edge: back, up above rung 1, then over it.
         x0 = rung_x(0) - FOOT_BACK
@@ -241,7 +270,7 @@ def scenario() -> Dict[str, Any]:
               ((x0 - 0.06, rung_top(1) + 0.05), rear_edge(2) - 0.11, 1.2),
               ((rung_x(1) - FOOT_BACK - 0.005, rung_top(1) + 0.04), rear_edge(2) - 0.07, 1.0)])
     tl.add(after=0.5, phase="CoM over both feet",
-           set_target=[{"task": "com", "position": r3([rung_x(1) - 0.05, 0.0, 1.22]), "duration": 1.5}])
+           set_target=[{"task": "com", "position": r3([rung_x(1) - 0.05, 0.0, com_z(0.39)]), "duration": 1.5}])
     tl.add(after=2.0, phase="climbed two rungs", stop=True)
     checks = {
         "min_base_height": 0.40,

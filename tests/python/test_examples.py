@@ -36,6 +36,14 @@ def test_ladder_example_builds_the_committed_scenario():
         assert "contact" in step["when"] and step["add_contact"]
 
 
+def test_ladder_romeo_example_builds_the_committed_scenario():
+    ex = load_example("ladder_romeo")
+    assert tomllib.loads(ex.scenario_text()) == tomllib.loads((ROOT / "scenarios" / "ladder_romeo.toml").read_text())
+    assert tomllib.loads(ex.L.scene_toml()) == tomllib.loads((ROOT / "crates/sim/scenes/ladder_romeo.toml").read_text())
+    # Romeo's parameters stay in its own copy of ladder.py: hrp2c's scenario is unchanged.
+    assert tomllib.loads(load_example("ladder").scenario_text()) == tomllib.loads((ROOT / "scenarios" / "ladder.toml").read_text())
+
+
 def test_ladder_example_runs_in_code(tmp_path):
     """The scenario built in code runs through the Python session API (first 3 s: the right hand
     reaches its pre-grasp pose)."""
