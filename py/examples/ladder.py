@@ -365,25 +365,31 @@ def scenario_text() -> str:
     return HEADER + osid.scenario_toml(scenario())
 
 
-def main(argv: List[str]) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--write", action="store_true", help="rewrite scenarios/ladder.toml and the scene")
+def cli(argv: List[str], doc: str, scenario_text_, scenario_file: str, scene_file: str) -> int:
+    """`--write` (the scenario and its scene into the repository), else run it (`--out`,
+    `--duration`) and print the summary. Shared with the other robots' generators."""
+    ap = argparse.ArgumentParser(description=doc.split("\n\n")[0])
+    ap.add_argument("--write", action="store_true", help=f"rewrite {scenario_file} and {scene_file}")
     ap.add_argument("--out", help="MCAP log of the run")
     ap.add_argument("--duration", type=float, help="cut the run short (s)")
     args = ap.parse_args(argv)
     if args.write:
-        (ROOT / "crates/sim/scenes/ladder.toml").write_text(scene_toml())
-        (ROOT / "scenarios/ladder.toml").write_text(scenario_text())
-        print("wrote scenarios/ladder.toml and crates/sim/scenes/ladder.toml")
+        (ROOT / scene_file).write_text(scene_toml())
+        (ROOT / scenario_file).write_text(scenario_text_())
+        print(f"wrote {scenario_file} and {scene_file}")
         return 0
     import osid
 
-    opts = {"base_dir": str(ROOT / "scenarios")}
+    opts: Dict[str, Any] = {"base_dir": str(ROOT / "scenarios")}
     if args.duration:
         opts["duration"] = args.duration
-    res = osid.run_scenario(scenario_text(), out=args.out, force=True, **opts)
+    res = osid.run_scenario(scenario_text_(), out=args.out, force=True, **opts)
     print(res["report"] if "report" in res else res)
     return 0 if res.get("passed") else 1
+
+
+def main(argv: List[str]) -> int:
+    return cli(argv, __doc__, scenario_text, "scenarios/ladder.toml", "crates/sim/scenes/ladder.toml")
 
 
 if __name__ == "__main__":

@@ -9,7 +9,6 @@ Only parameters and names are set here; the scenario is built by `ladder.py`.
 """
 from __future__ import annotations
 
-import argparse
 import importlib.util
 import sys
 from pathlib import Path
@@ -94,24 +93,7 @@ def scenario_text() -> str:
 
 
 def main(argv: List[str]) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--write", action="store_true", help="rewrite scenarios/ladder_romeo.toml and its scene")
-    ap.add_argument("--out", help="MCAP log of the run")
-    ap.add_argument("--duration", type=float, help="cut the run short (s)")
-    args = ap.parse_args(argv)
-    if args.write:
-        (ROOT / "crates/sim/scenes/ladder_romeo.toml").write_text(L.scene_toml())
-        (ROOT / "scenarios/ladder_romeo.toml").write_text(scenario_text())
-        print("wrote scenarios/ladder_romeo.toml and crates/sim/scenes/ladder_romeo.toml")
-        return 0
-    import osid
-
-    opts: Dict[str, Any] = {"base_dir": str(ROOT / "scenarios")}
-    if args.duration:
-        opts["duration"] = args.duration
-    res = osid.run_scenario(scenario_text(), out=args.out, force=True, **opts)
-    print(res["report"] if "report" in res else res)
-    return 0 if res.get("passed") else 1
+    return L.cli(argv, __doc__, scenario_text, "scenarios/ladder_romeo.toml", "crates/sim/scenes/ladder_romeo.toml")
 
 
 if __name__ == "__main__":
