@@ -149,17 +149,31 @@ impl Contact {
         if noncollinear { 6 } else { 5 }
     }
 
+    /// Whether the motion rows are the frame's six (a planar contact of full rank, not
+    /// sliding); otherwise they are the points' accelerations (a point, or collinear points:
+    /// an edge contact leaves the rotation about the edge free, §4.4.1).
+    pub fn frame_rows(&self) -> bool {
+        !self.sliding && matches!(self.geometry, ContactGeometry::Planar { .. }) && self.rank() == 6
+    }
+
     /// Number of motion-constraint rows.
     pub fn motion_rows(&self) -> usize {
         if self.sliding {
             3
+        } else if self.frame_rows() {
+            6
+        } else if self.is_edge() {
+            5
         } else {
-            match (&self.geometry, self.rank()) {
-                (ContactGeometry::Point, _) => 3,
-                (_, 6) => 6,
-                _ => 3 * self.num_points(),
-            }
+            3 * self.num_points()
         }
+    }
+
+    /// Collinear points (an edge, rank 5): the motion rows are the first point's acceleration
+    /// and the farthest point's across the edge — five independent rows, whatever the velocity
+    /// (the along-edge accelerations of two points of a rotating body differ by `|ω × u|²`).
+    pub fn is_edge(&self) -> bool {
+        !self.sliding && matches!(self.geometry, ContactGeometry::Planar { .. }) && self.num_points() >= 2 && self.rank() == 5
     }
 
     /// Number of force-constraint rows (normal bounds + friction facets or sliding equalities).
@@ -236,5 +250,24 @@ impl Ramp {
     /// Whether a removal ramp has finished at `t`.
     pub fn finished_removal(&self, t: f64) -> bool {
         matches!(*self, Ramp::Down { t0, duration, .. } if t >= t0 + duration)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_edge_has_five_motion_rows() {
+        let v = |x, y| Vector3::new(x, y, 0.0);
+        let edge = Contact::planar("e", "f", vec![v(0.1, 0.05), v(0.1, -0.05)]);
+        assert!(edge.is_edge() && !edge.frame_rows());
+        assert_eq!(edge.motion_rows(), 5);
+        let three_on_a_line = Contact::planar("e", "f", vec![v(0.1, 0.05), v(0.1, 0.0), v(0.1, -0.05)]);
+        assert_eq!(three_on_a_line.motion_rows(), 5);
+        let sole = Contact::planar("s", "f", vec![v(0.1, 0.05), v(0.1, -0.05), v(-0.1, 0.0)]);
+        assert!(sole.frame_rows() && !sole.is_edge());
+        assert_eq!(sole.motion_rows(), 6);
+        assert_eq!(Contact::point("p", "f").motion_rows(), 3);
     }
 }

@@ -40,6 +40,8 @@ pub struct ContactRows {
     /// The frame's placement at the contact's first update (its addition): the reference of the
     /// contact-motion feedback.
     anchor: Option<(Vector3<f64>, Matrix3<f64>)>,
+    /// An edge contact's farthest point and axes across it (`point_row`).
+    edge: Option<(usize, Vector3<f64>, Vector3<f64>)>,
 }
 
 /// The contact frame of this tick in world axes: its origin, the unit normal `n` and the tangents
@@ -121,6 +123,7 @@ impl ContactRows {
         let nv = self.j6.ncols();
         let Axes { n, t1, t2, .. } = axes;
         let mc = contact.motion_rows();
+        self.edge_axes(contact);
         resize(&mut self.c, mc, nv);
         self.d.resize(mc, 0.0);
         if contact.sliding {
@@ -134,22 +137,45 @@ impl ContactRows {
             self.d[0] = n.dot(&acc.linear);
             self.d[1] = t1.dot(&acc.angular);
             self.d[2] = t2.dot(&acc.angular);
-        } else if mc == 6 && matches!(contact.geometry, ContactGeometry::Planar { .. }) {
+        } else if contact.frame_rows() {
             self.c.as_mut_slice().copy_from_slice(self.j6.as_slice());
             for a in 0..3 {
                 self.d[a] = acc.linear[a];
                 self.d[3 + a] = acc.angular[a];
             }
         } else {
-            self.c.as_mut_slice().copy_from_slice(self.jf.as_slice());
             // Exact classical acceleration of a body point at q̈ = 0: a_o + α × p + ω × (ω × p).
             let point_drift = |p: &Vector3<f64>| acc.linear + acc.angular.cross(p) + vel.angular.cross(&vel.angular.cross(p));
-            for (k, p) in self.offs.iter().enumerate() {
-                let dd = point_drift(p);
-                for a in 0..3 {
-                    self.d[3 * k + a] = dd[a];
+            for r in 0..mc {
+                let (k, axis) = self.point_row(r);
+                for col in 0..nv {
+                    let j = Vector3::new(self.jf[(3 * k, col)], self.jf[(3 * k + 1, col)], self.jf[(3 * k + 2, col)]);
+                    self.c[(r, col)] = axis.dot(&j);
                 }
+                self.d[r] = axis.dot(&point_drift(&self.offs[k]));
             }
+        }
+    }
+
+    /// Row `r` of the point rows: which point, along which world axis. Three per point, or for
+    /// an edge ([`Contact::is_edge`]) the first point's three and the farthest point's two
+    /// across the edge.
+    fn point_row(&self, r: usize) -> (usize, Vector3<f64>) {
+        match self.edge {
+            Some((far, e1, e2)) if r >= 3 => (far, if r == 3 { e1 } else { e2 }),
+            _ => (r / 3, Vector3::ith(r % 3, 1.0)),
+        }
+    }
+
+    /// For an edge contact, its farthest point from the first and two unit axes across the edge.
+    fn edge_axes(&mut self, contact: &Contact) {
+        self.edge = None;
+        if contact.is_edge() {
+            let p0 = self.offs[0];
+            let far = (1..self.offs.len()).max_by(|&a, &b| (self.offs[a] - p0).norm().total_cmp(&(self.offs[b] - p0).norm())).unwrap_or(1);
+            let u = (self.offs[far] - p0).normalize();
+            let (e1, e2) = tangents(&u);
+            self.edge = Some((far, e1, e2));
         }
     }
 
@@ -165,7 +191,7 @@ impl ContactRows {
             self.d[0] += axes.n.dot(&(kp * dp + kd * vel.linear));
             self.d[1] += axes.t1.dot(&(kp * rot + kd * vel.angular));
             self.d[2] += axes.t2.dot(&(kp * rot + kd * vel.angular));
-        } else if self.d.len() == 6 && matches!(contact.geometry, ContactGeometry::Planar { .. }) {
+        } else if contact.frame_rows() {
             for a in 0..3 {
                 self.d[a] += kp * dp[a] + kd * vel.linear[a];
                 self.d[3 + a] += kp * rot[a] + kd * vel.angular[a];
@@ -173,12 +199,12 @@ impl ContactRows {
         } else {
             // A point's drift: its position now less where the anchor placement puts it.
             let back = r0 * axes.rotation.transpose();
-            for (k, p) in self.offs.iter().enumerate() {
+            for r in 0..self.d.len() {
+                let (k, axis) = self.point_row(r);
+                let p = &self.offs[k];
                 let e = dp + p - back * p;
                 let v = vel.linear + vel.angular.cross(p);
-                for a in 0..3 {
-                    self.d[3 * k + a] += kp * e[a] + kd * v[a];
-                }
+                self.d[r] += axis.dot(&(kp * e + kd * v));
             }
         }
     }

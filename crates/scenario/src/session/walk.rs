@@ -30,6 +30,12 @@ impl Session {
         let res = w.tick(&mut self.ctrl, &inp);
         let events: Vec<_> = w.drain_events().collect();
         let failure = w.failure().map(str::to_string);
+        if w.tracing() {
+            for (_, name, detail) in &events {
+                eprintln!("[walk {:.3}] {name}: {detail}", self.t);
+            }
+            self.trace_tick();
+        }
         for (kind, name, detail) in events {
             self.event(kind, &name, &detail)?;
         }
@@ -42,6 +48,59 @@ impl Session {
             self.fail(f)?;
         }
         Ok(())
+    }
+
+    /// Diagnosis (env `OSID_WALK_TRACE` = period in ticks): CoM, the walker's ZMP reference, each
+    /// foot's sole height and tilt, its sensed points and force, the limits' margins.
+    fn trace_tick(&self) {
+        let Some(w) = &self.walking else { return };
+        let every: u64 = std::env::var("OSID_WALK_TRACE").ok().and_then(|v| v.parse().ok()).unwrap_or(10).max(1);
+        let tick = (self.t / self.dt).round() as u64;
+        if !tick.is_multiple_of(every) {
+            return;
+        }
+        let r = w.walker().reference();
+        let c = self.ctrl.data().com[0];
+        let mut line = format!("[trace {:.3}] com ({:.3},{:.3},{:.3}) zmp_ref ({:.3},{:.3})", self.t, c.x, c.y, c.z, r.zmp[0], r.zmp[1]);
+        let sensed = self.plant.contacts().unwrap_or(&[]);
+        let (mut fx, mut fy, mut fz) = (0.0, 0.0, 0.0);
+        for s in sensed {
+            fz += s.force.z;
+            fx += s.force.z * s.point.x;
+            fy += s.force.z * s.point.y;
+        }
+        if fz > 1.0 {
+            line += &format!(" plant_zmp ({:.3},{:.3}) fz {:.0}", fx / fz, fy / fz, fz);
+        }
+        for (name, frame) in [("L", "l_sole"), ("R", "r_sole")] {
+            let model = self.ctrl.model();
+            let Some(f) = model.frames.iter().position(|x| x.name == frame) else { continue };
+            let m = osid_rbd::frame_placement(model, self.ctrl.data(), f);
+            let n = m.rotation.column(2);
+            let j = model.frames[f].parent_joint;
+            let pts: Vec<_> = sensed.iter().filter(|s| s.joint == j && s.force.z > 0.5).collect();
+            let f: f64 = pts.iter().map(|s| s.force.z).sum();
+            let zs = pts.iter().map(|s| s.point.z).fold((f64::INFINITY, f64::NEG_INFINITY), |a, z| (a.0.min(z), a.1.max(z)));
+            line += &format!(" | {name} z {:.3} tilt ({:.1},{:.1})° pts {} f {:.0} z[{:.3},{:.3}]", m.translation.z, -n.y.asin().to_degrees(), n.x.asin().to_degrees(), pts.len(), f, zs.0, zs.1);
+        }
+        let (lo, hi) = (&self.model.lower_position_limit, &self.model.upper_position_limit);
+        for j in 1..self.model.names.len() {
+            let i = self.model.idx_q[j];
+            let margin = (self.q[i] - lo[i]).min(hi[i] - self.q[i]);
+            if self.model.names[j].contains("LEG") && margin < 0.05 {
+                line += &format!(" | {} at {:.3} (margin {:.3})", self.model.names[j], self.q[i], margin);
+            }
+        }
+        for tr in &self.ctrl.output().tasks {
+            if tr.slack_norm > 1e-6 || tr.name.contains("corner") || std::env::var_os("OSID_WALK_TASKS").is_some() {
+                line += &format!(" | {}@{} slack {:.3} act {} err {:.3}", tr.name, tr.priority, tr.slack_norm, tr.active_rows, tr.error.iter().map(|e| e * e).sum::<f64>().sqrt());
+            }
+        }
+        for c in &self.ctrl.output().contacts {
+            let pts: Vec<String> = c.points.iter().zip(&c.normal_forces).map(|(p, f)| format!("({:.3},{:.3},{:.3}:{:.0})", p.x, p.y, p.z, f)).collect();
+            line += &format!(" | {} {}", c.name, pts.join(""));
+        }
+        eprintln!("{line}");
     }
 
     /// The walking report into the summary, and the `[checks]` that read it.

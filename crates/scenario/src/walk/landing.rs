@@ -126,12 +126,23 @@ impl Support {
     }
 }
 
-/// The support of a contact area with hull vertices `h` on a `length × width` sole: a point
-/// when it spans less than [`POINT_SPAN`]; an edge when it is thinner than
+/// The support of a contact area with hull vertices `h` on a `length × width` sole at its first
+/// touch: a point when it spans less than [`POINT_SPAN`]; an edge when it is thinner than
 /// [`LINE_THICKNESS`] (the two points farthest apart), or when it covers less than
 /// [`MIN_COVERAGE`] of the sole (its side nearest the sole's centre: a sole resting on an
 /// obstacle's corner strip rotates about the obstacle's edge); else planar. `None` for no point.
 pub fn support(h: &[[f64; 2]], length: f64, width: f64) -> Option<Support> {
+    support_covering(h, length, width, MIN_COVERAGE)
+}
+
+/// [`support`] once the sole has rotated about what it first touched: a hull that is neither a
+/// point nor an edge is then the sole resting on more than one surface (two stones, a stone and
+/// the ground), a planar support however little of the sole it covers.
+pub fn support_rotated(h: &[[f64; 2]], length: f64, width: f64) -> Option<Support> {
+    support_covering(h, length, width, 0.0)
+}
+
+fn support_covering(h: &[[f64; 2]], length: f64, width: f64, min_coverage: f64) -> Option<Support> {
     h.first()?;
     let pairs = (0..h.len()).flat_map(|i| (i + 1..h.len()).map(move |j| (i, j)));
     let (i, j) = pairs.max_by(|a, b| dist(h[a.0], h[a.1]).total_cmp(&dist(h[b.0], h[b.1]))).unwrap_or((0, 0));
@@ -142,7 +153,7 @@ pub fn support(h: &[[f64; 2]], length: f64, width: f64) -> Option<Support> {
     if h.len() < 3 || thickness(h) < LINE_THICKNESS {
         return Some(Support::Edge([h[i], h[j]]));
     }
-    if coverage(h, length, width) < MIN_COVERAGE {
+    if coverage(h, length, width) < min_coverage {
         let (a, b) = inner_edge(h);
         return Some(Support::Edge([a, b]));
     }
@@ -288,5 +299,7 @@ mod tests {
         let half = h(&[[0.0, -0.068], [0.12, -0.068], [0.12, 0.068], [0.0, 0.068]]);
         assert_eq!(support(&half, 0.24, 0.136).map(|s| s.case()), Some(Case::Flat));
         assert_eq!(support(&[], 0.24, 0.136), None);
+        // the same strip once the sole has rotated: it rests on it
+        assert_eq!(support_rotated(&strip, 0.24, 0.136).map(|s| s.case()), Some(Case::Flat));
     }
 }

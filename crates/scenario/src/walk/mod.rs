@@ -4,6 +4,7 @@
 //! unloads a foot over the double support before it lifts (force ramp), adds its contact when
 //! it lands, and — compliant landing (§4.4.1) — stops a foot that touches early, driving its far
 //! corners down with z-only tasks while it touches with one or two points.
+pub mod foothold;
 pub mod landing;
 pub mod spec;
 pub mod swing;
@@ -26,6 +27,12 @@ use osid_walking::{Event, Footstep, Side, VelocityCommand, Walker};
 
 /// Sensed points closer than this on the sole count as one (m).
 const POINT_TOL: f64 = 0.005;
+/// A landing on an obstacle whose loaded points' hull covers less of the sole than this stands
+/// on that hull, not on the whole sole (a stone's top under part of the sole: the rest is over
+/// the air and cannot carry force).
+const FULL_COVERAGE: f64 = 0.95;
+/// A sensed point carrying less normal force than this is not part of the contact area (N).
+const POINT_FORCE: f64 = 0.5;
 /// A landing foot's held support changes when a point of it moves more than this (m).
 const HOLD_TOL: f64 = 0.01;
 /// A landing that has not found the ground this long after its planned time fails (s).
@@ -89,6 +96,12 @@ pub struct WalkingStack {
     last_heading: f64,
     /// Height of a contact on the side of something the swing foot hit this tick.
     side_hit: Option<f64>,
+    /// The stones' map for foothold selection (`[walking] foothold = true`).
+    terrain: Option<foothold::Terrain>,
+    /// Whether each foot's swing goes to a footstep moved by the foothold selection.
+    moved: [bool; 2],
+    /// Diagnosis trace on stderr (env `OSID_WALK_TRACE`, read once).
+    trace: bool,
 }
 
 /// What the stack reads each tick.
@@ -168,7 +181,7 @@ impl WalkingStack {
             Some(n) => Some((n.get_ref().clone(), SE3::identity())),
             None => None,
         };
-        let stack = WalkingStack {
+        let mut stack = WalkingStack {
             walker,
             com_task: spec.com.get_ref().clone(),
             waist,
@@ -186,8 +199,15 @@ impl WalkingStack {
             data: model.create_data(),
             last_heading: 0.0,
             side_hit: None,
+            terrain: None,
+            moved: [false; 2],
+            trace: std::env::var_os("OSID_WALK_TRACE").is_some(),
             spec,
         };
+        if stack.spec.foothold {
+            let scene = build::load_scene(sc)?;
+            stack.terrain = Some(foothold::Terrain::from_scene(&scene, stack.ground_z));
+        }
         Ok(Some(stack))
     }
 
@@ -254,6 +274,10 @@ impl WalkingStack {
         }
     }
 
+    /// Whether the diagnosis trace is on (env `OSID_WALK_TRACE`).
+    pub fn tracing(&self) -> bool {
+        self.trace
+    }
     pub fn walker(&self) -> &Walker {
         &self.walker
     }
@@ -409,6 +433,7 @@ impl WalkingStack {
             t_lift: inp.t,
             t_land: sw.t_land,
             height: self.spec.step_height,
+            lift: self.spec.swing_lift,
         };
         self.steps += 1;
         self.add_swing_tasks(ctrl, k, &step, inp.t)?;
@@ -475,13 +500,24 @@ impl WalkingStack {
                 continue;
             }
             total += fz;
-            let p = m.rotation.transpose() * (c.point - m.translation);
-            self.scratch.push([p.x, p.y]);
+            // A point the plant reports without load is a candidate within its prediction
+            // margin (a stone a few millimetres under the sole), not contact: only loaded
+            // points make the contact area.
+            if fz > POINT_FORCE {
+                let p = m.rotation.transpose() * (c.point - m.translation);
+                self.scratch.push([p.x, p.y]);
+            }
         }
-        // Every point of a loaded sole's contact area counts (the plant may carry the load on a
-        // few of them); an unloaded sole touches nowhere.
+        // An unloaded sole touches nowhere.
         if total < self.spec.touch_force {
             self.scratch.clear();
+        }
+        if self.trace && sensed.iter().any(|c| c.joint == self.feet[k].joint && c.point.z > 0.005) {
+            let pts: Vec<String> = sensed.iter().filter(|c| c.joint == self.feet[k].joint).map(|c| {
+                let p = m.rotation.transpose() * (c.point - m.translation);
+                format!("({:.3},{:.3} z{:.3} f{:.0})", p.x, p.y, c.point.z, c.force.dot(&c.normal))
+            }).collect();
+            eprintln!("[touch {:.3}] {} foot: {}", inp.t, side_name(self.feet[k].side), pts.join(" "));
         }
         (m, Some(total))
     }
@@ -507,7 +543,16 @@ impl WalkingStack {
                 side_name(self.feet[k].side), height, inp.t, self.spec.step_height
             ));
         }
-        let planned = (on_time && (force.is_none() || height.abs() < LANDED_HEIGHT)) || (touched && on_time);
+        // At its target above the flat ground the sole has landed; above a mapped stone it waits
+        // for the touch (a sole at the stone's height may be over its edge).
+        let at_target = height.abs() < LANDED_HEIGHT && (self.terrain.is_none() || self.near_ground(k, &m));
+        let planned = on_time && (force.is_none() || at_target || touched);
+        if planned && touched && self.spec.compliance && !self.near_ground(k, &m) {
+            // A touch on time above the flat ground (on a stone): the loaded points are the
+            // support.
+            let hull = landing::hull(&self.scratch, POINT_TOL);
+            return self.land(ctrl, k, index, (Case::Flat, true), Some(&hull), m, inp.t);
+        }
         if planned || (touched && !self.spec.compliance && on_time) {
             return self.land(ctrl, k, index, (Case::Flat, true), None, m, inp.t);
         }
@@ -535,13 +580,23 @@ impl WalkingStack {
 
     /// The pattern generator re-optimizes the footstep in progress every period: the swing
     /// follows it until [`FREEZE`] before the landing.
-    fn replan_swing(&self, k: usize, step: &mut swing::Step, t: f64) {
+    fn replan_swing(&mut self, k: usize, step: &mut swing::Step, t: f64) {
         if let Some(sw) = self.walker.reference().swing.filter(|s| s.side == self.feet[k].side)
             && t + FREEZE < step.t_land
         {
             step.to.x = sw.to.x;
             step.to.y = sw.to.y;
             step.yaw_to = sw.to.yaw;
+            if let Some(terrain) = &self.terrain {
+                let p = terrain.foothold([sw.to.x, sw.to.y, sw.to.yaw], self.feet[k].size, self.feet[k].side.sign(), self.ground_z);
+                self.moved[k] = (p[0] - sw.to.x).hypot(p[1] - sw.to.y) > 1e-9;
+                if self.trace && t + FREEZE + 0.001 >= step.t_land {
+                    let f = |x: f64, y: f64| terrain.level_fraction([x, y, sw.to.yaw], self.feet[k].size, self.ground_z);
+                    eprintln!("[foothold {t:.3}] {} foot: planned ({:.3},{:.3}) level {:.2} -> ({:.3},{:.3}) level {:.2}", side_name(self.feet[k].side), sw.to.x, sw.to.y, f(sw.to.x, sw.to.y), p[0], p[1], f(p[0], p[1]));
+                }
+                step.to.x = p[0];
+                step.to.y = p[1];
+            }
         }
     }
 
@@ -621,8 +676,12 @@ impl WalkingStack {
     /// holds (best effort).
     fn update_landing(&mut self, ctrl: &mut Controller, k: usize, (step, index, case): (swing::Step, usize, Case), held: Support, corners: Vec<usize>, inp: &TickInput<'_>) -> Result<(), ScenarioError> {
         let (m, _) = self.touch_points(k, inp);
+        // What the foot holds stays held (its far corners are driven down about it): the support
+        // grows from a point to an edge to a plane, and a sole rocking between two stones does not
+        // trade one point for the other every tick.
+        self.scratch.extend_from_slice(held.points());
         let size = self.feet[k].size;
-        let now = landing::support(&landing::hull(&self.scratch, POINT_TOL), size[0], size[1]);
+        let now = landing::support_rotated(&landing::hull(&self.scratch, POINT_TOL), size[0], size[1]);
         match now {
             Some(Support::Planar(h)) => {
                 self.remove_corner_tasks_except(ctrl, k, &[])?;
@@ -656,13 +715,13 @@ impl WalkingStack {
     }
 
     /// The sole is down: the contact on the whole sole (or, when the sensed points cover less
-    /// than 70 % of it, on their hull), the walker told where the foot is. `first`: the sole
+    /// than [`FULL_COVERAGE`] of it, on their hull), the walker told where the foot is. `first`: the sole
     /// touches for the first time (not the end of a compliant landing).
     #[allow(clippy::too_many_arguments)]
     fn land(&mut self, ctrl: &mut Controller, k: usize, index: usize, (case, first): (Case, bool), hull: Option<&[[f64; 2]]>, m: SE3, t: f64) -> Result<(), ScenarioError> {
         self.remove_swing_tasks(ctrl, k)?;
         let foot = &self.feet[k];
-        let partial = hull.filter(|h| h.len() < 3 || landing::coverage(h, foot.size[0], foot.size[1]) < 0.7);
+        let partial = hull.filter(|h| h.len() < 3 || landing::coverage(h, foot.size[0], foot.size[1]) < FULL_COVERAGE);
         let ramp = if first { foot.ramp.min(self.walker.params().double_support.max(0.02)) } else { 0.0 };
         match partial {
             Some(h) => self.set_partial_contact(ctrl, k, h, ramp, t)?,
@@ -684,7 +743,8 @@ impl WalkingStack {
         // (it is there within the swing's tracking error); one down earlier (on an obstacle) or
         // later, or on part of itself, is where the plant put it.
         let due = self.walker.reference().swing.filter(|s| s.side == side).map(|s| s.t_land - t);
-        let on_plan = first && partial.is_none() && due.is_some_and(|d| (0.0..=ON_TIME).contains(&d));
+        let on_plan = first && partial.is_none() && !self.moved[k] && due.is_some_and(|d| (0.0..=ON_TIME).contains(&d));
+        self.moved[k] = false;
         let at = Footstep { side, x: m.translation.x, y: m.translation.y, yaw: yaw_of(&m) };
         match partial {
             _ if on_plan => {}

@@ -66,6 +66,14 @@ pub struct WalkingSpec {
     /// the contact is added at the planned landing time, whatever touched.
     #[serde(default = "yes")]
     pub compliance: bool,
+    /// Foothold selection on the scene's stones (`walk::foothold`, a policy): each footstep is
+    /// moved by at most a few centimetres to where the sole is mostly on one level.
+    #[serde(default)]
+    pub foothold: bool,
+    /// A vertical first stage of the swing (s; default 0, none): the sole rises to 70 % of the
+    /// step height above its footprint before moving on (`swing::Step::lift`).
+    #[serde(default)]
+    pub swing_lift: f64,
     /// A sensed normal force on the swing foot above this is a touch (N).
     #[serde(default = "d_touch_force")]
     pub touch_force: f64,
@@ -120,6 +128,10 @@ impl WalkingSpec {
             if !(v.is_finite() && v > 0.0) {
                 return Err(format!("walking.{name} must be finite and > 0, got {v}"));
             }
+        }
+        let single = self.step_duration - self.double_support;
+        if !(self.swing_lift.is_finite() && self.swing_lift >= 0.0 && self.swing_lift < 0.5 * single) {
+            return Err(format!("walking.swing_lift must be in [0, half the single support {single}), got {}", self.swing_lift));
         }
         if !(self.double_support.is_finite() && self.double_support >= 0.0 && self.double_support < self.step_duration) {
             return Err(format!("walking.double_support must be in [0, step_duration), got {}", self.double_support));

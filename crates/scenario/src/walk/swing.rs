@@ -22,7 +22,14 @@ pub struct Step {
     pub t_land: f64,
     /// Apex height above the higher footprint.
     pub height: f64,
+    /// A first, vertical stage of this duration (s; 0: none) lifting the sole by
+    /// [`LIFT_FRACTION`] of the step height above its footprint before it moves on (rough ground:
+    /// the toe clears a stone just ahead).
+    pub lift: f64,
 }
+
+/// The vertical stage lifts the sole to this fraction of the step height.
+pub const LIFT_FRACTION: f64 = 0.7;
 
 /// The target of the interpolation task: position, velocity and hard time (3.62)–(3.65).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -41,7 +48,10 @@ impl Step {
     /// height, passing with the step's horizontal speed (the peak of a minimum-jerk profile,
     /// 1.875× its mean); stage 2: the footprint, at rest, at the landing time.
     pub fn target(&self, t: f64) -> Target {
-        if t < self.t_mid() {
+        if t < self.t_lift + self.lift {
+            let up = self.from + Vector3::new(0.0, 0.0, LIFT_FRACTION * self.height);
+            Target { position: up, velocity: Vector3::zeros(), t_final: self.t_lift + self.lift }
+        } else if t < self.t_mid() {
             let mut mid = 0.5 * (self.from + self.to);
             mid.z = self.from.z.max(self.to.z) + self.height;
             let mut v = (self.to - self.from) * (1.875 / (self.t_land - self.t_lift).max(1e-3));
@@ -55,9 +65,13 @@ impl Step {
     /// The sole's position if both stages were tracked exactly (the cubic each interpolation
     /// task (3.65) follows from its start to its target), for the log and the figures.
     pub fn planned(&self, t: f64) -> Vector3<f64> {
-        let s1 = self.target(self.t_lift);
-        let (p0, v0, p1, v1, t0, t1) = if t < self.t_mid() {
-            (self.from, Vector3::zeros(), s1.position, s1.velocity, self.t_lift, self.t_mid())
+        let s1 = self.target(self.t_lift + self.lift);
+        let up = self.from + Vector3::new(0.0, 0.0, LIFT_FRACTION * self.height);
+        let (p0, v0, p1, v1, t0, t1) = if t < self.t_lift + self.lift {
+            (self.from, Vector3::zeros(), up, Vector3::zeros(), self.t_lift, self.t_lift + self.lift)
+        } else if t < self.t_mid() {
+            let start = if self.lift > 0.0 { up } else { self.from };
+            (start, Vector3::zeros(), s1.position, s1.velocity, self.t_lift + self.lift, self.t_mid())
         } else {
             (s1.position, s1.velocity, self.to, Vector3::zeros(), self.t_mid(), self.t_land)
         };
@@ -144,6 +158,7 @@ mod tests {
             t_lift: 1.0,
             t_land: 1.7,
             height: 0.05,
+            lift: 0.0,
         };
         let a = s.target(1.1);
         assert!((a.position - Vector3::new(0.1, 0.1, 0.08)).norm() < 1e-12);
