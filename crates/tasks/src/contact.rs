@@ -10,8 +10,11 @@
 //! * planar contact with ≥ 3 non-collinear points (a 6-D contact): `C = J_o` (6 rows, the contact
 //!   frame's LOCAL_WORLD_ALIGNED Jacobian) and `d = J̇_o q̇` — `ker(J_c) = ker(J_o)` (3.49), and 6
 //!   independent rows instead of `3 N` redundant ones;
-//! * planar contact with 2 points (edge) or 1: `C = X J_o` (3.48) stacked per point, with the
-//!   exact point drifts (including the `ω × (ω × p)` term the thesis drops);
+//! * planar contact with collinear points (an edge): five rows, the first point's acceleration
+//!   and the angular acceleration about the two axes across the edge (the rotation about the
+//!   edge stays free, §4.4.1);
+//! * one point: `C = X J_o` (3.48), its three rows, with the exact point drift (including the
+//!   `ω × (ω × p)` term the thesis drops);
 //! * sliding contact (thesis §4.2): only the normal translation and the two tilts,
 //!   `C = [nᵀ J_v; t₁ᵀ J_ω; t₂ᵀ J_ω]`, and frictionless tangential forces (`t·f = 0`).
 //!
@@ -170,8 +173,9 @@ impl Contact {
     }
 
     /// Collinear points (an edge, rank 5): the motion rows are the first point's acceleration
-    /// and the farthest point's across the edge — five independent rows, whatever the velocity
-    /// (the along-edge accelerations of two points of a rotating body differ by `|ω × u|²`).
+    /// and the angular acceleration across the edge — five independent rows, whatever the
+    /// velocity (the two points' six rows have rank 5 and inconsistent drifts: their
+    /// along-edge accelerations differ by `|ω × u|²`).
     pub fn is_edge(&self) -> bool {
         !self.sliding && matches!(self.geometry, ContactGeometry::Planar { .. }) && self.num_points() >= 2 && self.rank() == 5
     }

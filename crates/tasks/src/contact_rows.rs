@@ -40,8 +40,15 @@ pub struct ContactRows {
     /// The frame's placement at the contact's first update (its addition): the reference of the
     /// contact-motion feedback.
     anchor: Option<(Vector3<f64>, Matrix3<f64>)>,
-    /// An edge contact's farthest point and axes across it (`point_row`).
-    edge: Option<(usize, Vector3<f64>, Vector3<f64>)>,
+    /// An edge contact's two axes across the edge (`point_row`).
+    edge: Option<(Vector3<f64>, Vector3<f64>)>,
+}
+
+/// One motion row of a point or edge contact: a point's acceleration along a world axis, or the
+/// body's angular acceleration about a world axis.
+enum Row {
+    Point(usize, Vector3<f64>),
+    Tilt(Vector3<f64>),
 }
 
 /// The contact frame of this tick in world axes: its origin, the unit normal `n` and the tangents
@@ -147,35 +154,46 @@ impl ContactRows {
             // Exact classical acceleration of a body point at q̈ = 0: a_o + α × p + ω × (ω × p).
             let point_drift = |p: &Vector3<f64>| acc.linear + acc.angular.cross(p) + vel.angular.cross(&vel.angular.cross(p));
             for r in 0..mc {
-                let (k, axis) = self.point_row(r);
-                for col in 0..nv {
-                    let j = Vector3::new(self.jf[(3 * k, col)], self.jf[(3 * k + 1, col)], self.jf[(3 * k + 2, col)]);
-                    self.c[(r, col)] = axis.dot(&j);
+                match self.point_row(r) {
+                    Row::Point(k, axis) => {
+                        for col in 0..nv {
+                            let j = Vector3::new(self.jf[(3 * k, col)], self.jf[(3 * k + 1, col)], self.jf[(3 * k + 2, col)]);
+                            self.c[(r, col)] = axis.dot(&j);
+                        }
+                        self.d[r] = axis.dot(&point_drift(&self.offs[k]));
+                    }
+                    Row::Tilt(axis) => {
+                        for col in 0..nv {
+                            let jw = Vector3::new(self.j6[(3, col)], self.j6[(4, col)], self.j6[(5, col)]);
+                            self.c[(r, col)] = axis.dot(&jw);
+                        }
+                        self.d[r] = axis.dot(&acc.angular);
+                    }
                 }
-                self.d[r] = axis.dot(&point_drift(&self.offs[k]));
             }
         }
     }
 
-    /// Row `r` of the point rows: which point, along which world axis. Three per point, or for
-    /// an edge ([`Contact::is_edge`]) the first point's three and the farthest point's two
-    /// across the edge.
-    fn point_row(&self, r: usize) -> (usize, Vector3<f64>) {
+    /// Row `r` of the point rows: three per point (world axes), or for an edge
+    /// ([`Contact::is_edge`]) the first point's three and the body's angular acceleration about
+    /// the two axes across the edge (the edge's rows of `X J_o` (3.48), in the frame
+    /// Jacobian's own scale, as the six rows of a full-rank contact are).
+    fn point_row(&self, r: usize) -> Row {
         match self.edge {
-            Some((far, e1, e2)) if r >= 3 => (far, if r == 3 { e1 } else { e2 }),
-            _ => (r / 3, Vector3::ith(r % 3, 1.0)),
+            Some((e1, e2)) if r >= 3 => Row::Tilt(if r == 3 { e1 } else { e2 }),
+            _ => Row::Point(r / 3, Vector3::ith(r % 3, 1.0)),
         }
     }
 
-    /// For an edge contact, its farthest point from the first and two unit axes across the edge.
+    /// For an edge contact, two unit axes across the edge (its direction: the farthest point
+    /// from the first).
     fn edge_axes(&mut self, contact: &Contact) {
         self.edge = None;
         if contact.is_edge() {
             let p0 = self.offs[0];
-            let far = (1..self.offs.len()).max_by(|&a, &b| (self.offs[a] - p0).norm().total_cmp(&(self.offs[b] - p0).norm())).unwrap_or(1);
-            let u = (self.offs[far] - p0).normalize();
-            let (e1, e2) = tangents(&u);
-            self.edge = Some((far, e1, e2));
+            let far = self.offs.iter().map(|p| p - p0).max_by(|a, b| a.norm().total_cmp(&b.norm())).unwrap_or_else(Vector3::x);
+            let (e1, e2) = tangents(&far.normalize());
+            self.edge = Some((e1, e2));
         }
     }
 
@@ -200,11 +218,15 @@ impl ContactRows {
             // A point's drift: its position now less where the anchor placement puts it.
             let back = r0 * axes.rotation.transpose();
             for r in 0..self.d.len() {
-                let (k, axis) = self.point_row(r);
-                let p = &self.offs[k];
-                let e = dp + p - back * p;
-                let v = vel.linear + vel.angular.cross(p);
-                self.d[r] += axis.dot(&(kp * e + kd * v));
+                self.d[r] += match self.point_row(r) {
+                    Row::Point(k, axis) => {
+                        let p = &self.offs[k];
+                        let e = dp + p - back * p;
+                        let v = vel.linear + vel.angular.cross(p);
+                        axis.dot(&(kp * e + kd * v))
+                    }
+                    Row::Tilt(axis) => axis.dot(&(kp * rot + kd * vel.angular)),
+                };
             }
         }
     }
