@@ -201,6 +201,19 @@ impl Walker {
             _ => false,
         }
     }
+    /// Delays the landing of the foot in the air by one MPC period: the single support, and
+    /// every step after it, last one period longer (e.g. while the swing foot steps again off
+    /// an obstacle it touched, §4.4.1). Only in single support: returns whether it delayed.
+    pub fn delay_landing(&mut self) -> bool {
+        match &mut self.gait {
+            Gait::Walking(step) if self.k >= step.lift && self.k < step.land => {
+                step.land += 1;
+                self.update_reference();
+                true
+            }
+            _ => false,
+        }
+    }
     /// The MPC (its last QP and solution).
     pub fn mpc(&self) -> &Mpc {
         &self.mpc

@@ -14,6 +14,9 @@ pub enum Case {
     TwoPoints,
     /// One point.
     OnePoint,
+    /// The first touch could not end planar within the ankle's range: the foot lifted again
+    /// and landed on a footprint moved off what it touched (a policy of this stack).
+    ReStep,
 }
 
 impl Case {
@@ -22,6 +25,7 @@ impl Case {
             Case::Flat => "flat",
             Case::TwoPoints => "two points",
             Case::OnePoint => "one point",
+            Case::ReStep => "re-step",
         }
     }
 }
@@ -234,6 +238,39 @@ pub fn far_corners_two(c1: [f64; 2], c2: [f64; 2], e: &[[f64; 2]; 4], tol: f64) 
     if area(&pos) >= area(&neg) { pos } else { neg }
 }
 
+/// The tilt (rad) a sole touching `height` above the ground its footprints are planned on needs
+/// to rest on that ground, rotating about `support` (a point or an edge, sole coordinates)
+/// until its farthest corner of `e` is down: `asin(height / d)`, `d` that corner's distance
+/// from the point or the edge's line. A planar support rests where it is (0).
+pub fn rest_tilt(support: &Support, e: &[[f64; 2]; 4], height: f64) -> f64 {
+    let d = match support {
+        Support::Point(p) => e.iter().map(|c| dist(*p, *c)).fold(0.0, f64::max),
+        Support::Edge([a, b]) => e.iter().map(|c| line_distance(*a, *b, *c)).fold(0.0, f64::max),
+        Support::Planar(_) => return 0.0,
+    };
+    (height.max(0.0) / d.max(1e-9)).min(1.0).asin()
+}
+
+/// The footprint shift (sole coordinates) that takes a sole touching on `hull` off what it
+/// touches: along the sole's axis — back, forward or outward (`outward`: the sign of the sole's
+/// y axis away from the other foot; never inward, towards the other leg) — that points from
+/// the hull's centroid towards the sole's centre and needs the shortest move: how far the sole
+/// reaches past the hull's inner boundary along it, plus `margin`. `None` for no point, or a
+/// hull with no such axis (centred on the sole).
+pub fn step_off(hull: &[[f64; 2]], e: &[[f64; 2]; 4], margin: f64, outward: f64) -> Option<[f64; 2]> {
+    let n = hull.len() as f64;
+    let c = hull.iter().fold([0.0; 2], |a, p| [a[0] + p[0] / n, a[1] + p[1] / n]);
+    let dot = |u: [f64; 2], p: &[f64; 2]| u[0] * p[0] + u[1] * p[1];
+    let shift = |u: [f64; 2]| {
+        let reach = e.iter().map(|x| -dot(u, x)).fold(f64::NEG_INFINITY, f64::max);
+        let inner = hull.iter().map(|p| -dot(u, p)).fold(f64::INFINITY, f64::min);
+        reach - inner + margin
+    };
+    let axes = [[-1.0, 0.0], [1.0, 0.0], [0.0, outward.signum()]];
+    let best = axes.into_iter().filter(|u| dot(*u, &c) < -0.005).map(|u| (u, shift(u))).min_by(|a, b| a.1.total_cmp(&b.1));
+    best.filter(|_| !hull.is_empty()).map(|(u, s)| [u[0] * s, u[1] * s])
+}
+
 /// The area of a hull as a fraction of the rectangle's.
 pub fn coverage(hull: &[[f64; 2]], length: f64, width: f64) -> f64 {
     if hull.len() < 3 { 0.0 } else { polygon_area(hull) / (length * width) }
@@ -280,6 +317,27 @@ mod tests {
         // points along the heel edge: the corners on L get no task
         let far = far_corners_two([-0.12, 0.068], [-0.12, -0.068], &E, 1e-6);
         assert_eq!(far, vec![0, 3]);
+    }
+
+    #[test]
+    fn a_toe_on_a_stone_steps_back_off_it() {
+        // a 4 cm strip under the toe, touched 4 cm up: resting on the ground about the strip's
+        // inner edge (x = 0.08) tilts the sole by asin(0.04 / 0.2) = 11.5°
+        let strip = [[0.08, -0.068], [0.12, -0.068], [0.12, 0.068], [0.08, 0.068]];
+        let held = support(&hull(&strip, 1e-4), 0.24, 0.136).unwrap();
+        assert!((rest_tilt(&held, &E, 0.04) - (0.04f64 / 0.2).asin()).abs() < 1e-9);
+        assert_eq!(rest_tilt(&Support::Planar(strip.to_vec()), &E, 0.04), 0.0);
+        // off it: 4 cm of overlap and a 2 cm margin, backwards
+        let s = step_off(&strip, &E, 0.02, 1.0).unwrap();
+        assert!((s[0] + 0.06).abs() < 1e-9 && s[1].abs() < 1e-9, "{s:?}");
+        assert_eq!(step_off(&[[0.0, 0.0]], &E, 0.02, 1.0), None);
+        // a strip along the front half's inner side (y < 0 for a left foot): outwards by
+        // 2.8 cm + the margin; along the outer side: never towards the other leg, so back
+        let inner = [[0.0, -0.068], [0.12, -0.068], [0.12, -0.04], [0.0, -0.04]];
+        let s = step_off(&inner, &E, 0.02, 1.0).unwrap();
+        assert!(s[0] == 0.0 && (s[1] - 0.048).abs() < 1e-9, "{s:?}");
+        let s = step_off(&inner, &E, 0.02, -1.0).unwrap();
+        assert!((s[0] + 0.14).abs() < 1e-9 && s[1] == 0.0, "{s:?}");
     }
 
     #[test]

@@ -6,6 +6,7 @@
 //! corners down with z-only tasks while it touches with one or two points.
 pub mod foothold;
 pub mod landing;
+pub mod restep;
 pub mod spec;
 pub mod swing;
 mod report;
@@ -65,8 +66,8 @@ enum FootState {
     Support,
     /// Its contact's force bound is ramping down before lift-off.
     Unloading,
-    /// In the air, on the swing tasks.
-    Swing { step: swing::Step, index: usize },
+    /// In the air, on the swing tasks (`resteps`: how often this step lifted again, [`restep`]).
+    Swing { step: swing::Step, index: usize, resteps: u8 },
     /// Touched early on a point or an edge: its contact holds `held`, z tasks drive `corners`
     /// down (§4.4.1).
     Landing { step: swing::Step, index: usize, case: Case, held: Support, corners: Vec<usize> },
@@ -437,7 +438,7 @@ impl WalkingStack {
         };
         self.steps += 1;
         self.add_swing_tasks(ctrl, k, &step, inp.t)?;
-        self.state[k] = FootState::Swing { step, index: self.steps };
+        self.state[k] = FootState::Swing { step, index: self.steps, resteps: 0 };
         self.events.push((EventKind::Phase, format!("step {}", self.steps), format!("{} foot lifts, lands at {:.3} s", side_name(side), sw.t_land)));
         Ok(())
     }
@@ -469,10 +470,10 @@ impl WalkingStack {
         // Taken, not cloned (a landing's point and corner lists would be copied every tick):
         // every branch puts the foot's state back.
         match std::mem::replace(&mut self.state[k], FootState::Support) {
-            FootState::Swing { mut step, index } => {
+            FootState::Swing { mut step, index, resteps } => {
                 self.replan_swing(k, &mut step, inp.t);
-                self.state[k] = FootState::Swing { step, index };
-                self.update_swing(ctrl, k, step, index, inp)
+                self.state[k] = FootState::Swing { step, index, resteps };
+                self.update_swing(ctrl, k, (step, index, resteps), inp)
             }
             FootState::Landing { step, index, case, held, corners } => self.update_landing(ctrl, k, (step, index, case), held, corners, inp),
             other => {
@@ -522,8 +523,11 @@ impl WalkingStack {
         (m, Some(total))
     }
 
-    fn update_swing(&mut self, ctrl: &mut Controller, k: usize, step: swing::Step, index: usize, inp: &TickInput<'_>) -> Result<(), ScenarioError> {
+    fn update_swing(&mut self, ctrl: &mut Controller, k: usize, (step, index, resteps): (swing::Step, usize, u8), inp: &TickInput<'_>) -> Result<(), ScenarioError> {
         let (m, force) = self.touch_points(k, inp);
+        // The case a landing is logged with: a re-stepped one, or flat (the early touch's
+        // own case in `touch_early`).
+        let flat = if resteps > 0 { Case::ReStep } else { Case::Flat };
         // A touch counts in the descent (the second stage): at lift-off the sole still feels the
         // ground it leaves.
         let touched = inp.t >= step.t_mid() && force.is_some_and(|f| f >= self.spec.touch_force);
@@ -551,16 +555,16 @@ impl WalkingStack {
             // A touch on time above the flat ground (on a stone): the loaded points are the
             // support.
             let hull = landing::hull(&self.scratch, POINT_TOL);
-            return self.land(ctrl, k, index, (Case::Flat, true), Some(&hull), m, inp.t);
+            return self.land(ctrl, k, index, (flat, true), Some(&hull), m, inp.t);
         }
         if planned || (touched && !self.spec.compliance && on_time) {
-            return self.land(ctrl, k, index, (Case::Flat, true), None, m, inp.t);
+            return self.land(ctrl, k, index, (flat, true), None, m, inp.t);
         }
         if touched && self.near_ground(k, &m) {
-            return self.land(ctrl, k, index, (Case::Flat, true), None, m, inp.t);
+            return self.land(ctrl, k, index, (flat, true), None, m, inp.t);
         }
         if touched && self.spec.compliance {
-            return self.touch_early(ctrl, k, step, index, m, inp.t);
+            return self.touch_early(ctrl, k, (step, index, resteps), m, inp.t);
         }
         if inp.t > step.t_land + LATE_LANDING {
             return self.fail(format!(
@@ -614,15 +618,19 @@ impl WalkingStack {
 
     /// An early touch (§4.4.1): on a planar support the foot stops; on a point or an edge it
     /// holds that and drives its far corners down.
-    fn touch_early(&mut self, ctrl: &mut Controller, k: usize, step: swing::Step, index: usize, m: SE3, t: f64) -> Result<(), ScenarioError> {
+    fn touch_early(&mut self, ctrl: &mut Controller, k: usize, (step, index, resteps): (swing::Step, usize, u8), m: SE3, t: f64) -> Result<(), ScenarioError> {
         let hull = landing::hull(&self.scratch, POINT_TOL);
         let size = self.feet[k].size;
         let Some(held) = landing::support(&hull, size[0], size[1]) else { return Ok(()) };
+        let restepped = if resteps > 0 { Some(Case::ReStep) } else { None };
         if let Support::Planar(h) = &held {
-            return self.land(ctrl, k, index, (Case::Flat, true), Some(h), m, t);
+            return self.land(ctrl, k, index, (restepped.unwrap_or(Case::Flat), true), Some(h), m, t);
+        }
+        if self.restep(ctrl, k, index, resteps, (&held, &hull), &m, t)? {
+            return Ok(());
         }
         self.remove_swing_tasks(ctrl, k)?;
-        let case = held.case();
+        let case = restepped.unwrap_or(held.case());
         let corners = self.hold_support(ctrl, k, &held, self.feet[k].ramp.min(0.05), t)?;
         self.report.first_touch(index, side_name(self.feet[k].side), case, t, m.translation, self.ground_z);
         self.events.push((EventKind::Phase, format!("step {index} touches"), format!("{} foot, {}", side_name(self.feet[k].side), case.name())));

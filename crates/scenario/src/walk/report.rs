@@ -24,6 +24,9 @@ pub struct WalkingReport {
     pub two_points: usize,
     pub one_point: usize,
     pub on_obstacle: usize,
+    /// Landings that lifted the foot again and moved its footprint (a sole across a stone's
+    /// edge that could not be made planar within the ankle's range).
+    pub resteps: usize,
     /// Velocity commands clipped to the step limits.
     pub clipped: usize,
     /// MPC periods of double support added while a landing foot was still finding the ground.
@@ -88,6 +91,7 @@ impl WalkingReport {
             Case::Flat => self.flat += 1,
             Case::TwoPoints => self.two_points += 1,
             Case::OnePoint => self.one_point += 1,
+            Case::ReStep => self.resteps += 1,
         }
         self.on_obstacle += on_obstacle as usize;
     }
@@ -115,8 +119,8 @@ impl WalkingReport {
     pub fn lines(&self) -> Vec<String> {
         let mut v = vec![
             format!(
-                "walking: {} steps ({} flat at first touch, {} on two points, {} on one point; {} on an obstacle), CoM path {:.2} m, heading {:.1}°",
-                self.steps(), self.flat, self.two_points, self.one_point, self.on_obstacle, self.distance, self.heading.to_degrees()
+                "walking: {} steps ({} flat at first touch, {} on two points, {} on one point, {} re-stepped; {} on an obstacle), CoM path {:.2} m, heading {:.1}°",
+                self.steps(), self.flat, self.two_points, self.one_point, self.resteps, self.on_obstacle, self.distance, self.heading.to_degrees()
             ),
             format!(
                 "walking: velocity error over {} steady steps: mean {:.3} m/s, max {:.3} m/s; stance slip max {:.4} m; {} command(s) clipped",

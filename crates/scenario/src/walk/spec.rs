@@ -74,6 +74,12 @@ pub struct WalkingSpec {
     /// step height above its footprint before moving on (`swing::Step::lift`).
     #[serde(default)]
     pub swing_lift: f64,
+    /// Re-step (compliant landing, a policy of this stack): a first touch on a point or an edge
+    /// whose planar rest on the ground would tilt the sole by more than this (rad) lifts the
+    /// foot again and lands it on a footprint moved off what it touched (`walk::restep`).
+    /// Default: none (the §4.4.1 landing whatever the tilt).
+    #[serde(default)]
+    pub restep_tilt: Option<f64>,
     /// A sensed normal force on the swing foot above this is a touch (N).
     #[serde(default = "d_touch_force")]
     pub touch_force: f64,
@@ -128,6 +134,11 @@ impl WalkingSpec {
             if !(v.is_finite() && v > 0.0) {
                 return Err(format!("walking.{name} must be finite and > 0, got {v}"));
             }
+        }
+        if let Some(a) = self.restep_tilt
+            && !(a.is_finite() && a > 0.0 && a < std::f64::consts::FRAC_PI_2)
+        {
+            return Err(format!("walking.restep_tilt must be in (0, π/2) rad, got {a}"));
         }
         let single = self.step_duration - self.double_support;
         if !(self.swing_lift.is_finite() && self.swing_lift >= 0.0 && self.swing_lift < 0.5 * single) {
