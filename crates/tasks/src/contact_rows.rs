@@ -40,6 +40,15 @@ pub struct ContactRows {
     /// The frame's placement at the contact's first update (its addition): the reference of the
     /// contact-motion feedback.
     anchor: Option<(Vector3<f64>, Matrix3<f64>)>,
+    /// An edge contact's two axes across the edge (`point_row`).
+    edge: Option<(Vector3<f64>, Vector3<f64>)>,
+}
+
+/// One motion row of a point or edge contact: a point's acceleration along a world axis, or the
+/// body's angular acceleration about a world axis.
+enum Row {
+    Point(usize, Vector3<f64>),
+    Tilt(Vector3<f64>),
 }
 
 /// The contact frame of this tick in world axes: its origin, the unit normal `n` and the tangents
@@ -121,6 +130,7 @@ impl ContactRows {
         let nv = self.j6.ncols();
         let Axes { n, t1, t2, .. } = axes;
         let mc = contact.motion_rows();
+        self.edge_axes(contact);
         resize(&mut self.c, mc, nv);
         self.d.resize(mc, 0.0);
         if contact.sliding {
@@ -134,22 +144,56 @@ impl ContactRows {
             self.d[0] = n.dot(&acc.linear);
             self.d[1] = t1.dot(&acc.angular);
             self.d[2] = t2.dot(&acc.angular);
-        } else if mc == 6 && matches!(contact.geometry, ContactGeometry::Planar { .. }) {
+        } else if contact.frame_rows() {
             self.c.as_mut_slice().copy_from_slice(self.j6.as_slice());
             for a in 0..3 {
                 self.d[a] = acc.linear[a];
                 self.d[3 + a] = acc.angular[a];
             }
         } else {
-            self.c.as_mut_slice().copy_from_slice(self.jf.as_slice());
             // Exact classical acceleration of a body point at q̈ = 0: a_o + α × p + ω × (ω × p).
             let point_drift = |p: &Vector3<f64>| acc.linear + acc.angular.cross(p) + vel.angular.cross(&vel.angular.cross(p));
-            for (k, p) in self.offs.iter().enumerate() {
-                let dd = point_drift(p);
-                for a in 0..3 {
-                    self.d[3 * k + a] = dd[a];
+            for r in 0..mc {
+                match self.point_row(r) {
+                    Row::Point(k, axis) => {
+                        for col in 0..nv {
+                            let j = Vector3::new(self.jf[(3 * k, col)], self.jf[(3 * k + 1, col)], self.jf[(3 * k + 2, col)]);
+                            self.c[(r, col)] = axis.dot(&j);
+                        }
+                        self.d[r] = axis.dot(&point_drift(&self.offs[k]));
+                    }
+                    Row::Tilt(axis) => {
+                        for col in 0..nv {
+                            let jw = Vector3::new(self.j6[(3, col)], self.j6[(4, col)], self.j6[(5, col)]);
+                            self.c[(r, col)] = axis.dot(&jw);
+                        }
+                        self.d[r] = axis.dot(&acc.angular);
+                    }
                 }
             }
+        }
+    }
+
+    /// Row `r` of the point rows: three per point (world axes), or for an edge
+    /// ([`Contact::is_edge`]) the first point's three and the body's angular acceleration about
+    /// the two axes across the edge (the edge's rows of `X J_o` (3.48), in the frame
+    /// Jacobian's own scale, as the six rows of a full-rank contact are).
+    fn point_row(&self, r: usize) -> Row {
+        match self.edge {
+            Some((e1, e2)) if r >= 3 => Row::Tilt(if r == 3 { e1 } else { e2 }),
+            _ => Row::Point(r / 3, Vector3::ith(r % 3, 1.0)),
+        }
+    }
+
+    /// For an edge contact, two unit axes across the edge (its direction: the farthest point
+    /// from the first).
+    fn edge_axes(&mut self, contact: &Contact) {
+        self.edge = None;
+        if contact.is_edge() {
+            let p0 = self.offs[0];
+            let far = self.offs.iter().map(|p| p - p0).max_by(|a, b| a.norm().total_cmp(&b.norm())).unwrap_or_else(Vector3::x);
+            let (e1, e2) = tangents(&far.normalize());
+            self.edge = Some((e1, e2));
         }
     }
 
@@ -165,7 +209,7 @@ impl ContactRows {
             self.d[0] += axes.n.dot(&(kp * dp + kd * vel.linear));
             self.d[1] += axes.t1.dot(&(kp * rot + kd * vel.angular));
             self.d[2] += axes.t2.dot(&(kp * rot + kd * vel.angular));
-        } else if self.d.len() == 6 && matches!(contact.geometry, ContactGeometry::Planar { .. }) {
+        } else if contact.frame_rows() {
             for a in 0..3 {
                 self.d[a] += kp * dp[a] + kd * vel.linear[a];
                 self.d[3 + a] += kp * rot[a] + kd * vel.angular[a];
@@ -173,12 +217,16 @@ impl ContactRows {
         } else {
             // A point's drift: its position now less where the anchor placement puts it.
             let back = r0 * axes.rotation.transpose();
-            for (k, p) in self.offs.iter().enumerate() {
-                let e = dp + p - back * p;
-                let v = vel.linear + vel.angular.cross(p);
-                for a in 0..3 {
-                    self.d[3 * k + a] += kp * e[a] + kd * v[a];
-                }
+            for r in 0..self.d.len() {
+                self.d[r] += match self.point_row(r) {
+                    Row::Point(k, axis) => {
+                        let p = &self.offs[k];
+                        let e = dp + p - back * p;
+                        let v = vel.linear + vel.angular.cross(p);
+                        axis.dot(&(kp * e + kd * v))
+                    }
+                    Row::Tilt(axis) => axis.dot(&(kp * rot + kd * vel.angular)),
+                };
             }
         }
     }

@@ -14,6 +14,9 @@ pub enum Case {
     TwoPoints,
     /// One point.
     OnePoint,
+    /// The first touch could not end planar within the ankle's range: the foot lifted again
+    /// and landed on a footprint moved off what it touched (a policy of this stack).
+    ReStep,
 }
 
 impl Case {
@@ -22,6 +25,7 @@ impl Case {
             Case::Flat => "flat",
             Case::TwoPoints => "two points",
             Case::OnePoint => "one point",
+            Case::ReStep => "re-step",
         }
     }
 }
@@ -126,12 +130,23 @@ impl Support {
     }
 }
 
-/// The support of a contact area with hull vertices `h` on a `length × width` sole: a point
-/// when it spans less than [`POINT_SPAN`]; an edge when it is thinner than
+/// The support of a contact area with hull vertices `h` on a `length × width` sole at its first
+/// touch: a point when it spans less than [`POINT_SPAN`]; an edge when it is thinner than
 /// [`LINE_THICKNESS`] (the two points farthest apart), or when it covers less than
 /// [`MIN_COVERAGE`] of the sole (its side nearest the sole's centre: a sole resting on an
 /// obstacle's corner strip rotates about the obstacle's edge); else planar. `None` for no point.
 pub fn support(h: &[[f64; 2]], length: f64, width: f64) -> Option<Support> {
+    support_covering(h, length, width, MIN_COVERAGE)
+}
+
+/// [`support`] once the sole has rotated about what it first touched: a hull that is neither a
+/// point nor an edge is then the sole resting on more than one surface (two stones, a stone and
+/// the ground), a planar support however little of the sole it covers.
+pub fn support_rotated(h: &[[f64; 2]], length: f64, width: f64) -> Option<Support> {
+    support_covering(h, length, width, 0.0)
+}
+
+fn support_covering(h: &[[f64; 2]], length: f64, width: f64, min_coverage: f64) -> Option<Support> {
     h.first()?;
     let pairs = (0..h.len()).flat_map(|i| (i + 1..h.len()).map(move |j| (i, j)));
     let (i, j) = pairs.max_by(|a, b| dist(h[a.0], h[a.1]).total_cmp(&dist(h[b.0], h[b.1]))).unwrap_or((0, 0));
@@ -142,7 +157,7 @@ pub fn support(h: &[[f64; 2]], length: f64, width: f64) -> Option<Support> {
     if h.len() < 3 || thickness(h) < LINE_THICKNESS {
         return Some(Support::Edge([h[i], h[j]]));
     }
-    if coverage(h, length, width) < MIN_COVERAGE {
+    if coverage(h, length, width) < min_coverage {
         let (a, b) = inner_edge(h);
         return Some(Support::Edge([a, b]));
     }
@@ -223,6 +238,39 @@ pub fn far_corners_two(c1: [f64; 2], c2: [f64; 2], e: &[[f64; 2]; 4], tol: f64) 
     if area(&pos) >= area(&neg) { pos } else { neg }
 }
 
+/// The tilt (rad) a sole touching `height` above the ground its footprints are planned on needs
+/// to rest on that ground, rotating about `support` (a point or an edge, sole coordinates)
+/// until its farthest corner of `e` is down: `asin(height / d)`, `d` that corner's distance
+/// from the point or the edge's line. A planar support rests where it is (0).
+pub fn rest_tilt(support: &Support, e: &[[f64; 2]; 4], height: f64) -> f64 {
+    let d = match support {
+        Support::Point(p) => e.iter().map(|c| dist(*p, *c)).fold(0.0, f64::max),
+        Support::Edge([a, b]) => e.iter().map(|c| line_distance(*a, *b, *c)).fold(0.0, f64::max),
+        Support::Planar(_) => return 0.0,
+    };
+    (height.max(0.0) / d.max(1e-9)).min(1.0).asin()
+}
+
+/// The footprint shift (sole coordinates) that takes a sole touching on `hull` off what it
+/// touches: along the sole's axis — back, forward or outward (`outward`: the sign of the sole's
+/// y axis away from the other foot; never inward, towards the other leg) — that points from
+/// the hull's centroid towards the sole's centre and needs the shortest move: how far the sole
+/// reaches past the hull's inner boundary along it, plus `margin`. `None` for no point, or a
+/// hull with no such axis (centred on the sole).
+pub fn step_off(hull: &[[f64; 2]], e: &[[f64; 2]; 4], margin: f64, outward: f64) -> Option<[f64; 2]> {
+    let n = hull.len() as f64;
+    let c = hull.iter().fold([0.0; 2], |a, p| [a[0] + p[0] / n, a[1] + p[1] / n]);
+    let dot = |u: [f64; 2], p: &[f64; 2]| u[0] * p[0] + u[1] * p[1];
+    let shift = |u: [f64; 2]| {
+        let reach = e.iter().map(|x| -dot(u, x)).fold(f64::NEG_INFINITY, f64::max);
+        let inner = hull.iter().map(|p| -dot(u, p)).fold(f64::INFINITY, f64::min);
+        reach - inner + margin
+    };
+    let axes = [[-1.0, 0.0], [1.0, 0.0], [0.0, outward.signum()]];
+    let best = axes.into_iter().filter(|u| dot(*u, &c) < -0.005).map(|u| (u, shift(u))).min_by(|a, b| a.1.total_cmp(&b.1));
+    best.filter(|_| !hull.is_empty()).map(|(u, s)| [u[0] * s, u[1] * s])
+}
+
 /// The area of a hull as a fraction of the rectangle's.
 pub fn coverage(hull: &[[f64; 2]], length: f64, width: f64) -> f64 {
     if hull.len() < 3 { 0.0 } else { polygon_area(hull) / (length * width) }
@@ -272,6 +320,27 @@ mod tests {
     }
 
     #[test]
+    fn a_toe_on_a_stone_steps_back_off_it() {
+        // a 4 cm strip under the toe, touched 4 cm up: resting on the ground about the strip's
+        // inner edge (x = 0.08) tilts the sole by asin(0.04 / 0.2) = 11.5°
+        let strip = [[0.08, -0.068], [0.12, -0.068], [0.12, 0.068], [0.08, 0.068]];
+        let held = support(&hull(&strip, 1e-4), 0.24, 0.136).unwrap();
+        assert!((rest_tilt(&held, &E, 0.04) - (0.04f64 / 0.2).asin()).abs() < 1e-9);
+        assert_eq!(rest_tilt(&Support::Planar(strip.to_vec()), &E, 0.04), 0.0);
+        // off it: 4 cm of overlap and a 2 cm margin, backwards
+        let s = step_off(&strip, &E, 0.02, 1.0).unwrap();
+        assert!((s[0] + 0.06).abs() < 1e-9 && s[1].abs() < 1e-9, "{s:?}");
+        assert_eq!(step_off(&[[0.0, 0.0]], &E, 0.02, 1.0), None);
+        // a strip along the front half's inner side (y < 0 for a left foot): outwards by
+        // 2.8 cm + the margin; along the outer side: never towards the other leg, so back
+        let inner = [[0.0, -0.068], [0.12, -0.068], [0.12, -0.04], [0.0, -0.04]];
+        let s = step_off(&inner, &E, 0.02, 1.0).unwrap();
+        assert!(s[0] == 0.0 && (s[1] - 0.048).abs() < 1e-9, "{s:?}");
+        let s = step_off(&inner, &E, 0.02, -1.0).unwrap();
+        assert!((s[0] + 0.14).abs() < 1e-9 && s[1] == 0.0, "{s:?}");
+    }
+
+    #[test]
     fn supports_reduce_the_sensed_hull() {
         let h = |p: &[[f64; 2]]| hull(p, 1e-4);
         // a cluster: a point
@@ -288,5 +357,7 @@ mod tests {
         let half = h(&[[0.0, -0.068], [0.12, -0.068], [0.12, 0.068], [0.0, 0.068]]);
         assert_eq!(support(&half, 0.24, 0.136).map(|s| s.case()), Some(Case::Flat));
         assert_eq!(support(&[], 0.24, 0.136), None);
+        // the same strip once the sole has rotated: it rests on it
+        assert_eq!(support_rotated(&strip, 0.24, 0.136).map(|s| s.case()), Some(Case::Flat));
     }
 }
