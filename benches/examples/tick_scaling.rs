@@ -21,8 +21,10 @@
 //! `benches/README.md`).
 //!
 //! ```sh
-//! cargo run --release -p osid-benches --example tick_scaling -- [--ticks 1000] [--warmup 300] [--form reduced|full] [--json out.json] [--svg out.svg]
+//! cargo run --release -p osid-benches --example tick_scaling -- [--ticks 1000] [--warmup 300] [--repeat 1] [--form reduced|full] [--json out.json] [--svg out.svg]
 //! ```
+//! `--repeat N` runs each measurement N times and keeps the run with the lowest median (on a
+//! shared machine, the least disturbed).
 use nalgebra::Vector3;
 use osid_benches::stacks::{self, set_joint};
 use osid_capture::figures::{Figure, Item, LegendAt, Mark, Marker, Panel, Style};
@@ -245,7 +247,7 @@ struct Row {
 }
 
 fn main() {
-    let (mut ticks, mut warmup, mut form) = (1000usize, 300usize, Formulation::Reduced);
+    let (mut ticks, mut warmup, mut form, mut repeat) = (1000usize, 300usize, Formulation::Reduced, 1usize);
     let (mut json, mut svg) = (None::<String>, None::<String>);
     let args: Vec<String> = std::env::args().skip(1).collect();
     for w in args.chunks(2) {
@@ -253,15 +255,18 @@ fn main() {
         match w[0].as_str() {
             "--ticks" => ticks = val.parse().expect("--ticks N"),
             "--warmup" => warmup = val.parse().expect("--warmup N"),
+            "--repeat" => repeat = val.parse::<usize>().expect("--repeat N").max(1),
             "--form" => form = if val == "full" { Formulation::Full } else { Formulation::Reduced },
             "--json" => json = Some(val),
             "--svg" => svg = Some(val),
-            o => panic!("unknown option {o} (--ticks N --warmup N --form reduced|full --json F --svg F)"),
+            o => panic!("unknown option {o} (--ticks N --warmup N --repeat N --form reduced|full --json F --svg F)"),
         }
     }
     let mut rows = Vec::new();
     let mut run = |group: &'static str, r: &Robot, contacts: usize, form: Formulation| {
-        let s = measure(r, contacts, form, warmup, ticks);
+        // The least disturbed of `repeat` runs (lowest median): a load burst from elsewhere
+        // only ever adds time.
+        let s = (0..repeat).map(|_| measure(r, contacts, form, warmup, ticks)).min_by(|a, b| a.median.total_cmp(&b.median)).unwrap();
         eprintln!("{group:9} {form:22} {:8} nv {:2} contacts {contacts}: median {:7.1} µs, p90 {:7.1} µs, {:5.1} iterations, {} variables, {} ticks not exact", r.name, r.model.nv, s.median, s.p90, s.iterations, s.n_variables, s.not_optimal);
         rows.push(Row { group, form, robot: r.name.clone(), nv: r.model.nv, contacts, s });
     };
@@ -345,7 +350,7 @@ fn write_svg(path: &str, form: Formulation, exponent: f64, trees: &[&Row], human
     let mut cont = Panel { title: Some(format!("tick against contact points (nv {nv})")), x_label: "point contacts".into(), y_label: "median tick (µs)".into(), legend: LegendAt::UpperLeft, ..Default::default() };
     for (k, (f, (v, (_, b)))) in curves.iter().enumerate() {
         let st = Style::line(colors[k % 2], 2.0);
-        cont.items.push(Item::new(Mark::Line(pts(v, |r| r.contacts as f64)), st, format!("{f} (+{b:.1} µs per point)")));
+        cont.items.push(Item::new(Mark::Line(pts(v, |r| r.contacts as f64)), st, format!("{f} ({b:+.1} µs per point)")));
         cont.items.push(Item::plain(Mark::Points(pts(v, |r| r.contacts as f64), Marker::Circle), st));
     }
     let top = |v: &[(f64, f64)]| v.iter().map(|p| p.1).fold(0.0, f64::max) * 1.1;
