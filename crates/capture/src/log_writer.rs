@@ -227,6 +227,11 @@ impl<W: Write> LogWriter<W> {
         })
     }
 
+    /// The significant digits JSON numbers are written with (`None`: in full).
+    pub fn json_digits(&self) -> Option<u8> {
+        self.json_digits
+    }
+
     /// The path given at creation (`<writer>` for [`LogWriter::from_writer`]).
     pub fn path(&self) -> &Path {
         &self.path

@@ -78,6 +78,58 @@ struct Channels {
     log: ChannelId,
 }
 
+impl Channels {
+    /// Registers every topic of a run, in the order readers list them.
+    fn add<W: Write>(log: &mut LogWriter<W>) -> Result<Self> {
+        Ok(Channels {
+            model: log.add_json_channel(topics::MODEL, "osid.Model", schemas::MODEL)?,
+            joint_states: log.add_json_channel(
+                topics::JOINT_STATES,
+                "osid.JointState",
+                schemas::JOINT_STATE,
+            )?,
+            state: log.add_json_channel(topics::STATE, "osid.State", schemas::STATE)?,
+            tf: log.add_encoded_channel::<fx::FrameTransforms>(topics::TF)?,
+            robot: log.add_encoded_channel::<fx::SceneUpdate>(topics::SCENE_ROBOT)?,
+            environment: log.add_encoded_channel::<fx::SceneUpdate>(topics::SCENE_ENVIRONMENT)?,
+            markers: log.add_encoded_channel::<fx::SceneUpdate>(topics::SCENE_MARKERS)?,
+            controller: log.add_json_channel(
+                topics::CONTROLLER,
+                "osid.Controller",
+                schemas::CONTROLLER,
+            )?,
+            contacts: log.add_json_channel(topics::CONTACTS, "osid.Contacts", schemas::CONTACTS)?,
+            walking: log.add_json_channel(topics::WALKING, "osid.Walking", schemas::WALKING)?,
+            events: log.add_json_channel(topics::EVENTS, "osid.Event", schemas::EVENT)?,
+            log: log.add_encoded_channel::<fx::Log>(topics::LOG)?,
+        })
+    }
+}
+
+/// The `/scene/markers` message, one world-frame entity refilled every visual tick.
+fn markers_update() -> fx::SceneUpdate {
+    fx::SceneUpdate {
+        deletions: Vec::new(),
+        entities: vec![fx::SceneEntity {
+            frame_id: "world".into(),
+            id: "markers".into(),
+            ..Default::default()
+        }],
+    }
+}
+
+/// The line loop every support polygon is drawn with.
+fn polygon_line() -> fx::LinePrimitive {
+    fx::LinePrimitive {
+        r#type: fx::line_primitive::Type::LineLoop as i32,
+        pose: Some(scene::pose(&crate::Pose::IDENTITY)),
+        thickness: 0.005,
+        scale_invariant: false,
+        color: Some(scene::color(POLYGON_COLOR)),
+        ..Default::default()
+    }
+}
+
 // Marker colours (RGBA).
 const CONTACT_COLOR: [f32; 4] = [1.0, 0.55, 0.0, 1.0];
 const SIM_CONTACT_COLOR: [f32; 4] = [0.85, 0.2, 0.85, 0.8];
@@ -107,7 +159,6 @@ pub struct RunWriter<W: Write = BufWriter<File>> {
     next_scene_ns: Option<u64>,
     viz_interval_ns: u64,
     next_viz_ns: Option<u64>,
-    digits: Option<u8>,
     model_written: bool,
     ticks: u64,
 }
@@ -172,46 +223,9 @@ impl<W: Write> RunWriter<W> {
     }
 
     fn new(mut log: LogWriter<W>, layout: RunLayout, options: &RecorderOptions) -> Result<Self> {
-        let ch = Channels {
-            model: log.add_json_channel(topics::MODEL, "osid.Model", schemas::MODEL)?,
-            joint_states: log.add_json_channel(
-                topics::JOINT_STATES,
-                "osid.JointState",
-                schemas::JOINT_STATE,
-            )?,
-            state: log.add_json_channel(topics::STATE, "osid.State", schemas::STATE)?,
-            tf: log.add_encoded_channel::<fx::FrameTransforms>(topics::TF)?,
-            robot: log.add_encoded_channel::<fx::SceneUpdate>(topics::SCENE_ROBOT)?,
-            environment: log.add_encoded_channel::<fx::SceneUpdate>(topics::SCENE_ENVIRONMENT)?,
-            markers: log.add_encoded_channel::<fx::SceneUpdate>(topics::SCENE_MARKERS)?,
-            controller: log.add_json_channel(
-                topics::CONTROLLER,
-                "osid.Controller",
-                schemas::CONTROLLER,
-            )?,
-            contacts: log.add_json_channel(topics::CONTACTS, "osid.Contacts", schemas::CONTACTS)?,
-            walking: log.add_json_channel(topics::WALKING, "osid.Walking", schemas::WALKING)?,
-            events: log.add_json_channel(topics::EVENTS, "osid.Event", schemas::EVENT)?,
-            log: log.add_encoded_channel::<fx::Log>(topics::LOG)?,
-        };
+        let ch = Channels::add(&mut log)?;
         let tf_msg = fx::FrameTransforms {
             transforms: layout.links.iter().map(|l| transform_for(l)).collect(),
-        };
-        let markers = fx::SceneUpdate {
-            deletions: Vec::new(),
-            entities: vec![fx::SceneEntity {
-                frame_id: "world".into(),
-                id: "markers".into(),
-                ..Default::default()
-            }],
-        };
-        let spare_line = fx::LinePrimitive {
-            r#type: fx::line_primitive::Type::LineLoop as i32,
-            pose: Some(scene::pose(&crate::Pose::IDENTITY)),
-            thickness: 0.005,
-            scale_invariant: false,
-            color: Some(scene::color(POLYGON_COLOR)),
-            ..Default::default()
         };
         let geometry = layout.robot_geometry.iter().chain(&layout.environment);
         let mut meshes = scene::MeshFiles::new(geometry, options.embed_meshes_up_to);
@@ -222,8 +236,8 @@ impl<W: Write> RunWriter<W> {
             layout,
             ch,
             tf_msg,
-            markers,
-            spare_line,
+            markers: markers_update(),
+            spare_line: polygon_line(),
             log_msg: fx::Log {
                 name: "osid".into(),
                 ..Default::default()
@@ -232,7 +246,6 @@ impl<W: Write> RunWriter<W> {
             next_scene_ns: None,
             viz_interval_ns: (options.viz_interval * 1e9).round() as u64,
             next_viz_ns: None,
-            digits: options.plot_digits,
             model_written: false,
             ticks: 0,
         })
@@ -305,13 +318,21 @@ impl<W: Write> RunWriter<W> {
     /// Encodes and writes one tick: the plot topics, and the scenes and 3D topics when due.
     pub fn write_tick(&mut self, f: &TickFrame) -> Result<()> {
         let ns = time_ns(f.t)?;
-        let t = f.t;
-        self.ensure_model(t)?;
+        self.ensure_model(f.t)?;
         let stamp = scene::timestamp(ns);
+        self.write_scenes_if_due(f.t, ns, stamp)?;
+        self.write_joint_states(f, stamp)?;
+        self.write_state(f)?;
+        self.write_viz_if_due(f, ns, stamp)?;
+        self.write_controller(f)?;
+        self.write_contacts(f)?;
+        self.write_walking(f)?;
+        self.ticks += 1;
+        Ok(())
+    }
 
-        self.write_scenes_if_due(t, ns, stamp)?;
-
-        // /joint_states
+    /// `/joint_states`.
+    fn write_joint_states(&mut self, f: &TickFrame, stamp: fx::Timestamp) -> Result<()> {
         let js = JointStateMsg {
             timestamp: Stamp {
                 sec: stamp.sec(),
@@ -322,11 +343,13 @@ impl<W: Write> RunWriter<W> {
             velocity: &f.joint_velocity,
             effort: &f.joint_effort,
         };
-        self.log.write_json(self.ch.joint_states, t, &js)?;
+        self.log.write_json(self.ch.joint_states, f.t, &js)
+    }
 
-        // /state
+    /// `/state`.
+    fn write_state(&mut self, f: &TickFrame) -> Result<()> {
         let st = StateMsg {
-            t,
+            t: f.t,
             q: &f.q,
             v: &f.v,
             base_height: f.base_height,
@@ -336,13 +359,13 @@ impl<W: Write> RunWriter<W> {
             zmp: f.zmp,
             support_polygon: &f.support_polygon,
         };
-        self.log.write_json(self.ch.state, t, &st)?;
+        self.log.write_json(self.ch.state, f.t, &st)
+    }
 
-        self.write_viz_if_due(f, ns, stamp)?;
-
-        // /controller
+    /// `/controller`.
+    fn write_controller(&mut self, f: &TickFrame) -> Result<()> {
         let c = ControllerMsg {
-            t,
+            t: f.t,
             status: &f.status,
             iterations: f.iterations,
             n_variables: f.n_variables,
@@ -352,25 +375,37 @@ impl<W: Write> RunWriter<W> {
             active_inequalities: f.active_inequalities,
             contact_slack: f.contact_slack,
         };
-        self.log.write_json(self.ch.controller, t, &c)?;
+        self.log.write_json(self.ch.controller, f.t, &c)
+    }
 
-        // /contacts
+    /// `/contacts`: the controller's and the plant's.
+    fn write_contacts(&mut self, f: &TickFrame) -> Result<()> {
         let c = ContactsMsg {
-            t,
+            t: f.t,
             controller: ContactMap(&f.contacts),
             sim: SimMap(&f.sim_contacts),
         };
-        self.log.write_json(self.ch.contacts, t, &c)?;
+        self.log.write_json(self.ch.contacts, f.t, &c)
+    }
 
-        // /walking
-        if f.walking.active {
-            let w = &f.walking;
-            let m = WalkingMsg { t, phase: &w.phase, com_ref: w.com_ref, zmp_ref: w.zmp_ref, footsteps: &w.footsteps, zmp_preview: &w.zmp_preview, swing_ref: w.swing_ref, swing: w.swing, foot_size: w.foot_size };
-            self.log.write_json(self.ch.walking, t, &m)?;
+    /// `/walking`, on the ticks a walker runs.
+    fn write_walking(&mut self, f: &TickFrame) -> Result<()> {
+        if !f.walking.active {
+            return Ok(());
         }
-
-        self.ticks += 1;
-        Ok(())
+        let w = &f.walking;
+        let m = WalkingMsg {
+            t: f.t,
+            phase: &w.phase,
+            com_ref: w.com_ref,
+            zmp_ref: w.zmp_ref,
+            footsteps: &w.footsteps,
+            zmp_preview: &w.zmp_preview,
+            swing_ref: w.swing_ref,
+            swing: w.swing,
+            foot_size: w.foot_size,
+        };
+        self.log.write_json(self.ch.walking, f.t, &m)
     }
 
     /// `/scene/robot` and `/scene/environment` at the first tick and every `scene_interval`.
@@ -378,12 +413,18 @@ impl<W: Write> RunWriter<W> {
         if self.next_scene_ns.is_some_and(|next| ns < next) {
             return Ok(());
         }
-        let scenes = self.robot_scene.entities.iter_mut().chain(self.environment_scene.entities.iter_mut());
+        let scenes = self
+            .robot_scene
+            .entities
+            .iter_mut()
+            .chain(self.environment_scene.entities.iter_mut());
         for e in scenes {
             e.timestamp = Some(stamp);
         }
-        self.log.write_encoded(self.ch.robot, t, &self.robot_scene)?;
-        self.log.write_encoded(self.ch.environment, t, &self.environment_scene)?;
+        self.log
+            .write_encoded(self.ch.robot, t, &self.robot_scene)?;
+        self.log
+            .write_encoded(self.ch.environment, t, &self.environment_scene)?;
         self.next_scene_ns = Some(ns.saturating_add(self.scene_interval_ns));
         Ok(())
     }
@@ -396,7 +437,8 @@ impl<W: Write> RunWriter<W> {
         self.fill_tf(f, stamp);
         self.log.write_encoded(self.ch.tf, f.t, &self.tf_msg)?;
         self.fill_markers(f, stamp);
-        self.log.write_encoded(self.ch.markers, f.t, &self.markers)?;
+        self.log
+            .write_encoded(self.ch.markers, f.t, &self.markers)?;
         self.next_viz_ns = Some(next_due(ns, self.viz_interval_ns));
         Ok(())
     }
@@ -410,7 +452,7 @@ impl<W: Write> RunWriter<W> {
         while tfs.len() < n {
             tfs.push(transform_for(&self.layout.links[tfs.len()]));
         }
-        let d = self.digits;
+        let d = self.log.json_digits();
         for (tr, p) in tfs.iter_mut().zip(&f.link_poses) {
             tr.timestamp = Some(stamp);
             tr.translation = Some(scene::vec3(rounded(p.translation, d)));
@@ -423,17 +465,23 @@ impl<W: Write> RunWriter<W> {
         let Some(e) = self.markers.entities.first_mut() else {
             return;
         };
-        let d = self.digits;
+        let d = self.log.json_digits();
         e.timestamp = Some(stamp);
         e.spheres.clear();
         e.arrows.clear();
         for c in &f.contacts {
             for &p in &c.points {
-                e.spheres.push(scene::sphere(rounded(p, d), 0.03, CONTACT_COLOR));
+                e.spheres
+                    .push(scene::sphere(rounded(p, d), 0.03, CONTACT_COLOR));
             }
             if !c.forces.is_empty() && c.forces.len() == c.points.len() {
                 for (&p, &fp) in c.points.iter().zip(&c.forces) {
-                    e.arrows.extend(scene::arrow(rounded(p, d), rounded(fp, d), scale, CONTACT_COLOR));
+                    e.arrows.extend(scene::arrow(
+                        rounded(p, d),
+                        rounded(fp, d),
+                        scale,
+                        CONTACT_COLOR,
+                    ));
                 }
             } else if !c.points.is_empty() {
                 let k = c.points.len() as f64;
@@ -443,20 +491,31 @@ impl<W: Write> RunWriter<W> {
                         m[i] += p[i] / k;
                     }
                 }
-                e.arrows
-                    .extend(scene::arrow(rounded(m, d), rounded(c.force, d), scale, CONTACT_COLOR));
+                e.arrows.extend(scene::arrow(
+                    rounded(m, d),
+                    rounded(c.force, d),
+                    scale,
+                    CONTACT_COLOR,
+                ));
             }
         }
         for s in &f.sim_contacts {
             e.spheres
                 .push(scene::sphere(rounded(s.point, d), 0.02, SIM_CONTACT_COLOR));
-            e.arrows
-                .extend(scene::arrow(rounded(s.point, d), rounded(s.force, d), scale, SIM_CONTACT_COLOR));
+            e.arrows.extend(scene::arrow(
+                rounded(s.point, d),
+                rounded(s.force, d),
+                scale,
+                SIM_CONTACT_COLOR,
+            ));
         }
-        e.spheres.push(scene::sphere(rounded(f.com, d), 0.05, COM_COLOR));
-        e.spheres.push(scene::sphere(rounded(f.cp, d), 0.04, CP_COLOR));
+        e.spheres
+            .push(scene::sphere(rounded(f.com, d), 0.05, COM_COLOR));
+        e.spheres
+            .push(scene::sphere(rounded(f.cp, d), 0.04, CP_COLOR));
         if let Some(z) = f.zmp {
-            e.spheres.push(scene::sphere(rounded(z, d), 0.04, ZMP_COLOR));
+            e.spheres
+                .push(scene::sphere(rounded(z, d), 0.04, ZMP_COLOR));
         }
         if f.support_polygon.len() >= 2 {
             if e.lines.is_empty() {
@@ -464,8 +523,11 @@ impl<W: Write> RunWriter<W> {
             }
             if let Some(line) = e.lines.first_mut() {
                 line.points.clear();
-                line.points
-                    .extend(f.support_polygon.iter().map(|&p| scene::point3(rounded(p, d))));
+                line.points.extend(
+                    f.support_polygon
+                        .iter()
+                        .map(|&p| scene::point3(rounded(p, d))),
+                );
             }
         } else if let Some(line) = e.lines.pop() {
             self.spare_line = line;
@@ -481,13 +543,21 @@ impl<W: Write> RunWriter<W> {
             return;
         }
         if self.markers.entities.len() < 2 {
-            self.markers.entities.push(fx::SceneEntity { frame_id: "world".into(), id: "walking".into(), ..Default::default() });
+            self.markers.entities.push(fx::SceneEntity {
+                frame_id: "world".into(),
+                id: "walking".into(),
+                ..Default::default()
+            });
         }
         let template = self.spare_line.clone();
         let e = &mut self.markers.entities[1];
         e.timestamp = Some(stamp);
         e.spheres.clear();
-        e.spheres.extend(w.zmp_preview.iter().map(|z| scene::sphere([z[0], z[1], 0.0], 0.015, ZMP_COLOR)));
+        e.spheres.extend(
+            w.zmp_preview
+                .iter()
+                .map(|z| scene::sphere([z[0], z[1], 0.0], 0.015, ZMP_COLOR)),
+        );
         e.lines.truncate(w.footprints.len());
         while e.lines.len() < w.footprints.len() {
             let mut l = template.clone();
@@ -562,7 +632,9 @@ fn next_due(ns: u64, interval: u64) -> u64 {
     if interval == 0 {
         return ns;
     }
-    (ns / interval + 1).saturating_mul(interval).saturating_sub(interval / 100)
+    (ns / interval + 1)
+        .saturating_mul(interval)
+        .saturating_sub(interval / 100)
 }
 
 fn transform_for(link: &str) -> fx::FrameTransform {

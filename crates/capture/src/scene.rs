@@ -152,8 +152,15 @@ impl MeshFiles {
             .collect();
         files.sort_unstable();
         files.dedup();
-        let total: u64 = files.iter().filter_map(|p| std::fs::metadata(p).ok()).map(|m| m.len()).sum();
-        MeshFiles { embed: limit > 0 && total <= limit, read: HashMap::new() }
+        let total: u64 = files
+            .iter()
+            .filter_map(|p| std::fs::metadata(p).ok())
+            .map(|m| m.len())
+            .sum();
+        MeshFiles {
+            embed: limit > 0 && total <= limit,
+            read: HashMap::new(),
+        }
     }
 
     /// The file's bytes for a `file://` URL or an absolute path; empty when not embedding, for
@@ -175,7 +182,10 @@ impl MeshFiles {
         if !data.is_empty() {
             (String::new(), data)
         } else {
-            (package_url.map_or_else(|| mesh_url(url), str::to_string), data)
+            (
+                package_url.map_or_else(|| mesh_url(url), str::to_string),
+                data,
+            )
         }
     }
 }
@@ -189,41 +199,24 @@ fn local_path(url: &str) -> Option<&str> {
 pub(crate) fn add_geometry(e: &mut fx::SceneEntity, g: &Geometry, meshes: &mut MeshFiles) {
     let c = Some(color(g.color));
     match &g.shape {
-        Shape::Box { size } => e.cubes.push(fx::CubePrimitive {
-            pose: Some(pose(&g.pose)),
-            size: Some(vec3(*size)),
-            color: c,
-        }),
-        Shape::Sphere { radius } => e.spheres.push(fx::SpherePrimitive {
-            pose: Some(pose(&g.pose)),
-            size: Some(vec3([2.0 * radius; 3])),
-            color: c,
-        }),
-        Shape::Cylinder { radius, length } => e.cylinders.push(fx::CylinderPrimitive {
-            pose: Some(pose(&g.pose)),
-            size: Some(vec3([2.0 * radius, 2.0 * radius, *length])),
-            bottom_scale: 1.0,
-            top_scale: 1.0,
-            color: c,
-        }),
+        Shape::Box { size } => e.cubes.push(cube(&g.pose, *size, c)),
+        Shape::Sphere { radius } => e.spheres.push(ball(&g.pose, *radius, c)),
+        Shape::Cylinder { radius, length } => {
+            e.cylinders.push(cylinder(&g.pose, *radius, *length, c))
+        }
         Shape::Capsule { radius, length } => {
-            e.cylinders.push(fx::CylinderPrimitive {
-                pose: Some(pose(&g.pose)),
-                size: Some(vec3([2.0 * radius, 2.0 * radius, *length])),
-                bottom_scale: 1.0,
-                top_scale: 1.0,
-                color: c,
-            });
+            e.cylinders.push(cylinder(&g.pose, *radius, *length, c));
             for s in [-0.5, 0.5] {
                 let center = g.pose.transform_point([0.0, 0.0, s * length]);
-                e.spheres.push(fx::SpherePrimitive {
-                    pose: Some(pose(&Pose::new(center, g.pose.rotation))),
-                    size: Some(vec3([2.0 * radius; 3])),
-                    color: c,
-                });
+                e.spheres
+                    .push(ball(&Pose::new(center, g.pose.rotation), *radius, c));
             }
         }
-        Shape::Mesh { url, package_url, scale } => {
+        Shape::Mesh {
+            url,
+            package_url,
+            scale,
+        } => {
             let (model_url, data) = meshes.source(url, package_url.as_deref());
             e.models.push(fx::ModelPrimitive {
                 pose: Some(pose(&g.pose)),
@@ -236,32 +229,67 @@ pub(crate) fn add_geometry(e: &mut fx::SceneEntity, g: &Geometry, meshes: &mut M
             })
         }
         Shape::Plane { half_extent } => {
+            // A thin slab whose top face is the plane.
             const THICKNESS: f64 = 0.002;
             let center = g.pose.transform_point([0.0, 0.0, -0.5 * THICKNESS]);
-            e.cubes.push(fx::CubePrimitive {
-                pose: Some(pose(&Pose::new(center, g.pose.rotation))),
-                size: Some(vec3([2.0 * half_extent, 2.0 * half_extent, THICKNESS])),
-                color: c,
-            })
+            let size = [2.0 * half_extent, 2.0 * half_extent, THICKNESS];
+            e.cubes
+                .push(cube(&Pose::new(center, g.pose.rotation), size, c))
         }
         Shape::Triangles {
             vertices,
             triangles,
-        } => {
-            let n = vertices.len();
-            let indices: Vec<u32> = triangles
-                .iter()
-                .filter(|t| t.iter().all(|&i| (i as usize) < n))
-                .flat_map(|t| t.iter().copied())
-                .collect();
-            e.triangles.push(fx::TriangleListPrimitive {
-                pose: Some(pose(&g.pose)),
-                points: vertices.iter().map(|&v| point3(v)).collect(),
-                color: c,
-                colors: Vec::new(),
-                indices,
-            })
-        }
+        } => e
+            .triangles
+            .push(triangle_list(&g.pose, vertices, triangles, c)),
+    }
+}
+
+fn cube(p: &Pose, size: [f64; 3], color: Option<fx::Color>) -> fx::CubePrimitive {
+    fx::CubePrimitive {
+        pose: Some(pose(p)),
+        size: Some(vec3(size)),
+        color,
+    }
+}
+
+fn ball(p: &Pose, radius: f64, color: Option<fx::Color>) -> fx::SpherePrimitive {
+    fx::SpherePrimitive {
+        pose: Some(pose(p)),
+        size: Some(vec3([2.0 * radius; 3])),
+        color,
+    }
+}
+
+fn cylinder(p: &Pose, radius: f64, length: f64, color: Option<fx::Color>) -> fx::CylinderPrimitive {
+    fx::CylinderPrimitive {
+        pose: Some(pose(p)),
+        size: Some(vec3([2.0 * radius, 2.0 * radius, length])),
+        bottom_scale: 1.0,
+        top_scale: 1.0,
+        color,
+    }
+}
+
+/// A triangle list; triangles with an index past the vertices are dropped.
+fn triangle_list(
+    p: &Pose,
+    vertices: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    color: Option<fx::Color>,
+) -> fx::TriangleListPrimitive {
+    let n = vertices.len();
+    let indices: Vec<u32> = triangles
+        .iter()
+        .filter(|t| t.iter().all(|&i| (i as usize) < n))
+        .flat_map(|t| t.iter().copied())
+        .collect();
+    fx::TriangleListPrimitive {
+        pose: Some(pose(p)),
+        points: vertices.iter().map(|&v| point3(v)).collect(),
+        color,
+        colors: Vec::new(),
+        indices,
     }
 }
 
@@ -364,7 +392,10 @@ mod tests {
     #[test]
     fn unembedded_meshes_name_their_package_uri_when_they_have_one() {
         let mut meshes = MeshFiles::new(std::iter::empty(), 0);
-        assert_eq!(meshes.source("/a/b.stl", Some("package://r/b.stl")).0, "package://r/b.stl");
+        assert_eq!(
+            meshes.source("/a/b.stl", Some("package://r/b.stl")).0,
+            "package://r/b.stl"
+        );
         assert_eq!(meshes.source("/a/b.stl", None).0, "file:///a/b.stl");
     }
 }
