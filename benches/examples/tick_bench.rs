@@ -23,7 +23,7 @@ use osid_tasks::{tasks::*, *};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::io::Write;
-use osid_benches::stacks::{self, place_on_ground, set_joint};
+use osid_benches::stacks;
 use std::sync::Arc;
 
 struct Counting;
@@ -52,11 +52,7 @@ fn allocs() -> u64 {
 
 /// The reach stack; the gaze is pushed after `gaze_after` ticks (the hand must be in view).
 fn reach(m: &Arc<Model>, form: Formulation) -> (Controller, Vec<f64>) {
-    let mut q = osid_rbd::neutral(m);
-    for (j, v) in [("RLEG_JOINT2", -0.2), ("RLEG_JOINT3", 0.4), ("RLEG_JOINT4", -0.2), ("LLEG_JOINT2", -0.2), ("LLEG_JOINT3", 0.4), ("LLEG_JOINT4", -0.2), ("RARM_JOINT3", -0.5), ("LARM_JOINT3", -0.5)] {
-        set_joint(m, &mut q, j, v);
-    }
-    place_on_ground(m, &mut q, "r_sole");
+    let q = stacks::hrp2c_initial_q(m);
     let mut ctrl = Controller::new(m.clone(), ControllerOptions { formulation: form, ..Default::default() });
     let pyr = Friction::Pyramid { mu: 0.7, generators: 4 };
     ctrl.add_contact(Contact::rectangle("right_foot", "r_sole", 0.24, 0.136).with_friction(pyr), 0.0, 0.0).unwrap();

@@ -164,12 +164,7 @@ fn stand_reach(r: &Robot, contacts: usize, form: Formulation) -> Controller {
 fn humanoids() -> Vec<Robot> {
     let mut out = Vec::new();
     let hrp2c = stacks::hrp2c_model();
-    let mut q = osid_rbd::neutral(&hrp2c);
-    for (j, v) in [("LEG_JOINT2", -0.2), ("LEG_JOINT3", 0.4), ("LEG_JOINT4", -0.2), ("ARM_JOINT3", -0.5)] {
-        set_joint(&hrp2c, &mut q, &format!("R{j}"), v);
-        set_joint(&hrp2c, &mut q, &format!("L{j}"), v);
-    }
-    stacks::place_on_ground(&hrp2c, &mut q, "r_sole");
+    let q = stacks::hrp2c_initial_q(&hrp2c);
     out.push(Robot { name: "hrp2c".into(), model: hrp2c, q0: q, feet: soles("r_sole", "l_sole", 0.24, 0.136), hand: "r_wrist".into() });
     if let Some(talos) = stacks::talos_model() {
         let q = stacks::talos_initial_q(&talos);

@@ -224,6 +224,19 @@ pub mod stacks {
         Arc::new(Model::from_urdf_file(root.join("robots/hrp2c/hrp2c.urdf"), &opts).expect("robots/hrp2c/hrp2c.urdf"))
     }
 
+    /// hrp2c (robots/hrp2c) standing with the knees bent (legs 2/3/4 = −0.2/0.4/−0.2), elbows
+    /// at −0.5, the right sole on the ground: the reach scenario's start.
+    pub fn hrp2c_initial_q(m: &Model) -> Vec<f64> {
+        let mut q = osid_rbd::neutral(m);
+        for side in ["R", "L"] {
+            for (j, v) in [("LEG_JOINT2", -0.2), ("LEG_JOINT3", 0.4), ("LEG_JOINT4", -0.2), ("ARM_JOINT3", -0.5)] {
+                set_joint(m, &mut q, &format!("{side}{j}"), v);
+            }
+        }
+        place_on_ground(m, &mut q, "r_sole");
+        q
+    }
+
     /// hrp2c (robots/hrp2c) crouched (legs 2/3/4 = −0.6/1.2/−0.6, arm 3 = −1.57), right sole on
     /// the ground.
     pub fn hrp2c_armchair_q(m: &Model) -> Vec<f64> {
