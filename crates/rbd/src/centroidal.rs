@@ -25,24 +25,14 @@ pub fn centroidal_map<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Resul
 
 /// `A_g` from the current placements.
 pub fn centroidal_map_from_placements(model: &Model, data: &mut Data) {
-    // The universe's (fixed) inertia is left out, as in Pinocchio's ccrba (`oYcrb[0] = 0`) and
-    // as in the CoM functions and `Model::total_mass`.
-    data.oYcrb[0] = OriginInertia::zero();
-    for i in 1..model.njoints {
-        data.oYcrb[i] = world_origin_inertia(&data.oMi[i], &model.inertias[i]);
-    }
-    for i in (1..model.njoints).rev() {
-        let p = model.parents[i];
-        let yi = data.oYcrb[i];
-        data.oYcrb[p].add_assign(&yi);
-    }
+    crate::crba::world_composite_inertias(model, data);
     let c = data.oYcrb[0].h / data.oYcrb[0].mass;
     data.com[0] = c;
     data.mass[0] = data.oYcrb[0].mass;
     for j in 1..model.njoints {
         let iv = model.idx_v[j];
         for k in 0..model.nvs[j] {
-            let w = data.oMi[j].act_motion(&model.joints[j].subspace_col(k));
+            let w = model.joints[j].world_subspace_col(&data.oMi[j], k);
             let h = data.oYcrb[j].mul_motion(&w);
             let ang = h.angular - c.cross(&h.linear);
             let col = data.Ag.column_mut(iv + k);
@@ -81,7 +71,7 @@ pub fn centroidal_momentum_drift(model: &Model, data: &mut Data, q: &[f64], v: &
 /// A body's inertia about the world origin in world axes, `(m, m p, R I_c Rᵀ − m [p]×²)` with
 /// `p = oMi · c` its world CoM (the symmetric product computed once per entry).
 #[inline]
-fn world_origin_inertia(x: &crate::spatial::SE3, y: &crate::spatial::Inertia) -> OriginInertia {
+pub(crate) fn world_origin_inertia(x: &crate::spatial::SE3, y: &crate::spatial::Inertia) -> OriginInertia {
     let r = &x.rotation;
     let p = x.act_point(&y.lever);
     let t = r * y.rotational;

@@ -120,7 +120,7 @@ pub(crate) fn jacobian_com_from_subtree_coms(model: &Model, data: &mut Data) {
         let ratio = data.mass[j] / m;
         let cs = data.com[j];
         for k in 0..model.nvs[j] {
-            let w = data.oMi[j].act_motion(&model.joints[j].subspace_col(k));
+            let w = model.joints[j].world_subspace_col(&data.oMi[j], k);
             let col = (w.linear + w.angular.cross(&cs)) * ratio;
             data.Jcom[(0, iv + k)] = col.x;
             data.Jcom[(1, iv + k)] = col.y;

@@ -1,16 +1,20 @@
 //! Composite rigid-body algorithm (Featherstone 2008, Table 6.2): the joint-space inertia matrix
 //! `M(q) = Σ_i J_iᵀ N_i J_i` (3.17), written as the full symmetric matrix in `data.M`.
 //!
+//! In the world frame, so that no force is carried from joint to joint:
 //! ```text
-//! Y_i^c = I_i + Σ_{children c} λ(c)M_c · Y_c^c                    (composite inertia, local)
-//! F = Y_i^c S_i;  M_ii = S_iᵀ F;  then for j = λ(i), λ(λ(i)), …:  F ← λ(j')M_j' · F,  M_ji = S_jᵀ F
+//! oY_i^c = Σ_{k ∈ subtree(i)} oM_k · I_k              (composite inertias, world frame, about its origin)
+//! J[:, c] = oM_i · S_i[:, k]                           (joint Jacobian columns, c = idx_v(i) + k)
+//! F = oY_i^c J[:, c];   M_rc = M_cr = J[:, r]ᵀ F   for r = c, λ*(c), λ*(λ*(c)), …
 //! ```
-//! Cost `O(n · depth)`.
+//! Each pair of a dof and one of its ancestors costs one 6-vector dot product. Cost
+//! `O(n · depth)`. The joint Jacobians are left in `data.J` (as `compute_joint_jacobians` leaves
+//! them) and the composite inertias in `data.oYcrb`.
 use crate::data::Data;
 use crate::error::Result;
 use crate::kinematics::fk_placements;
 use crate::model::Model;
-use crate::rnea::project_force;
+use crate::spatial::{Force, OriginInertia};
 
 /// Computes `M(q)` into `data.M` (both triangles).
 pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d nalgebra::DMatrix<f64>> {
@@ -25,42 +29,54 @@ pub(crate) fn crba_unchecked(model: &Model, data: &mut Data, q: &[f64]) {
     crba_from_placements(model, data);
 }
 
-/// The CRBA on the current `liMi` (no input check).
+/// The CRBA on the current `oMi` (no input check).
 pub(crate) fn crba_from_placements(model: &Model, data: &mut Data) {
-    for i in 0..model.njoints {
-        data.Ycrb[i] = crate::spatial::OriginInertia::from_inertia(&model.inertias[i]);
-    }
-    let mut col = [0.0f64; 6];
+    world_composite_inertias(model, data);
+    crate::jacobian::compute_joint_jacobians(model, data);
     for i in (1..model.njoints).rev() {
         let iv = model.idx_v[i];
-        for k in 0..model.nvs[i] {
-            let mut f = data.Ycrb[i].mul_motion(&model.joints[i].subspace_col(k));
-            // Diagonal block column.
-            project_force(&model.joints[i], &f, &mut col);
-            for r in 0..model.nvs[i] {
-                data.M[(iv + r, iv + k)] = col[r];
-            }
-            data.M[(iv + k, iv + k)] += model.armature[iv + k];
-            // Walk up the support.
-            let mut j = i;
-            while model.parents[j] > 0 {
-                f = data.liMi[j].act_force(&f);
-                j = model.parents[j];
-                let jv = model.idx_v[j];
-                project_force(&model.joints[j], &f, &mut col);
-                for r in 0..model.nvs[j] {
-                    data.M[(jv + r, iv + k)] = col[r];
-                    data.M[(iv + k, jv + r)] = col[r];
-                }
-            }
-        }
-        let p = model.parents[i];
-        if p > 0 {
-            let x = &data.liMi[i];
-            let yc = data.Ycrb[i].transformed(&x.rotation, &x.translation);
-            data.Ycrb[p].add_assign(&yc);
+        for c in iv..iv + model.nvs[i] {
+            let f = data.oYcrb[i].mul_motion(&jacobian_column(&data.J, c));
+            fill_support_row(model, data, c, &f);
+            data.M[(c, c)] += model.armature[c];
         }
     }
     // Entries between joints on different branches are structurally zero: they are zero from
     // `Data::new` and no algorithm writes them (do not write into `data.M` yourself).
+}
+
+/// `M_rc = M_cr = J[:, r]ᵀ f` for `r` = `c` and every ancestor dof of `c`.
+#[inline]
+fn fill_support_row(model: &Model, data: &mut Data, c: usize, f: &Force) {
+    let fv = [f.linear.x, f.linear.y, f.linear.z, f.angular.x, f.angular.y, f.angular.z];
+    let nv = model.nv;
+    let (jac, m) = (data.J.as_slice(), data.M.as_mut_slice());
+    let mut r = c;
+    while r != usize::MAX {
+        let j = &jac[6 * r..6 * r + 6];
+        let x = j[0] * fv[0] + j[1] * fv[1] + j[2] * fv[2] + j[3] * fv[3] + j[4] * fv[4] + j[5] * fv[5];
+        m[c * nv + r] = x;
+        m[r * nv + c] = x;
+        r = model.dof_parent[r];
+    }
+}
+
+fn jacobian_column(j: &nalgebra::DMatrix<f64>, c: usize) -> crate::spatial::Motion {
+    let s = &j.as_slice()[6 * c..6 * c + 6];
+    crate::spatial::Motion { linear: crate::spatial::Vec3::new(s[0], s[1], s[2]), angular: crate::spatial::Vec3::new(s[3], s[4], s[5]) }
+}
+
+/// `oY_i^c` for every joint into `data.oYcrb`, from the current `oMi`. The universe's (fixed)
+/// inertia is left out, as in Pinocchio's ccrba (`oYcrb[0] = 0`), the CoM functions and
+/// `Model::total_mass`; `oYcrb[0]` is then the whole robot's.
+pub(crate) fn world_composite_inertias(model: &Model, data: &mut Data) {
+    data.oYcrb[0] = OriginInertia::zero();
+    for i in 1..model.njoints {
+        data.oYcrb[i] = crate::centroidal::world_origin_inertia(&data.oMi[i], &model.inertias[i]);
+    }
+    for i in (1..model.njoints).rev() {
+        let p = model.parents[i];
+        let yi = data.oYcrb[i];
+        data.oYcrb[p].add_assign(&yi);
+    }
 }

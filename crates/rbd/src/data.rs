@@ -34,8 +34,6 @@ pub struct Data {
     pub M: DMatrix<f64>,
     /// Forward-dynamics acceleration (after [`crate::aba`]).
     pub ddq: DVector<f64>,
-    /// Composite rigid-body inertias (CRBA), in the joint frames, about the joint origins.
-    pub Ycrb: Vec<OriginInertia>,
     /// Composite inertias in the world frame, about the world origin (centroidal algorithms).
     pub oYcrb: Vec<OriginInertia>,
     /// Joint Jacobians in the world frame, columns `oMi · S_i` (6 × nv).
@@ -88,7 +86,6 @@ impl Data {
             g: DVector::zeros(nv),
             M: DMatrix::zeros(nv, nv),
             ddq: DVector::zeros(nv),
-            Ycrb: vec![OriginInertia::zero(); n],
             oYcrb: vec![OriginInertia::zero(); n],
             J: DMatrix::zeros(6, nv),
             com: vec![Vec3::zeros(); n],

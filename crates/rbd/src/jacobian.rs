@@ -20,7 +20,7 @@ pub fn compute_joint_jacobians(model: &Model, data: &mut Data) {
     for j in 1..model.njoints {
         let iv = model.idx_v[j];
         for k in 0..model.nvs[j] {
-            let c = data.oMi[j].act_motion(&model.joints[j].subspace_col(k));
+            let c = model.joints[j].world_subspace_col(&data.oMi[j], k);
             write_col(&mut data.J.column_mut(iv + k), &c);
         }
     }
@@ -45,7 +45,7 @@ pub fn frame_jacobian_into(model: &Model, data: &Data, frame: usize, reference: 
     for &j in &model.supports[f.parent_joint] {
         let iv = model.idx_v[j];
         for k in 0..model.nvs[j] {
-            let w = data.oMi[j].act_motion(&model.joints[j].subspace_col(k));
+            let w = model.joints[j].world_subspace_col(&data.oMi[j], k);
             let c = match reference {
                 ReferenceFrame::World => w,
                 ReferenceFrame::LocalWorldAligned => Motion { linear: w.linear + w.angular.cross(&p), angular: w.angular },

@@ -118,6 +118,25 @@ impl JointKind {
         }
     }
 
+    /// Column `k` of `oMi · S`: the subspace column moved to the world frame by the joint's
+    /// placement `omi`, without the products by the column's zeros.
+    #[inline]
+    pub fn world_subspace_col(&self, omi: &SE3, k: usize) -> Motion {
+        let r = &omi.rotation;
+        match self {
+            JointKind::FreeFlyer if k < 3 => Motion { linear: r.column(k).into_owned(), angular: Vec3::zeros() },
+            JointKind::FreeFlyer => {
+                let w = r.column(k - 3).into_owned();
+                Motion { linear: omi.translation.cross(&w), angular: w }
+            }
+            JointKind::Revolute { axis } | JointKind::RevoluteUnbounded { axis } => {
+                let w = r * axis;
+                Motion { linear: omi.translation.cross(&w), angular: w }
+            }
+            JointKind::Prismatic { axis } => Motion { linear: r * axis, angular: Vec3::zeros() },
+        }
+    }
+
     /// The axis of a one-DoF joint (None for the free-flyer).
     pub fn axis(&self) -> Option<Vec3> {
         match self {
