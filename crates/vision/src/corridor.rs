@@ -40,7 +40,8 @@ impl CorridorSetup {
     /// hrp2c's `head_camera` tilted 0.8 rad down, 320 × 240 pixels over 60°, a stereo pair of
     /// 12 cm baseline with σ_d = 0.1 px and 1/8 px disparities; the scene
     /// `crates/sim/scenes/rough_walk.toml` (its stones reseeded by `layout_seed`); a 1 cm grid
-    /// with µ = 3 cm over the corridor. `root` is the repository's root.
+    /// with µ = 3 cm over the corridor, observations weighted by the stereo model's inverse
+    /// variance (`p = 4`, [`crate::tsdf`]). `root` is the repository's root.
     pub fn hrp2c_rough_walk(root: &Path, layout_seed: Option<u64>) -> Result<CorridorSetup> {
         let model = Model::from_urdf_file(root.join("robots/hrp2c/hrp2c.urdf"), &UrdfOptions { free_flyer: true, ..Default::default() })?;
         let scene = Scene::from_file_seeded(root.join("crates/sim/scenes/rough_walk.toml"), layout_seed)?;
@@ -57,7 +58,7 @@ impl CorridorSetup {
             base_z: 0.705,
             max_range: 4.0,
             grid,
-            tsdf: TsdfOptions::default(),
+            tsdf: TsdfOptions { depth_weight_exponent: 4, ..Default::default() },
             corridor: Rect { x: [0.35, 2.2], y: [-0.3, 0.3] },
         })
     }

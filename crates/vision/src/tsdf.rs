@@ -6,7 +6,9 @@
 //! p_c = oM_cam⁻¹ p,   η = D(π(p_c)) − z_c            (projective signed distance)
 //! if η ≥ −µ:   f = min(1, η / µ),   F ← (W F + w f) / (W + w),   W ← min(W + w, W_max)
 //! ```
-//! with `w = 1` per observation (the weighted running average). Voxels further than µ behind the
+//! with `w = (1 m / D)^p` per observation (the weighted running average): `p = 0` is
+//! KinectFusion's uniform weight; `p = 4` is the inverse variance of the stereo model, whose
+//! depth error grows as `σ_z ∝ D²` ([`crate::noise`]), so near views outweigh far ones. Voxels further than µ behind the
 //! surface are left alone (they are occluded), so the zero level set `F = 0` is the surface.
 //!
 //! Memory: two `f32` per voxel ([`BYTES_PER_VOXEL`]); a grid larger than the caller's cap is
@@ -87,11 +89,13 @@ pub struct TsdfOptions {
     pub max_weight: f32,
     /// Memory cap of the grid (bytes).
     pub memory_cap: usize,
+    /// The exponent `p` of the observation weight `w = (1 m / D)^p`.
+    pub depth_weight_exponent: i32,
 }
 
 impl Default for TsdfOptions {
     fn default() -> Self {
-        TsdfOptions { truncation: 0.03, max_weight: 64.0, memory_cap: 256 << 20 }
+        TsdfOptions { truncation: 0.03, max_weight: 64.0, memory_cap: 256 << 20, depth_weight_exponent: 0 }
     }
 }
 
@@ -124,6 +128,9 @@ impl Tsdf {
         }
         if !(options.max_weight.is_finite() && options.max_weight > 0.0) {
             return Err(VisionError::InvalidGrid(format!("max weight {} must be > 0", options.max_weight)));
+        }
+        if !(0..=8).contains(&options.depth_weight_exponent) {
+            return Err(VisionError::InvalidGrid(format!("depth weight exponent {} must be in 0..=8", options.depth_weight_exponent)));
         }
         let bytes = spec.bytes();
         if bytes > options.memory_cap {
@@ -170,7 +177,8 @@ impl Tsdf {
                     if eta < -mu {
                         continue;
                     }
-                    self.integrate(base + ix, (eta / mu).min(1.0) as f32);
+                    let w = d.powi(-self.options.depth_weight_exponent) as f32;
+                    self.integrate(base + ix, (eta / mu).min(1.0) as f32, w);
                     stats.updated += 1;
                 }
             }
@@ -178,12 +186,12 @@ impl Tsdf {
         Ok(stats)
     }
 
-    /// The weighted running average of one observation `f` (weight 1) into voxel `n`.
+    /// The weighted running average of one observation `f` of weight `w` into voxel `n`.
     #[inline]
-    fn integrate(&mut self, n: usize, f: f32) {
-        let w = self.weight[n];
-        self.distance[n] = (w * self.distance[n] + f) / (w + 1.0);
-        self.weight[n] = (w + 1.0).min(self.options.max_weight);
+    fn integrate(&mut self, n: usize, f: f32, w: f32) {
+        let old = self.weight[n];
+        self.distance[n] = (old * self.distance[n] + w * f) / (old + w);
+        self.weight[n] = (old + w).min(self.options.max_weight);
     }
 
     /// Number of voxels observed at least once.

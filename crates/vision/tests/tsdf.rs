@@ -77,6 +77,25 @@ fn fusion_is_the_weighted_running_average() {
 }
 
 #[test]
+fn near_views_outweigh_far_ones_with_inverse_variance_weights() {
+    // w = (1 m / D)^4: the view at D = 0.95 weighs 1.2277 against 1 for D = 1, so the fused
+    // surface lies at 0.05 · 1.2277 / 2.2277 = 2.756 cm, not halfway (2.5 cm).
+    let k = camera();
+    let pose = looking_down(0.0, 0.0, 1.0);
+    for (p, want) in [(0, 0.025), (4, 0.05 * 0.95f64.powi(-4) / (1.0 + 0.95f64.powi(-4)))] {
+        let opts = TsdfOptions { truncation: 0.1, depth_weight_exponent: p, ..Default::default() };
+        let mut tsdf = Tsdf::new(grid(), opts).unwrap();
+        for d in [1.0, 0.95] {
+            let img = DepthImage { width: k.width, height: k.height, depth: vec![d; k.width * k.height] };
+            tsdf.fuse(&img, &k, &pose).unwrap();
+        }
+        let z = tsdf.surface_height(0.0, 0.0).unwrap();
+        assert!((z - want).abs() < 2e-4, "p = {p}: {z} vs {want}");
+    }
+    assert!(Tsdf::new(grid(), TsdfOptions { depth_weight_exponent: 40, ..Default::default() }).is_err());
+}
+
+#[test]
 fn nan_and_infinite_depths_are_skipped() {
     let k = camera();
     let pose = looking_down(0.0, 0.0, 1.0);
