@@ -13,6 +13,7 @@
 //! * [`tsdf`]: the voxel grid and the weighted running-average fusion, with a memory cap.
 //! * [`surface`]: height `z(x, y)` and normal queries, corridor [`HeightMap`]s, the
 //!   [`SurfaceMap`] trait the landing reads.
+//! * [`point_cloud`]: a height map as a Foxglove `PointCloud` for the MCAP log.
 //! * [`accuracy`]: RMS and max error against the true scene; [`corridor`]: the rough-walk set-up.
 //!
 //! Perception runs off the control thread: nothing here is on the per-tick path, and the crate
@@ -24,6 +25,7 @@ pub mod corridor;
 pub mod depth;
 pub mod error;
 pub mod noise;
+pub mod point_cloud;
 pub mod raycast;
 pub mod surface;
 pub mod tsdf;
