@@ -86,14 +86,25 @@ impl CameraMount {
     /// `oM_cam = oM_frame · frameM_mount` at configuration `q` (runs the forward kinematics in
     /// `data`). An unknown frame is [`VisionError::UnknownFrame`].
     pub fn pose(&self, model: &Model, data: &mut Data, q: &[f64]) -> Result<SE3> {
-        let frame = model
-            .frame_id(&self.frame)
-            .map_err(|_| VisionError::UnknownFrame { frame: self.frame.clone(), model: model.name.clone() })?;
+        self.frame_id(model)?;
         osid_rbd::forward_kinematics(model, data, q)?;
+        self.placement(model, data)
+    }
+
+    /// `oM_cam` from the joint placements already in `data` (e.g. the controller's state).
+    pub fn placement(&self, model: &Model, data: &Data) -> Result<SE3> {
+        let frame = self.frame_id(model)?;
+        if data.oMi.len() != model.njoints {
+            return Err(VisionError::Kinematics(osid_rbd::RbdError::WrongLength { what: "data.oMi", expected: model.njoints, got: data.oMi.len() }));
+        }
         let pose = osid_rbd::frame_placement(model, data, frame) * self.offset;
         if !pose.is_finite() {
             return Err(VisionError::NonFinitePose);
         }
         Ok(pose)
+    }
+
+    fn frame_id(&self, model: &Model) -> Result<usize> {
+        model.frame_id(&self.frame).map_err(|_| VisionError::UnknownFrame { frame: self.frame.clone(), model: model.name.clone() })
     }
 }

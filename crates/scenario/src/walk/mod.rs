@@ -9,6 +9,7 @@ pub mod landing;
 pub mod restep;
 pub mod spec;
 pub mod swing;
+pub mod vision;
 mod report;
 
 pub use report::{LandingRecord, WalkingReport};
@@ -101,6 +102,8 @@ pub struct WalkingStack {
     terrain: Option<foothold::Terrain>,
     /// Whether each foot's swing goes to a footstep moved by the foothold selection.
     moved: [bool; 2],
+    /// The reconstructed ground for the vision-aided landing (`[walking] vision = true`).
+    vision: Option<vision::VisionMap>,
     /// Diagnosis trace on stderr (env `OSID_WALK_TRACE`, read once).
     trace: bool,
 }
@@ -202,12 +205,18 @@ impl WalkingStack {
             side_hit: None,
             terrain: None,
             moved: [false; 2],
+            vision: None,
             trace: std::env::var_os("OSID_WALK_TRACE").is_some(),
             spec,
         };
         if stack.spec.foothold {
             let scene = build::load_scene(sc)?;
             stack.terrain = Some(foothold::Terrain::from_scene(&scene, stack.ground_z));
+        }
+        if stack.spec.vision {
+            let feet_mid = 0.5 * (ml.translation + mr.translation);
+            let map = vision::VisionMap::build(model, data, &build::load_scene(sc)?, feet_mid).map_err(|e| sc.err_at(ws, format!("walking.vision: {e}")))?;
+            stack.vision = Some(map);
         }
         Ok(Some(stack))
     }
@@ -428,7 +437,7 @@ impl WalkingStack {
         let m = osid_rbd::frame_placement(inp.model, &self.data, self.feet[k].frame_id);
         let step = swing::Step {
             from: m.translation,
-            to: Vector3::new(sw.to.x, sw.to.y, self.ground_z),
+            to: Vector3::new(sw.to.x, sw.to.y, self.landing_z(k, [sw.to.x, sw.to.y, sw.to.yaw])),
             yaw_from: yaw_of(&m),
             yaw_to: sw.to.yaw,
             t_lift: inp.t,
@@ -601,6 +610,18 @@ impl WalkingStack {
                 step.to.x = p[0];
                 step.to.y = p[1];
             }
+            if self.vision.is_some() {
+                step.to.z = self.landing_z(k, [step.to.x, step.to.y, step.yaw_to]);
+            }
+        }
+    }
+
+    /// The swing's final target height: the flat ground's, or with vision the reconstructed
+    /// height under the footprint (§4.4.4, [`vision`]).
+    fn landing_z(&self, k: usize, foot: [f64; 3]) -> f64 {
+        match &self.vision {
+            Some(v) => v.landing_z(foot, self.feet[k].size, self.ground_z),
+            None => self.ground_z,
         }
     }
 

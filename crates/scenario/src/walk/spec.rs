@@ -80,6 +80,11 @@ pub struct WalkingSpec {
     /// Default: none (the §4.4.1 landing whatever the tilt).
     #[serde(default)]
     pub restep_tilt: Option<f64>,
+    /// Vision-aided landing (§4.4.4, `walk::vision`): the swing's final target height is the
+    /// ground reconstructed from the head camera under the footprint. Default off (the flat
+    /// ground's height).
+    #[serde(default)]
+    pub vision: bool,
     /// A sensed normal force on the swing foot above this is a touch (N).
     #[serde(default = "d_touch_force")]
     pub touch_force: f64,
