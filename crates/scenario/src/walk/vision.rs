@@ -61,3 +61,46 @@ impl VisionMap {
         if top - ground >= GROUND_BAND { top } else { ground }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use osid_rbd::UrdfOptions;
+    use osid_vision::SceneRays;
+
+    #[test]
+    fn landing_heights_are_the_stones_tops_and_the_flat_ground_elsewhere() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let model = Model::from_urdf_file(root.join("robots/hrp2c/hrp2c.urdf"), &UrdfOptions { free_flyer: true, ..Default::default() }).unwrap();
+        let scene = Scene::from_file(root.join("crates/sim/scenes/rough_walk.toml")).unwrap();
+        let mut data = model.create_data();
+        let mut q = osid_rbd::neutral(&model);
+        q[2] = 0.705;
+        osid_rbd::forward_kinematics(&model, &mut data, &q).unwrap();
+        let v = VisionMap::build(&model, &data, &scene, Vector3::zeros()).unwrap();
+        assert!(v.map.coverage() > 0.9, "{}", v.map.coverage());
+        let truth = SceneRays::new(&scene).unwrap();
+        let sole = [0.24, 0.136];
+        // The top of every stone in the corridor, under a small sole at its centre.
+        let mut stones = 0;
+        for o in scene.objects.iter().filter(|o| o.name.starts_with("stone")) {
+            let c = o.pose.translation;
+            let top = truth.height_at(c.x, c.y).unwrap();
+            if c.x < 0.45 || c.x > 2.1 || top < 0.015 {
+                continue;
+            }
+            let z = v.landing_z([c.x, c.y, 0.0], [0.02, 0.02], 0.0);
+            assert!((z - top).abs() < 0.006, "{}: {z} vs {top}", o.name);
+            stones += 1;
+        }
+        assert!(stones >= 5, "{stones}");
+        // A footprint whose whole sole is on bare ground lands on the flat ground, exactly.
+        let bare = (0..200).map(|i| 0.4 + 0.01 * i as f64).find(|&x| {
+            (0..9).all(|a| (0..5).all(|b| truth.height_at(x - 0.16 + 0.04 * a as f64, -0.1 + 0.05 * b as f64).unwrap() == 0.0))
+        });
+        let x = bare.expect("a bare stretch in the corridor");
+        assert_eq!(v.landing_z([x, 0.0, 0.0], sole, 0.0), 0.0);
+        // Unknown ground (outside the map) is the flat ground too.
+        assert_eq!(v.landing_z([10.0, 0.0, 0.3], sole, 0.01), 0.01);
+    }
+}
