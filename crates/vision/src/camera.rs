@@ -62,7 +62,7 @@ impl Intrinsics {
         let u = self.fx * p.x / p.z + self.cx;
         let v = self.fy * p.y / p.z + self.cy;
         let inside = u >= 0.0 && v >= 0.0 && u < self.width as f64 && v < self.height as f64;
-        inside.then(|| (u as usize, v as usize))
+        inside.then_some((u as usize, v as usize))
     }
 }
 
