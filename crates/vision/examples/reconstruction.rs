@@ -1,9 +1,11 @@
 //! Reconstruction error of the rough-walk corridor against the number of fused frames (§4.4.3):
 //! hrp2c's head camera along a walking path, five stone layouts, the TSDF fused with uniform
 //! (KinectFusion) and inverse-variance (stereo model) weights. Prints the table and writes the
-//! figure (SVG, default `crates/vision/reconstruction.svg`).
+//! figure (SVG, default `crates/vision/reconstruction.svg`), and the surface fused from 20 frames
+//! of layout 1 as a Foxglove point cloud (`/vision/surface`) in an MCAP log (default in the
+//! temporary directory).
 //!
-//!   cargo run --release -p osid-vision --example reconstruction [-- out.svg]
+//!   cargo run --release -p osid-vision --example reconstruction [-- out.svg [out.mcap]]
 use osid_vision::*;
 use plotters::prelude::*;
 use std::time::Instant;
@@ -45,6 +47,9 @@ fn main() -> Result<()> {
         curves.push((label, rows));
     }
     fusion_time(&setups[0])?;
+    let mcap = std::env::args().nth(2).map(std::path::PathBuf::from).unwrap_or_else(|| std::env::temp_dir().join("osid_vision_surface.mcap"));
+    surface_log(&setups[0], &mcap).map_err(|e| VisionError::InvalidGrid(format!("log: {e}")))?;
+    println!("surface point cloud: {}", mcap.display());
     figure(&out, &curves).map_err(|e| VisionError::InvalidGrid(format!("figure: {e}")))?;
     println!("figure: {out}");
     Ok(())
@@ -83,6 +88,18 @@ fn fusion_time(s: &CorridorSetup) -> Result<()> {
     };
     println!("
 per frame (median of 20, wall time): render + noise {:.1} ms, fusion {:.1} ms", median(&mut render), median(&mut fuse));
+    Ok(())
+}
+
+/// The corridor's surface from 20 frames, every centimetre, as one `PointCloud` at t = 0.
+fn surface_log(s: &CorridorSetup, path: &std::path::Path) -> std::result::Result<(), Box<dyn std::error::Error>> {
+    use osid_capture::foxglove::messages::PointCloud;
+    let tsdf = s.reconstruct(20, 7)?;
+    let map = HeightMap::sample(&tsdf, &s.corridor, 0.01);
+    let mut log = osid_capture::LogWriter::create(path, &osid_capture::LogOptions { overwrite: true, ..Default::default() })?;
+    let ch = log.add_encoded_channel::<PointCloud>("/vision/surface")?;
+    log.write_encoded(ch, 0.0, &map.point_cloud("world", 0.0))?;
+    log.finish()?;
     Ok(())
 }
 
