@@ -10,8 +10,8 @@
 //! `x → (q̈, τ, f)`; the task rows; the assembly of the hierarchy (module `levels`), whose top level
 //! the formulation writes (full (3.34), reduced (3.44), explicit force (3.40)); the solve; the
 //! decoding of `x` by the formulation; the reports (module `report`).
-mod levels;
-mod report;
+pub(crate) mod levels;
+pub(crate) mod report;
 mod stacked;
 
 use crate::contact::{Contact, Ramp};
@@ -19,10 +19,10 @@ use crate::contact_rows::ContactRows;
 use crate::error::TaskError;
 use crate::formulation::{Formulation, Formulator, Maps};
 use crate::task::{Space, Task, TaskContext, TaskRows};
-use levels::{Levels, Member};
+use levels::Levels;
 use nalgebra::{DMatrix, DVector, Vector3};
 use osid_hqp::{ActiveSetSolver, Hierarchy, Solution};
-use report::{bound_scale, set_infeasible};
+use report::{bound_scale, set_infeasible, status, task_reports};
 use stacked::Stacked;
 use osid_rbd::{Data, Model};
 use std::sync::Arc;
@@ -66,10 +66,10 @@ struct ContactEntry {
     rows: ContactRows,
 }
 
-struct TaskEntry {
-    priority: i32,
-    task: Box<dyn Task>,
-    rows: TaskRows,
+pub(crate) struct TaskEntry {
+    pub(crate) priority: i32,
+    pub(crate) task: Box<dyn Task>,
+    pub(crate) rows: TaskRows,
 }
 
 /// Per-task outcome of a solve.
@@ -480,7 +480,8 @@ impl Controller {
         let mut top = lv.hier.level_mut(0)?;
         let written = self.form.write_top_level(&inp, self.contacts.iter().map(|c| &c.rows), &mut lv.nz, &mut top);
         debug_assert_eq!(written, m0);
-        lv.write_task_levels(&self.tasks, &self.form)?;
+        let form = &self.form;
+        lv.write_task_levels(&self.tasks, |space| form.row_map(space))?;
         for (li, &p) in lv.prios.iter().enumerate() {
             lv.hier.set_damping(li + 1, damping_of(&self.level_damping, p))?;
         }
@@ -563,34 +564,8 @@ impl Controller {
         if sol.slack_norms[0] > tol * (1.0 + bound_scale(hier.level(0))) {
             set_infeasible(&mut infeasible, &mut ninf, i32::MIN, self.contacts.iter().map(|c| c.contact.name.as_str()), sol.slack_norms[0]);
         }
-        let mut ntask = 0;
-        for (li, (p, members)) in self.levels.prios.iter().zip(&self.levels.members).enumerate() {
-            let first = ntask;
-            for &Member { task, row0, rows } in members {
-                if ntask == out.tasks.len() {
-                    out.tasks.push(TaskReport::empty());
-                }
-                out.tasks[ntask].write(&self.tasks[task], *p, &sol.slacks[li + 1][row0..row0 + rows], &sol.active[li + 1], row0);
-                ntask += 1;
-            }
-            let scale = 1.0 + bound_scale(hier.level(li + 1));
-            let reps = &out.tasks[first..ntask];
-            if reps.iter().any(|r| r.slack_norm > tol * scale) {
-                let names = reps.iter().filter(|r| r.slack_norm > tol * scale).map(|r| r.name.as_str());
-                set_infeasible(&mut infeasible, &mut ninf, *p, names, sol.slack_norms[li + 1]);
-            }
-        }
-        out.tasks.truncate(ntask);
-        out.status = Some(if sol.status == osid_hqp::Status::IterationLimit {
-            self.infeasible_spare = infeasible;
-            SolveStatus::IterationLimit
-        } else if ninf == 0 {
-            self.infeasible_spare = infeasible;
-            SolveStatus::Optimal
-        } else {
-            infeasible.truncate(ninf);
-            SolveStatus::Infeasible(infeasible)
-        });
+        task_reports(&self.levels, &self.tasks, sol, tol, &mut out.tasks, &mut infeasible, &mut ninf);
+        out.status = Some(status(sol, infeasible, ninf, &mut self.infeasible_spare));
     }
 
     /// The stacked contact Jacobian `J_f` and `b` of the last solve (for residual checks).
@@ -642,11 +617,11 @@ impl Controller {
 }
 
 /// The damping of `priority` in a per-priority list (0 when absent).
-fn damping_of(list: &[(i32, f64)], priority: i32) -> f64 {
+pub(crate) fn damping_of(list: &[(i32, f64)], priority: i32) -> f64 {
     list.iter().find(|(p, _)| *p == priority).map_or(0.0, |(_, d)| *d)
 }
 
-fn has_nan(x: &[f64]) -> bool {
+pub(crate) fn has_nan(x: &[f64]) -> bool {
     x.iter().fold(false, |a, v| a | v.is_nan())
 }
 

@@ -7,6 +7,8 @@
 //! * [`contact`]: point, planar and sliding contacts, friction pyramids, force-continuous ramps.
 //! * [`formulation`]: the full `(q̈, τ, f)` (solved over `(q̈, f)`, `τ` eliminated), the reduced `(u, ψ)` and the explicit-force `(u, f)`
 //!   formulations (Mansard 2012), all from the same task rows.
+//! * [`kinematic`]: the kinematic (velocity-level) mode: the same motion tasks over `q̇`, joint
+//!   bounds on top, for inverse kinematics and geometric retargeting.
 //! * [`tasks`]: SE(3) with selection, CoM, posture, gaze, joint position/velocity limits, torque
 //!   limits and regularization, interpolation, capture point, contact-force tasks.
 //! * Tasks yield rows over their natural quantities ([`task::Space`]) and never see the decision
@@ -19,6 +21,7 @@ pub mod contact_rows;
 pub mod controller;
 pub mod error;
 pub mod formulation;
+pub mod kinematic;
 pub mod qr;
 pub mod reference;
 pub mod spec;
@@ -29,6 +32,7 @@ pub use contact::{Contact, ContactGeometry, Friction, MotionFeedback, Ramp};
 pub use controller::{ContactForce, ControlOutput, Controller, ControllerOptions, SolveStatus, TaskReport, Timings};
 pub use error::TaskError;
 pub use formulation::Formulation;
+pub use kinematic::{Kinematic, KinematicOptions, KinematicOutput};
 /// What a damped level is pulled towards; set through `ControllerOptions::hqp`.
 pub use osid_hqp::DampingAnchor;
 pub use reference::{Gains, Reference, Sample, Se3Sample, min_jerk};

@@ -101,6 +101,14 @@ pub trait Task: Send {
     fn space(&self) -> Space;
     /// Fills `rows` for the current state (see [`Space`] for the columns).
     fn compute(&mut self, ctx: &TaskContext<'_>, rows: &mut TaskRows) -> Result<(), TaskError>;
+    /// The kinematic (velocity-level) form of a motion task, for [`crate::Kinematic`]: rows
+    /// `lo ≤ J q̇ ≤ hi` over `q̇` (nv columns), the same `J` as [`compute`](Self::compute) at the
+    /// first order `ė = J q̇`, with the reference `ė* = ṡ* − k e` (`k` = `rate`, 1/s) in place of
+    /// the PD (3.50). `ctx.v` is zero and `ctx.dt` is the kinematic step. Tasks without a
+    /// velocity form (forces, torques, the dynamic previews) refuse.
+    fn compute_velocity(&mut self, _ctx: &TaskContext<'_>, _rate: f64, _rows: &mut TaskRows) -> Result<(), TaskError> {
+        Err(TaskError::InvalidTask { task: self.name().to_string(), reason: "no kinematic (velocity-level) form".into() })
+    }
     /// The current task error `e` (empty for inequality tasks without a single error).
     fn error(&self) -> &[f64] {
         &[]

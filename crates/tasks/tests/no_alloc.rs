@@ -86,3 +86,32 @@ fn steady_state_ticks_do_not_allocate() {
         assert!(counted > 200);
     }
 }
+
+#[test]
+fn kinematic_steps_do_not_allocate() {
+    let m = hrp2c();
+    let mut q = hrp2c_standing(&m);
+    let mut k = Kinematic::new(m.clone(), KinematicOptions { velocity_limits: Some(0.5), ..Default::default() }).unwrap();
+    let mut d = m.create_data();
+    osid_rbd::forward_kinematics(&m, &mut d, &q).unwrap();
+    for f in ["r_sole", "l_sole"] {
+        k.push_task(Box::new(Se3::new(f, f, osid_rbd::frame_placement(&m, &d, m.frame_id(f).unwrap()), Gains::critical(1.0))), 0).unwrap();
+    }
+    let com = osid_rbd::center_of_mass(&m, &mut d, &q, None, None).unwrap();
+    k.push_task(Box::new(Com::new("com", com + Vector3::new(0.02, 0.0, -0.02), Gains::critical(1.0)).with_mask([true, true, false])), 1).unwrap();
+    let hand = osid_rbd::frame_placement(&m, &d, m.frame_id("r_wrist").unwrap());
+    k.push_task(Box::new(Se3::new("hand", "r_wrist", SE3::new(hand.rotation, hand.translation + Vector3::new(1.5, 0.0, 0.4)), Gains::critical(1.0))), 2).unwrap();
+    let far: Vec<f64> = q[7..].iter().map(|x| x + 0.5).collect();
+    k.push_task(Box::new(Posture::all("posture", &m, &far, 1.0)), 3).unwrap();
+    // The hand stays out of reach: the list of infeasible levels keeps its names (a level that
+    // turns feasible may reallocate a name's string once, as in the controller).
+    for s in 0..100 {
+        let a0 = allocs();
+        let out = k.step(&mut q, 0.0).unwrap();
+        let a1 = allocs();
+        if s >= 5 {
+            assert_eq!(a1 - a0, 0, "kinematic step {s} allocated {} times", a1 - a0);
+            assert!(matches!(out.status, Some(SolveStatus::Infeasible(_))), "the far posture and hand should be infeasible");
+        }
+    }
+}

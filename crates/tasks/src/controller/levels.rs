@@ -2,41 +2,42 @@
 //! formulation's top level) and the task rows written through the formulation's maps.
 use super::TaskEntry;
 use crate::error::TaskError;
-use crate::formulation::{set_bounds, Formulator, RowMap};
+use crate::formulation::{set_bounds, RowMap};
+use crate::task::Space;
 use crate::task::TaskRows;
 use osid_hqp::{Hierarchy, LevelMut};
 
 /// The hierarchy handed to osid-hqp and the workspace of its assembly.
-pub(super) struct Levels {
-    pub(super) hier: Hierarchy,
+pub(crate) struct Levels {
+    pub(crate) hier: Hierarchy,
     /// The priorities the hierarchy's task levels were built for.
-    pub(super) hier_prios: Vec<i32>,
+    pub(crate) hier_prios: Vec<i32>,
     /// This tick's distinct priorities and the row count of each level (top level first).
-    pub(super) prios: Vec<i32>,
-    pub(super) level_rows: Vec<usize>,
+    pub(crate) prios: Vec<i32>,
+    pub(crate) level_rows: Vec<usize>,
     /// Per task level (priority `prios[k]`): its tasks' rows in it.
-    pub(super) members: Vec<Vec<Member>>,
+    pub(crate) members: Vec<Vec<Member>>,
     /// The nonzeros of a force row and of the task rows.
-    pub(super) nz: Vec<(usize, f64)>,
-    pub(super) rnz: RowNonzeros,
+    pub(crate) nz: Vec<(usize, f64)>,
+    pub(crate) rnz: RowNonzeros,
 }
 
 /// A task's rows in its level: the task's index in the stack, its first row and row count.
 #[derive(Clone, Copy)]
-pub(super) struct Member {
-    pub(super) task: usize,
-    pub(super) row0: usize,
-    pub(super) rows: usize,
+pub(crate) struct Member {
+    pub(crate) task: usize,
+    pub(crate) row0: usize,
+    pub(crate) rows: usize,
 }
 
 impl Levels {
-    pub(super) fn new() -> Levels {
+    pub(crate) fn new() -> Levels {
         Levels { hier: Hierarchy::new(0), hier_prios: vec![], prios: vec![], level_rows: vec![], members: vec![], nz: vec![], rnz: RowNonzeros::default() }
     }
 
     /// This tick's priorities and level sizes (`m0` rows at the top, `n` variables); the
     /// hierarchy is reshaped (its buffers reused) only when they changed: a contact or task change.
-    pub(super) fn shape(&mut self, tasks: &[TaskEntry], n: usize, m0: usize) {
+    pub(crate) fn shape(&mut self, tasks: &[TaskEntry], n: usize, m0: usize) {
         self.prios.clear();
         self.prios.extend(tasks.iter().map(|t| t.priority));
         self.prios.sort_unstable();
@@ -57,8 +58,9 @@ impl Levels {
         }
     }
 
-    /// One level per priority: its tasks' rows, in stack order, through the formulation's maps.
-    pub(super) fn write_task_levels(&mut self, tasks: &[TaskEntry], form: &Formulator) -> Result<(), TaskError> {
+    /// One level per priority: its tasks' rows, in stack order, through the formulation's maps
+    /// (`map(space)`: the dynamic formulations' maps, or the kinematic mode's `q̇ = x`).
+    pub(crate) fn write_task_levels<'f>(&mut self, tasks: &[TaskEntry], map: impl Fn(Space) -> RowMap<'f>) -> Result<(), TaskError> {
         self.members.truncate(self.prios.len());
         while self.members.len() < self.prios.len() {
             self.members.push(Vec::new());
@@ -73,7 +75,7 @@ impl Levels {
                     continue;
                 }
                 members.push(Member { task: ti, row0: i, rows: te.rows.rows() });
-                i = write_task_rows(&mut self.rnz, form.row_map(te.task.space()), &te.rows, &mut lvl, i)?;
+                i = write_task_rows(&mut self.rnz, map(te.task.space()), &te.rows, &mut lvl, i)?;
             }
         }
         Ok(())
@@ -111,7 +113,7 @@ fn write_task_rows(rnz: &mut RowNonzeros, map: RowMap<'_>, rows: &TaskRows, lvl:
 /// `(column, value)`, in column order, are `buf[r·nc .. r·nc + len[r]]`; `n2[r]` is their
 /// squared norm.
 #[derive(Default)]
-pub(super) struct RowNonzeros {
+pub(crate) struct RowNonzeros {
     buf: Vec<(usize, f64)>,
     len: Vec<usize>,
     n2: Vec<f64>,

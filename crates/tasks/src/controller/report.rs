@@ -1,17 +1,57 @@
 //! What a solve reports: each contact's forces and resultant, each task's slack and error, and
 //! the levels that were infeasible.
-use super::{ContactForce, TaskEntry, TaskReport};
+use super::levels::{Levels, Member};
+use super::{ContactForce, SolveStatus, TaskEntry, TaskReport};
 use crate::task::ContactSlot;
 use nalgebra::Vector3;
-use osid_hqp::ActiveRow;
+use osid_hqp::{ActiveRow, Solution};
+
+/// Every task's report, level by level (level `li + 1` holds priority `levels.prios[li]`), into
+/// `reports` (storage reused); the priorities with a task whose slack exceeds `tol` (scaled by
+/// 1 + the level's largest bound) are appended to the infeasibility list (`*ninf` entries used).
+pub(crate) fn task_reports(levels: &Levels, tasks: &[TaskEntry], sol: &Solution, tol: f64, reports: &mut Vec<TaskReport>, infeasible: &mut Vec<(i32, Vec<String>, f64)>, ninf: &mut usize) {
+    let mut ntask = 0;
+    for (li, (p, members)) in levels.prios.iter().zip(&levels.members).enumerate() {
+        let first = ntask;
+        for &Member { task, row0, rows } in members {
+            if ntask == reports.len() {
+                reports.push(TaskReport::empty());
+            }
+            reports[ntask].write(&tasks[task], *p, &sol.slacks[li + 1][row0..row0 + rows], &sol.active[li + 1], row0);
+            ntask += 1;
+        }
+        let scale = 1.0 + bound_scale(levels.hier.level(li + 1));
+        let reps = &reports[first..ntask];
+        if reps.iter().any(|r| r.slack_norm > tol * scale) {
+            let names = reps.iter().filter(|r| r.slack_norm > tol * scale).map(|r| r.name.as_str());
+            set_infeasible(infeasible, ninf, *p, names, sol.slack_norms[li + 1]);
+        }
+    }
+    reports.truncate(ntask);
+}
+
+/// The solve's status from the solution and the first `ninf` entries of the infeasibility list
+/// (whose storage goes back to `spare` when it is not used).
+pub(crate) fn status(sol: &Solution, mut infeasible: Vec<(i32, Vec<String>, f64)>, ninf: usize, spare: &mut Vec<(i32, Vec<String>, f64)>) -> SolveStatus {
+    if sol.status == osid_hqp::Status::IterationLimit {
+        *spare = infeasible;
+        SolveStatus::IterationLimit
+    } else if ninf == 0 {
+        *spare = infeasible;
+        SolveStatus::Optimal
+    } else {
+        infeasible.truncate(ninf);
+        SolveStatus::Infeasible(infeasible)
+    }
+}
 
 impl ContactForce {
-    pub(super) fn empty() -> ContactForce {
+    pub(crate) fn empty() -> ContactForce {
         ContactForce { name: String::new(), points: vec![], forces: vec![], normal_forces: vec![], force: Vector3::zeros(), moment: Vector3::zeros(), cap: None }
     }
     /// This contact's forces from the stacked `f` (starting at its first component) and what
     /// follows from them, about the frame origin `origin`, reusing the storage.
-    pub(super) fn write(&mut self, slot: &ContactSlot, f: &[f64], origin: Vector3<f64>, cap: Option<f64>) {
+    pub(crate) fn write(&mut self, slot: &ContactSlot, f: &[f64], origin: Vector3<f64>, cap: Option<f64>) {
         if self.name != slot.name {
             self.name.clone_from(&slot.name);
         }
@@ -28,12 +68,12 @@ impl ContactForce {
 }
 
 impl TaskReport {
-    pub(super) fn empty() -> TaskReport {
+    pub(crate) fn empty() -> TaskReport {
         TaskReport { name: String::new(), priority: 0, slack: vec![], slack_norm: 0.0, active_rows: 0, error: vec![] }
     }
     /// The report of task `te` at priority `p`: `slack` its rows' slack, `active` the active rows
     /// of its level (its rows from `r0`), reusing the storage.
-    pub(super) fn write(&mut self, te: &TaskEntry, p: i32, slack: &[f64], active: &[ActiveRow], r0: usize) {
+    pub(crate) fn write(&mut self, te: &TaskEntry, p: i32, slack: &[f64], active: &[ActiveRow], r0: usize) {
         if self.name != te.task.name() {
             self.name.clear();
             self.name.push_str(te.task.name());
@@ -54,12 +94,12 @@ fn norm(x: &[f64]) -> f64 {
 }
 
 /// Largest finite bound magnitude of a level.
-pub(super) fn bound_scale(l: &osid_hqp::Level) -> f64 {
+pub(crate) fn bound_scale(l: &osid_hqp::Level) -> f64 {
     l.lo().iter().chain(l.hi()).filter(|v| v.is_finite()).fold(0.0f64, |a, b| a.max(b.abs()))
 }
 
 /// Writes entry `*count` of an infeasibility list in place (reusing its strings) and bumps `count`.
-pub(super) fn set_infeasible<'a>(list: &mut Vec<(i32, Vec<String>, f64)>, count: &mut usize, priority: i32, names: impl Iterator<Item = &'a str>, slack: f64) {
+pub(crate) fn set_infeasible<'a>(list: &mut Vec<(i32, Vec<String>, f64)>, count: &mut usize, priority: i32, names: impl Iterator<Item = &'a str>, slack: f64) {
     if *count == list.len() {
         list.push((priority, Vec::new(), slack));
     }

@@ -199,6 +199,21 @@ impl Task for JointPositionLimits {
         }
         Ok(())
     }
+    /// The kinematic form: `(q̄_min − q)/dt ≤ q̇ ≤ (q̄_max − q)/dt` over the step `dt`, so that
+    /// `q + q̇ dt` stays within the (margin-shrunk) limits; `rate` is not used.
+    fn compute_velocity(&mut self, ctx: &TaskContext<'_>, _rate: f64, rows: &mut TaskRows) -> Result<(), TaskError> {
+        rows.reset(self.rows.len(), ctx.model.nv);
+        for (i, &(iq, iv, lo, hi)) in self.rows.iter().enumerate() {
+            let m = self.margin.max(0.0).min(0.25 * (hi - lo));
+            let q = ctx.q[iq];
+            rows.a[(i, iv)] = 1.0;
+            // (m ≤ a quarter of the range: the bounds never cross; a joint given beyond a limit is
+            // brought back inside in one step.)
+            rows.lo[i] = (lo + m - q) / ctx.dt;
+            rows.hi[i] = (hi - m - q) / ctx.dt;
+        }
+        Ok(())
+    }
 }
 
 pub struct JointVelocityLimits {
@@ -238,6 +253,16 @@ impl Task for JointVelocityLimits {
             rows.a[(i, iv)] = 1.0;
             rows.lo[i] = (self.scale * lo - v) / dt;
             rows.hi[i] = (self.scale * hi - v) / dt;
+        }
+        Ok(())
+    }
+    /// The kinematic form: `s q̇_min ≤ q̇ ≤ s q̇_max` (`s` = `scale`).
+    fn compute_velocity(&mut self, ctx: &TaskContext<'_>, _rate: f64, rows: &mut TaskRows) -> Result<(), TaskError> {
+        rows.reset(self.rows.len(), ctx.model.nv);
+        for (i, &(_iq, iv, lo, hi)) in self.rows.iter().enumerate() {
+            rows.a[(i, iv)] = 1.0;
+            rows.lo[i] = self.scale * lo;
+            rows.hi[i] = self.scale * hi;
         }
         Ok(())
     }

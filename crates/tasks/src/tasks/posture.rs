@@ -28,6 +28,22 @@ impl Posture {
     pub fn joints(&self) -> &[String] {
         &self.joints
     }
+
+    /// One row `y_j = rhs(i, idx_v, e_i)` per joint, `e = q_j − q*_j` (wrapped for a continuous
+    /// joint), stored as the task error.
+    fn write_rows(&mut self, ctx: &TaskContext<'_>, rows: &mut TaskRows, rhs: impl Fn(usize, usize, f64, &Posture) -> f64) {
+        rows.reset(self.idx.len(), ctx.model.nv);
+        for (i, &(iq, iv, cont)) in self.idx.iter().enumerate() {
+            let qj = if cont { ctx.q[iq + 1].atan2(ctx.q[iq]) } else { ctx.q[iq] };
+            let mut e = qj - self.target[i];
+            if cont {
+                e = (e + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+            }
+            self.err[i] = e;
+            rows.a[(i, iv)] = 1.0;
+            rows.set_eq(i, rhs(i, iv, e, self));
+        }
+    }
 }
 
 impl Task for Posture {
@@ -63,17 +79,12 @@ impl Task for Posture {
         Ok(())
     }
     fn compute(&mut self, ctx: &TaskContext<'_>, rows: &mut TaskRows) -> Result<(), TaskError> {
-        rows.reset(self.idx.len(), ctx.model.nv);
-        for (i, &(iq, iv, cont)) in self.idx.iter().enumerate() {
-            let qj = if cont { ctx.q[iq + 1].atan2(ctx.q[iq]) } else { ctx.q[iq] };
-            let mut e = qj - self.target[i];
-            if cont {
-                e = (e + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
-            }
-            self.err[i] = e;
-            rows.a[(i, iv)] = 1.0;
-            rows.set_eq(i, -self.kp[i] * e - self.kv[i] * ctx.v[iv]);
-        }
+        self.write_rows(ctx, rows, |i, iv, e, t: &Posture| -t.kp[i] * e - t.kv[i] * ctx.v[iv]);
+        Ok(())
+    }
+    /// `q̇_j = −k (q_j − q*_j)` (the first order of (3.53)–(3.54)).
+    fn compute_velocity(&mut self, ctx: &TaskContext<'_>, rate: f64, rows: &mut TaskRows) -> Result<(), TaskError> {
+        self.write_rows(ctx, rows, |_, _, e, _| -rate * e);
         Ok(())
     }
     fn error(&self) -> &[f64] {

@@ -1,4 +1,5 @@
-//! SE(3) placement task (3.51) with a 6-axis selection mask (4.3).
+//! SE(3) placement task (3.51) with a 6-axis selection mask (4.3), and its kinematic form
+//! `J q̇ = ṡ* − k e` ([`Task::compute_velocity`]).
 //!
 //! Error in world axes, `e = [p − p*; log(R R*ᵀ)∨]` (the sign of
 //! `e = s − s*`), `ė = [ṗ − ṗ*; ω − ω*]`, reference `ë* = ë_ref − k_p e − k_v ė`, and rows
@@ -8,7 +9,7 @@ use crate::error::TaskError;
 use crate::reference::{Gains, Reference, Se3Sample};
 use crate::task::{Space, Task, TaskContext, TaskRows};
 use crate::tasks::{lwa_jacobian, resolve_frame};
-use nalgebra::{DMatrix, Matrix3};
+use nalgebra::{DMatrix, Matrix3, Vector3};
 use osid_rbd::spatial::log3;
 use osid_rbd::{Model, ReferenceFrame, SE3};
 
@@ -81,6 +82,58 @@ impl Se3 {
     fn dim(&self) -> usize {
         self.mask.iter().filter(|m| **m).count()
     }
+    fn err_norm(&self) -> f64 {
+        self.err.iter().map(|x| x * x).sum::<f64>().sqrt()
+    }
+
+    /// The reference sample, the world-axes errors `p − p*`, `log(R R*ᵀ)∨`, and the rotation of
+    /// the rows' axes (identity, or `Rᵀ` for [`Se3Frame::Local`]); the selected components of the
+    /// rotated error are stored as the task error.
+    fn pose_error(&mut self, ctx: &TaskContext<'_>) -> Result<(Se3Sample, Vector3<f64>, Vector3<f64>, Matrix3<f64>), TaskError> {
+        let omf = osid_rbd::frame_placement(ctx.model, ctx.data, self.frame_id);
+        let r = self.reference.sample(ctx.t);
+        if !r.pos.is_finite() {
+            return Err(TaskError::NonFinite("SE3 task reference"));
+        }
+        let ep = omf.translation - r.pos.translation;
+        let eo = log3(&(omf.rotation * r.pos.rotation.transpose()));
+        let rot = match self.axes {
+            Se3Frame::World => Matrix3::identity(),
+            Se3Frame::Local => omf.rotation.transpose(),
+        };
+        let e6 = [rot * ep, rot * eo];
+        // The error (and the adaptive gain's argument) covers the selected components only.
+        self.err.clear();
+        for k in 0..6 {
+            if self.mask[k] {
+                self.err.push(e6[k / 3][k % 3]);
+            }
+        }
+        Ok((r, ep, eo, rot))
+    }
+
+    /// The selected rows `(rot J_LWA)_k y = b6_k` (`y` = q̈ or q̇).
+    fn write_rows(&mut self, ctx: &TaskContext<'_>, rot: &Matrix3<f64>, b6: [Vector3<f64>; 2], rows: &mut TaskRows) {
+        lwa_jacobian(ctx, self.frame_id, &mut self.j);
+        rows.reset(self.dim(), ctx.model.nv);
+        let mut i = 0;
+        for k in 0..6 {
+            if !self.mask[k] {
+                continue;
+            }
+            let (blk, ax) = (k / 3, k % 3);
+            // Row = (rot row ax) · J_block.
+            for c in 0..ctx.model.nv {
+                let mut s = 0.0;
+                for l in 0..3 {
+                    s += rot[(ax, l)] * self.j[(3 * blk + l, c)];
+                }
+                rows.a[(i, c)] = s;
+            }
+            rows.set_eq(i, b6[blk][ax]);
+            i += 1;
+        }
+    }
 }
 
 impl Task for Se3 {
@@ -104,54 +157,24 @@ impl Task for Se3 {
         Ok(())
     }
     fn compute(&mut self, ctx: &TaskContext<'_>, rows: &mut TaskRows) -> Result<(), TaskError> {
+        let (r, ep, eo, rot) = self.pose_error(ctx)?;
         let f = self.frame_id;
-        let omf = osid_rbd::frame_placement(ctx.model, ctx.data, f);
-        let r = self.reference.sample(ctx.t);
-        if !r.pos.is_finite() {
-            return Err(TaskError::NonFinite("SE3 task reference"));
-        }
         let vel = osid_rbd::frame_velocity(ctx.model, ctx.data, f, ReferenceFrame::LocalWorldAligned);
         let drift = osid_rbd::frame_classical_acceleration(ctx.model, ctx.data, f, ReferenceFrame::LocalWorldAligned);
-        let ep = omf.translation - r.pos.translation;
-        let eo = log3(&(omf.rotation * r.pos.rotation.transpose()));
         let dep = vel.linear - r.vel.linear;
         let deo = vel.angular - r.vel.angular;
-        let rot = match self.axes {
-            Se3Frame::World => Matrix3::identity(),
-            Se3Frame::Local => omf.rotation.transpose(),
-        };
-        let e6 = [rot * ep, rot * eo];
-        // The error (and the adaptive gain's argument) covers the selected components only.
-        self.err.clear();
-        for k in 0..6 {
-            if self.mask[k] {
-                self.err.push(e6[k / 3][k % 3]);
-            }
-        }
-        let en = self.err.iter().map(|x| x * x).sum::<f64>().sqrt();
-        let (kp, kv) = self.gains.at(en);
+        let (kp, kv) = self.gains.at(self.err_norm());
         let acc_lin = r.acc.linear - ep * kp - dep * kv - drift.linear;
         let acc_ang = r.acc.angular - eo * kp - deo * kv - drift.angular;
-        lwa_jacobian(ctx, f, &mut self.j);
-        let b6 = [rot * acc_lin, rot * acc_ang];
-        rows.reset(self.dim(), ctx.model.nv);
-        let mut i = 0;
-        for k in 0..6 {
-            if !self.mask[k] {
-                continue;
-            }
-            let (blk, ax) = (k / 3, k % 3);
-            // Row = (rot row ax) · J_block.
-            for c in 0..ctx.model.nv {
-                let mut s = 0.0;
-                for l in 0..3 {
-                    s += rot[(ax, l)] * self.j[(3 * blk + l, c)];
-                }
-                rows.a[(i, c)] = s;
-            }
-            rows.set_eq(i, b6[blk][ax]);
-            i += 1;
-        }
+        self.write_rows(ctx, &rot, [rot * acc_lin, rot * acc_ang], rows);
+        Ok(())
+    }
+    /// `J_LWA q̇ = ṡ* − k e` (first order of (3.51)), in the same axes and mask.
+    fn compute_velocity(&mut self, ctx: &TaskContext<'_>, rate: f64, rows: &mut TaskRows) -> Result<(), TaskError> {
+        let (r, ep, eo, rot) = self.pose_error(ctx)?;
+        let lin = r.vel.linear - ep * rate;
+        let ang = r.vel.angular - eo * rate;
+        self.write_rows(ctx, &rot, [rot * lin, rot * ang], rows);
         Ok(())
     }
     fn error(&self) -> &[f64] {
