@@ -166,21 +166,19 @@ impl Kinematic {
     }
     /// The task's gain fraction `λ > 0`: its rows ask `ė* = ṡ* − (λ/dt) e`.
     pub fn set_gain(&mut self, name: &str, gain: f64) -> Result<(), TaskError> {
-        let i = self.index(name)?;
-        if !(gain > 0.0 && gain.is_finite()) {
-            return Err(TaskError::InvalidTask { task: name.into(), reason: format!("gain must be finite and > 0, got {gain}") });
-        }
-        self.scaling[i].gain = gain;
-        Ok(())
+        self.set_scaling(name, "gain", gain, |s, v| s.gain = v)
     }
     /// The task's weight `w > 0` within its level: its rows (and their slack) are scaled by `w`,
     /// so a level minimizes `Σ w_i² ‖J_i q̇ − ė*_i‖²` over its tasks (a weighted sum as in (4.1)).
     pub fn set_weight(&mut self, name: &str, weight: f64) -> Result<(), TaskError> {
+        self.set_scaling(name, "weight", weight, |s, v| s.weight = v)
+    }
+    fn set_scaling(&mut self, name: &str, what: &str, value: f64, set: fn(&mut Scaling, f64)) -> Result<(), TaskError> {
         let i = self.index(name)?;
-        if !(weight > 0.0 && weight.is_finite()) {
-            return Err(TaskError::InvalidTask { task: name.into(), reason: format!("weight must be finite and > 0, got {weight}") });
+        if !(value > 0.0 && value.is_finite()) {
+            return Err(TaskError::InvalidTask { task: name.into(), reason: format!("{what} must be finite and > 0, got {value}") });
         }
-        self.scaling[i].weight = weight;
+        set(&mut self.scaling[i], value);
         Ok(())
     }
     /// Solves the level of `priority` in damped least squares (as

@@ -82,6 +82,56 @@ impl Se3 {
     fn dim(&self) -> usize {
         self.mask.iter().filter(|m| **m).count()
     }
+}
+
+impl Task for Se3 {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
+        Some(self)
+    }
+    fn space(&self) -> Space {
+        Space::Motion
+    }
+    fn check(&mut self, model: &Model) -> Result<(), TaskError> {
+        self.frame_id = resolve_frame(model, &self.frame)?;
+        if !self.gains.is_valid() {
+            return Err(TaskError::InvalidTask { task: self.name.clone(), reason: "invalid gains".into() });
+        }
+        if self.dim() == 0 {
+            return Err(TaskError::InvalidTask { task: self.name.clone(), reason: "empty mask".into() });
+        }
+        Ok(())
+    }
+    fn compute(&mut self, ctx: &TaskContext<'_>, rows: &mut TaskRows) -> Result<(), TaskError> {
+        let (r, ep, eo, rot) = self.pose_error(ctx)?;
+        let f = self.frame_id;
+        let vel = osid_rbd::frame_velocity(ctx.model, ctx.data, f, ReferenceFrame::LocalWorldAligned);
+        let drift = osid_rbd::frame_classical_acceleration(ctx.model, ctx.data, f, ReferenceFrame::LocalWorldAligned);
+        let dep = vel.linear - r.vel.linear;
+        let deo = vel.angular - r.vel.angular;
+        let (kp, kv) = self.gains.at(self.err_norm());
+        let acc_lin = r.acc.linear - ep * kp - dep * kv - drift.linear;
+        let acc_ang = r.acc.angular - eo * kp - deo * kv - drift.angular;
+        self.write_rows(ctx, &rot, [rot * acc_lin, rot * acc_ang], rows);
+        Ok(())
+    }
+    /// `J_LWA q̇ = ṡ* − k e` (first order of (3.51)), in the same axes and mask.
+    fn compute_velocity(&mut self, ctx: &TaskContext<'_>, rate: f64, rows: &mut TaskRows) -> Result<(), TaskError> {
+        let (r, ep, eo, rot) = self.pose_error(ctx)?;
+        let lin = r.vel.linear - ep * rate;
+        let ang = r.vel.angular - eo * rate;
+        self.write_rows(ctx, &rot, [rot * lin, rot * ang], rows);
+        Ok(())
+    }
+    fn error(&self) -> &[f64] {
+        &self.err
+    }
+}
+
+/// The rows shared by the acceleration and velocity forms.
+impl Se3 {
     fn err_norm(&self) -> f64 {
         self.err.iter().map(|x| x * x).sum::<f64>().sqrt()
     }
@@ -133,51 +183,5 @@ impl Se3 {
             rows.set_eq(i, b6[blk][ax]);
             i += 1;
         }
-    }
-}
-
-impl Task for Se3 {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
-        Some(self)
-    }
-    fn space(&self) -> Space {
-        Space::Motion
-    }
-    fn check(&mut self, model: &Model) -> Result<(), TaskError> {
-        self.frame_id = resolve_frame(model, &self.frame)?;
-        if !self.gains.is_valid() {
-            return Err(TaskError::InvalidTask { task: self.name.clone(), reason: "invalid gains".into() });
-        }
-        if self.dim() == 0 {
-            return Err(TaskError::InvalidTask { task: self.name.clone(), reason: "empty mask".into() });
-        }
-        Ok(())
-    }
-    fn compute(&mut self, ctx: &TaskContext<'_>, rows: &mut TaskRows) -> Result<(), TaskError> {
-        let (r, ep, eo, rot) = self.pose_error(ctx)?;
-        let f = self.frame_id;
-        let vel = osid_rbd::frame_velocity(ctx.model, ctx.data, f, ReferenceFrame::LocalWorldAligned);
-        let drift = osid_rbd::frame_classical_acceleration(ctx.model, ctx.data, f, ReferenceFrame::LocalWorldAligned);
-        let dep = vel.linear - r.vel.linear;
-        let deo = vel.angular - r.vel.angular;
-        let (kp, kv) = self.gains.at(self.err_norm());
-        let acc_lin = r.acc.linear - ep * kp - dep * kv - drift.linear;
-        let acc_ang = r.acc.angular - eo * kp - deo * kv - drift.angular;
-        self.write_rows(ctx, &rot, [rot * acc_lin, rot * acc_ang], rows);
-        Ok(())
-    }
-    /// `J_LWA q̇ = ṡ* − k e` (first order of (3.51)), in the same axes and mask.
-    fn compute_velocity(&mut self, ctx: &TaskContext<'_>, rate: f64, rows: &mut TaskRows) -> Result<(), TaskError> {
-        let (r, ep, eo, rot) = self.pose_error(ctx)?;
-        let lin = r.vel.linear - ep * rate;
-        let ang = r.vel.angular - eo * rate;
-        self.write_rows(ctx, &rot, [rot * lin, rot * ang], rows);
-        Ok(())
-    }
-    fn error(&self) -> &[f64] {
-        &self.err
     }
 }
