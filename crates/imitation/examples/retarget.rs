@@ -1,5 +1,6 @@
-//! `cargo run --release -p osid-imitation --example retarget -- 05_02 [stride]`: retargets a
-//! recording of the data folder onto hrp2c and prints the error per body and the time per frame.
+//! `cargo run --release -p osid-imitation --example retarget -- 05_02 [stride] [replay.mcap]`:
+//! retargets a recording of the data folder onto hrp2c, prints the error per body and the time
+//! per frame, and writes the MCAP replay (robot and skeleton side by side) when a path is given.
 use osid_imitation::*;
 use osid_mocap::{Bvh, Skeleton, WorldConvention};
 use osid_rbd::{Model, UrdfOptions};
@@ -25,6 +26,10 @@ fn main() -> std::result::Result<(), Box<dyn std::error::Error>> {
     for b in &r.bodies {
         let a = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.3}"));
         println!("{:<14} {:<12} {:>9} {:>9} {:>9} {:>9}", b.node, b.frame, a(b.position_rms), a(b.position_max), a(b.angle_rms), a(b.angle_max));
+    }
+    if let Some(path) = args.next() {
+        let stats = write_replay(&path, &skeleton, &model, &calib, &r, nalgebra::Vector3::new(0.0, 1.0, 0.0))?;
+        println!("replay: {path} ({} messages, {} bytes)", stats.messages, stats.bytes);
     }
     println!("time per frame: {:.3} ms ({:.1} steps per frame)", 1e3 * elapsed / r.q.len() as f64, r.steps as f64 / r.q.len() as f64);
     Ok(())

@@ -11,6 +11,9 @@ pub enum ImitationError {
     UnknownFrame { link: String, frame: String },
     #[error("calibration: {0}")]
     Invalid(String),
+    /// Writing the MCAP replay failed (the capture crate's message).
+    #[error("replay log: {0}")]
+    Log(String),
     #[error(transparent)]
     Mocap(#[from] osid_mocap::MocapError),
     #[error(transparent)]
