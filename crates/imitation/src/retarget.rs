@@ -109,7 +109,8 @@ struct ErrorSums {
 }
 
 /// Retargets the recording frames of `options` onto the robot, starting from `q_start` (the
-/// calibration's reference configuration).
+/// calibration's reference configuration): per frame, the targets (4.4), the Gauss–Newton steps
+/// of (4.1) from the previous frame's `q`, and the errors at the result.
 pub fn retarget(skeleton: &Skeleton, model: &Arc<Model>, calib: &Calibration, q_start: &[f64], options: &RetargetOptions) -> Result<Retargeted> {
     let end = options.end.unwrap_or(skeleton.bvh.frames()).min(skeleton.bvh.frames());
     if options.stride == 0 || options.first >= end {
@@ -124,56 +125,78 @@ pub fn retarget(skeleton: &Skeleton, model: &Arc<Model>, calib: &Calibration, q_
     let mut out = Retargeted { frames: vec![], times: vec![], q: vec![], bodies: vec![], steps: 0 };
     for k in (options.first..end).step_by(options.stride) {
         calib.targets(&skeleton.pose(k)?, &mut targets);
-        for (i, t) in targets.iter().enumerate() {
-            let (p, o) = task_names(i);
-            if calib.links[i].position_weight > 0.0 {
-                set_target(&mut kin, &p, *t)?;
-            }
-            if calib.links[i].orientation_weight() > 0.0 {
-                set_target(&mut kin, &o, *t)?;
-            }
-        }
+        set_targets(&mut kin, calib, &targets)?;
         let max = if out.q.is_empty() { options.first_iterations } else { options.iterations };
-        for _ in 0..max {
-            out.steps += 1;
-            if kin.step(&mut q, 0.0)?.qdot.norm() < options.tolerance {
-                break;
-            }
-        }
+        out.steps += gauss_newton(&mut kin, &mut q, max, options.tolerance)?;
         osid_rbd::forward_kinematics(model, &mut data, &q)?;
-        for ((s, f), (t, l)) in sums.iter_mut().zip(calib.frame_ids()).zip(targets.iter().zip(&calib.links)) {
-            let m = osid_rbd::frame_placement(model, &data, f);
-            let ep = (m.translation - t.translation).norm();
-            s.p2 += ep * ep;
-            s.pmax = s.pmax.max(ep);
-            if l.orientation_weight() > 0.0 {
-                let a = log3(&(m.rotation * t.rotation.transpose())).norm();
-                s.a2 += a * a;
-                s.amax = s.amax.max(a);
-            }
-        }
+        accumulate(model, &data, calib, &targets, &mut sums);
         out.frames.push(k);
         out.times.push(skeleton.time(k));
         out.q.push(q.clone());
     }
-    let n = out.q.len() as f64;
-    out.bodies = calib
+    out.bodies = body_errors(calib, &sums, out.q.len());
+    Ok(out)
+}
+
+/// Each link's tasks aimed at its target.
+fn set_targets(kin: &mut Kinematic, calib: &Calibration, targets: &[SE3]) -> Result<()> {
+    for (i, (t, l)) in targets.iter().zip(&calib.links).enumerate() {
+        let (p, o) = task_names(i);
+        if l.position_weight > 0.0 {
+            set_target(kin, &p, *t)?;
+        }
+        if l.orientation_weight() > 0.0 {
+            set_target(kin, &o, *t)?;
+        }
+    }
+    Ok(())
+}
+
+/// At most `max` steps `q ← q ⊕ q̇`, until `‖q̇‖ < tol`; returns the number taken.
+fn gauss_newton(kin: &mut Kinematic, q: &mut [f64], max: usize, tol: f64) -> Result<usize> {
+    for s in 0..max {
+        if kin.step(q, 0.0)?.qdot.norm() < tol {
+            return Ok(s + 1);
+        }
+    }
+    Ok(max)
+}
+
+/// Adds each link's position and angle errors at the placements of `data`.
+fn accumulate(model: &Model, data: &osid_rbd::Data, calib: &Calibration, targets: &[SE3], sums: &mut [ErrorSums]) {
+    for ((s, f), (t, l)) in sums.iter_mut().zip(calib.frame_ids()).zip(targets.iter().zip(&calib.links)) {
+        let m = osid_rbd::frame_placement(model, data, f);
+        let ep = (m.translation - t.translation).norm();
+        s.p2 += ep * ep;
+        s.pmax = s.pmax.max(ep);
+        if l.orientation_weight() > 0.0 {
+            let a = log3(&(m.rotation * t.rotation.transpose())).norm();
+            s.a2 += a * a;
+            s.amax = s.amax.max(a);
+        }
+    }
+}
+
+/// RMS and maxima over `n` frames, the position for links with a position target, the angle
+/// for links with an orientation.
+fn body_errors(calib: &Calibration, sums: &[ErrorSums], n: usize) -> Vec<BodyError> {
+    let n = n as f64;
+    calib
         .links
         .iter()
-        .zip(&sums)
+        .zip(sums)
         .map(|(l, s)| {
-            let (has_p, has) = (l.position_weight > 0.0, l.orientation_weight() > 0.0);
+            let (has_p, has_o) = (l.position_weight > 0.0, l.orientation_weight() > 0.0);
             BodyError {
                 node: l.node.clone(),
                 frame: l.frame.clone(),
                 position_rms: has_p.then(|| (s.p2 / n).sqrt()),
                 position_max: has_p.then_some(s.pmax),
-                angle_rms: has.then(|| (s.a2 / n).sqrt()),
-                angle_max: has.then_some(s.amax),
+                angle_rms: has_o.then(|| (s.a2 / n).sqrt()),
+                angle_max: has_o.then_some(s.amax),
             }
         })
-        .collect();
-    Ok(out)
+        .collect()
 }
 
 /// The model's neutral configuration with its base lifted so that `sole` is on the floor

@@ -105,7 +105,7 @@ impl Task for Se3 {
         Ok(())
     }
     fn compute(&mut self, ctx: &TaskContext<'_>, rows: &mut TaskRows) -> Result<(), TaskError> {
-        let (r, ep, eo, rot) = self.pose_error(ctx)?;
+        let PoseError { r, ep, eo, rot } = self.pose_error(ctx)?;
         let f = self.frame_id;
         let vel = osid_rbd::frame_velocity(ctx.model, ctx.data, f, ReferenceFrame::LocalWorldAligned);
         let drift = osid_rbd::frame_classical_acceleration(ctx.model, ctx.data, f, ReferenceFrame::LocalWorldAligned);
@@ -119,7 +119,7 @@ impl Task for Se3 {
     }
     /// `J_LWA q̇ = ṡ* − k e` (first order of (3.51)), in the same axes and mask.
     fn compute_velocity(&mut self, ctx: &TaskContext<'_>, rate: f64, rows: &mut TaskRows) -> Result<(), TaskError> {
-        let (r, ep, eo, rot) = self.pose_error(ctx)?;
+        let PoseError { r, ep, eo, rot } = self.pose_error(ctx)?;
         let lin = r.vel.linear - ep * rate;
         let ang = r.vel.angular - eo * rate;
         self.write_rows(ctx, &rot, [rot * lin, rot * ang], rows);
@@ -128,6 +128,14 @@ impl Task for Se3 {
     fn error(&self) -> &[f64] {
         &self.err
     }
+}
+
+/// The reference sample, the world-axes errors and the rows' axes of a tick.
+struct PoseError {
+    r: Se3Sample,
+    ep: Vector3<f64>,
+    eo: Vector3<f64>,
+    rot: Matrix3<f64>,
 }
 
 /// The rows shared by the acceleration and velocity forms.
@@ -139,7 +147,7 @@ impl Se3 {
     /// The reference sample, the world-axes errors `p − p*`, `log(R R*ᵀ)∨`, and the rotation of
     /// the rows' axes (identity, or `Rᵀ` for [`Se3Frame::Local`]); the selected components of the
     /// rotated error are stored as the task error.
-    fn pose_error(&mut self, ctx: &TaskContext<'_>) -> Result<(Se3Sample, Vector3<f64>, Vector3<f64>, Matrix3<f64>), TaskError> {
+    fn pose_error(&mut self, ctx: &TaskContext<'_>) -> Result<PoseError, TaskError> {
         let omf = osid_rbd::frame_placement(ctx.model, ctx.data, self.frame_id);
         let r = self.reference.sample(ctx.t);
         if !r.pos.is_finite() {
@@ -159,7 +167,7 @@ impl Se3 {
                 self.err.push(e6[k / 3][k % 3]);
             }
         }
-        Ok((r, ep, eo, rot))
+        Ok(PoseError { r, ep, eo, rot })
     }
 
     /// The selected rows `(rot J_LWA)_k y = b6_k` (`y` = q̈ or q̇).
