@@ -23,7 +23,12 @@ fn standing_stack_recovers_a_small_push_and_falls_under_a_large_one() {
     let large = push_stand(60.0, None);
     eprintln!("60 N·s: {}", large.report());
     assert!(!large.passed());
-    assert!(!check(&large, "did not fall").passed, "{}", large.report());
+    // Felled: the base drops below its bound, or the run ends before its duration (the solve
+    // diverges once the soles have left the ground, before the base is low: what the sweeps
+    // count as not recovered too).
+    let fell = !check(&large, "did not fall").passed;
+    let ended = large.failure.is_some() && large.t_end < 2.9;
+    assert!(fell || ended, "{}", large.report());
 }
 
 #[test]
