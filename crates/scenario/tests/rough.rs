@@ -43,7 +43,7 @@ fn rough_table() {
 
 /// Steps landed per seed 1–5 with compliance and re-steps on, as measured at this commit (the
 /// issue asks for ≥ 10 without a fall: not reached; every run still ends by a divergence).
-const REACHED: [usize; 5] = [2, 3, 7, 2, 4];
+const REACHED: [usize; 5] = [8, 6, 8, 8, 8];
 
 /// The five seeded layouts, compliance on and off: every landing logged with its case; with
 /// compliance the steps reached (one step of slack per seed for floating-point drift across

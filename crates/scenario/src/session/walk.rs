@@ -61,7 +61,7 @@ impl Session {
         }
         let r = w.walker().reference();
         let c = self.ctrl.data().com[0];
-        let mut line = format!("[trace {:.3}] com ({:.3},{:.3},{:.3}) zmp_ref ({:.3},{:.3})", self.t, c.x, c.y, c.z, r.zmp[0], r.zmp[1]);
+        let mut line = format!("[trace {:.3}] com ({:.3},{:.3},{:.3}) com_ref ({:.3},{:.3}) zmp_ref ({:.3},{:.3})", self.t, c.x, c.y, c.z, r.com[0], r.com[1], r.zmp[0], r.zmp[1]);
         let sensed = self.plant.contacts().unwrap_or(&[]);
         let (mut fx, mut fy, mut fz) = (0.0, 0.0, 0.0);
         for s in sensed {
