@@ -44,15 +44,18 @@ fn rough_table() {
 /// Steps landed per seed 1–5 with compliance and re-steps on, as measured at this commit (the
 /// issue asks for ≥ 10 without a fall: not reached; every run still ends by a divergence).
 const REACHED: [usize; 5] = [8, 6, 8, 8, 8];
+/// Steps landed per seed 1–5 with compliance off (all fall).
+const REACHED_OFF: [usize; 5] = [4, 2, 2, 6, 7];
 
-/// The five seeded layouts, compliance on and off: every landing logged with its case; with
-/// compliance the steps reached (one step of slack per seed for floating-point drift across
-/// machines), a landing on a stone in every layout, re-steps taken, and more steps than
-/// without compliance. The requirement itself (≥ 10 steps, no fall) is not met yet: the runs
-/// are counted as falls here and the table printed.
+/// The five seeded layouts, compliance on and off: every landing logged with its case; the
+/// steps reached on and off (one step of slack per seed for floating-point drift across
+/// machines), a landing on a stone in every layout and at least 30 % of them on a stone in all,
+/// re-steps taken, and more steps with compliance than without. The requirement itself
+/// (≥ 10 steps, no fall) is not met yet: the runs are counted as falls here and the table
+/// printed.
 #[test]
 fn rough_seeds_with_compliance_walk_farther_than_without() {
-    let (mut on, mut off, mut resteps, mut fell_off) = (0, 0, 0, 0);
+    let (mut on, mut off, mut resteps, mut fell_off, mut on_stones) = (0, 0, 0, 0, 0);
     for seed in 1..=5u64 {
         let s = rough(seed, true, 16.0);
         let (steps, stones, _) = row(seed, true, &s);
@@ -60,12 +63,15 @@ fn rough_seeds_with_compliance_walk_farther_than_without() {
         assert_eq!(w.landings.len(), w.flat + w.one_point + w.two_points + w.resteps, "every landing has its case");
         assert!(steps + 1 >= REACHED[seed as usize - 1], "seed {seed}: {steps} steps (reached {})\n{}", REACHED[seed as usize - 1], s.report());
         assert!(stones >= 1, "seed {seed}: no landing on a stone\n{}", s.report());
-        (on, resteps) = (on + steps, resteps + w.resteps);
+        (on, resteps, on_stones) = (on + steps, resteps + w.resteps, on_stones + stones);
         let s = rough(seed, false, 16.0);
         let (steps, _, fell) = row(seed, false, &s);
+        let reached = REACHED_OFF[seed as usize - 1];
+        assert!(steps.abs_diff(reached) <= 1, "seed {seed}, compliance off: {steps} steps (reached {reached})\n{}", s.report());
         (off, fell_off) = (off + steps, fell_off + fell as usize);
     }
-    eprintln!("compliance on: {on} steps, {resteps} re-steps; off: {off} steps, {fell_off} of 5 fell");
+    eprintln!("compliance on: {on} steps ({on_stones} on a stone), {resteps} re-steps; off: {off} steps, {fell_off} of 5 fell");
+    assert!(10 * on_stones >= 3 * on, "{on_stones} of {on} landings on a stone");
     assert!(resteps >= 2, "{resteps} re-steps");
     assert!(on >= off + 5, "compliance on {on} steps, off {off}");
 }
