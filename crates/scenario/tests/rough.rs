@@ -42,8 +42,9 @@ fn rough_table() {
 }
 
 /// Steps landed per seed 1–5 with compliance and re-steps on, as measured at this commit (the
-/// issue asks for ≥ 10 without a fall: not reached; every run still ends by a divergence).
-const REACHED: [usize; 5] = [8, 6, 8, 8, 8];
+/// issue asks for ≥ 10 without a fall: not reached; seeds 1 and 4 pass 10 steps, then the
+/// taller-obstacle check stops them; the others end by a divergence).
+const REACHED: [usize; 5] = [11, 6, 9, 14, 8];
 /// Steps landed per seed 1–5 with compliance off (all fall).
 const REACHED_OFF: [usize; 5] = [4, 2, 2, 6, 7];
 
