@@ -14,7 +14,7 @@ use crate::data::Data;
 use crate::error::Result;
 use crate::kinematics::fk_placements;
 use crate::model::Model;
-use crate::spatial::{Force, OriginInertia};
+use crate::spatial::{Force, Motion, OriginInertia};
 
 /// Computes `M(q)` into `data.M` (both triangles).
 pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d nalgebra::DMatrix<f64>> {
@@ -36,7 +36,7 @@ pub(crate) fn crba_from_placements(model: &Model, data: &mut Data) {
     for i in (1..model.njoints).rev() {
         let iv = model.idx_v[i];
         for c in iv..iv + model.nvs[i] {
-            let f = data.oYcrb[i].mul_motion(&jacobian_column(&data.J, c));
+            let f = data.oYcrb[i].mul_motion(&Motion::from_slice(&data.J.as_slice()[6 * c..6 * c + 6]));
             fill_support_row(model, data, c, &f);
             data.M[(c, c)] += model.armature[c];
         }
@@ -59,11 +59,6 @@ fn fill_support_row(model: &Model, data: &mut Data, c: usize, f: &Force) {
         m[r * nv + c] = x;
         r = model.dof_parent[r];
     }
-}
-
-fn jacobian_column(j: &nalgebra::DMatrix<f64>, c: usize) -> crate::spatial::Motion {
-    let s = &j.as_slice()[6 * c..6 * c + 6];
-    crate::spatial::Motion { linear: crate::spatial::Vec3::new(s[0], s[1], s[2]), angular: crate::spatial::Vec3::new(s[3], s[4], s[5]) }
 }
 
 /// `oY_i^c` for every joint into `data.oYcrb`, from the current `oMi`. The universe's (fixed)
