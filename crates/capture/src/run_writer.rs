@@ -469,54 +469,8 @@ impl<W: Write> RunWriter<W> {
         e.timestamp = Some(stamp);
         e.spheres.clear();
         e.arrows.clear();
-        for c in &f.contacts {
-            for &p in &c.points {
-                e.spheres
-                    .push(scene::sphere(rounded(p, d), 0.03, CONTACT_COLOR));
-            }
-            if !c.forces.is_empty() && c.forces.len() == c.points.len() {
-                for (&p, &fp) in c.points.iter().zip(&c.forces) {
-                    e.arrows.extend(scene::arrow(
-                        rounded(p, d),
-                        rounded(fp, d),
-                        scale,
-                        CONTACT_COLOR,
-                    ));
-                }
-            } else if !c.points.is_empty() {
-                let k = c.points.len() as f64;
-                let mut m = [0.0; 3];
-                for p in &c.points {
-                    for i in 0..3 {
-                        m[i] += p[i] / k;
-                    }
-                }
-                e.arrows.extend(scene::arrow(
-                    rounded(m, d),
-                    rounded(c.force, d),
-                    scale,
-                    CONTACT_COLOR,
-                ));
-            }
-        }
-        for s in &f.sim_contacts {
-            e.spheres
-                .push(scene::sphere(rounded(s.point, d), 0.02, SIM_CONTACT_COLOR));
-            e.arrows.extend(scene::arrow(
-                rounded(s.point, d),
-                rounded(s.force, d),
-                scale,
-                SIM_CONTACT_COLOR,
-            ));
-        }
-        e.spheres
-            .push(scene::sphere(rounded(f.com, d), 0.05, COM_COLOR));
-        e.spheres
-            .push(scene::sphere(rounded(f.cp, d), 0.04, CP_COLOR));
-        if let Some(z) = f.zmp {
-            e.spheres
-                .push(scene::sphere(rounded(z, d), 0.04, ZMP_COLOR));
-        }
+        push_contacts(e, f, d, scale);
+        push_balance_points(e, f, d);
         if f.support_polygon.len() >= 2 {
             if e.lines.is_empty() {
                 e.lines.push(std::mem::take(&mut self.spare_line));
@@ -614,6 +568,63 @@ impl<W: Write> RunWriter<W> {
             },
             w,
         ))
+    }
+}
+
+/// The controller's contact points with their forces (per point, or the resultant at the
+/// points' mean), then the plant's sensed contacts.
+fn push_contacts(e: &mut fx::SceneEntity, f: &TickFrame, d: Option<u8>, scale: f64) {
+    for c in &f.contacts {
+        for &p in &c.points {
+            e.spheres
+                .push(scene::sphere(rounded(p, d), 0.03, CONTACT_COLOR));
+        }
+        if !c.forces.is_empty() && c.forces.len() == c.points.len() {
+            for (&p, &fp) in c.points.iter().zip(&c.forces) {
+                e.arrows.extend(scene::arrow(
+                    rounded(p, d),
+                    rounded(fp, d),
+                    scale,
+                    CONTACT_COLOR,
+                ));
+            }
+        } else if !c.points.is_empty() {
+            let k = c.points.len() as f64;
+            let mut m = [0.0; 3];
+            for p in &c.points {
+                for i in 0..3 {
+                    m[i] += p[i] / k;
+                }
+            }
+            e.arrows.extend(scene::arrow(
+                rounded(m, d),
+                rounded(c.force, d),
+                scale,
+                CONTACT_COLOR,
+            ));
+        }
+    }
+    for s in &f.sim_contacts {
+        e.spheres
+            .push(scene::sphere(rounded(s.point, d), 0.02, SIM_CONTACT_COLOR));
+        e.arrows.extend(scene::arrow(
+            rounded(s.point, d),
+            rounded(s.force, d),
+            scale,
+            SIM_CONTACT_COLOR,
+        ));
+    }
+}
+
+/// The CoM, the capture point and the ZMP.
+fn push_balance_points(e: &mut fx::SceneEntity, f: &TickFrame, d: Option<u8>) {
+    e.spheres
+        .push(scene::sphere(rounded(f.com, d), 0.05, COM_COLOR));
+    e.spheres
+        .push(scene::sphere(rounded(f.cp, d), 0.04, CP_COLOR));
+    if let Some(z) = f.zmp {
+        e.spheres
+            .push(scene::sphere(rounded(z, d), 0.04, ZMP_COLOR));
     }
 }
 
