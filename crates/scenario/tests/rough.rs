@@ -42,10 +42,9 @@ fn rough_table() {
 }
 
 /// Steps landed per seed 1–5 with compliance and re-steps on, as measured at this commit (the
-/// issue asks for ≥ 10 without a fall: not reached; seeds 1 and 4 pass 10 steps, then the
-/// taller-obstacle check stops them, a false alarm on seed 1 and a fall on seed 4; the others
-/// end by a divergence).
-const REACHED: [usize; 5] = [11, 6, 9, 14, 8];
+/// issue asks for ≥ 10 without a fall: not reached; seeds 1 and 4 pass 10 steps (14, 17), then
+/// diverge; seeds 2, 3, 5 diverge or fall before).
+const REACHED: [usize; 5] = [14, 6, 6, 17, 9];
 /// Steps landed per seed 1–5 with compliance off (all fall).
 const REACHED_OFF: [usize; 5] = [4, 2, 2, 6, 7];
 

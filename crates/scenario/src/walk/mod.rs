@@ -71,7 +71,7 @@ enum FootState {
     Swing { step: swing::Step, index: usize, resteps: u8 },
     /// Touched early on a point or an edge: its contact holds `held`, z tasks drive `corners`
     /// down (§4.4.1).
-    Landing { step: swing::Step, index: usize, case: Case, held: Support, corners: Vec<usize> },
+    Landing { step: swing::Step, index: usize, case: Case, held: Support, corners: Vec<usize>, resteps: u8 },
 }
 
 /// The walking stack of a session.
@@ -98,6 +98,8 @@ pub struct WalkingStack {
     last_heading: f64,
     /// Height of a contact on the side of something the swing foot hit this tick.
     side_hit: Option<f64>,
+    /// Height of the highest loaded point under the foot this tick (the top of what it touches).
+    touch_top: f64,
     /// The stones' map for foothold selection (`[walking] foothold = true`).
     terrain: Option<foothold::Terrain>,
     /// Whether each foot's swing goes to a footstep moved by the foothold selection.
@@ -203,6 +205,7 @@ impl WalkingStack {
             data: model.create_data(),
             last_heading: 0.0,
             side_hit: None,
+            touch_top: f64::NEG_INFINITY,
             terrain: None,
             moved: [false; 2],
             vision: None,
@@ -484,7 +487,7 @@ impl WalkingStack {
                 self.state[k] = FootState::Swing { step, index, resteps };
                 self.update_swing(ctrl, k, (step, index, resteps), inp)
             }
-            FootState::Landing { step, index, case, held, corners } => self.update_landing(ctrl, k, (step, index, case), held, corners, inp),
+            FootState::Landing { step, index, case, held, corners, resteps } => self.update_landing(ctrl, k, (step, index, case, resteps), held, corners, inp),
             other => {
                 self.state[k] = other;
                 Ok(())
@@ -500,6 +503,7 @@ impl WalkingStack {
         let Some(sensed) = inp.sensed else { return (m, None) };
         let mut total = 0.0;
         self.side_hit = None;
+        self.touch_top = f64::NEG_INFINITY;
         for c in sensed.iter().filter(|c| c.joint == self.feet[k].joint) {
             let fz = c.force.dot(&c.normal).max(0.0);
             if c.normal.z < 0.7 {
@@ -516,6 +520,7 @@ impl WalkingStack {
             if fz > POINT_FORCE {
                 let p = m.rotation.transpose() * (c.point - m.translation);
                 self.scratch.push([p.x, p.y]);
+                self.touch_top = self.touch_top.max(c.point.z);
             }
         }
         // An unloaded sole touches nowhere.
@@ -550,10 +555,13 @@ impl WalkingStack {
                 side_name(self.feet[k].side), z - self.ground_z, inp.t, self.spec.step_height
             ));
         }
-        if touched && height > self.spec.step_height - 0.005 {
+        // What it touched is as tall as its highest loaded point (the sole frame sits higher
+        // when the foot is tilted onto a corner).
+        let top = self.touch_top - self.ground_z;
+        if touched && top > self.spec.step_height - 0.005 {
             return self.fail(format!(
-                "step {index} ({} foot): touched an obstacle {:.3} m above its footprint at t = {:.3} s: taller than the step height {} m",
-                side_name(self.feet[k].side), height, inp.t, self.spec.step_height
+                "step {index} ({} foot): touched an obstacle {:.3} m above the ground at t = {:.3} s: taller than the step height {} m",
+                side_name(self.feet[k].side), top, inp.t, self.spec.step_height
             ));
         }
         // At its target above the flat ground the sole has landed; above a mapped stone it waits
@@ -564,6 +572,9 @@ impl WalkingStack {
             // A touch on time above the flat ground (on a stone): the loaded points are the
             // support.
             let hull = landing::hull(&self.scratch, POINT_TOL);
+            if self.restep_poor(ctrl, k, (index, resteps), &hull, &m, inp.t)? {
+                return Ok(());
+            }
             return self.land(ctrl, k, index, (flat, true), Some(&hull), m, inp.t);
         }
         if planned || (touched && !self.spec.compliance && on_time) {
@@ -645,6 +656,9 @@ impl WalkingStack {
         let Some(held) = landing::support(&hull, size[0], size[1]) else { return Ok(()) };
         let restepped = if resteps > 0 { Some(Case::ReStep) } else { None };
         if let Support::Planar(h) = &held {
+            if self.restep_poor(ctrl, k, (index, resteps), h, &m, t)? {
+                return Ok(());
+            }
             return self.land(ctrl, k, index, (restepped.unwrap_or(Case::Flat), true), Some(h), m, t);
         }
         if self.restep(ctrl, k, index, resteps, (&held, &hull), &m, t)? {
@@ -655,7 +669,7 @@ impl WalkingStack {
         let corners = self.hold_support(ctrl, k, &held, self.feet[k].ramp.min(0.05), t)?;
         self.report.first_touch(index, side_name(self.feet[k].side), case, t, m.translation, self.ground_z);
         self.events.push((EventKind::Phase, format!("step {index} touches"), format!("{} foot, {}", side_name(self.feet[k].side), case.name())));
-        self.state[k] = FootState::Landing { step, index, case, held, corners };
+        self.state[k] = FootState::Landing { step, index, case, held, corners, resteps };
         Ok(())
     }
 
@@ -703,33 +717,43 @@ impl WalkingStack {
     /// (a new point, a longer edge) it becomes the contact and its far corners get the tasks;
     /// a planar support and the sole is down. Past [`LATE_LANDING`], the foot lands on what it
     /// holds (best effort).
-    fn update_landing(&mut self, ctrl: &mut Controller, k: usize, (step, index, case): (swing::Step, usize, Case), held: Support, corners: Vec<usize>, inp: &TickInput<'_>) -> Result<(), ScenarioError> {
+    fn update_landing(&mut self, ctrl: &mut Controller, k: usize, (step, index, case, resteps): (swing::Step, usize, Case, u8), held: Support, corners: Vec<usize>, inp: &TickInput<'_>) -> Result<(), ScenarioError> {
         let (m, _) = self.touch_points(k, inp);
-        // What the foot holds stays held (its far corners are driven down about it): the support
-        // grows from a point to an edge to a plane, and a sole rocking between two stones does not
-        // trade one point for the other every tick.
-        self.scratch.extend_from_slice(held.points());
+        // The sole is down when the points loaded at this tick make a plane: a sole rocking
+        // about an edge loads its ends in turn, and their union is no support.
         let size = self.feet[k].size;
-        let now = landing::support_rotated(&landing::hull(&self.scratch, POINT_TOL), size[0], size[1]);
+        let loaded = landing::support_rotated(&landing::hull(&self.scratch, POINT_TOL), size[0], size[1]);
+        // Otherwise what the foot holds stays held (its far corners are driven down about it):
+        // the support grows from a point to an edge, and a sole rocking between two stones does
+        // not trade one point for the other every tick.
+        self.scratch.extend_from_slice(held.points());
+        let now = match loaded {
+            Some(Support::Planar(h)) => Some(Support::Planar(h)),
+            _ => landing::support_rotated(&landing::hull(&self.scratch, POINT_TOL), size[0], size[1]).filter(|s| !matches!(s, Support::Planar(_))),
+        };
         match now {
-            Some(Support::Planar(h)) => {
-                self.remove_corner_tasks_except(ctrl, k, &[])?;
-                self.land(ctrl, k, index, (case, false), Some(&h), m, inp.t)
-            }
-            _ if inp.t > step.t_land + LATE_LANDING => {
-                self.remove_corner_tasks_except(ctrl, k, &[])?;
-                self.land(ctrl, k, index, (case, false), Some(held.points()), m, inp.t)
-            }
+            Some(Support::Planar(h)) => self.end_landing(ctrl, k, (index, case, resteps), &h, m, inp.t),
+            _ if inp.t > step.t_land + LATE_LANDING => self.end_landing(ctrl, k, (index, case, resteps), held.points(), m, inp.t),
             Some(s) if s.differs(&held, HOLD_TOL) => {
                 let corners = self.hold_support(ctrl, k, &s, 0.0, inp.t)?;
-                self.state[k] = FootState::Landing { step, index, case, held: s, corners };
+                self.state[k] = FootState::Landing { step, index, case, held: s, corners, resteps };
                 Ok(())
             }
             _ => {
-                self.state[k] = FootState::Landing { step, index, case, held, corners };
+                self.state[k] = FootState::Landing { step, index, case, held, corners, resteps };
                 Ok(())
             }
         }
+    }
+
+    /// The end of a compliant landing on `hull`: the sole lands on it, or re-steps off it when
+    /// it is too small to stand on ([`restep::MIN_COVERAGE`]).
+    fn end_landing(&mut self, ctrl: &mut Controller, k: usize, (index, case, resteps): (usize, Case, u8), hull: &[[f64; 2]], m: SE3, t: f64) -> Result<(), ScenarioError> {
+        if self.restep_poor(ctrl, k, (index, resteps), hull, &m, t)? {
+            return Ok(());
+        }
+        self.remove_corner_tasks_except(ctrl, k, &[])?;
+        self.land(ctrl, k, index, (case, false), Some(hull), m, t)
     }
 
     fn remove_corner_tasks_except(&mut self, ctrl: &mut Controller, k: usize, keep: &[usize]) -> Result<(), ScenarioError> {

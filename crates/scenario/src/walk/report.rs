@@ -96,6 +96,20 @@ impl WalkingReport {
         self.on_obstacle += on_obstacle as usize;
     }
 
+    /// Takes back the first touch of `step` (its foot lifted again to land elsewhere).
+    pub fn retract(&mut self, step: usize) {
+        let Some(i) = self.landings.iter().rposition(|l| l.step == step) else { return };
+        let l = self.landings.remove(i);
+        let n = match l.case {
+            "flat" => &mut self.flat,
+            "two points" => &mut self.two_points,
+            "one point" => &mut self.one_point,
+            _ => &mut self.resteps,
+        };
+        *n = n.saturating_sub(1);
+        self.on_obstacle -= l.on_obstacle as usize;
+    }
+
     /// The sole is down: the step's velocity tracking.
     pub fn landed(&mut self, _step: usize, t: f64, _p: Vector3<f64>) {
         let (Some((t0, c0)), Some(c1)) = (self.step_start, self.last_com) else { return };

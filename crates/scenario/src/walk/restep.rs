@@ -28,6 +28,10 @@ pub const HEIGHT: f64 = 0.02;
 /// Re-steps per step at most (a second stone where the first one sent the foot: at most one more).
 pub const MAX_PER_STEP: u8 = 2;
 
+/// A landing whose loaded points' hull covers less than this fraction of the sole (or is a
+/// point or an edge) cannot carry the single support that follows: the foot re-steps.
+pub const MIN_COVERAGE: f64 = 0.25;
+
 impl WalkingStack {
     /// At an early first touch on `held` (sole coordinates; `hull` the loaded points), sole at
     /// `m`: re-steps if the planar rest would tilt the sole beyond `restep_tilt`. Returns
@@ -37,7 +41,52 @@ impl WalkingStack {
         let Some(max_tilt) = self.spec.restep_tilt else { return Ok(false) };
         let height = m.translation.z - self.ground_z;
         let tilt = landing::rest_tilt(held, &self.feet[k].corners, height);
-        if resteps >= MAX_PER_STEP || tilt <= max_tilt {
+        if tilt <= max_tilt {
+            return Ok(false);
+        }
+        let why = format!("touched {:.3} m up on {}, rest tilt {:.1}° > {:.1}°", height, held.case().name(), tilt.to_degrees(), max_tilt.to_degrees());
+        self.step_off(ctrl, k, (index, resteps), hull, m, t, why)
+    }
+
+    /// A sole about to land on `hull` (its loaded points, sole coordinates) that covers less than
+    /// [`MIN_COVERAGE`] of it: re-steps off it (with re-steps on, and any left for this step).
+    /// The foot may be holding part of itself already (a compliant landing): that contact and
+    /// its corner tasks go, the swing tasks come back. Returns whether it re-stepped.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn restep_poor(&mut self, ctrl: &mut Controller, k: usize, (index, resteps): (usize, u8), hull: &[[f64; 2]], m: &SE3, t: f64) -> Result<bool, ScenarioError> {
+        let size = self.feet[k].size;
+        let cover = landing::coverage(hull, size[0], size[1]);
+        if self.spec.restep_tilt.is_none() || (hull.len() >= 3 && cover >= MIN_COVERAGE) {
+            return Ok(false);
+        }
+        let why = format!("the loaded points ({}) cover {:.0} % of the sole (< {:.0} %)", hull.len(), 100.0 * cover, 100.0 * MIN_COVERAGE);
+        let (pos, _) = self.swing_names(k);
+        let added = ctrl.task_mut(&pos).is_err();
+        if added {
+            let now = swing::Step { from: m.translation, to: m.translation, yaw_from: yaw_of(m), yaw_to: yaw_of(m), t_lift: t, t_land: t + DURATION, height: HEIGHT, lift: 0.0 };
+            self.add_swing_tasks(ctrl, k, &now, t)?;
+        }
+        let moved = self.step_off(ctrl, k, (index, resteps), hull, m, t, why)?;
+        if moved {
+            self.remove_corner_tasks_except(ctrl, k, &[])?;
+            let name = self.feet[k].contact.name.clone();
+            if ctrl.has_contact(&name) {
+                ctrl.remove_contact(&name, 0.0, t)?;
+                self.events.push((EventKind::ContactRemoved, name, "re-step".into()));
+            }
+            self.report.retract(index);
+        } else if added {
+            self.remove_swing_tasks(ctrl, k)?;
+        }
+        Ok(moved)
+    }
+
+    /// Lifts foot `k` (sole at `m`, touching on `hull`) a little and swings it to a footprint
+    /// moved off `hull` ([`landing::step_off`]), pinned in the walker. `false` when this step has
+    /// no re-step left or the move would be longer than [`MAX_SHIFT`].
+    #[allow(clippy::too_many_arguments)]
+    fn step_off(&mut self, ctrl: &mut Controller, k: usize, (index, resteps): (usize, u8), hull: &[[f64; 2]], m: &SE3, t: f64, why: String) -> Result<bool, ScenarioError> {
+        if resteps >= MAX_PER_STEP {
             return Ok(false);
         }
         let Some(shift) = landing::step_off(hull, &self.feet[k].corners, MARGIN, self.feet[k].side.sign()).filter(|s| s[0].hypot(s[1]) <= MAX_SHIFT) else { return Ok(false) };
@@ -52,10 +101,7 @@ impl WalkingStack {
         self.moved[k] = true;
         let (pos, rot) = self.swing_names(k);
         swing::steer(ctrl, &swing::TaskNames { position: &pos, orientation: &rot }, step.target(t), step.orientation(t))?;
-        let detail = format!(
-            "{} foot: touched {:.3} m up on {}, rest tilt {:.1}° > {:.1}°: footprint moved by ({:.3}, {:.3}) m",
-            side_name(side), height, held.case().name(), tilt.to_degrees(), max_tilt.to_degrees(), w.x, w.y
-        );
+        let detail = format!("{} foot: {why}: footprint moved by ({:.3}, {:.3}) m", side_name(side), w.x, w.y);
         self.events.push((EventKind::Phase, format!("step {index} re-steps"), detail));
         self.state[k] = FootState::Swing { step, index, resteps: resteps + 1 };
         Ok(true)
