@@ -160,6 +160,12 @@ pub fn contact(sc: &Scenario, model: &Model, c: &ContactSpec) -> Result<Contact,
         }
         ct = ct.with_friction(Friction::Pyramid { mu, generators: c.generators });
     }
+    if let Some(f) = c.min_normal {
+        if !(f.is_finite() && f >= 0.0) {
+            return Err(sc.err_at(&c.name, format!("min_normal must be finite and ≥ 0, got {f}")));
+        }
+        ct.min_normal = f;
+    }
     if let Some(fb) = &sc.spec.controller.contact_feedback {
         let FeedbackSpec { kp, kd } = *fb.get_ref();
         if !(kp.is_finite() && kd.is_finite() && kp >= 0.0 && kd >= 0.0) {

@@ -51,6 +51,8 @@
 //! `[walking]` makes the robot walk ([`crate::walk::WalkingSpec`]); `[stepping]` bounds a
 //! `capture_point` task by the extended polygon and takes one step when the capture point leaves
 //! the support polygon (§4.5.2, [`crate::stepping::SteppingSpec`]).
+//! `[imitation]` retargets a recording and tracks it with the stack (§4.2,
+//! [`crate::imitation::ImitationSpec`]).
 //! `[[pushes]]` (impulses on a body, [`crate::session::PushSpec`]) and `[sim] mass_scale`,
 //! `inertia_scale` (the plant's model errors, [`crate::plant::plant_model`]) perturb the plant
 //! only (thesis §4.5).
@@ -97,6 +99,9 @@ pub struct ScenarioSpec {
     /// Capture-point stepping (§4.5.2, [`crate::stepping::SteppingSpec`]).
     #[serde(default)]
     pub stepping: Option<Spanned<crate::stepping::SteppingSpec>>,
+    /// Dynamic retargeting of a recording (§4.2, [`crate::imitation::ImitationSpec`]).
+    #[serde(default)]
+    pub imitation: Option<Spanned<crate::imitation::ImitationSpec>>,
     /// Success checks evaluated at the end of the run (see [`crate::RunSummary::checks`]).
     #[serde(default)]
     pub checks: ChecksSpec,
@@ -279,6 +284,10 @@ pub struct ContactSpec {
     /// Active from t = 0 (default true).
     #[serde(default = "yes")]
     pub active: bool,
+    /// A lower bound on each contact point's normal force (N, finite, ≥ 0; absent = 0): the
+    /// controller keeps every point loaded, the CoP strictly inside the patch.
+    #[serde(default)]
+    pub min_normal: Option<f64>,
 }
 
 fn default_shape() -> Spanned<String> {

@@ -2,6 +2,7 @@
 //! the kinematic double integrator), advances the timeline, solves the controller, applies the
 //! torques (or integrates q̈), and hands a frame to the MCAP recorder (writer thread). The
 //! scenario's checks are [`crate::checks::Monitor`]s observing each tick.
+mod imitation;
 mod log;
 mod stepping;
 pub(crate) mod pushes;
@@ -91,6 +92,8 @@ pub struct Session {
     stepping: Option<crate::stepping::SteppingStack>,
     /// The scenario's `[[pushes]]`.
     pushes: pushes::Pushes,
+    /// The dynamic retargeting of an `[imitation]` scenario.
+    imitation: Option<crate::imitation::ImitationStack>,
 }
 
 impl Session {
@@ -121,6 +124,7 @@ impl Session {
         let mut ctrl = controller(&sc, &options, &amodel, &q0)?;
         let walking = walk::stack(&sc, &model, &mut data, &q0, &mut ctrl)?;
         let stepping = crate::stepping::SteppingStack::new(&sc, &model, &mut ctrl, &q0)?;
+        let imitation = crate::imitation::ImitationStack::new(&sc, &amodel, &q0, &mut ctrl)?;
         check_timeline_frames(&sc, &model, &q0)?;
         let mut plant = match plant {
             Some(p) => p,
@@ -176,6 +180,7 @@ impl Session {
             walking,
             stepping,
             pushes,
+            imitation,
         };
         s.event(cap::EventKind::Phase, "start", &format!("scenario {}", s.summary.scenario))?;
         Ok(s)
@@ -258,6 +263,7 @@ impl Session {
         self.timeline()?;
         self.walk()?;
         self.step_on_capture_point()?;
+        self.imitate()?;
         if self.ended {
             return Ok(false);
         }
@@ -274,6 +280,10 @@ impl Session {
         self.tau.copy_from_slice(out.tau.as_slice());
         let total_us = out.timings.total_us;
         self.timings.push(total_us);
+        // `[imitation] servo`: the kinematic replay's joint servo replaces the controller's τ.
+        if let Some(s) = &mut self.imitation {
+            s.servo(&self.q, &self.v, &mut self.tau);
+        }
         let res = self.plant.step(Command { tau: &self.tau, qdd: out.qdd.as_slice() });
         if let Err(e) = res {
             let msg = format!("simulation failed at t = {t:.3} s (tick {}): {e}", self.tick);
@@ -466,6 +476,7 @@ impl Session {
         self.timing_stats();
         self.walking_checks();
         self.summary.stepping = self.stepping.as_ref().map(|s| s.report().clone());
+        self.summary.imitation = self.imitation.as_ref().map(|s| s.report());
         let end = RunEnd { model: &self.model, q: &self.q, out: self.ctrl.output(), touching: &self.touching };
         for m in &mut self.monitors {
             m.report(&end, &mut self.summary)?;

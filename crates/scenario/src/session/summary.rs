@@ -91,6 +91,8 @@ pub struct RunSummary {
     pub walking: Option<crate::walk::WalkingReport>,
     /// With `[stepping]`: the capture-point step's timings (§4.5.2).
     pub stepping: Option<crate::stepping::StepReport>,
+    /// With `[imitation]`: the retargeting's and the closed loop's tracking errors (§4.2).
+    pub imitation: Option<crate::imitation::ImitationReport>,
     /// With `zmp_in_support`: the fraction of ticks with the plant's ZMP inside the support
     /// polygon by the margin, and the smallest margin (m, negative = outside).
     pub zmp_inside_fraction: Option<f64>,

@@ -1,0 +1,318 @@
+//! Dynamic retargeting (thesis §4.2): the geometric retargeting `q*(t)` of a recording
+//! ((4.1)–(4.2), [`osid_imitation::retarget`]) tracked by the stack with dynamics and contacts.
+//!
+//! Built once at the start of the run: the clip is read, calibrated (4.4) at the robot's
+//! standing pose and retargeted over the window. Each tick, before the solve:
+//!
+//! 1. the reference `q*(t)`: the retargeted frames interpolated at the clip time (blended from
+//!    the initial posture over the first `blend` seconds, the last frame held after the window);
+//! 2. the posture task's targets are `q*(t)`'s joints (the bottom of the stack);
+//! 3. each followed SE(3) task (hands, free foot) aims at its frame's placement at `q*(t)`, plus
+//!    its offset, with the finite-difference velocity as feed-forward;
+//! 4. the CoM pattern: `q*(t)`'s CoM relative to its support soles' centre, moved onto the
+//!    robot's support centre (which moves between supports by minimum jerk) and clamped into a
+//!    box around it, so that the CoM stays inside the support polygon; its height over the
+//!    soles is `q*(t)`'s (so that the stack never asks for a fall: without it, a fast knee bend
+//!    of the posture took both feet's forces to zero).
+//!
+//! With `servo`, the run is instead the kinematic replay: the plant gets a stiff joint servo's
+//! torques `τ_j = k_p (q*_j − q_j) − k_d,j q̇_j` (a position-controlled robot's; the controller
+//! still runs, for the log).
+mod reference;
+pub mod spec;
+
+pub use spec::{ComPatternSpec, FollowSpec, ImitationSpec, ServoSpec, SupportChange};
+
+use crate::build;
+use crate::error::ScenarioError;
+use crate::spec::Scenario;
+use nalgebra::Vector3;
+use osid_rbd::spatial::log3;
+use osid_rbd::{Model, Motion, SE3};
+use osid_tasks::tasks::{Com, Posture, Se3};
+use osid_tasks::{Controller, Reference, Se3Sample};
+use reference::Clip;
+use std::sync::Arc;
+
+/// A frame's position error against `q*(t)` over the clip (after the blend).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TrackedError {
+    pub frame: String,
+    pub rms: f64,
+    pub max: f64,
+}
+
+/// What the dynamic retargeting reports: the geometric retargeting's frames and error, and the
+/// tracked frames' errors in closed loop.
+#[derive(Clone, Debug, Default)]
+pub struct ImitationReport {
+    pub frames: usize,
+    pub retarget: Vec<osid_imitation::BodyError>,
+    pub tracked: Vec<TrackedError>,
+}
+
+/// A followed task: its name, frame id, offset and the last target (for the velocity).
+struct Follow {
+    task: String,
+    frame: usize,
+    offset: Vector3<f64>,
+    last: Option<SE3>,
+}
+
+/// The support the CoM pattern is centred on: sole frames, and where the robot's are.
+struct Support {
+    frames: Vec<usize>,
+    centre: Vector3<f64>,
+}
+
+/// The imitation stack of a session.
+pub struct ImitationStack {
+    model: Arc<Model>,
+    clip: Clip,
+    posture: String,
+    /// `idx_q` of each posture joint, in the task's order.
+    posture_q: Vec<usize>,
+    follow: Vec<Follow>,
+    com: Option<(String, [f64; 2])>,
+    /// The initial support and the changes `(at, duration, support)`.
+    support: Support,
+    changes: Vec<(f64, f64, Support)>,
+    servo: Option<ServoSpec>,
+    actuated: Vec<(usize, usize)>,
+    /// The servo's stiffness and damping per joint ([`servo_gains`]).
+    gains: Vec<(f64, f64)>,
+    /// `q*(t)` and workspaces.
+    q_ref: Vec<f64>,
+    data: osid_rbd::Data,
+    measured: osid_rbd::Data,
+    tracked: Vec<(usize, f64, f64)>,
+    track_ticks: usize,
+    dt: f64,
+    report: ImitationReport,
+}
+
+impl ImitationStack {
+    /// The stack of `sc`'s `[imitation]` at the initial state `q0`, checked against the
+    /// controller's tasks and contacts.
+    pub fn new(sc: &Scenario, model: &Arc<Model>, q0: &[f64], ctrl: &mut Controller) -> Result<Option<ImitationStack>, ScenarioError> {
+        let Some(sp) = &sc.spec.imitation else { return Ok(None) };
+        let spec = sp.get_ref();
+        spec.validate().map_err(|m| sc.err_at(sp, m))?;
+        let clip = Clip::retarget(sc, spec, model, q0)?;
+        let posture_q = posture_joints(sc, spec, model, ctrl)?;
+        let mut follow = Vec::new();
+        for f in &spec.follow {
+            check_task_named(sc, ctrl, &f.task)?;
+            follow.push(Follow { task: f.task.get_ref().clone(), frame: build::frame_id(sc, model, &f.frame)?, offset: Vector3::from(f.offset), last: None });
+        }
+        let mut data = model.create_data();
+        osid_rbd::forward_kinematics(model, &mut data, q0)?;
+        let all: Vec<String> = sc.spec.contacts.iter().filter(|c| c.active).map(|c| c.name.get_ref().clone()).collect();
+        let initial = support(sc, sp, model, &data, &all)?;
+        let changes = spec.com_support.iter().map(|c| Ok((c.at, c.duration, support(sc, sp, model, &data, &c.contacts)?))).collect::<Result<Vec<_>, ScenarioError>>()?;
+        let com = spec.com.as_ref().map(|c| (c.get_ref().task.clone(), c.get_ref().half));
+        if let Some((name, _)) = &com {
+            com_task(ctrl, name).map_err(|m| sc.err_at(sp, m))?;
+        }
+        let mut track: Vec<usize> = follow.iter().map(|f| f.frame).collect();
+        for t in &spec.track {
+            let id = model.frame_id(t).map_err(|_| sc.err_at(sp, format!("imitation.track: unknown frame `{t}`")))?;
+            if !track.contains(&id) {
+                track.push(id);
+            }
+        }
+        let report = ImitationReport { frames: clip.len(), retarget: clip.bodies.clone(), tracked: vec![] };
+        let actuated = actuated(model);
+        let m = osid_rbd::crba(model, &mut data, q0)?.clone();
+        // The joint's apparent inertia, everything else free: 1 / (M⁻¹)_jj.
+        let minv = m.try_inverse().ok_or_else(|| sc.err_at(sp, "imitation.servo: singular mass matrix"))?;
+        let dt = *sc.spec.dt.get_ref();
+        let gains = match spec.servo.as_ref().map(|s| *s.get_ref()) {
+            Some(s) => actuated.iter().map(|&(_, iv)| servo_gains(s, 1.0 / minv[(iv, iv)], dt)).collect(),
+            None => vec![],
+        };
+        osid_rbd::forward_kinematics(model, &mut data, q0)?;
+        Ok(Some(ImitationStack {
+            q_ref: q0.to_vec(),
+            measured: model.create_data(),
+            model: model.clone(),
+            clip,
+            posture: spec.posture.get_ref().clone(),
+            posture_q,
+            follow,
+            com,
+            support: initial,
+            changes,
+            servo: spec.servo.as_ref().map(|s| *s.get_ref()),
+            actuated,
+            gains,
+            data,
+            tracked: track.into_iter().map(|f| (f, 0.0, 0.0)).collect(),
+            track_ticks: 0,
+            dt,
+            report,
+        }))
+    }
+
+    /// `q*(t)` (valid after [`ImitationStack::tick`]).
+    pub fn reference(&self) -> &[f64] {
+        &self.q_ref
+    }
+
+    /// Before the solve: the reference at `t`, the posture, followed and CoM targets; the
+    /// tracked frames' errors at the measured `q`.
+    pub fn tick(&mut self, ctrl: &mut Controller, t: f64, q: &[f64]) -> Result<(), ScenarioError> {
+        self.clip.sample(&self.model, t, &mut self.q_ref)?;
+        osid_rbd::forward_kinematics(&self.model, &mut self.data, &self.q_ref)?;
+        self.set_posture(ctrl)?;
+        self.set_follow(ctrl);
+        self.set_com(ctrl, t)?;
+        if t >= self.clip.blend {
+            self.accumulate(q)?;
+        }
+        Ok(())
+    }
+
+    fn set_posture(&self, ctrl: &mut Controller) -> Result<(), ScenarioError> {
+        let task = ctrl.task_mut(&self.posture)?;
+        let Some(p) = task.as_any_mut().and_then(|a| a.downcast_mut::<Posture>()) else { return Ok(()) };
+        for (x, &iq) in p.target.iter_mut().zip(&self.posture_q) {
+            *x = self.q_ref[iq];
+        }
+        Ok(())
+    }
+
+    /// Each followed task that exists aims at its frame at `q*(t)` plus the offset; the
+    /// velocity is the difference from the last tick's target.
+    fn set_follow(&mut self, ctrl: &mut Controller) {
+        for f in &mut self.follow {
+            let Ok(task) = ctrl.task_mut(&f.task) else {
+                f.last = None;
+                continue;
+            };
+            let Some(se3) = task.as_any_mut().and_then(|a| a.downcast_mut::<Se3>()) else { continue };
+            let m = osid_rbd::frame_placement(&self.model, &self.data, f.frame);
+            let pos = SE3::new(m.rotation, m.translation + f.offset);
+            let vel = match f.last {
+                Some(l) => Motion::new((pos.translation - l.translation) / self.dt, log3(&(pos.rotation * l.rotation.transpose())) / self.dt),
+                None => Motion::zero(),
+            };
+            se3.reference = Reference::Constant(Se3Sample { pos, vel, acc: Motion::zero() });
+            f.last = Some(pos);
+        }
+    }
+
+    /// The CoM pattern: `c*(t) − centre*(t) + centre`, x and y clamped into `centre ± box`
+    /// (the task's mask selects the axes it holds; z is the height of `q*(t)`'s CoM above its soles).
+    fn set_com(&mut self, ctrl: &mut Controller, t: f64) -> Result<(), ScenarioError> {
+        let Some((name, half)) = &self.com else { return Ok(()) };
+        let (mut human, mut robot) = (self.centre_at(&self.support.frames), self.support.centre);
+        for (at, duration, s) in &self.changes {
+            let (w, _, _) = osid_tasks::min_jerk(t, *at, *duration);
+            if w > 0.0 {
+                human += (self.centre_at(&s.frames) - human) * w;
+                robot += (s.centre - robot) * w;
+            }
+        }
+        let c = osid_rbd::center_of_mass(&self.model, &mut self.data, &self.q_ref, None, None)?;
+        let target = [(c.x - human.x + robot.x).clamp(robot.x - half[0], robot.x + half[0]), (c.y - human.y + robot.y).clamp(robot.y - half[1], robot.y + half[1]), c.z - human.z + robot.z];
+        let com = com_task(ctrl, name).map_err(ScenarioError::Other)?;
+        if let Reference::Constant(s) = &mut com.reference {
+            s.pos.as_mut_slice().copy_from_slice(&target);
+        }
+        Ok(())
+    }
+
+    /// The mean of sole frames at `q*(t)` (the data holds its kinematics).
+    fn centre_at(&self, frames: &[usize]) -> Vector3<f64> {
+        let sum: Vector3<f64> = frames.iter().map(|&f| osid_rbd::frame_placement(&self.model, &self.data, f).translation).sum();
+        sum / frames.len().max(1) as f64
+    }
+
+    /// Adds each tracked frame's position error at the measured `q` against `q*(t)`.
+    fn accumulate(&mut self, q: &[f64]) -> Result<(), ScenarioError> {
+        osid_rbd::forward_kinematics(&self.model, &mut self.measured, q)?;
+        for (f, sum2, max) in &mut self.tracked {
+            let e = (osid_rbd::frame_placement(&self.model, &self.measured, *f).translation - osid_rbd::frame_placement(&self.model, &self.data, *f).translation).norm();
+            *sum2 += e * e;
+            *max = max.max(e);
+        }
+        self.track_ticks += 1;
+        Ok(())
+    }
+
+    /// The kinematic replay's torques, if the scenario asks for it: `τ_j = k_p (q*_j − q_j) −
+    /// k_d,j q̇_j` on the actuated joints (the reference of this tick's [`ImitationStack::tick`]).
+    pub fn servo(&self, q: &[f64], v: &[f64], tau: &mut [f64]) -> bool {
+        if self.servo.is_none() {
+            return false;
+        }
+        for (k, &(iq, iv)) in self.actuated.iter().enumerate() {
+            let (kp, kd) = self.gains[k];
+            tau[k] = kp * (self.q_ref[iq] - q[iq]) - kd * v[iv];
+        }
+        true
+    }
+
+    /// The report, with the tracked frames' errors.
+    pub fn report(&self) -> ImitationReport {
+        let n = self.track_ticks.max(1) as f64;
+        let tracked = self.tracked.iter().map(|&(f, s, m)| TrackedError { frame: self.model.frames[f].name.clone(), rms: (s / n).sqrt(), max: m }).collect();
+        ImitationReport { tracked, ..self.report.clone() }
+    }
+}
+
+/// A joint's servo gains from its apparent inertia `I_j = 1 / (M⁻¹)_jj`: `k_p` capped at
+/// `0.1 I_j / dt²` (the joint's own period at least 20 control periods, so that the plant's
+/// step stays stable on the light wrist and hand joints), `k_d = 2 ζ √(k_p I_j)`.
+fn servo_gains(s: ServoSpec, inertia: f64, dt: f64) -> (f64, f64) {
+    let kp = s.kp.min(0.1 * inertia / (dt * dt));
+    (kp, 2.0 * s.damping * (kp * inertia).sqrt())
+}
+
+/// The `idx_q` of the posture task's joints (the task must exist and be a posture).
+fn posture_joints(sc: &Scenario, spec: &ImitationSpec, model: &Model, ctrl: &mut Controller) -> Result<Vec<usize>, ScenarioError> {
+    let name = &spec.posture;
+    let task = ctrl.task_mut(name.get_ref()).map_err(|_| sc.err_at(name, format!("imitation.posture: no task `{}` in [[tasks]]", name.get_ref())))?;
+    let p = task.as_any_mut().and_then(|a| a.downcast_mut::<Posture>()).ok_or_else(|| sc.err_at(name, format!("imitation.posture: `{}` is not a posture task", name.get_ref())))?;
+    p.joints().iter().map(|j| model.joint_id(j).map(|id| model.idx_q[id]).map_err(ScenarioError::from)).collect()
+}
+
+/// A followed task must be in `[[tasks]]` or added by the timeline.
+fn check_task_named(sc: &Scenario, ctrl: &mut Controller, name: &toml::Spanned<String>) -> Result<(), ScenarioError> {
+    let later = sc.spec.timeline.iter().flat_map(|s| &s.add_task).any(|t| t.name.get_ref() == name.get_ref());
+    if ctrl.task_mut(name.get_ref()).is_ok() || later {
+        return Ok(());
+    }
+    Err(sc.err_at(name, format!("imitation.follow: no task `{}` in [[tasks]] or added by the timeline", name.get_ref())))
+}
+
+/// The CoM task, with a constant reference.
+fn com_task<'c>(ctrl: &'c mut Controller, name: &str) -> Result<&'c mut Com, String> {
+    let task = ctrl.task_mut(name).map_err(|_| format!("imitation.com: no task `{name}`"))?;
+    let com = task.as_any_mut().and_then(|a| a.downcast_mut::<Com>()).ok_or_else(|| format!("imitation.com: `{name}` is not a com task"))?;
+    if !matches!(com.reference, Reference::Constant(_)) {
+        return Err(format!("imitation.com: `{name}` must have a constant target (no duration)"));
+    }
+    Ok(com)
+}
+
+/// The sole frames of named contacts and their centre at the initial kinematics.
+fn support<T>(sc: &Scenario, at: &toml::Spanned<T>, model: &Model, data: &osid_rbd::Data, names: &[String]) -> Result<Support, ScenarioError> {
+    let mut frames = Vec::new();
+    for n in names {
+        let c = sc.spec.contacts.iter().find(|c| c.name.get_ref() == n).ok_or_else(|| sc.err_at(at, format!("imitation: no contact `{n}` in [[contacts]]")))?;
+        frames.push(build::frame_id(sc, model, &c.frame)?);
+    }
+    if frames.is_empty() {
+        return Err(sc.err_at(at, "imitation: the CoM pattern needs at least one active contact"));
+    }
+    let centre = frames.iter().map(|&f| osid_rbd::frame_placement(model, data, f).translation).sum::<Vector3<f64>>() / frames.len() as f64;
+    Ok(Support { frames, centre })
+}
+
+/// The actuated one-coordinate joints: (idx_q, idx_v), in τ's order.
+fn actuated(model: &Model) -> Vec<(usize, usize)> {
+    let first = if model.has_free_flyer { 2 } else { 1 };
+    (first..model.njoints).filter(|&j| model.nvs[j] == 1).map(|j| (model.idx_q[j], model.idx_v[j])).collect()
+}

@@ -1,0 +1,125 @@
+//! Dynamic retargeting (thesis §4.2) in the native simulator, torque control, judged on the
+//! plant (its sensed contacts, the base height, the joints):
+//!
+//! * CMU 02_05's overhead strikes (clip 1–5 s), tracked by the stack with both feet as contacts,
+//!   stay up, both soles loaded on every tick, forces unilateral, the joint limits respected;
+//! * the same `q*(t)` replayed by a stiff joint servo alone falls, once its legs have lifted a
+//!   foot: the geometric retargeting's soles slide and sink relative to each other;
+//! * an edit, the right hand's task following `q*(t)`'s wrist, improves that wrist's tracking
+//!   against the posture alone.
+mod common;
+use common::*;
+use osid_scenario::{RunSummary, Scenario, Session, SessionOptions};
+
+const IMITATE: &str = "scenarios/imitate_02_05.toml";
+const REPLAY: &str = "scenarios/replay_02_05.toml";
+
+fn tracked(s: &RunSummary, frame: &str) -> (f64, f64) {
+    let t = s.imitation.as_ref().unwrap().tracked.iter().find(|t| t.frame == frame).unwrap();
+    (t.rms, t.max)
+}
+
+/// Runs scenario text (paths relative to the repository root), noting when each sole first
+/// carries less than 1 N in the plant.
+fn run_watching_soles(text: &str) -> (RunSummary, Vec<(&'static str, f64)>) {
+    let mut s = Session::new(parse(text).unwrap(), SessionOptions::default()).unwrap();
+    let mut lifted = vec![];
+    while s.step().unwrap() {
+        let m = s.model().clone();
+        let sensed = s.plant().contacts().unwrap_or(&[]);
+        for f in ["l_sole", "r_sole"] {
+            let j = m.frames[m.frame_id(f).unwrap()].parent_joint;
+            let fz: f64 = sensed.iter().filter(|c| c.joint == j).map(|c| c.force.z).sum();
+            if fz < 1.0 && !lifted.iter().any(|(n, _)| *n == f) {
+                lifted.push((f, s.time()));
+            }
+        }
+    }
+    (s.finish().unwrap(), lifted)
+}
+
+fn text_of(file: &str) -> String {
+    std::fs::read_to_string(root().join(file)).unwrap().replace("\"../", "\"")
+}
+
+#[test]
+fn the_dynamic_retargeting_of_02_05_stays_up() {
+    let s = run_file(IMITATE);
+    let im = s.imitation.as_ref().unwrap();
+    eprintln!("{} retargeted frames; tracked {:?}", im.frames, im.tracked);
+    assert_eq!(im.frames, 121);
+    assert!(s.failure.is_none() && s.passed(), "{}", s.report());
+    assert!((s.t_end - 5.0).abs() < 1e-9);
+    // The plant's forces are unilateral, both soles loaded on every tick, the limits held.
+    for name in ["normal forces ≥ 0", "l_sole always in contact", "r_sole always in contact", "joint limits respected", "did not fall"] {
+        assert!(check(&s, name).passed, "{name}: {}", check(&s, name).detail);
+    }
+    // The hands follow q*(t)'s wrists (measured 3.8 and 1.3 cm RMS).
+    let (r, l) = (tracked(&s, "RARM_JOINT5"), tracked(&s, "LARM_JOINT5"));
+    assert!(r.0 < 0.05 && l.0 < 0.03, "wrists RMS {:.3} / {:.3} m", r.0, l.0);
+}
+
+#[test]
+fn the_kinematic_replay_of_02_05_falls_after_lifting_a_foot() {
+    let (s, lifted) = run_watching_soles(&text_of(REPLAY));
+    eprintln!("{}\nsoles lifted: {lifted:?}", s.report());
+    let failure = s.failure.clone().unwrap_or_default();
+    assert!(failure.contains("fell"), "the replay did not fall: {}", s.report());
+    assert!(!check(&s, "did not fall").passed);
+    // Measured: the left sole leaves the floor at 1.04 s, as the blend into q*(1.0 s) ends; the
+    // robot then stands on its right sole and falls at 2.03 s.
+    let (foot, t_lift) = lifted[0];
+    let t_fall = s.t_end;
+    assert_eq!(foot, "l_sole");
+    assert!((0.8..1.3).contains(&t_lift), "left sole lifted at {t_lift}");
+    assert!(t_fall > t_lift + 0.3 && t_fall < 3.0, "fell at {t_fall}");
+}
+
+#[test]
+fn the_replay_of_q_star_frozen_at_1_s_falls_too() {
+    // The clip frozen at 1.0 s: the replay falls without any of the strikes' dynamics, so the
+    // cause is the legs' kinematics (the soles 14 cm apart along x in q*, 1.7 and 3.9 cm below
+    // the floor), not the arms' momentum.
+    let (s, lifted) = run_watching_soles(&text_of(REPLAY).replace("end = 5.0", "end = 1.01"));
+    assert!(s.failure.as_deref().unwrap_or("").contains("fell"), "{}", s.report());
+    assert!(!lifted.is_empty());
+}
+
+#[test]
+fn the_hand_task_improves_the_wrist_tracking() {
+    // Before the edit: the right wrist follows q*(t) through the posture only (its task
+    // removed, the wrist still tracked); after: the position-masked SE(3) task on the wrist.
+    let after = text_of(IMITATE);
+    let i = after.find("[[tasks]]\nname = \"right_hand\"").unwrap();
+    let j = i + after[i..].find("\n\n").unwrap();
+    let before = format!("{}{}", &after[..i], &after[j + 2..])
+        .replace("follow = [{ task = \"right_hand\", frame = \"RARM_JOINT5\" }, ", "track = [\"RARM_JOINT5\"]\nfollow = [");
+    let b = Session::new(parse(&before).unwrap(), SessionOptions::default()).unwrap().run(|_| {}).unwrap();
+    let a = Session::new(parse(&after).unwrap(), SessionOptions::default()).unwrap().run(|_| {}).unwrap();
+    let (eb, ea) = (tracked(&b, "RARM_JOINT5"), tracked(&a, "RARM_JOINT5"));
+    eprintln!("right wrist against q*(t): before RMS {:.3} max {:.3} m, after RMS {:.3} max {:.3} m", eb.0, eb.1, ea.0, ea.1);
+    assert!(b.failure.is_none() && a.failure.is_none(), "{}\n{}", b.report(), a.report());
+    assert!(ea.0 < 0.5 * eb.0, "RMS {:.3} → {:.3} m", eb.0, ea.0);
+}
+
+#[test]
+fn bad_imitation_sections_are_errors_naming_the_line() {
+    let base = text_of(IMITATE);
+    for (from, to, says) in [
+        ("clip = \"02_05.bvh\"", "clip = \"nope.bvh\"", "imitation.clip"),
+        ("end = 5.0", "end = 50.0", "imitation.end"),
+        ("posture = \"posture\"\nfollow", "posture = \"com\"\nfollow", "not a posture task"),
+        ("{ task = \"left_hand\", frame = \"LARM_JOINT5\" }", "{ task = \"left_hand\", frame = \"LARM_JOINT9\" }", "LARM_JOINT9"),
+        ("{ task = \"left_hand\", frame", "{ task = \"lefthand\", frame", "lefthand"),
+    ] {
+        let text = base.replace(from, to);
+        assert_ne!(text, base, "{from}");
+        let e = match Scenario::from_str(&text, std::path::Path::new("test.toml"), &root()).and_then(|sc| Session::new(sc, SessionOptions::default())) {
+            Err(e) => e.to_string(),
+            Ok(_) => panic!("{to}: accepted"),
+        };
+        assert!(e.contains(says) && e.contains("test.toml:"), "{to}: {e}");
+    }
+    let e = load(&base.replace("end = 5.0", "end = 0.5")).err().map(|e| e.to_string()).unwrap_or_default();
+    assert!(e.contains("window"), "{e}");
+}
