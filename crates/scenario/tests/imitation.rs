@@ -123,3 +123,40 @@ fn bad_imitation_sections_are_errors_naming_the_line() {
     let e = load(&base.replace("end = 5.0", "end = 0.5")).err().map(|e| e.to_string()).unwrap_or_default();
     assert!(e.contains("window"), "{e}");
 }
+
+#[test]
+fn the_05_02_right_foot_stance_is_held_for_more_than_2_s() {
+    let text = text_of("scenarios/imitate_05_02_stance.toml");
+    let mut s = Session::new(parse(&text).unwrap(), SessionOptions { keep_history: true, ..Default::default() }).unwrap();
+    let m = s.model().clone();
+    let (l, r) = (m.frame_id("l_sole").unwrap(), m.frame_id("r_sole").unwrap());
+    let lj = m.frames[l].parent_joint;
+    let mut d = m.create_data();
+    // From the end of the left foot's force ramp (1.6 s): the plant's force on the left foot,
+    // its sole's height, the CoM's distance from the right sole's centre (x, y).
+    let (mut single, mut max_left_force, mut min_lift, mut max_com_offset) = (0.0f64, 0.0f64, f64::INFINITY, [0.0f64; 2]);
+    let mut lifted = 0usize;
+    while s.step().unwrap() {
+        if s.time() < 1.6 {
+            continue;
+        }
+        let fz: f64 = s.plant().contacts().unwrap_or(&[]).iter().filter(|c| c.joint == lj).map(|c| c.force.z).sum();
+        max_left_force = max_left_force.max(fz);
+        let q = s.q().to_vec();
+        let c = osid_rbd::center_of_mass(&m, &mut d, &q, None, None).unwrap();
+        let (pl, pr) = (osid_rbd::frame_placement(&m, &d, l).translation, osid_rbd::frame_placement(&m, &d, r).translation);
+        min_lift = min_lift.min(pl.z);
+        lifted += (pl.z > 0.02) as usize;
+        max_com_offset = [max_com_offset[0].max((c.x - pr.x).abs()), max_com_offset[1].max((c.y - pr.y).abs())];
+        single += 1e-3;
+    }
+    let sum = s.finish().unwrap();
+    eprintln!("{:?}", sum.imitation.as_ref().unwrap().tracked);
+    eprintln!("{}\nsingle support {single:.2} s: left force ≤ {max_left_force:.2} N, left sole ≥ {min_lift:.3} m ({lifted} ticks above 2 cm), CoM within ({:.3}, {:.3}) m of the right sole", sum.report(), max_com_offset[0], max_com_offset[1]);
+    assert!(sum.failure.is_none() && sum.passed(), "{}", sum.report());
+    assert!(single >= 2.0, "{single}");
+    assert!(max_left_force < 1.0, "the left foot carries {max_left_force} N");
+    assert!(min_lift > 0.0 && lifted as f64 > 0.8 * single * 1e3, "left sole down to {min_lift}, {lifted} ticks lifted");
+    // Inside the right sole (0.24 × 0.136 m) with a margin.
+    assert!(max_com_offset[0] < 0.09 && max_com_offset[1] < 0.05, "CoM offset {max_com_offset:?}");
+}

@@ -7,11 +7,13 @@
 //! 1. the reference `q*(t)`: the retargeted frames interpolated at the clip time (blended from
 //!    the initial posture over the first `blend` seconds, the last frame held after the window);
 //! 2. the posture task's targets are `q*(t)`'s joints (the bottom of the stack);
-//! 3. each followed SE(3) task (hands, free foot) aims at its frame's placement at `q*(t)`, plus
-//!    its offset, with the finite-difference velocity as feed-forward;
-//! 4. the CoM pattern: `q*(t)`'s CoM relative to its support soles' centre, moved onto the
-//!    robot's support centre (which moves between supports by minimum jerk) and clamped into a
-//!    box around it, so that the CoM stays inside the support polygon; its height over the
+//! 3. `q*(t)`'s points are moved by the translation of its support soles' centre onto the
+//!    robot's (each centre moving between supports by minimum jerk): the recording's feet
+//!    travel (05_02's pirouette ends 0.7 m from where it started) where the robot's stay;
+//! 4. each followed SE(3) task (hands, free foot) aims at its frame's placement at `q*(t)`, so
+//!    moved, plus its offset, with the finite-difference velocity as feed-forward;
+//! 5. the CoM pattern: `q*(t)`'s CoM, so moved, clamped into a box around the robot's support
+//!    centre, so that the CoM stays inside the support polygon; its height over the
 //!    soles is `q*(t)`'s (so that the stack never asks for a fall: without it, a fast knee bend
 //!    of the posture took both feet's forces to zero).
 //!
@@ -27,7 +29,7 @@ use crate::build;
 use crate::error::ScenarioError;
 use crate::spec::Scenario;
 use nalgebra::Vector3;
-use osid_rbd::spatial::log3;
+use osid_rbd::spatial::{exp3, log3};
 use osid_rbd::{Model, Motion, SE3};
 use osid_tasks::tasks::{Com, Posture, Se3};
 use osid_tasks::{Controller, Reference, Se3Sample};
@@ -51,12 +53,15 @@ pub struct ImitationReport {
     pub tracked: Vec<TrackedError>,
 }
 
-/// A followed task: its name, frame id, offset and the last target (for the velocity).
+/// A followed task: its name, frame id, offset, ramp, the last target (for the velocity) and
+/// where the frame was when the task appeared (the ramp's start).
 struct Follow {
     task: String,
     frame: usize,
     offset: Vector3<f64>,
+    ramp: f64,
     last: Option<SE3>,
+    from: Option<(f64, SE3)>,
 }
 
 /// The support the CoM pattern is centred on: sole frames, and where the robot's are.
@@ -81,8 +86,9 @@ pub struct ImitationStack {
     actuated: Vec<(usize, usize)>,
     /// The servo's stiffness and damping per joint ([`servo_gains`]).
     gains: Vec<(f64, f64)>,
-    /// `q*(t)` and workspaces.
+    /// `q*(t)`, the translation of its support centre onto the robot's, and workspaces.
     q_ref: Vec<f64>,
+    shift: Vector3<f64>,
     data: osid_rbd::Data,
     measured: osid_rbd::Data,
     tracked: Vec<(usize, f64, f64)>,
@@ -103,7 +109,10 @@ impl ImitationStack {
         let mut follow = Vec::new();
         for f in &spec.follow {
             check_task_named(sc, ctrl, &f.task)?;
-            follow.push(Follow { task: f.task.get_ref().clone(), frame: build::frame_id(sc, model, &f.frame)?, offset: Vector3::from(f.offset), last: None });
+            if !(f.ramp.is_finite() && f.ramp >= 0.0) {
+                return Err(sc.err_at(&f.task, format!("imitation.follow: ramp {} must be finite and ≥ 0", f.ramp)));
+            }
+            follow.push(Follow { task: f.task.get_ref().clone(), frame: build::frame_id(sc, model, &f.frame)?, offset: Vector3::from(f.offset), ramp: f.ramp, last: None, from: None });
         }
         let mut data = model.create_data();
         osid_rbd::forward_kinematics(model, &mut data, q0)?;
@@ -134,6 +143,7 @@ impl ImitationStack {
         osid_rbd::forward_kinematics(model, &mut data, q0)?;
         Ok(Some(ImitationStack {
             q_ref: q0.to_vec(),
+            shift: Vector3::zeros(),
             measured: model.create_data(),
             model: model.clone(),
             clip,
@@ -159,16 +169,19 @@ impl ImitationStack {
         &self.q_ref
     }
 
-    /// Before the solve: the reference at `t`, the posture, followed and CoM targets; the
-    /// tracked frames' errors at the measured `q`.
+    /// Before the solve: the reference at `t`, the posture, followed and CoM targets (the
+    /// measured `q` for the followed tasks' ramps); the tracked frames' errors at `q`.
     pub fn tick(&mut self, ctrl: &mut Controller, t: f64, q: &[f64]) -> Result<(), ScenarioError> {
         self.clip.sample(&self.model, t, &mut self.q_ref)?;
         osid_rbd::forward_kinematics(&self.model, &mut self.data, &self.q_ref)?;
+        osid_rbd::forward_kinematics(&self.model, &mut self.measured, q)?;
+        let (human, robot) = self.support_centres(t);
+        self.shift = robot - human;
         self.set_posture(ctrl)?;
-        self.set_follow(ctrl);
-        self.set_com(ctrl, t)?;
+        self.set_follow(ctrl, t);
+        self.set_com(ctrl, robot)?;
         if t >= self.clip.blend {
-            self.accumulate(q)?;
+            self.accumulate();
         }
         Ok(())
     }
@@ -182,17 +195,19 @@ impl ImitationStack {
         Ok(())
     }
 
-    /// Each followed task that exists aims at its frame at `q*(t)` plus the offset; the
+    /// Each followed task that exists aims at its frame at `q*(t)` plus the offset, reached
+    /// over `ramp` seconds (minimum jerk) from where the frame was when the task appeared; the
     /// velocity is the difference from the last tick's target.
-    fn set_follow(&mut self, ctrl: &mut Controller) {
+    fn set_follow(&mut self, ctrl: &mut Controller, t: f64) {
         for f in &mut self.follow {
-            let Ok(task) = ctrl.task_mut(&f.task) else {
-                f.last = None;
+            if ctrl.task_mut(&f.task).is_err() {
+                (f.last, f.from) = (None, None);
                 continue;
-            };
-            let Some(se3) = task.as_any_mut().and_then(|a| a.downcast_mut::<Se3>()) else { continue };
+            }
+            let start = *f.from.get_or_insert_with(|| (t, osid_rbd::frame_placement(&self.model, &self.measured, f.frame)));
+            let Some(se3) = ctrl.task_mut(&f.task).ok().and_then(|task| task.as_any_mut()).and_then(|a| a.downcast_mut::<Se3>()) else { continue };
             let m = osid_rbd::frame_placement(&self.model, &self.data, f.frame);
-            let pos = SE3::new(m.rotation, m.translation + f.offset);
+            let pos = ramped(start, SE3::new(m.rotation, m.translation + self.shift + f.offset), t, f.ramp);
             let vel = match f.last {
                 Some(l) => Motion::new((pos.translation - l.translation) / self.dt, log3(&(pos.rotation * l.rotation.transpose())) / self.dt),
                 None => Motion::zero(),
@@ -202,10 +217,9 @@ impl ImitationStack {
         }
     }
 
-    /// The CoM pattern: `c*(t) − centre*(t) + centre`, x and y clamped into `centre ± box`
-    /// (the task's mask selects the axes it holds; z is the height of `q*(t)`'s CoM above its soles).
-    fn set_com(&mut self, ctrl: &mut Controller, t: f64) -> Result<(), ScenarioError> {
-        let Some((name, half)) = &self.com else { return Ok(()) };
+    /// The support centres at `t`: `q*(t)`'s soles' and the robot's (at the initial
+    /// kinematics), each moving to the next support by minimum jerk.
+    fn support_centres(&self, t: f64) -> (Vector3<f64>, Vector3<f64>) {
         let (mut human, mut robot) = (self.centre_at(&self.support.frames), self.support.centre);
         for (at, duration, s) in &self.changes {
             let (w, _, _) = osid_tasks::min_jerk(t, *at, *duration);
@@ -214,8 +228,15 @@ impl ImitationStack {
                 robot += (s.centre - robot) * w;
             }
         }
-        let c = osid_rbd::center_of_mass(&self.model, &mut self.data, &self.q_ref, None, None)?;
-        let target = [(c.x - human.x + robot.x).clamp(robot.x - half[0], robot.x + half[0]), (c.y - human.y + robot.y).clamp(robot.y - half[1], robot.y + half[1]), c.z - human.z + robot.z];
+        (human, robot)
+    }
+
+    /// The CoM pattern: `c*(t) − centre*(t) + centre`, x and y clamped into `centre ± box`
+    /// (the task's mask selects the axes it holds; z is the height of `q*(t)`'s CoM above its soles).
+    fn set_com(&mut self, ctrl: &mut Controller, robot: Vector3<f64>) -> Result<(), ScenarioError> {
+        let Some((name, half)) = &self.com else { return Ok(()) };
+        let c = osid_rbd::center_of_mass(&self.model, &mut self.data, &self.q_ref, None, None)? + self.shift;
+        let target = [c.x.clamp(robot.x - half[0], robot.x + half[0]), c.y.clamp(robot.y - half[1], robot.y + half[1]), c.z];
         let com = com_task(ctrl, name).map_err(ScenarioError::Other)?;
         if let Reference::Constant(s) = &mut com.reference {
             s.pos.as_mut_slice().copy_from_slice(&target);
@@ -229,16 +250,16 @@ impl ImitationStack {
         sum / frames.len().max(1) as f64
     }
 
-    /// Adds each tracked frame's position error at the measured `q` against `q*(t)`.
-    fn accumulate(&mut self, q: &[f64]) -> Result<(), ScenarioError> {
-        osid_rbd::forward_kinematics(&self.model, &mut self.measured, q)?;
+    /// Adds each tracked frame's position error at the measured `q` against `q*(t)`'s (moved
+    /// with the support centre).
+    fn accumulate(&mut self) {
         for (f, sum2, max) in &mut self.tracked {
-            let e = (osid_rbd::frame_placement(&self.model, &self.measured, *f).translation - osid_rbd::frame_placement(&self.model, &self.data, *f).translation).norm();
+            let target = osid_rbd::frame_placement(&self.model, &self.data, *f).translation + self.shift;
+            let e = (osid_rbd::frame_placement(&self.model, &self.measured, *f).translation - target).norm();
             *sum2 += e * e;
             *max = max.max(e);
         }
         self.track_ticks += 1;
-        Ok(())
     }
 
     /// The kinematic replay's torques, if the scenario asks for it: `τ_j = k_p (q*_j − q_j) −
@@ -260,6 +281,17 @@ impl ImitationStack {
         let tracked = self.tracked.iter().map(|&(f, s, m)| TrackedError { frame: self.model.frames[f].name.clone(), rms: (s / n).sqrt(), max: m }).collect();
         ImitationReport { tracked, ..self.report.clone() }
     }
+}
+
+/// `from ⊕ w (to ⊖ from)` with the minimum-jerk `w(t)` of a ramp that started at `from.0`.
+fn ramped(from: (f64, SE3), to: SE3, t: f64, ramp: f64) -> SE3 {
+    let (w, _, _) = osid_tasks::min_jerk(t, from.0, ramp);
+    if w >= 1.0 {
+        return to;
+    }
+    let a = from.1;
+    let r = a.rotation * exp3(&(log3(&(a.rotation.transpose() * to.rotation)) * w));
+    SE3::new(r, a.translation + (to.translation - a.translation) * w)
 }
 
 /// A joint's servo gains from its apparent inertia `I_j = 1 / (M⁻¹)_jj`: `k_p` capped at

@@ -67,6 +67,10 @@ pub struct FollowSpec {
     /// A trajectory offset (world axes, m) added to the followed position: an edit (§4.2).
     #[serde(default)]
     pub offset: [f64; 3],
+    /// Seconds over which the target goes from where the frame is when the task appears (at
+    /// the start, or when the timeline adds it) to the followed one (minimum jerk).
+    #[serde(default = "half")]
+    pub ramp: f64,
 }
 
 /// `c*(t)`: the CoM of `q*(t)` relative to the centre of `q*(t)`'s support soles, moved onto
@@ -100,6 +104,9 @@ pub struct ServoSpec {
 
 fn four() -> usize {
     4
+}
+fn half() -> f64 {
+    0.5
 }
 fn unit() -> f64 {
     1.0
