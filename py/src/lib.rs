@@ -6,6 +6,7 @@ mod controller;
 mod convert;
 mod figures;
 mod hqp;
+mod imitation;
 mod log;
 mod plant_spec;
 mod rbd;
@@ -28,5 +29,6 @@ fn _osid(m: &Bound<'_, PyModule>) -> PyResult<()> {
     stability::register(m)?;
     walking::register(m)?;
     figures::register(m)?;
+    imitation::register(m)?;
     Ok(())
 }

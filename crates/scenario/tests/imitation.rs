@@ -76,6 +76,37 @@ fn the_kinematic_replay_of_02_05_falls_after_lifting_a_foot() {
 }
 
 #[test]
+fn the_servo_holds_the_initial_posture_and_q_star_s_feet_do_not_fit_the_floor() {
+    // The servo itself stands: the reference left at the initial posture (a 1000 s blend).
+    let text = text_of(REPLAY).replace("blend = 1.0", "blend = 1000.0").replace("duration = 5.0", "duration = 3.0");
+    let s = Session::new(parse(&text).unwrap(), SessionOptions::default()).unwrap().run(|_| {}).unwrap();
+    assert!(s.failure.is_none(), "{}", s.report());
+    // q*(t)'s soles over the window (README): the left one 12–15 cm ahead of the right, down to
+    // 4 cm below the floor, the left sliding sideways by 8.6 cm.
+    use osid_imitation::*;
+    use osid_mocap::*;
+    let m = std::sync::Arc::new(osid_rbd::Model::from_urdf_file(root().join("robots/hrp2c/hrp2c.urdf"), &osid_rbd::UrdfOptions { free_flyer: true, package_dirs: vec![root().join("robots")], ..Default::default() }).unwrap());
+    let sk = Skeleton::new(Bvh::from_file(data_dir().join("02_05.bvh")).unwrap(), WorldConvention::cmu()).unwrap();
+    let q0 = standing(&m, "r_sole").unwrap();
+    let c = Calibration::new(&sk, &m, hrp2c_cmu_links(), 1, &q0).unwrap();
+    let r = retarget(&sk, &m, &c, &q0, &RetargetOptions { first: 120, end: Some(601), stride: 4, ..Default::default() }).unwrap();
+    let mut d = m.create_data();
+    let (l, rs) = (m.frame_id("l_sole").unwrap(), m.frame_id("r_sole").unwrap());
+    let (mut ahead, mut z, mut ly) = ((f64::INFINITY, 0.0f64), (f64::INFINITY, f64::NEG_INFINITY), (f64::INFINITY, f64::NEG_INFINITY));
+    for q in &r.q {
+        osid_rbd::forward_kinematics(&m, &mut d, q).unwrap();
+        let (pl, pr) = (osid_rbd::frame_placement(&m, &d, l).translation, osid_rbd::frame_placement(&m, &d, rs).translation);
+        ahead = (ahead.0.min(pl.x - pr.x), ahead.1.max(pl.x - pr.x));
+        z = (z.0.min(pl.z.min(pr.z)), z.1.max(pl.z.max(pr.z)));
+        ly = (ly.0.min(pl.y), ly.1.max(pl.y));
+    }
+    eprintln!("q*: left sole ahead by {ahead:?} m, soles' heights {z:?} m, left sole y {ly:?}");
+    assert!(ahead.0 > 0.12 && ahead.1 < 0.16, "{ahead:?}");
+    assert!(z.0 < -0.03 && z.1 < 0.005, "{z:?}");
+    assert!(ly.1 - ly.0 > 0.07, "{ly:?}");
+}
+
+#[test]
 fn the_replay_of_q_star_frozen_at_1_s_falls_too() {
     // The clip frozen at 1.0 s: the replay falls without any of the strikes' dynamics, so the
     // cause is the legs' kinematics (the soles 14 cm apart along x in q*, 1.7 and 3.9 cm below

@@ -123,13 +123,7 @@ impl ImitationStack {
         if let Some((name, _)) = &com {
             com_task(ctrl, name).map_err(|m| sc.err_at(sp, m))?;
         }
-        let mut track: Vec<usize> = follow.iter().map(|f| f.frame).collect();
-        for t in &spec.track {
-            let id = model.frame_id(t).map_err(|_| sc.err_at(sp, format!("imitation.track: unknown frame `{t}`")))?;
-            if !track.contains(&id) {
-                track.push(id);
-            }
-        }
+        let track = tracked_frames(sc, sp, model, &follow, &spec.track)?;
         let report = ImitationReport { frames: clip.len(), retarget: clip.bodies.clone(), tracked: vec![] };
         let actuated = actuated(model);
         let m = osid_rbd::crba(model, &mut data, q0)?.clone();
@@ -308,6 +302,18 @@ fn posture_joints(sc: &Scenario, spec: &ImitationSpec, model: &Model, ctrl: &mut
     let task = ctrl.task_mut(name.get_ref()).map_err(|_| sc.err_at(name, format!("imitation.posture: no task `{}` in [[tasks]]", name.get_ref())))?;
     let p = task.as_any_mut().and_then(|a| a.downcast_mut::<Posture>()).ok_or_else(|| sc.err_at(name, format!("imitation.posture: `{}` is not a posture task", name.get_ref())))?;
     p.joints().iter().map(|j| model.joint_id(j).map(|id| model.idx_q[id]).map_err(ScenarioError::from)).collect()
+}
+
+/// The followed frames, then the other `track` ones.
+fn tracked_frames<T>(sc: &Scenario, at: &toml::Spanned<T>, model: &Model, follow: &[Follow], names: &[String]) -> Result<Vec<usize>, ScenarioError> {
+    let mut track: Vec<usize> = follow.iter().map(|f| f.frame).collect();
+    for t in names {
+        let id = model.frame_id(t).map_err(|_| sc.err_at(at, format!("imitation.track: unknown frame `{t}`")))?;
+        if !track.contains(&id) {
+            track.push(id);
+        }
+    }
+    Ok(track)
 }
 
 /// A followed task must be in `[[tasks]]` or added by the timeline.

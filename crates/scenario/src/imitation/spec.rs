@@ -18,16 +18,18 @@
 use serde::Deserialize;
 use toml::Spanned;
 
+/// The section: the clip, its window and calibration, and what the stack does with `q*(t)`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ImitationSpec {
+    /// Every `stride`-th recording frame is retargeted (the reference interpolates between).
+    #[serde(default = "four")]
+    pub stride: usize,
     /// A BVH file, relative to [`osid_mocap::data_dir`] (absolute paths are kept).
     pub clip: Spanned<String>,
     /// The clip's time window (s); after `end` the last frame is held.
     pub start: Spanned<f64>,
     pub end: Spanned<f64>,
-    #[serde(default = "four")]
-    pub stride: usize,
     /// The recording frame of the calibration (4.4) (frame 0 of the CMU files is a T-pose).
     #[serde(default = "one")]
     pub calibration_frame: usize,

@@ -1,0 +1,22 @@
+"""Motion imitation (thesis §4.2), from osid-imitation: the geometric retargeting (4.1)–(4.2)
+of a BVH recording onto hrp2c, with the calibration (4.4) scaled by the legs.
+
+* ``retarget(model, path, first=1, end=None, stride=4, sole="r_sole", calibration_frame=1)``:
+  recording frames ``first..end`` every ``stride`` (a relative ``path`` is looked up in
+  ``mocap_dir()``), each solved from the previous one within the joint bounds. Returns
+  ``{"frames", "times", "q", "bodies", "steps", "scale"}``: ``q`` one configuration per frame
+  (``[p, quat(x, y, z, w), joints]``), ``bodies`` per link ``{"node", "frame",
+  "position_rms", "position_max", "angle_rms", "angle_max"}`` in m and rad (``None`` where the
+  link has no such target).
+* ``mocap_dir()``: ``$OSID_MOCAP_DIR``, else ``../shared/data/mocap`` beside the repository.
+
+Missing or malformed files, empty windows and unknown nodes or frames raise ``osid.OsidError``.
+The dynamic retargeting (the stack tracking ``q*(t)`` in the simulator) is a scenario's
+``[imitation]`` section, run by ``osid.Session`` like any other.
+"""
+from __future__ import annotations
+
+from ._osid import (  # noqa: F401
+    _mocap_dir as mocap_dir,
+    _retarget as retarget,
+)
