@@ -116,6 +116,43 @@ fn the_replay_of_q_star_frozen_at_1_s_falls_too() {
     assert!(!lifted.is_empty());
 }
 
+/// Runs scenario text; per tick (after the blend) the time, `q*(t)`'s right wrist height and the
+/// robot's.
+fn wrist_heights(text: &str) -> (RunSummary, Vec<[f64; 3]>) {
+    let mut s = Session::new(parse(text).unwrap(), SessionOptions::default()).unwrap();
+    let m = s.model().clone();
+    let f = m.frame_id("RARM_JOINT5").unwrap();
+    let mut d = m.create_data();
+    let mut z = vec![];
+    while s.step().unwrap() {
+        let q = s.q().to_vec();
+        osid_rbd::forward_kinematics(&m, &mut d, &q).unwrap();
+        let target = s.imitation().unwrap().target(f).z;
+        if s.time() >= 1.0 {
+            z.push([s.time(), target, osid_rbd::frame_placement(&m, &d, f).translation.z]);
+        }
+    }
+    (s.finish().unwrap(), z)
+}
+
+/// The right wrist's height against time: `q*(t)`'s, the robot's before and after the edit.
+fn edit_figure(before: &[[f64; 3]], after: &[[f64; 3]], path: &std::path::Path) {
+    use osid_capture::figures::{Dash, Figure, Item, Mark, Panel, Style};
+    let line = |v: &[[f64; 3]], k: usize| Mark::Line(v.iter().map(|x| (x[0], x[k])).collect());
+    let panel = Panel {
+        x_label: "t (s)".into(),
+        y_label: "right wrist height (m)".into(),
+        items: vec![
+            Item::new(line(after, 1), Style::line((0, 0, 0), 1.5).dash(Dash::Dashed), "q*(t) (geometric retargeting)"),
+            Item::new(line(before, 2), Style::line((214, 39, 40), 1.5), "posture only"),
+            Item::new(line(after, 2), Style::line((31, 119, 180), 1.5), "with the hand task (edit)"),
+        ],
+        ..Default::default()
+    };
+    Figure::single("02_05: the right wrist before and after the edit".into(), panel).write_svg(path).unwrap();
+    assert!(std::fs::metadata(path).unwrap().len() > 1000);
+}
+
 #[test]
 fn the_hand_task_improves_the_wrist_tracking() {
     // Before the edit: the right wrist follows q*(t) through the posture only (its task
@@ -125,12 +162,18 @@ fn the_hand_task_improves_the_wrist_tracking() {
     let j = i + after[i..].find("\n\n").unwrap();
     let before = format!("{}{}", &after[..i], &after[j + 2..])
         .replace("follow = [{ task = \"right_hand\", frame = \"RARM_JOINT5\" }, ", "track = [\"RARM_JOINT5\"]\nfollow = [");
-    let b = Session::new(parse(&before).unwrap(), SessionOptions::default()).unwrap().run(|_| {}).unwrap();
-    let a = Session::new(parse(&after).unwrap(), SessionOptions::default()).unwrap().run(|_| {}).unwrap();
+    let (b, zb) = wrist_heights(&before);
+    let (a, za) = wrist_heights(&after);
+    edit_figure(&zb, &za, &std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("imitation_edit_02_05.svg"));
     let (eb, ea) = (tracked(&b, "RARM_JOINT5"), tracked(&a, "RARM_JOINT5"));
     eprintln!("right wrist against q*(t): before RMS {:.3} max {:.3} m, after RMS {:.3} max {:.3} m", eb.0, eb.1, ea.0, ea.1);
     assert!(b.failure.is_none() && a.failure.is_none(), "{}\n{}", b.report(), a.report());
     assert!(ea.0 < 0.5 * eb.0, "RMS {:.3} → {:.3} m", eb.0, ea.0);
+    // The wrist's up-and-down swing (README: q*'s 0.42 m, the posture alone 0.24 m, the edit 0.47 m).
+    let swing = |v: &[[f64; 3]], k: usize| v.iter().map(|x| x[k]).fold(f64::NEG_INFINITY, f64::max) - v.iter().map(|x| x[k]).fold(f64::INFINITY, f64::min);
+    let (sq, sb, sa) = (swing(&za, 1), swing(&zb, 2), swing(&za, 2));
+    eprintln!("swing: q* {sq:.3} m, posture only {sb:.3} m, edit {sa:.3} m");
+    assert!(sb < 0.6 * sq && (sa - sq).abs() < 0.15 * sq, "swing q* {sq:.3}, before {sb:.3}, after {sa:.3}");
 }
 
 #[test]

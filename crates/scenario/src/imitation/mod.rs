@@ -163,6 +163,12 @@ impl ImitationStack {
         &self.q_ref
     }
 
+    /// Frame `frame`'s position at `q*(t)`, moved with the support centre (what a followed task
+    /// aims at, without its offset; valid after [`ImitationStack::tick`]).
+    pub fn target(&self, frame: usize) -> Vector3<f64> {
+        osid_rbd::frame_placement(&self.model, &self.data, frame).translation + self.shift
+    }
+
     /// Before the solve: the reference at `t`, the posture, followed and CoM targets (the
     /// measured `q` for the followed tasks' ramps); the tracked frames' errors at `q`.
     pub fn tick(&mut self, ctrl: &mut Controller, t: f64, q: &[f64]) -> Result<(), ScenarioError> {

@@ -224,6 +224,10 @@ impl Session {
     pub fn ended(&self) -> bool {
         self.ended
     }
+    /// The imitation stack of an `[imitation]` scenario.
+    pub fn imitation(&self) -> Option<&crate::imitation::ImitationStack> {
+        self.imitation.as_ref()
+    }
 
     fn event(&mut self, kind: cap::EventKind, name: &str, detail: &str) -> Result<(), ScenarioError> {
         if let Some(r) = &mut self.recorder {
