@@ -7,29 +7,40 @@ use osid_scenario::{build, imitation::ImitationStack};
 use osid_tasks::{Controller, ControllerOptions};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 
-struct Counting;
+/// Counts the allocations made on a thread while it is armed.
+struct ArmedCounter;
+static COUNT: AtomicU64 = AtomicU64::new(0);
 thread_local! {
-    static ALLOCS: Cell<u64> = const { Cell::new(0) };
+    static ARMED: Cell<bool> = const { Cell::new(false) };
 }
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.realloc(p, l, n) }
+
+fn note() {
+    if ARMED.try_with(Cell::get).unwrap_or(false) {
+        COUNT.fetch_add(1, Ordering::Relaxed);
     }
 }
+
+// The system allocator, each allocation noted.
+#[rustfmt::skip]
+unsafe impl GlobalAlloc for ArmedCounter {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 { note(); unsafe { System.alloc(l) } }
+    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 { note(); unsafe { System.realloc(p, l, n) } }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) { unsafe { System.dealloc(p, l) } }
+}
+
 #[global_allocator]
-static GLOBAL: Counting = Counting;
-fn allocs() -> u64 {
-    ALLOCS.with(|c| c.get())
+static GLOBAL: ArmedCounter = ArmedCounter;
+
+/// The allocations `f` makes on this thread.
+fn counted(f: impl FnOnce()) -> u64 {
+    let start = COUNT.load(Ordering::Relaxed);
+    ARMED.with(|a| a.set(true));
+    f();
+    ARMED.with(|a| a.set(false));
+    COUNT.load(Ordering::Relaxed) - start
 }
 
 #[test]
@@ -48,12 +59,13 @@ fn the_imitation_tick_does_not_allocate() {
     let (v, mut tau) = (vec![0.0; model.nv], vec![0.0; model.n_actuated()]);
     // The first tick sets the followed task's ramp start (once).
     stack.tick(&mut ctrl, 0.0, &q0).unwrap();
-    let before = allocs();
-    assert!(before > 0, "the counter counts (building the stack allocates)");
-    for k in 1..7000 {
-        let t = k as f64 * 1e-3;
-        stack.tick(&mut ctrl, t, &q0).unwrap();
-        assert!(stack.servo(&q0, &v, &mut tau));
-    }
-    assert_eq!(allocs() - before, 0, "allocations in 7 s of imitation ticks");
+    assert!(counted(|| drop(vec![0u8; 16])) > 0, "the counter counts");
+    let n = counted(|| {
+        for k in 1..7000 {
+            let t = k as f64 * 1e-3;
+            stack.tick(&mut ctrl, t, &q0).unwrap();
+            assert!(stack.servo(&q0, &v, &mut tau));
+        }
+    });
+    assert_eq!(n, 0, "allocations in 7 s of imitation ticks");
 }
