@@ -106,14 +106,7 @@ impl ImitationStack {
         spec.validate().map_err(|m| sc.err_at(sp, m))?;
         let clip = Clip::retarget(sc, spec, model, q0)?;
         let posture_q = posture_joints(sc, spec, model, ctrl)?;
-        let mut follow = Vec::new();
-        for f in &spec.follow {
-            check_task_named(sc, ctrl, &f.task)?;
-            if !(f.ramp.is_finite() && f.ramp >= 0.0) {
-                return Err(sc.err_at(&f.task, format!("imitation.follow: ramp {} must be finite and ≥ 0", f.ramp)));
-            }
-            follow.push(Follow { task: f.task.get_ref().clone(), frame: build::frame_id(sc, model, &f.frame)?, offset: Vector3::from(f.offset), ramp: f.ramp, last: None, from: None });
-        }
+        let follow = spec.follow.iter().map(|f| followed(sc, model, ctrl, f)).collect::<Result<Vec<_>, ScenarioError>>()?;
         let mut data = model.create_data();
         osid_rbd::forward_kinematics(model, &mut data, q0)?;
         let all: Vec<String> = sc.spec.contacts.iter().filter(|c| c.active).map(|c| c.name.get_ref().clone()).collect();
@@ -126,15 +119,11 @@ impl ImitationStack {
         let track = tracked_frames(sc, sp, model, &follow, &spec.track)?;
         let report = ImitationReport { frames: clip.len(), retarget: clip.bodies.clone(), tracked: vec![] };
         let actuated = actuated(model);
-        let m = osid_rbd::crba(model, &mut data, q0)?.clone();
-        // The joint's apparent inertia, everything else free: 1 / (M⁻¹)_jj.
-        let minv = m.try_inverse().ok_or_else(|| sc.err_at(sp, "imitation.servo: singular mass matrix"))?;
         let dt = *sc.spec.dt.get_ref();
-        let gains = match spec.servo.as_ref().map(|s| *s.get_ref()) {
-            Some(s) => actuated.iter().map(|&(_, iv)| servo_gains(s, 1.0 / minv[(iv, iv)], dt)).collect(),
+        let gains = match &spec.servo {
+            Some(s) => servo_table(sc, s, model, q0, &actuated, dt)?,
             None => vec![],
         };
-        osid_rbd::forward_kinematics(model, &mut data, q0)?;
         Ok(Some(ImitationStack {
             q_ref: q0.to_vec(),
             shift: Vector3::zeros(),
@@ -292,6 +281,24 @@ fn ramped(from: (f64, SE3), to: SE3, t: f64, ramp: f64) -> SE3 {
     let a = from.1;
     let r = a.rotation * exp3(&(log3(&(a.rotation.transpose() * to.rotation)) * w));
     SE3::new(r, a.translation + (to.translation - a.translation) * w)
+}
+
+/// A followed task, checked: its task exists (or the timeline adds it), its frame does.
+fn followed(sc: &Scenario, model: &Model, ctrl: &mut Controller, f: &FollowSpec) -> Result<Follow, ScenarioError> {
+    check_task_named(sc, ctrl, &f.task)?;
+    if !(f.ramp.is_finite() && f.ramp >= 0.0) {
+        return Err(sc.err_at(&f.task, format!("imitation.follow: ramp {} must be finite and ≥ 0", f.ramp)));
+    }
+    let frame = build::frame_id(sc, model, &f.frame)?;
+    Ok(Follow { task: f.task.get_ref().clone(), frame, offset: Vector3::from(f.offset), ramp: f.ramp, last: None, from: None })
+}
+
+/// The servo's gains per actuated joint, from each joint's apparent inertia at `q0` (everything
+/// else free: `1 / (M⁻¹)_jj`).
+fn servo_table(sc: &Scenario, s: &toml::Spanned<ServoSpec>, model: &Model, q0: &[f64], actuated: &[(usize, usize)], dt: f64) -> Result<Vec<(f64, f64)>, ScenarioError> {
+    let mut data = model.create_data();
+    let minv = osid_rbd::crba(model, &mut data, q0)?.clone().try_inverse().ok_or_else(|| sc.err_at(s, "imitation.servo: singular mass matrix"))?;
+    Ok(actuated.iter().map(|&(_, iv)| servo_gains(*s.get_ref(), 1.0 / minv[(iv, iv)], dt)).collect())
 }
 
 /// A joint's servo gains from its apparent inertia `I_j = 1 / (M⁻¹)_jj`: `k_p` capped at
