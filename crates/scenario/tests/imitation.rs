@@ -1,0 +1,236 @@
+//! Dynamic retargeting (thesis §4.2) in the native simulator, torque control, judged on the
+//! plant (its sensed contacts, the base height, the joints):
+//!
+//! * CMU 02_05's overhead strikes (clip 1–5 s), tracked by the stack with both feet as contacts,
+//!   stay up, both soles loaded on every tick, forces unilateral, the joint limits respected;
+//! * the same `q*(t)` replayed by a stiff joint servo alone falls, once its legs have lifted a
+//!   foot: the geometric retargeting's soles slide and sink relative to each other;
+//! * an edit, the right hand's task following `q*(t)`'s wrist, improves that wrist's tracking
+//!   against the posture alone.
+mod common;
+use common::*;
+use osid_scenario::{RunSummary, Scenario, Session, SessionOptions};
+
+const IMITATE: &str = "scenarios/imitate_02_05.toml";
+const REPLAY: &str = "scenarios/replay_02_05.toml";
+
+fn tracked(s: &RunSummary, frame: &str) -> (f64, f64) {
+    let t = s.imitation.as_ref().unwrap().tracked.iter().find(|t| t.frame == frame).unwrap();
+    (t.rms, t.max)
+}
+
+/// Runs scenario text (paths relative to the repository root), noting when each sole first
+/// carries less than 1 N in the plant.
+fn run_watching_soles(text: &str) -> (RunSummary, Vec<(&'static str, f64)>) {
+    let mut s = Session::new(parse(text).unwrap(), SessionOptions::default()).unwrap();
+    let mut lifted = vec![];
+    while s.step().unwrap() {
+        let m = s.model().clone();
+        let sensed = s.plant().contacts().unwrap_or(&[]);
+        for f in ["l_sole", "r_sole"] {
+            let j = m.frames[m.frame_id(f).unwrap()].parent_joint;
+            let fz: f64 = sensed.iter().filter(|c| c.joint == j).map(|c| c.force.z).sum();
+            if fz < 1.0 && !lifted.iter().any(|(n, _)| *n == f) {
+                lifted.push((f, s.time()));
+            }
+        }
+    }
+    (s.finish().unwrap(), lifted)
+}
+
+fn text_of(file: &str) -> String {
+    std::fs::read_to_string(root().join(file)).unwrap().replace("\"../", "\"")
+}
+
+#[test]
+fn the_dynamic_retargeting_of_02_05_stays_up() {
+    let s = run_file(IMITATE);
+    let im = s.imitation.as_ref().unwrap();
+    eprintln!("{} retargeted frames; tracked {:?}", im.frames, im.tracked);
+    assert_eq!(im.frames, 121);
+    assert!(s.failure.is_none() && s.passed(), "{}", s.report());
+    assert!((s.t_end - 5.0).abs() < 1e-9);
+    // The plant's forces are unilateral, both soles loaded on every tick, the limits held.
+    for name in ["normal forces ≥ 0", "l_sole always in contact", "r_sole always in contact", "joint limits respected", "did not fall"] {
+        assert!(check(&s, name).passed, "{name}: {}", check(&s, name).detail);
+    }
+    // The hands follow q*(t)'s wrists (measured 3.8 and 1.3 cm RMS).
+    let (r, l) = (tracked(&s, "RARM_JOINT5"), tracked(&s, "LARM_JOINT5"));
+    assert!(r.0 < 0.05 && l.0 < 0.03, "wrists RMS {:.3} / {:.3} m", r.0, l.0);
+}
+
+#[test]
+fn the_kinematic_replay_of_02_05_falls_after_lifting_a_foot() {
+    let (s, lifted) = run_watching_soles(&text_of(REPLAY));
+    eprintln!("{}\nsoles lifted: {lifted:?}", s.report());
+    let failure = s.failure.clone().unwrap_or_default();
+    assert!(failure.contains("fell"), "the replay did not fall: {}", s.report());
+    assert!(!check(&s, "did not fall").passed);
+    // Measured: the left sole leaves the floor at 1.04 s, as the blend into q*(1.0 s) ends; the
+    // robot then stands on its right sole and falls at 2.03 s.
+    let (foot, t_lift) = lifted[0];
+    let t_fall = s.t_end;
+    assert_eq!(foot, "l_sole");
+    assert!((0.8..1.3).contains(&t_lift), "left sole lifted at {t_lift}");
+    assert!(t_fall > t_lift + 0.3 && t_fall < 3.0, "fell at {t_fall}");
+}
+
+#[test]
+fn the_servo_holds_the_initial_posture_and_q_star_s_feet_do_not_fit_the_floor() {
+    // The servo itself stands: the reference left at the initial posture (a 1000 s blend).
+    let text = text_of(REPLAY).replace("blend = 1.0", "blend = 1000.0").replace("duration = 5.0", "duration = 3.0");
+    let s = Session::new(parse(&text).unwrap(), SessionOptions::default()).unwrap().run(|_| {}).unwrap();
+    assert!(s.failure.is_none(), "{}", s.report());
+    // q*(t)'s soles over the window (README): the left one 12–15 cm ahead of the right, down to
+    // 4 cm below the floor, the left sliding sideways by 8.6 cm.
+    use osid_imitation::*;
+    use osid_mocap::*;
+    let m = std::sync::Arc::new(osid_rbd::Model::from_urdf_file(root().join("robots/hrp2c/hrp2c.urdf"), &osid_rbd::UrdfOptions { free_flyer: true, package_dirs: vec![root().join("robots")], ..Default::default() }).unwrap());
+    let sk = Skeleton::new(Bvh::from_file(data_dir().join("02_05.bvh")).unwrap(), WorldConvention::cmu()).unwrap();
+    let q0 = standing(&m, "r_sole").unwrap();
+    let c = Calibration::new(&sk, &m, hrp2c_cmu_links(), 1, &q0).unwrap();
+    let r = retarget(&sk, &m, &c, &q0, &RetargetOptions { first: 120, end: Some(601), stride: 4, ..Default::default() }).unwrap();
+    let mut d = m.create_data();
+    let (l, rs) = (m.frame_id("l_sole").unwrap(), m.frame_id("r_sole").unwrap());
+    let (mut ahead, mut z, mut ly) = ((f64::INFINITY, 0.0f64), (f64::INFINITY, f64::NEG_INFINITY), (f64::INFINITY, f64::NEG_INFINITY));
+    for q in &r.q {
+        osid_rbd::forward_kinematics(&m, &mut d, q).unwrap();
+        let (pl, pr) = (osid_rbd::frame_placement(&m, &d, l).translation, osid_rbd::frame_placement(&m, &d, rs).translation);
+        ahead = (ahead.0.min(pl.x - pr.x), ahead.1.max(pl.x - pr.x));
+        z = (z.0.min(pl.z.min(pr.z)), z.1.max(pl.z.max(pr.z)));
+        ly = (ly.0.min(pl.y), ly.1.max(pl.y));
+    }
+    eprintln!("q*: left sole ahead by {ahead:?} m, soles' heights {z:?} m, left sole y {ly:?}");
+    assert!(ahead.0 > 0.12 && ahead.1 < 0.16, "{ahead:?}");
+    assert!(z.0 < -0.03 && z.1 < 0.005, "{z:?}");
+    assert!(ly.1 - ly.0 > 0.07, "{ly:?}");
+}
+
+#[test]
+fn the_replay_of_q_star_frozen_at_1_s_falls_too() {
+    // The clip frozen at 1.0 s: the replay falls without any of the strikes' dynamics, so the
+    // cause is the legs' kinematics (the soles 14 cm apart along x in q*, 1.7 and 3.9 cm below
+    // the floor), not the arms' momentum.
+    let (s, lifted) = run_watching_soles(&text_of(REPLAY).replace("end = 5.0", "end = 1.01"));
+    assert!(s.failure.as_deref().unwrap_or("").contains("fell"), "{}", s.report());
+    assert!(!lifted.is_empty());
+}
+
+/// Runs scenario text; per tick (after the blend) the time, `q*(t)`'s right wrist height and the
+/// robot's.
+fn wrist_heights(text: &str) -> (RunSummary, Vec<[f64; 3]>) {
+    let mut s = Session::new(parse(text).unwrap(), SessionOptions::default()).unwrap();
+    let m = s.model().clone();
+    let f = m.frame_id("RARM_JOINT5").unwrap();
+    let mut d = m.create_data();
+    let mut z = vec![];
+    while s.step().unwrap() {
+        let q = s.q().to_vec();
+        osid_rbd::forward_kinematics(&m, &mut d, &q).unwrap();
+        let target = s.imitation().unwrap().target(f).z;
+        if s.time() >= 1.0 {
+            z.push([s.time(), target, osid_rbd::frame_placement(&m, &d, f).translation.z]);
+        }
+    }
+    (s.finish().unwrap(), z)
+}
+
+/// The right wrist's height against time: `q*(t)`'s, the robot's before and after the edit.
+fn edit_figure(before: &[[f64; 3]], after: &[[f64; 3]], path: &std::path::Path) {
+    use osid_capture::figures::{Dash, Figure, Item, Mark, Panel, Style};
+    let line = |v: &[[f64; 3]], k: usize| Mark::Line(v.iter().map(|x| (x[0], x[k])).collect());
+    let panel = Panel {
+        x_label: "t (s)".into(),
+        y_label: "right wrist height (m)".into(),
+        items: vec![
+            Item::new(line(after, 1), Style::line((0, 0, 0), 1.5).dash(Dash::Dashed), "q*(t) (geometric retargeting)"),
+            Item::new(line(before, 2), Style::line((214, 39, 40), 1.5), "posture only"),
+            Item::new(line(after, 2), Style::line((31, 119, 180), 1.5), "with the hand task (edit)"),
+        ],
+        ..Default::default()
+    };
+    Figure::single("02_05: the right wrist before and after the edit".into(), panel).write_svg(path).unwrap();
+    assert!(std::fs::metadata(path).unwrap().len() > 1000);
+}
+
+#[test]
+fn the_hand_task_improves_the_wrist_tracking() {
+    // Before the edit: the right wrist follows q*(t) through the posture only (its task
+    // removed, the wrist still tracked); after: the position-masked SE(3) task on the wrist.
+    let after = text_of(IMITATE);
+    let i = after.find("[[tasks]]\nname = \"right_hand\"").unwrap();
+    let j = i + after[i..].find("\n\n").unwrap();
+    let before = format!("{}{}", &after[..i], &after[j + 2..])
+        .replace("follow = [{ task = \"right_hand\", frame = \"RARM_JOINT5\" }, ", "track = [\"RARM_JOINT5\"]\nfollow = [");
+    let (b, zb) = wrist_heights(&before);
+    let (a, za) = wrist_heights(&after);
+    edit_figure(&zb, &za, &std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("imitation_edit_02_05.svg"));
+    let (eb, ea) = (tracked(&b, "RARM_JOINT5"), tracked(&a, "RARM_JOINT5"));
+    eprintln!("right wrist against q*(t): before RMS {:.3} max {:.3} m, after RMS {:.3} max {:.3} m", eb.0, eb.1, ea.0, ea.1);
+    assert!(b.failure.is_none() && a.failure.is_none(), "{}\n{}", b.report(), a.report());
+    assert!(ea.0 < 0.5 * eb.0, "RMS {:.3} → {:.3} m", eb.0, ea.0);
+    // The wrist's up-and-down swing (README: q*'s 0.42 m, the posture alone 0.24 m, the edit 0.47 m).
+    let swing = |v: &[[f64; 3]], k: usize| v.iter().map(|x| x[k]).fold(f64::NEG_INFINITY, f64::max) - v.iter().map(|x| x[k]).fold(f64::INFINITY, f64::min);
+    let (sq, sb, sa) = (swing(&za, 1), swing(&zb, 2), swing(&za, 2));
+    eprintln!("swing: q* {sq:.3} m, posture only {sb:.3} m, edit {sa:.3} m");
+    assert!(sb < 0.6 * sq && (sa - sq).abs() < 0.15 * sq, "swing q* {sq:.3}, before {sb:.3}, after {sa:.3}");
+}
+
+#[test]
+fn bad_imitation_sections_are_errors_naming_the_line() {
+    let base = text_of(IMITATE);
+    for (from, to, says) in [
+        ("clip = \"02_05.bvh\"", "clip = \"nope.bvh\"", "imitation.clip"),
+        ("end = 5.0", "end = 50.0", "imitation.end"),
+        ("posture = \"posture\"\nfollow", "posture = \"com\"\nfollow", "not a posture task"),
+        ("{ task = \"left_hand\", frame = \"LARM_JOINT5\" }", "{ task = \"left_hand\", frame = \"LARM_JOINT9\" }", "LARM_JOINT9"),
+        ("{ task = \"left_hand\", frame", "{ task = \"lefthand\", frame", "lefthand"),
+    ] {
+        let text = base.replace(from, to);
+        assert_ne!(text, base, "{from}");
+        let e = match Scenario::from_str(&text, std::path::Path::new("test.toml"), &root()).and_then(|sc| Session::new(sc, SessionOptions::default())) {
+            Err(e) => e.to_string(),
+            Ok(_) => panic!("{to}: accepted"),
+        };
+        assert!(e.contains(says) && e.contains("test.toml:"), "{to}: {e}");
+    }
+    let e = load(&base.replace("end = 5.0", "end = 0.5")).err().map(|e| e.to_string()).unwrap_or_default();
+    assert!(e.contains("window"), "{e}");
+}
+
+#[test]
+fn the_05_02_right_foot_stance_is_held_for_more_than_2_s() {
+    let text = text_of("scenarios/imitate_05_02_stance.toml");
+    let mut s = Session::new(parse(&text).unwrap(), SessionOptions { keep_history: true, ..Default::default() }).unwrap();
+    let m = s.model().clone();
+    let (l, r) = (m.frame_id("l_sole").unwrap(), m.frame_id("r_sole").unwrap());
+    let lj = m.frames[l].parent_joint;
+    let mut d = m.create_data();
+    // From the end of the left foot's force ramp (1.6 s): the plant's force on the left foot,
+    // its sole's height, the CoM's distance from the right sole's centre (x, y).
+    let (mut single, mut max_left_force, mut min_lift, mut max_com_offset) = (0.0f64, 0.0f64, f64::INFINITY, [0.0f64; 2]);
+    let mut lifted = 0usize;
+    while s.step().unwrap() {
+        if s.time() < 1.6 {
+            continue;
+        }
+        let fz: f64 = s.plant().contacts().unwrap_or(&[]).iter().filter(|c| c.joint == lj).map(|c| c.force.z).sum();
+        max_left_force = max_left_force.max(fz);
+        let q = s.q().to_vec();
+        let c = osid_rbd::center_of_mass(&m, &mut d, &q, None, None).unwrap();
+        let (pl, pr) = (osid_rbd::frame_placement(&m, &d, l).translation, osid_rbd::frame_placement(&m, &d, r).translation);
+        min_lift = min_lift.min(pl.z);
+        lifted += (pl.z > 0.02) as usize;
+        max_com_offset = [max_com_offset[0].max((c.x - pr.x).abs()), max_com_offset[1].max((c.y - pr.y).abs())];
+        single += 1e-3;
+    }
+    let sum = s.finish().unwrap();
+    eprintln!("{:?}", sum.imitation.as_ref().unwrap().tracked);
+    eprintln!("{}\nsingle support {single:.2} s: left force ≤ {max_left_force:.2} N, left sole ≥ {min_lift:.3} m ({lifted} ticks above 2 cm), CoM within ({:.3}, {:.3}) m of the right sole", sum.report(), max_com_offset[0], max_com_offset[1]);
+    assert!(sum.failure.is_none() && sum.passed(), "{}", sum.report());
+    assert!(single >= 2.0, "{single}");
+    assert!(max_left_force < 1.0, "the left foot carries {max_left_force} N");
+    assert!(min_lift > 0.0 && lifted as f64 > 0.8 * single * 1e3, "left sole down to {min_lift}, {lifted} ticks lifted");
+    // Inside the right sole (0.24 × 0.136 m) with a margin.
+    assert!(max_com_offset[0] < 0.09 && max_com_offset[1] < 0.05, "CoM offset {max_com_offset:?}");
+}
