@@ -1,34 +1,91 @@
 //! Walking over the rough_walk layouts with and without the vision-aided landing (§4.4.4,
-//! `[walking] vision`): steps reached, landings on stones, the largest sensed normal force after
-//! a contact is added, falls. A tool (the runs take minutes): `cargo test --release -p
-//! osid-scenario --test vision_walk -- --ignored --nocapture` (VISION_SEEDS, default 1–5).
+//! `[walking] vision`): every landing's impact speed and peak normal force as the plant measured
+//! them (`walk::impact`), on the stones and on the flat ground.
 mod common;
 use common::*;
+use osid_scenario::walk::impact::{Impact, mean_max};
 use osid_scenario::{RunSummary, Scenario, Session, SessionOptions};
 
-fn walk(seed: u64, vision: bool) -> RunSummary {
+fn scenario(vision: bool) -> Scenario {
     let text = std::fs::read_to_string(root().join("scenarios/walk_rough.toml")).unwrap().replace("../", "");
     let text = if vision { text.replace("[walking]\n", "[walking]\nvision = true\n") } else { text };
-    let sc = Scenario::from_str(&text, std::path::Path::new("walk_rough.toml"), &root()).unwrap_or_else(|e| panic!("{e}"));
-    Session::new(sc, SessionOptions { seed: Some(seed), ..Default::default() }).unwrap().run(|_| {}).unwrap()
+    Scenario::from_str(&text, std::path::Path::new("walk_rough.toml"), &root()).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn walk(seed: u64, vision: bool) -> RunSummary {
+    Session::new(scenario(vision), SessionOptions { seed: Some(seed), ..Default::default() }).unwrap().run(|_| {}).unwrap()
+}
+
+/// The landings of a run up to its end (a fall or divergence ends it): those whose 100 ms window
+/// closed.
+fn landings(s: &RunSummary) -> Vec<Impact> {
+    s.walking.as_ref().unwrap().impacts.iter().filter(|i| i.complete).cloned().collect()
+}
+
+/// Mean and max of impact speed and peak force, and the count, of `x`.
+fn stats(x: &[&Impact]) -> ([f64; 4], usize) {
+    let (vm, vx, n) = mean_max(x.iter().map(|i| i.speed));
+    let (fm, fx, _) = mean_max(x.iter().map(|i| i.peak_force));
+    ([vm, vx, fm, fx], n)
 }
 
 #[test]
-#[ignore = "tool: the with/without-vision table"]
+#[ignore = "tool: the per-landing table (VISION_SEEDS, default 1-5)"]
 fn vision_table() {
     let seeds: Vec<u64> = std::env::var("VISION_SEEDS").unwrap_or("1 2 3 4 5".into()).split_whitespace().map(|s| s.parse().unwrap()).collect();
     for &seed in &seeds {
         for vision in [false, true] {
             let s = walk(seed, vision);
             let w = s.walking.as_ref().unwrap();
-            let fell = s.failure.is_some() || s.min_base_height < 0.55;
-            eprintln!(
-                "seed {seed} vision {vision}: steps {} on stone {} | flat {} one {} two {} re-step {} | peak sensed {:.0} N, transient {:.0} N | fell {fell} {}",
-                w.steps(), w.on_obstacle, w.flat, w.one_point, w.two_points, w.resteps, s.max_contact_sensed_peak, s.max_contact_transient,
-                s.failure.as_deref().unwrap_or("")
-            );
+            eprintln!("seed {seed} vision {vision}: steps {} | end {:.3} s {}", w.steps(), s.t_end, s.failure.as_deref().unwrap_or("").chars().take(120).collect::<String>());
+            for i in &w.impacts {
+                let case = w.landings.iter().find(|l| l.step == i.step && l.side == i.side).map_or("-", |l| l.case);
+                eprintln!("  step {:2} {:5} t {:.3} speed {:.3} first {:6.0} peak {:7.0} height {:.3} stone {} complete {} case {case}", i.step, i.side, i.t, i.speed, i.first_force, i.peak_force, i.height, i.on_stone, i.complete);
+            }
         }
     }
+}
+
+/// The landings of a run that the walking stack also landed (a landing record of the same step
+/// and foot), up to the run's end, with their window complete; on a stone or not.
+fn landed(s: &RunSummary, stone: bool) -> Vec<Impact> {
+    let w = s.walking.as_ref().unwrap();
+    let recorded = |i: &Impact| w.landings.iter().any(|l| l.step == i.step && l.side == i.side);
+    landings(s).into_iter().filter(|i| recorded(i) && i.on_stone == stone).collect()
+}
+
+/// Seeds 1–5, vision off and on: every run still ends in a fall or divergence (the rough-ground
+/// walking is work in progress, `tests/rough.rs`), so the landings compared are those before it.
+/// On the stones, vision lowers the mean impact speed and the mean first-tick force (the impact
+/// impulse) and their maxima; the 100 ms peak is printed (it holds the weight shifting onto the
+/// foot, which vision does not change). On the flat ground both are the same landings.
+#[test]
+fn vision_lowers_the_impact_on_stones() {
+    let (mut off, mut on) = (Vec::new(), Vec::new());
+    let (mut flat_off, mut flat_on) = (Vec::new(), Vec::new());
+    for seed in 1..=5 {
+        let (a, b) = (walk(seed, false), walk(seed, true));
+        off.extend(landed(&a, true));
+        on.extend(landed(&b, true));
+        flat_off.extend(landed(&a, false));
+        flat_on.extend(landed(&b, false));
+    }
+    let row = |name: &str, x: &[Impact]| {
+        let (v, n) = stats(&x.iter().collect::<Vec<_>>());
+        let (f1, f1x, _) = mean_max(x.iter().map(|i| i.first_force));
+        eprintln!("| {name} | {n} | {:.3} | {:.3} | {f1:.0} | {f1x:.0} | {:.0} | {:.0} |", v[0], v[1], v[2], v[3]);
+        (v, f1, f1x, n)
+    };
+    eprintln!("| landings | n | speed mean [m/s] | speed max | first-tick force mean [N] | max | 100 ms peak mean [N] | max |");
+    let (v_off, f_off, fx_off, n_off) = row("stones, vision off", &off);
+    let (v_on, f_on, fx_on, n_on) = row("stones, vision on", &on);
+    row("flat ground, vision off", &flat_off);
+    row("flat ground, vision on", &flat_on);
+    assert!(n_off >= 10 && n_on >= 5, "stone landings: {n_off} off, {n_on} on");
+    assert!(v_on[0] < 0.6 * v_off[0], "mean impact speed on stones: {:.3} with vision, {:.3} without", v_on[0], v_off[0]);
+    assert!(v_on[1] < v_off[1], "max impact speed on stones: {:.3} with vision, {:.3} without", v_on[1], v_off[1]);
+    assert!(f_on < 0.6 * f_off, "mean first-tick force on stones: {f_on:.0} N with vision, {f_off:.0} N without");
+    assert!(fx_on < fx_off, "max first-tick force on stones: {fx_on:.0} N with vision, {fx_off:.0} N without");
 }
 
 /// The option parses and the session builds its map (the fusion runs at build, not per tick).

@@ -20,6 +20,9 @@ pub enum VisionError {
     ImageSize { got_w: usize, got_h: usize, want_w: usize, want_h: usize },
     #[error("non-finite camera pose")]
     NonFinitePose,
+    /// The fusion worker thread could not be started, ended, or was asked too much.
+    #[error("fusion worker: {0}")]
+    Worker(String),
     #[error("scene: {0}")]
     Scene(#[from] osid_sim::SimError),
     #[error("kinematics: {0}")]

@@ -14,9 +14,11 @@
 //! * [`surface`]: height `z(x, y)` and normal queries, corridor [`HeightMap`]s, the
 //!   [`SurfaceMap`] trait the landing reads.
 //! * [`point_cloud`]: a height map as a Foxglove `PointCloud` for the MCAP log.
+//! * [`worker`]: the fusion thread the control loop hands camera poses to ([`FusionWorker`]).
 //! * [`accuracy`]: RMS and max error against the true scene; [`corridor`]: the rough-walk set-up.
 //!
-//! Perception runs off the control thread: nothing here is on the per-tick path, and the crate
+//! Perception runs off the control thread: only [`FusionWorker::request`] and
+//! [`FusionWorker::join`] are called from the tick (neither allocates), and the crate
 //! depends on osid-rbd (kinematics), osid-sim's scene description and parry only, not on the
 //! controller.
 pub mod accuracy;
@@ -29,6 +31,7 @@ pub mod point_cloud;
 pub mod raycast;
 pub mod surface;
 pub mod tsdf;
+pub mod worker;
 
 pub use accuracy::ErrorStats;
 pub use camera::{CameraMount, Intrinsics};
@@ -39,3 +42,4 @@ pub use noise::StereoNoise;
 pub use raycast::SceneRays;
 pub use surface::{HeightMap, Rect, SurfaceMap};
 pub use tsdf::{BYTES_PER_VOXEL, FuseStats, GridSpec, Tsdf, TsdfOptions};
+pub use worker::FusionWorker;

@@ -126,6 +126,16 @@ impl HeightMap {
         HeightMap { x0: rect.x[0], y0: rect.y[0], step, nx, ny, heights }
     }
 
+    /// Samples `map` again at this map's points, in place (no allocation).
+    pub fn resample(&mut self, map: &dyn SurfaceMap) {
+        for j in 0..self.ny {
+            for i in 0..self.nx {
+                let (x, y) = self.point(i, j);
+                self.heights[j * self.nx + i] = map.height(x, y);
+            }
+        }
+    }
+
     /// The sample point of index `(i, j)`.
     pub fn point(&self, i: usize, j: usize) -> (f64, f64) {
         (self.x0 + i as f64 * self.step, self.y0 + j as f64 * self.step)

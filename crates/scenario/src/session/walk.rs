@@ -27,7 +27,11 @@ impl Session {
         let Some(w) = &mut self.walking else { return Ok(()) };
         let c = self.ctrl.data().com[0];
         let inp = TickInput { t: self.t, dt: self.dt, model: &self.model, q: &self.q, sensed: self.plant.contacts(), com: [c.x, c.y] };
-        let res = w.tick(&mut self.ctrl, &inp);
+        let res = match inp.sensed {
+            Some(s) => w.observe_plant(&self.model, &self.q, &self.v, self.t, s).map_err(ScenarioError::from),
+            None => Ok(()),
+        };
+        let res = res.and_then(|_| w.tick(&mut self.ctrl, &inp));
         let events: Vec<_> = w.drain_events().collect();
         let failure = w.failure().map(str::to_string);
         if w.tracing() {
@@ -105,7 +109,8 @@ impl Session {
 
     /// The walking report into the summary, and the `[checks]` that read it.
     pub(super) fn walking_checks(&mut self) {
-        let Some(w) = &self.walking else { return };
+        let Some(w) = &mut self.walking else { return };
+        w.close_impacts();
         let r = w.report().clone();
         let c = &self.scenario.spec.checks;
         if let Some(n) = c.min_steps {

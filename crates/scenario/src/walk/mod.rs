@@ -5,6 +5,7 @@
 //! it lands, and — compliant landing (§4.4.1) — stops a foot that touches early, driving its far
 //! corners down with z-only tasks while it touches with one or two points.
 pub mod foothold;
+pub mod impact;
 pub mod landing;
 pub mod restep;
 pub mod spec;
@@ -106,6 +107,8 @@ pub struct WalkingStack {
     vision: Option<vision::VisionMap>,
     /// Diagnosis trace on stderr (env `OSID_WALK_TRACE`, read once).
     trace: bool,
+    /// The plant's measures of each landing ([`impact`], from the first [`Self::observe_plant`]).
+    impacts: Option<impact::ImpactMeter>,
 }
 
 /// What the stack reads each tick.
@@ -207,6 +210,7 @@ impl WalkingStack {
             moved: [false; 2],
             vision: None,
             trace: std::env::var_os("OSID_WALK_TRACE").is_some(),
+            impacts: None,
             spec,
         };
         if stack.spec.foothold {
@@ -556,9 +560,11 @@ impl WalkingStack {
                 side_name(self.feet[k].side), height, inp.t, self.spec.step_height
             ));
         }
-        // At its target above the flat ground the sole has landed; above a mapped stone it waits
-        // for the touch (a sole at the stone's height may be over its edge).
-        let at_target = height.abs() < LANDED_HEIGHT && (self.terrain.is_none() || self.near_ground(k, &m));
+        // At its target above the flat ground the sole has landed; above a mapped or seen stone
+        // (foothold map, vision's target height) it waits for the touch (a sole at the stone's
+        // height may be over its edge).
+        let mapped = self.terrain.is_some() || self.vision.is_some();
+        let at_target = height.abs() < LANDED_HEIGHT && (!mapped || self.near_ground(k, &m));
         let planned = on_time && (force.is_none() || at_target || touched);
         if planned && touched && self.spec.compliance && !self.near_ground(k, &m) {
             // A touch on time above the flat ground (on a stone): the loaded points are the

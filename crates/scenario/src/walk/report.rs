@@ -1,5 +1,6 @@
 //! What a walking run measured: the landings with their contact case, the stance feet's slip
 //! (from the plant's state), the velocity tracking over each step, the heading turned, the stop.
+use super::impact::{Impact, mean_max};
 use super::landing::Case;
 use nalgebra::Vector3;
 use osid_walking::VelocityCommand;
@@ -42,6 +43,9 @@ pub struct WalkingReport {
     pub heading: f64,
     pub distance: f64,
     pub stopped_at: Option<f64>,
+    /// Each landing as the plant measured it (impact speed, peak normal force; [`super::impact`]),
+    /// in time order.
+    pub impacts: Vec<Impact>,
     // running state
     last_command: Option<VelocityCommand>,
     steps_since_change: usize,
@@ -115,6 +119,11 @@ impl WalkingReport {
         self.commanded = [0.0, 0.0];
     }
 
+    /// The plant's measure of a landing (same step and foot).
+    pub fn impact_of(&self, l: &LandingRecord) -> Option<&Impact> {
+        self.impacts.iter().find(|i| i.step == l.step && i.side == l.side)
+    }
+
     /// Lines for the run report.
     pub fn lines(&self) -> Vec<String> {
         let mut v = vec![
@@ -127,6 +136,14 @@ impl WalkingReport {
                 self.velocity_steps, self.velocity_error_mean, self.velocity_error_max, self.max_stance_slip, self.clipped
             ),
         ];
+        if !self.impacts.is_empty() {
+            let (vm, vx, n) = mean_max(self.impacts.iter().map(|i| i.speed));
+            let (fm, fx, _) = mean_max(self.impacts.iter().map(|i| i.peak_force));
+            let stones = self.impacts.iter().filter(|i| i.on_stone).count();
+            v.push(format!(
+                "walking: {n} landings measured ({stones} on a stone): impact speed mean {vm:.3} m/s, max {vx:.3} m/s; peak normal force (100 ms) mean {fm:.0} N, max {fx:.0} N"
+            ));
+        }
         if self.holds > 0 {
             v.push(format!("walking: double support held {} period(s) for a landing foot", self.holds));
         }
