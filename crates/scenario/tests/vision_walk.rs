@@ -98,3 +98,50 @@ fn the_vision_option_builds_its_map() {
     let bad = text.replace("vision = true", "vision = 3");
     assert!(Scenario::from_str(&bad, std::path::Path::new("walk_rough.toml"), &root()).is_err());
 }
+
+fn with_vision(options: &str) -> String {
+    let text = std::fs::read_to_string(root().join("scenarios/walk_rough.toml")).unwrap().replace("../", "");
+    text.replace("[walking]\n", &format!("[walking]\nvision = true\n{options}"))
+}
+
+/// Fusion during the run (`vision_fusion = "during"`, the worker thread): the walk runs with a
+/// frame every 33 ms fused, its stone landings arrive slower than without vision (seed 1), and
+/// the same run twice gives the same landings (the fixed latency: no dependence on scheduling).
+#[test]
+fn the_walk_with_fusion_during_the_run_runs_and_repeats() {
+    let text = with_vision("vision_fusion = \"during\"\nvision_tilt = 1.2\n");
+    let run = || {
+        let sc = Scenario::from_str(&text, std::path::Path::new("walk_rough.toml"), &root()).unwrap();
+        Session::new(sc, SessionOptions { seed: Some(1), ..Default::default() }).unwrap().run(|_| {}).unwrap()
+    };
+    let (a, b) = (run(), run());
+    let w = a.walking.as_ref().unwrap();
+    eprintln!("{}", a.report());
+    let frames = (a.t_end / 0.033) as usize;
+    assert!(w.vision_frames + 2 >= frames && w.vision_frames <= frames + 1, "{} frames in {} s", w.vision_frames, a.t_end);
+    assert!(w.steps() >= 3, "{}", w.steps());
+    assert_eq!(w.impacts, b.walking.as_ref().unwrap().impacts);
+    let off = walk(1, false);
+    let speed = |s: &RunSummary| stats(&landed(s, true).iter().collect::<Vec<_>>()).0[0];
+    if !landed(&a, true).is_empty() {
+        assert!(speed(&a) < speed(&off), "{} vs {}", speed(&a), speed(&off));
+    }
+}
+
+/// Bad vision options are errors naming them, at their line: a camera frame the model does not
+/// have, a grid above the memory cap, a fusion mode that does not exist, a voxel ≤ 0.
+#[test]
+fn bad_vision_options_are_clear_errors() {
+    let err = |options: &str| {
+        let sc = Scenario::from_str(&with_vision(options), std::path::Path::new("walk_rough.toml"), &root()).and_then(|sc| Session::new(sc, SessionOptions::default()).map(|_| ()));
+        format!("{}", sc.expect_err(options))
+    };
+    let e = err("vision_camera = \"eye_camera\"\n");
+    assert!(e.contains("walk_rough.toml:") && e.contains("camera frame 'eye_camera' does not exist"), "{e}");
+    let e = err("vision_voxel = 0.001\n");
+    assert!(e.contains("TSDF grid of 2200 x 900 x 160 voxels") && e.contains("more than the cap of 268435456 bytes"), "{e}");
+    let e = err("vision_fusion = \"sometimes\"\n");
+    assert!(e.contains("vision_fusion") && e.contains("sometimes"), "{e}");
+    let e = err("vision_voxel = -0.01\n");
+    assert!(e.contains("vision_voxel must be finite and > 0"), "{e}");
+}

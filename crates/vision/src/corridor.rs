@@ -75,6 +75,15 @@ impl CorridorSetup {
         })
     }
 
+    /// The same box with voxels of edge `voxel` (a grid above the memory cap is an error when
+    /// the volume is made, [`Tsdf::new`]).
+    pub fn regrid(&mut self, voxel: f64) -> Result<()> {
+        let g = &self.grid;
+        let hi = g.origin + g.voxel * Vec3::new(g.dims[0] as f64, g.dims[1] as f64, g.dims[2] as f64);
+        self.grid = GridSpec::covering(g.origin, hi, voxel)?;
+        Ok(())
+    }
+
     /// The camera poses `oM_cam` of `n` frames along the path.
     pub fn camera_poses(&self, n: usize) -> Result<Vec<SE3>> {
         let mut data = self.model.create_data();

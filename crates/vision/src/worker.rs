@@ -22,7 +22,7 @@ use std::sync::mpsc::{Receiver, SyncSender, TrySendError, sync_channel};
 use std::thread::JoinHandle;
 
 /// Requests the worker queues at most (the control side keeps at most one in flight).
-const QUEUE: usize = 4;
+pub const QUEUE: usize = 4;
 
 /// The worker thread and its channels.
 pub struct FusionWorker {
@@ -58,9 +58,13 @@ impl FusionWorker {
         Ok((worker, empty()))
     }
 
-    /// Asks for the frame seen from camera pose `pose` (returns at once).
+    /// Asks for the frame seen from camera pose `pose` (returns at once); more than [`QUEUE`]
+    /// frames not joined yet is an error.
     pub fn request(&mut self, pose: &SE3) -> Result<()> {
         let tx = self.requests.as_ref().ok_or_else(|| VisionError::Worker("stopped".into()))?;
+        if self.in_flight >= QUEUE {
+            return Err(VisionError::Worker(format!("more than {QUEUE} frames requested and not joined")));
+        }
         match tx.try_send(*pose) {
             Ok(()) => {
                 self.in_flight += 1;

@@ -219,8 +219,7 @@ impl WalkingStack {
         }
         if stack.spec.vision {
             let feet_mid = 0.5 * (ml.translation + mr.translation);
-            let map = vision::VisionMap::build(model, data, &build::load_scene(sc)?, feet_mid).map_err(|e| sc.err_at(ws, format!("walking.vision: {e}")))?;
-            stack.vision = Some(map);
+            stack.vision = Some(vision::VisionMap::from_scenario(sc, ws, model, data, feet_mid)?);
         }
         Ok(Some(stack))
     }
@@ -311,6 +310,10 @@ impl WalkingStack {
     pub fn tick(&mut self, ctrl: &mut Controller, inp: &TickInput<'_>) -> Result<(), ScenarioError> {
         self.apply_commands(inp.t)?;
         osid_rbd::forward_kinematics(inp.model, &mut self.data, inp.q)?;
+        if let Some(v) = &mut self.vision {
+            v.tick(inp.t, inp.model, &self.data).map_err(|e| ScenarioError::Other(format!("walking.vision at t = {:.3} s: {e}", inp.t)))?;
+            self.report.vision_frames = v.frames();
+        }
         if inp.t > 0.0 {
             self.walker.tick(inp.dt).map_err(|e| ScenarioError::Other(format!("walking pattern generator at t = {:.3} s: {e}", inp.t)))?;
         }

@@ -46,6 +46,8 @@ pub struct WalkingReport {
     /// Each landing as the plant measured it (impact speed, peak normal force; [`super::impact`]),
     /// in time order.
     pub impacts: Vec<Impact>,
+    /// Camera frames fused during the run (`vision_fusion = "during"`).
+    pub vision_frames: usize,
     // running state
     last_command: Option<VelocityCommand>,
     steps_since_change: usize,
