@@ -18,6 +18,8 @@ use crate::types::{Event, RecorderOptions, RunLayout, TickFrame};
 enum Msg {
     Tick(TickFrame),
     Event(Event),
+    /// A point cloud on a topic (low rate, not on the per-tick path).
+    Cloud(String, f64, Box<foxglove::messages::PointCloud>),
 }
 
 /// State shared with the writer thread.
@@ -270,6 +272,29 @@ impl Recorder {
         }
     }
 
+    /// Queues a point cloud for `topic` at sim time `t` (e.g. a reconstructed surface, at a low
+    /// rate). `Ok(false)`: dropped, the queue being full in non-blocking mode.
+    pub fn point_cloud(&mut self, topic: &str, t: f64, cloud: foxglove::messages::PointCloud) -> Result<bool> {
+        if self.shared.failed.load(Ordering::Acquire) {
+            return Err(self.shared.error());
+        }
+        if !(t.is_finite() && t >= 0.0) {
+            return Err(CaptureError::InvalidInput(format!("point cloud time must be finite and ≥ 0, got {t}")));
+        }
+        let Some(tx) = self.tx.as_ref() else {
+            return Err(CaptureError::WriterThread("recorder closed".into()));
+        };
+        let msg = Msg::Cloud(topic.to_string(), t, Box::new(cloud));
+        if self.block {
+            return tx.send(msg).map(|_| true).map_err(|_| self.shared.error());
+        }
+        match tx.try_send(msg) {
+            Ok(()) => Ok(true),
+            Err(TrySendError::Full(_)) => Ok(false),
+            Err(TrySendError::Disconnected(_)) => Err(self.shared.error()),
+        }
+    }
+
     /// Ticks dropped so far (non-blocking mode).
     pub fn dropped(&self) -> u64 {
         self.dropped
@@ -350,6 +375,7 @@ fn writer_thread<W: Write>(
                 r
             }
             Msg::Event(e) => writer.write_event(&e),
+            Msg::Cloud(topic, t, c) => writer.write_point_cloud(&topic, t, &c),
         };
         if let Err(e) = r {
             shared.set_error(&e);

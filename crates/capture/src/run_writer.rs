@@ -161,6 +161,8 @@ pub struct RunWriter<W: Write = BufWriter<File>> {
     next_viz_ns: Option<u64>,
     model_written: bool,
     ticks: u64,
+    /// Point-cloud channels by topic, added at their first message.
+    clouds: Vec<(String, ChannelId)>,
 }
 
 impl RunWriter<BufWriter<File>> {
@@ -248,6 +250,7 @@ impl<W: Write> RunWriter<W> {
             next_viz_ns: None,
             model_written: false,
             ticks: 0,
+            clouds: Vec::new(),
         })
     }
 
@@ -547,6 +550,22 @@ impl<W: Write> RunWriter<W> {
             m.message.push_str(&ev.detail);
         }
         self.log.write_encoded(self.ch.log, ev.t, &self.log_msg)
+    }
+
+    /// Writes a `foxglove.PointCloud` on `topic` at sim time `t` (the channel is added with its
+    /// first message: a run that logs none has no such channel), e.g. a reconstructed surface.
+    pub fn write_point_cloud(&mut self, topic: &str, t: f64, cloud: &fx::PointCloud) -> Result<()> {
+        time_ns(t)?;
+        self.ensure_model(t)?;
+        let ch = match self.clouds.iter().find(|(n, _)| n == topic) {
+            Some((_, c)) => *c,
+            None => {
+                let c = self.log.add_encoded_channel::<fx::PointCloud>(topic)?;
+                self.clouds.push((topic.to_string(), c));
+                c
+            }
+        };
+        self.log.write_encoded(ch, t, cloud)
     }
 
     /// Writes `/model` if nothing was written yet, closes the log (summary, footer) and flushes.

@@ -16,6 +16,14 @@ fn walk(seed: u64, vision: bool) -> RunSummary {
     Session::new(scenario(vision), SessionOptions { seed: Some(seed), ..Default::default() }).unwrap().run(|_| {}).unwrap()
 }
 
+/// The walk with the map fused during the run (the camera tilted 1.2 rad down, so it sees the
+/// ground from ~0.1 m ahead of the head).
+fn walk_during(seed: u64) -> RunSummary {
+    let text = with_vision("vision_fusion = \"during\"\nvision_tilt = 1.2\n");
+    let sc = Scenario::from_str(&text, std::path::Path::new("walk_rough.toml"), &root()).unwrap();
+    Session::new(sc, SessionOptions { seed: Some(seed), ..Default::default() }).unwrap().run(|_| {}).unwrap()
+}
+
 /// The landings of a run up to its end (a fall or divergence ends it): those whose 100 ms window
 /// closed.
 fn landings(s: &RunSummary) -> Vec<Impact> {
@@ -61,12 +69,14 @@ fn landed(s: &RunSummary, stone: bool) -> Vec<Impact> {
 /// foot, which vision does not change). On the flat ground both are the same landings.
 #[test]
 fn vision_lowers_the_impact_on_stones() {
-    let (mut off, mut on) = (Vec::new(), Vec::new());
+    let (mut off, mut on, mut during) = (Vec::new(), Vec::new(), Vec::new());
     let (mut flat_off, mut flat_on) = (Vec::new(), Vec::new());
     for seed in 1..=5 {
-        let (a, b) = (walk(seed, false), walk(seed, true));
+        let (a, b, c) = (walk(seed, false), walk(seed, true), walk_during(seed));
+        eprintln!("seed {seed}: steps off / before / during {} / {} / {}", a.walking.as_ref().unwrap().steps(), b.walking.as_ref().unwrap().steps(), c.walking.as_ref().unwrap().steps());
         off.extend(landed(&a, true));
         on.extend(landed(&b, true));
+        during.extend(landed(&c, true));
         flat_off.extend(landed(&a, false));
         flat_on.extend(landed(&b, false));
     }
@@ -79,6 +89,7 @@ fn vision_lowers_the_impact_on_stones() {
     eprintln!("| landings | n | speed mean [m/s] | speed max | first-tick force mean [N] | max | 100 ms peak mean [N] | max |");
     let (v_off, f_off, fx_off, n_off) = row("stones, vision off", &off);
     let (v_on, f_on, fx_on, n_on) = row("stones, vision on", &on);
+    let (v_during, f_during, _, n_during) = row("stones, vision fused during the run", &during);
     row("flat ground, vision off", &flat_off);
     row("flat ground, vision on", &flat_on);
     assert!(n_off >= 10 && n_on >= 5, "stone landings: {n_off} off, {n_on} on");
@@ -86,6 +97,7 @@ fn vision_lowers_the_impact_on_stones() {
     assert!(v_on[1] < v_off[1], "max impact speed on stones: {:.3} with vision, {:.3} without", v_on[1], v_off[1]);
     assert!(f_on < 0.6 * f_off, "mean first-tick force on stones: {f_on:.0} N with vision, {f_off:.0} N without");
     assert!(fx_on < fx_off, "max first-tick force on stones: {fx_on:.0} N with vision, {fx_off:.0} N without");
+    assert!(n_during >= 3 && v_during[0] < 0.6 * v_off[0] && f_during < 0.6 * f_off, "fused during the run: {n_during} stone landings, {:.3} m/s, {f_during:.0} N", v_during[0]);
 }
 
 /// The option parses and the session builds its map (the fusion runs at build, not per tick).
@@ -144,4 +156,42 @@ fn bad_vision_options_are_clear_errors() {
     assert!(e.contains("vision_fusion") && e.contains("sometimes"), "{e}");
     let e = err("vision_voxel = -0.01\n");
     assert!(e.contains("vision_voxel must be finite and > 0"), "{e}");
+}
+
+/// The reconstructed surface in the run's MCAP log (`/vision/surface`, `foxglove.PointCloud`,
+/// `x y z` as `f32`): during the run, one cloud a second from the first published map on (2.5 s:
+/// at 0.03, 1.03, 2.03 s), growing as frames are fused, with points on the stones' tops; before
+/// the run, one cloud; without vision, no such topic.
+#[test]
+fn the_surface_is_in_the_log() {
+    use osid_capture::foxglove::messages::PointCloud;
+    let clouds = |options: Option<&str>, name: &str| {
+        let text = match options {
+            Some(o) => with_vision(o),
+            None => std::fs::read_to_string(root().join("scenarios/walk_rough.toml")).unwrap().replace("../", ""),
+        };
+        let sc = Scenario::from_str(&text, std::path::Path::new("walk_rough.toml"), &root()).unwrap();
+        let out = std::env::temp_dir().join(format!("osid-vision-surface-{name}-{}.mcap", std::process::id()));
+        let opts = SessionOptions { out: Some(out.clone()), force: true, duration: Some(2.5), seed: Some(1), ..Default::default() };
+        Session::new(sc, opts).unwrap().run(|_| {}).unwrap();
+        let log = osid_capture::LogReader::open(&out).unwrap();
+        let has_topic = log.topics().iter().any(|t| t.topic == "/vision/surface");
+        let c: Vec<(f64, PointCloud)> = if has_topic { log.decode("/vision/surface").unwrap() } else { Vec::new() };
+        std::fs::remove_file(&out).ok();
+        c
+    };
+    let points = |c: &PointCloud| -> Vec<[f32; 3]> {
+        assert_eq!((c.point_stride, c.fields.len(), c.frame_id.as_str()), (12, 3, "world"));
+        c.data.chunks_exact(12).map(|b| std::array::from_fn(|k| f32::from_le_bytes(b[4 * k..4 * k + 4].try_into().unwrap()))).collect()
+    };
+    let during = clouds(Some("vision_fusion = \"during\"\nvision_tilt = 1.2\n"), "during");
+    let times: Vec<f64> = during.iter().map(|(t, _)| *t).collect();
+    assert_eq!(times.len(), 3, "{times:?}");
+    assert!((times[0] - 0.03).abs() < 1e-6 && (times[1] - 1.03).abs() < 1e-6, "{times:?}");
+    let n: Vec<usize> = during.iter().map(|(_, c)| points(c).len()).collect();
+    assert!(n[0] > 1000 && n[2] >= n[0], "{n:?}");
+    let last = points(&during[2].1);
+    assert!(last.iter().any(|p| p[2] > 0.015) && last.iter().all(|p| p[2] > -0.06 && p[2] < 0.1));
+    assert_eq!(clouds(Some(""), "before").len(), 1);
+    assert!(clouds(None, "off").is_empty());
 }

@@ -408,6 +408,9 @@ impl Session {
         if !rec.submit(fr)? {
             self.summary.dropped_frames += 1;
         }
+        if let Some(cloud) = self.walking.as_mut().and_then(|w| w.surface_cloud(self.t)) {
+            rec.point_cloud(crate::walk::vision::SURFACE_TOPIC, self.t, cloud)?;
+        }
         Ok(())
     }
 

@@ -32,6 +32,11 @@ pub const NOISE_SEED: u64 = 7;
 /// after it was requested (s; less than the period: one frame in flight).
 pub const FRAME_PERIOD: f64 = 0.033;
 pub const LATENCY: f64 = 0.03;
+/// The reconstructed surface in the MCAP log: this topic (a `foxglove.PointCloud` of the map's
+/// known samples, world frame), once for the before-run map, every [`SURFACE_PERIOD`] of sim
+/// time for the map fused during the run.
+pub const SURFACE_TOPIC: &str = "/vision/surface";
+pub const SURFACE_PERIOD: f64 = 1.0;
 /// Heights less than this above the flat ground are the ground (the map's noise level, m).
 pub const GROUND_BAND: f64 = 0.005;
 /// Samples of the sole (length × width) whose highest known height is the landing height.
@@ -68,6 +73,8 @@ struct Live {
 pub struct VisionMap {
     pub map: HeightMap,
     live: Option<Live>,
+    /// When the surface is logged next (None: never again).
+    next_log: Option<f64>,
 }
 
 impl VisionMap {
@@ -81,14 +88,14 @@ impl VisionMap {
         setup.regrid(opts.voxel)?;
         if opts.during {
             let (worker, map) = FusionWorker::spawn(setup, NOISE_SEED)?;
-            return Ok(VisionMap { map, live: Some(Live { worker, mount, next_frame: 0.0, join_at: None }) });
+            return Ok(VisionMap { map, live: Some(Live { worker, mount, next_frame: 0.0, join_at: None }), next_log: Some(0.0) });
         }
         let poses = CorridorSetup::poses_ahead(&camera, [-0.5, 1.0], FRAMES);
         let tsdf = setup.fuse(&poses, NOISE_SEED)?;
         let g = &setup.grid;
         let hi = g.origin + g.voxel * Vector3::new(g.dims[0] as f64, g.dims[1] as f64, 0.0);
         let map = HeightMap::sample(&tsdf, &Rect { x: [g.origin.x, hi.x], y: [g.origin.y, hi.y] }, g.voxel);
-        Ok(VisionMap { map, live: None })
+        Ok(VisionMap { map, live: None, next_log: Some(0.0) })
     }
 
     /// The map of `sc`'s `[walking]` vision options (`ws`: that section, for its line):
@@ -147,6 +154,16 @@ impl VisionMap {
         Ok(())
     }
 
+    /// The map as a point cloud when the log is due one (see [`SURFACE_TOPIC`]; a map that knows
+    /// nothing yet is not logged). Allocates the cloud: called from the log, at 1 Hz.
+    pub fn surface_cloud(&mut self, t: f64) -> Option<osid_capture::foxglove::messages::PointCloud> {
+        if self.next_log.is_none_or(|at| t + 1e-9 < at) || self.map.heights.iter().all(Option::is_none) {
+            return None;
+        }
+        self.next_log = self.live.as_ref().map(|_| t + SURFACE_PERIOD);
+        Some(self.map.point_cloud("world", t))
+    }
+
     /// Frames fused into the map so far during the run (0 before the run's first join, and in
     /// the before-run mode).
     pub fn frames(&self) -> usize {
@@ -169,6 +186,13 @@ impl VisionMap {
             }
         }
         if top - ground >= GROUND_BAND { top } else { ground }
+    }
+}
+
+impl super::WalkingStack {
+    /// The reconstructed surface for the log when one is due ([`VisionMap::surface_cloud`]).
+    pub fn surface_cloud(&mut self, t: f64) -> Option<osid_capture::foxglove::messages::PointCloud> {
+        self.vision.as_mut()?.surface_cloud(t)
     }
 }
 
