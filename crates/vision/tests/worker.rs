@@ -7,17 +7,13 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// Counts the allocations of the threads that set `COUNTING`.
+/// Counts the allocations of the threads that set `COUNTING` (the test's, not the worker's).
 struct Counting;
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-thread_local! {
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-}
+thread_local!(static COUNTING: Cell<bool> = const { Cell::new(false) });
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        if COUNTING.with(|c| c.get()) {
-            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        }
+        ALLOCATIONS.fetch_add(COUNTING.get() as usize, Ordering::Relaxed);
         unsafe { System.alloc(l) }
     }
     unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
@@ -37,12 +33,12 @@ fn request_and_join_allocate_nothing_and_publish_the_fused_map() {
     // The first join sets up the thread's channel context; from the second on, nothing.
     worker.request(&poses[0]).unwrap();
     worker.join(&mut map).unwrap();
-    COUNTING.with(|c| c.set(true));
+    COUNTING.set(true);
     for p in &poses[1..] {
         worker.request(p).unwrap();
         worker.join(&mut map).unwrap();
     }
-    COUNTING.with(|c| c.set(false));
+    COUNTING.set(false);
     assert_eq!(ALLOCATIONS.load(Ordering::Relaxed), 0);
     assert_eq!(worker.frames, poses.len());
     let mut expected = map.clone();

@@ -85,20 +85,17 @@ pub struct WalkingSpec {
     /// ground's height).
     #[serde(default)]
     pub vision: bool,
-    /// When the map is fused (`walk::vision`): `"before"` (default) the run, from frames along
+    /// The vision options (absent: the defaults). When the map is fused (`walk::vision`):
+    /// `"before"` (default) the run, from frames along
     /// a straight walk ahead; `"during"` the run, on a worker thread, from the head camera's
     /// placement at camera rate.
-    #[serde(default)]
     pub vision_fusion: Option<Spanned<String>>,
     /// The camera's frame in the robot model (default `head_camera`).
-    #[serde(default)]
     pub vision_camera: Option<Spanned<String>>,
     /// The camera's tilt down from that frame's optical axis (rad, default 0.8: it sees the
     /// ground from ~0.56 m ahead of the head of hrp2c; 1.2 from ~0.1 m).
-    #[serde(default)]
     pub vision_tilt: Option<Spanned<f64>>,
     /// The TSDF's voxel edge (m, default 0.01); the grid must fit the memory cap (256 MiB).
-    #[serde(default)]
     pub vision_voxel: Option<Spanned<f64>>,
     /// A sensed normal force on the swing foot above this is a touch (N).
     #[serde(default = "d_touch_force")]
