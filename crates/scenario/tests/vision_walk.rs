@@ -135,9 +135,8 @@ fn the_walk_with_fusion_during_the_run_runs_and_repeats() {
     assert_eq!(w.impacts, b.walking.as_ref().unwrap().impacts);
     let off = walk(1, false);
     let speed = |s: &RunSummary| stats(&landed(s, true).iter().collect::<Vec<_>>()).0[0];
-    if !landed(&a, true).is_empty() {
-        assert!(speed(&a) < speed(&off), "{} vs {}", speed(&a), speed(&off));
-    }
+    assert!(!landed(&a, true).is_empty());
+    assert!(speed(&a) < speed(&off), "{} vs {}", speed(&a), speed(&off));
 }
 
 /// Bad vision options are errors naming them, at their line: a camera frame the model does not
