@@ -5,6 +5,7 @@
 //! it lands, and — compliant landing (§4.4.1) — stops a foot that touches early, driving its far
 //! corners down with z-only tasks while it touches with one or two points.
 pub mod foothold;
+pub mod impact;
 pub mod landing;
 pub mod restep;
 pub mod spec;
@@ -108,6 +109,8 @@ pub struct WalkingStack {
     vision: Option<vision::VisionMap>,
     /// Diagnosis trace on stderr (env `OSID_WALK_TRACE`, read once).
     trace: bool,
+    /// The plant's measures of each landing ([`impact`], from the first [`Self::observe_plant`]).
+    impacts: Option<impact::ImpactMeter>,
 }
 
 /// What the stack reads each tick.
@@ -210,6 +213,7 @@ impl WalkingStack {
             moved: [false; 2],
             vision: None,
             trace: std::env::var_os("OSID_WALK_TRACE").is_some(),
+            impacts: None,
             spec,
         };
         if stack.spec.foothold {
@@ -218,8 +222,7 @@ impl WalkingStack {
         }
         if stack.spec.vision {
             let feet_mid = 0.5 * (ml.translation + mr.translation);
-            let map = vision::VisionMap::build(model, data, &build::load_scene(sc)?, feet_mid).map_err(|e| sc.err_at(ws, format!("walking.vision: {e}")))?;
-            stack.vision = Some(map);
+            stack.vision = Some(vision::VisionMap::from_scenario(sc, ws, model, data, feet_mid)?);
         }
         Ok(Some(stack))
     }
@@ -310,6 +313,10 @@ impl WalkingStack {
     pub fn tick(&mut self, ctrl: &mut Controller, inp: &TickInput<'_>) -> Result<(), ScenarioError> {
         self.apply_commands(inp.t)?;
         osid_rbd::forward_kinematics(inp.model, &mut self.data, inp.q)?;
+        if let Some(v) = &mut self.vision {
+            v.tick(inp.t, inp.model, &self.data).map_err(|e| ScenarioError::Other(format!("walking.vision at t = {:.3} s: {e}", inp.t)))?;
+            self.report.vision_frames = v.frames();
+        }
         if inp.t > 0.0 {
             self.walker.tick(inp.dt).map_err(|e| ScenarioError::Other(format!("walking pattern generator at t = {:.3} s: {e}", inp.t)))?;
         }
@@ -564,9 +571,11 @@ impl WalkingStack {
                 side_name(self.feet[k].side), top, inp.t, self.spec.step_height
             ));
         }
-        // At its target above the flat ground the sole has landed; above a mapped stone it waits
-        // for the touch (a sole at the stone's height may be over its edge).
-        let at_target = height.abs() < LANDED_HEIGHT && (self.terrain.is_none() || self.near_ground(k, &m));
+        // At its target above the flat ground the sole has landed; above a mapped or seen stone
+        // (foothold map, vision's target height) it waits for the touch (a sole at the stone's
+        // height may be over its edge).
+        let mapped = self.terrain.is_some() || self.vision.is_some();
+        let at_target = height.abs() < LANDED_HEIGHT && (!mapped || self.near_ground(k, &m));
         let planned = on_time && (force.is_none() || at_target || touched);
         if planned && touched && self.spec.compliance && !self.near_ground(k, &m) {
             // A touch on time above the flat ground (on a stone): the loaded points are the
