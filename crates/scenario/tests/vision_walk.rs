@@ -97,6 +97,7 @@ fn vision_lowers_the_impact_on_stones() {
     assert!(v_on[1] < v_off[1], "max impact speed on stones: {:.3} with vision, {:.3} without", v_on[1], v_off[1]);
     assert!(f_on < 0.6 * f_off, "mean first-tick force on stones: {f_on:.0} N with vision, {f_off:.0} N without");
     assert!(fx_on < fx_off, "max first-tick force on stones: {fx_on:.0} N with vision, {fx_off:.0} N without");
+    assert!(v_on[2] < v_off[2], "mean 100 ms peak force on stones: {:.0} N with vision, {:.0} N without", v_on[2], v_off[2]);
     assert!(n_during >= 3 && v_during[0] < 0.6 * v_off[0] && f_during < 0.6 * f_off, "fused during the run: {n_during} stone landings, {:.3} m/s, {f_during:.0} N", v_during[0]);
 }
 
