@@ -195,3 +195,34 @@ fn the_surface_is_in_the_log() {
     assert_eq!(clouds(Some(""), "before").len(), 1);
     assert!(clouds(None, "off").is_empty());
 }
+
+/// The fraction of a run's landed steps whose first touch was flat, and of those on a stone.
+fn flat_and_on_stone(s: &RunSummary) -> (usize, usize, usize) {
+    let w = s.walking.as_ref().unwrap();
+    (w.flat, w.on_obstacle, w.steps())
+}
+
+/// Footholds chosen on the reconstructed map (`foothold = true` with `vision = true`: each
+/// footstep moved by at most 8 cm along and 4 cm out to where the map shows the sole on one
+/// level, pinned in the pattern generator): on seeds 1–5 more first touches are flat than
+/// walking blind (measured: 36 of 43, 84 %, against 30 of 52, 58 %) while at least 30 % of the
+/// landings are still on a stone (14 of 43). Every run still ends in a fall (`tests/rough.rs`).
+#[test]
+fn footholds_on_the_map_land_flatter() {
+    let text = with_vision("foothold = true\n");
+    let (mut on, mut off) = ((0, 0, 0), (0, 0, 0));
+    for seed in 1..=5 {
+        let sc = Scenario::from_str(&text, std::path::Path::new("walk_rough.toml"), &root()).unwrap();
+        let a = Session::new(sc, SessionOptions { seed: Some(seed), ..Default::default() }).unwrap().run(|_| {}).unwrap();
+        let b = walk(seed, false);
+        let (x, y) = (flat_and_on_stone(&a), flat_and_on_stone(&b));
+        eprintln!("seed {seed}: footholds on the map: {} flat, {} on a stone, of {}; blind: {} flat, {} on a stone, of {}", x.0, x.1, x.2, y.0, y.1, y.2);
+        on = (on.0 + x.0, on.1 + x.1, on.2 + x.2);
+        off = (off.0 + y.0, off.1 + y.1, off.2 + y.2);
+    }
+    let frac = |a: usize, n: usize| a as f64 / n.max(1) as f64;
+    assert!(on.2 >= 30 && off.2 >= 30, "steps: {} with footholds, {} blind", on.2, off.2);
+    assert!(frac(on.0, on.2) >= 0.8, "flat first touches with footholds: {} of {}", on.0, on.2);
+    assert!(frac(on.0, on.2) > frac(off.0, off.2) + 0.15, "flat: {}/{} with footholds, {}/{} blind", on.0, on.2, off.0, off.2);
+    assert!(frac(on.1, on.2) >= 0.3, "on a stone with footholds: {} of {}", on.1, on.2);
+}

@@ -1,10 +1,13 @@
-//! Foothold selection on a known map of horizontal stones — a policy of this stack, not of the
+//! Foothold selection on a map of the ground's height — a policy of this stack, not of the
 //! thesis (§4.4.1 lands wherever the foot touches): a sole across a stone's edge either tilts
 //! 15–35° onto it (beyond hrp2c's ankle range for a 4 cm stone) or stands on a sliver of
 //! the stone, so the stack moves each footstep the pattern generator plans, by at most a few
 //! centimetres, to where the sole is mostly on one level (all on the ground, or mostly on one
-//! stone's top). The landing stays compliant: the swing descends to the flat ground's height
-//! and stops where the plant senses the touch; the contact is the sensed loaded points.
+//! stone's top). The landing stays compliant: the swing descends and stops where the plant
+//! senses the touch; the contact is the sensed loaded points.
+//!
+//! The map is a [`Heights`]: the scene's own stones ([`Terrain`], an oracle), or the ground the
+//! head camera reconstructed (`walk::vision`, §4.4.3).
 use osid_sim::{EnvShape, Scene};
 
 /// One stone: centre, yaw (cosine, sine), half sizes, top height.
@@ -51,14 +54,27 @@ impl Terrain {
     pub fn is_empty(&self) -> bool {
         self.stones.is_empty()
     }
+}
 
+impl Heights for Terrain {
     /// The height of the highest stone over `p`, `ground` where there is none.
     fn height(&self, p: [f64; 2], ground: f64) -> f64 {
         self.stones.iter().filter(|s| s.contains(p)).map(|s| s.top).fold(ground, f64::max)
     }
+}
+
+/// A map of the ground's height, and the foothold selection on it.
+pub trait Heights {
+    /// The ground's height at `p`: `ground` (the flat ground's) where the map has nothing above it.
+    fn height(&self, p: [f64; 2], ground: f64) -> f64;
+
+    /// Samples within this of the sole's highest level are on it (m): the map's noise.
+    fn level_tol(&self) -> f64 {
+        LEVEL_TOL
+    }
 
     /// The fraction of a `length × width` sole at `(x, y, yaw)` on its highest level.
-    pub fn level_fraction(&self, at: [f64; 3], size: [f64; 2], ground: f64) -> f64 {
+    fn level_fraction(&self, at: [f64; 3], size: [f64; 2], ground: f64) -> f64 {
         self.levels(at, size, ground).1
     }
 
@@ -72,7 +88,7 @@ impl Terrain {
         };
         let samples = || (0..SAMPLES[0]).flat_map(move |i| (0..SAMPLES[1]).map(move |j| (i, j)));
         let top = samples().map(|(i, j)| self.height(point(i, j), ground)).fold(ground, f64::max);
-        let on = samples().filter(|&(i, j)| self.height(point(i, j), ground) > top - LEVEL_TOL).count();
+        let on = samples().filter(|&(i, j)| self.height(point(i, j), ground) > top - self.level_tol()).count();
         (top, on as f64 / (SAMPLES[0] * SAMPLES[1]) as f64)
     }
 
@@ -80,7 +96,7 @@ impl Terrain {
     /// [`GOOD`], moved along the heading by at most 8 cm and outward (away from the other foot,
     /// `outward` its unit direction's sign in the footstep's frame) by at most 4 cm; the best
     /// fraction when none is good.
-    pub fn foothold(&self, at: [f64; 3], size: [f64; 2], outward: f64, ground: f64) -> [f64; 2] {
+    fn foothold(&self, at: [f64; 3], size: [f64; 2], outward: f64, ground: f64) -> [f64; 2] {
         let (c, s) = (at[2].cos(), at[2].sin());
         let mut best = ([at[0], at[1]], -1.0, f64::INFINITY);
         for dy in DY {

@@ -101,7 +101,7 @@ pub struct WalkingStack {
     side_hit: Option<f64>,
     /// Height of the highest loaded point under the foot this tick (the top of what it touches).
     touch_top: f64,
-    /// The stones' map for foothold selection (`[walking] foothold = true`).
+    /// The scene's stones for the foothold selection (`[walking] foothold = true`, vision off).
     terrain: Option<foothold::Terrain>,
     /// Whether each foot's swing goes to a footstep moved by the foothold selection.
     moved: [bool; 2],
@@ -216,7 +216,7 @@ impl WalkingStack {
             impacts: None,
             spec,
         };
-        if stack.spec.foothold {
+        if stack.spec.foothold && !stack.spec.vision {
             let scene = build::load_scene(sc)?;
             stack.terrain = Some(foothold::Terrain::from_scene(&scene, stack.ground_z));
         }
@@ -574,7 +574,7 @@ impl WalkingStack {
         // At its target above the flat ground the sole has landed; above a mapped or seen stone
         // (foothold map, vision's target height) it waits for the touch (a sole at the stone's
         // height may be over its edge).
-        let mapped = self.terrain.is_some() || self.vision.is_some();
+        let mapped = self.foothold_map().is_some() || self.vision.is_some();
         let at_target = height.abs() < LANDED_HEIGHT && (!mapped || self.near_ground(k, &m));
         let planned = on_time && (force.is_none() || at_target || touched);
         if planned && touched && self.spec.compliance && !self.near_ground(k, &m) {
@@ -620,12 +620,18 @@ impl WalkingStack {
             step.to.x = sw.to.x;
             step.to.y = sw.to.y;
             step.yaw_to = sw.to.yaw;
-            if let Some(terrain) = &self.terrain {
-                let p = terrain.foothold([sw.to.x, sw.to.y, sw.to.yaw], self.feet[k].size, self.feet[k].side.sign(), self.ground_z);
-                self.moved[k] = (p[0] - sw.to.x).hypot(p[1] - sw.to.y) > 1e-9;
+            if let Some(map) = self.foothold_map() {
+                let p = map.foothold([sw.to.x, sw.to.y, sw.to.yaw], self.feet[k].size, self.feet[k].side.sign(), self.ground_z);
                 if self.trace && t + FREEZE + 0.001 >= step.t_land {
-                    let f = |x: f64, y: f64| terrain.level_fraction([x, y, sw.to.yaw], self.feet[k].size, self.ground_z);
+                    let f = |x: f64, y: f64| map.level_fraction([x, y, sw.to.yaw], self.feet[k].size, self.ground_z);
                     eprintln!("[foothold {t:.3}] {} foot: planned ({:.3},{:.3}) level {:.2} -> ({:.3},{:.3}) level {:.2}", side_name(self.feet[k].side), sw.to.x, sw.to.y, f(sw.to.x, sw.to.y), p[0], p[1], f(p[0], p[1]));
+                }
+                // A moved footstep is pinned in the walker: its MPC re-plans the CoM and the
+                // next footsteps with it.
+                if (p[0] - sw.to.x).hypot(p[1] - sw.to.y) > 1e-9 {
+                    let side = self.feet[k].side;
+                    self.walker.set_footprint(side, Footstep { side, x: p[0], y: p[1], yaw: sw.to.yaw });
+                    self.moved[k] = true;
                 }
                 step.to.x = p[0];
                 step.to.y = p[1];
@@ -633,6 +639,16 @@ impl WalkingStack {
             if self.vision.is_some() {
                 step.to.z = self.landing_z(k, [step.to.x, step.to.y, step.yaw_to]);
             }
+        }
+    }
+
+    /// The map the foothold selection reads (`[walking] foothold = true`): the reconstructed
+    /// ground with vision on, else the scene's stones.
+    fn foothold_map(&self) -> Option<&dyn foothold::Heights> {
+        match (&self.terrain, &self.vision) {
+            (Some(t), _) => Some(t),
+            (None, Some(v)) if self.spec.foothold => Some(v),
+            _ => None,
         }
     }
 

@@ -39,6 +39,9 @@ pub const SURFACE_TOPIC: &str = "/vision/surface";
 pub const SURFACE_PERIOD: f64 = 1.0;
 /// Heights less than this above the flat ground are the ground (the map's noise level, m).
 pub const GROUND_BAND: f64 = 0.005;
+/// Samples of a sole on a stone's top within this of its highest one are on that top, for the
+/// foothold selection (m; the fused map's noise there, `crates/vision/README.md`).
+pub const LEVEL_TOL: f64 = 0.006;
 /// Samples of the sole (length × width) whose highest known height is the landing height.
 const SOLE_SAMPLES: [usize; 2] = [5, 3];
 
@@ -189,6 +192,19 @@ impl VisionMap {
     }
 }
 
+/// The reconstructed ground for the foothold selection: unknown samples and those within
+/// [`GROUND_BAND`] of the flat ground are the flat ground.
+impl super::foothold::Heights for VisionMap {
+    fn height(&self, p: [f64; 2], ground: f64) -> f64 {
+        self.map.height(p[0], p[1]).filter(|h| h - ground >= GROUND_BAND).unwrap_or(ground)
+    }
+
+    /// The map's noise on a stone's top.
+    fn level_tol(&self) -> f64 {
+        LEVEL_TOL
+    }
+}
+
 impl super::WalkingStack {
     /// The reconstructed surface for the log when one is due ([`VisionMap::surface_cloud`]).
     pub fn surface_cloud(&mut self, t: f64) -> Option<osid_capture::foxglove::messages::PointCloud> {
@@ -254,6 +270,41 @@ mod tests {
         // The camera (0.8 rad down, 45° vertical field) sees the ground from ~0.6 m ahead of the
         // base: walking forward from x = 0 it never sees the first half metre.
         stones_agree(&v, &scene, 0.7, 5);
+    }
+
+    /// Footholds on the fused map against footholds on the scene's true stones (the oracle): for
+    /// a footprint whose toe is 4 cm over the near edge of each stone at least 2 cm high in the
+    /// corridor (x from 0.6 m), the footprint the map picks has, on the true stones, more of the
+    /// sole on one level than before the move, and at most 0.1 less than the oracle's pick
+    /// (measured on seed 1: 8 stones, at most 0.04 less; the layout's clutter leaves 3 of 8 picks
+    /// on one level for both).
+    #[test]
+    fn footholds_on_the_map_match_the_true_stones() {
+        use super::super::foothold::{Heights, Terrain};
+        let (model, scene, q) = hrp2c_on_rough_walk();
+        let mut data = model.create_data();
+        osid_rbd::forward_kinematics(&model, &mut data, &q).unwrap();
+        let v = VisionMap::build(&model, &data, &scene, Vector3::zeros(), &VisionOptions::default()).unwrap();
+        let truth = Terrain::from_scene(&scene, 0.0);
+        let sole = [0.24, 0.136];
+        let mut tried = 0;
+        for o in scene.objects.iter().filter(|o| o.name.starts_with("stone")) {
+            let (c, r) = (o.pose.translation, o.pose.rotation);
+            let osid_sim::EnvShape::Box { size } = &o.shape else { continue };
+            if c.x < 0.6 || c.x > 2.0 || c.z + 0.5 * size.z < 0.02 || c.y.abs() > 0.25 {
+                continue;
+            }
+            // The toe 4 cm over the stone's edge nearest the robot, along the walk (+x).
+            let half = 0.5 * (size.x * r[(0, 0)].abs() + size.y * r[(0, 1)].abs());
+            let at = [c.x - half - 0.08, c.y, 0.0];
+            let level = |p: [f64; 2]| truth.level_fraction([p[0], p[1], 0.0], sole, 0.0);
+            let before = level([at[0], at[1]]);
+            let (map, oracle) = (level(v.foothold(at, sole, c.y.signum(), 0.0)), level(truth.foothold(at, sole, c.y.signum(), 0.0)));
+            eprintln!("stone at ({:.3}, {:.3}): level {before:.2}, after the map's pick {map:.2}, the oracle's {oracle:.2}", c.x, c.y);
+            assert!(map > before && map >= oracle - 0.1, "stone at ({:.3}, {:.3}): {before:.2} -> {map:.2} (oracle {oracle:.2})", c.x, c.y);
+            tried += 1;
+        }
+        assert!(tried >= 5, "{tried} stones");
     }
 
     #[test]
