@@ -36,6 +36,9 @@ CASES = {
     "force_rate": ({"max_rate": 4000.0, "contacts": ["right_foot"]}, 'max_rate = 4000.0\ncontacts = ["right_foot"]'),
     "cop": ({"contact": "right_foot", "target": [0.01, -0.1, 0.0]}, 'contact = "right_foot"\ntarget = [0.01, -0.1, 0.0]'),
     "normal_force": ({"contact": "left_foot", "target": 250}, 'contact = "left_foot"\ntarget = 250.0'),
+    "self_collision": ({"min_distance": 0.005, "influence": 0.3, "kp": 200.0, "damping_ratio": 1.5, "hops": 2, "max_rows": 12,
+                        "exclude": [["LLEG_*", "RLEG_*"]]},
+                       'min_distance = 0.005\ninfluence = 0.3\nkp = 200.0\ndamping_ratio = 1.5\nhops = 2\nmax_rows = 12\nexclude = [["LLEG_*", "RLEG_*"]]'),
 }
 
 

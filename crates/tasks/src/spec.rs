@@ -47,6 +47,7 @@ pub enum TaskSpec {
     ForceRate(ForceRateSpec),
     Cop(CopSpec),
     NormalForce(NormalForceSpec),
+    SelfCollision(SelfCollisionSpec),
 }
 
 /// The state a task starts from: it gives the omitted targets, the origin of `offset`, and the
@@ -71,6 +72,21 @@ fn gravity() -> f64 {
 }
 fn threshold() -> f64 {
     0.02
+}
+fn min_distance() -> f64 {
+    0.01
+}
+fn influence() -> f64 {
+    0.1
+}
+fn self_collision_kp() -> f64 {
+    400.0
+}
+fn hops() -> usize {
+    3
+}
+fn max_rows() -> usize {
+    48
 }
 
 /// SE(3) placement of a frame (3.51), with a selection mask (4.3).
@@ -305,6 +321,37 @@ pub struct NormalForceSpec {
     pub target: f64,
 }
 
+/// The robot's collision shapes kept `min_distance` apart: a damped bound on each near pair's
+/// distance (thesis §3.4's task inequalities on a distance function).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SelfCollisionSpec {
+    pub name: String,
+    /// Safety distance `d_s` (m).
+    #[serde(default = "min_distance")]
+    pub min_distance: f64,
+    /// Pairs closer than this (m) are bounded.
+    #[serde(default = "influence")]
+    pub influence: f64,
+    /// Stiffness of the bound (1/s²).
+    #[serde(default = "self_collision_kp")]
+    pub kp: f64,
+    /// Damping ratio ζ of the bound (`kv = 2ζ√kp`; 1, critically damped, does not overshoot
+    /// onto `min_distance` at approach speeds up to 1.8 m/s from the default influence).
+    #[serde(default = "one")]
+    pub damping_ratio: f64,
+    /// Links at most this many joints apart along the tree are not paired.
+    #[serde(default = "hops")]
+    pub hops: usize,
+    /// Points bounded per tick at most (the closest).
+    #[serde(default = "max_rows")]
+    pub max_rows: usize,
+    /// Link pairs left out, as names or prefixes ending in `*` (e.g. `[["LLEG_*", "RLEG_*"]]`
+    /// for feet that stand as contacts all along).
+    #[serde(default)]
+    pub exclude: Vec<[String; 2]>,
+}
+
 /// The type names, in the order of [`TaskSpec`]'s variants.
 pub const TASK_TYPES: &[&str] = &[
     "se3",
@@ -322,6 +369,7 @@ pub const TASK_TYPES: &[&str] = &[
     "force_rate",
     "cop",
     "normal_force",
+    "self_collision",
 ];
 
 const SE3_AXES: [&str; 6] = ["x", "y", "z", "rx", "ry", "rz"];
@@ -460,6 +508,7 @@ impl TaskSpec {
             TaskSpec::ForceRate(s) => &s.name,
             TaskSpec::Cop(s) => &s.name,
             TaskSpec::NormalForce(s) => &s.name,
+            TaskSpec::SelfCollision(s) => &s.name,
         }
     }
 
@@ -481,6 +530,7 @@ impl TaskSpec {
             TaskSpec::ForceRate(_) => 12,
             TaskSpec::Cop(_) => 13,
             TaskSpec::NormalForce(_) => 14,
+            TaskSpec::SelfCollision(_) => 15,
         };
         TASK_TYPES[k]
     }
@@ -504,7 +554,7 @@ impl TaskSpec {
             TaskSpec::Com(s) => s.position.is_none(),
             TaskSpec::Posture(s) => !matches!(s.target, Some(JointValues::Vector(_))),
             TaskSpec::Gaze(s) => s.duration.is_some(),
-            TaskSpec::Interpolation(_) => true,
+            TaskSpec::Interpolation(_) | TaskSpec::SelfCollision(_) => true,
             _ => false,
         }
     }
@@ -552,6 +602,18 @@ impl TaskSpec {
             TaskSpec::ForceRate(s) => positive(n, "max_rate", Some(s.max_rate)),
             TaskSpec::Cop(s) => finite(n, "target", &s.target),
             TaskSpec::NormalForce(s) => finite(n, "target", &[s.target]),
+            TaskSpec::SelfCollision(s) => {
+                positive(n, "min_distance", Some(s.min_distance))?;
+                positive(n, "kp", Some(s.kp))?;
+                positive(n, "damping_ratio", Some(s.damping_ratio))?;
+                if !(s.influence.is_finite() && s.influence > s.min_distance) {
+                    return Err(invalid(n, "influence", format!("must be finite and above min_distance ({}), got {}", s.min_distance, s.influence)));
+                }
+                match s.max_rows {
+                    0 => Err(invalid(n, "max_rows", "must be at least 1")),
+                    _ => Ok(()),
+                }
+            }
         }
     }
 
@@ -626,6 +688,19 @@ impl TaskSpec {
             }
             TaskSpec::Cop(s) => Box::new(tk::CopTask::new(n, &s.contact, Vector3::from(s.target))),
             TaskSpec::NormalForce(s) => Box::new(tk::NormalForceShare::new(n, &s.contact, s.target)),
+            TaskSpec::SelfCollision(s) => {
+                let st = st.as_ref().expect("needs_start");
+                let mut t = tk::SelfCollision::new(n, model, st.q, s.hops, s.min_distance, s.influence)?;
+                t.kp = s.kp;
+                t.damping_ratio = s.damping_ratio;
+                t.max_rows = s.max_rows;
+                for [a, b] in &s.exclude {
+                    if t.exclude(a, b) == 0 {
+                        return Err(invalid(n, "exclude", format!("[{a}, {b}] matches no pair of the task")));
+                    }
+                }
+                Box::new(t)
+            }
         })
     }
 }

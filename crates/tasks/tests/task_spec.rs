@@ -57,6 +57,11 @@ fn cases(m: &Arc<Model>, q0: &[f64]) -> Vec<(&'static str, String, Box<dyn Task>
     tl.scale = 0.8;
     let mut tr = tk::TorqueRegularization::new("t");
     tr.reference = vec![0.5; m.nv - 6];
+    let mut sc = tk::SelfCollision::new("t", m, q0, 2, 0.005, 0.3).unwrap();
+    sc.kp = 200.0;
+    sc.damping_ratio = 1.5;
+    sc.max_rows = 12;
+    assert!(sc.exclude("LLEG_*", "RLEG_*") > 0);
     let mut fr = tk::ForceRegularization::new("t");
     fr.contacts = vec!["left_foot".into()];
     let mut rate = tk::ForceRate::new("t", 4000.0);
@@ -129,6 +134,7 @@ fn cases(m: &Arc<Model>, q0: &[f64]) -> Vec<(&'static str, String, Box<dyn Task>
         ("force_rate", "type = \"force_rate\"\nmax_rate = 4000.0\ncontacts = [\"right_foot\"]".into(), Box::new(rate)),
         ("cop", "type = \"cop\"\ncontact = \"right_foot\"\ntarget = [0.01, -0.1, 0.0]".into(), Box::new(tk::CopTask::new("t", "right_foot", Vector3::new(0.01, -0.1, 0.0)))),
         ("normal_force", "type = \"normal_force\"\ncontact = \"left_foot\"\ntarget = 250.0".into(), Box::new(tk::NormalForceShare::new("t", "left_foot", 250.0))),
+        ("self_collision", "type = \"self_collision\"\nmin_distance = 0.005\ninfluence = 0.3\nkp = 200.0\ndamping_ratio = 1.5\nhops = 2\nmax_rows = 12\nexclude = [[\"LLEG_*\", \"RLEG_*\"]]".into(), Box::new(sc)),
     ]
 }
 

@@ -90,4 +90,10 @@ class Cop(Task):
 class NormalForce(Task):
     def __init__(self, name: str, *, contact: str, target: float) -> None: ...
 
+class SelfCollision(Task):
+    """The robot's collision shapes kept ``min_distance`` apart (pairs more than ``hops`` joints
+    apart, not touching at the start; at most ``max_rows`` closest points bounded per tick)."""
+    def __init__(self, name: str, *, min_distance: float = 0.01, influence: float = 0.1, kp: float = 400.0,
+                 damping_ratio: float = 1.0, hops: int = 3, max_rows: int = 48) -> None: ...
+
 __all__: list[str]

@@ -8,6 +8,7 @@ mod interpolation;
 mod joint_limits;
 mod posture;
 mod se3;
+mod self_collision;
 mod torque;
 
 pub use angular_momentum::AngularMomentum;
@@ -19,6 +20,7 @@ pub use interpolation::Interpolation;
 pub use joint_limits::{JointPositionLimits, JointVelocityLimits};
 pub use posture::Posture;
 pub use se3::{Se3, Se3Frame};
+pub use self_collision::SelfCollision;
 pub use torque::{TorqueLimits, TorqueRegularization};
 
 use crate::error::TaskError;
