@@ -175,3 +175,79 @@ def test_a_heightfield_keeps_its_heights_and_orientation():
     for (x, y), z in {(-1.5, -1.0): h[0, 0], (1.5, -1.0): h[0, 3], (-1.5, 1.0): h[2, 0], (1.5, 1.0): h[2, 3]}.items():
         top = 5.0 - mujoco.mj_ray(m, d, np.array([0.999 * x, 0.999 * y, 5.0]), np.array([0.0, 0.0, -1.0]), None, 1, -1, geom)
         assert abs(top - z) < 2e-3, (x, y, top, z)
+
+
+def run_in_mujoco_pressing(scenario):
+    """Runs ``scenario`` in MuJoCo; its summary, the plant's end time and the largest normal
+    force per pair of robot bodies touching each other."""
+    from osid.mujoco.run import session_with_mujoco
+
+    s, plant = session_with_mujoco(scenario)
+    pressed = {}
+    while True:
+        q, v = plant.state()
+        s.push_state(plant.time, q, v)
+        s.push_contacts(plant.contacts())
+        if not s.step():
+            break
+        tau, _ = s.command
+        plant.set_external_forces(s.external_forces)
+        plant.step(tau)
+        for c in plant.self_contacts():
+            pressed[c["bodies"]] = max(pressed.get(c["bodies"], 0.0), c["normal_force"])
+    return s.finish(), plant.time, pressed
+
+
+def without_task(scenario, task, tmp_path):
+    """A copy of ``scenario`` in ``tmp_path`` without the ``[[tasks]]`` entry named ``task``."""
+    text = open(scenario).read().replace('"../', f'"{ROOT}/')
+    blocks = text.split("[[tasks]]\n")
+    kept = [b for b in blocks if not b.startswith(f'name = "{task}"')]
+    assert len(kept) == len(blocks) - 1
+    out = tmp_path / os.path.basename(scenario)
+    out.write_text("[[tasks]]\n".join(kept))
+    return str(out)
+
+
+def test_the_02_05_retargeting_holds_in_mujoco_without_touching_itself(tmp_path):
+    """The dynamic retargeting of 02_05 (scenarios/imitate_02_05.toml) in MuJoCo, MuJoCo's
+    self-collision on: the 5 s run to the end without falling, the soles slip under 5 mm, the
+    joints stay within their limits, and no two links of the robot press on each other with
+    more than 1 N. Without its self_collision task the arms press on the chest and on each
+    other (8 pairs, up to 307 N, measured on 2026-12-24) and push a joint past its limit. The
+    one check MuJoCo fails is a sole's contact: the left sole loses it for 2 ticks at 2.45 s."""
+    scenario = os.path.join(SC, "imitate_02_05.toml")
+    res, end, pressed = run_in_mujoco_pressing(scenario)
+    assert res["failure"] is None and end > 4.99, res["report"]
+    assert not {k: f for k, f in pressed.items() if f > 1.0}, pressed
+    checks = {c["name"]: c for c in res["checks"]}
+    for name in ("did not fall", "slip of l_sole", "slip of r_sole", "joint limits respected", "CoM in the support polygon"):
+        assert checks[name]["passed"], res["report"]
+
+    res, end, pressed = run_in_mujoco_pressing(without_task(scenario, "self_collision", tmp_path))
+    hard = {k: f for k, f in pressed.items() if f > 50.0}
+    assert len(hard) >= 4 and max(hard.values()) > 200.0, pressed
+    assert not {c["name"]: c for c in res["checks"]}["joint limits respected"]["passed"], res["report"]
+
+
+def test_self_contacts_are_the_robot_touching_itself():
+    """``MujocoPlant.self_contacts``: none standing; a configuration with the arms folded into
+    each other (found by a seeded search) has robot-robot contacts, overlapping."""
+    s = osid.Session(os.path.join(SC, "reach.toml"), backend="external")
+    plant = MujocoPlant(s.plant_spec(), s.q)
+    assert plant.self_contacts() == []
+    model = plant.osid_model
+    rng = np.random.default_rng(3)
+    lo, hi = np.array(model.lower_position_limit), np.array(model.upper_position_limit)
+    found = None
+    for _ in range(200):
+        q = np.array(s.q)
+        q[7:] = rng.uniform(lo[7:], hi[7:])
+        plant.set_state(q, np.zeros(model.nv))
+        found = plant.self_contacts()
+        if found:
+            break
+    assert found, "no self-contact in 200 random configurations"
+    names = {plant.model.body(b).name for b in range(1, plant.model.nbody)}
+    for c in found:
+        assert set(c["bodies"]) <= names and c["depth"] > -1e-9 and c["normal_force"] >= 0.0

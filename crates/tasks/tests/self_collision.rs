@@ -163,8 +163,9 @@ fn hands_together(with_task: bool, rows: usize) -> f64 {
 fn hands_driven_together_stop_at_the_safety_distance() {
     let free = hands_together(false, 0);
     assert!(free < 0.0, "without the task the hands interpenetrate: {free}");
-    // The defaults (48 rows, kp = 400, ζ = 2, 10 cm influence) keep 9.99 mm. The legs' faces,
+    // The defaults (48 rows, kp = 400, ζ = 1, 10 cm influence) keep 9.94 mm. The legs' faces,
     // 14–30 mm apart, take up to eight rows per pair: 8 rows in all let the hands to 7.7 mm.
     let kept = hands_together(true, 48);
+    eprintln!("closest: {free:.4} m without the task, {kept:.5} m with it");
     assert!(kept > 0.01 - 1e-3, "with it they stay 1 cm apart (1 mm tolerance): {kept}");
 }

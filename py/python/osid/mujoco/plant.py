@@ -207,3 +207,22 @@ class MujocoPlant:
                 if j >= 0:
                     out.append({"joint": int(j), "point": point, "normal": sign * n, "force": sign * force})
         return out
+
+    def self_contacts(self) -> list[dict]:
+        """The robot's contacts with itself now (both geoms on robot bodies): ``bodies`` (the
+        two MuJoCo body names), ``normal_force`` (N, ≥ 0) and ``depth`` (m, > 0 when the geoms
+        overlap). Empty when ``MujocoOptions.self_collision`` is off."""
+        m, d = self.model, self.data
+        out = []
+        f6 = np.zeros(6)
+        for i in range(d.ncon):
+            c = d.contact[i]
+            b1, b2 = int(m.geom_bodyid[c.geom1]), int(m.geom_bodyid[c.geom2])
+            if b1 == 0 or b2 == 0:
+                continue
+            force = 0.0
+            if c.efc_address >= 0:
+                mujoco.mj_contactForce(m, d, i, f6)
+                force = float(f6[0])
+            out.append({"bodies": (m.body(b1).name, m.body(b2).name), "normal_force": force, "depth": float(-c.dist)})
+        return out
