@@ -4,7 +4,8 @@
 //! `osid.OsidError`.
 use crate::convert::err;
 use crate::rbd::PyModel;
-use osid_imitation::{Calibration, RetargetOptions, hrp2c_cmu_links, retarget, standing};
+use numpy::{PyArray2, PyReadonlyArray1};
+use osid_imitation::{Calibration, Detection, RetargetOptions, Scalogram, hrp2c_cmu_links, lost_oscillations, retarget, scales_for, standing};
 use osid_mocap::{Bvh, Skeleton, WorldConvention};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -53,7 +54,52 @@ fn _retarget<'py>(py: Python<'py>, model: &PyModel, path: PathBuf, first: usize,
     Ok(d)
 }
 
+/// The wavelet scalogram (Fig. 4.16) of `signal` sampled at `fs` Hz: `W(a, b)` with the 4th
+/// derivative of a Gaussian, one row per scale in `scales` (samples). Returns `{"coefficients"
+/// (scales × samples), "amplitude" (the envelope as a sine amplitude, same shape), "frequency"
+/// (Hz, per scale), "cone" (samples at each end inside the cone of influence, per scale)}`.
+#[pyfunction]
+fn _scalogram<'py>(py: Python<'py>, signal: PyReadonlyArray1<'py, f64>, fs: f64, scales: Vec<f64>) -> PyResult<Bound<'py, PyDict>> {
+    let w = Scalogram::new(signal.as_slice()?, fs, &scales).map_err(err)?;
+    let rows = |f: &dyn Fn(usize) -> Vec<f64>| (0..scales.len()).map(f).collect::<Vec<_>>();
+    let d = PyDict::new(py);
+    d.set_item("coefficients", PyArray2::from_vec2(py, &rows(&|s| w.row(s).to_vec()))?)?;
+    d.set_item("amplitude", PyArray2::from_vec2(py, &rows(&|s| w.amplitude(s)))?)?;
+    d.set_item("frequency", (0..scales.len()).map(|s| w.frequency(s)).collect::<Vec<_>>())?;
+    d.set_item("cone", (0..scales.len()).map(|s| w.cone(s)).collect::<Vec<_>>())?;
+    Ok(d)
+}
+
+/// The windows where `robot` lost `demo`'s oscillations (both sampled at `fs` Hz) between
+/// `f_lo` and `f_hi` Hz (`count` scales): a list of `{"start", "end", "frequency", "scale",
+/// "demo_amplitude", "kept"}` (s, Hz, samples, the signal's units, fraction).
+#[pyfunction]
+#[pyo3(signature = (demo, robot, fs, f_lo = 0.5, f_hi = 10.0, count = 60, significance = 0.25, kept_below = 0.7, min_duration = 0.2))]
+#[allow(clippy::too_many_arguments)]
+fn _lost_oscillations<'py>(
+    py: Python<'py>, demo: PyReadonlyArray1<'py, f64>, robot: PyReadonlyArray1<'py, f64>, fs: f64, f_lo: f64, f_hi: f64, count: usize, significance: f64, kept_below: f64,
+    min_duration: f64,
+) -> PyResult<Bound<'py, PyList>> {
+    let scales = scales_for(fs, f_lo, f_hi, count).map_err(err)?;
+    let detection = Detection { significance, kept_below, min_duration };
+    let lost = lost_oscillations(demo.as_slice()?, robot.as_slice()?, fs, &scales, &detection).map_err(err)?;
+    let out = PyList::empty(py);
+    for l in lost {
+        let d = PyDict::new(py);
+        d.set_item("start", l.start)?;
+        d.set_item("end", l.end)?;
+        d.set_item("frequency", l.frequency)?;
+        d.set_item("scale", l.scale)?;
+        d.set_item("demo_amplitude", l.demo_amplitude)?;
+        d.set_item("kept", l.kept)?;
+        out.append(d)?;
+    }
+    Ok(out)
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(_scalogram, m)?)?;
+    m.add_function(wrap_pyfunction!(_lost_oscillations, m)?)?;
     m.add_function(wrap_pyfunction!(_retarget, m)?)?;
     m.add_function(wrap_pyfunction!(_mocap_dir, m)?)?;
     Ok(())

@@ -54,3 +54,44 @@ def test_bad_input_raises():
     with pytest.raises(osid.OsidError, match="l_foot"):
         imitation.retarget(model, "08_07.bvh", sole="l_foot")
     assert str(imitation.mocap_dir())
+
+
+def test_the_scalogram_matches_pywavelets():
+    """Oracle: PyWavelets' ``cwt(x, scales, "gaus4")``, an independent implementation: it
+    integrates the wavelet sampled on 1024 points, convolves and differentiates, which places
+    its coefficient ``b`` half a sample earlier, at ``b − ½``; ours there is the mean of
+    ``W(b − 1)`` and ``W(b)``. Away from the cone of influence they agree to 4 % of the row's
+    largest at scale 4 (PyWavelets' integration is coarse there), 1 % at 8 and 12, 0.2 % at 20
+    and 35 (measured 3.3 %, 0.77 %, 0.50 %, 0.15 %, 0.12 %)."""
+    import pywt
+
+    fs = 100.0
+    t = np.arange(800) / fs
+    rng = np.random.default_rng(5)
+    x = np.sin(2 * np.pi * 1.3 * t) + 0.4 * np.sin(2 * np.pi * 4.0 * t + 0.3) * (t > 3) + 0.05 * rng.normal(size=t.size)
+    scales = [4.0, 8.0, 12.0, 20.0, 35.0]
+    ours = imitation.scalogram(x, fs, scales)
+    theirs, freqs = pywt.cwt(x, scales, "gaus4", sampling_period=1 / fs)
+    for k, (a, tol) in enumerate(zip(scales, [4e-2, 1e-2, 1e-2, 2e-3, 2e-3])):
+        c = ours["cone"][k]
+        row = ours["coefficients"][k]
+        half_earlier = 0.5 * (row[c - 1:-c - 1] + row[c:-c])
+        v = theirs[k][c:-c]
+        err = np.abs(half_earlier - v).max() / np.abs(v).max()
+        assert err < tol, (a, err)
+    # pywt's frequency is fs·0.5/a (its centre frequency); ours the sine peaking at a: 3/(2π)/0.5.
+    np.testing.assert_allclose(np.array(ours["frequency"]) / freqs, 3 / (2 * np.pi) / 0.5, rtol=1e-12)
+    assert pywt.central_frequency("gaus4") == pytest.approx(0.5)
+
+
+def test_lost_oscillations_from_python():
+    fs = 100.0
+    t = np.arange(600) / fs
+    burst = np.sin(2 * np.pi * 3.0 * t) * ((t >= 2) & (t < 3))
+    lost = imitation.lost_oscillations(0.05 * burst, 0.015 * burst, fs)
+    assert len(lost) == 1 and 1.8 < lost[0]["start"] < 2.2 and abs(lost[0]["kept"] - 0.3) < 0.03, lost
+    assert imitation.lost_oscillations(0.05 * burst, 0.05 * burst, fs) == []
+    with pytest.raises(osid.OsidError, match="samples"):
+        imitation.lost_oscillations(burst, burst[:-1], fs)
+    with pytest.raises(osid.OsidError, match="finite"):
+        imitation.scalogram(np.array([0.0, np.nan]), fs, [3.0])

@@ -11,6 +11,9 @@ pub enum ImitationError {
     UnknownFrame { link: String, frame: String },
     #[error("calibration: {0}")]
     Invalid(String),
+    /// Bad input to the frequency analysis (empty or non-finite signal, bad rate or scales).
+    #[error("frequency analysis: {0}")]
+    Analysis(String),
     /// Writing the MCAP replay failed (the capture crate's message).
     #[error("replay log: {0}")]
     Log(String),

@@ -169,11 +169,78 @@ fn the_hand_task_improves_the_wrist_tracking() {
     eprintln!("right wrist against q*(t): before RMS {:.3} max {:.3} m, after RMS {:.3} max {:.3} m", eb.0, eb.1, ea.0, ea.1);
     assert!(b.failure.is_none() && a.failure.is_none(), "{}\n{}", b.report(), a.report());
     assert!(ea.0 < 0.5 * eb.0, "RMS {:.3} → {:.3} m", eb.0, ea.0);
-    // The wrist's up-and-down swing (README: q*'s 0.42 m, the posture alone 0.24 m, the edit 0.47 m).
+    // The wrist's up-and-down swing (README: q*'s 0.42 m, the posture alone 0.19 m, the edit 0.47 m).
     let swing = |v: &[[f64; 3]], k: usize| v.iter().map(|x| x[k]).fold(f64::NEG_INFINITY, f64::max) - v.iter().map(|x| x[k]).fold(f64::INFINITY, f64::min);
     let (sq, sb, sa) = (swing(&za, 1), swing(&zb, 2), swing(&za, 2));
     eprintln!("swing: q* {sq:.3} m, posture only {sb:.3} m, edit {sa:.3} m");
     assert!(sb < 0.6 * sq && (sa - sq).abs() < 0.15 * sq, "swing q* {sq:.3}, before {sb:.3}, after {sa:.3}");
+    // The frequency analysis (Fig. 4.16) finds what the posture smoothed out, and that the edit
+    // restores it: the wrist's height at 100 Hz, 0.5–10 Hz.
+    let at_100_hz = |v: &[[f64; 3]], k: usize| v.iter().step_by(10).map(|x| x[k]).collect::<Vec<f64>>();
+    let scales = osid_imitation::scales_for(100.0, 0.5, 10.0, 60).unwrap();
+    let detect = osid_imitation::Detection::default();
+    let demo = at_100_hz(&za, 1);
+    let lost_before = osid_imitation::lost_oscillations(&demo, &at_100_hz(&zb, 2), 100.0, &scales, &detect).unwrap();
+    let lost_after = osid_imitation::lost_oscillations(&demo, &at_100_hz(&za, 2), 100.0, &scales, &detect).unwrap();
+    eprintln!("lost with the posture only: {lost_before:?}\nlost with the edit: {lost_after:?}");
+    assert!(lost_after.is_empty(), "{lost_after:?}");
+    let [l] = lost_before[..] else { panic!("{lost_before:?}") };
+    assert!(l.end - l.start > 1.5 && l.frequency > 0.4 && l.frequency < 1.2 && l.kept < 0.6, "{l:?}");
+    // The same window and scale with the edit: the wrist keeps nearly all of it.
+    let s = scales.iter().position(|&a| a == l.scale).unwrap();
+    let window = (l.start * 100.0).round() as usize..(l.end * 100.0).round() as usize;
+    let power = |x: &[f64]| osid_imitation::Scalogram::new(x, 100.0, &scales).unwrap().amplitude(s)[window.clone()].iter().map(|a| a * a).sum::<f64>();
+    let kept_after = (power(&at_100_hz(&za, 2)) / power(&demo)).sqrt();
+    eprintln!("kept at {:.2} Hz over {:.2}–{:.2} s: posture only {:.2}, with the edit {kept_after:.2}", l.frequency, l.start, l.end, l.kept);
+    assert!(kept_after > 0.9, "{kept_after}");
+    let signals = [("q*(t)", demo), ("posture only", at_100_hz(&zb, 2)), ("with the hand task", at_100_hz(&za, 2))];
+    scalogram_figure(&signals, &scales, &l, &std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("imitation_scalogram_02_05.svg"));
+}
+
+/// Fig. 4.16's kind: the amplitude scalograms (time × frequency) of the right wrist's height,
+/// `q*(t)`'s and the robot's before and after the edit, on one colour scale, the lost window
+/// outlined. Cells of 0.1 s by every other scale; the cone of influence left white.
+fn scalogram_figure(signals: &[(&str, Vec<f64>); 3], scales: &[f64], lost: &osid_imitation::LostOscillation, path: &std::path::Path) {
+    use osid_capture::figures::{Figure, Item, Mark, Panel, Style};
+    let grams: Vec<_> = signals.iter().map(|(_, x)| osid_imitation::Scalogram::new(x, 100.0, scales).unwrap()).collect();
+    let amps: Vec<Vec<Vec<f64>>> = grams.iter().map(|w| (0..scales.len()).map(|s| w.amplitude(s)).collect()).collect();
+    let top = amps[0].iter().flatten().fold(0.0f64, |m, a| m.max(*a));
+    let colour = |v: f64| {
+        let stops = [(255.0, 255.0, 255.0), (31.0, 119.0, 180.0), (255.0, 127.0, 14.0), (214.0, 39.0, 40.0)];
+        let x = v.clamp(0.0, 1.0) * 3.0;
+        let (i, f) = ((x.floor() as usize).min(2), x - (x.floor()).min(2.0));
+        let mix = |a: f64, b: f64| (a + (b - a) * f).round() as u8;
+        (mix(stops[i].0, stops[i + 1].0), mix(stops[i].1, stops[i + 1].1), mix(stops[i].2, stops[i + 1].2))
+    };
+    let n = signals[0].1.len();
+    let panels = signals
+        .iter()
+        .zip(&amps)
+        .zip(&grams)
+        .map(|(((name, _), amp), w)| {
+            let mut items = vec![];
+            for s in (0..scales.len()).step_by(2) {
+                // Scales s and s + 1, ratio r apart: from f(s + 1)/√r to f(s)·√r.
+                let r = scales[1] / scales[0];
+                let (f0, f1) = (w.frequency(s) / r.powf(1.5), w.frequency(s) * r.sqrt());
+                for b0 in (0..n).step_by(10) {
+                    let b1 = (b0 + 10).min(n);
+                    if b0 < w.cone(s) || b1 + w.cone(s) > n {
+                        continue;
+                    }
+                    let v = amp[s][b0..b1].iter().sum::<f64>() / (b1 - b0) as f64 / top;
+                    let (t0, t1) = (1.0 + b0 as f64 / 100.0, 1.0 + b1 as f64 / 100.0);
+                    items.push(Item::plain(Mark::Fill(vec![(t0, f0), (t1, f0), (t1, f1), (t0, f1)]), Style::line(colour(v), 0.0)));
+                }
+            }
+            let (t0, t1, f) = (1.0 + lost.start, 1.0 + lost.end, lost.frequency);
+            items.push(Item::new(Mark::Line(vec![(t0, f / 1.3), (t1, f / 1.3), (t1, f * 1.3), (t0, f * 1.3), (t0, f / 1.3)]), Style::line((0, 0, 0), 1.5), "lost with the posture only"));
+            Panel { title: Some((*name).into()), x_label: "t (s)".into(), y_label: "frequency (Hz)".into(), items, log_y: true, y_range: Some((0.5, 10.0)), ..Default::default() }
+        })
+        .collect();
+    let figure = Figure { title: "02_05: right wrist height, wavelet amplitude (white 0, red the largest of q*(t))".into(), panels, size: (1500, 500) };
+    figure.write_svg(path).unwrap();
+    assert!(std::fs::metadata(path).unwrap().len() > 10_000);
 }
 
 #[test]

@@ -9,6 +9,13 @@ of a BVH recording onto hrp2c, with the calibration (4.4) scaled by the legs.
   "position_rms", "position_max", "angle_rms", "angle_max"}`` in m and rad (``None`` where the
   link has no such target).
 * ``mocap_dir()``: ``$OSID_MOCAP_DIR``, else ``../shared/data/mocap`` beside the repository.
+* ``scalogram(signal, fs, scales)``: the wavelet scalogram (Fig. 4.16, the 4th derivative of a
+  Gaussian) of a signal sampled at ``fs`` Hz, scales in samples: ``{"coefficients",
+  "amplitude", "frequency", "cone"}`` (``coefficients`` and ``amplitude`` scales × samples).
+* ``lost_oscillations(demo, robot, fs, f_lo=0.5, f_hi=10.0, count=60, significance=0.25,
+  kept_below=0.7, min_duration=0.2)``: the time windows where the robot's trajectory keeps
+  less than ``kept_below`` of an oscillation of the demonstration's, each ``{"start", "end",
+  "frequency", "scale", "demo_amplitude", "kept"}``: where an operational task would restore it.
 
 Missing or malformed files, empty windows and unknown nodes or frames raise ``osid.OsidError``.
 The dynamic retargeting (the stack tracking ``q*(t)`` in the simulator) is a scenario's
@@ -19,4 +26,6 @@ from __future__ import annotations
 from ._osid import (  # noqa: F401
     _mocap_dir as mocap_dir,
     _retarget as retarget,
+    _scalogram as scalogram,
+    _lost_oscillations as lost_oscillations,
 )
