@@ -7,6 +7,7 @@ M_osid = Tᵀ M_mj T to 1e-9 relative. That checks the frames, the inertias, the
 order, and the quaternion order and velocity conventions of the conversion. Then closed loops:
 reach and the armchair pass every check in MuJoCo; bad input raises errors naming it."""
 import os
+import re
 import subprocess
 import sys
 import sysconfig
@@ -198,14 +199,18 @@ def run_in_mujoco_pressing(scenario):
     return s.finish(), plant.time, pressed
 
 
-def without_task(scenario, task, tmp_path):
-    """A copy of ``scenario`` in ``tmp_path`` without the ``[[tasks]]`` entry named ``task``."""
+def without_tasks(scenario, tasks, tmp_path):
+    """A copy of ``scenario`` in ``tmp_path`` without the ``[[tasks]]`` entries named in
+    ``tasks``, nor their ``[imitation] follow`` entries."""
     text = open(scenario).read().replace('"../', f'"{ROOT}/')
     blocks = text.split("[[tasks]]\n")
-    kept = [b for b in blocks if not b.startswith(f'name = "{task}"')]
-    assert len(kept) == len(blocks) - 1
+    kept = [b for b in blocks if not any(b.startswith(f'name = "{t}"') for t in tasks)]
+    assert len(kept) == len(blocks) - len(tasks)
+    text = "[[tasks]]\n".join(kept)
+    for t in tasks:
+        text = re.sub(r'\{ task = "%s", [^}]*\}(, )?' % t, "", text)
     out = tmp_path / os.path.basename(scenario)
-    out.write_text("[[tasks]]\n".join(kept))
+    out.write_text(text)
     return str(out)
 
 
@@ -224,10 +229,39 @@ def test_the_02_05_retargeting_holds_in_mujoco_without_touching_itself(tmp_path)
     for name in ("did not fall", "slip of l_sole", "slip of r_sole", "joint limits respected", "CoM in the support polygon"):
         assert checks[name]["passed"], res["report"]
 
-    res, end, pressed = run_in_mujoco_pressing(without_task(scenario, "self_collision", tmp_path))
+    res, end, pressed = run_in_mujoco_pressing(without_tasks(scenario, ["self_collision"], tmp_path))
     hard = {k: f for k, f in pressed.items() if f > 50.0}
     assert len(hard) >= 4 and max(hard.values()) > 200.0, pressed
     assert not {c["name"]: c for c in res["checks"]}["joint limits respected"]["passed"], res["report"]
+
+
+def test_the_05_02_stance_holds_in_mujoco_with_the_arms_on_the_posture(tmp_path):
+    """The right-foot stance of 05_02 (scenarios/imitate_05_02_stance.toml) in MuJoCo with the
+    arms following q*(t) through the posture only (the two hand tasks removed): every check
+    passes, and from 1.6 s to the end (2.9 s) the left foot carries nothing in MuJoCo. With the
+    hand tasks following q*'s wrists the run diverges in MuJoCo (0.64 s, measured on
+    2026-12-24; crates/imitation/README.md), not in the native simulator."""
+    from osid.mujoco.run import session_with_mujoco
+
+    s, plant = session_with_mujoco(without_tasks(os.path.join(SC, "imitate_05_02_stance.toml"), ["right_hand", "left_hand"], tmp_path))
+    left = plant.osid_model.frame_parent("l_sole")
+    single, left_force = 0.0, 0.0
+    while True:
+        q, v = plant.state()
+        s.push_state(plant.time, q, v)
+        contacts = plant.contacts()
+        s.push_contacts(contacts)
+        if not s.step():
+            break
+        if plant.time >= 1.6:
+            single += 1e-3
+            left_force = max(left_force, sum(c["force"][2] for c in contacts if c["joint"] == left))
+        tau, _ = s.command
+        plant.set_external_forces(s.external_forces)
+        plant.step(tau)
+    res = s.finish()
+    assert res["passed"], res["report"]
+    assert single > 2.8 and left_force < 1.0, (single, left_force)
 
 
 def test_self_contacts_are_the_robot_touching_itself():
