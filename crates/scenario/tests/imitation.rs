@@ -6,7 +6,9 @@
 //! * the same `q*(t)` replayed by a stiff joint servo alone falls, once its legs have lifted a
 //!   foot: the geometric retargeting's soles slide and sink relative to each other;
 //! * an edit, the right hand's task following `q*(t)`'s wrist, improves that wrist's tracking
-//!   against the posture alone.
+//!   against the posture alone, and the frequency analysis (Fig. 4.16) finds the oscillation the
+//!   posture alone lost and that the edit restores it;
+//! * another edit, a target point, takes the left hand there and back to the recording.
 mod common;
 use common::*;
 use osid_scenario::{RunSummary, Scenario, Session, SessionOptions};
@@ -300,4 +302,62 @@ fn the_05_02_right_foot_stance_is_held_for_more_than_2_s() {
     assert!(min_lift > 0.0 && lifted as f64 > 0.8 * single * 1e3, "left sole down to {min_lift}, {lifted} ticks lifted");
     // Inside the right sole (0.24 × 0.136 m) with a margin.
     assert!(max_com_offset[0] < 0.09 && max_com_offset[1] < 0.05, "CoM offset {max_com_offset:?}");
+}
+
+/// Runs scenario text; per tick the time and the left wrist's position (robot) and target
+/// (`q*(t)`).
+fn left_wrist(text: &str) -> (RunSummary, Vec<(f64, nalgebra::Vector3<f64>, nalgebra::Vector3<f64>)>) {
+    let mut s = Session::new(parse(text).unwrap(), SessionOptions::default()).unwrap();
+    let m = s.model().clone();
+    let f = m.frame_id("LARM_JOINT5").unwrap();
+    let mut d = m.create_data();
+    let mut out = vec![];
+    while s.step().unwrap() {
+        let q = s.q().to_vec();
+        osid_rbd::forward_kinematics(&m, &mut d, &q).unwrap();
+        out.push((s.time(), osid_rbd::frame_placement(&m, &d, f).translation, s.imitation().unwrap().target(f)));
+    }
+    (s.finish().unwrap(), out)
+}
+
+#[test]
+fn a_target_point_edit_takes_the_hand_there_and_back_to_the_recording() {
+    // The edit of §4.2.2 "a new target point, without a trajectory", from the timeline's
+    // vocabulary: at 2.0 s the left hand's follow task gives way to a task on the same frame
+    // that goes to a fixed point (10 cm ahead of and 10 cm above where the wrist is then, over
+    // 0.5 s), and at 3.5 s the follow task comes back (its 0.5 s ramp from where the wrist is).
+    let base = text_of(IMITATE);
+    let (plain, path) = left_wrist(&base);
+    let at = |v: &[(f64, nalgebra::Vector3<f64>, nalgebra::Vector3<f64>)], t: f64| v.iter().find(|x| x.0 >= t).unwrap().1;
+    let point = at(&path, 2.0) + nalgebra::Vector3::new(0.1, 0.0, 0.1);
+    let edit = format!(
+        r#"
+[[timeline]]
+at = 2.0
+phase = "left hand to a point"
+remove_task = ["left_hand"]
+add_task = [{{ name = "left_point", type = "se3", level = 3, frame = "LARM_JOINT5", mask = ["x", "y", "z"], kp = 100.0 }}]
+set_target = [{{ task = "left_point", position = [{}, {}, {}], duration = 0.5 }}]
+
+[[timeline]]
+at = 3.5
+phase = "back to the recording"
+remove_task = ["left_point"]
+add_task = [{{ name = "left_hand", type = "se3", level = 3, frame = "LARM_JOINT5", mask = ["x", "y", "z"], kp = 100.0 }}]
+"#,
+        point.x, point.y, point.z
+    );
+    let i = base.find("[imitation]").unwrap();
+    let text = format!("{}{}\n{}", &base[..i], edit, &base[i..]).replace("joint_limits = true", "joint_limits = true\ntimeline_completed = true");
+    let (edited, epath) = left_wrist(&text);
+    assert!(edited.failure.is_none() && edited.passed() == plain.passed(), "{}", edited.report());
+    // At the point from 2.6 to 3.5 s (within 1 cm); before 2.0 s the same as without the edit.
+    let held = epath.iter().filter(|x| x.0 > 2.6 && x.0 < 3.5).map(|x| (x.1 - point).norm()).fold(0.0f64, f64::max);
+    let before = epath.iter().zip(&path).filter(|(x, _)| x.0 < 2.0).map(|(x, y)| (x.1 - y.1).norm()).fold(0.0f64, f64::max);
+    // Back on q*(t)'s wrist after the ramp: the error against q*(t) from 4.2 s within 2 cm of the
+    // unedited run's.
+    let err = |v: &[(f64, nalgebra::Vector3<f64>, nalgebra::Vector3<f64>)]| v.iter().filter(|x| x.0 > 4.2).map(|x| (x.1 - x.2).norm()).fold(0.0f64, f64::max);
+    let (back, unedited) = (err(&epath), err(&path));
+    eprintln!("at the point within {held:.4} m; before the edit {before:.2e} m from the unedited run; after it {back:.4} m from q*'s wrist (unedited {unedited:.4} m)");
+    assert!(held < 0.01 && before < 1e-9 && back < unedited + 0.02, "held {held}, before {before}, back {back} vs {unedited}");
 }
