@@ -285,3 +285,11 @@ def test_self_contacts_are_the_robot_touching_itself():
     names = {plant.model.body(b).name for b in range(1, plant.model.nbody)}
     for c in found:
         assert set(c["bodies"]) <= names and c["depth"] > -1e-9 and c["normal_force"] >= 0.0
+
+
+def test_the_05_12_dance_holds_in_mujoco():
+    """05_12's dance (scenarios/imitate_05_12.toml, 9.0–11.0 s of the clip, both feet down) in
+    MuJoCo: every check passes and no two links press on each other with more than 1 N."""
+    res, end, pressed = run_in_mujoco_pressing(os.path.join(SC, "imitate_05_12.toml"))
+    assert res["passed"] and end > 2.99, res["report"]
+    assert not {k: f for k, f in pressed.items() if f > 1.0}, pressed

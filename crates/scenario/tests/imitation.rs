@@ -361,3 +361,28 @@ add_task = [{{ name = "left_hand", type = "se3", level = 3, frame = "LARM_JOINT5
     eprintln!("at the point within {held:.4} m; before the edit {before:.2e} m from the unedited run; after it {back:.4} m from q*'s wrist (unedited {unedited:.4} m)");
     assert!(held < 0.01 && before < 1e-9 && back < unedited + 0.02, "held {held}, before {before}, back {back} vs {unedited}");
 }
+
+#[test]
+fn the_05_12_dance_is_tracked_with_both_feet_down() {
+    // CMU 05_12, 9.0–11.0 s of the clip (the left arm overhead, the upper body turning): every
+    // check on the plant passes (no fall, both soles loaded on every tick, slip, limits, the CoM
+    // inside the support), and the wrists follow q*(t) through the posture alone.
+    let mut s = Session::new(parse(&text_of("scenarios/imitate_05_12.toml")).unwrap(), SessionOptions::default()).unwrap();
+    let m = s.model().clone();
+    let f = m.frame_id("LARM_JOINT5").unwrap();
+    let mut d = m.create_data();
+    let (mut lowest, mut highest) = (f64::INFINITY, f64::NEG_INFINITY);
+    while s.step().unwrap() {
+        osid_rbd::forward_kinematics(&m, &mut d, &s.q().to_vec()).unwrap();
+        let z = osid_rbd::frame_placement(&m, &d, f).translation.z;
+        (lowest, highest) = (lowest.min(z), highest.max(z));
+    }
+    let sum = s.finish().unwrap();
+    let (r, l) = (tracked(&sum, "RARM_JOINT5"), tracked(&sum, "LARM_JOINT5"));
+    eprintln!("{}\nwrists against q*(t): right RMS {:.3} max {:.3} m, left RMS {:.3} max {:.3} m; left wrist from {lowest:.3} to {highest:.3} m", sum.report(), r.0, r.1, l.0, l.1);
+    assert!(sum.failure.is_none() && sum.passed(), "{}", sum.report());
+    // The left arm goes up: the wrist rises by 0.36 m (q*(t)'s by 0.6 m; the posture's PD and
+    // the robot's higher pelvis keep the wrists 0.20 and 0.27 m RMS off q*'s).
+    assert!(highest - lowest > 0.3, "{lowest} .. {highest}");
+    assert!(r.0 < 0.25 && l.0 < 0.3, "{r:?} {l:?}");
+}
