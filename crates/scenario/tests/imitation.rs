@@ -118,23 +118,29 @@ fn the_replay_of_q_star_frozen_at_1_s_falls_too() {
     assert!(!lifted.is_empty());
 }
 
-/// Runs scenario text; per tick (after the blend) the time, `q*(t)`'s right wrist height and the
-/// robot's.
-fn wrist_heights(text: &str) -> (RunSummary, Vec<[f64; 3]>) {
+/// A frame's path in a run: per tick the time, its position (the robot's) and `q*(t)`'s.
+type FramePath = Vec<(f64, nalgebra::Vector3<f64>, nalgebra::Vector3<f64>)>;
+
+/// Runs scenario text, recording `frame`'s path.
+fn frame_path(text: &str, frame: &str) -> (RunSummary, FramePath) {
     let mut s = Session::new(parse(text).unwrap(), SessionOptions::default()).unwrap();
     let m = s.model().clone();
-    let f = m.frame_id("RARM_JOINT5").unwrap();
+    let f = m.frame_id(frame).unwrap();
     let mut d = m.create_data();
-    let mut z = vec![];
+    let mut out = vec![];
     while s.step().unwrap() {
         let q = s.q().to_vec();
         osid_rbd::forward_kinematics(&m, &mut d, &q).unwrap();
-        let target = s.imitation().unwrap().target(f).z;
-        if s.time() >= 1.0 {
-            z.push([s.time(), target, osid_rbd::frame_placement(&m, &d, f).translation.z]);
-        }
+        out.push((s.time(), osid_rbd::frame_placement(&m, &d, f).translation, s.imitation().unwrap().target(f)));
     }
-    (s.finish().unwrap(), z)
+    (s.finish().unwrap(), out)
+}
+
+/// Runs scenario text; per tick (after the blend) the time, `q*(t)`'s right wrist height and the
+/// robot's.
+fn wrist_heights(text: &str) -> (RunSummary, Vec<[f64; 3]>) {
+    let (sum, path) = frame_path(text, "RARM_JOINT5");
+    (sum, path.iter().filter(|x| x.0 >= 1.0).map(|x| [x.0, x.2.z, x.1.z]).collect())
 }
 
 /// The right wrist's height against time: `q*(t)`'s, the robot's before and after the edit.
@@ -304,22 +310,6 @@ fn the_05_02_right_foot_stance_is_held_for_more_than_2_s() {
     assert!(max_com_offset[0] < 0.09 && max_com_offset[1] < 0.05, "CoM offset {max_com_offset:?}");
 }
 
-/// Runs scenario text; per tick the time and the left wrist's position (robot) and target
-/// (`q*(t)`).
-fn left_wrist(text: &str) -> (RunSummary, Vec<(f64, nalgebra::Vector3<f64>, nalgebra::Vector3<f64>)>) {
-    let mut s = Session::new(parse(text).unwrap(), SessionOptions::default()).unwrap();
-    let m = s.model().clone();
-    let f = m.frame_id("LARM_JOINT5").unwrap();
-    let mut d = m.create_data();
-    let mut out = vec![];
-    while s.step().unwrap() {
-        let q = s.q().to_vec();
-        osid_rbd::forward_kinematics(&m, &mut d, &q).unwrap();
-        out.push((s.time(), osid_rbd::frame_placement(&m, &d, f).translation, s.imitation().unwrap().target(f)));
-    }
-    (s.finish().unwrap(), out)
-}
-
 #[test]
 fn a_target_point_edit_takes_the_hand_there_and_back_to_the_recording() {
     // The edit of §4.2.2 "a new target point, without a trajectory", from the timeline's
@@ -327,8 +317,8 @@ fn a_target_point_edit_takes_the_hand_there_and_back_to_the_recording() {
     // that goes to a fixed point (10 cm ahead of and 10 cm above where the wrist is then, over
     // 0.5 s), and at 3.5 s the follow task comes back (its 0.5 s ramp from where the wrist is).
     let base = text_of(IMITATE);
-    let (plain, path) = left_wrist(&base);
-    let at = |v: &[(f64, nalgebra::Vector3<f64>, nalgebra::Vector3<f64>)], t: f64| v.iter().find(|x| x.0 >= t).unwrap().1;
+    let (plain, path) = frame_path(&base, "LARM_JOINT5");
+    let at = |v: &FramePath, t: f64| v.iter().find(|x| x.0 >= t).unwrap().1;
     let point = at(&path, 2.0) + nalgebra::Vector3::new(0.1, 0.0, 0.1);
     let edit = format!(
         r#"
@@ -349,14 +339,14 @@ add_task = [{{ name = "left_hand", type = "se3", level = 3, frame = "LARM_JOINT5
     );
     let i = base.find("[imitation]").unwrap();
     let text = format!("{}{}\n{}", &base[..i], edit, &base[i..]).replace("joint_limits = true", "joint_limits = true\ntimeline_completed = true");
-    let (edited, epath) = left_wrist(&text);
+    let (edited, epath) = frame_path(&text, "LARM_JOINT5");
     assert!(edited.failure.is_none() && edited.passed() == plain.passed(), "{}", edited.report());
     // At the point from 2.6 to 3.5 s (within 1 cm); before 2.0 s the same as without the edit.
     let held = epath.iter().filter(|x| x.0 > 2.6 && x.0 < 3.5).map(|x| (x.1 - point).norm()).fold(0.0f64, f64::max);
     let before = epath.iter().zip(&path).filter(|(x, _)| x.0 < 2.0).map(|(x, y)| (x.1 - y.1).norm()).fold(0.0f64, f64::max);
     // Back on q*(t)'s wrist after the ramp: the error against q*(t) from 4.2 s within 2 cm of the
     // unedited run's.
-    let err = |v: &[(f64, nalgebra::Vector3<f64>, nalgebra::Vector3<f64>)]| v.iter().filter(|x| x.0 > 4.2).map(|x| (x.1 - x.2).norm()).fold(0.0f64, f64::max);
+    let err = |v: &FramePath| v.iter().filter(|x| x.0 > 4.2).map(|x| (x.1 - x.2).norm()).fold(0.0f64, f64::max);
     let (back, unedited) = (err(&epath), err(&path));
     eprintln!("at the point within {held:.4} m; before the edit {before:.2e} m from the unedited run; after it {back:.4} m from q*'s wrist (unedited {unedited:.4} m)");
     assert!(held < 0.01 && before < 1e-9 && back < unedited + 0.02, "held {held}, before {before}, back {back} vs {unedited}");
@@ -367,17 +357,9 @@ fn the_05_12_dance_is_tracked_with_both_feet_down() {
     // CMU 05_12, 9.0–11.0 s of the clip (the left arm overhead, the upper body turning): every
     // check on the plant passes (no fall, both soles loaded on every tick, slip, limits, the CoM
     // inside the support), and the wrists follow q*(t) through the posture alone.
-    let mut s = Session::new(parse(&text_of("scenarios/imitate_05_12.toml")).unwrap(), SessionOptions::default()).unwrap();
-    let m = s.model().clone();
-    let f = m.frame_id("LARM_JOINT5").unwrap();
-    let mut d = m.create_data();
-    let (mut lowest, mut highest) = (f64::INFINITY, f64::NEG_INFINITY);
-    while s.step().unwrap() {
-        osid_rbd::forward_kinematics(&m, &mut d, &s.q().to_vec()).unwrap();
-        let z = osid_rbd::frame_placement(&m, &d, f).translation.z;
-        (lowest, highest) = (lowest.min(z), highest.max(z));
-    }
-    let sum = s.finish().unwrap();
+    let (sum, path) = frame_path(&text_of("scenarios/imitate_05_12.toml"), "LARM_JOINT5");
+    let lowest = path.iter().map(|x| x.1.z).fold(f64::INFINITY, f64::min);
+    let highest = path.iter().map(|x| x.1.z).fold(f64::NEG_INFINITY, f64::max);
     let (r, l) = (tracked(&sum, "RARM_JOINT5"), tracked(&sum, "LARM_JOINT5"));
     eprintln!("{}\nwrists against q*(t): right RMS {:.3} max {:.3} m, left RMS {:.3} max {:.3} m; left wrist from {lowest:.3} to {highest:.3} m", sum.report(), r.0, r.1, l.0, l.1);
     assert!(sum.failure.is_none() && sum.passed(), "{}", sum.report());
