@@ -228,6 +228,10 @@ def test_the_02_05_retargeting_holds_in_mujoco_without_touching_itself(tmp_path)
     checks = {c["name"]: c for c in res["checks"]}
     for name in ("did not fall", "slip of l_sole", "slip of r_sole", "joint limits respected", "CoM in the support polygon"):
         assert checks[name]["passed"], res["report"]
+    # The soles' contact: lost for a few ticks at most (2 of the left sole's, measured).
+    for sole in ("l_sole", "r_sole"):
+        detail = checks[f"{sole} always in contact"]["detail"]
+        assert int(detail.split()[0]) <= 5, detail
 
     res, end, pressed = run_in_mujoco_pressing(without_tasks(scenario, ["self_collision"], tmp_path))
     hard = {k: f for k, f in pressed.items() if f > 50.0}
