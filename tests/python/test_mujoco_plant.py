@@ -216,22 +216,15 @@ def without_tasks(scenario, tasks, tmp_path):
 
 def test_the_02_05_retargeting_holds_in_mujoco_without_touching_itself(tmp_path):
     """The dynamic retargeting of 02_05 (scenarios/imitate_02_05.toml) in MuJoCo, MuJoCo's
-    self-collision on: the 5 s run to the end without falling, the soles slip under 5 mm, the
-    joints stay within their limits, and no two links of the robot press on each other with
-    more than 1 N. Without its self_collision task the arms press on the chest and on each
-    other (8 pairs, up to 307 N, measured on 2026-12-24) and push a joint past its limit. The
-    one check MuJoCo fails is a sole's contact: the left sole loses it for 2 ticks at 2.45 s."""
+    self-collision on: the 5 s run passes every check (no fall, both soles loaded on every
+    tick, slip under 5 mm, joint limits, the CoM in the support), and no two links of the robot
+    press on each other with more than 1 N. Without its self_collision task the arms press on
+    the chest and on each other (7 pairs, up to 317 N, measured on 2026-12-24) and push a joint
+    past its limit."""
     scenario = os.path.join(SC, "imitate_02_05.toml")
     res, end, pressed = run_in_mujoco_pressing(scenario)
-    assert res["failure"] is None and end > 4.99, res["report"]
+    assert res["passed"] and end > 4.99, res["report"]
     assert not {k: f for k, f in pressed.items() if f > 1.0}, pressed
-    checks = {c["name"]: c for c in res["checks"]}
-    for name in ("did not fall", "slip of l_sole", "slip of r_sole", "joint limits respected", "CoM in the support polygon"):
-        assert checks[name]["passed"], res["report"]
-    # The soles' contact: lost for a few ticks at most (2 of the left sole's, measured).
-    for sole in ("l_sole", "r_sole"):
-        detail = checks[f"{sole} always in contact"]["detail"]
-        assert int(detail.split()[0]) <= 5, detail
 
     res, end, pressed = run_in_mujoco_pressing(without_tasks(scenario, ["self_collision"], tmp_path))
     hard = {k: f for k, f in pressed.items() if f > 50.0}

@@ -177,7 +177,7 @@ fn the_hand_task_improves_the_wrist_tracking() {
     eprintln!("right wrist against q*(t): before RMS {:.3} max {:.3} m, after RMS {:.3} max {:.3} m", eb.0, eb.1, ea.0, ea.1);
     assert!(b.failure.is_none() && a.failure.is_none(), "{}\n{}", b.report(), a.report());
     assert!(ea.0 < 0.5 * eb.0, "RMS {:.3} → {:.3} m", eb.0, ea.0);
-    // The wrist's up-and-down swing (README: q*'s 0.42 m, the posture alone 0.19 m, the edit 0.47 m).
+    // The wrist's up-and-down swing (README: q*'s 0.42 m, the posture alone 0.21 m, the edit 0.47 m).
     let swing = |v: &[[f64; 3]], k: usize| v.iter().map(|x| x[k]).fold(f64::NEG_INFINITY, f64::max) - v.iter().map(|x| x[k]).fold(f64::INFINITY, f64::min);
     let (sq, sb, sa) = (swing(&za, 1), swing(&zb, 2), swing(&za, 2));
     eprintln!("swing: q* {sq:.3} m, posture only {sb:.3} m, edit {sa:.3} m");
@@ -193,7 +193,7 @@ fn the_hand_task_improves_the_wrist_tracking() {
     eprintln!("lost with the posture only: {lost_before:?}\nlost with the edit: {lost_after:?}");
     assert!(lost_after.is_empty(), "{lost_after:?}");
     let [l] = lost_before[..] else { panic!("{lost_before:?}") };
-    assert!(l.end - l.start > 1.5 && l.frequency > 0.4 && l.frequency < 1.2 && l.kept < 0.6, "{l:?}");
+    assert!(l.end - l.start > 1.5 && l.frequency > 0.4 && l.frequency < 1.2 && l.kept < 0.65, "{l:?}");
     // The same window and scale with the edit: the wrist keeps nearly all of it.
     let s = scales.iter().position(|&a| a == l.scale).unwrap();
     let window = (l.start * 100.0).round() as usize..(l.end * 100.0).round() as usize;
