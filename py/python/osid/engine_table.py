@@ -21,15 +21,22 @@ def scenarios(root: str = ROOT) -> list[str]:
 
 def outcome(path: str, engine: str) -> dict:
     """One run's row: outcome, failed checks, measures."""
-    from . import run_scenario
+    from . import OsidError, run_scenario
 
     t0 = time.time()
-    res = run_scenario(path, backend=engine, progress=False)
+    name = os.path.basename(path)[:-5]
+    try:
+        res = run_scenario(path, backend=engine, progress=False)
+    except OsidError as e:
+        # An engine that cannot take the scenario (e.g. a model it refuses) is a row, not a crash.
+        return {"scenario": name, "engine": engine, "passed": False, "failed": [f"not run: {str(e).splitlines()[0]}"], "steps": "–",
+                "slip_mm": None, "transient": None, "transient_at": None, "sensed_peak": None, "min_sensed": None,
+                "wall_s": time.time() - t0}
     failed = [c["name"] for c in res["checks"] if not c["passed"]]
     if res["failure"]:
         failed.insert(0, f"ended at {res['t_end']:.1f} s")
     return {
-        "scenario": os.path.basename(path)[:-5], "engine": engine, "passed": res["passed"], "failed": failed,
+        "scenario": name, "engine": engine, "passed": res["passed"], "failed": failed,
         "steps": f"{res['steps_fired']}/{res['steps_total']}",
         "slip_mm": max(res["max_slip"].values()) * 1e3 if res["max_slip"] else None,
         "transient": res["max_contact_transient"], "transient_at": res["contact_transient_at"],
