@@ -602,18 +602,7 @@ impl TaskSpec {
             TaskSpec::ForceRate(s) => positive(n, "max_rate", Some(s.max_rate)),
             TaskSpec::Cop(s) => finite(n, "target", &s.target),
             TaskSpec::NormalForce(s) => finite(n, "target", &[s.target]),
-            TaskSpec::SelfCollision(s) => {
-                positive(n, "min_distance", Some(s.min_distance))?;
-                positive(n, "kp", Some(s.kp))?;
-                positive(n, "damping_ratio", Some(s.damping_ratio))?;
-                if !(s.influence.is_finite() && s.influence > s.min_distance) {
-                    return Err(invalid(n, "influence", format!("must be finite and above min_distance ({}), got {}", s.min_distance, s.influence)));
-                }
-                match s.max_rows {
-                    0 => Err(invalid(n, "max_rows", "must be at least 1")),
-                    _ => Ok(()),
-                }
-            }
+            TaskSpec::SelfCollision(s) => s.validate(),
         }
     }
 
@@ -688,19 +677,7 @@ impl TaskSpec {
             }
             TaskSpec::Cop(s) => Box::new(tk::CopTask::new(n, &s.contact, Vector3::from(s.target))),
             TaskSpec::NormalForce(s) => Box::new(tk::NormalForceShare::new(n, &s.contact, s.target)),
-            TaskSpec::SelfCollision(s) => {
-                let st = st.as_ref().expect("needs_start");
-                let mut t = tk::SelfCollision::new(n, model, st.q, s.hops, s.min_distance, s.influence)?;
-                t.kp = s.kp;
-                t.damping_ratio = s.damping_ratio;
-                t.max_rows = s.max_rows;
-                for [a, b] in &s.exclude {
-                    if t.exclude(a, b) == 0 {
-                        return Err(invalid(n, "exclude", format!("[{a}, {b}] matches no pair of the task")));
-                    }
-                }
-                Box::new(t)
-            }
+            TaskSpec::SelfCollision(s) => s.build(model, st.as_ref().expect("needs_start").q)?,
         })
     }
 }
@@ -874,6 +851,38 @@ fn counter_clockwise(task: &str, v: &[[f64; 2]]) -> Result<(), TaskError> {
     match area2 > 1e-12 * scale * scale && distinct {
         true => Ok(()),
         false => Err(invalid(task, "vertices", "must turn counter-clockwise, with distinct consecutive vertices")),
+    }
+}
+
+impl SelfCollisionSpec {
+    fn validate(&self) -> Result<(), TaskError> {
+        let n = &self.name;
+        positive(n, "min_distance", Some(self.min_distance))?;
+        positive(n, "kp", Some(self.kp))?;
+        positive(n, "damping_ratio", Some(self.damping_ratio))?;
+        if !(self.influence.is_finite() && self.influence > self.min_distance) {
+            return Err(invalid(n, "influence", format!("must be finite and above min_distance ({}), got {}", self.min_distance, self.influence)));
+        }
+        if self.max_rows == 0 {
+            return Err(invalid(n, "max_rows", "must be at least 1"));
+        }
+        Ok(())
+    }
+
+    /// The task, its pairs taken at `q0` (pairs touching there are left out); an `exclude`
+    /// entry that matches no pair is an error naming it.
+    fn build(&self, model: &Model, q0: &[f64]) -> Result<Box<dyn Task>, TaskError> {
+        let n = &self.name;
+        let mut t = tk::SelfCollision::new(n, model, q0, self.hops, self.min_distance, self.influence)?;
+        t.kp = self.kp;
+        t.damping_ratio = self.damping_ratio;
+        t.max_rows = self.max_rows;
+        for [a, b] in &self.exclude {
+            if t.exclude(a, b) == 0 {
+                return Err(invalid(n, "exclude", format!("[{a}, {b}] matches no pair of the task")));
+            }
+        }
+        Ok(Box::new(t))
     }
 }
 
