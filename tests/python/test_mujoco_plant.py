@@ -181,21 +181,16 @@ def test_a_heightfield_keeps_its_heights_and_orientation():
 def run_in_mujoco_pressing(scenario):
     """Runs ``scenario`` in MuJoCo; its summary, the plant's end time and the largest normal
     force per pair of robot bodies touching each other."""
-    from osid.mujoco.run import session_with_mujoco
+    from osid.mujoco.run import advance, session_with_mujoco
 
     s, plant = session_with_mujoco(scenario)
     pressed = {}
-    while True:
-        q, v = plant.state()
-        s.push_state(plant.time, q, v)
-        s.push_contacts(plant.contacts())
-        if not s.step():
-            break
-        tau, _ = s.command
-        plant.set_external_forces(s.external_forces)
-        plant.step(tau)
-        for c in plant.self_contacts():
+
+    def note(p):
+        for c in p.self_contacts():
             pressed[c["bodies"]] = max(pressed.get(c["bodies"], 0.0), c["normal_force"])
+
+    advance(s, plant, on_tick=note)
     return s.finish(), plant.time, pressed
 
 
@@ -238,27 +233,21 @@ def test_the_05_02_stance_holds_in_mujoco_with_the_arms_on_the_posture(tmp_path)
     passes, and from 1.6 s to the end (2.9 s) the left foot carries nothing in MuJoCo. With the
     hand tasks following q*'s wrists the run diverges in MuJoCo (0.64 s, measured on
     2026-12-24; crates/imitation/README.md), not in the native simulator."""
-    from osid.mujoco.run import session_with_mujoco
+    from osid.mujoco.run import advance, session_with_mujoco
 
     s, plant = session_with_mujoco(without_tasks(os.path.join(SC, "imitate_05_02_stance.toml"), ["right_hand", "left_hand"], tmp_path))
     left = plant.osid_model.frame_parent("l_sole")
-    single, left_force = 0.0, 0.0
-    while True:
-        q, v = plant.state()
-        s.push_state(plant.time, q, v)
-        contacts = plant.contacts()
-        s.push_contacts(contacts)
-        if not s.step():
-            break
-        if plant.time >= 1.6:
-            single += 1e-3
-            left_force = max(left_force, sum(c["force"][2] for c in contacts if c["joint"] == left))
-        tau, _ = s.command
-        plant.set_external_forces(s.external_forces)
-        plant.step(tau)
+    single = [0.0, 0.0]  # seconds from 1.6 s, the largest force on the left foot
+
+    def note(p):
+        if p.time >= 1.6:
+            single[0] += 1e-3
+            single[1] = max(single[1], sum(c["force"][2] for c in p.contacts() if c["joint"] == left))
+
+    advance(s, plant, on_tick=note)
     res = s.finish()
     assert res["passed"], res["report"]
-    assert single > 2.8 and left_force < 1.0, (single, left_force)
+    assert single[0] > 2.8 and single[1] < 1.0, single
 
 
 def test_self_contacts_are_the_robot_touching_itself():

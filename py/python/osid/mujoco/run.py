@@ -21,8 +21,11 @@ def session_with_mujoco(scenario: str, *, options: MujocoOptions | None = None, 
     return s, MujocoPlant(s.plant_spec(), s.q, options)
 
 
-def advance(s: Session, plant: MujocoPlant, progress: Optional[Callable[[int, int, float], None]] = None) -> int:
-    """Runs the session to its end against the plant; returns the ticks run."""
+def advance(s: Session, plant: MujocoPlant, progress: Optional[Callable[[int, int, float], None]] = None,
+            on_tick: Optional[Callable[[MujocoPlant], None]] = None) -> int:
+    """Runs the session to its end against the plant; returns the ticks run. ``on_tick(plant)``
+    is called after each plant step (to read what the session does not record, e.g.
+    ``plant.self_contacts()``)."""
     every = max(1, s.ticks // 100)
     tick = 0
     while True:
@@ -34,6 +37,8 @@ def advance(s: Session, plant: MujocoPlant, progress: Optional[Callable[[int, in
         tau, _ = s.command
         plant.set_external_forces(s.external_forces)
         plant.step(tau)
+        if on_tick is not None:
+            on_tick(plant)
         tick += 1
         if progress is not None and tick % every == 0:
             progress(tick, s.ticks, plant.time)
