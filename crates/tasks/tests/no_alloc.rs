@@ -46,6 +46,8 @@ fn steady_state_ticks_do_not_allocate() {
         let hand = osid_rbd::frame_placement(&m, &d, m.frame_id("r_gripper").unwrap());
         let cam = osid_rbd::frame_placement(&m, &d, m.frame_id("head_camera").unwrap());
         ctrl.push_task(Box::new(JointPositionLimits::new("limits")), 0).unwrap();
+        // The legs' pairs are near (within the 10 cm influence) on every tick.
+        ctrl.push_task(Box::new(SelfCollision::new("self_collision", &m, &q0, 3, 0.01, 0.1).unwrap()), 0).unwrap();
         ctrl.push_task(Box::new(JointVelocityLimits::new("vlimits")), 1).unwrap();
         ctrl.push_task(Box::new(Com::new("com", com + Vector3::new(0.02, 0.0, -0.01), Gains::critical(20.0))), 2).unwrap();
         let target = SE3::new(hand.rotation, hand.translation + Vector3::new(0.1, 0.0, 0.1));

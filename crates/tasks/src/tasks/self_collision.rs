@@ -50,6 +50,10 @@ struct LinkShape {
 }
 
 /// Two shapes that may collide, and their contact manifold (reused from tick to tick).
+/// Points a contact manifold between two convex primitives holds at most, in practice (a box's
+/// face on a box's face: eight); room is reserved for them.
+const MANIFOLD_POINTS: usize = 8;
+
 struct Pair {
     a: usize,
     b: usize,
@@ -153,7 +157,11 @@ impl SelfCollision {
             for b in a + 1..t.shapes.len() {
                 let (ja, jb) = (t.shapes[a].joint, t.shapes[b].joint);
                 if ja != jb && !near_in_tree(model, ja, jb, hops) {
-                    t.pairs.push(Pair { a, b, manifold: ContactManifold::new() });
+                    // Room for a box–box manifold's points, so that a pair coming near later
+                    // does not allocate on the tick.
+                    let mut manifold = ContactManifold::new();
+                    manifold.points.reserve(MANIFOLD_POINTS);
+                    t.pairs.push(Pair { a, b, manifold });
                 }
             }
         }
@@ -166,7 +174,7 @@ impl SelfCollision {
             !touching.contains(&(k - 1))
         });
         t.near.clear();
-        t.near.reserve(8 * t.pairs.len());
+        t.near.reserve(MANIFOLD_POINTS * t.pairs.len());
         Ok(t)
     }
 
@@ -208,6 +216,9 @@ impl SelfCollision {
         let (a, b) = (&self.shapes[pair.a], &self.shapes[pair.b]);
         let (ia, ib) = (pose(&(data.oMi[a.joint] * a.placement)), pose(&(data.oMi[b.joint] * b.placement)));
         let pos12 = ia.inv_mul(&ib);
+        // Last tick's points would be cloned by the query (to carry contact data over, which
+        // this task does not use): cleared, the query allocates nothing.
+        pair.manifold.points.clear();
         if DefaultQueryDispatcher.contact_manifold_convex_convex(&pos12, a.shape.as_ref(), b.shape.as_ref(), None, None, self.influence, &mut pair.manifold).is_err() {
             return;
         }
