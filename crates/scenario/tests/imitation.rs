@@ -177,7 +177,7 @@ fn the_hand_task_improves_the_wrist_tracking() {
     eprintln!("right wrist against q*(t): before RMS {:.3} max {:.3} m, after RMS {:.3} max {:.3} m", eb.0, eb.1, ea.0, ea.1);
     assert!(b.failure.is_none() && a.failure.is_none(), "{}\n{}", b.report(), a.report());
     assert!(ea.0 < 0.5 * eb.0, "RMS {:.3} → {:.3} m", eb.0, ea.0);
-    // The wrist's up-and-down swing (README: q*'s 0.42 m, the posture alone 0.21 m, the edit 0.47 m).
+    // The wrist's up-and-down swing (README: q*'s 0.42 m, the posture alone 0.22 m, the edit 0.47 m).
     let swing = |v: &[[f64; 3]], k: usize| v.iter().map(|x| x[k]).fold(f64::NEG_INFINITY, f64::max) - v.iter().map(|x| x[k]).fold(f64::INFINITY, f64::min);
     let (sq, sb, sa) = (swing(&za, 1), swing(&zb, 2), swing(&za, 2));
     eprintln!("swing: q* {sq:.3} m, posture only {sb:.3} m, edit {sa:.3} m");
