@@ -279,3 +279,32 @@ def test_the_05_12_dance_holds_in_mujoco():
     res, end, pressed = run_in_mujoco_pressing(os.path.join(SC, "imitate_05_12.toml"))
     assert res["passed"] and end > 2.99, res["report"]
     assert not {k: f for k, f in pressed.items() if f > 1.0}, pressed
+
+
+def test_the_05_12_foot_slide_holds_in_mujoco():
+    """The foot-sliding edit (scenarios/imitate_05_12_slide.toml, thesis (4.5)) in MuJoCo: every
+    check passes (no fall, the right sole loaded on every tick and slipping under 5 mm, joint
+    limits, the legs 5 mm apart or more), the left sole travels back more than 0.2 m, flat and
+    within 6 mm of the floor, and MuJoCo puts no more than 5 N on it while it slides."""
+    from osid.mujoco.run import advance, session_with_mujoco
+
+    s, plant = session_with_mujoco(os.path.join(SC, "imitate_05_12_slide.toml"))
+    m = plant.osid_model
+    d = m.create_data()
+    left = m.frame_parent("l_sole")
+    path, force = [], [0.0]
+
+    def note(p):
+        if p.time >= 1.6:
+            q, _ = p.state()
+            osid.forward_kinematics(m, d, np.asarray(q))
+            path.append(np.array(osid.frame_placement(m, d, "l_sole")))
+            force[0] = max(force[0], sum(c["force"][2] for c in p.contacts() if c["joint"] == left))
+
+    advance(s, plant, on_tick=note)
+    res = s.finish()
+    assert res["passed"] and plant.time > 3.99, res["report"]
+    travel = np.linalg.norm(path[-1][:2, 3] - path[0][:2, 3])
+    z = np.array([h[2, 3] for h in path])
+    tilt = max(np.arccos(min(1.0, h[2, 2])) for h in path)
+    assert travel > 0.2 and z.min() > -1e-3 and z.max() < 6e-3 and tilt < 0.01 and force[0] < 5.0, (travel, z.min(), z.max(), tilt, force)

@@ -498,8 +498,12 @@ pub struct ChecksSpec {
     /// Walking: the ZMP of the plant's contact forces inside the support polygon (the hull of
     /// the soles carrying force) by `margin` on at least `min_fraction` of the ticks.
     pub zmp_in_support: Option<Spanned<ZmpSupportCheck>>,
-    /// Walking: the two legs' collision shapes never closer than this (m).
+    /// The two legs' collision shapes never closer than this (m). The legs end at the walking
+    /// feet's frames, or at the two frames of `legs`.
     pub min_leg_distance: Option<Spanned<f64>>,
+    /// With `min_leg_distance` and no `[walking]` section: the frames the two legs end at
+    /// (e.g. `["l_sole", "r_sole"]`).
+    pub legs: Option<Spanned<[String; 2]>>,
 }
 
 /// `zmp_in_support = { min_fraction = 0.99, margin = 0.0 }`.

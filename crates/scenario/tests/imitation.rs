@@ -260,6 +260,10 @@ fn bad_imitation_sections_are_errors_naming_the_line() {
         ("posture = \"posture\"\nfollow", "posture = \"com\"\nfollow", "not a posture task"),
         ("{ task = \"left_hand\", frame = \"LARM_JOINT5\" }", "{ task = \"left_hand\", frame = \"LARM_JOINT9\" }", "LARM_JOINT9"),
         ("{ task = \"left_hand\", frame", "{ task = \"lefthand\", frame", "lefthand"),
+        ("{ task = \"left_hand\", frame = \"LARM_JOINT5\" }", "{ task = \"left_hand\", frame = \"LARM_JOINT5\", scale = 0.5 }", "needs `relative = true`"),
+        ("{ task = \"left_hand\", frame = \"LARM_JOINT5\" }", "{ task = \"left_hand\", frame = \"LARM_JOINT5\", relative = true, scale = nan }", "imitation.follow: scale"),
+        ("joint_limits = true", "joint_limits = true\nmin_leg_distance = 0.005", "needs a [walking] section"),
+        ("joint_limits = true", "joint_limits = true\nmin_leg_distance = 0.005\nlegs = [\"l_sole\", \"r_shoe\"]", "unknown frame `r_shoe`"),
     ] {
         let text = base.replace(from, to);
         assert_ne!(text, base, "{from}");
@@ -273,41 +277,73 @@ fn bad_imitation_sections_are_errors_naming_the_line() {
     assert!(e.contains("window"), "{e}");
 }
 
-#[test]
-fn the_05_02_right_foot_stance_is_held_for_more_than_2_s() {
-    let text = text_of("scenarios/imitate_05_02_stance.toml");
-    let mut s = Session::new(parse(&text).unwrap(), SessionOptions { keep_history: true, ..Default::default() }).unwrap();
+/// A right-foot stance's run, from the end of the left foot's force ramp (1.6 s): seconds in
+/// single support, the plant's largest force on the left foot, the left sole's lowest height and
+/// ticks above 2 cm, and the CoM's largest distance from the right sole's centre (x, y).
+struct Stance {
+    sum: RunSummary,
+    single: f64,
+    max_left_force: f64,
+    min_lift: f64,
+    lifted: usize,
+    max_com_offset: [f64; 2],
+}
+
+fn right_foot_stance(text: &str) -> Stance {
+    let mut s = Session::new(parse(text).unwrap(), SessionOptions::default()).unwrap();
     let m = s.model().clone();
     let (l, r) = (m.frame_id("l_sole").unwrap(), m.frame_id("r_sole").unwrap());
     let lj = m.frames[l].parent_joint;
     let mut d = m.create_data();
-    // From the end of the left foot's force ramp (1.6 s): the plant's force on the left foot,
-    // its sole's height, the CoM's distance from the right sole's centre (x, y).
-    let (mut single, mut max_left_force, mut min_lift, mut max_com_offset) = (0.0f64, 0.0f64, f64::INFINITY, [0.0f64; 2]);
-    let mut lifted = 0usize;
+    let mut st = Stance { sum: RunSummary::default(), single: 0.0, max_left_force: 0.0, min_lift: f64::INFINITY, lifted: 0, max_com_offset: [0.0; 2] };
     while s.step().unwrap() {
         if s.time() < 1.6 {
             continue;
         }
         let fz: f64 = s.plant().contacts().unwrap_or(&[]).iter().filter(|c| c.joint == lj).map(|c| c.force.z).sum();
-        max_left_force = max_left_force.max(fz);
+        st.max_left_force = st.max_left_force.max(fz);
         let q = s.q().to_vec();
         let c = osid_rbd::center_of_mass(&m, &mut d, &q, None, None).unwrap();
         let (pl, pr) = (osid_rbd::frame_placement(&m, &d, l).translation, osid_rbd::frame_placement(&m, &d, r).translation);
-        min_lift = min_lift.min(pl.z);
-        lifted += (pl.z > 0.02) as usize;
-        max_com_offset = [max_com_offset[0].max((c.x - pr.x).abs()), max_com_offset[1].max((c.y - pr.y).abs())];
-        single += 1e-3;
+        st.min_lift = st.min_lift.min(pl.z);
+        st.lifted += (pl.z > 0.02) as usize;
+        st.max_com_offset = [st.max_com_offset[0].max((c.x - pr.x).abs()), st.max_com_offset[1].max((c.y - pr.y).abs())];
+        st.single += 1e-3;
     }
-    let sum = s.finish().unwrap();
-    eprintln!("{:?}", sum.imitation.as_ref().unwrap().tracked);
-    eprintln!("{}\nsingle support {single:.2} s: left force ≤ {max_left_force:.2} N, left sole ≥ {min_lift:.3} m ({lifted} ticks above 2 cm), CoM within ({:.3}, {:.3}) m of the right sole", sum.report(), max_com_offset[0], max_com_offset[1]);
-    assert!(sum.failure.is_none() && sum.passed(), "{}", sum.report());
-    assert!(single >= 2.0, "{single}");
-    assert!(max_left_force < 1.0, "the left foot carries {max_left_force} N");
-    assert!(min_lift > 0.0 && lifted as f64 > 0.8 * single * 1e3, "left sole down to {min_lift}, {lifted} ticks lifted");
-    // Inside the right sole (0.24 × 0.136 m) with a margin.
-    assert!(max_com_offset[0] < 0.09 && max_com_offset[1] < 0.05, "CoM offset {max_com_offset:?}");
+    st.sum = s.finish().unwrap();
+    eprintln!("{:?}", st.sum.imitation.as_ref().unwrap().tracked);
+    eprintln!(
+        "{}\nsingle support {:.2} s: left force ≤ {:.2} N, left sole ≥ {:.3} m ({} ticks above 2 cm), CoM within ({:.3}, {:.3}) m of the right sole",
+        st.sum.report(), st.single, st.max_left_force, st.min_lift, st.lifted, st.max_com_offset[0], st.max_com_offset[1]
+    );
+    st
+}
+
+/// Every check passes, at least 2 s on the right foot alone with the left one off the floor
+/// (above 2 cm on 80 % of the ticks), and the CoM inside the right sole (0.24 × 0.136 m) with a
+/// margin.
+fn assert_stance_held(st: &Stance) {
+    assert!(st.sum.failure.is_none() && st.sum.passed(), "{}", st.sum.report());
+    assert!(st.single >= 2.0, "{}", st.single);
+    assert!(st.max_left_force < 1.0, "the left foot carries {} N", st.max_left_force);
+    assert!(st.min_lift > 0.0 && st.lifted as f64 > 0.8 * st.single * 1e3, "left sole down to {}, {} ticks lifted", st.min_lift, st.lifted);
+    assert!(st.max_com_offset[0] < 0.09 && st.max_com_offset[1] < 0.05, "CoM offset {:?}", st.max_com_offset);
+}
+
+#[test]
+fn the_05_02_right_foot_stance_is_held_for_more_than_2_s() {
+    assert_stance_held(&right_foot_stance(&text_of("scenarios/imitate_05_02_stance.toml")));
+}
+
+#[test]
+fn the_05_04_stance_after_the_turn_is_held_with_the_support_turned() {
+    // CMU 05_04 faces backwards after its 180° turning step: with `support_yaw` the stance is
+    // held (2.4 s on the right foot); without it, the free foot and the CoM pattern move in the
+    // recording's turned axes and the robot falls (measured at 3.26 s).
+    let text = text_of("scenarios/imitate_05_04_stance.toml");
+    assert_stance_held(&right_foot_stance(&text));
+    let unturned = run(&text.replace("support_yaw = true\n", ""));
+    assert!(unturned.failure.is_some() && unturned.t_end < 3.5, "{}", unturned.report());
 }
 
 #[test]
@@ -367,4 +403,75 @@ fn the_05_12_dance_is_tracked_with_both_feet_down() {
     // the robot's higher pelvis keep the wrists 0.20 and 0.27 m RMS off q*'s).
     assert!(highest - lowest > 0.3, "{lowest} .. {highest}");
     assert!(r.0 < 0.25 && l.0 < 0.3, "{r:?} {l:?}");
+}
+
+/// Per tick of a run from `from` s on: the time, the left sole's position and the tilt of its
+/// normal from the vertical (rad), `q*(t)`'s left sole, and the plant's normal force on the left
+/// foot (N).
+type SolePath = Vec<(f64, nalgebra::Vector3<f64>, f64, nalgebra::Vector3<f64>, f64)>;
+
+fn left_sole_path(text: &str, from: f64) -> (RunSummary, SolePath) {
+    let mut s = Session::new(parse(text).unwrap(), SessionOptions::default()).unwrap();
+    let m = s.model().clone();
+    let f = m.frame_id("l_sole").unwrap();
+    let j = m.frames[f].parent_joint;
+    let mut d = m.create_data();
+    let mut out = vec![];
+    while s.step().unwrap() {
+        if s.time() < from {
+            continue;
+        }
+        let q = s.q().to_vec();
+        osid_rbd::forward_kinematics(&m, &mut d, &q).unwrap();
+        let p = osid_rbd::frame_placement(&m, &d, f);
+        let tilt = p.rotation[(2, 2)].clamp(-1.0, 1.0).acos();
+        let fz: f64 = s.plant().contacts().unwrap_or(&[]).iter().filter(|c| c.joint == j).map(|c| c.force.z).sum();
+        out.push((s.time(), p.translation, tilt, s.imitation().unwrap().target(f), fz));
+    }
+    (s.finish().unwrap(), out)
+}
+
+#[test]
+fn the_left_foot_slides_on_the_floor_as_the_dancer_s_does() {
+    // Foot sliding, thesis (4.5), on CMU 05_12 (clip 0.9–2.6 s): the dancer slides the left foot
+    // back (0.56 m in q*(t)). With the support moved onto the right foot, the left contact is
+    // removed and the sole held by an SE(3) task masked to (z, rx, ry): flat, 4 mm above the
+    // floor, free in x, y and yaw; a task below it follows q*(t)'s x-y displacement, halved.
+    let slide = text_of("scenarios/imitate_05_12_slide.toml");
+    let (sum, path) = left_sole_path(&slide, 1.6);
+    // (4.5) alone: x-y and yaw left to the posture.
+    let alone = slide
+        .replace("  { name = \"left_foot_xy\", type = \"se3\", level = 3, frame = \"l_sole\", mask = [\"x\", \"y\"], kp = 30.0 },\n", "")
+        .replace("follow = [{ task = \"left_foot_xy\", frame = \"l_sole\", relative = true, scale = 0.5 }]", "follow = []");
+    let (asum, apath) = left_sole_path(&alone, 1.6);
+    // The left foot kept as a contact (no timeline; the CoM pattern moves as before).
+    let (i, j) = (slide.find("[[timeline]]").unwrap(), slide.find("[imitation]").unwrap());
+    let kept = format!("{}{}", &slide[..i], &slide[j..])
+        .replace("follow = [{ task = \"left_foot_xy\", frame = \"l_sole\", relative = true, scale = 0.5 }]", "follow = []")
+        .replace("timeline_completed = true", "");
+    let (ksum, kpath) = left_sole_path(&kept, 1.6);
+    // The sole's x-y displacement from 1.6 s against q*(t)'s, halved (the edit's target).
+    let xy = |v: &SolePath| {
+        let e: Vec<f64> = v.iter().map(|x| ((x.1 - v[0].1) - (x.3 - v[0].3) * 0.5).xy().norm()).collect();
+        (e.iter().map(|e| e * e).sum::<f64>() / e.len() as f64).sqrt()
+    };
+    let travel = |v: &SolePath| (v.last().unwrap().1 - v[0].1).xy().norm();
+    let demo = (path.last().unwrap().3 - path[0].3).xy().norm();
+    let (zmin, zmax) = path.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, x| (a.0.min(x.1.z), a.1.max(x.1.z)));
+    let tilt = path.iter().map(|x| x.2).fold(0.0f64, f64::max);
+    let force = path.iter().map(|x| x.4).fold(0.0f64, f64::max);
+    eprintln!(
+        "{}\nleft sole, from 1.6 s: q*(t)'s travels {demo:.3} m; sliding with the x-y task {:.3} m (displacement RMS error {:.3} m), z {zmin:.4}..{zmax:.4} m, tilt ≤ {tilt:.4} rad, plant force ≤ {force:.2} N; (4.5) alone {:.3} m ({:.3}); kept as a contact {:.4} m ({:.3})",
+        sum.report(), travel(&path), xy(&path), travel(&apath), xy(&apath), travel(&kpath), xy(&kpath)
+    );
+    for s in [&sum, &asum] {
+        assert!(s.failure.is_none() && s.passed(), "{}", s.report());
+    }
+    assert!(ksum.failure.is_none(), "{}", ksum.report());
+    // The sole slides: with the x-y task, half of q*(t)'s slide; with (4.5) alone the posture
+    // (q*(t)'s pointed leg) moves it a few cm; kept as a contact, not at all.
+    assert!(travel(&path) > 0.4 * demo && travel(&apath) > 0.02 && travel(&kpath) < 0.005);
+    assert!(xy(&path) < 0.2 * xy(&kpath), "{} vs {}", xy(&path), xy(&kpath));
+    // On the floor and flat, and the plant does not push on it: it skims.
+    assert!(zmin > -1e-3 && zmax < 6e-3 && tilt < 0.01 && force < 5.0, "z {zmin}..{zmax}, tilt {tilt}, {force} N");
 }

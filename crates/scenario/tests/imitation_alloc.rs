@@ -1,6 +1,7 @@
-//! The imitation stack's tick (the reference q*(t), the posture, followed and CoM targets) and
-//! the servo allocate nothing: it is on the per-tick control path. Counted by a global
-//! allocator on the test's own thread, over ticks of the blend, the clip and the held frame.
+//! The imitation stack's tick (the reference q*(t), the posture, a relative and scaled followed
+//! task, the turned support and the CoM targets) and the servo allocate nothing: it is on the
+//! per-tick control path. Counted by a global allocator on the test's own thread, over ticks of
+//! the blend, the clip and the held frame.
 mod common;
 use common::*;
 use osid_scenario::{build, imitation::ImitationStack};
@@ -46,7 +47,7 @@ fn counted(f: impl FnOnce()) -> u64 {
 #[test]
 fn the_imitation_tick_does_not_allocate() {
     let text = std::fs::read_to_string(root().join("scenarios/replay_02_05.toml")).unwrap().replace("\"../", "\"");
-    let sc = parse(&text.replace("track = [", "follow = [{ task = \"hand\", frame = \"RARM_JOINT5\" }]\ncom = { task = \"com\", box = [0.03, 0.04] }\ntrack = [")
+    let sc = parse(&text.replace("track = [", "follow = [{ task = \"hand\", frame = \"RARM_JOINT5\", relative = true, scale = 0.5 }]\ncom = { task = \"com\", box = [0.03, 0.04] }\nsupport_yaw = true\ntrack = [")
         .replace("[[tasks]]\nname = \"posture\"", "[[tasks]]\nname = \"com\"\ntype = \"com\"\nlevel = 1\n\n[[tasks]]\nname = \"hand\"\ntype = \"se3\"\nlevel = 2\nframe = \"RARM_JOINT5\"\nmask = [\"x\", \"y\", \"z\"]\n\n[[tasks]]\nname = \"posture\""))
     .unwrap();
     let model = Arc::new(build::load_model(&sc).unwrap());

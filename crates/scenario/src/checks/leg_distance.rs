@@ -1,6 +1,7 @@
 //! `min_leg_distance`: the native simulator skips robot–robot pairs, so this monitor measures
 //! the distance between the two legs' collision shapes every tick (parry) — the legs being the
-//! bodies on the kinematic path from each walking foot up to, not including, the base body.
+//! bodies on the kinematic path from each walking foot (or each frame of `legs`) up to, not
+//! including, the base body.
 use super::{Monitor, RunEnd, TickView};
 use crate::error::ScenarioError;
 use crate::session::{CheckResult, RunSummary};
@@ -37,25 +38,38 @@ fn chain(model: &Model, mut joint: usize) -> Vec<usize> {
 impl LegDistance {
     pub fn new(sc: &Scenario, model: &Model) -> Result<Option<LegDistance>, ScenarioError> {
         let Some(limit) = &sc.spec.checks.min_leg_distance else { return Ok(None) };
-        let Some(w) = &sc.spec.walking else {
-            return Err(sc.err_at(limit, "min_leg_distance needs a [walking] section (its feet name the legs)"));
-        };
+        let feet = leg_ends(sc, model, limit)?;
         let mut legs: [Vec<LegShape>; 2] = [vec![], vec![]];
-        for (k, name) in [&w.get_ref().left, &w.get_ref().right].into_iter().enumerate() {
-            let c = sc.spec.contacts.iter().find(|c| c.name.get_ref() == name.get_ref());
-            let c = c.ok_or_else(|| sc.err_at(name, format!("unknown contact `{}`", name.get_ref())))?;
-            let f = crate::build::frame_id(sc, model, &c.frame)?;
+        for (k, (name, f)) in feet.into_iter().enumerate() {
             let joints = chain(model, model.frames[f].parent_joint);
             for g in model.geometries.iter().filter(|g| g.role == GeometryRole::Collision && joints.contains(&g.parent_joint)) {
                 let (shape, extra) = robot_shape(model, g)?;
                 legs[k].push(LegShape { joint: g.parent_joint, placement: g.placement * extra, shape });
             }
             if legs[k].is_empty() {
-                return Err(sc.err_at(limit, format!("min_leg_distance: the leg of `{}` has no collision shape", name.get_ref())));
+                return Err(sc.err_at(limit, format!("min_leg_distance: the leg of `{name}` has no collision shape")));
             }
         }
         Ok(Some(LegDistance { legs, limit: *limit.get_ref(), min: f64::INFINITY, at: 0.0 }))
     }
+}
+
+/// The frames the two legs end at, with the names to report: `legs`, else the walking feet's
+/// contact frames.
+fn leg_ends(sc: &Scenario, model: &Model, limit: &toml::Spanned<f64>) -> Result<[(String, usize); 2], ScenarioError> {
+    if let Some(legs) = &sc.spec.checks.legs {
+        let frame = |n: &String| model.frame_id(n).map(|f| (n.clone(), f)).map_err(|_| sc.err_at(legs, format!("legs: unknown frame `{n}`")));
+        return Ok([frame(&legs.get_ref()[0])?, frame(&legs.get_ref()[1])?]);
+    }
+    let Some(w) = &sc.spec.walking else {
+        return Err(sc.err_at(limit, "min_leg_distance needs a [walking] section (its feet name the legs) or `legs = [frame, frame]`"));
+    };
+    let foot = |name: &toml::Spanned<String>| {
+        let c = sc.spec.contacts.iter().find(|c| c.name.get_ref() == name.get_ref());
+        let c = c.ok_or_else(|| sc.err_at(name, format!("unknown contact `{}`", name.get_ref())))?;
+        Ok::<_, ScenarioError>((name.get_ref().clone(), crate::build::frame_id(sc, model, &c.frame)?))
+    };
+    Ok([foot(&w.get_ref().left)?, foot(&w.get_ref().right)?])
 }
 
 impl Monitor for LegDistance {

@@ -9,7 +9,8 @@
 //! 2. the posture task's targets are `q*(t)`'s joints (the bottom of the stack);
 //! 3. `q*(t)`'s points are moved by the translation of its support soles' centre onto the
 //!    robot's (each centre moving between supports by minimum jerk): the recording's feet
-//!    travel (05_02's pirouette ends 0.7 m from where it started) where the robot's stay;
+//!    travel (05_02's pirouette ends 0.7 m from where it started) where the robot's stay; with
+//!    `support_yaw`, also turned about it by the soles' heading difference (05_04 turns 180°);
 //! 4. each followed SE(3) task (hands, free foot) aims at its frame's placement at `q*(t)`, so
 //!    moved, plus its offset, with the finite-difference velocity as feed-forward;
 //! 5. the CoM pattern: `q*(t)`'s CoM, so moved, clamped into a box around the robot's support
@@ -28,7 +29,7 @@ pub use spec::{ComPatternSpec, FollowSpec, ImitationSpec, ServoSpec, SupportChan
 use crate::build;
 use crate::error::ScenarioError;
 use crate::spec::Scenario;
-use nalgebra::Vector3;
+use nalgebra::{Rotation3, Vector3};
 use osid_rbd::spatial::{exp3, log3};
 use osid_rbd::{Model, Motion, SE3};
 use osid_tasks::tasks::{Com, Posture, Se3};
@@ -53,21 +54,56 @@ pub struct ImitationReport {
     pub tracked: Vec<TrackedError>,
 }
 
-/// A followed task: its name, frame id, offset, ramp, the last target (for the velocity) and
-/// where the frame was when the task appeared (the ramp's start).
+/// A followed task: its name, frame id, offset, ramp, the scale of `q*(t)`'s displacement if it
+/// follows that only (relative), the last target (for the velocity), where the frame was when
+/// the task appeared (the ramp's start) and where `q*(t)`'s was then.
 struct Follow {
     task: String,
     frame: usize,
     offset: Vector3<f64>,
     ramp: f64,
+    relative: Option<f64>,
     last: Option<SE3>,
     from: Option<(f64, SE3)>,
+    origin: Vector3<f64>,
 }
 
-/// The support the CoM pattern is centred on: sole frames, and where the robot's are.
+/// The support the CoM pattern is centred on: sole frames, and where the robot's are (their
+/// centre and mean heading).
 struct Support {
     frames: Vec<usize>,
     centre: Vector3<f64>,
+    heading: f64,
+}
+
+/// Where `q*(t)`'s points go on the robot: `p ↦ R_z (p − c*) + c`, `c*` and `c` the support
+/// centres (`q*(t)`'s and the robot's), `R_z` the turn of the support's heading (identity
+/// without `support_yaw`), as `R_z p + shift` (`shift = c − R_z c*`).
+#[derive(Clone, Copy)]
+struct SupportMap {
+    turn: Rotation3<f64>,
+    shift: Vector3<f64>,
+    robot: Vector3<f64>,
+}
+
+impl SupportMap {
+    fn point(&self, p: &Vector3<f64>) -> Vector3<f64> {
+        self.turn * p + self.shift
+    }
+    fn placement(&self, m: &SE3) -> SE3 {
+        SE3::new(self.turn.matrix() * m.rotation, self.point(&m.translation))
+    }
+}
+
+/// A sole's heading: the yaw of its x axis.
+fn heading(m: &SE3) -> f64 {
+    m.rotation[(1, 0)].atan2(m.rotation[(0, 0)])
+}
+
+/// `a` moved towards `b` by `w`, along the shorter way round.
+fn turn_towards(a: f64, b: f64, w: f64) -> f64 {
+    let d = (b - a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+    a + d * w
 }
 
 /// The imitation stack of a session.
@@ -86,9 +122,10 @@ pub struct ImitationStack {
     actuated: Vec<(usize, usize)>,
     /// The servo's stiffness and damping per joint ([`servo_gains`]).
     gains: Vec<(f64, f64)>,
-    /// `q*(t)`, the translation of its support centre onto the robot's, and workspaces.
+    /// `q*(t)`, the map of its support onto the robot's, whether it turns, and workspaces.
     q_ref: Vec<f64>,
-    shift: Vector3<f64>,
+    map: SupportMap,
+    support_yaw: bool,
     data: osid_rbd::Data,
     measured: osid_rbd::Data,
     tracked: Vec<(usize, f64, f64)>,
@@ -126,7 +163,8 @@ impl ImitationStack {
         };
         Ok(Some(ImitationStack {
             q_ref: q0.to_vec(),
-            shift: Vector3::zeros(),
+            map: SupportMap { turn: Rotation3::identity(), shift: Vector3::zeros(), robot: Vector3::zeros() },
+            support_yaw: spec.support_yaw,
             measured: model.create_data(),
             model: model.clone(),
             clip,
@@ -152,10 +190,10 @@ impl ImitationStack {
         &self.q_ref
     }
 
-    /// Frame `frame`'s position at `q*(t)`, moved with the support centre (what a followed task
-    /// aims at, without its offset; valid after [`ImitationStack::tick`]).
+    /// Frame `frame`'s position at `q*(t)`, moved with the support (what a followed task aims
+    /// at, without its offset; valid after [`ImitationStack::tick`]).
     pub fn target(&self, frame: usize) -> Vector3<f64> {
-        osid_rbd::frame_placement(&self.model, &self.data, frame).translation + self.shift
+        self.map.point(&osid_rbd::frame_placement(&self.model, &self.data, frame).translation)
     }
 
     /// Before the solve: the reference at `t`, the posture, followed and CoM targets (the
@@ -164,11 +202,10 @@ impl ImitationStack {
         self.clip.sample(&self.model, t, &mut self.q_ref)?;
         osid_rbd::forward_kinematics(&self.model, &mut self.data, &self.q_ref)?;
         osid_rbd::forward_kinematics(&self.model, &mut self.measured, q)?;
-        let (human, robot) = self.support_centres(t);
-        self.shift = robot - human;
+        self.map = self.support_map(t);
         self.set_posture(ctrl)?;
         self.set_follow(ctrl, t);
-        self.set_com(ctrl, robot)?;
+        self.set_com(ctrl)?;
         if t >= self.clip.blend {
             self.accumulate();
         }
@@ -184,19 +221,28 @@ impl ImitationStack {
         Ok(())
     }
 
-    /// Each followed task that exists aims at its frame at `q*(t)` plus the offset, reached
-    /// over `ramp` seconds (minimum jerk) from where the frame was when the task appeared; the
-    /// velocity is the difference from the last tick's target.
+    /// Each followed task that exists aims at its frame at `q*(t)` plus the offset, reached over
+    /// `ramp` seconds (minimum jerk) from where the frame was when the task appeared; a relative
+    /// one at where the frame was then plus `q*(t)`'s displacement since, scaled. The velocity
+    /// is the difference from the last tick's target.
     fn set_follow(&mut self, ctrl: &mut Controller, t: f64) {
         for f in &mut self.follow {
             if ctrl.task_mut(&f.task).is_err() {
                 (f.last, f.from) = (None, None);
                 continue;
             }
-            let start = *f.from.get_or_insert_with(|| (t, osid_rbd::frame_placement(&self.model, &self.measured, f.frame)));
+            let m = self.map.placement(&osid_rbd::frame_placement(&self.model, &self.data, f.frame));
+            let followed = m.translation;
+            if f.from.is_none() {
+                (f.from, f.origin) = (Some((t, osid_rbd::frame_placement(&self.model, &self.measured, f.frame))), followed);
+            }
+            let start = f.from.unwrap();
             let Some(se3) = ctrl.task_mut(&f.task).ok().and_then(|task| task.as_any_mut()).and_then(|a| a.downcast_mut::<Se3>()) else { continue };
-            let m = osid_rbd::frame_placement(&self.model, &self.data, f.frame);
-            let pos = ramped(start, SE3::new(m.rotation, m.translation + self.shift + f.offset), t, f.ramp);
+            let at = match f.relative {
+                Some(k) => start.1.translation + (followed - f.origin) * k,
+                None => followed,
+            };
+            let pos = ramped(start, SE3::new(m.rotation, at + f.offset), t, f.ramp);
             let vel = match f.last {
                 Some(l) => Motion::new((pos.translation - l.translation) / self.dt, log3(&(pos.rotation * l.rotation.transpose())) / self.dt),
                 None => Motion::zero(),
@@ -206,25 +252,30 @@ impl ImitationStack {
         }
     }
 
-    /// The support centres at `t`: `q*(t)`'s soles' and the robot's (at the initial
-    /// kinematics), each moving to the next support by minimum jerk.
-    fn support_centres(&self, t: f64) -> (Vector3<f64>, Vector3<f64>) {
+    /// The support map at `t`: the centres (and headings) of `q*(t)`'s soles and of the
+    /// robot's (at the initial kinematics), each moving to the next support by minimum jerk.
+    fn support_map(&self, t: f64) -> SupportMap {
         let (mut human, mut robot) = (self.centre_at(&self.support.frames), self.support.centre);
+        let (mut human_yaw, mut robot_yaw) = (self.heading_at(&self.support.frames), self.support.heading);
         for (at, duration, s) in &self.changes {
             let (w, _, _) = osid_tasks::min_jerk(t, *at, *duration);
             if w > 0.0 {
                 human += (self.centre_at(&s.frames) - human) * w;
                 robot += (s.centre - robot) * w;
+                human_yaw = turn_towards(human_yaw, self.heading_at(&s.frames), w);
+                robot_yaw = turn_towards(robot_yaw, s.heading, w);
             }
         }
-        (human, robot)
+        let turn = if self.support_yaw { Rotation3::from_axis_angle(&Vector3::z_axis(), turn_towards(human_yaw, robot_yaw, 1.0) - human_yaw) } else { Rotation3::identity() };
+        SupportMap { turn, shift: robot - turn * human, robot }
     }
 
     /// The CoM pattern: `c*(t) − centre*(t) + centre`, x and y clamped into `centre ± box`
     /// (the task's mask selects the axes it holds; z is the height of `q*(t)`'s CoM above its soles).
-    fn set_com(&mut self, ctrl: &mut Controller, robot: Vector3<f64>) -> Result<(), ScenarioError> {
+    fn set_com(&mut self, ctrl: &mut Controller) -> Result<(), ScenarioError> {
         let Some((name, half)) = &self.com else { return Ok(()) };
-        let c = osid_rbd::center_of_mass(&self.model, &mut self.data, &self.q_ref, None, None)? + self.shift;
+        let robot = self.map.robot;
+        let c = self.map.point(&osid_rbd::center_of_mass(&self.model, &mut self.data, &self.q_ref, None, None)?);
         let target = [c.x.clamp(robot.x - half[0], robot.x + half[0]), c.y.clamp(robot.y - half[1], robot.y + half[1]), c.z];
         let com = com_task(ctrl, name).map_err(ScenarioError::Other)?;
         if let Reference::Constant(s) = &mut com.reference {
@@ -239,11 +290,16 @@ impl ImitationStack {
         sum / frames.len().max(1) as f64
     }
 
+    /// The mean heading of sole frames at `q*(t)`.
+    fn heading_at(&self, frames: &[usize]) -> f64 {
+        mean_heading(frames.iter().map(|&f| osid_rbd::frame_placement(&self.model, &self.data, f)))
+    }
+
     /// Adds each tracked frame's position error at the measured `q` against `q*(t)`'s (moved
     /// with the support centre).
     fn accumulate(&mut self) {
         for (f, sum2, max) in &mut self.tracked {
-            let target = osid_rbd::frame_placement(&self.model, &self.data, *f).translation + self.shift;
+            let target = self.map.point(&osid_rbd::frame_placement(&self.model, &self.data, *f).translation);
             let e = (osid_rbd::frame_placement(&self.model, &self.measured, *f).translation - target).norm();
             *sum2 += e * e;
             *max = max.max(e);
@@ -289,8 +345,11 @@ fn followed(sc: &Scenario, model: &Model, ctrl: &mut Controller, f: &FollowSpec)
     if !(f.ramp.is_finite() && f.ramp >= 0.0) {
         return Err(sc.err_at(&f.task, format!("imitation.follow: ramp {} must be finite and ≥ 0", f.ramp)));
     }
+    if !(f.scale.is_finite() && (f.relative || f.scale == 1.0)) {
+        return Err(sc.err_at(&f.task, format!("imitation.follow: scale {} needs `relative = true` and must be finite", f.scale)));
+    }
     let frame = build::frame_id(sc, model, &f.frame)?;
-    Ok(Follow { task: f.task.get_ref().clone(), frame, offset: Vector3::from(f.offset), ramp: f.ramp, last: None, from: None })
+    Ok(Follow { task: f.task.get_ref().clone(), frame, offset: Vector3::from(f.offset), ramp: f.ramp, relative: f.relative.then_some(f.scale), last: None, from: None, origin: Vector3::zeros() })
 }
 
 /// The servo's gains per actuated joint, from each joint's apparent inertia at `q0` (everything
@@ -359,7 +418,14 @@ fn support<T>(sc: &Scenario, at: &toml::Spanned<T>, model: &Model, data: &osid_r
         return Err(sc.err_at(at, "imitation: the CoM pattern needs at least one active contact"));
     }
     let centre = frames.iter().map(|&f| osid_rbd::frame_placement(model, data, f).translation).sum::<Vector3<f64>>() / frames.len() as f64;
-    Ok(Support { frames, centre })
+    let heading = mean_heading(frames.iter().map(|&f| osid_rbd::frame_placement(model, data, f)));
+    Ok(Support { frames, centre, heading })
+}
+
+/// The circular mean of the soles' headings.
+fn mean_heading(soles: impl Iterator<Item = SE3>) -> f64 {
+    let (s, c) = soles.map(|m| heading(&m)).fold((0.0, 0.0), |(s, c), a| (s + a.sin(), c + a.cos()));
+    s.atan2(c)
 }
 
 /// The actuated one-coordinate joints: (idx_q, idx_v), in τ's order.

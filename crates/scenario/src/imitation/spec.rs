@@ -13,6 +13,7 @@
 //! track = ["RARM_JOINT5"]     # frames whose error against q*(t) the run reports
 //! com = { task = "com", box = [0.03, 0.05] }
 //! com_support = [{ at = 4.0, duration = 1.0, contacts = ["right_foot"] }]
+//! support_yaw = true          # turn q*(t)'s support heading onto the robot's, too
 //! servo = { kp = 3000.0, damping = 1.0 }  # the kinematic replay instead of the stack's torques
 //! ```
 use serde::Deserialize;
@@ -54,6 +55,11 @@ pub struct ImitationSpec {
     /// Changes of the support the CoM pattern is centred on (minimum-jerk transitions).
     #[serde(default)]
     pub com_support: Vec<SupportChange>,
+    /// Move `q*(t)`'s points by the turn of its support soles' heading onto the robot's as well
+    /// as by the translation of their centre: for a recording that turns (05_04's 180° step),
+    /// where the robot stays facing forward.
+    #[serde(default)]
+    pub support_yaw: bool,
     /// Kinematic replay: the plant gets a joint servo's `τ_j = k_p (q*_j − q_j) − k_d,j q̇_j` on
     /// the actuated joints instead of the stack's torques (`k_p` in N·m/rad, capped on light
     /// joints at `0.1 I_j / dt²`; `k_d,j = 2 ζ √(k_p I_j)` with `ζ = damping` and `I_j = 1 /
@@ -73,6 +79,16 @@ pub struct FollowSpec {
     /// the start, or when the timeline adds it) to the followed one (minimum jerk).
     #[serde(default = "half")]
     pub ramp: f64,
+    /// Follow `q*(t)`'s displacement rather than its position: when the task appears, the
+    /// offset takes up the gap between the frame and `q*(t)`'s (a constant trajectory offset,
+    /// §4.2.2), so the target starts where the frame is. For a frame whose place on the robot
+    /// differs from the human's (a foot the robot stands wider with).
+    #[serde(default)]
+    pub relative: bool,
+    /// With `relative`: the displacement scaled by this (e.g. a dancer's slide scaled to the
+    /// robot's reach).
+    #[serde(default = "unit")]
+    pub scale: f64,
 }
 
 /// `c*(t)`: the CoM of `q*(t)` relative to the centre of `q*(t)`'s support soles, moved onto
