@@ -308,3 +308,18 @@ def test_the_05_12_foot_slide_holds_in_mujoco():
     z = np.array([h[2, 3] for h in path])
     tilt = max(np.arccos(min(1.0, h[2, 2])) for h in path)
     assert travel > 0.2 and z.min() > -1e-3 and z.max() < 6e-3 and tilt < 0.01 and force[0] < 5.0, (travel, z.min(), z.max(), tilt, force)
+
+
+def test_the_walking_clips_walk_in_mujoco():
+    """06_03 and 08_07 through the pattern generator (scenarios/imitate_06_03_walk.toml,
+    imitate_08_07_walk.toml: q*(t)'s base velocity per step as the walking commands, the upper
+    body's posture on q*(t)) in MuJoCo: every check passes (no fall, at least 10 steps, stance
+    slip, the ZMP in the support, the legs apart, a stop in double support), and no two links
+    press on each other with more than 1 N (the self_collision task keeps the arms off the trunk
+    and thighs; without it they touched with up to 113 N, measured 2026-12-25)."""
+    for name, duration in (("imitate_06_03_walk.toml", 20.0), ("imitate_08_07_walk.toml", 16.0)):
+        res, end, pressed = run_in_mujoco_pressing(os.path.join(SC, name))
+        assert res["passed"] and end > duration - 0.01, res["report"]
+        wk = res["walking"]
+        assert wk["steps"] >= 10 and wk["stopped_at"] is not None, res["report"]
+        assert not {k: f for k, f in pressed.items() if f > 1.0}, (name, pressed)

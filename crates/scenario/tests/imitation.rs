@@ -263,6 +263,8 @@ fn bad_imitation_sections_are_errors_naming_the_line() {
         ("{ task = \"left_hand\", frame = \"LARM_JOINT5\" }", "{ task = \"left_hand\", frame = \"LARM_JOINT5\", scale = 0.5 }", "needs `relative = true`"),
         ("{ task = \"left_hand\", frame = \"LARM_JOINT5\" }", "{ task = \"left_hand\", frame = \"LARM_JOINT5\", relative = true, scale = nan }", "imitation.follow: scale"),
         ("joint_limits = true", "joint_limits = true\nmin_leg_distance = 0.005", "needs a [walking] section"),
+        ("posture = \"posture\"\nfollow", "walk = true\nposture = \"posture\"\nfollow", "imitation.walk needs a [walking] section"),
+        ("posture = \"posture\"\nfollow", "rate = 0.0\nposture = \"posture\"\nfollow", "imitation.rate"),
         ("joint_limits = true", "joint_limits = true\nmin_leg_distance = 0.005\nlegs = [\"l_sole\", \"r_shoe\"]", "unknown frame `r_shoe`"),
     ] {
         let text = base.replace(from, to);
@@ -275,6 +277,9 @@ fn bad_imitation_sections_are_errors_naming_the_line() {
     }
     let e = load(&base.replace("end = 5.0", "end = 0.5")).err().map(|e| e.to_string()).unwrap_or_default();
     assert!(e.contains("window"), "{e}");
+    let walk = text_of("scenarios/imitate_06_03_walk.toml");
+    let e = load(&walk.replace("step_max_forward = 0.22\n", "step_max_forward = 0.22\ncommands = [{ at = 1.0, vx = 0.1 }]\n")).err().map(|e| e.to_string()).unwrap_or_default();
+    assert!(e.contains("come from the recording") && e.contains("test.toml:"), "{e}");
 }
 
 /// A right-foot stance's run, from the end of the left foot's force ramp (1.6 s): seconds in
@@ -474,4 +479,64 @@ fn the_left_foot_slides_on_the_floor_as_the_dancer_s_does() {
     assert!(xy(&path) < 0.2 * xy(&kpath), "{} vs {}", xy(&path), xy(&kpath));
     // On the floor and flat, and the plant does not push on it: it skims.
     assert!(zmin > -1e-3 && zmax < 6e-3 && tilt < 0.01 && force < 5.0, "z {zmin}..{zmax}, tilt {tilt}, {force} N");
+}
+
+/// Per tick after the blend: the wrists' heights above the base, the robot's and `q*(t)`'s
+/// (right, left), and the base's horizontal position, the robot's and `q*(t)`'s.
+type ArmPath = Vec<([f64; 2], [f64; 2], nalgebra::Vector2<f64>, nalgebra::Vector2<f64>)>;
+
+fn wrists_while_walking(text: &str, blend: f64) -> (RunSummary, ArmPath) {
+    let mut s = Session::new(parse(text).unwrap(), SessionOptions::default()).unwrap();
+    let m = s.model().clone();
+    let wrists = [m.frame_id("RARM_JOINT5").unwrap(), m.frame_id("LARM_JOINT5").unwrap()];
+    let (mut d, mut dr) = (m.create_data(), m.create_data());
+    let mut out = vec![];
+    while s.step().unwrap() {
+        if s.time() < blend {
+            continue;
+        }
+        let (q, qr) = (s.q().to_vec(), s.imitation().unwrap().reference().to_vec());
+        osid_rbd::forward_kinematics(&m, &mut d, &q).unwrap();
+        osid_rbd::forward_kinematics(&m, &mut dr, &qr).unwrap();
+        let h = |d: &osid_rbd::Data, base: f64| wrists.map(|f| osid_rbd::frame_placement(&m, d, f).translation.z - base);
+        out.push((h(&d, q[2]), h(&dr, qr[2]), nalgebra::Vector2::new(q[0], q[1]), nalgebra::Vector2::new(qr[0], qr[1])));
+    }
+    (s.finish().unwrap(), out)
+}
+
+/// Pearson's correlation of two series.
+fn correlation(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len() as f64;
+    let (ma, mb) = (a.iter().sum::<f64>() / n, b.iter().sum::<f64>() / n);
+    let cov: f64 = a.iter().zip(b).map(|(x, y)| (x - ma) * (y - mb)).sum();
+    let (va, vb) = (a.iter().map(|x| (x - ma).powi(2)).sum::<f64>(), b.iter().map(|y| (y - mb).powi(2)).sum::<f64>());
+    cov / (va * vb).sqrt()
+}
+
+#[test]
+fn the_walking_clips_walk_through_the_pattern_generator_with_the_arms_on_the_recording() {
+    // CMU 06_03 (walking while dribbling) and 08_07 (walking with an exaggerated stride), played
+    // at a quarter and a fifth of their speed: the pattern generator takes q*(t)'s base velocity
+    // per step (clipped to the robot's step limits, with a warning event) and the upper body's
+    // posture tracks q*(t). Every walking check passes on the plant (no fall, ≥ 10 steps, stance
+    // slip, ZMP in the support, legs apart, a stop in double support), and the wrists' heights
+    // above the base follow q*(t)'s (within 7 cm RMS; a wrist that moves, correlated).
+    for (file, rate) in [("scenarios/imitate_06_03_walk.toml", 0.25), ("scenarios/imitate_08_07_walk.toml", 0.2)] {
+        let (sum, path) = wrists_while_walking(&text_of(file), 1.0);
+        let wk = sum.walking.as_ref().unwrap();
+        let demo = (path.last().unwrap().3 - path[0].3).norm();
+        let mut line = format!("{file}: {} steps, the robot's base travels {:.2} m, q*(t)'s {demo:.2} m; {} commands clipped", wk.landings.len(), (path.last().unwrap().2 - path[0].2).norm(), wk.clipped);
+        assert!(sum.failure.is_none() && sum.passed(), "{}", sum.report());
+        assert!(wk.landings.len() >= 10 && wk.clipped > 0, "{line}");
+        for (k, side) in ["right", "left"].iter().enumerate() {
+            let (r, d): (Vec<f64>, Vec<f64>) = path.iter().map(|x| (x.0[k], x.1[k])).unzip();
+            let rms = (r.iter().zip(&d).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / r.len() as f64).sqrt();
+            let range = |v: &[f64]| v.iter().cloned().fold(f64::NEG_INFINITY, f64::max) - v.iter().cloned().fold(f64::INFINITY, f64::min);
+            let c = correlation(&r, &d);
+            line += &format!("; {side} wrist height: RMS {rms:.3} m off q*(t)'s, range {:.3} m (q*'s {:.3}), correlation {c:.3}", range(&r), range(&d));
+            // The correlation is asked of a wrist that moves (q*(t)'s height range over 10 cm).
+            assert!(rms < 0.07 && (range(&d) < 0.1 || c > 0.8), "{line}");
+        }
+        eprintln!("{line} (rate {rate})");
+    }
 }

@@ -190,6 +190,34 @@ impl ImitationStack {
         &self.q_ref
     }
 
+    /// The walking commands of `walk = true`: from the end of the blend to the end of the window,
+    /// every `period` seconds, `q*(t)`'s base velocity over the next period (its displacement
+    /// and turn, in its frame at the period's middle heading); then a stop. Only commands
+    /// before `duration` are kept.
+    pub fn walking_commands(&mut self, period: f64, duration: f64) -> Result<Vec<crate::walk::CommandSpec>, ScenarioError> {
+        let (end, blend, mut q) = (self.clip.end(), self.clip.blend, self.q_ref.clone());
+        let mut base = |t: f64| -> Result<(Vector3<f64>, f64), ScenarioError> {
+            self.clip.sample(&self.model, t, &mut q)?;
+            let r = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q[6], q[3], q[4], q[5]));
+            let x = r * Vector3::x();
+            Ok((Vector3::new(q[0], q[1], 0.0), x.y.atan2(x.x)))
+        };
+        let mut out = vec![];
+        let mut a = blend;
+        while a < end - 1e-9 && a < duration {
+            let b = (a + period).min(end);
+            let ((pa, ya), (pb, yb)) = (base(a)?, base(b)?);
+            let turn = turn_towards(ya, yb, 1.0) - ya;
+            let v = Rotation3::from_axis_angle(&Vector3::z_axis(), -(ya + 0.5 * turn)) * (pb - pa) / (b - a);
+            out.push(crate::walk::CommandSpec { at: a, vx: v.x, vy: v.y, wz: turn / (b - a) });
+            a = b;
+        }
+        if end < duration {
+            out.push(crate::walk::CommandSpec { at: end, vx: 0.0, vy: 0.0, wz: 0.0 });
+        }
+        Ok(out)
+    }
+
     /// Frame `frame`'s position at `q*(t)`, moved with the support (what a followed task aims
     /// at, without its offset; valid after [`ImitationStack::tick`]).
     pub fn target(&self, frame: usize) -> Vector3<f64> {
@@ -337,6 +365,26 @@ fn ramped(from: (f64, SE3), to: SE3, t: f64, ramp: f64) -> SE3 {
     let a = from.1;
     let r = a.rotation * exp3(&(log3(&(a.rotation.transpose() * to.rotation)) * w));
     SE3::new(r, a.translation + (to.translation - a.translation) * w)
+}
+
+/// `[imitation] walk = true`: the `[walking]` section's command timeline from the recording
+/// ([`ImitationStack::walking_commands`], one command per step duration).
+pub fn walk_from_recording(sc: &mut Scenario, stack: Option<&mut ImitationStack>, duration: f64) -> Result<(), ScenarioError> {
+    let (Some(sp), Some(stack)) = (&sc.spec.imitation, stack) else { return Ok(()) };
+    if !sp.get_ref().walk {
+        return Ok(());
+    }
+    let Some(w) = &sc.spec.walking else {
+        return Err(sc.err_at(sp, "imitation.walk needs a [walking] section (its feet, tasks and gait)"));
+    };
+    if !w.get_ref().commands.is_empty() {
+        return Err(sc.err_at(w, "walking.commands: with imitation.walk the commands come from the recording; give none"));
+    }
+    let commands = stack.walking_commands(w.get_ref().step_duration, duration)?;
+    if let Some(w) = &mut sc.spec.walking {
+        w.get_mut().commands = commands;
+    }
+    Ok(())
 }
 
 /// A followed task, checked: its task exists (or the timeline adds it), its frame does.

@@ -16,6 +16,8 @@ pub(super) struct Clip {
     /// The initial configuration the reference blends from.
     q0: Vec<f64>,
     pub blend: f64,
+    /// Clip seconds per run second.
+    pub rate: f64,
     pub bodies: Vec<BodyError>,
     /// Workspace: a tangent vector.
     dv: Vec<f64>,
@@ -39,22 +41,27 @@ impl Clip {
         let calib = Calibration::new(&skeleton, model, hrp2c_cmu_links(), spec.calibration_frame, &q_ref).map_err(|e| at(format!("imitation calibration: {e}")))?;
         let opts = RetargetOptions { first: first.max(1), end: Some(end), stride: spec.stride, ..Default::default() };
         let r = retarget(&skeleton, model, &calib, &q_ref, &opts).map_err(|e| at(format!("imitation retargeting: {e}")))?;
-        Ok(Clip { times: r.times, q: r.q, q0: q0.to_vec(), blend: spec.blend, bodies: r.bodies, dv: vec![0.0; model.nv] })
+        Ok(Clip { times: r.times, q: r.q, q0: q0.to_vec(), blend: spec.blend, rate: spec.rate, bodies: r.bodies, dv: vec![0.0; model.nv] })
     }
 
     pub fn len(&self) -> usize {
         self.q.len()
     }
 
+    /// The run time at which the window ends (the last frame is held after it).
+    pub fn end(&self) -> f64 {
+        self.blend + (self.times[self.times.len() - 1] - self.times[0]) / self.rate
+    }
+
     /// `q*(t)` into `out`: during the blend, from the initial configuration to the first frame
-    /// (minimum jerk); then the frames interpolated at the clip time `start + t − blend`; the
-    /// last frame after the window.
+    /// (minimum jerk); then the frames interpolated at the clip time `start + rate (t − blend)`;
+    /// the last frame after the window.
     pub fn sample(&mut self, model: &Model, t: f64, out: &mut [f64]) -> Result<(), ScenarioError> {
         if t < self.blend {
             let (w, _, _) = osid_tasks::min_jerk(t, 0.0, self.blend);
             return between(model, &self.q0, &self.q[0], w, &mut self.dv, out);
         }
-        let tc = self.times[0] + t - self.blend;
+        let tc = self.times[0] + (t - self.blend) * self.rate;
         let k = self.times.partition_point(|&x| x <= tc).max(1);
         if k >= self.times.len() {
             out.copy_from_slice(&self.q[self.q.len() - 1]);

@@ -14,6 +14,8 @@
 //! com = { task = "com", box = [0.03, 0.05] }
 //! com_support = [{ at = 4.0, duration = 1.0, contacts = ["right_foot"] }]
 //! support_yaw = true          # turn q*(t)'s support heading onto the robot's, too
+//! rate = 0.5                  # play the recording at half speed
+//! walk = true                 # [walking]'s commands from q*(t)'s base velocity
 //! servo = { kp = 3000.0, damping = 1.0 }  # the kinematic replay instead of the stack's torques
 //! ```
 use serde::Deserialize;
@@ -60,6 +62,16 @@ pub struct ImitationSpec {
     /// where the robot stays facing forward.
     #[serde(default)]
     pub support_yaw: bool,
+    /// The recording played at this rate (0.5: half speed), e.g. a walk slowed to the robot's
+    /// stepping.
+    #[serde(default = "unit")]
+    pub rate: f64,
+    /// The walking parts go through the pattern generator: the `[walking]` section's command
+    /// timeline is `q*(t)`'s base velocity (forward, sideways, turning, in its own frame),
+    /// averaged over each step duration, from the end of the blend to the end of the window, then
+    /// a stop. The `[walking]` section then gives no `commands` of its own.
+    #[serde(default)]
+    pub walk: bool,
     /// Kinematic replay: the plant gets a joint servo's `τ_j = k_p (q*_j − q_j) − k_d,j q̇_j` on
     /// the actuated joints instead of the stack's torques (`k_p` in N·m/rad, capped on light
     /// joints at `0.1 I_j / dt²`; `k_d,j = 2 ζ √(k_p I_j)` with `ζ = damping` and `I_j = 1 /
@@ -148,6 +160,9 @@ impl ImitationSpec {
         }
         if self.stride == 0 || !(self.blend.is_finite() && self.blend >= 0.0) {
             return Err(format!("imitation: stride {} must be ≥ 1 and blend {} ≥ 0", self.stride, self.blend));
+        }
+        if !(self.rate.is_finite() && self.rate > 0.0) {
+            return Err(format!("imitation.rate: {} must be finite and > 0", self.rate));
         }
         if let Some(c) = &self.com
             && !c.get_ref().half.iter().all(|h| h.is_finite() && *h >= 0.0)

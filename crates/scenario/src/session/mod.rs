@@ -122,9 +122,10 @@ impl Session {
         let amodel = Arc::new(model.clone());
         let mut data = model.create_data();
         let mut ctrl = controller(&sc, &options, &amodel, &q0)?;
+        let mut imitation = crate::imitation::ImitationStack::new(&sc, &amodel, &q0, &mut ctrl)?;
+        crate::imitation::walk_from_recording(&mut sc, imitation.as_mut(), duration)?;
         let walking = walk::stack(&sc, &model, &mut data, &q0, &mut ctrl)?;
         let stepping = crate::stepping::SteppingStack::new(&sc, &model, &mut ctrl, &q0)?;
-        let imitation = crate::imitation::ImitationStack::new(&sc, &amodel, &q0, &mut ctrl)?;
         check_timeline_frames(&sc, &model, &q0)?;
         let mut plant = match plant {
             Some(p) => p,
