@@ -323,3 +323,28 @@ def test_the_walking_clips_walk_in_mujoco():
         wk = res["walking"]
         assert wk["steps"] >= 10 and wk["stopped_at"] is not None, res["report"]
         assert not {k: f for k, f in pressed.items() if f > 1.0}, (name, pressed)
+
+
+def test_the_05_04_stance_holds_in_mujoco_without_touching_itself():
+    """05_04's right-foot stance after its turn (scenarios/imitate_05_04_stance.toml) in MuJoCo:
+    every check passes, from 1.6 s to the end (2.4 s) the left foot carries nothing, and no two
+    links press on each other with more than 1 N (the self_collision task keeps the folding arms
+    apart; without it they met each other and the chest with up to 397 N, measured 2026-12-25)."""
+    from osid.mujoco.run import advance, session_with_mujoco
+
+    s, plant = session_with_mujoco(os.path.join(SC, "imitate_05_04_stance.toml"))
+    left = plant.osid_model.frame_parent("l_sole")
+    single, pressed = [0.0, 0.0], {}
+
+    def note(p):
+        for c in p.self_contacts():
+            pressed[c["bodies"]] = max(pressed.get(c["bodies"], 0.0), c["normal_force"])
+        if p.time >= 1.6:
+            single[0] += 1e-3
+            single[1] = max(single[1], sum(c["force"][2] for c in p.contacts() if c["joint"] == left))
+
+    advance(s, plant, on_tick=note)
+    res = s.finish()
+    assert res["passed"] and plant.time > 3.99, res["report"]
+    assert single[0] > 2.3 and single[1] < 1.0, single
+    assert not {k: f for k, f in pressed.items() if f > 1.0}, pressed

@@ -342,12 +342,24 @@ fn the_05_02_right_foot_stance_is_held_for_more_than_2_s() {
 
 #[test]
 fn the_05_04_stance_after_the_turn_is_held_with_the_support_turned() {
-    // CMU 05_04 faces backwards after its 180° turning step: with `support_yaw` the stance is
-    // held (2.4 s on the right foot); without it, the free foot and the CoM pattern move in the
-    // recording's turned axes and the robot falls (measured at 3.26 s).
+    // CMU 05_04's right-foot stance after its 180° turning step, the left foot lifted 12 cm in
+    // place: 2.4 s on the right foot, every check passing.
     let text = text_of("scenarios/imitate_05_04_stance.toml");
     assert_stance_held(&right_foot_stance(&text));
-    let unturned = run(&text.replace("support_yaw = true\n", ""));
+    // `support_yaw`, on the variant whose left sole follows q*(t)'s displacement instead, without
+    // the self-collision task and the legs' check: that foot goes behind the right one and the
+    // feet pass through each other (the native simulator has no self-collision; with the task
+    // the arms go to their velocity bounds and the CoM leaves the sole by 4 s), which is why the
+    // scenario lifts the foot in place. With `support_yaw` it balances on the right foot; without
+    // it the free foot and the CoM pattern move in the recording's turned axes, and the robot
+    // falls before 3.5 s (measured: at 3.26 s).
+    let (i, j) = (text.find("[[tasks]]\nname = \"self_collision\"").unwrap(), text.find("[[tasks]]\nname = \"velocity_limits\"").unwrap());
+    let follow = format!("{}{}", &text[..i], &text[j..])
+        .replace("set_target = [{ task = \"left_foot\", position = [0.015, 0.075, 0.12], duration = 0.8 }]\n", "")
+        .replace("follow = []", "follow = [{ task = \"left_foot\", frame = \"l_sole\", relative = true }]")
+        .replace("min_leg_distance = 0.005\nlegs = [\"l_sole\", \"r_sole\"]\n", "");
+    assert_stance_held(&right_foot_stance(&follow));
+    let unturned = run(&follow.replace("support_yaw = true\n", ""));
     assert!(unturned.failure.is_some() && unturned.t_end < 3.5, "{}", unturned.report());
 }
 
@@ -539,4 +551,29 @@ fn the_walking_clips_walk_through_the_pattern_generator_with_the_arms_on_the_rec
         }
         eprintln!("{line} (rate {rate})");
     }
+}
+
+#[test]
+fn the_kinematic_replay_of_every_recording_loses_its_balance() {
+    // The geometric retargeting of each recording's window that a scenario above retargets
+    // dynamically, played by replay_02_05.toml's stiff joint servo (no balance, no contacts in
+    // the controller): a sole leaves the floor and the run ends early, in a fall (the base below
+    // half its height) or in a divergence (at 100 rad/s, a light arm joint of q*(t) whipped by the
+    // servo while the robot topples: 05_02, 05_12). The walking clips play at the same rates.
+    let template = text_of(REPLAY);
+    let mut rows = vec![];
+    for (clip, start, end, rate) in [("05_02", 6.5, 7.9, 1.0), ("05_04", 7.5, 9.05, 1.0), ("05_12", 9.0, 11.0, 1.0), ("05_12", 0.9, 2.6, 1.0), ("06_03", 0.1, 4.3, 0.25), ("08_07", 0.1, 2.45, 0.2)] {
+        let duration = 1.0 + (end - start) / rate + 1.0;
+        let text = template
+            .replace("clip = \"02_05.bvh\"", &format!("clip = \"{clip}.bvh\"\nrate = {rate}"))
+            .replace("\nstart = 1.0\n", &format!("\nstart = {start}\n"))
+            .replace("\nend = 5.0\n", &format!("\nend = {end}\n"))
+            .replace("duration = 5.0", &format!("duration = {duration}"));
+        let (s, lifted) = run_watching_soles(&text);
+        let failure = s.failure.clone().unwrap_or_default();
+        rows.push(format!("{clip} {start}–{end} s: soles lifted {lifted:?}, ended at {:.2} s of {duration:.2}: {}", s.t_end, failure.split(';').next().unwrap_or("")));
+        assert!((failure.contains("fell") || failure.contains("diverged")) && s.t_end < duration - 1.0, "{}", rows.last().unwrap());
+        assert!(lifted.iter().any(|&(_, t)| t < s.t_end), "{}", rows.last().unwrap());
+    }
+    eprintln!("{}", rows.join("\n"));
 }
