@@ -54,6 +54,33 @@ fn _retarget<'py>(py: Python<'py>, model: &PyModel, path: PathBuf, first: usize,
     Ok(d)
 }
 
+/// The step detection (4.6) of recording `path` (relative paths in the recordings folder):
+/// per foot (`"left"`, `"right"`; each its ankle and toe), its phases `{"stepping", "start",
+/// "end", "position"}` (s; `position` the ankle's mean over the phase, world axes z up, m: a
+/// footprint for a ground phase).
+#[pyfunction]
+fn _steps<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
+    let path = if path.is_absolute() { path } else { osid_mocap::data_dir().join(path) };
+    let mut bvh = Bvh::from_file(&path).map_err(err)?;
+    bvh.skip_frames(1);
+    let skeleton = Skeleton::new(bvh, WorldConvention::cmu()).map_err(err)?;
+    let feet = osid_mocap::detect_steps(&skeleton, &[&["LeftFoot", "LeftToeBase"], &["RightFoot", "RightToeBase"]]).map_err(err)?;
+    let d = PyDict::new(py);
+    for (name, phases) in ["left", "right"].iter().zip(feet) {
+        let list = PyList::empty(py);
+        for p in phases {
+            let e = PyDict::new(py);
+            e.set_item("stepping", p.stepping)?;
+            e.set_item("start", p.start)?;
+            e.set_item("end", p.end)?;
+            e.set_item("position", [p.mean_position.x, p.mean_position.y, p.mean_position.z])?;
+            list.append(e)?;
+        }
+        d.set_item(*name, list)?;
+    }
+    Ok(d)
+}
+
 /// The wavelet scalogram (Fig. 4.16) of `signal` sampled at `fs` Hz: `W(a, b)` with the 4th
 /// derivative of a Gaussian, one row per scale in `scales` (samples). Returns `{"coefficients"
 /// (scales × samples), "amplitude" (the envelope as a sine amplitude, same shape), "frequency"
@@ -102,5 +129,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_lost_oscillations, m)?)?;
     m.add_function(wrap_pyfunction!(_retarget, m)?)?;
     m.add_function(wrap_pyfunction!(_mocap_dir, m)?)?;
+    m.add_function(wrap_pyfunction!(_steps, m)?)?;
     Ok(())
 }

@@ -95,3 +95,19 @@ def test_lost_oscillations_from_python():
         imitation.lost_oscillations(burst, burst[:-1], fs)
     with pytest.raises(osid.OsidError, match="finite"):
         imitation.scalogram(np.array([0.0, np.nan]), fs, [3.0])
+
+
+def test_the_step_detection_gives_the_walk_s_footprints_and_timing():
+    """osid.imitation.steps on 08_07 (4 steps in 2.5 s, crates/mocap/tests/cmu.rs): per foot the
+    phases in time order covering the clip; two steps each, the footprints moving forward; a
+    missing file raises osid.OsidError."""
+    p = imitation.steps("08_07.bvh")
+    for foot in ("left", "right"):
+        phases = p[foot]
+        assert phases[0]["start"] == 0.0 and abs(phases[-1]["end"] - 302 / 120) < 0.02
+        assert all(a["end"] == b["start"] and a["stepping"] != b["stepping"] for a, b in zip(phases, phases[1:]))
+        assert sum(x["stepping"] for x in phases) == 2
+        prints = [x["position"][0] for x in phases if not x["stepping"]]
+        assert all(b > a + 0.5 for a, b in zip(prints, prints[1:])), prints
+    with pytest.raises(osid.OsidError):
+        imitation.steps("nope.bvh")

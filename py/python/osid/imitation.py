@@ -8,6 +8,10 @@ of a BVH recording onto hrp2c, with the calibration (4.4) scaled by the legs.
   (``[p, quat(x, y, z, w), joints]``), ``bodies`` per link ``{"node", "frame",
   "position_rms", "position_max", "angle_rms", "angle_max"}`` in m and rad (``None`` where the
   link has no such target).
+* ``steps(path)``: the step detection (4.6) of a recording (the synthetic first frame of the
+  CMU files skipped; each foot its ankle and toe): ``{"left": [...], "right": [...]}``, each
+  phase ``{"stepping", "start", "end", "position"}`` (s; ``position`` the ankle's mean over the
+  phase, world axes z up, m: a footprint for a ground phase).
 * ``mocap_dir()``: ``$OSID_MOCAP_DIR``, else ``../shared/data/mocap`` beside the repository.
 * ``scalogram(signal, fs, scales)``: the wavelet scalogram (Fig. 4.16, the 4th derivative of a
   Gaussian) of a signal sampled at ``fs`` Hz, scales in samples: ``{"coefficients",
@@ -26,6 +30,7 @@ from __future__ import annotations
 from ._osid import (  # noqa: F401
     _mocap_dir as mocap_dir,
     _retarget as retarget,
+    _steps as steps,
     _scalogram as scalogram,
     _lost_oscillations as lost_oscillations,
 )
