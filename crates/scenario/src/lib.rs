@@ -3,6 +3,7 @@ pub mod build;
 pub mod checks;
 pub mod choice;
 pub mod error;
+pub mod heading;
 pub mod imitation;
 pub mod metrics;
 pub mod plant;

@@ -95,15 +95,9 @@ impl SupportMap {
     }
 }
 
-/// A sole's heading: the yaw of its x axis.
-fn heading(m: &SE3) -> f64 {
-    m.rotation[(1, 0)].atan2(m.rotation[(0, 0)])
-}
-
 /// `a` moved towards `b` by `w`, along the shorter way round.
 fn turn_towards(a: f64, b: f64, w: f64) -> f64 {
-    let d = (b - a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
-    a + d * w
+    a + crate::heading::wrap(b - a) * w
 }
 
 /// The imitation stack of a session.
@@ -199,8 +193,7 @@ impl ImitationStack {
         let mut base = |t: f64| -> Result<(Vector3<f64>, f64), ScenarioError> {
             self.clip.sample(&self.model, t, &mut q)?;
             let r = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q[6], q[3], q[4], q[5]));
-            let x = r * Vector3::x();
-            Ok((Vector3::new(q[0], q[1], 0.0), x.y.atan2(x.x)))
+            Ok((Vector3::new(q[0], q[1], 0.0), crate::heading::yaw(r.to_rotation_matrix().matrix())))
         };
         let mut out = vec![];
         let mut a = blend;
@@ -284,17 +277,20 @@ impl ImitationStack {
     /// robot's (at the initial kinematics), each moving to the next support by minimum jerk.
     fn support_map(&self, t: f64) -> SupportMap {
         let (mut human, mut robot) = (self.centre_at(&self.support.frames), self.support.centre);
-        let (mut human_yaw, mut robot_yaw) = (self.heading_at(&self.support.frames), self.support.heading);
+        let yaw = self.support_yaw;
+        let (mut human_yaw, mut robot_yaw) = (if yaw { self.heading_at(&self.support.frames) } else { 0.0 }, self.support.heading);
         for (at, duration, s) in &self.changes {
             let (w, _, _) = osid_tasks::min_jerk(t, *at, *duration);
             if w > 0.0 {
                 human += (self.centre_at(&s.frames) - human) * w;
                 robot += (s.centre - robot) * w;
-                human_yaw = turn_towards(human_yaw, self.heading_at(&s.frames), w);
-                robot_yaw = turn_towards(robot_yaw, s.heading, w);
+                if yaw {
+                    human_yaw = turn_towards(human_yaw, self.heading_at(&s.frames), w);
+                    robot_yaw = turn_towards(robot_yaw, s.heading, w);
+                }
             }
         }
-        let turn = if self.support_yaw { Rotation3::from_axis_angle(&Vector3::z_axis(), turn_towards(human_yaw, robot_yaw, 1.0) - human_yaw) } else { Rotation3::identity() };
+        let turn = if yaw { Rotation3::from_axis_angle(&Vector3::z_axis(), turn_towards(human_yaw, robot_yaw, 1.0) - human_yaw) } else { Rotation3::identity() };
         SupportMap { turn, shift: robot - turn * human, robot }
     }
 
@@ -472,7 +468,7 @@ fn support<T>(sc: &Scenario, at: &toml::Spanned<T>, model: &Model, data: &osid_r
 
 /// The circular mean of the soles' headings.
 fn mean_heading(soles: impl Iterator<Item = SE3>) -> f64 {
-    let (s, c) = soles.map(|m| heading(&m)).fold((0.0, 0.0), |(s, c), a| (s + a.sin(), c + a.cos()));
+    let (s, c) = soles.map(|m| crate::heading::yaw(&m.rotation)).fold((0.0, 0.0), |(s, c), a| (s + a.sin(), c + a.cos()));
     s.atan2(c)
 }
 

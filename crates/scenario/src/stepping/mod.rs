@@ -73,10 +73,6 @@ pub struct SteppingStack {
     names: [String; 2],
 }
 
-fn yaw_of(m: &SE3) -> f64 {
-    m.rotation[(1, 0)].atan2(m.rotation[(0, 0)])
-}
-
 /// A polygon as JSON (`[[x, y], …]`), for the log's events.
 pub fn polygon_json(p: &[[f64; 2]]) -> String {
     let v: Vec<String> = p.iter().map(|x| format!("[{:.5},{:.5}]", x[0], x[1])).collect();
@@ -202,7 +198,7 @@ impl SteppingStack {
         self.stance = self.nearest_support(k);
         let st = &self.soles[self.stance].placement;
         self.side = if (st.rotation.transpose() * (m.translation - st.translation)).y >= 0.0 { 1.0 } else { -1.0 };
-        self.yaw = yaw_of(&m);
+        self.yaw = crate::heading::yaw(&m.rotation);
         self.names = [format!("{name}_step"), format!("{name}_step_orientation")];
         let t_final = inp.t + self.spec.lift_duration;
         let tg = policy::lift_target(self.goal(cp), self.ground_z, self.spec.step_height, t_final);

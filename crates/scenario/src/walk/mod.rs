@@ -133,10 +133,6 @@ fn side_name(s: Side) -> &'static str {
     }
 }
 
-fn yaw_of(m: &SE3) -> f64 {
-    m.rotation[(1, 0)].atan2(m.rotation[(0, 0)])
-}
-
 fn rz(yaw: f64) -> nalgebra::Matrix3<f64> {
     Rotation3::from_axis_angle(&Vector3::z_axis(), yaw).into_inner()
 }
@@ -181,7 +177,7 @@ impl WalkingStack {
         let feet = [Self::foot(sc, model, &spec.left, Side::Left)?, Self::foot(sc, model, &spec.right, Side::Right)?];
         let place = |f: &Foot| osid_rbd::frame_placement(model, data, f.frame_id);
         let (ml, mr) = (place(&feet[0]), place(&feet[1]));
-        let step = |m: &SE3, side| Footstep { side, x: m.translation.x, y: m.translation.y, yaw: yaw_of(m) };
+        let step = |m: &SE3, side| Footstep { side, x: m.translation.x, y: m.translation.y, yaw: crate::heading::yaw(&m.rotation) };
         let (left, right) = (step(&ml, Side::Left), step(&mr, Side::Right));
         let width = (ml.translation - mr.translation).xy().norm();
         let params = spec.params(feet[0].size, com.z, width);
@@ -321,7 +317,7 @@ impl WalkingStack {
             self.walker.tick(inp.dt).map_err(|e| ScenarioError::Other(format!("walking pattern generator at t = {:.3} s: {e}", inp.t)))?;
         }
         let r = *self.walker.reference();
-        let rate = if inp.t > 0.0 { swing::wrap(r.heading - self.last_heading) / inp.dt } else { 0.0 };
+        let rate = if inp.t > 0.0 { crate::heading::wrap(r.heading - self.last_heading) / inp.dt } else { 0.0 };
         self.last_heading = r.heading;
         self.track(ctrl, &r, rate)?;
         self.gait_events(ctrl, inp)?;
@@ -448,7 +444,7 @@ impl WalkingStack {
         let step = swing::Step {
             from: m.translation,
             to: Vector3::new(sw.to.x, sw.to.y, self.landing_z(k, [sw.to.x, sw.to.y, sw.to.yaw])),
-            yaw_from: yaw_of(&m),
+            yaw_from: crate::heading::yaw(&m.rotation),
             yaw_to: sw.to.yaw,
             t_lift: inp.t,
             t_land: sw.t_land,
@@ -823,7 +819,7 @@ impl WalkingStack {
         let due = self.walker.reference().swing.filter(|s| s.side == side).map(|s| s.t_land - t);
         let on_plan = first && partial.is_none() && !self.moved[k] && due.is_some_and(|d| (0.0..=ON_TIME).contains(&d));
         self.moved[k] = false;
-        let at = Footstep { side, x: m.translation.x, y: m.translation.y, yaw: yaw_of(&m) };
+        let at = Footstep { side, x: m.translation.x, y: m.translation.y, yaw: crate::heading::yaw(&m.rotation) };
         match partial {
             _ if on_plan => {}
             Some(h) => self.walker.set_partial_footprint(side, at, h),

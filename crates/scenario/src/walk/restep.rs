@@ -10,7 +10,8 @@
 //! Only what the plant senses goes in: which sole points touch and their loads, the sole's
 //! height; the stones' positions are not known to the controller.
 use super::landing::{self, Support};
-use super::{FootState, WalkingStack, side_name, swing, yaw_of};
+use super::{FootState, WalkingStack, side_name, swing};
+use crate::heading;
 use crate::error::ScenarioError;
 use nalgebra::Vector3;
 use osid_capture::EventKind;
@@ -63,7 +64,7 @@ impl WalkingStack {
         let (pos, _) = self.swing_names(k);
         let added = ctrl.task_mut(&pos).is_err();
         if added {
-            let now = swing::Step { from: m.translation, to: m.translation, yaw_from: yaw_of(m), yaw_to: yaw_of(m), t_lift: t, t_land: t + DURATION, height: HEIGHT, lift: 0.0 };
+            let now = swing::Step { from: m.translation, to: m.translation, yaw_from: heading::yaw(&m.rotation), yaw_to: heading::yaw(&m.rotation), t_lift: t, t_land: t + DURATION, height: HEIGHT, lift: 0.0 };
             self.add_swing_tasks(ctrl, k, &now, t)?;
         }
         let moved = self.step_off(ctrl, k, (index, resteps), hull, m, t, why)?;
@@ -92,7 +93,7 @@ impl WalkingStack {
         let Some(shift) = landing::step_off(hull, &self.feet[k].corners, MARGIN, self.feet[k].side.sign()).filter(|s| s[0].hypot(s[1]) <= MAX_SHIFT) else { return Ok(false) };
         let w = m.rotation * Vector3::new(shift[0], shift[1], 0.0);
         let side = self.feet[k].side;
-        let yaw = yaw_of(m);
+        let yaw = heading::yaw(&m.rotation);
         let to = Vector3::new(m.translation.x + w.x, m.translation.y + w.y, self.ground_z);
         let step = swing::Step { from: m.translation, to, yaw_from: yaw, yaw_to: yaw, t_lift: t, t_land: t + DURATION, height: HEIGHT, lift: 0.0 };
         // The walker's footstep pinned where the foot goes; its landing no earlier than the swing's.

@@ -85,7 +85,7 @@ impl Step {
     /// constant reference the stack sets every tick, so that a re-planned landing yaw is followed
     /// without allocating).
     pub fn orientation(&self, t: f64) -> Reference<Se3Sample> {
-        let (y0, dy, t0, d) = (self.yaw_from, wrap(self.yaw_to - self.yaw_from), self.t_lift, self.t_land - self.t_lift);
+        let (y0, dy, t0, d) = (self.yaw_from, crate::heading::wrap(self.yaw_to - self.yaw_from), self.t_lift, self.t_land - self.t_lift);
         let (s, ds, dds) = min_jerk(t, t0, d);
         let rot = Rotation3::from_axis_angle(&Vector3::z_axis(), y0 + dy * s).into_inner();
         Reference::Constant(Se3Sample {
@@ -137,12 +137,6 @@ pub fn remove_tasks<'a>(ctrl: &mut Controller, names: &TaskNames<'a>) -> Result<
     Ok(gone)
 }
 
-/// An angle in (−π, π].
-pub fn wrap(a: f64) -> f64 {
-    let t = std::f64::consts::TAU;
-    let r = a.rem_euclid(t);
-    if r > std::f64::consts::PI { r - t } else { r }
-}
 
 #[cfg(test)]
 mod tests {
@@ -170,6 +164,5 @@ mod tests {
         assert!((s.planned(1.35) - a.position).norm() < 1e-12);
         let o = s.orientation(1.7).sample(1.7);
         assert!((o.pos.rotation[(1, 0)] - 0.2f64.sin()).abs() < 1e-12);
-        assert!((wrap(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
     }
 }
