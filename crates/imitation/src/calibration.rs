@@ -1,8 +1,8 @@
 //! The calibration (4.4): the desired pose of robot frame `q_i` from human node `m_i`,
 //! `ᵂT*_qi(t) = ᵂT_M · ᴹT_mi(t) · ^{mi}T_qi`.
 //!
-//! * `ᴹT_mi(t)`: the node's pose in the recording ([`osid_mocap::Skeleton::pose`], z up,
-//!   metres). Its position is the joint centre; its orientation, where a link asks for one, is
+//! * `ᴹT_mi(t)`: the node's pose in the recording ([`osid_mocap::Recording::pose`], z up,
+//!   metres: a BVH skeleton's joint, or a node made of C3D markers). Its position is the joint centre; its orientation, where a link asks for one, is
 //!   built from the segment geometry ([`Orientation`]), which does not depend on how the capture
 //!   software oriented its joint frames.
 //! * `ᵂT_M`: a similarity, `p ↦ s R_z(−ψ₀)(p − h₀) + r₀ + δ_z e_z`. The scale `s` is the ratio of
@@ -15,7 +15,7 @@
 //!   stands straight), no translation (nodes and frames are both joint centres).
 use crate::error::{ImitationError, Result};
 use nalgebra::{Matrix3, Rotation3, Vector3};
-use osid_mocap::{Pose, Skeleton};
+use osid_mocap::{Pose, Recording};
 use osid_rbd::{Model, SE3};
 
 /// How a link's orientation target is built from the skeleton's nodes (world axes).
@@ -103,8 +103,8 @@ pub struct Calibration {
     pub robot_origin: Vector3<f64>,
 }
 
-/// The human leg: the knee's and the ankle's offsets (hip to ankle, straight).
-const LEG: [&str; 2] = ["LeftLeg", "LeftFoot"];
+/// The human leg, hip to knee to ankle (straight).
+const LEG: [&str; 3] = ["LeftUpLeg", "LeftLeg", "LeftFoot"];
 /// The robot leg, hip to ankle: frames for the same joints.
 const ROBOT_LEG: [&str; 2] = ["LLEG_JOINT0", "LLEG_JOINT4"];
 /// The ankles, to put the soles on the floor.
@@ -114,17 +114,17 @@ impl Calibration {
     /// Resolves `links` (every node and frame must exist: an unknown one is an error naming it)
     /// and computes `ᵂT_M` from the human at frame `frame` and the robot at `q_ref`, whose base
     /// stands with its soles on the floor.
-    pub fn new(skeleton: &Skeleton, model: &Model, links: Vec<Link>, frame: usize, q_ref: &[f64]) -> Result<Calibration> {
-        let resolved = links.iter().map(|l| resolve(skeleton, model, l)).collect::<Result<Vec<_>>>()?;
-        let pose = skeleton.pose(frame)?;
+    pub fn new(recording: &dyn Recording, model: &Model, links: Vec<Link>, frame: usize, q_ref: &[f64]) -> Result<Calibration> {
+        let resolved = links.iter().map(|l| resolve(recording, model, l)).collect::<Result<Vec<_>>>()?;
+        let pose = recording.pose(frame)?;
         let mut data = model.create_data();
         osid_rbd::forward_kinematics(model, &mut data, q_ref)?;
         let robot = |f: &str| -> Result<Vector3<f64>> {
             let id = model.frame_id(f).map_err(|_| ImitationError::UnknownFrame { link: "leg length".into(), frame: f.into() })?;
             Ok(osid_rbd::frame_placement(model, &data, id).translation)
         };
-        let human = |n: &str| -> Result<usize> { Ok(skeleton.bvh.joint_index(n)?) };
-        let human_leg: f64 = LEG.iter().map(|n| human(n).map(|i| skeleton.bvh.joints[i].offset.norm() * skeleton.world.scale)).sum::<Result<f64>>()?;
+        let human = |n: &str| -> Result<usize> { Ok(recording.node_index(n)?) };
+        let human_leg = recording.segment_length(human(LEG[0])?, human(LEG[1])?)? + recording.segment_length(human(LEG[1])?, human(LEG[2])?)?;
         let robot_leg = (robot(ROBOT_LEG[0])? - robot(ROBOT_LEG[1])?).norm();
         if !(human_leg > 0.0 && robot_leg > 0.0) {
             return Err(ImitationError::Invalid(format!("leg lengths: human {human_leg} m, robot {robot_leg} m")));
@@ -192,9 +192,9 @@ fn segment_axes(pose: &Pose, rule: Rule) -> Option<Matrix3<f64>> {
     Some(Matrix3::from_columns(&[x, y, z]))
 }
 
-fn resolve(skeleton: &Skeleton, model: &Model, link: &Link) -> Result<Resolved> {
+fn resolve(recording: &dyn Recording, model: &Model, link: &Link) -> Result<Resolved> {
     let name = format!("{} -> {}", link.node, link.frame);
-    let node = |n: &str| skeleton.bvh.joint_index(n).map_err(|_| ImitationError::UnknownNode { link: name.clone(), node: n.into() });
+    let node = |n: &str| recording.node_index(n).map_err(|_| ImitationError::UnknownNode { link: name.clone(), node: n.into() });
     let frame = model.frame_id(&link.frame).map_err(|_| ImitationError::UnknownFrame { link: name.clone(), frame: link.frame.clone() })?;
     if !(0.0..=1.0).contains(&link.position_weight) || (link.orientation == Orientation::None && link.position_weight == 0.0) {
         return Err(ImitationError::Invalid(format!("link {name}: position weight {} (in [0, 1], > 0 without an orientation)", link.position_weight)));

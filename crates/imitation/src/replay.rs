@@ -2,8 +2,8 @@
 //!
 //! * [`SCENE_TOPIC`] (`foxglove.SceneUpdate`): the robot as a stick figure (its joints' origins,
 //!   each joined to its parent's), the calibrated targets `ᵂT*_qi` (4.4) as spheres on the
-//!   robot, and the human skeleton mapped by `ᵂT_M` and shifted sideways by `human_offset`, so
-//!   the two stand side by side;
+//!   robot, and the human skeleton (its nodes as spheres, its bones as sticks) mapped by `ᵂT_M`
+//!   and shifted sideways by `human_offset`, so the two stand side by side;
 //! * [`Q_TOPIC`] (JSON): the retargeted configuration `q(t)`.
 use crate::calibration::Calibration;
 use crate::error::{ImitationError, Result};
@@ -11,7 +11,7 @@ use crate::retarget::Retargeted;
 use nalgebra::Vector3;
 use osid_capture::foxglove::messages as fx;
 use osid_capture::{LogOptions, LogStats, LogWriter};
-use osid_mocap::Skeleton;
+use osid_mocap::Recording;
 use osid_rbd::Model;
 use std::path::Path;
 
@@ -61,9 +61,9 @@ fn spheres(id: &str, t: f64, points: impl Iterator<Item = Vector3<f64>>, diamete
     fx::SceneEntity { timestamp: timestamp(t), frame_id: "world".into(), id: id.into(), spheres, ..Default::default() }
 }
 
-/// Writes the replay of `retargeted` (made from `skeleton` through `calib`) to `path`
+/// Writes the replay of `retargeted` (made from `recording` through `calib`) to `path`
 /// (overwritten), the human shifted by `human_offset` (e.g. 1 m to the robot's left).
-pub fn write_replay(path: impl AsRef<Path>, skeleton: &Skeleton, model: &Model, calib: &Calibration, retargeted: &Retargeted, human_offset: Vector3<f64>) -> Result<LogStats> {
+pub fn write_replay(path: impl AsRef<Path>, recording: &dyn Recording, model: &Model, calib: &Calibration, retargeted: &Retargeted, human_offset: Vector3<f64>) -> Result<LogStats> {
     let mut log = LogWriter::create(path, &LogOptions { overwrite: true, ..Default::default() }).map_err(log_error)?;
     let scene = log.add_encoded_channel::<fx::SceneUpdate>(SCENE_TOPIC).map_err(log_error)?;
     let q_ch = log.add_json_channel(Q_TOPIC, "osid.imitation.Configuration", r#"{"type":"object","properties":{"t":{"type":"number"},"q":{"type":"array","items":{"type":"number"}}}}"#).map_err(log_error)?;
@@ -73,15 +73,16 @@ pub fn write_replay(path: impl AsRef<Path>, skeleton: &Skeleton, model: &Model, 
     for ((&k, &t), q) in retargeted.frames.iter().zip(&retargeted.times).zip(&retargeted.q) {
         osid_rbd::forward_kinematics(model, &mut data, q)?;
         let robot: Vec<Vector3<f64>> = data.oMi.iter().map(|m| m.translation).collect();
-        let pose = skeleton.pose(k)?;
+        let pose = recording.pose(k)?;
         calib.targets(&pose, &mut targets);
         let human: Vec<Vector3<f64>> = pose.joints.iter().map(|j| calib.point(&j.translation.vector) + human_offset).collect();
-        let human_parents = skeleton.bvh.joints.iter().enumerate().filter_map(|(i, j)| j.parent.map(|p| (i, p)));
+        let human_parents = recording.bones();
         let update = fx::SceneUpdate {
             deletions: vec![],
             entities: vec![
                 sticks("robot", t, &robot, (first_joint..model.njoints).map(|j| (j, model.parents[j])), ROBOT_COLOR),
-                sticks("human", t, &human, human_parents, HUMAN_COLOR),
+                sticks("human", t, &human, human_parents.into_iter(), HUMAN_COLOR),
+                spheres("human nodes", t, human.iter().copied(), 0.02, HUMAN_COLOR),
                 spheres("targets", t, targets.iter().map(|x| x.translation), 0.04, TARGET_COLOR),
             ],
         };

@@ -11,7 +11,7 @@
 //! does not ask for unbounded steps.
 use crate::calibration::Calibration;
 use crate::error::{ImitationError, Result};
-use osid_mocap::Skeleton;
+use osid_mocap::Recording;
 use osid_rbd::spatial::log3;
 use osid_rbd::{Model, SE3};
 use osid_tasks::tasks::Se3;
@@ -111,8 +111,8 @@ struct ErrorSums {
 /// Retargets the recording frames of `options` onto the robot, starting from `q_start` (the
 /// calibration's reference configuration): per frame, the targets (4.4), the Gauss–Newton steps
 /// of (4.1) from the previous frame's `q`, and the errors at the result.
-pub fn retarget(skeleton: &Skeleton, model: &Arc<Model>, calib: &Calibration, q_start: &[f64], options: &RetargetOptions) -> Result<Retargeted> {
-    let end = options.end.unwrap_or(skeleton.bvh.frames()).min(skeleton.bvh.frames());
+pub fn retarget(recording: &dyn Recording, model: &Arc<Model>, calib: &Calibration, q_start: &[f64], options: &RetargetOptions) -> Result<Retargeted> {
+    let end = options.end.unwrap_or(recording.frames()).min(recording.frames());
     if options.stride == 0 || options.first >= end {
         return Err(ImitationError::Invalid(format!("frames {}..{end} every {}: empty", options.first, options.stride)));
     }
@@ -124,14 +124,14 @@ pub fn retarget(skeleton: &Skeleton, model: &Arc<Model>, calib: &Calibration, q_
     let mut sums = vec![ErrorSums::default(); calib.links.len()];
     let mut out = Retargeted { frames: vec![], times: vec![], q: vec![], bodies: vec![], steps: 0 };
     for k in (options.first..end).step_by(options.stride) {
-        calib.targets(&skeleton.pose(k)?, &mut targets);
+        calib.targets(&recording.pose(k)?, &mut targets);
         set_targets(&mut kin, calib, &targets)?;
         let max = if out.q.is_empty() { options.first_iterations } else { options.iterations };
         out.steps += gauss_newton(&mut kin, &mut q, max, options.tolerance)?;
         osid_rbd::forward_kinematics(model, &mut data, &q)?;
         accumulate(model, &data, calib, &targets, &mut sums);
         out.frames.push(k);
-        out.times.push(skeleton.time(k));
+        out.times.push(recording.time(k));
         out.q.push(q.clone());
     }
     out.bodies = body_errors(calib, &sums, out.q.len());

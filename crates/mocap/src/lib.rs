@@ -1,13 +1,19 @@
 //! Human motion capture for motion imitation (thesis §4.2): the BVH reader ([`bvh`]), the
 //! skeleton's forward kinematics in the robot's world convention ([`skeleton`]: z up, metres),
+//! C3D marker files ([`c3d`]) and their markers made nodes, and the [`Recording`] both kinds of
+//! file are to the calibration ([`recording`]),
 //! the step detection from the feet's trajectories (4.6) ([`steps`]), and where recordings are
 //! found ([`data_dir`]).
 pub mod bvh;
+pub mod c3d;
 pub mod error;
+pub mod recording;
 pub mod skeleton;
 pub mod steps;
 
 pub use bvh::{Bvh, Channel, Joint};
+pub use c3d::Markers;
+pub use recording::{MarkerNodes, NodeMap, ReadOptions, Recording, Up, open};
 pub use error::{MocapError, Result};
 pub use skeleton::{Pose, Skeleton, WorldConvention};
 pub use steps::{StepDetector, StepPhase, detect_steps};

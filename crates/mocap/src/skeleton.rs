@@ -19,10 +19,17 @@ impl WorldConvention {
     /// The CMU recordings: y up, the subject facing +z, units of `(1/0.45)·2.54 cm`
     /// (0.056444 m): world x = file z, world y = file x, world z = file y.
     pub fn cmu() -> Self {
-        let a = Matrix3::new(0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0);
-        WorldConvention { scale: 2.54 / 45.0, axes: Rotation3::from_matrix_unchecked(a) }
+        WorldConvention { scale: 2.54 / 45.0, ..WorldConvention::y_up() }
     }
 
+    /// A file with y up and z forward, in metres: world x = file z, world y = file x, world z =
+    /// file y.
+    pub fn y_up() -> Self {
+        let a = Matrix3::new(0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0);
+        WorldConvention { scale: 1.0, axes: Rotation3::from_matrix_unchecked(a) }
+    }
+
+    /// A file with z up, in metres (the usual C3D laboratory frame).
     pub fn identity() -> Self {
         WorldConvention { scale: 1.0, axes: Rotation3::identity() }
     }

@@ -209,9 +209,9 @@ impl StepDetector {
 /// The phases of a recording's feet with the default detector (4.6), each foot named by its
 /// nodes (the first one's mean position is the footprint), e.g. `&[&["LeftFoot",
 /// "LeftToeBase"], &["RightFoot", "RightToeBase"]]`.
-pub fn detect_steps(skeleton: &crate::Skeleton, feet: &[&[&str]]) -> Result<Vec<Vec<StepPhase>>> {
-    let trajectories = feet.iter().map(|f| f.iter().map(|n| skeleton.trajectory(n)).collect::<Result<Vec<_>>>()).collect::<Result<Vec<_>>>()?;
+pub fn detect_steps(recording: &dyn crate::Recording, feet: &[&[&str]]) -> Result<Vec<Vec<StepPhase>>> {
+    let trajectories = feet.iter().map(|f| f.iter().map(|n| recording.trajectory(n)).collect::<Result<Vec<_>>>()).collect::<Result<Vec<_>>>()?;
     let points: Vec<Vec<&[Vector3<f64>]>> = trajectories.iter().map(|f| f.iter().map(|t| t.as_slice()).collect()).collect();
     let feet: Vec<&[&[Vector3<f64>]]> = points.iter().map(|p| p.as_slice()).collect();
-    StepDetector::default().phases_of_points(&feet, skeleton.bvh.frame_time)
+    StepDetector::default().phases_of_points(&feet, recording.frame_time())
 }
