@@ -1,12 +1,13 @@
 //! Python binding of osid-imitation (thesis §4.2), re-exported by `osid.imitation`: the
-//! geometric retargeting (4.1)–(4.2) of a BVH recording onto hrp2c, calibrated by (4.4).
+//! geometric retargeting (4.1)–(4.2) of a recording (BVH, or C3D markers made nodes) onto
+//! hrp2c, calibrated by (4.4).
 //! Errors (a missing or malformed file, an empty window, unknown nodes or frames) raise
 //! `osid.OsidError`.
 use crate::convert::err;
 use crate::rbd::PyModel;
-use numpy::{PyArray2, PyReadonlyArray1};
+use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray1};
 use osid_imitation::{Calibration, Detection, RetargetOptions, Scalogram, hrp2c_cmu_links, lost_oscillations, retarget, scales_for, standing};
-use osid_mocap::{Bvh, Skeleton, WorldConvention};
+use osid_mocap::{Bvh, NodeMap, ReadOptions, Recording, Skeleton, Up, WorldConvention};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use std::path::PathBuf;
@@ -17,22 +18,51 @@ fn _mocap_dir() -> PathBuf {
     osid_mocap::data_dir()
 }
 
+/// How a C3D file's markers become nodes: `nodes` a dict node → list of markers (their mean),
+/// `None` for one node per marker; `up` the file's vertical axis ("z" or "y"); `max_gap` the
+/// longest marker gap filled (s). A BVH file (any other extension) ignores them; `skip_first`
+/// drops its first frame (the CMU files' synthetic T-pose).
+fn read(path: PathBuf, nodes: Option<&Bound<'_, PyDict>>, up: &str, max_gap: f64, skip_first: bool) -> PyResult<Box<dyn Recording + Send + Sync>> {
+    let path = if path.is_absolute() { path } else { osid_mocap::data_dir().join(path) };
+    let is_c3d = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("c3d"));
+    if !is_c3d {
+        let mut bvh = Bvh::from_file(&path).map_err(err)?;
+        if skip_first {
+            bvh.skip_frames(1);
+        }
+        return Ok(Box::new(Skeleton::new(bvh, WorldConvention::cmu()).map_err(err)?));
+    }
+    let up = match up {
+        "z" => Up::Z,
+        "y" => Up::Y,
+        u => return Err(pyo3::exceptions::PyValueError::new_err(format!("up {u:?}: \"z\" or \"y\""))),
+    };
+    let nodes = match nodes {
+        None => None,
+        Some(d) => Some(NodeMap { nodes: d.iter().map(|(k, v)| Ok((k.extract::<String>()?, v.extract::<Vec<String>>()?))).collect::<PyResult<Vec<_>>>()?, bones: vec![] }),
+    };
+    osid_mocap::open(&path, &ReadOptions { nodes, up, max_gap }).map_err(err)
+}
+
 /// Retargets recording frames `first..end` every `stride` of `path` (relative paths in the
 /// recordings folder) onto `model` (hrp2c: the CMU skeleton's links), calibrated at frame
-/// `calibration_frame` with the robot standing on `sole`. Returns `{"frames", "times", "q",
+/// `calibration_frame` with the robot standing on `sole`; a C3D file's nodes as `read` says.
+/// Returns `{"frames", "times", "q",
 /// "bodies", "steps", "scale"}`: `q` one configuration per frame (Pinocchio layout), `bodies`
 /// per link `{"node", "frame", "position_rms", "position_max", "angle_rms", "angle_max"}` (m,
 /// rad; `None` where the link has no such target).
 #[pyfunction]
-#[pyo3(signature = (model, path, first = 1, end = None, stride = 4, sole = "r_sole", calibration_frame = 1))]
-fn _retarget<'py>(py: Python<'py>, model: &PyModel, path: PathBuf, first: usize, end: Option<usize>, stride: usize, sole: &str, calibration_frame: usize) -> PyResult<Bound<'py, PyDict>> {
-    let path = if path.is_absolute() { path } else { osid_mocap::data_dir().join(path) };
-    let skeleton = Skeleton::new(Bvh::from_file(&path).map_err(err)?, WorldConvention::cmu()).map_err(err)?;
+#[pyo3(signature = (model, path, first = 1, end = None, stride = 4, sole = "r_sole", calibration_frame = 1, nodes = None, up = "z", max_gap = 0.25))]
+#[allow(clippy::too_many_arguments)]
+fn _retarget<'py>(
+    py: Python<'py>, model: &PyModel, path: PathBuf, first: usize, end: Option<usize>, stride: usize, sole: &str, calibration_frame: usize, nodes: Option<&Bound<'py, PyDict>>, up: &str, max_gap: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let rec = read(path, nodes, up, max_gap, false)?;
     let m = &model.inner;
     let q0 = standing(m, sole).map_err(err)?;
-    let calib = Calibration::new(&skeleton, m, hrp2c_cmu_links(), calibration_frame, &q0).map_err(err)?;
+    let calib = Calibration::new(rec.as_ref(), m, hrp2c_cmu_links(), calibration_frame, &q0).map_err(err)?;
     let opts = RetargetOptions { first, end, stride, ..Default::default() };
-    let r = py.detach(|| retarget(&skeleton, m, &calib, &q0, &opts)).map_err(err)?;
+    let r = py.detach(|| retarget(rec.as_ref(), m, &calib, &q0, &opts)).map_err(err)?;
     let d = PyDict::new(py);
     d.set_item("frames", &r.frames)?;
     d.set_item("times", &r.times)?;
@@ -57,14 +87,13 @@ fn _retarget<'py>(py: Python<'py>, model: &PyModel, path: PathBuf, first: usize,
 /// The step detection (4.6) of recording `path` (relative paths in the recordings folder):
 /// per foot (`"left"`, `"right"`; each its ankle and toe), its phases `{"stepping", "start",
 /// "end", "position"}` (s; `position` the ankle's mean over the phase, world axes z up, m: a
-/// footprint for a ground phase).
+/// footprint for a ground phase). A BVH file's first frame is skipped; a C3D file's nodes as
+/// `read` says.
 #[pyfunction]
-fn _steps<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
-    let path = if path.is_absolute() { path } else { osid_mocap::data_dir().join(path) };
-    let mut bvh = Bvh::from_file(&path).map_err(err)?;
-    bvh.skip_frames(1);
-    let skeleton = Skeleton::new(bvh, WorldConvention::cmu()).map_err(err)?;
-    let feet = osid_mocap::detect_steps(&skeleton, &[&["LeftFoot", "LeftToeBase"], &["RightFoot", "RightToeBase"]]).map_err(err)?;
+#[pyo3(signature = (path, nodes = None, up = "z", max_gap = 0.25))]
+fn _steps<'py>(py: Python<'py>, path: PathBuf, nodes: Option<&Bound<'py, PyDict>>, up: &str, max_gap: f64) -> PyResult<Bound<'py, PyDict>> {
+    let rec = read(path, nodes, up, max_gap, true)?;
+    let feet = osid_mocap::detect_steps(rec.as_ref(), &[&["LeftFoot", "LeftToeBase"], &["RightFoot", "RightToeBase"]]).map_err(err)?;
     let d = PyDict::new(py);
     for (name, phases) in ["left", "right"].iter().zip(feet) {
         let list = PyList::empty(py);
@@ -78,6 +107,26 @@ fn _steps<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
         }
         d.set_item(*name, list)?;
     }
+    Ok(d)
+}
+
+/// Every node's world positions (z up, m) over the recording's frames: `{"names", "times",
+/// "positions" (frames × nodes × 3)}`; a C3D file's nodes as `read` says.
+#[pyfunction]
+#[pyo3(signature = (path, nodes = None, up = "z", max_gap = 0.25))]
+fn _nodes<'py>(py: Python<'py>, path: PathBuf, nodes: Option<&Bound<'py, PyDict>>, up: &str, max_gap: f64) -> PyResult<Bound<'py, PyDict>> {
+    let rec = read(path, nodes, up, max_gap, false)?;
+    let mut positions: Vec<f64> = Vec::with_capacity(rec.frames() * rec.node_names().len() * 3);
+    for k in 0..rec.frames() {
+        for j in rec.pose(k).map_err(err)?.joints {
+            positions.extend(j.translation.vector.iter());
+        }
+    }
+    let n = rec.node_names().len();
+    let d = PyDict::new(py);
+    d.set_item("names", rec.node_names())?;
+    d.set_item("times", (0..rec.frames()).map(|k| rec.time(k)).collect::<Vec<_>>())?;
+    d.set_item("positions", numpy::PyArray1::from_vec(py, positions).reshape([rec.frames(), n, 3])?)?;
     Ok(d)
 }
 
@@ -130,5 +179,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_retarget, m)?)?;
     m.add_function(wrap_pyfunction!(_mocap_dir, m)?)?;
     m.add_function(wrap_pyfunction!(_steps, m)?)?;
+    m.add_function(wrap_pyfunction!(_nodes, m)?)?;
     Ok(())
 }

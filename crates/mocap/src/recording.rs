@@ -15,6 +15,8 @@ pub trait Recording {
         k as f64 * self.frame_time()
     }
     fn node_index(&self, name: &str) -> Result<usize>;
+    /// The nodes' names, in index order.
+    fn node_names(&self) -> Vec<String>;
     /// Every node's world pose at frame `k` (a marker node's orientation is the identity).
     fn pose(&self, k: usize) -> Result<Pose>;
     /// The pairs `(node, parent)` drawn as bones.
@@ -37,6 +39,9 @@ impl Recording for Skeleton {
     }
     fn node_index(&self, name: &str) -> Result<usize> {
         self.bvh.joint_index(name)
+    }
+    fn node_names(&self) -> Vec<String> {
+        self.bvh.joints.iter().map(|j| j.name.clone()).collect()
     }
     fn pose(&self, k: usize) -> Result<Pose> {
         Skeleton::pose(self, k)
@@ -169,6 +174,9 @@ impl Recording for MarkerNodes {
     }
     fn node_index(&self, name: &str) -> Result<usize> {
         self.names.iter().position(|n| n == name).ok_or_else(|| MocapError::UnknownJoint(name.into()))
+    }
+    fn node_names(&self) -> Vec<String> {
+        self.names.clone()
     }
     fn pose(&self, k: usize) -> Result<Pose> {
         let p = self.positions.get(k).ok_or(MocapError::FrameOutOfRange { frame: k, frames: self.positions.len() })?;

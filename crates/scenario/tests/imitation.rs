@@ -266,6 +266,9 @@ fn bad_imitation_sections_are_errors_naming_the_line() {
         ("posture = \"posture\"\nfollow", "walk = true\nposture = \"posture\"\nfollow", "imitation.walk needs a [walking] section"),
         ("posture = \"posture\"\nfollow", "rate = 0.0\nposture = \"posture\"\nfollow", "imitation.rate"),
         ("joint_limits = true", "joint_limits = true\nmin_leg_distance = 0.005\nlegs = [\"l_sole\", \"r_shoe\"]", "unknown frame `r_shoe`"),
+        ("clip = \"02_05.bvh\"", "clip = \"02_05.bvh\"\nup = \"x\"", "imitation.up \"x\""),
+        ("clip = \"02_05.bvh\"", "clip = \"/nonexistent/trial.c3d\"", "cannot read /nonexistent/trial.c3d"),
+        ("clip = \"02_05.bvh\"", "clip = \"02_05.bvh\"\nnodes = 3", "expected a map"),
     ] {
         let text = base.replace(from, to);
         assert_ne!(text, base, "{from}");

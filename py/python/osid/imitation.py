@@ -1,14 +1,26 @@
 """Motion imitation (thesis §4.2), from osid-imitation: the geometric retargeting (4.1)–(4.2)
-of a BVH recording onto hrp2c, with the calibration (4.4) scaled by the legs.
+of a recording onto hrp2c, with the calibration (4.4) scaled by the legs.
 
-* ``retarget(model, path, first=1, end=None, stride=4, sole="r_sole", calibration_frame=1)``:
+A recording is a BVH file (read in the CMU convention) or a C3D file (by its ``.c3d``
+extension): its markers become nodes, ``nodes`` a dict node → list of markers (the node is
+their mean, e.g. ``{"LeftLeg": ["LKNE", "LKNM"]}``), ``None`` for one node per marker named
+after it; ``up`` the file's vertical axis (``"z"`` or ``"y"``); a marker's gap of at most
+``max_gap`` seconds is filled (linearly, held at the ends), a longer one raises. The calibration
+links need the CMU node names (``Hips``, ``LeftUpLeg``, ``LeftLeg``, ``LeftFoot``,
+``LeftToeBase``, ``LeftForeArm``, ``LeftHand``, ``LeftArm``, ``Spine``, ``Spine1``, ``Neck`` and
+the ``Right`` ones).
+
+* ``retarget(model, path, first=1, end=None, stride=4, sole="r_sole", calibration_frame=1,
+  nodes=None, up="z", max_gap=0.25)``:
   recording frames ``first..end`` every ``stride`` (a relative ``path`` is looked up in
   ``mocap_dir()``), each solved from the previous one within the joint bounds. Returns
   ``{"frames", "times", "q", "bodies", "steps", "scale"}``: ``q`` one configuration per frame
   (``[p, quat(x, y, z, w), joints]``), ``bodies`` per link ``{"node", "frame",
   "position_rms", "position_max", "angle_rms", "angle_max"}`` in m and rad (``None`` where the
   link has no such target).
-* ``steps(path)``: the step detection (4.6) of a recording (the synthetic first frame of the
+* ``nodes(path, nodes=None, up="z", max_gap=0.25)``: every node's world positions (z up, m):
+  ``{"names", "times", "positions"}`` (``positions`` frames × nodes × 3).
+* ``steps(path, nodes=None, up="z", max_gap=0.25)``: the step detection (4.6) of a recording (the synthetic first frame of the
   CMU files skipped; each foot its ankle and toe): ``{"left": [...], "right": [...]}``, each
   phase ``{"stepping", "start", "end", "position"}`` (s; ``position`` the ankle's mean over the
   phase, world axes z up, m: a footprint for a ground phase).
@@ -31,6 +43,7 @@ from ._osid import (  # noqa: F401
     _mocap_dir as mocap_dir,
     _retarget as retarget,
     _steps as steps,
+    _nodes as nodes,
     _scalogram as scalogram,
     _lost_oscillations as lost_oscillations,
 )

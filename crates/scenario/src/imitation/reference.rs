@@ -5,7 +5,7 @@ use super::spec::ImitationSpec;
 use crate::error::ScenarioError;
 use crate::spec::Scenario;
 use osid_imitation::{BodyError, Calibration, RetargetOptions, hrp2c_cmu_links, retarget, standing};
-use osid_mocap::{Bvh, Skeleton, WorldConvention};
+use osid_mocap::{NodeMap, ReadOptions, Up};
 use osid_rbd::Model;
 use std::sync::Arc;
 
@@ -29,18 +29,24 @@ impl Clip {
     pub fn retarget(sc: &Scenario, spec: &ImitationSpec, model: &Arc<Model>, q0: &[f64]) -> Result<Clip, ScenarioError> {
         let path = osid_mocap::data_dir().join(spec.clip.get_ref());
         let at = |m: String| sc.err_at(&spec.clip, m);
-        let bvh = Bvh::from_file(&path).map_err(|e| at(format!("imitation.clip: {e} (the recordings folder is ${}, else ../shared/data/mocap)", osid_mocap::DATA_DIR_VAR)))?;
-        let skeleton = Skeleton::new(bvh, WorldConvention::cmu()).map_err(|e| at(format!("imitation.clip: {e}")))?;
-        let fps = 1.0 / skeleton.bvh.frame_time;
+        let up = match spec.up.get_ref().as_str() {
+            "z" => Up::Z,
+            "y" => Up::Y,
+            u => return Err(sc.err_at(&spec.up, format!("imitation.up {u:?}: \"z\" or \"y\""))),
+        };
+        let nodes = spec.nodes.as_ref().map(|n| NodeMap { nodes: n.iter().map(|(k, v)| (k.clone(), v.clone())).collect(), bones: vec![] });
+        let rec = osid_mocap::open(&path, &ReadOptions { nodes, up, max_gap: spec.max_gap })
+            .map_err(|e| at(format!("imitation.clip: {e} (the recordings folder is ${}, else ../shared/data/mocap)", osid_mocap::DATA_DIR_VAR)))?;
+        let fps = 1.0 / rec.frame_time();
         let first = (*spec.start.get_ref() * fps).round() as usize;
         let end = (*spec.end.get_ref() * fps).round() as usize + 1;
-        if end > skeleton.bvh.frames() {
-            return Err(sc.err_at(&spec.end, format!("imitation.end: the clip lasts {:.2} s", skeleton.time(skeleton.bvh.frames() - 1))));
+        if end > rec.frames() {
+            return Err(sc.err_at(&spec.end, format!("imitation.end: the clip lasts {:.2} s", rec.time(rec.frames().saturating_sub(1)))));
         }
         let q_ref = standing(model, &spec.sole).map_err(|e| at(format!("imitation: {e}")))?;
-        let calib = Calibration::new(&skeleton, model, hrp2c_cmu_links(), spec.calibration_frame, &q_ref).map_err(|e| at(format!("imitation calibration: {e}")))?;
+        let calib = Calibration::new(rec.as_ref(), model, hrp2c_cmu_links(), spec.calibration_frame, &q_ref).map_err(|e| at(format!("imitation calibration: {e}")))?;
         let opts = RetargetOptions { first: first.max(1), end: Some(end), stride: spec.stride, ..Default::default() };
-        let r = retarget(&skeleton, model, &calib, &q_ref, &opts).map_err(|e| at(format!("imitation retargeting: {e}")))?;
+        let r = retarget(rec.as_ref(), model, &calib, &q_ref, &opts).map_err(|e| at(format!("imitation retargeting: {e}")))?;
         Ok(Clip { times: r.times, q: r.q, q0: q0.to_vec(), blend: spec.blend, rate: spec.rate, bodies: r.bodies, dv: vec![0.0; model.nv] })
     }
 

@@ -18,6 +18,15 @@
 //! walk = true                 # [walking]'s commands from q*(t)'s base velocity
 //! servo = { kp = 3000.0, damping = 1.0 }  # the kinematic replay instead of the stack's torques
 //! ```
+//!
+//! A C3D clip (`clip = "trial.c3d"`) names how its markers become the calibration's nodes:
+//!
+//! ```toml
+//! up = "z"                    # the laboratory's vertical axis ("z" or "y")
+//! max_gap = 0.25              # s of a marker's gap filled (linearly, held at the ends)
+//! [imitation.nodes]           # node = the mean of these markers (default: one node per marker)
+//! LeftLeg = ["LKNE", "LKNM"]
+//! ```
 use serde::Deserialize;
 use toml::Spanned;
 
@@ -28,8 +37,17 @@ pub struct ImitationSpec {
     /// Every `stride`-th recording frame is retargeted (the reference interpolates between).
     #[serde(default = "four")]
     pub stride: usize,
-    /// A BVH file, relative to [`osid_mocap::data_dir`] (absolute paths are kept).
+    /// A BVH or C3D file (by its extension), relative to [`osid_mocap::data_dir`] (absolute
+    /// paths are kept).
     pub clip: Spanned<String>,
+    /// C3D: the nodes, each the mean of its markers; none: one node per marker, named after it.
+    pub nodes: Option<std::collections::BTreeMap<String, Vec<String>>>,
+    /// C3D: the file's vertical axis, `"z"` or `"y"`.
+    #[serde(default = "z")]
+    pub up: Spanned<String>,
+    /// C3D: the longest marker gap filled (s).
+    #[serde(default = "quarter")]
+    pub max_gap: f64,
     /// The clip's time window (s); after `end` the last frame is held.
     pub start: Spanned<f64>,
     pub end: Spanned<f64>,
@@ -143,6 +161,12 @@ fn unit() -> f64 {
 }
 fn one() -> usize {
     1
+}
+fn z() -> Spanned<String> {
+    Spanned::new(0..0, "z".into())
+}
+fn quarter() -> f64 {
+    0.25
 }
 fn sole() -> String {
     "r_sole".into()
