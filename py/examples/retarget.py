@@ -3,7 +3,8 @@
     python py/examples/retarget.py [CLIP] [STRIDE]
 
 prints the error per body (position RMS / max in m, angle RMS in rad) and the time per frame;
-CLIP (default 02_05.bvh) is looked up in ``osid.imitation.mocap_dir()`` ($OSID_MOCAP_DIR).
+CLIP (default 02_05.bvh) is looked up in ``osid.imitation.mocap_dir()`` ($OSID_MOCAP_DIR); it may
+be a C3D file whose markers are named after the CMU nodes (z up).
 """
 from __future__ import annotations
 
