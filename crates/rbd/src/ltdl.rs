@@ -21,39 +21,38 @@ const NONE: usize = usize::MAX;
 pub fn ltdl_factorize(model: &Model, data: &mut Data) -> Result<()> {
     data.check(model)?;
     let nv = model.nv;
-    let lam = &model.dof_parent;
-    let h = &mut data.ltdl;
-    // Only the ancestor entries (k, i), i = λ*(k), and the diagonal are read and written.
+    let (start, anc) = (&model.dof_ancestors_start, &model.dof_ancestors);
+    // Column-major storage: entry (r, c) at r + c·nv. Only the ancestor entries (k, i),
+    // i = λ*(k), and the diagonal are read and written.
+    let h = data.ltdl.as_mut_slice();
+    let m = data.M.as_slice();
     for k in 0..nv {
-        h[(k, k)] = data.M[(k, k)];
-        let mut i = lam[k];
-        while i != NONE {
-            h[(k, i)] = data.M[(k, i)];
-            i = lam[i];
+        h[k + k * nv] = m[k + k * nv];
+        for &i in &anc[start[k]..start[k + 1]] {
+            h[k + i * nv] = m[k + i * nv];
         }
     }
+    // From the leaves: row k's ancestors i, nearest first; each updates row i over i's own
+    // ancestors, which are the rest of k's list.
     for k in (0..nv).rev() {
-        let dkk = h[(k, k)];
+        let dkk = h[k + k * nv];
         if !(dkk > 0.0) || !dkk.is_finite() {
             data.ltdl_valid = false;
             return Err(RbdError::NotPositiveDefinite { index: k, pivot: dkk });
         }
-        let mut i = lam[k];
-        while i != NONE {
-            let a = h[(k, i)] / dkk;
-            let mut j = i;
-            while j != NONE {
-                let hkj = h[(k, j)];
-                h[(i, j)] -= a * hkj;
-                j = lam[j];
+        let row = &anc[start[k]..start[k + 1]];
+        for (n, &i) in row.iter().enumerate() {
+            let a = h[k + i * nv] / dkk;
+            h[i + i * nv] -= a * h[k + i * nv];
+            for &j in &row[n + 1..] {
+                h[i + j * nv] -= a * h[k + j * nv];
             }
-            h[(k, i)] = a;
-            i = lam[i];
+            h[k + i * nv] = a;
         }
     }
     for k in 0..nv {
-        data.d[k] = h[(k, k)];
-        data.sqrt_d[k] = h[(k, k)].sqrt();
+        data.d[k] = h[k + k * nv];
+        data.sqrt_d[k] = data.d[k].sqrt();
     }
     data.ltdl_valid = true;
     Ok(())
@@ -390,17 +389,7 @@ impl LtdlPacked {
     pub fn new(model: &Model) -> Self {
         let nv = model.nv;
         let lam = &model.dof_parent;
-        let mut start = Vec::with_capacity(nv + 1);
-        let mut anc = Vec::new();
-        start.push(0);
-        for k in 0..nv {
-            let mut i = lam[k];
-            while i != NONE {
-                anc.push(i);
-                i = lam[i];
-            }
-            start.push(anc.len());
-        }
+        let (start, anc) = (model.dof_ancestors_start.clone(), model.dof_ancestors.clone());
         let nnz = anc.len();
         // Subtree ranges: contiguous when the dofs are in depth-first order (Pinocchio's); checked,
         // else every range runs to nv.

@@ -106,6 +106,11 @@ pub struct Model {
     /// Parent of each velocity index in the expanded (dof-level) tree, `usize::MAX` for none.
     /// Used by the sparse factorization (Featherstone's `λ`).
     pub dof_parent: Vec<usize>,
+    /// The ancestors of each velocity index in that tree, nearest first: dof `k`'s are
+    /// `dof_ancestors[dof_ancestors_start[k]..dof_ancestors_start[k + 1]]` (the chain of `λ`,
+    /// stored so that the factorization streams it instead of following it).
+    pub dof_ancestors: Vec<usize>,
+    pub dof_ancestors_start: Vec<usize>,
     /// Joint owning each velocity index.
     pub dof_joint: Vec<usize>,
     /// Package roots used to resolve `package://` URIs.
@@ -242,6 +247,17 @@ impl Model {
                     if p == 0 { usize::MAX } else { self.idx_v[p] + self.nvs[p] - 1 }
                 };
             }
+        }
+        self.dof_ancestors.clear();
+        self.dof_ancestors_start = Vec::with_capacity(self.nv + 1);
+        self.dof_ancestors_start.push(0);
+        for k in 0..self.nv {
+            let mut i = self.dof_parent[k];
+            while i != usize::MAX {
+                self.dof_ancestors.push(i);
+                i = self.dof_parent[i];
+            }
+            self.dof_ancestors_start.push(self.dof_ancestors.len());
         }
     }
 }

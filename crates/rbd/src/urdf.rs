@@ -414,6 +414,8 @@ fn empty_model(name: &str, opts: &UrdfOptions) -> Model {
         supports: vec![],
         subtrees: vec![],
         dof_parent: vec![],
+        dof_ancestors: vec![],
+        dof_ancestors_start: vec![],
         dof_joint: vec![],
         package_dirs: opts.package_dirs.clone(),
     }
