@@ -74,11 +74,41 @@ pub struct NodeMap {
     pub bones: Vec<(String, String)>,
 }
 
+/// The CMU skeleton's hierarchy, `(joint, parent)`, for drawing nodes named after its joints.
+const CMU_PARENTS: &[(&str, &str)] = &[
+    ("LHipJoint", "Hips"), ("LeftUpLeg", "LHipJoint"), ("LeftLeg", "LeftUpLeg"), ("LeftFoot", "LeftLeg"), ("LeftToeBase", "LeftFoot"),
+    ("RHipJoint", "Hips"), ("RightUpLeg", "RHipJoint"), ("RightLeg", "RightUpLeg"), ("RightFoot", "RightLeg"), ("RightToeBase", "RightFoot"),
+    ("LowerBack", "Hips"), ("Spine", "LowerBack"), ("Spine1", "Spine"), ("Neck", "Spine1"), ("Neck1", "Neck"), ("Head", "Neck1"),
+    ("LeftShoulder", "Spine1"), ("LeftArm", "LeftShoulder"), ("LeftForeArm", "LeftArm"), ("LeftHand", "LeftForeArm"),
+    ("RightShoulder", "Spine1"), ("RightArm", "RightShoulder"), ("RightForeArm", "RightArm"), ("RightHand", "RightForeArm"),
+];
+
 impl NodeMap {
     /// One node per listed marker, named after it: markers placed at the joint centres (the
     /// joint-centre points many capture pipelines export).
     pub fn same_names<S: AsRef<str>>(markers: &[S]) -> NodeMap {
         NodeMap { nodes: markers.iter().map(|m| (m.as_ref().to_string(), vec![m.as_ref().to_string()])).collect(), bones: vec![] }
+    }
+
+    /// Bones between the nodes named after the CMU skeleton's joints: each such node to its
+    /// nearest ancestor among the nodes (a knee to its hip, a hip to the pelvis when the file
+    /// has no `LHipJoint`), so that the replay draws the skeleton as a BVH file's.
+    pub fn with_cmu_bones(mut self) -> NodeMap {
+        let has = |n: &str| self.nodes.iter().any(|(m, _)| m == n);
+        let parent = |n: &str| CMU_PARENTS.iter().find(|(c, _)| *c == n).map(|(_, p)| *p);
+        let mut bones = vec![];
+        for (node, _) in &self.nodes {
+            let mut p = parent(node);
+            while let Some(q) = p {
+                if has(q) {
+                    bones.push((node.clone(), q.to_string()));
+                    break;
+                }
+                p = parent(q);
+            }
+        }
+        self.bones = bones;
+        self
     }
 }
 
@@ -209,7 +239,8 @@ pub enum Up {
 /// How [`open`] reads a file.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ReadOptions {
-    /// C3D: the nodes made of markers; `None`: one node per marker, named after it.
+    /// C3D: the nodes made of markers; `None`: one node per marker, named after it (those named
+    /// after the CMU skeleton's joints joined by its bones, [`NodeMap::with_cmu_bones`]).
     pub nodes: Option<NodeMap>,
     pub up: Up,
     /// C3D: the longest marker gap filled (s).
@@ -229,7 +260,7 @@ pub fn open(path: &std::path::Path, options: &ReadOptions) -> Result<Box<dyn Rec
         return Ok(Box::new(Skeleton::new(crate::Bvh::from_file(path)?, WorldConvention::cmu())?));
     }
     let markers = Markers::from_file(path)?;
-    let map = options.nodes.clone().unwrap_or_else(|| NodeMap::same_names(&markers.labels));
+    let map = options.nodes.clone().unwrap_or_else(|| NodeMap::same_names(&markers.labels).with_cmu_bones());
     let world = match options.up {
         Up::Z => WorldConvention::identity(),
         Up::Y => WorldConvention::y_up(),

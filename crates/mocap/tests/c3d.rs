@@ -67,11 +67,12 @@ fn build(labels: &[&str], frames: usize, missing: &[(usize, usize)], integer: bo
     record("RATE", 1, param(4, &[], f32b(RATE).to_vec()));
     record("DATA_START", 1, param(2, &[], i16b(3).to_vec()));
     record("FRAMES", 1, param(2, &[], i16b(frames as i16).to_vec()));
+    let width = labels.iter().map(|l| l.len()).max().unwrap_or(1).max(4);
     let mut names = vec![];
     for l in labels {
-        names.extend(format!("{l:<8}").bytes());
+        names.extend(format!("{l:<width$}").bytes());
     }
-    record("LABELS", 1, param(-1, &[8, labels.len() as u8], names));
+    record("LABELS", 1, param(-1, &[width as u8, labels.len() as u8], names));
     record("UNITS", 1, param(-1, &[units.len() as u8], units.as_bytes().to_vec()));
     p.extend([0, 0]);
     p.resize(512, 0);
@@ -206,6 +207,10 @@ fn open_reads_a_c3d_by_its_extension_and_unknown_markers_are_named() {
     assert_eq!(e, MocapError::UnknownMarker("LHEE".into()));
     let r = open(&path, &ReadOptions::default()).unwrap();
     assert!(matches!(r.node_index("Hips"), Err(MocapError::UnknownJoint(_))));
+    // Markers named after CMU joints are drawn with the CMU bones, to the nearest node present.
+    let cmu = write("cmu", &["Hips", "LeftUpLeg", "LeftLeg", "LANK", "Spine1", "LeftArm"], 5, &[], false, "mm");
+    let r = open(&cmu, &ReadOptions::default()).unwrap();
+    assert_eq!(r.bones(), [(1, 0), (2, 1), (4, 0), (5, 4)]);
 }
 
 #[test]
