@@ -7,7 +7,7 @@ use crate::convert::err;
 use crate::rbd::PyModel;
 use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray1};
 use osid_imitation::{Calibration, Detection, RetargetOptions, Scalogram, hrp2c_cmu_links, lost_oscillations, retarget, scales_for, standing};
-use osid_mocap::{Bvh, NodeMap, ReadOptions, Recording, Skeleton, Up, WorldConvention};
+use osid_mocap::{NodeMap, ReadOptions, Recording, Up};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use std::path::PathBuf;
@@ -24,24 +24,12 @@ fn _mocap_dir() -> PathBuf {
 /// drops its first frame (the CMU files' synthetic T-pose).
 fn read(path: PathBuf, nodes: Option<&Bound<'_, PyDict>>, up: &str, max_gap: f64, skip_first: bool) -> PyResult<Box<dyn Recording + Send + Sync>> {
     let path = if path.is_absolute() { path } else { osid_mocap::data_dir().join(path) };
-    let is_c3d = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("c3d"));
-    if !is_c3d {
-        let mut bvh = Bvh::from_file(&path).map_err(err)?;
-        if skip_first {
-            bvh.skip_frames(1);
-        }
-        return Ok(Box::new(Skeleton::new(bvh, WorldConvention::cmu()).map_err(err)?));
-    }
-    let up = match up {
-        "z" => Up::Z,
-        "y" => Up::Y,
-        u => return Err(pyo3::exceptions::PyValueError::new_err(format!("up {u:?}: \"z\" or \"y\""))),
-    };
+    let up: Up = up.parse().map_err(pyo3::exceptions::PyValueError::new_err)?;
     let nodes = match nodes {
         None => None,
         Some(d) => Some(NodeMap { nodes: d.iter().map(|(k, v)| Ok((k.extract::<String>()?, v.extract::<Vec<String>>()?))).collect::<PyResult<Vec<_>>>()?, bones: vec![] }),
     };
-    osid_mocap::open(&path, &ReadOptions { nodes, up, max_gap }).map_err(err)
+    osid_mocap::open(&path, &ReadOptions { nodes, up, max_gap, bvh_skip_frames: usize::from(skip_first) }).map_err(err)
 }
 
 /// Retargets recording frames `first..end` every `stride` of `path` (relative paths in the

@@ -120,7 +120,7 @@ pub struct MarkerNodes {
     positions: Vec<Vec<Vector3<f64>>>,
     bones: Vec<(usize, usize)>,
     pub frame_time: f64,
-    /// Per node, how many frames had a missing marker filled.
+    /// Per node, the most frames filled in any one of its markers.
     pub filled: Vec<usize>,
 }
 
@@ -236,6 +236,18 @@ pub enum Up {
     Y,
 }
 
+impl std::str::FromStr for Up {
+    type Err = String;
+    /// `"z"` or `"y"`, the spelling of the TOML and Python options.
+    fn from_str(s: &str) -> std::result::Result<Up, String> {
+        match s {
+            "z" => Ok(Up::Z),
+            "y" => Ok(Up::Y),
+            u => Err(format!("up {u:?}: \"z\" or \"y\"")),
+        }
+    }
+}
+
 /// How [`open`] reads a file.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ReadOptions {
@@ -245,11 +257,13 @@ pub struct ReadOptions {
     pub up: Up,
     /// C3D: the longest marker gap filled (s).
     pub max_gap: f64,
+    /// BVH: frames dropped from the start (the CMU files' frame 0 is a synthetic T-pose).
+    pub bvh_skip_frames: usize,
 }
 
 impl Default for ReadOptions {
     fn default() -> Self {
-        ReadOptions { nodes: None, up: Up::Z, max_gap: 0.25 }
+        ReadOptions { nodes: None, up: Up::Z, max_gap: 0.25, bvh_skip_frames: 0 }
     }
 }
 
@@ -257,7 +271,9 @@ impl Default for ReadOptions {
 /// a BVH file in the CMU convention ([`WorldConvention::cmu`]).
 pub fn open(path: &std::path::Path, options: &ReadOptions) -> Result<Box<dyn Recording + Send + Sync>> {
     if !path.extension().is_some_and(|e| e.eq_ignore_ascii_case("c3d")) {
-        return Ok(Box::new(Skeleton::new(crate::Bvh::from_file(path)?, WorldConvention::cmu())?));
+        let mut bvh = crate::Bvh::from_file(path)?;
+        bvh.skip_frames(options.bvh_skip_frames);
+        return Ok(Box::new(Skeleton::new(bvh, WorldConvention::cmu())?));
     }
     let markers = Markers::from_file(path)?;
     let map = options.nodes.clone().unwrap_or_else(|| NodeMap::same_names(&markers.labels).with_cmu_bones());

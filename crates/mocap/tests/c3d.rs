@@ -203,7 +203,7 @@ fn open_reads_a_c3d_by_its_extension_and_unknown_markers_are_named() {
     assert_eq!((r.frames(), r.node_index("LTOE").unwrap()), (10, 1));
     assert!((r.frame_time() - 0.01).abs() < 1e-12);
     let map = NodeMap { nodes: vec![("LeftFoot".into(), vec!["LANK".into(), "LHEE".into()])], bones: vec![] };
-    let e = open(&path, &ReadOptions { nodes: Some(map), up: Up::Z, max_gap: 0.1 }).err().unwrap();
+    let e = open(&path, &ReadOptions { nodes: Some(map), up: Up::Z, max_gap: 0.1, ..Default::default() }).err().unwrap();
     assert_eq!(e, MocapError::UnknownMarker("LHEE".into()));
     let r = open(&path, &ReadOptions::default()).unwrap();
     assert!(matches!(r.node_index("Hips"), Err(MocapError::UnknownJoint(_))));

@@ -29,13 +29,9 @@ impl Clip {
     pub fn retarget(sc: &Scenario, spec: &ImitationSpec, model: &Arc<Model>, q0: &[f64]) -> Result<Clip, ScenarioError> {
         let path = osid_mocap::data_dir().join(spec.clip.get_ref());
         let at = |m: String| sc.err_at(&spec.clip, m);
-        let up = match spec.up.get_ref().as_str() {
-            "z" => Up::Z,
-            "y" => Up::Y,
-            u => return Err(sc.err_at(&spec.up, format!("imitation.up {u:?}: \"z\" or \"y\""))),
-        };
+        let up: Up = spec.up.get_ref().parse().map_err(|m| sc.err_at(&spec.up, format!("imitation.{m}")))?;
         let nodes = spec.nodes.as_ref().map(|n| NodeMap { nodes: n.iter().map(|(k, v)| (k.clone(), v.clone())).collect(), bones: vec![] });
-        let rec = osid_mocap::open(&path, &ReadOptions { nodes, up, max_gap: spec.max_gap })
+        let rec = osid_mocap::open(&path, &ReadOptions { nodes, up, max_gap: spec.max_gap, ..Default::default() })
             .map_err(|e| at(format!("imitation.clip: {e} (the recordings folder is ${}, else ../shared/data/mocap)", osid_mocap::DATA_DIR_VAR)))?;
         let fps = 1.0 / rec.frame_time();
         let first = (*spec.start.get_ref() * fps).round() as usize;
