@@ -6,8 +6,9 @@ the TSID venv's Pinocchio 4.0.0 (`benches/setup_tsid_venv.sh` makes it) with eve
 instantiated for this machine; rbd's side is `benches/examples/rbd_timing.rs`. Both time the same
 algorithms on the same models (Pinocchio builds them from the URDFs and saves them; Romeo gets
 the same armature of 0.01 as in benches/src/lib.rs) and the same 32 states (written by
-rbd_timing), as the median over batches of the mean time per call. Rounds alternate the two
-sides; each figure is the median over rounds. A checksum per algorithm (the outputs summed over
+rbd_timing), as the median over batches of the mean time per call. Each round times every robot
+on both sides back to back, robot by robot; the times are medians over the rounds and the ratio
+is the median of the per-round ratios (their range is printed beside it). A checksum per algorithm (the outputs summed over
 the states) must agree to 1e-9 relative, or the run fails.
 
 Usage: .venv-tsid/bin/python benches/compare_pinocchio_native.py [--rounds 5] [--reps 200]
@@ -73,8 +74,8 @@ def save_models(paths):
         m.saveToBinary(os.path.join(OUT, f"{name}.bin"))
 
 
-def run_osid(exe, env, reps, write=False):
-    cmd = [exe, "--states", OUT, "--reps", str(reps)] + (["--write"] if write else [])
+def run_osid(exe, env, reps, write=False, robot=None):
+    cmd = [exe, "--states", OUT, "--reps", str(reps)] + (["--write"] if write else []) + (["--robot", robot] if robot else [])
     out = subprocess.run(cmd, env=env, check=True, capture_output=True, text=True).stdout
     return {r["robot"]: r for r in map(json.loads, out.split("\n")[:-1])}
 
@@ -114,18 +115,27 @@ def main():
     exe = compile_bench()
     check_same(first, run_pin(exe, 1, first))
     print(f"pinocchio {pin.__version__} (native, {exe}); checksums agree; {args.rounds} rounds", flush=True)
+    # Each round times one robot on both sides back to back, so that a ratio pairs two
+    # measurements seconds apart (this VM's speed drifts by up to 2x over minutes); the table
+    # gives the medians of the times and of the per-round ratios.
     rounds = []
     for k in range(args.rounds):
-        rounds.append((run_osid(osid, env, args.reps), run_pin(exe, args.reps, first)))
+        o, p = {}, {}
+        for robot in first:
+            o.update(run_osid(osid, env, args.reps, robot=robot))
+            p.update(run_pin(exe, args.reps, [robot]))
+        rounds.append((o, p))
         print(f"  round {k + 1}/{args.rounds}", flush=True)
-    print(f"\n{'robot':<6} {'algorithm':<24} {'pin µs':>9} {'osid µs':>9} {'ratio':>7}")
+    print(f"\n{'robot':<6} {'algorithm':<24} {'pin µs':>9} {'osid µs':>9} {'ratio':>7}  per round")
     worst = (0.0, "")
     for robot in first:
         for algo in first[robot]["us"]:
             tp = statistics.median(p[robot]["us"][algo] for _, p in rounds)
             to = statistics.median(o[robot]["us"][algo] for o, _ in rounds)
-            worst = max(worst, (to / tp, f"{robot} {algo}"))
-            print(f"{robot:<6} {algo:<24} {tp:>9.3f} {to:>9.3f} {to / tp:>7.2f}")
+            per = sorted(o[robot]["us"][algo] / p[robot]["us"][algo] for o, p in rounds)
+            ratio = statistics.median(per)
+            worst = max(worst, (ratio, f"{robot} {algo}"))
+            print(f"{robot:<6} {algo:<24} {tp:>9.3f} {to:>9.3f} {ratio:>7.2f}  {per[0]:.2f}–{per[-1]:.2f}")
     print(f"\nworst ratio {worst[0]:.2f} ({worst[1]}); target <= {TARGET}")
 
 

@@ -5,8 +5,10 @@
 //! that both sides computed the same thing.
 //!
 //! ```sh
-//! cargo run --release -p osid-benches --example rbd_timing -- --states DIR [--write] [--reps N]
+//! cargo run --release -p osid-benches --example rbd_timing -- --states DIR [--write] [--reps N] [--only ALGO] [--robot NAME]
 //! ```
+//! `--only crba` times one algorithm (for `perf` or an A/B of two builds), `--robot talos` one
+//! robot (the driver alternates the two sides robot by robot).
 //! `--write` stores the states as `DIR/<robot>.states` (little-endian f64: `n, nq, nv`, then per
 //! state q, v, a, τ) for the C++ side to read.
 use osid_benches::{robots, states};
@@ -34,13 +36,27 @@ fn last_placement(d: &Data) -> f64 {
     d.oMi.last().map_or(0.0, |p| p.translation.sum())
 }
 
+/// The sum of `x` in eight running sums, as Eigen's vectorised `sum()` on the C++ side adds (a
+/// single running sum is a chain of dependent additions that would time the checksum, not the
+/// algorithm: 0.3 µs for a 6 × 36 Jacobian).
 fn sum(x: &[f64]) -> f64 {
-    x.iter().sum()
+    let mut acc = [0.0; 8];
+    let chunks = x.chunks_exact(8);
+    let rest: f64 = chunks.remainder().iter().sum();
+    for c in chunks {
+        for k in 0..8 {
+            acc[k] += c[k];
+        }
+    }
+    acc.iter().sum::<f64>() + rest
 }
 
-/// The sum of M's upper triangle (Pinocchio's CRBA fills only that half).
+/// The sum of M's upper triangle (Pinocchio's CRBA fills only that half), column by column in
+/// eight running sums as the C++ side sums each column with Eigen (one running sum over the
+/// triangle cost about 0.45 µs of either side's CRBA time).
 fn upper_sum(m: &nalgebra::DMatrix<f64>) -> f64 {
-    (0..m.ncols()).map(|j| (0..=j).map(|i| m[(i, j)]).sum::<f64>()).sum()
+    let (n, s) = (m.nrows(), m.as_slice());
+    (0..m.ncols()).map(|j| sum(&s[j * n..j * n + j + 1])).sum()
 }
 
 /// The algorithms, named as the C++ side names them; the comments give Pinocchio's calls.
@@ -61,11 +77,11 @@ const ALGOS: [(&str, Algo); 10] = [
     ("frame_jacobian", |m, w, s| {
         rbd::forward_kinematics(m, &mut w.d, &s.0).unwrap();
         rbd::frame_jacobian_into(m, &w.d, w.frame, ReferenceFrame::LocalWorldAligned, w.jac.as_view_mut());
-        w.jac.sum()
+        sum(w.jac.as_slice())
     }),
     // centerOfMass(q) + jacobianCenterOfMass(q)
-    ("com_and_jacobian", |m, w, s| rbd::jacobian_center_of_mass(m, &mut w.d, &s.0).unwrap().sum()),
-    ("centroidal_map", |m, w, s| rbd::centroidal_map(m, &mut w.d, &s.0).unwrap().sum()),
+    ("com_and_jacobian", |m, w, s| sum(rbd::jacobian_center_of_mass(m, &mut w.d, &s.0).unwrap().as_slice())),
+    ("centroidal_map", |m, w, s| sum(rbd::centroidal_map(m, &mut w.d, &s.0).unwrap().as_slice())),
     // crba(q) + cholesky::decompose; no checksum (the factors' layouts differ)
     ("crba_ltdl", |m, w, s| {
         rbd::crba_ltdl(m, &mut w.d, &s.0).unwrap();
@@ -120,7 +136,9 @@ fn main() {
     let dir = PathBuf::from(arg(&args, "--states").unwrap_or_else(|| "target/pinocchio_native".into()));
     let reps: usize = arg(&args, "--reps").and_then(|s| s.parse().ok()).unwrap_or(200);
     let write = args.iter().any(|a| a == "--write");
-    for (robot, m) in robots() {
+    let only = arg(&args, "--only");
+    let robot_filter = arg(&args, "--robot");
+    for (robot, m) in robots().into_iter().filter(|(r, _)| robot_filter.as_deref().is_none_or(|f| f == *r)) {
         let st = states(&m, N_STATES);
         if write {
             std::fs::create_dir_all(&dir).expect("states directory");
@@ -129,7 +147,7 @@ fn main() {
         let mut w = Work { d: m.create_data(), frame: hand_frame(&m, robot), jac: nalgebra::DMatrix::zeros(6, m.nv) };
         let mut times = Vec::new();
         let mut checks = Vec::new();
-        for (name, algo) in ALGOS {
+        for (name, algo) in ALGOS.into_iter().filter(|(n, _)| only.as_deref().is_none_or(|o| o == *n)) {
             times.push(format!("\"{name}\": {:.4}", time_us(algo, &m, &mut w, &st, reps)));
             let c: f64 = st.iter().map(|s| algo(&m, &mut w, s)).sum();
             checks.push(format!("\"{name}\": {c:e}"));

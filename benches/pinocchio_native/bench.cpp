@@ -129,10 +129,12 @@ static double time_us(const Algo &f, const std::vector<State> &st, int reps) {
   return batches[batches.size() / 2];
 }
 
+// The sum of M's upper triangle, column by column with Eigen's vectorised sum (one running sum
+// over the 666 entries of a 36 x 36 triangle was a chain of dependent additions costing about
+// 0.45 us of either side's CRBA time; rbd_timing sums the same way).
 static double upper_sum(const Eigen::MatrixXd &m) {
   double s = 0;
-  for (int j = 0; j < m.cols(); ++j)
-    for (int i = 0; i <= j; ++i) s += m(i, j);
+  for (int j = 0; j < m.cols(); ++j) s += m.col(j).head(j + 1).sum();
   return s;
 }
 

@@ -45,19 +45,22 @@ pub(crate) fn crba_from_placements(model: &Model, data: &mut Data) {
     // `Data::new` and no algorithm writes them (do not write into `data.M` yourself).
 }
 
-/// `M_rc = M_cr = J[:, r]ᵀ f` for `r` = `c` and every ancestor dof of `c`.
+/// `M_rc = M_cr = J[:, r]ᵀ f` for `r` = `c` and every ancestor dof of `c` (the model's stored
+/// ancestor list, streamed instead of following `λ`).
 #[inline]
 fn fill_support_row(model: &Model, data: &mut Data, c: usize, f: &Force) {
     let fv = [f.linear.x, f.linear.y, f.linear.z, f.angular.x, f.angular.y, f.angular.z];
     let nv = model.nv;
     let (jac, m) = (data.J.as_slice(), data.M.as_mut_slice());
-    let mut r = c;
-    while r != usize::MAX {
+    let dot = |r: usize| {
         let j = &jac[6 * r..6 * r + 6];
-        let x = j[0] * fv[0] + j[1] * fv[1] + j[2] * fv[2] + j[3] * fv[3] + j[4] * fv[4] + j[5] * fv[5];
+        j[0] * fv[0] + j[1] * fv[1] + j[2] * fv[2] + j[3] * fv[3] + j[4] * fv[4] + j[5] * fv[5]
+    };
+    m[c * nv + c] = dot(c);
+    for &r in &model.dof_ancestors[model.dof_ancestors_start[c]..model.dof_ancestors_start[c + 1]] {
+        let x = dot(r);
         m[c * nv + r] = x;
         m[r * nv + c] = x;
-        r = model.dof_parent[r];
     }
 }
 

@@ -14,6 +14,9 @@ pub struct Data {
     pub oMi: Vec<SE3>,
     /// Placement of each joint frame in its parent joint frame.
     pub liMi: Vec<SE3>,
+    /// `(sin q, cos q)` of each revolute joint (others: unused), computed for all joints before
+    /// the placements' recursion so that the calls overlap.
+    pub joint_sin_cos: Vec<[f64; 2]>,
     /// World placement of each frame (after [`crate::update_frame_placements`]).
     pub oMf: Vec<SE3>,
     /// Spatial velocity of each joint frame, in that frame.
@@ -62,7 +65,8 @@ pub struct Data {
     pub(crate) u_col: Vec<Mat6>,
     pub(crate) dinv: Vec<Mat6>,
     pub(crate) uu: Vec<[f64; 6]>,
-    // LTDL factorization M = Lᵀ D L (L unit lower triangular, stored below the diagonal of `ltdl`).
+    // LTDL factorization M = Lᵀ D L (L unit lower triangular, stored transposed: above the
+    // diagonal of `ltdl`, so that each row of L is a contiguous column).
     pub(crate) ltdl: DMatrix<f64>,
     pub(crate) d: DVector<f64>,
     pub(crate) sqrt_d: DVector<f64>,
@@ -76,6 +80,7 @@ impl Data {
         Data {
             oMi: vec![SE3::identity(); n],
             liMi: vec![SE3::identity(); n],
+            joint_sin_cos: vec![[0.0, 1.0]; n],
             oMf: vec![SE3::identity(); model.frames.len()],
             v: vec![Motion::zero(); n],
             a: vec![Motion::zero(); n],

@@ -149,25 +149,23 @@ impl JointKind {
 }
 
 /// `P · Rot(axis, θ)` with `cos θ = c`, `sin θ = s`; a column combination for unit x/y/z axes.
-#[inline]
-fn rotate_about(p: &SE3, axis: &Vec3, c: f64, s: f64) -> SE3 {
+/// Each case builds its matrix whole (writing two columns of a copy at run-time indices made the
+/// next pass's loads wait on partly forwarded stores).
+#[inline(always)]
+pub(crate) fn rotate_about(p: &SE3, axis: &Vec3, c: f64, s: f64) -> SE3 {
     let r = &p.rotation;
-    let (i, j) = if axis.x == 1.0 && axis.y == 0.0 && axis.z == 0.0 {
-        (1, 2)
-    } else if axis.y == 1.0 && axis.x == 0.0 && axis.z == 0.0 {
-        (2, 0)
-    } else if axis.z == 1.0 && axis.x == 0.0 && axis.y == 0.0 {
-        (0, 1)
-    } else {
-        return SE3 { rotation: r * axis_rotation(axis, c, s), translation: p.translation };
-    };
+    let (c0, c1, c2) = (r.column(0).into_owned(), r.column(1).into_owned(), r.column(2).into_owned());
     // Rot about the k-th unit axis maps e_i → c e_i + s e_j and e_j → −s e_i + c e_j.
-    let ci = r.column(i).into_owned();
-    let cj = r.column(j).into_owned();
-    let mut out = *r;
-    out.set_column(i, &(ci * c + cj * s));
-    out.set_column(j, &(cj * c - ci * s));
-    SE3 { rotation: out, translation: p.translation }
+    let rotation = if axis.x == 1.0 && axis.y == 0.0 && axis.z == 0.0 {
+        Mat3::from_columns(&[c0, c1 * c + c2 * s, c2 * c - c1 * s])
+    } else if axis.y == 1.0 && axis.x == 0.0 && axis.z == 0.0 {
+        Mat3::from_columns(&[c0 * c - c2 * s, c1, c2 * c + c0 * s])
+    } else if axis.z == 1.0 && axis.x == 0.0 && axis.y == 0.0 {
+        Mat3::from_columns(&[c0 * c + c1 * s, c1 * c - c0 * s, c2])
+    } else {
+        r * axis_rotation(axis, c, s)
+    };
+    SE3 { rotation, translation: p.translation }
 }
 
 /// Rotation about the unit `axis` with `cos θ = c`, `sin θ = s` (Rodrigues).

@@ -8,6 +8,7 @@
 //! a_i     = λ(i)M_i⁻¹ · a_λ(i) + S_i q̈_i + v_i × (S_i q̇_i)    (spatial acceleration, no gravity)
 //! ```
 use crate::data::Data;
+use crate::joint::JointKind;
 use crate::error::Result;
 use crate::model::{Model, check_vector};
 use crate::spatial::{Motion, SE3};
@@ -54,12 +55,29 @@ pub fn forward_kinematics_drift(model: &Model, data: &mut Data, q: &[f64], v: &[
     Ok(())
 }
 
+/// The placements' recursion `oMi = oM_λ(i) · (jM_i · X_J(q_i))`, after the revolute joints'
+/// `(sin q_i, cos q_i)` in one pass: independent of the tree, those calls overlap, where inside
+/// the recursion each waited for the previous joint's placement.
 #[inline]
 pub(crate) fn fk_placements(model: &Model, data: &mut Data, q: &[f64]) {
+    for i in 1..model.njoints {
+        if let JointKind::Revolute { .. } = model.joints[i] {
+            let (s, c) = q[model.idx_q[i]].sin_cos();
+            data.joint_sin_cos[i] = [s, c];
+        }
+    }
     data.oMi[0] = SE3::identity();
     for i in 1..model.njoints {
-        let iq = model.idx_q[i];
-        let li = model.joints[i].placement_times_transform(&model.joint_placements[i], &q[iq..iq + model.nqs[i]]);
+        let li = match &model.joints[i] {
+            JointKind::Revolute { axis } => {
+                let [s, c] = data.joint_sin_cos[i];
+                crate::joint::rotate_about(&model.joint_placements[i], axis, c, s)
+            }
+            j => {
+                let iq = model.idx_q[i];
+                j.placement_times_transform(&model.joint_placements[i], &q[iq..iq + model.nqs[i]])
+            }
+        };
         data.liMi[i] = li;
         let p = model.parents[i];
         data.oMi[i] = data.oMi[p] * li;

@@ -22,14 +22,16 @@ pub fn ltdl_factorize(model: &Model, data: &mut Data) -> Result<()> {
     data.check(model)?;
     let nv = model.nv;
     let (start, anc) = (&model.dof_ancestors_start, &model.dof_ancestors);
-    // Column-major storage: entry (r, c) at r + c·nv. Only the ancestor entries (k, i),
-    // i = λ*(k), and the diagonal are read and written.
+    // L is stored transposed (entry (k, i) of L at `h[i + k·nv]`, column-major), so that row k
+    // of L, which the update below streams, is one contiguous column of `h`. Only the ancestor
+    // entries (k, i), i = λ*(k), and the diagonal are read and written; M is symmetric, so L's
+    // row k starts as M's column k.
     let h = data.ltdl.as_mut_slice();
     let m = data.M.as_slice();
     for k in 0..nv {
         h[k + k * nv] = m[k + k * nv];
         for &i in &anc[start[k]..start[k + 1]] {
-            h[k + i * nv] = m[k + i * nv];
+            h[i + k * nv] = m[i + k * nv];
         }
     }
     // From the leaves: row k's ancestors i, nearest first; each updates row i over i's own
@@ -42,12 +44,12 @@ pub fn ltdl_factorize(model: &Model, data: &mut Data) -> Result<()> {
         }
         let row = &anc[start[k]..start[k + 1]];
         for (n, &i) in row.iter().enumerate() {
-            let a = h[k + i * nv] / dkk;
-            h[i + i * nv] -= a * h[k + i * nv];
+            let a = h[i + k * nv] / dkk;
+            h[i + i * nv] -= a * h[i + k * nv];
             for &j in &row[n + 1..] {
-                h[i + j * nv] -= a * h[k + j * nv];
+                h[j + i * nv] -= a * h[j + k * nv];
             }
-            h[k + i * nv] = a;
+            h[i + k * nv] = a;
         }
     }
     for k in 0..nv {
@@ -83,7 +85,7 @@ fn l_solve(lam: &[usize], h: &DMatrix<f64>, x: &mut (impl IndexVec + ?Sized)) {
         let mut i = lam[k];
         let mut s = x.at(k);
         while i != NONE {
-            s -= h[(k, i)] * x.at(i);
+            s -= h[(i, k)] * x.at(i);
             i = lam[i];
         }
         x.put(k, s);
@@ -96,7 +98,7 @@ fn lt_solve(lam: &[usize], h: &DMatrix<f64>, x: &mut (impl IndexVec + ?Sized)) {
         let xk = x.at(k);
         let mut i = lam[k];
         while i != NONE {
-            let v = x.at(i) - h[(k, i)] * xk;
+            let v = x.at(i) - h[(i, k)] * xk;
             x.put(i, v);
             i = lam[i];
         }
@@ -109,7 +111,7 @@ fn l_mul(lam: &[usize], h: &DMatrix<f64>, x: &mut (impl IndexVec + ?Sized)) {
         let mut i = lam[k];
         let mut s = x.at(k);
         while i != NONE {
-            s += h[(k, i)] * x.at(i);
+            s += h[(i, k)] * x.at(i);
             i = lam[i];
         }
         x.put(k, s);
@@ -122,7 +124,7 @@ fn lt_mul(lam: &[usize], h: &DMatrix<f64>, x: &mut (impl IndexVec + ?Sized)) {
         let xk = x.at(k);
         let mut i = lam[k];
         while i != NONE {
-            let v = x.at(i) + h[(k, i)] * xk;
+            let v = x.at(i) + h[(i, k)] * xk;
             x.put(i, v);
             i = lam[i];
         }
@@ -306,7 +308,7 @@ pub fn bt_mul_sparse(model: &Model, data: &Data, x: &mut [f64]) -> Result<()> {
         }
         let mut i = lam[k];
         while i != NONE {
-            x[i] -= h[(k, i)] * xk;
+            x[i] -= h[(i, k)] * xk;
             i = lam[i];
         }
     }
@@ -332,7 +334,7 @@ pub fn b_inv_t_mul_sparse(model: &Model, data: &Data, x: &mut [f64]) -> Result<(
         }
         let mut i = lam[k];
         while i != NONE {
-            x[i] += h[(k, i)] * xk;
+            x[i] += h[(i, k)] * xk;
             i = lam[i];
         }
     }
@@ -356,7 +358,7 @@ pub fn b_mul_from(model: &Model, data: &Data, x: &mut [f64], start: usize) -> Re
         let mut s = x[k];
         let mut i = lam[k];
         while i != NONE && i >= start {
-            s -= h[(k, i)] * x[i];
+            s -= h[(i, k)] * x[i];
             i = lam[i];
         }
         x[k] = s;
@@ -425,7 +427,7 @@ impl LtdlPacked {
         let h = &data.ltdl;
         for k in 0..self.nv {
             for p in self.start[k]..self.start[k + 1] {
-                self.val[p] = h[(k, self.anc[p])];
+                self.val[p] = h[(self.anc[p], k)];
             }
             self.sqrt_d[k] = data.sqrt_d[k];
             self.inv_sqrt_d[k] = 1.0 / data.sqrt_d[k];
