@@ -1,8 +1,12 @@
 #!/usr/bin/env python3
 """Times MuJoCo (mujoco==4.0.0, `pip install mujoco==4.0.0` into .venv) and osid-sim on the same task:
 hrp2c standing on flat ground on two feet (8 contact points), dt = 1 ms, joint PD + gravity
-compensation around q = 0. Runs `cargo bench -p osid-benches --bench sim` (criterion) in the same
-run and prints the time per step, steps/s, real-time factor and the ratio osid/MuJoCo.
+compensation around q = 0. Runs `cargo bench -p osid-benches --bench sim` (criterion, for the
+rapier row) in the same run, then `--rounds` rounds that each time osid's native step
+(`benches/examples/sim_timing.rs`, a release build) and MuJoCo's back to back, and prints the
+time per step, steps/s, real-time factor and the ratio osid/MuJoCo: the median of the per-round
+ratios, with their range (this VM's speed drifts by up to 2x over minutes, so a ratio pairs two
+measurements seconds apart).
 
 MuJoCo model: hrp2c.urdf loaded through MjSpec, a free joint added to the root body, a floor plane,
 timestep 1e-3, robot geoms collide with the floor only (as in osid-sim), default solver
@@ -13,11 +17,12 @@ bodies go unstable at 1 ms. Gravity compensation is `qfrc_bias` applied as a gen
 The MuJoCo number is a loop of bare mj_step with the control held (no Python work inside the
 timed loop); the compensation is refreshed in Python between timed batches of 10 steps.
 
-Usage: .venv/bin/python benches/compare_mujoco.py [--skip-cargo] [--steps N]
+Usage: .venv/bin/python benches/compare_mujoco.py [--skip-cargo] [--steps N] [--rounds R]
 """
 import argparse
 import json
 import os
+import statistics
 import subprocess
 import time
 
@@ -33,6 +38,12 @@ def cargo_bench():
     print("running: cargo bench -p osid-benches --bench sim  (a few minutes)", flush=True)
     subprocess.run(["cargo", "bench", "-p", "osid-benches", "--bench", "sim"], cwd=ROOT, env=env, check=True,
                    stdout=subprocess.DEVNULL)
+
+
+def osid_timing_bin():
+    subprocess.run(["cargo", "build", "--release", "-p", "osid-benches", "--example", "sim_timing"], cwd=ROOT,
+                   check=True, stdout=subprocess.DEVNULL)
+    return os.path.join(ROOT, "target", "release", "examples", "sim_timing")
 
 
 def criterion_ns(name):
@@ -71,7 +82,8 @@ def build_mujoco():
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--skip-cargo", action="store_true", help="reuse the last criterion results")
-    ap.add_argument("--steps", type=int, default=5000)
+    ap.add_argument("--steps", type=int, default=5000, help="MuJoCo steps per round")
+    ap.add_argument("--rounds", type=int, default=7)
     args = ap.parse_args()
     if not args.skip_cargo:
         cargo_bench()
@@ -93,22 +105,34 @@ def main():
         control()
         mujoco.mj_step(m, d)
     ncon = d.ncon
-    t_total = 0.0
-    n = 0
-    while n < args.steps:
-        control()
-        t0 = time.perf_counter_ns()
-        for _ in range(10):
-            mujoco.mj_step(m, d)
-        t_total += time.perf_counter_ns() - t0
-        n += 10
-    mj_ns = t_total / n
+
+    def mj_us(steps):
+        t_total, n = 0.0, 0
+        while n < steps:
+            control()
+            t0 = time.perf_counter_ns()
+            for _ in range(10):
+                mujoco.mj_step(m, d)
+            t_total += time.perf_counter_ns() - t0
+            n += 10
+        return t_total / n / 1000
+
+    exe = osid_timing_bin()
+    rounds = []
+    for k in range(args.rounds):
+        o = json.loads(subprocess.run([exe], check=True, capture_output=True, text=True).stdout)
+        assert o["contacts"] == 8 and o["base_z"] > 0.65, f"osid robot did not stand: {o}"
+        rounds.append((o["us"], mj_us(args.steps)))
+        print(f"  round {k + 1}/{args.rounds}: osid {rounds[-1][0]:.2f} us, MuJoCo {rounds[-1][1]:.2f} us", flush=True)
+    n = args.rounds * args.steps + 500
     fz = sum(d.efc_force[d.contact[i].efc_address] for i in range(d.ncon)) if d.ncon else 0.0
     print(f"MuJoCo {mujoco.__version__}: {ncon} contacts, base z {d.qpos[2]:.4f} after {0.5 + n * 1e-3:.1f} s, "
           f"max |v| {np.abs(d.qvel).max():.2e}")
     if not (d.qpos[2] > 0.65 and np.abs(d.qvel).max() < 0.1):
         raise SystemExit("MuJoCo robot did not stand: the timing is not comparable")
-    osid_ns = criterion_ns("native")
+    osid_ns = 1000 * statistics.median(o for o, _ in rounds)
+    mj_ns = 1000 * statistics.median(mj for _, mj in rounds)
+    per = sorted(o / mj for o, mj in rounds)
     try:
         rapier_ns = criterion_ns("rapier")
     except FileNotFoundError:
@@ -116,7 +140,8 @@ def main():
     print(f"{'engine':<16}{'us/step':>10}{'steps/s':>12}{'x real time':>13}")
     for name, ns in [("osid native", osid_ns), ("osid rapier", rapier_ns), ("MuJoCo mj_step", mj_ns)]:
         print(f"{name:<16}{ns / 1000:>10.2f}{1e9 / ns:>12.0f}{1e6 / ns:>13.1f}")
-    print(f"ratio osid native / MuJoCo (time per step): {osid_ns / mj_ns:.2f}  (< 1: osid faster)")
+    print(f"ratio osid native / MuJoCo (time per step): {statistics.median(per):.2f}, per round {per[0]:.2f}-{per[-1]:.2f}"
+          "  (< 1: osid faster)")
     print(f"ratio osid rapier / MuJoCo (time per step): {rapier_ns / mj_ns:.2f}")
     _ = fz
 

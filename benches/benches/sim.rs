@@ -3,48 +3,9 @@
 //! Reports the time per 1 ms step; steps/s = 1e9 / ns, real-time factor = steps/s / 1000.
 //! Groups: `sim_step/native`, `sim_step/rapier`.
 use criterion::{Criterion, criterion_group, criterion_main};
-use osid_rbd::{Model, UrdfOptions};
+use osid_benches::{StandingPd as Pd, hrp2c};
 use osid_sim::{RapierOptions, RapierSim, Scene, SimOptions, Simulator};
 use std::hint::black_box;
-
-fn hrp2c() -> Model {
-    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/hrp2c/hrp2c.urdf");
-    Model::from_urdf_file(p, &UrdfOptions { free_flyer: true, ..Default::default() }).unwrap()
-}
-
-struct Pd {
-    model: Model,
-    data: osid_rbd::Data,
-    q0: Vec<f64>,
-    kp: Vec<f64>,
-    kd: Vec<f64>,
-    zero: Vec<f64>,
-}
-
-impl Pd {
-    fn new(model: &Model, q0: &[f64]) -> Pd {
-        let mut d = model.create_data();
-        let m = osid_rbd::crba(model, &mut d, q0).unwrap().clone();
-        let (mut kp, mut kd) = (vec![], vec![]);
-        for j in 2..model.njoints {
-            let i = model.idx_v[j];
-            if model.names[j].contains("LEG") || model.names[j].contains("CHEST") {
-                kp.push(3000.0);
-                kd.push(30.0);
-            } else {
-                kp.push(m[(i, i)] * 400.0);
-                kd.push(m[(i, i)] * 40.0);
-            }
-        }
-        Pd { model: model.clone(), data: d, q0: q0.to_vec(), kp, kd, zero: vec![0.0; model.nv] }
-    }
-    fn torque(&mut self, q: &[f64], v: &[f64], tau: &mut [f64]) {
-        let g = osid_rbd::rnea(&self.model, &mut self.data, q, &self.zero, &self.zero, None).unwrap();
-        for i in 0..tau.len() {
-            tau[i] = g[6 + i] + self.kp[i] * (self.q0[7 + i] - q[7 + i]) - self.kd[i] * v[6 + i];
-        }
-    }
-}
 
 fn bench_sim(c: &mut Criterion) {
     let model = hrp2c();

@@ -278,3 +278,48 @@ pub mod stacks {
         ctrl
     }
 }
+
+/// hrp2c from the repository, with a free-flyer.
+pub fn hrp2c() -> Model {
+    let p = repo_root().join("robots/hrp2c/hrp2c.urdf");
+    Model::from_urdf_file(p, &UrdfOptions { free_flyer: true, ..Default::default() }).expect("hrp2c")
+}
+
+/// The simulator benchmarks' controller: joint PD about `q0` plus gravity compensation (legs and
+/// chest kp 3000 / kd 30, the other joints 400 / 40 times their diagonal inertia), as in
+/// crates/sim/tests/standing.rs.
+pub struct StandingPd {
+    model: Model,
+    data: osid_rbd::Data,
+    q0: Vec<f64>,
+    kp: Vec<f64>,
+    kd: Vec<f64>,
+    zero: Vec<f64>,
+}
+
+impl StandingPd {
+    pub fn new(model: &Model, q0: &[f64]) -> StandingPd {
+        let mut d = model.create_data();
+        let m = osid_rbd::crba(model, &mut d, q0).expect("crba").clone();
+        let (mut kp, mut kd) = (vec![], vec![]);
+        for j in 2..model.njoints {
+            let i = model.idx_v[j];
+            if model.names[j].contains("LEG") || model.names[j].contains("CHEST") {
+                kp.push(3000.0);
+                kd.push(30.0);
+            } else {
+                kp.push(m[(i, i)] * 400.0);
+                kd.push(m[(i, i)] * 40.0);
+            }
+        }
+        StandingPd { model: model.clone(), data: d, q0: q0.to_vec(), kp, kd, zero: vec![0.0; model.nv] }
+    }
+
+    /// The actuated torques at `(q, v)` into `tau`.
+    pub fn torque(&mut self, q: &[f64], v: &[f64], tau: &mut [f64]) {
+        let g = osid_rbd::rnea(&self.model, &mut self.data, q, &self.zero, &self.zero, None).expect("rnea");
+        for i in 0..tau.len() {
+            tau[i] = g[6 + i] + self.kp[i] * (self.q0[7 + i] - q[7 + i]) - self.kd[i] * v[6 + i];
+        }
+    }
+}
