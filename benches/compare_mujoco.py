@@ -125,7 +125,6 @@ def main():
         rounds.append((o["us"], mj_us(args.steps)))
         print(f"  round {k + 1}/{args.rounds}: osid {rounds[-1][0]:.2f} us, MuJoCo {rounds[-1][1]:.2f} us", flush=True)
     n = args.rounds * args.steps + 500
-    fz = sum(d.efc_force[d.contact[i].efc_address] for i in range(d.ncon)) if d.ncon else 0.0
     print(f"MuJoCo {mujoco.__version__}: {ncon} contacts, base z {d.qpos[2]:.4f} after {0.5 + n * 1e-3:.1f} s, "
           f"max |v| {np.abs(d.qvel).max():.2e}")
     if not (d.qpos[2] > 0.65 and np.abs(d.qvel).max() < 0.1):
@@ -143,7 +142,6 @@ def main():
     print(f"ratio osid native / MuJoCo (time per step): {statistics.median(per):.2f}, per round {per[0]:.2f}-{per[-1]:.2f}"
           "  (< 1: osid faster)")
     print(f"ratio osid rapier / MuJoCo (time per step): {rapier_ns / mj_ns:.2f}")
-    _ = fz
 
 
 if __name__ == "__main__":
