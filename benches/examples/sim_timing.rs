@@ -4,10 +4,11 @@
 //! driver can alternate it with MuJoCo round by round.
 //!
 //! ```sh
-//! cargo run --release -p osid-benches --example sim_timing -- [--batches 50] [--steps 200] [--settle 3000]
+//! cargo run --release -p osid-benches --example sim_timing -- [--batches 50] [--steps 200] [--settle 3000] [--tol-velocity 1e-9]
 //! ```
 //! The figure is the median over `--batches` batches of the mean time per step of `--steps`
-//! steps, after `--settle` steps (3 s) in which the contacts settle.
+//! steps, after `--settle` steps (3 s) in which the contacts settle, with the mean PGS sweeps per
+//! step and the share of steps the sticking polish solved (`--tol-velocity 0`: without it).
 use osid_benches::{StandingPd, hrp2c};
 use osid_sim::{Scene, SimOptions, Simulator};
 use std::time::Instant;
@@ -23,7 +24,11 @@ fn main() {
     let mut q = osid_rbd::neutral(&model);
     q[2] = 0.705;
     let mut v = vec![0.0; model.nv];
-    let mut sim = Simulator::new(model.clone(), &Scene::flat(0.8), SimOptions::default()).expect("simulator");
+    let mut opts = SimOptions::default();
+    if let Some(t) = args.iter().position(|a| a == "--tol-velocity").and_then(|i| args.get(i + 1)) {
+        opts.contact.pgs.tol_velocity = t.parse().expect("--tol-velocity: a number (m/s)");
+    }
+    let mut sim = Simulator::new(model.clone(), &Scene::flat(0.8), opts).expect("simulator");
     sim.set_state(&q, &v).expect("state");
     let mut pd = StandingPd::new(&model, &q);
     let mut tau = vec![0.0; sim.n_actuated()];
@@ -37,15 +42,20 @@ fn main() {
         step(&mut sim, &mut q, &mut v);
     }
     let contacts = sim.contacts().len();
+    let (mut sweeps, mut polished) = (0usize, 0usize);
     let mut us: Vec<f64> = (0..batches)
         .map(|_| {
             let t0 = Instant::now();
             for _ in 0..steps {
                 step(&mut sim, &mut q, &mut v);
+                sweeps += sim.info().solver_iterations;
+                polished += sim.info().solver_polished as usize;
             }
             t0.elapsed().as_secs_f64() * 1e6 / steps as f64
         })
         .collect();
     us.sort_by(f64::total_cmp);
-    println!("{{\"us\": {:.4}, \"contacts\": {contacts}, \"base_z\": {:.4}}}", us[us.len() / 2], q[2]);
+    let n = (batches * steps) as f64;
+    let (sweeps, polished) = (sweeps as f64 / n, polished as f64 / n);
+    println!("{{\"us\": {:.4}, \"contacts\": {contacts}, \"base_z\": {:.4}, \"pgs_sweeps\": {sweeps:.2}, \"polished\": {polished:.3}}}", us[us.len() / 2], q[2]);
 }

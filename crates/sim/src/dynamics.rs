@@ -50,6 +50,41 @@ pub fn contact_jacobian_t(model: &Model, data: &Data, joint: usize, p: &Vec3, di
     }
 }
 
+/// The Delassus operator `W = G Gᵀ` (3m × 3m) from `Gᵀ` (nv × 3m, column `3k + d` for
+/// contact `k`'s direction `d`). A column of `Gᵀ = Bᵀ Jᵀ` is nonzero only on the dofs supporting
+/// its contact's joint (`Bᵀ` spreads a dof's entry to its ancestors only), and two supports,
+/// both paths from the root, share a prefix: `W`'s entry for contacts `a`, `b` is a dot product
+/// over the dofs of that prefix (the free-flyer's for two feet, the whole leg for two corners of
+/// one sole) instead of over all nv. Upper triangle computed, then mirrored.
+pub fn delassus(model: &Model, cand: &[crate::collision::ContactPoint], gt: &DMatrix<f64>, w: &mut DMatrix<f64>) {
+    let nv = model.nv;
+    let g = gt.as_slice();
+    let m = cand.len();
+    for a in 0..m {
+        let sa = &model.supports[cand[a].joint];
+        for b in a..m {
+            let sb = &model.supports[cand[b].joint];
+            let common = sa.iter().zip(sb).take_while(|(x, y)| x == y).count();
+            for da in 0..3 {
+                let ca = &g[(3 * a + da) * nv..(3 * a + da + 1) * nv];
+                let d0 = if a == b { da } else { 0 };
+                for db in d0..3 {
+                    let cb = &g[(3 * b + db) * nv..(3 * b + db + 1) * nv];
+                    let mut s = 0.0;
+                    for &j in &sa[..common] {
+                        let iv = model.idx_v[j];
+                        for i in iv..iv + model.nvs[j] {
+                            s += ca[i] * cb[i];
+                        }
+                    }
+                    w[(3 * a + da, 3 * b + db)] = s;
+                    w[(3 * b + db, 3 * a + da)] = s;
+                }
+            }
+        }
+    }
+}
+
 /// Scratch space of [`rkmk4_step`].
 #[derive(Clone, Debug, Default)]
 pub struct Rk4Work {

@@ -42,7 +42,7 @@ pub mod sensors;
 pub mod simulator;
 
 pub use collision::{CollisionWorld, ContactPoint, RobotShape};
-pub use contact_solver::{PgsOptions, PgsResult, solve_pgs};
+pub use contact_solver::{PgsOptions, PgsResult, PgsWork, solve_pgs};
 pub use error::{Result, SimError};
 pub use external::ExternalForce;
 #[cfg(feature = "rapier")]

@@ -23,8 +23,8 @@
 //! `v⁺`), or a commanded joint acceleration that is double-integrated while the free-flyer obeys
 //! the dynamics and the contacts (`Kinematic`, HRP-2-like high-gain position control).
 use crate::collision::{CollisionWorld, ContactPoint, RobotShape, Vec3};
-use crate::contact_solver::{PgsOptions, PgsResult, solve_pgs};
-use crate::dynamics::{Rk4Work, contact_jacobian_t, rkmk4_step, tangent_basis};
+use crate::contact_solver::{PgsOptions, PgsResult, PgsWork, solve_pgs};
+use crate::dynamics::{Rk4Work, contact_jacobian_t, delassus, rkmk4_step, tangent_basis};
 use crate::error::{Result, SimError};
 use crate::external::{self, ExternalForce};
 use crate::scene::Scene;
@@ -115,6 +115,8 @@ pub struct StepInfo {
     /// PGS sweeps of the last substep and whether it met its tolerance.
     pub solver_iterations: usize,
     pub solver_converged: bool,
+    /// Whether the last substep's impulses are the sticking polish's (`contact_solver`).
+    pub solver_polished: bool,
     /// Largest penetration depth (m, ≥ 0) at detection in the last substep.
     pub max_penetration: f64,
 }
@@ -160,6 +162,9 @@ pub struct Simulator {
     bias: Vec<f64>,
     mu: Vec<f64>,
     frames: Vec<[Vec3; 3]>,
+    /// `B Gᵀ λ`, the contact impulses' velocity change.
+    dv: Vec<f64>,
+    pgs: PgsWork,
     rk4: Rk4Work,
 }
 
@@ -229,6 +234,8 @@ impl Simulator {
             bias: Vec::new(),
             mu: Vec::new(),
             frames: Vec::new(),
+            dv: vec![0.0; nv],
+            pgs: PgsWork::default(),
             rk4: Rk4Work::default(),
             options,
             model,
@@ -495,16 +502,24 @@ impl Simulator {
         }
         if m > 0 {
             self.build_contact_problem(h);
-            // Gᵀ = Bᵀ Jᵀ; W = G Gᵀ.
-            osid_rbd::bt_mul_mat(&self.model, &self.data, &mut self.jt)?;
-            self.w.gemm_tr(1.0, &self.jt, &self.jt, 0.0);
+            // Gᵀ = Bᵀ Jᵀ (each column nonzero on its contact's support dofs only); W = G Gᵀ.
+            for col in self.jt.as_mut_slice().chunks_exact_mut(nv) {
+                osid_rbd::ltdl::bt_mul_sparse(&self.model, &self.data, col)?;
+            }
+            delassus(&self.model, &self.cand, &self.jt, &mut self.w);
             let res = self.solve();
             // v⁺ = v_free + B (Gᵀ λ).
-            let lam = nalgebra::DVectorView::from_slice(&self.lambda, 3 * m);
-            let mut dv = &self.jt * lam;
-            osid_rbd::b_mul(&self.model, &self.data, dv.as_mut_slice())?;
+            self.dv.fill(0.0);
+            for (col, &l) in self.jt.as_slice().chunks_exact(nv).zip(&self.lambda) {
+                if l != 0.0 {
+                    for (d, g) in self.dv.iter_mut().zip(col) {
+                        *d += g * l;
+                    }
+                }
+            }
+            osid_rbd::b_mul(&self.model, &self.data, &mut self.dv)?;
             for i in 0..nv {
-                self.vfree[i] += dv[i];
+                self.vfree[i] += self.dv[i];
             }
             self.finish_contacts(h, res);
         } else {
@@ -633,9 +648,10 @@ impl Simulator {
     }
 
     fn solve(&mut self) -> PgsResult {
-        let res = solve_pgs(&self.w, &self.c0, &self.bias, &self.mu, &mut self.lambda, &mut self.cvel, &self.options.contact.pgs);
+        let res = solve_pgs(&self.w, &self.c0, &self.bias, &self.mu, &mut self.lambda, &mut self.cvel, &self.options.contact.pgs, &mut self.pgs);
         self.info.solver_iterations = res.iterations;
         self.info.solver_converged = res.converged;
+        self.info.solver_polished = res.polished;
         res
     }
 
