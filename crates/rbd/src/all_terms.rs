@@ -45,6 +45,21 @@ pub fn compute_all_terms(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -
     Ok(())
 }
 
+/// `M(q)` into `data.M` and `b(q, v)` into `data.nle`, with one forward pass of the placements
+/// (a time stepper's terms: [`crate::crba`] then [`crate::nonlinear_effects`] compute the
+/// placements twice). Leaves `oMi`, `liMi`, the joint Jacobians `J` and the body velocities `v`
+/// as those calls do, bit for bit. Checks `q` and `v`.
+pub fn mass_matrix_and_bias(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<()> {
+    model.check_q(q)?;
+    data.check(model)?;
+    check_vector("v", v, model.nv)?;
+    fk_placements(model, data, q);
+    crba_from_placements(model, data);
+    rnea_from_placements(model, data, Some(v), None, None, true);
+    data.nle.copy_from(&data.tau);
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -83,6 +98,9 @@ mod tests {
             compute_all_terms(&m, &mut d2, &q, &v).unwrap();
             assert_eq!(d1.M, d2.M);
             assert_eq!(d1.nle, d2.nle);
+            let mut d3 = m.create_data();
+            mass_matrix_and_bias(&m, &mut d3, &q, &v).unwrap();
+            assert_eq!((&d1.M, &d1.nle, &d1.J), (&d3.M, &d3.nle, &d3.J));
             assert_eq!(d1.Jcom, d2.Jcom);
             assert_eq!((d1.vcom, d1.acom), (d2.vcom, d2.acom));
             assert_eq!(d1.com, d2.com);
@@ -101,5 +119,7 @@ mod tests {
         q[8] = f64::NAN;
         assert!(compute_all_terms(&m, &mut d, &q, &vec![0.0; m.nv]).is_err());
         assert!(compute_all_terms(&m, &mut d, &crate::neutral(&m), &[0.0; 3]).is_err());
+        assert!(mass_matrix_and_bias(&m, &mut d, &q, &vec![0.0; m.nv]).is_err());
+        assert!(mass_matrix_and_bias(&m, &mut d, &crate::neutral(&m), &[0.0; 3]).is_err());
     }
 }

@@ -47,7 +47,7 @@ pub mod spatial;
 pub mod urdf;
 
 pub use aba::aba;
-pub use all_terms::compute_all_terms;
+pub use all_terms::{compute_all_terms, mass_matrix_and_bias};
 pub use centroidal::{centroidal_map, centroidal_map_from_placements, centroidal_momentum_drift};
 pub use com::{center_of_mass, center_of_mass_drift, jacobian_center_of_mass, jacobian_com_from_placements};
 pub use configuration::{difference, integrate, neutral, random_configuration};

@@ -318,6 +318,44 @@ pub fn bt_mul_sparse(model: &Model, data: &Data, x: &mut [f64]) -> Result<()> {
     Ok(())
 }
 
+/// [`bt_mul_sparse`] on the `x.len() / nv` contiguous columns of `x` (at most 4, e.g. the
+/// normal and tangent rows of one contact point, which share their support): one walk of the
+/// ancestor chains for all of them, skipping the rows where every column is zero. Each column's
+/// result is [`bt_mul_sparse`]'s (a zero of one column under another's nonzero may change sign).
+pub fn bt_mul_sparse_cols(model: &Model, data: &Data, x: &mut [f64]) -> Result<()> {
+    let nv = model.nv;
+    let n = x.len().checked_div(nv).unwrap_or(0);
+    if n * nv != x.len() || n > 4 {
+        return Err(RbdError::WrongLength { what: "x (up to 4 columns of nv)", expected: nv * n.clamp(1, 4), got: x.len() });
+    }
+    check(model, data, nv)?;
+    let lam = &model.dof_parent[..];
+    let h = &data.ltdl;
+    for k in (0..nv).rev() {
+        let mut xk = [0.0; 4];
+        for (c, v) in xk.iter_mut().enumerate().take(n) {
+            *v = x[c * nv + k];
+        }
+        if xk.iter().all(|&v| v == 0.0) {
+            continue;
+        }
+        let mut i = lam[k];
+        while i != NONE {
+            let hik = h[(i, k)];
+            for (c, &v) in xk.iter().enumerate().take(n) {
+                x[c * nv + i] -= hik * v;
+            }
+            i = lam[i];
+        }
+    }
+    for col in x.chunks_exact_mut(nv.max(1)) {
+        for (xk, s) in col.iter_mut().zip(data.sqrt_d.iter()) {
+            *xk /= s;
+        }
+    }
+    Ok(())
+}
+
 /// `x ← B⁻ᵀ x = Lᵀ D^{½} x`, skipping the zero entries of `x` (same support rule and cost as
 /// [`bt_mul_sparse`]).
 pub fn b_inv_t_mul_sparse(model: &Model, data: &Data, x: &mut [f64]) -> Result<()> {
@@ -629,6 +667,17 @@ mod sparse_tests {
                 dense(&m, &d, &mut b).unwrap();
                 assert!(a.iter().zip(&b).all(|(u, v)| (u - v).abs() <= 1e-14 * (1.0 + v.abs())));
             }
+            // Several columns in one walk: each equals its own sparse product (== also takes a
+            // zero of either sign for the other: a column's zero row under another's nonzero).
+            let cols: Vec<f64> = x0.iter().chain(&cases[nv - 1]).chain(&cases[3]).copied().collect();
+            let mut many = cols.clone();
+            bt_mul_sparse_cols(&m, &d, &mut many).unwrap();
+            for (c, col) in cols.chunks(nv).enumerate() {
+                let mut one = col.to_vec();
+                bt_mul_sparse(&m, &d, &mut one).unwrap();
+                assert!(one.iter().zip(&many[c * nv..(c + 1) * nv]).all(|(u, v)| u == v), "column {c}");
+            }
+            assert!(bt_mul_sparse_cols(&m, &d, &mut vec![0.0; 5 * nv]).is_err() && bt_mul_sparse_cols(&m, &d, &mut vec![0.0; nv + 1]).is_err());
             let start = x0.iter().position(|v| *v != 0.0).unwrap_or(nv);
             let (mut a, mut b) = (x0.clone(), x0.clone());
             b_mul_from(&m, &d, &mut a, start).unwrap();

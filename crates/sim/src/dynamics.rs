@@ -53,35 +53,63 @@ pub fn contact_jacobian_t(model: &Model, data: &Data, joint: usize, p: &Vec3, di
 /// The Delassus operator `W = G Gᵀ` (3m × 3m) from `Gᵀ` (nv × 3m, column `3k + d` for
 /// contact `k`'s direction `d`). A column of `Gᵀ = Bᵀ Jᵀ` is nonzero only on the dofs supporting
 /// its contact's joint (`Bᵀ` spreads a dof's entry to its ancestors only), and two supports,
-/// both paths from the root, share a prefix: `W`'s entry for contacts `a`, `b` is a dot product
-/// over the dofs of that prefix (the free-flyer's for two feet, the whole leg for two corners of
-/// one sole) instead of over all nv. Upper triangle computed, then mirrored.
-pub fn delassus(model: &Model, cand: &[crate::collision::ContactPoint], gt: &DMatrix<f64>, w: &mut DMatrix<f64>) {
+/// both paths from the root, share a prefix: `W`'s 3 × 3 block for contacts `a`, `b` sums over
+/// the dofs of that prefix (the free-flyer's for two feet, the whole leg for two corners of one
+/// sole) instead of over all nv, the nine products of a dof in one pass. `dofs` is scratch (the
+/// supports' dofs, root first). Upper blocks computed, then mirrored.
+pub fn delassus(model: &Model, cand: &[crate::collision::ContactPoint], gt: &DMatrix<f64>, w: &mut DMatrix<f64>, dofs: &mut SupportDofs) {
     let nv = model.nv;
     let g = gt.as_slice();
+    dofs.fill(model, cand);
     let m = cand.len();
     for a in 0..m {
-        let sa = &model.supports[cand[a].joint];
+        let da = dofs.of(a);
+        let ga: [&[f64]; 3] = std::array::from_fn(|d| &g[(3 * a + d) * nv..(3 * a + d + 1) * nv]);
         for b in a..m {
-            let sb = &model.supports[cand[b].joint];
-            let common = sa.iter().zip(sb).take_while(|(x, y)| x == y).count();
-            for da in 0..3 {
-                let ca = &g[(3 * a + da) * nv..(3 * a + da + 1) * nv];
-                let d0 = if a == b { da } else { 0 };
-                for db in d0..3 {
-                    let cb = &g[(3 * b + db) * nv..(3 * b + db + 1) * nv];
-                    let mut s = 0.0;
-                    for &j in &sa[..common] {
-                        let iv = model.idx_v[j];
-                        for i in iv..iv + model.nvs[j] {
-                            s += ca[i] * cb[i];
-                        }
+            let db = dofs.of(b);
+            let common = da.iter().zip(db).take_while(|(x, y)| x == y).count();
+            let gb: [&[f64]; 3] = std::array::from_fn(|d| &g[(3 * b + d) * nv..(3 * b + d + 1) * nv]);
+            let mut s = [[0.0; 3]; 3];
+            for &i in &da[..common] {
+                let (x, y) = ([ga[0][i], ga[1][i], ga[2][i]], [gb[0][i], gb[1][i], gb[2][i]]);
+                for (sr, xr) in s.iter_mut().zip(x) {
+                    for (sc, yc) in sr.iter_mut().zip(y) {
+                        *sc += xr * yc;
                     }
-                    w[(3 * a + da, 3 * b + db)] = s;
-                    w[(3 * b + db, 3 * a + da)] = s;
+                }
+            }
+            for (r, sr) in s.iter().enumerate() {
+                for (c, &v) in sr.iter().enumerate() {
+                    w[(3 * a + r, 3 * b + c)] = v;
+                    w[(3 * b + c, 3 * a + r)] = v;
                 }
             }
         }
+    }
+}
+
+/// The dofs supporting each contact's joint, root first, in one reused buffer.
+#[derive(Clone, Debug, Default)]
+pub struct SupportDofs {
+    dofs: Vec<usize>,
+    start: Vec<usize>,
+}
+
+impl SupportDofs {
+    fn fill(&mut self, model: &Model, cand: &[crate::collision::ContactPoint]) {
+        self.dofs.clear();
+        self.start.clear();
+        self.start.push(0);
+        for c in cand {
+            for &j in &model.supports[c.joint] {
+                let iv = model.idx_v[j];
+                self.dofs.extend(iv..iv + model.nvs[j]);
+            }
+            self.start.push(self.dofs.len());
+        }
+    }
+    fn of(&self, k: usize) -> &[usize] {
+        &self.dofs[self.start[k]..self.start[k + 1]]
     }
 }
 

@@ -24,7 +24,7 @@
 //! the dynamics and the contacts (`Kinematic`, HRP-2-like high-gain position control).
 use crate::collision::{CollisionWorld, ContactPoint, RobotShape, Vec3};
 use crate::contact_solver::{PgsOptions, PgsResult, PgsWork, solve_pgs};
-use crate::dynamics::{Rk4Work, contact_jacobian_t, delassus, rkmk4_step, tangent_basis};
+use crate::dynamics::{Rk4Work, SupportDofs, contact_jacobian_t, delassus, rkmk4_step, tangent_basis};
 use crate::error::{Result, SimError};
 use crate::external::{self, ExternalForce};
 use crate::scene::Scene;
@@ -164,6 +164,7 @@ pub struct Simulator {
     frames: Vec<[Vec3; 3]>,
     /// `B Gᵀ λ`, the contact impulses' velocity change.
     dv: Vec<f64>,
+    support_dofs: SupportDofs,
     pgs: PgsWork,
     rk4: Rk4Work,
 }
@@ -235,6 +236,7 @@ impl Simulator {
             mu: Vec::new(),
             frames: Vec::new(),
             dv: vec![0.0; nv],
+            support_dofs: SupportDofs::default(),
             pgs: PgsWork::default(),
             rk4: Rk4Work::default(),
             options,
@@ -446,7 +448,9 @@ impl Simulator {
         let model = &self.model;
         let nv = model.nv;
         let nff = self.nff;
-        osid_rbd::forward_kinematics(model, &mut self.data, &self.q)?;
+        // M, b and the placements the collision detection reads, in one pass of the placements
+        // (the contact-free RKMK4 step below does not use M and b).
+        osid_rbd::mass_matrix_and_bias(model, &mut self.data, &self.q, &self.v)?;
         self.collision.detect(&self.data, &mut self.cand);
         let m = self.cand.len();
         self.info.contacts = m;
@@ -470,7 +474,6 @@ impl Simulator {
         }
 
         external::add_generalized_forces(model, &self.data, &self.external, &mut self.tau_full);
-        osid_rbd::crba(model, &mut self.data, &self.q)?;
         // PD servo (implicit): τ = τ_ff + Kp (q_ref − q − h v⁺) + Kd (v_ref − v⁺).
         if let ControlMode::PdServo { kp, kd } = &self.options.mode {
             osid_rbd::difference(model, &self.q, &self.q_ref, &mut self.dq)?;
@@ -480,9 +483,8 @@ impl Simulator {
                 self.tau_full[k] += kp[i] * self.dq[k] + kd[i] * self.v_ref[k];
             }
         }
-        let b = osid_rbd::nonlinear_effects(model, &mut self.data, &self.q, &self.v)?;
         for i in 0..nv {
-            self.rhs[i] = h * (self.tau_full[i] - b[i]);
+            self.rhs[i] = h * (self.tau_full[i] - self.data.nle[i]);
         }
         if let ControlMode::PdServo { kp, kd } = &self.options.mode {
             for i in 0..(nv - nff) {
@@ -502,11 +504,12 @@ impl Simulator {
         }
         if m > 0 {
             self.build_contact_problem(h);
-            // Gᵀ = Bᵀ Jᵀ (each column nonzero on its contact's support dofs only); W = G Gᵀ.
-            for col in self.jt.as_mut_slice().chunks_exact_mut(nv) {
-                osid_rbd::ltdl::bt_mul_sparse(&self.model, &self.data, col)?;
+            // Gᵀ = Bᵀ Jᵀ (a contact's three columns nonzero on its support dofs only, one walk of
+            // the chains for the three); W = G Gᵀ.
+            for cols in self.jt.as_mut_slice().chunks_exact_mut(3 * nv) {
+                osid_rbd::ltdl::bt_mul_sparse_cols(&self.model, &self.data, cols)?;
             }
-            delassus(&self.model, &self.cand, &self.jt, &mut self.w);
+            delassus(&self.model, &self.cand, &self.jt, &mut self.w, &mut self.support_dofs);
             let res = self.solve();
             // v⁺ = v_free + B (Gᵀ λ).
             self.dv.fill(0.0);
