@@ -575,14 +575,17 @@ impl Simulator {
         if m > 0 && nff == 6 {
             self.build_contact_problem(h);
             let c = chol.as_ref().unwrap();
-            // Gᵀ = L⁻¹ J_bᵀ (6 × 3m) in the top rows; W = G Gᵀ.
-            let mut gt = self.jt.rows(0, 6).into_owned();
+            // Gᵀ = L⁻¹ J_bᵀ (6 × 3m) in the top rows of `jt` (the joints' rows are not used);
+            // W = G Gᵀ.
             let l = c.l();
+            let mut gt = self.jt.rows_mut(0, 6);
             l.solve_lower_triangular_mut(&mut gt);
-            self.w.gemm_tr(1.0, &gt, &gt, 0.0);
+            self.w.gemm_tr(1.0, &self.jt.rows(0, 6), &self.jt.rows(0, 6), 0.0);
             let res = self.solve();
-            let lam = nalgebra::DVectorView::from_slice(&self.lambda, 3 * m);
-            let mut y = &gt * lam;
+            let mut y = nalgebra::Vector6::zeros();
+            for (col, &lam) in self.jt.column_iter().zip(&self.lambda) {
+                y += col.fixed_rows::<6>(0) * lam;
+            }
             l.transpose().solve_upper_triangular_mut(&mut y);
             for a in 0..6 {
                 self.vfree[a] += y[a];
