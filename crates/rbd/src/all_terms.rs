@@ -30,13 +30,7 @@ use crate::rnea::rnea_from_placements;
 /// Computes `M`, `b`, the kinematics (placements, velocities, bias accelerations), the CoM, its
 /// velocity, drift and Jacobian into `data` (see the module table). Checks `q` and `v`.
 pub fn compute_all_terms(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<()> {
-    model.check_q(q)?;
-    data.check(model)?;
-    check_vector("v", v, model.nv)?;
-    fk_placements(model, data, q);
-    crba_from_placements(model, data);
-    rnea_from_placements(model, data, Some(v), None, None, true);
-    data.nle.copy_from(&data.tau);
+    mass_matrix_and_bias(model, data, q, v)?;
     // `data.v` is the RNEA's forward velocities, the same recursion as `fk_velocities`.
     fk_accelerations(model, data, v, None);
     subtree_coms(model, data);
