@@ -104,12 +104,31 @@ pub fn solve_pgs(
     opts: &PgsOptions,
     work: &mut PgsWork,
 ) -> PgsResult {
+    debug_assert_eq!(w.nrows(), c0.len());
+    debug_assert_eq!(lambda.len(), c0.len());
+    warm_start(w, c0, mu, lambda, c);
+    let mut res = PgsResult::default();
+    for it in 0..opts.max_iterations {
+        let (max_change, max_l) = sweep(w, bias, mu, lambda, c, opts.compliance);
+        res.iterations = it + 1;
+        res.last_change = max_change;
+        if max_change <= opts.tol_abs + opts.tol_rel * max_l {
+            res.converged = true;
+            break;
+        }
+        if opts.tol_velocity > 0.0 && (it + 2).is_power_of_two() && polish_sticking(w, bias, mu, lambda, c, opts, work) {
+            res.converged = true;
+            res.polished = true;
+            break;
+        }
+    }
+    res
+}
+
+/// The warm start projected onto the cones, then `c = c₀ + W λ`.
+fn warm_start(w: &DMatrix<f64>, c0: &[f64], mu: &[f64], lambda: &mut [f64], c: &mut [f64]) {
     let n = c0.len();
     let m = n / 3;
-    debug_assert_eq!(w.nrows(), n);
-    debug_assert_eq!(lambda.len(), n);
-    let r = opts.compliance;
-    // Project the warm start onto the cones, then c = c0 + W λ.
     for k in 0..m {
         let ln = lambda[3 * k].max(0.0);
         lambda[3 * k] = ln;
@@ -131,73 +150,66 @@ pub fn solve_pgs(
             }
         }
     }
-    let mut res = PgsResult::default();
-    for it in 0..opts.max_iterations {
-        let mut max_change: f64 = 0.0;
-        let mut max_l: f64 = 0.0;
-        for k in 0..m {
-            let i0 = 3 * k;
-            // Normal row.
-            let wnn = w[(i0, i0)] + r;
-            if !(wnn > 0.0) {
-                continue;
-            }
-            let ln = lambda[i0];
-            let ln_new = (ln - (c[i0] + r * ln - bias[k]) / wnn).max(0.0);
-            let d = ln_new - ln;
-            if d != 0.0 {
-                lambda[i0] = ln_new;
-                let col = w.column(i0);
-                for i in 0..n {
-                    c[i] += col[i] * d;
-                }
-            }
-            max_change = max_change.max(d.abs());
-            // Tangential block: projected gradient step with the scalar 1/ρ, ρ = largest
-            // eigenvalue of W_tt + r I, so that the fixed point λ_t = Π(λ_t − c_t/ρ) is exactly
-            // the maximal-dissipation condition (λ_t opposes the slip velocity when sliding).
-            let (i1, i2) = (i0 + 1, i0 + 2);
-            let a11 = w[(i1, i1)] + r;
-            let a12 = w[(i1, i2)];
-            let a22 = w[(i2, i2)] + r;
-            let rho = 0.5 * (a11 + a22) + (0.25 * (a11 - a22) * (a11 - a22) + a12 * a12).sqrt();
-            let (l1, l2) = (lambda[i1], lambda[i2]);
-            let r1 = c[i1] + r * l1;
-            let r2 = c[i2] + r * l2;
-            let (mut n1, mut n2) = if rho > 0.0 { (l1 - r1 / rho, l2 - r2 / rho) } else { (0.0, 0.0) };
-            let lim = mu[k] * ln_new;
-            let nt = (n1 * n1 + n2 * n2).sqrt();
-            if nt > lim {
-                let s = if nt > 0.0 { lim / nt } else { 0.0 };
-                n1 *= s;
-                n2 *= s;
-            }
-            let (d1, d2) = (n1 - l1, n2 - l2);
-            if d1 != 0.0 || d2 != 0.0 {
-                lambda[i1] = n1;
-                lambda[i2] = n2;
-                let c1 = w.column(i1);
-                let c2 = w.column(i2);
-                for i in 0..n {
-                    c[i] += c1[i] * d1 + c2[i] * d2;
-                }
-            }
-            max_change = max_change.max(d1.abs()).max(d2.abs());
-            max_l = max_l.max(ln_new).max(n1.abs()).max(n2.abs());
+}
+
+/// One Gauss–Seidel sweep over the contacts (module documentation): the largest impulse change
+/// and the largest impulse.
+fn sweep(w: &DMatrix<f64>, bias: &[f64], mu: &[f64], lambda: &mut [f64], c: &mut [f64], r: f64) -> (f64, f64) {
+    let n = c.len();
+    let m = n / 3;
+    let mut max_change: f64 = 0.0;
+    let mut max_l: f64 = 0.0;
+    for k in 0..m {
+        let i0 = 3 * k;
+        // Normal row.
+        let wnn = w[(i0, i0)] + r;
+        if !(wnn > 0.0) {
+            continue;
         }
-        res.iterations = it + 1;
-        res.last_change = max_change;
-        if max_change <= opts.tol_abs + opts.tol_rel * max_l {
-            res.converged = true;
-            break;
+        let ln = lambda[i0];
+        let ln_new = (ln - (c[i0] + r * ln - bias[k]) / wnn).max(0.0);
+        let d = ln_new - ln;
+        if d != 0.0 {
+            lambda[i0] = ln_new;
+            let col = w.column(i0);
+            for i in 0..n {
+                c[i] += col[i] * d;
+            }
         }
-        if opts.tol_velocity > 0.0 && (it + 2).is_power_of_two() && polish_sticking(w, bias, mu, lambda, c, opts, work) {
-            res.converged = true;
-            res.polished = true;
-            break;
+        max_change = max_change.max(d.abs());
+        // Tangential block: projected gradient step with the scalar 1/ρ, ρ = largest
+        // eigenvalue of W_tt + r I, so that the fixed point λ_t = Π(λ_t − c_t/ρ) is exactly
+        // the maximal-dissipation condition (λ_t opposes the slip velocity when sliding).
+        let (i1, i2) = (i0 + 1, i0 + 2);
+        let a11 = w[(i1, i1)] + r;
+        let a12 = w[(i1, i2)];
+        let a22 = w[(i2, i2)] + r;
+        let rho = 0.5 * (a11 + a22) + (0.25 * (a11 - a22) * (a11 - a22) + a12 * a12).sqrt();
+        let (l1, l2) = (lambda[i1], lambda[i2]);
+        let r1 = c[i1] + r * l1;
+        let r2 = c[i2] + r * l2;
+        let (mut n1, mut n2) = if rho > 0.0 { (l1 - r1 / rho, l2 - r2 / rho) } else { (0.0, 0.0) };
+        let lim = mu[k] * ln_new;
+        let nt = (n1 * n1 + n2 * n2).sqrt();
+        if nt > lim {
+            let s = if nt > 0.0 { lim / nt } else { 0.0 };
+            n1 *= s;
+            n2 *= s;
         }
+        let (d1, d2) = (n1 - l1, n2 - l2);
+        if d1 != 0.0 || d2 != 0.0 {
+            lambda[i1] = n1;
+            lambda[i2] = n2;
+            let c1 = w.column(i1);
+            let c2 = w.column(i2);
+            for i in 0..n {
+                c[i] += c1[i] * d1 + c2[i] * d2;
+            }
+        }
+        max_change = max_change.max(d1.abs()).max(d2.abs());
+        max_l = max_l.max(ln_new).max(n1.abs()).max(n2.abs());
     }
-    res
+    (max_change, max_l)
 }
 
 /// The sticking polish (module documentation): `true` when it replaced `λ`, `c` by an exact
