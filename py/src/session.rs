@@ -335,7 +335,8 @@ fn external(s: &mut Option<Session>) -> PyResult<&mut ExternalPlant> {
 }
 
 /// One sensed contact from a dict with `body` (a link or frame name) or `joint` (an index), and
-/// `point`, `normal`, `force` (world, 3 each): the form of `osid.Simulator.contacts()`.
+/// `point`, `normal`, `force` (world, 3 each) and optionally `gap` (signed distance, m; 0 when
+/// absent): the form of `osid.Simulator.contacts()`.
 fn sensed_contact(model: &osid_rbd::Model, d: &Bound<'_, PyDict>) -> PyResult<SensedContact> {
     let get = |k: &str| d.get_item(k).ok().flatten();
     let joint = match (get("joint"), get("body")) {
@@ -354,7 +355,14 @@ fn sensed_contact(model: &osid_rbd::Model, d: &Bound<'_, PyDict>) -> PyResult<Se
         let x = get(k).ok_or_else(|| err(format!("a contact needs `{k}`")))?;
         crate::convert::vec3(&x, &format!("contact `{k}`"))
     };
-    Ok(SensedContact { joint, point: v3("point")?, normal: v3("normal")?, force: v3("force")? })
+    let gap = match get("gap") {
+        Some(g) => g.extract::<f64>().map_err(|_| err("contact `gap` must be a number".to_string()))?,
+        None => 0.0,
+    };
+    if !gap.is_finite() {
+        return Err(err(format!("contact `gap` must be finite, got {gap}")));
+    }
+    Ok(SensedContact { joint, point: v3("point")?, normal: v3("normal")?, force: v3("force")?, gap })
 }
 
 /// The link (body frame) a joint moves: the first body frame whose parent is `joint`.

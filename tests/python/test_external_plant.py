@@ -60,6 +60,10 @@ def test_external_plant_errors():
         s.push_contacts([{"body": "nowhere", "point": [0, 0, 0], "normal": [0, 0, 1], "force": [0, 0, 1]}])
     with pytest.raises(osid.OsidError, match="needs `force`"):
         s.push_contacts([{"joint": 1, "point": [0, 0, 0], "normal": [0, 0, 1]}])
+    with pytest.raises(osid.OsidError, match="`gap` must be finite"):
+        s.push_contacts([{"joint": 1, "point": [0, 0, 0], "normal": [0, 0, 1], "force": [0, 0, 1], "gap": float("nan")}])
+    with pytest.raises(osid.OsidError, match="`gap` must be a number"):
+        s.push_contacts([{"joint": 1, "point": [0, 0, 0], "normal": [0, 0, 1], "force": [0, 0, 1], "gap": "near"}])
     native = osid.Session(REACH, duration=DURATION)
     with pytest.raises(osid.OsidError, match="no external plant"):
         native.push_state(0.0, native.q, native.v)

@@ -30,7 +30,7 @@ fn native_run(sc: Scenario) -> (Vec<Tick>, osid_scenario::RunSummary) {
 fn push(s: &mut Session, sim: &Simulator) {
     let plant: &mut ExternalPlant = s.external().expect("an external plant");
     plant.push_state(sim.time(), sim.q(), sim.v()).unwrap();
-    plant.push_contacts(sim.contacts().iter().map(|c| SensedContact { joint: c.joint, point: c.point, normal: c.normal, force: c.force }));
+    plant.push_contacts(sim.contacts().iter().map(|c| SensedContact { joint: c.joint, point: c.point, normal: c.normal, force: c.force, gap: c.gap }));
 }
 
 fn external_run(sc: Scenario) -> (Vec<Tick>, osid_scenario::RunSummary) {

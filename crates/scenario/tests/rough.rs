@@ -43,11 +43,12 @@ fn rough_table() {
 
 /// Steps landed per seed 1–5 with compliance and re-steps on, as measured at this commit (the
 /// issue asks for ≥ 10 without a fall: not reached; seeds 1 and 4 pass 10 steps (14, 15), then
-/// diverge; seeds 2, 3, 5 diverge or fall before). Seed 4 took 17 before the simulator's
+/// diverge; seeds 2, 3, 5 diverge or fall before; seed 2 took 6 before the stance's support
+/// growth, `[walking] grow_support`). Seed 4 took 17 before the simulator's
 /// sticking polish (`osid_sim::contact_solver`): the same contact conditions met exactly, a
 /// different split of each sole's load between its corners, and that chaotic run diverges two
 /// steps earlier; the other nine runs are unchanged.
-const REACHED: [usize; 5] = [14, 6, 6, 15, 9];
+const REACHED: [usize; 5] = [14, 9, 6, 15, 9];
 /// Steps landed per seed 1–5 with compliance off (all fall).
 const REACHED_OFF: [usize; 5] = [4, 2, 2, 6, 7];
 

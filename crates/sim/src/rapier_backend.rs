@@ -59,6 +59,8 @@ pub struct RapierContact {
     pub point: Vec3,
     pub normal: Vec3,
     pub force: Vec3,
+    /// Signed distance at detection (negative: penetration).
+    pub gap: f64,
 }
 
 /// The rapier simulator.
@@ -503,6 +505,7 @@ impl RapierSim {
                         // rapier keeps it as a world vector on collider 1 per solver
                         // iteration (each iteration is a substep of h / iterations)
                         force: n * (pt.data.impulse / h) + to_na(pt.data.warmstart_tangent_world) * (sign * iters / h),
+                        gap: pt.dist,
                     });
                 }
             }

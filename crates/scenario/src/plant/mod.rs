@@ -29,13 +29,15 @@ use std::any::Any;
 use std::sync::Arc;
 
 /// One contact the plant senses: the robot body (joint) it acts on, the world point and normal
-/// (environment → robot), and the force on the robot (world, N).
+/// (environment → robot), the force on the robot (world, N) and the signed distance at detection
+/// (m, negative in penetration; 0 from a plant that does not report it).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SensedContact {
     pub joint: usize,
     pub point: Vector3<f64>,
     pub normal: Vector3<f64>,
     pub force: Vector3<f64>,
+    pub gap: f64,
 }
 
 /// The command of one tick: the controller's torques on the actuated joints and its

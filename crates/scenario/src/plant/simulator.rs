@@ -75,7 +75,7 @@ macro_rules! engine {
                 Ok(())
             }
             fn contacts_into(&self, out: &mut Vec<$crate::plant::SensedContact>) {
-                out.extend(self.contacts().iter().map(|c| $crate::plant::SensedContact { joint: c.joint, point: c.point, normal: c.normal, force: c.force }));
+                out.extend(self.contacts().iter().map(|c| $crate::plant::SensedContact { joint: c.joint, point: c.point, normal: c.normal, force: c.force, gap: c.gap }));
             }
         }
     };

@@ -272,6 +272,18 @@ pub fn step_off(hull: &[[f64; 2]], e: &[[f64; 2]; 4], margin: f64, outward: f64)
 }
 
 /// The area of a hull as a fraction of the rectangle's.
+/// Whether `p` lies farther than `tol` outside the counter-clockwise convex polygon `h` (any
+/// point is outside a polygon of fewer than three vertices).
+pub fn outside(h: &[[f64; 2]], p: [f64; 2], tol: f64) -> bool {
+    if h.len() < 3 {
+        return true;
+    }
+    (0..h.len()).any(|i| {
+        let (a, b) = (h[i], h[(i + 1) % h.len()]);
+        cross(a, b, p) < -tol * dist(a, b)
+    })
+}
+
 pub fn coverage(hull: &[[f64; 2]], length: f64, width: f64) -> f64 {
     if hull.len() < 3 { 0.0 } else { polygon_area(hull) / (length * width) }
 }
@@ -291,6 +303,17 @@ mod tests {
         let sq = hull(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.5, 0.5]], 1e-9);
         assert_eq!(sq.len(), 4);
         assert!((polygon_area(&sq) - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn outside_a_convex_polygon_by_more_than_the_tolerance() {
+        // the heel half of the sole and the triangle of three of its four corners
+        let half = [[-0.12, -0.068], [0.0, -0.068], [0.0, 0.068], [-0.12, 0.068]];
+        assert!(!outside(&half, [-0.06, 0.0], 1e-3) && !outside(&half, [0.0005, 0.0], 1e-3));
+        assert!(outside(&half, [0.01, 0.0], 1e-3) && outside(&half, [-0.06, 0.08], 1e-3));
+        let tri = [[-0.12, -0.068], [0.0, 0.068], [-0.12, 0.068]];
+        assert!(outside(&tri, [0.0, -0.068], 1e-3), "the fourth corner of the half sole");
+        assert!(outside(&tri[..2], [-0.12, -0.068], 1e-3), "fewer than three vertices: everything is outside");
     }
 
     #[test]

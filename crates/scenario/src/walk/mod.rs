@@ -36,6 +36,10 @@ const POINT_TOL: f64 = 0.005;
 const FULL_COVERAGE: f64 = 0.95;
 /// A sensed point carrying less normal force than this is not part of the contact area (N).
 const POINT_FORCE: f64 = 0.5;
+/// A standing foot's support hull is replaced when it grows by this fraction of the sole.
+const GROW_COVERAGE: f64 = 0.05;
+/// A sensed point this close to the surface (m) can carry load: it is part of the support.
+const TOUCH_GAP: f64 = 2e-5;
 /// A landing foot's held support changes when a point of it moves more than this (m).
 const HOLD_TOL: f64 = 0.01;
 /// A landing that has not found the ground this long after its planned time fails (s).
@@ -105,6 +109,9 @@ pub struct WalkingStack {
     terrain: Option<foothold::Terrain>,
     /// Whether each foot's swing goes to a footstep moved by the foothold selection.
     moved: [bool; 2],
+    /// The hull a foot stands on when it stands on part of its sole (sole coordinates): it
+    /// grows while the foot supports, as the plant loads points outside it ([`WalkingStack::grow_stance`]).
+    stance_hull: [Option<Vec<[f64; 2]>>; 2],
     /// The reconstructed ground for the vision-aided landing (`[walking] vision = true`).
     vision: Option<vision::VisionMap>,
     /// Diagnosis trace on stderr (env `OSID_WALK_TRACE`, read once).
@@ -124,6 +131,13 @@ pub struct TickInput<'a> {
     pub sensed: Option<&'a [SensedContact]>,
     /// The measured CoM (x, y).
     pub com: [f64; 2],
+}
+
+/// A stance hull with room for the points the plant may add to it in a tick.
+fn stance_points(h: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    let mut v = Vec::with_capacity(h.len() + 16);
+    v.extend_from_slice(h);
+    v
 }
 
 fn side_name(s: Side) -> &'static str {
@@ -207,6 +221,7 @@ impl WalkingStack {
             touch_top: f64::NEG_INFINITY,
             terrain: None,
             moved: [false; 2],
+            stance_hull: [None, None],
             vision: None,
             trace: std::env::var_os("OSID_WALK_TRACE").is_some(),
             impacts: None,
@@ -433,6 +448,7 @@ impl WalkingStack {
     /// Lift-off: the contact goes (if its ramp has not removed it yet), the swing tasks come.
     fn lift(&mut self, ctrl: &mut Controller, side: Side, inp: &TickInput<'_>) -> Result<(), ScenarioError> {
         let k = side.index();
+        self.stance_hull[k] = None;
         let name = self.feet[k].contact.name.clone();
         if ctrl.has_contact(&name) {
             ctrl.remove_contact(&name, 0.0, inp.t)?;
@@ -491,11 +507,62 @@ impl WalkingStack {
                 self.update_swing(ctrl, k, (step, index, resteps), inp)
             }
             FootState::Landing { step, index, case, held, corners, resteps } => self.update_landing(ctrl, k, (step, index, case, resteps), held, corners, inp),
+            FootState::Support => {
+                self.state[k] = FootState::Support;
+                self.grow_stance(ctrl, k, inp)
+            }
             other => {
                 self.state[k] = other;
                 Ok(())
             }
         }
+    }
+
+    /// A foot standing on part of its sole: the plant's points that touch at this tick (loaded,
+    /// or within [`TOUCH_GAP`]) join the hull it stands on. A rigid sole on four coplanar points rests on any three of them (the load
+    /// split is indeterminate), so the points loaded at the landing may be a triangle of a
+    /// larger support; when the hull grows by [`GROW_COVERAGE`] of the sole, the contact and the
+    /// walker's footprint take it (the whole sole from [`FULL_COVERAGE`]).
+    fn grow_stance(&mut self, ctrl: &mut Controller, k: usize, inp: &TickInput<'_>) -> Result<(), ScenarioError> {
+        let (Some(mut pts), Some(sensed)) = (self.stance_hull[k].take(), inp.sensed) else { return Ok(()) };
+        let m = osid_rbd::frame_placement(inp.model, &self.data, self.feet[k].frame_id);
+        let size = self.feet[k].size;
+        let before = landing::coverage(&pts, size[0], size[1]);
+        let n0 = pts.len();
+        // The points it can stand on: loaded, or touching (the load split of a rigid sole on
+        // four coplanar points leaves any one of them at zero). Most ticks none lies outside
+        // the hull, and nothing is computed or allocated.
+        for c in sensed.iter().filter(|c| c.joint == self.feet[k].joint && c.normal.z >= 0.7) {
+            let p = m.rotation.transpose() * (c.point - m.translation);
+            if (c.force.dot(&c.normal) > POINT_FORCE || c.gap <= TOUCH_GAP) && landing::outside(&pts[..n0], [p.x, p.y], POINT_TOL) && pts.len() < pts.capacity() {
+                pts.push([p.x, p.y]);
+            }
+        }
+        if pts.len() == n0 {
+            self.stance_hull[k] = Some(pts);
+            return Ok(());
+        }
+        let grown = landing::hull(&pts, POINT_TOL);
+        let after = landing::coverage(&grown, size[0], size[1]);
+        if after < before + GROW_COVERAGE {
+            pts.truncate(n0);
+            self.stance_hull[k] = Some(pts);
+            return Ok(());
+        }
+        let side = self.feet[k].side;
+        let at = Footstep { side, x: m.translation.x, y: m.translation.y, yaw: crate::heading::yaw(&m.rotation) };
+        self.events.push((EventKind::Phase, format!("{} foot's support grew", side_name(side)), format!("{:.0} % to {:.0} % of the sole", 100.0 * before, 100.0 * after)));
+        if after >= FULL_COVERAGE {
+            let c = self.feet[k].contact.clone();
+            ctrl.remove_contact(&c.name, 0.0, inp.t)?;
+            ctrl.add_contact(c, 0.0, inp.t)?;
+            self.walker.set_footprint(side, at);
+            return Ok(());
+        }
+        self.set_partial_contact(ctrl, k, &grown, 0.0, inp.t)?;
+        self.walker.set_partial_footprint(side, at, &grown);
+        self.stance_hull[k] = Some(stance_points(&grown));
+        Ok(())
     }
 
     /// The sensed contact points on foot `k`'s body, in its sole's x-y coordinates, with the
@@ -797,6 +864,7 @@ impl WalkingStack {
         let foot = &self.feet[k];
         let partial = hull.filter(|h| h.len() < 3 || landing::coverage(h, foot.size[0], foot.size[1]) < FULL_COVERAGE);
         let ramp = if first { foot.ramp.min(self.walker.params().double_support.max(0.02)) } else { 0.0 };
+        self.stance_hull[k] = partial.filter(|_| self.spec.grow_support).map(stance_points);
         match partial {
             Some(h) => self.set_partial_contact(ctrl, k, h, ramp, t)?,
             None => {

@@ -66,6 +66,12 @@ pub struct WalkingSpec {
     /// the contact is added at the planned landing time, whatever touched.
     #[serde(default = "yes")]
     pub compliance: bool,
+    /// A foot standing on part of its sole takes every point the plant reports touching into
+    /// its support while it stands (`WalkingStack::grow_stance`): a rigid sole on four coplanar
+    /// points carries its load on any three, and the three loaded at the landing may be a
+    /// triangle of a larger support. `false`: the support stays the landing's loaded points.
+    #[serde(default = "yes")]
+    pub grow_support: bool,
     /// Foothold selection on the scene's stones (`walk::foothold`, a policy): each footstep is
     /// moved by at most a few centimetres to where the sole is mostly on one level.
     #[serde(default)]

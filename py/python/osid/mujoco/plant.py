@@ -9,8 +9,8 @@ are matched by name (the two tools order them differently in general).
 Contacts (``contacts``): each MuJoCo contact as the session's sensed contacts, one per robot body
 it acts on: the body's osid joint, the world point, the normal from the environment to the robot
 and the force on the robot (world, N), from ``mj_contactForce`` in the contact frame (whose
-normal points from geom1 to geom2; the force is geom1's push on geom2). A self-collision gives
-two, opposite.
+normal points from geom1 to geom2; the force is geom1's push on geom2), and the gap (MuJoCo's
+signed distance ``dist``, negative in penetration). A self-collision gives two, opposite.
 
 Pushes (``set_external_forces``): each force of ``Session.external_forces`` (world force at a point
 fixed in an osid joint's body frame, which is the URDF link's frame, as MuJoCo's body frame) goes
@@ -205,7 +205,7 @@ class MujocoPlant:
             for geom, sign in ((c.geom2, 1.0), (c.geom1, -1.0)):
                 j = self._body_joint[m.geom_bodyid[geom]]
                 if j >= 0:
-                    out.append({"joint": int(j), "point": point, "normal": sign * n, "force": sign * force})
+                    out.append({"joint": int(j), "point": point, "normal": sign * n, "force": sign * force, "gap": float(c.dist)})
         return out
 
     def self_contacts(self) -> list[dict]:
