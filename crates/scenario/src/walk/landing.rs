@@ -272,16 +272,25 @@ pub fn step_off(hull: &[[f64; 2]], e: &[[f64; 2]; 4], margin: f64, outward: f64)
 }
 
 /// The area of a hull as a fraction of the rectangle's.
-/// Whether `p` lies farther than `tol` outside the counter-clockwise convex polygon `h` (any
-/// point is outside a polygon of fewer than three vertices).
+/// Whether `p` lies farther than `tol` outside the hull `h` ([`hull`]'s output: a
+/// counter-clockwise convex polygon, an edge or a point; every point is outside an empty one).
 pub fn outside(h: &[[f64; 2]], p: [f64; 2], tol: f64) -> bool {
-    if h.len() < 3 {
-        return true;
+    match h.len() {
+        0 => true,
+        1 => dist(h[0], p) > tol,
+        2 => segment_distance(h[0], h[1], p) > tol,
+        n => (0..n).any(|i| {
+            let (a, b) = (h[i], h[(i + 1) % n]);
+            cross(a, b, p) < -tol * dist(a, b)
+        }),
     }
-    (0..h.len()).any(|i| {
-        let (a, b) = (h[i], h[(i + 1) % h.len()]);
-        cross(a, b, p) < -tol * dist(a, b)
-    })
+}
+
+fn segment_distance(a: [f64; 2], b: [f64; 2], p: [f64; 2]) -> f64 {
+    let (ab, ap) = ([b[0] - a[0], b[1] - a[1]], [p[0] - a[0], p[1] - a[1]]);
+    let l2 = ab[0] * ab[0] + ab[1] * ab[1];
+    let s = if l2 > 0.0 { ((ap[0] * ab[0] + ap[1] * ab[1]) / l2).clamp(0.0, 1.0) } else { 0.0 };
+    dist([a[0] + s * ab[0], a[1] + s * ab[1]], p)
 }
 
 pub fn coverage(hull: &[[f64; 2]], length: f64, width: f64) -> f64 {
@@ -313,7 +322,9 @@ mod tests {
         assert!(outside(&half, [0.01, 0.0], 1e-3) && outside(&half, [-0.06, 0.08], 1e-3));
         let tri = [[-0.12, -0.068], [0.0, 0.068], [-0.12, 0.068]];
         assert!(outside(&tri, [0.0, -0.068], 1e-3), "the fourth corner of the half sole");
-        assert!(outside(&tri[..2], [-0.12, -0.068], 1e-3), "fewer than three vertices: everything is outside");
+        assert!(outside(&tri[..2], [0.0, -0.068], 1e-3), "off the edge");
+        assert!(!outside(&tri[..2], [-0.06, 0.0], 1e-3) && !outside(&tri[..1], [-0.1205, -0.068], 1e-3), "on the edge, at the point");
+        assert!(outside(&[], [0.0, 0.0], 1e-3));
     }
 
     #[test]

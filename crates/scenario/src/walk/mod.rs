@@ -109,9 +109,9 @@ pub struct WalkingStack {
     terrain: Option<foothold::Terrain>,
     /// Whether each foot's swing goes to a footstep moved by the foothold selection.
     moved: [bool; 2],
-    /// The hull a foot stands on when it stands on part of its sole (sole coordinates): it
-    /// grows while the foot supports, as the plant loads points outside it ([`WalkingStack::grow_stance`]).
-    stance_hull: [Option<Vec<[f64; 2]>>; 2],
+    /// What a foot standing on part of its sole has touched while it stands
+    /// ([`WalkingStack::grow_stance`]).
+    stance: [Option<Stance>; 2],
     /// The reconstructed ground for the vision-aided landing (`[walking] vision = true`).
     vision: Option<vision::VisionMap>,
     /// Diagnosis trace on stderr (env `OSID_WALK_TRACE`, read once).
@@ -133,11 +133,20 @@ pub struct TickInput<'a> {
     pub com: [f64; 2],
 }
 
-/// A stance hull with room for the points the plant may add to it in a tick.
-fn stance_points(h: &[[f64; 2]]) -> Vec<[f64; 2]> {
-    let mut v = Vec::with_capacity(h.len() + 16);
-    v.extend_from_slice(h);
-    v
+/// A foot standing on part of its sole: the hull of the points it has touched while it stands
+/// (sole coordinates, with room for the points a tick may add), and the share of the sole its
+/// held contact covers.
+struct Stance {
+    touched: Vec<[f64; 2]>,
+    held: f64,
+}
+
+impl Stance {
+    fn new(hull: &[[f64; 2]], held: f64) -> Stance {
+        let mut touched = Vec::with_capacity(hull.len() + 16);
+        touched.extend_from_slice(hull);
+        Stance { touched, held }
+    }
 }
 
 fn side_name(s: Side) -> &'static str {
@@ -221,7 +230,7 @@ impl WalkingStack {
             touch_top: f64::NEG_INFINITY,
             terrain: None,
             moved: [false; 2],
-            stance_hull: [None, None],
+            stance: [None, None],
             vision: None,
             trace: std::env::var_os("OSID_WALK_TRACE").is_some(),
             impacts: None,
@@ -448,7 +457,7 @@ impl WalkingStack {
     /// Lift-off: the contact goes (if its ramp has not removed it yet), the swing tasks come.
     fn lift(&mut self, ctrl: &mut Controller, side: Side, inp: &TickInput<'_>) -> Result<(), ScenarioError> {
         let k = side.index();
-        self.stance_hull[k] = None;
+        self.stance[k] = None;
         let name = self.feet[k].contact.name.clone();
         if ctrl.has_contact(&name) {
             ctrl.remove_contact(&name, 0.0, inp.t)?;
@@ -519,40 +528,40 @@ impl WalkingStack {
     }
 
     /// A foot standing on part of its sole: the plant's points that touch at this tick (loaded,
-    /// or within [`TOUCH_GAP`]) join the hull it stands on. A rigid sole on four coplanar points rests on any three of them (the load
-    /// split is indeterminate), so the points loaded at the landing may be a triangle of a
-    /// larger support; when the hull grows by [`GROW_COVERAGE`] of the sole, the contact and the
-    /// walker's footprint take it (the whole sole from [`FULL_COVERAGE`]).
+    /// or within [`TOUCH_GAP`]) join the hull of what it has touched. A rigid sole on four
+    /// coplanar points rests on any three of them (the load split is indeterminate), so the
+    /// points loaded at the landing may be a triangle of a larger support; when the touched hull
+    /// covers [`GROW_COVERAGE`] more of the sole than the held one, the contact and the walker's
+    /// footprint take it (the whole sole from [`FULL_COVERAGE`]). A tick whose points all lie in
+    /// the touched hull computes and allocates nothing.
     fn grow_stance(&mut self, ctrl: &mut Controller, k: usize, inp: &TickInput<'_>) -> Result<(), ScenarioError> {
-        let (Some(mut pts), Some(sensed)) = (self.stance_hull[k].take(), inp.sensed) else { return Ok(()) };
+        let (Some(mut st), Some(sensed)) = (self.stance[k].take(), inp.sensed) else { return Ok(()) };
         let m = osid_rbd::frame_placement(inp.model, &self.data, self.feet[k].frame_id);
-        let size = self.feet[k].size;
-        let before = landing::coverage(&pts, size[0], size[1]);
-        let n0 = pts.len();
-        // The points it can stand on: loaded, or touching (the load split of a rigid sole on
-        // four coplanar points leaves any one of them at zero). Most ticks none lies outside
-        // the hull, and nothing is computed or allocated.
+        let n0 = st.touched.len();
         for c in sensed.iter().filter(|c| c.joint == self.feet[k].joint && c.normal.z >= 0.7) {
             let p = m.rotation.transpose() * (c.point - m.translation);
-            if (c.force.dot(&c.normal) > POINT_FORCE || c.gap <= TOUCH_GAP) && landing::outside(&pts[..n0], [p.x, p.y], POINT_TOL) && pts.len() < pts.capacity() {
-                pts.push([p.x, p.y]);
+            let touches = c.force.dot(&c.normal) > POINT_FORCE || c.gap <= TOUCH_GAP;
+            if touches && landing::outside(&st.touched[..n0], [p.x, p.y], POINT_TOL) && st.touched.len() < st.touched.capacity() {
+                st.touched.push([p.x, p.y]);
             }
         }
-        if pts.len() == n0 {
-            self.stance_hull[k] = Some(pts);
+        if st.touched.len() == n0 {
+            self.stance[k] = Some(st);
             return Ok(());
         }
-        let grown = landing::hull(&pts, POINT_TOL);
+        let grown = landing::hull(&st.touched, POINT_TOL);
+        let size = self.feet[k].size;
         let after = landing::coverage(&grown, size[0], size[1]);
-        if after < before + GROW_COVERAGE {
-            pts.truncate(n0);
-            self.stance_hull[k] = Some(pts);
+        let held = st.held;
+        self.stance[k] = Some(Stance::new(&grown, held));
+        if after < held + GROW_COVERAGE {
             return Ok(());
         }
         let side = self.feet[k].side;
         let at = Footstep { side, x: m.translation.x, y: m.translation.y, yaw: crate::heading::yaw(&m.rotation) };
-        self.events.push((EventKind::Phase, format!("{} foot's support grew", side_name(side)), format!("{:.0} % to {:.0} % of the sole", 100.0 * before, 100.0 * after)));
+        self.events.push((EventKind::Phase, format!("{} foot's support grew", side_name(side)), format!("{:.0} % to {:.0} % of the sole", 100.0 * held, 100.0 * after)));
         if after >= FULL_COVERAGE {
+            self.stance[k] = None;
             let c = self.feet[k].contact.clone();
             ctrl.remove_contact(&c.name, 0.0, inp.t)?;
             ctrl.add_contact(c, 0.0, inp.t)?;
@@ -561,7 +570,7 @@ impl WalkingStack {
         }
         self.set_partial_contact(ctrl, k, &grown, 0.0, inp.t)?;
         self.walker.set_partial_footprint(side, at, &grown);
-        self.stance_hull[k] = Some(stance_points(&grown));
+        self.stance[k] = Some(Stance::new(&grown, after));
         Ok(())
     }
 
@@ -864,7 +873,7 @@ impl WalkingStack {
         let foot = &self.feet[k];
         let partial = hull.filter(|h| h.len() < 3 || landing::coverage(h, foot.size[0], foot.size[1]) < FULL_COVERAGE);
         let ramp = if first { foot.ramp.min(self.walker.params().double_support.max(0.02)) } else { 0.0 };
-        self.stance_hull[k] = partial.filter(|_| self.spec.grow_support).map(stance_points);
+        self.stance[k] = partial.filter(|_| self.spec.grow_support).map(|h| Stance::new(h, landing::coverage(h, foot.size[0], foot.size[1])));
         match partial {
             Some(h) => self.set_partial_contact(ctrl, k, h, ramp, t)?,
             None => {
